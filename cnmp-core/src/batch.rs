@@ -1,0 +1,231 @@
+use crate::error::{Error, Result};
+
+/// One conditioning point: phase, task parameters and values, in data units.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Observation {
+    /// Phase in [0, 1].
+    pub t: f64,
+    /// Task parameters (empty when the model has none).
+    pub tp: Vec<f64>,
+    /// Sensorimotor values, one per output dimension.
+    pub y: Vec<f64>,
+}
+
+impl Observation {
+    /// An observation at phase `t`.
+    pub fn new(t: f64, tp: impl Into<Vec<f64>>, y: impl Into<Vec<f64>>) -> Self {
+        Observation {
+            t,
+            tp: tp.into(),
+            y: y.into(),
+        }
+    }
+}
+
+/// A point to predict: phase and task parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Query {
+    /// Phase in [0, 1].
+    pub t: f64,
+    /// Task parameters (empty when the model has none).
+    pub tp: Vec<f64>,
+}
+
+impl Query {
+    /// A query at phase `t`.
+    pub fn new(t: f64, tp: impl Into<Vec<f64>>) -> Self {
+        Query { t, tp: tp.into() }
+    }
+}
+
+/// Many condition sets, each with its own observations and queries, in data
+/// units, stored flat so that thousands of sets cost no allocation each.
+///
+/// The model's variant decides which parts reach the encoder and the decoder:
+/// callers always give the full (t, tp, y) observation and (t, tp) query.
+/// Queries may carry target values, which training needs.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Batch {
+    d_tp: usize,
+    d_y: usize,
+    pub(crate) obs_t: Vec<f64>,
+    pub(crate) obs_tp: Vec<f64>,
+    pub(crate) obs_y: Vec<f64>,
+    pub(crate) obs_start: Vec<usize>,
+    pub(crate) q_t: Vec<f64>,
+    pub(crate) q_tp: Vec<f64>,
+    pub(crate) q_y: Vec<f64>,
+    pub(crate) q_start: Vec<usize>,
+    targets_missing: Option<usize>,
+}
+
+impl Batch {
+    /// An empty batch for a model with `d_tp` task parameters and `d_y` values.
+    pub fn new(d_tp: usize, d_y: usize) -> Self {
+        Batch {
+            d_tp,
+            d_y,
+            obs_start: vec![0],
+            q_start: vec![0],
+            ..Default::default()
+        }
+    }
+
+    /// Removes every set, keeping the memory.
+    pub fn clear(&mut self) {
+        for v in [
+            &mut self.obs_t,
+            &mut self.obs_tp,
+            &mut self.obs_y,
+            &mut self.q_t,
+            &mut self.q_tp,
+            &mut self.q_y,
+        ] {
+            v.clear();
+        }
+        self.obs_start.truncate(1);
+        self.q_start.truncate(1);
+        self.targets_missing = None;
+    }
+
+    /// Number of task parameters.
+    pub fn d_tp(&self) -> usize {
+        self.d_tp
+    }
+
+    /// Number of values.
+    pub fn d_y(&self) -> usize {
+        self.d_y
+    }
+
+    /// Number of condition sets.
+    pub fn n_sets(&self) -> usize {
+        self.obs_start.len() - 1
+    }
+
+    /// Number of queries over all sets.
+    pub fn n_queries(&self) -> usize {
+        self.q_t.len()
+    }
+
+    /// Number of observations over all sets.
+    pub fn n_observations(&self) -> usize {
+        self.obs_t.len()
+    }
+
+    /// Range of the queries of set `s` in the flat query order.
+    pub fn query_range(&self, s: usize) -> std::ops::Range<usize> {
+        self.q_start[s]..self.q_start[s + 1]
+    }
+
+    /// Range of the observations of set `s`.
+    pub fn observation_range(&self, s: usize) -> std::ops::Range<usize> {
+        self.obs_start[s]..self.obs_start[s + 1]
+    }
+
+    /// Starts a new condition set; the observations and queries that follow
+    /// belong to it.
+    pub fn begin_set(&mut self) {
+        self.obs_start.push(self.obs_t.len());
+        self.q_start.push(self.q_t.len());
+    }
+
+    fn require_set(&mut self) {
+        if self.n_sets() == 0 {
+            self.begin_set();
+        }
+    }
+
+    fn check(&self, what: &'static str, expected: usize, found: usize) -> Result<()> {
+        if expected == found {
+            Ok(())
+        } else {
+            Err(Error::DimensionMismatch {
+                what,
+                expected,
+                found,
+            })
+        }
+    }
+
+    /// Adds an observation to the current set (starting one if none).
+    pub fn observe(&mut self, t: f64, tp: &[f64], y: &[f64]) -> Result<()> {
+        self.check("observation task parameters", self.d_tp, tp.len())?;
+        self.check("observation values", self.d_y, y.len())?;
+        finite("observation", std::iter::once(&t).chain(tp).chain(y))?;
+        self.require_set();
+        self.obs_t.push(t);
+        self.obs_tp.extend_from_slice(tp);
+        self.obs_y.extend_from_slice(y);
+        *self.obs_start.last_mut().expect("a set exists") = self.obs_t.len();
+        Ok(())
+    }
+
+    /// Adds a query to the current set.
+    pub fn query(&mut self, t: f64, tp: &[f64]) -> Result<()> {
+        self.push_query(t, tp)?;
+        self.targets_missing.get_or_insert(self.q_t.len() - 1);
+        self.q_y.extend(std::iter::repeat_n(f64::NAN, self.d_y));
+        Ok(())
+    }
+
+    /// Adds a query with its target values (for training and evaluation).
+    pub fn target(&mut self, t: f64, tp: &[f64], y: &[f64]) -> Result<()> {
+        self.check("target values", self.d_y, y.len())?;
+        finite("target", y.iter())?;
+        self.push_query(t, tp)?;
+        self.q_y.extend_from_slice(y);
+        Ok(())
+    }
+
+    fn push_query(&mut self, t: f64, tp: &[f64]) -> Result<()> {
+        self.check("query task parameters", self.d_tp, tp.len())?;
+        finite("query", std::iter::once(&t).chain(tp))?;
+        self.require_set();
+        self.q_t.push(t);
+        self.q_tp.extend_from_slice(tp);
+        *self.q_start.last_mut().expect("a set exists") = self.q_t.len();
+        Ok(())
+    }
+
+    /// Adds a whole set from owned observations and queries.
+    pub fn push_set(&mut self, obs: &[Observation], queries: &[Query]) -> Result<()> {
+        self.begin_set();
+        for o in obs {
+            self.observe(o.t, &o.tp, &o.y)?;
+        }
+        for q in queries {
+            self.query(q.t, &q.tp)?;
+        }
+        Ok(())
+    }
+
+    /// Index of the first query without targets, if any.
+    pub fn first_missing_target(&self) -> Option<usize> {
+        self.targets_missing
+    }
+
+    /// Target values of query `q` (NaN where none was given).
+    pub fn target_values(&self, q: usize) -> &[f64] {
+        &self.q_y[q * self.d_y..(q + 1) * self.d_y]
+    }
+
+    /// Phase of query `q`.
+    pub fn query_t(&self, q: usize) -> f64 {
+        self.q_t[q]
+    }
+
+    /// Task parameters of query `q`.
+    pub fn query_tp(&self, q: usize) -> &[f64] {
+        &self.q_tp[q * self.d_tp..(q + 1) * self.d_tp]
+    }
+}
+
+fn finite<'a>(what: &'static str, vals: impl Iterator<Item = &'a f64>) -> Result<()> {
+    for (index, v) in vals.enumerate() {
+        if !v.is_finite() {
+            return Err(Error::NonFinite { what, index });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,151 @@
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// Where the task parameters enter the network.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Variant {
+    /// The original CNMP: encoder sees (t, tp, y), decoder query (t, tp).
+    #[default]
+    Both,
+    /// Encoder sees (t, tp, y), decoder query (t).
+    ConditionOnly,
+    /// Encoder sees (t, y), decoder query (t, tp).
+    QueryOnly,
+}
+
+impl Variant {
+    /// All variants, in documentation order.
+    pub const ALL: [Variant; 3] = [Variant::Both, Variant::ConditionOnly, Variant::QueryOnly];
+
+    /// The name used on the command line and in model files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Both => "both",
+            Variant::ConditionOnly => "condition-only",
+            Variant::QueryOnly => "query-only",
+        }
+    }
+
+    /// Whether the encoder sees the task parameters.
+    pub fn tp_in_encoder(self) -> bool {
+        matches!(self, Variant::Both | Variant::ConditionOnly)
+    }
+
+    /// Whether the decoder query holds the task parameters.
+    pub fn tp_in_query(self) -> bool {
+        matches!(self, Variant::Both | Variant::QueryOnly)
+    }
+}
+
+impl std::fmt::Display for Variant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Variant {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Variant::ALL
+            .into_iter()
+            .find(|v| v.name() == s)
+            .ok_or_else(|| Error::InvalidConfig {
+                name: "variant",
+                reason: format!(
+                    "unknown variant `{s}` (expected both, condition-only or query-only)"
+                ),
+            })
+    }
+}
+
+/// Settings of a CNMP network. `Default` gives the thesis architecture.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CnmpConfig {
+    /// Task-parameter placement.
+    pub variant: Variant,
+    /// Number of task parameters.
+    pub d_tp: usize,
+    /// Number of sensorimotor (output) dimensions.
+    pub d_y: usize,
+    /// Widths of the encoder's hidden layers (thesis: 128, 128).
+    pub encoder_hidden: Vec<usize>,
+    /// Width of the representation, the encoder's output (thesis: 128).
+    pub representation: usize,
+    /// Widths of the decoder's hidden layers (thesis: 128, 128).
+    pub decoder_hidden: Vec<usize>,
+    /// Lower bound added to the softplus standard deviation, in normalised
+    /// units (thesis: 0).
+    pub std_floor: f64,
+}
+
+impl Default for CnmpConfig {
+    fn default() -> Self {
+        CnmpConfig {
+            variant: Variant::Both,
+            d_tp: 1,
+            d_y: 1,
+            encoder_hidden: vec![128, 128],
+            representation: 128,
+            decoder_hidden: vec![128, 128],
+            std_floor: 0.0,
+        }
+    }
+}
+
+impl CnmpConfig {
+    /// Checks every setting; a bad one is an error here, not a panic later.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name, reason: &str| {
+            Err(Error::InvalidConfig {
+                name,
+                reason: reason.to_string(),
+            })
+        };
+        if self.d_y == 0 {
+            return bad("d_y", "a model needs at least one output dimension");
+        }
+        if self.d_tp == 0 && self.variant != Variant::Both {
+            return bad(
+                "variant",
+                "condition-only and query-only need at least one task parameter",
+            );
+        }
+        if self.representation == 0 {
+            return bad("representation", "must be at least 1");
+        }
+        if self
+            .encoder_hidden
+            .iter()
+            .chain(&self.decoder_hidden)
+            .any(|&w| w == 0)
+        {
+            return bad("hidden", "every hidden layer needs at least one unit");
+        }
+        if !(self.std_floor >= 0.0 && self.std_floor.is_finite()) {
+            return bad("std_floor", "must be finite and at least 0");
+        }
+        Ok(())
+    }
+
+    /// Width of one encoder input row: t, then the task parameters when the
+    /// variant puts them there, then the values.
+    pub fn encoder_input(&self) -> usize {
+        1 + if self.variant.tp_in_encoder() {
+            self.d_tp
+        } else {
+            0
+        } + self.d_y
+    }
+
+    /// Width of one decoder query: t, then the task parameters when the
+    /// variant puts them there.
+    pub fn query_input(&self) -> usize {
+        1 + if self.variant.tp_in_query() {
+            self.d_tp
+        } else {
+            0
+        }
+    }
+}

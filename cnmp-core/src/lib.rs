@@ -1,0 +1,53 @@
+//! # cnmp-core
+//!
+//! Conditional Neural Movement Primitives (CNMP): an encoder MLP maps each
+//! observation (phase `t`, task parameters, sensorimotor values) to a
+//! representation, the representations of a condition set are averaged, and
+//! a decoder MLP maps (representation, query) to a mean and a softplus
+//! standard deviation per output dimension. Forward and backward passes are
+//! written by hand on [`faer`], in f64.
+//!
+//! Main types:
+//! - [`Cnmp`]: the network, with its [`Variant`] (where the task parameters
+//!   enter), names, skills and value normalisation; [`Cnmp::save`] /
+//!   [`Cnmp::load`] use a safetensors file Python can read.
+//! - [`Batch`]: many condition sets, each with its observations and queries,
+//!   in data units. [`Predictor`] answers a batch; [`Cnmp`] implements it,
+//!   and so can any analytic stand-in.
+//! - [`Cnmp::loss_grad`]: the Gaussian negative log-likelihood and its
+//!   gradient over the flat parameter vector, for optimisers.
+//!
+//! ```
+//! use cnmp_core::{Batch, Cnmp, CnmpConfig, Predictor, Variant};
+//!
+//! let config = CnmpConfig { variant: Variant::Both, d_tp: 1, d_y: 2, ..Default::default() };
+//! let model = Cnmp::new(config, 7)?;
+//! let mut batch = Batch::new(1, 2);
+//! batch.begin_set();
+//! batch.observe(0.0, &[1.0], &[0.1, -0.2])?;
+//! for i in 0..5 {
+//!     batch.query(i as f64 / 4.0, &[1.0])?;
+//! }
+//! let pred = model.predict(&batch)?;
+//! assert_eq!(pred.len(), 5);
+//! assert!(pred.std(0).iter().all(|s| *s > 0.0));
+//! # Ok::<(), cnmp_core::Error>(())
+//! ```
+//!
+//! Example program: `cargo run -p cnmp-core --example fit_sine`.
+
+mod batch;
+mod config;
+mod error;
+mod io;
+mod meta;
+mod net;
+mod predict;
+
+pub use batch::{Batch, Observation, Query};
+pub use config::{CnmpConfig, Variant};
+pub use error::{Error, Result};
+pub use io::{write_atomic, Container, FORMAT_VERSION};
+pub use meta::{ModelInfo, Normaliser, Skill};
+pub use net::{Cnmp, Workspace};
+pub use predict::{Prediction, Predictor};

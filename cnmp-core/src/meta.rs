@@ -1,0 +1,139 @@
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// A named skill: a task-parameter vector stored with the model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Skill {
+    /// The skill's name (for example `up`).
+    pub name: String,
+    /// Its task parameters.
+    pub tp: Vec<f64>,
+}
+
+/// Names that travel with a model: output dimensions, task parameters and skills.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct ModelInfo {
+    /// One name per output dimension.
+    pub value_names: Vec<String>,
+    /// One name per task parameter.
+    pub tp_names: Vec<String>,
+    /// The skills the data named, if any.
+    pub skills: Vec<Skill>,
+}
+
+impl ModelInfo {
+    /// Default names `y0, y1, ...` and `tp0, ...` with no skills.
+    pub fn unnamed(d_tp: usize, d_y: usize) -> Self {
+        ModelInfo {
+            value_names: (0..d_y).map(|i| format!("y{i}")).collect(),
+            tp_names: (0..d_tp).map(|i| format!("tp{i}")).collect(),
+            skills: Vec::new(),
+        }
+    }
+
+    pub(crate) fn check(&self, d_tp: usize, d_y: usize) -> Result<()> {
+        let eq = |what, expected, found| {
+            if expected == found {
+                Ok(())
+            } else {
+                Err(Error::DimensionMismatch {
+                    what,
+                    expected,
+                    found,
+                })
+            }
+        };
+        eq("value names", d_y, self.value_names.len())?;
+        eq("task-parameter names", d_tp, self.tp_names.len())?;
+        for s in &self.skills {
+            eq("skill task parameters", d_tp, s.tp.len())?;
+        }
+        Ok(())
+    }
+
+    /// The skill of that name.
+    pub fn skill(&self, name: &str) -> Option<&Skill> {
+        self.skills.iter().find(|s| s.name == name)
+    }
+}
+
+/// Per-dimension affine normalisation of the values: the network sees
+/// `(y - shift) / scale`; predictions are mapped back to data units.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Normaliser {
+    /// Subtracted from each dimension.
+    pub shift: Vec<f64>,
+    /// Each dimension is divided by this (positive).
+    pub scale: Vec<f64>,
+}
+
+impl Normaliser {
+    /// The identity for `d_y` dimensions.
+    pub fn identity(d_y: usize) -> Self {
+        Normaliser {
+            shift: vec![0.0; d_y],
+            scale: vec![1.0; d_y],
+        }
+    }
+
+    /// Mean and standard deviation of each dimension over the rows given.
+    /// A dimension that never changes keeps scale 1.
+    pub fn fit<'a>(d_y: usize, rows: impl IntoIterator<Item = &'a [f64]>) -> Self {
+        let mut n = 0usize;
+        let mut sum = vec![0.0; d_y];
+        let mut sq = vec![0.0; d_y];
+        for r in rows {
+            n += 1;
+            for d in 0..d_y {
+                sum[d] += r[d];
+                sq[d] += r[d] * r[d];
+            }
+        }
+        if n == 0 {
+            return Self::identity(d_y);
+        }
+        let nf = n as f64;
+        let shift: Vec<f64> = sum.iter().map(|s| s / nf).collect();
+        let scale = (0..d_y)
+            .map(|d| {
+                let var = (sq[d] / nf - shift[d] * shift[d]).max(0.0);
+                let sd = var.sqrt();
+                if sd > 1e-12 * (1.0 + shift[d].abs()) {
+                    sd
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        Normaliser { shift, scale }
+    }
+
+    pub(crate) fn check(&self, d_y: usize) -> Result<()> {
+        for (what, v) in [
+            ("normaliser shift", &self.shift),
+            ("normaliser scale", &self.scale),
+        ] {
+            if v.len() != d_y {
+                return Err(Error::DimensionMismatch {
+                    what,
+                    expected: d_y,
+                    found: v.len(),
+                });
+            }
+        }
+        if let Some(index) = self.scale.iter().position(|s| !(s.is_finite() && *s > 0.0)) {
+            return Err(Error::InvalidConfig {
+                name: "normaliser",
+                reason: format!("scale of dimension {index} must be finite and positive"),
+            });
+        }
+        if let Some(index) = self.shift.iter().position(|s| !s.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "normaliser shift",
+                index,
+            });
+        }
+        Ok(())
+    }
+}

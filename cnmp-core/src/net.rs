@@ -1,0 +1,707 @@
+//! The network: parameter layout, forward and backward passes.
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::batch::Batch;
+use crate::config::CnmpConfig;
+use crate::error::{Error, Result};
+use crate::meta::{ModelInfo, Normaliser};
+use crate::predict::{Prediction, Predictor};
+
+const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
+
+/// Shape and place of one linear layer in the flat parameter vector.
+///
+/// The weight is stored column-major as `fan_in x fan_out`, which is the same
+/// memory as PyTorch's row-major `fan_out x fan_in` `Linear.weight`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct LinearShape {
+    pub(crate) fan_in: usize,
+    pub(crate) fan_out: usize,
+    pub(crate) w: usize,
+    pub(crate) b: usize,
+}
+
+impl LinearShape {
+    fn w_len(&self) -> usize {
+        self.fan_in * self.fan_out
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Layout {
+    pub(crate) encoder: Vec<LinearShape>,
+    pub(crate) decoder: Vec<LinearShape>,
+    pub(crate) total: usize,
+}
+
+impl Layout {
+    pub(crate) fn total_for(c: &CnmpConfig) -> usize {
+        Self::new(c).total
+    }
+
+    fn new(c: &CnmpConfig) -> Self {
+        let mut off = 0;
+        let mut stack = |sizes: Vec<usize>| {
+            sizes
+                .windows(2)
+                .map(|w| {
+                    let s = LinearShape {
+                        fan_in: w[0],
+                        fan_out: w[1],
+                        w: off,
+                        b: off + w[0] * w[1],
+                    };
+                    off += w[0] * w[1] + w[1];
+                    s
+                })
+                .collect::<Vec<_>>()
+        };
+        let enc = [
+            vec![c.encoder_input()],
+            c.encoder_hidden.clone(),
+            vec![c.representation],
+        ]
+        .concat();
+        let dec = [
+            vec![c.representation + c.query_input()],
+            c.decoder_hidden.clone(),
+            vec![2 * c.d_y],
+        ]
+        .concat();
+        let encoder = stack(enc);
+        let decoder = stack(dec);
+        Layout {
+            encoder,
+            decoder,
+            total: off,
+        }
+    }
+}
+
+/// Buffers reused between calls so that prediction and training allocate
+/// nothing once warm. One per thread; `Default` makes an empty one.
+#[derive(Debug, Default, Clone)]
+pub struct Workspace {
+    enc_in: Vec<f64>,
+    enc: Vec<Vec<f64>>,
+    rep: Vec<f64>,
+    q_in: Vec<f64>,
+    rep_proj: Vec<f64>,
+    dec: Vec<Vec<f64>>,
+    set_of_query: Vec<usize>,
+    d_a: Vec<f64>,
+    d_b: Vec<f64>,
+    d_rep: Vec<f64>,
+}
+
+fn view(buf: &[f64], rows: usize, cols: usize) -> MatRef<'_, f64> {
+    MatRef::from_column_major_slice(&buf[..rows * cols], rows, cols)
+}
+
+fn view_mut(buf: &mut Vec<f64>, rows: usize, cols: usize) -> MatMut<'_, f64> {
+    if buf.len() < rows * cols {
+        buf.resize(rows * cols, 0.0);
+    }
+    MatMut::from_column_major_slice_mut(&mut buf[..rows * cols], rows, cols)
+}
+
+/// `out = x w + b` for `x` of `n` rows.
+fn linear_fwd(params: &[f64], l: &LinearShape, x: MatRef<'_, f64>, out: &mut Vec<f64>) {
+    let n = x.nrows();
+    let w = view(&params[l.w..], l.fan_in, l.fan_out);
+    let b = &params[l.b..l.b + l.fan_out];
+    let mut o = view_mut(out, n, l.fan_out);
+    matmul(o.as_mut(), Accum::Replace, x, w, 1.0, Par::Seq);
+    add_bias(o, b);
+}
+
+fn add_bias(mut o: MatMut<'_, f64>, b: &[f64]) {
+    for (j, bj) in b.iter().enumerate() {
+        for v in o.as_mut().col_mut(j).iter_mut() {
+            *v += bj;
+        }
+    }
+}
+
+fn relu(buf: &mut [f64]) {
+    for v in buf {
+        *v = v.max(0.0);
+    }
+}
+
+/// Zeroes the gradient where the ReLU output was zero.
+fn relu_mask(d: &mut [f64], a: &[f64]) {
+    for (g, &a) in d.iter_mut().zip(a) {
+        if a <= 0.0 {
+            *g = 0.0;
+        }
+    }
+}
+
+fn col_sums(d: MatRef<'_, f64>, out: &mut [f64]) {
+    for (j, o) in out.iter_mut().enumerate() {
+        *o += d.col(j).iter().sum::<f64>();
+    }
+}
+
+pub(crate) fn softplus(x: f64) -> f64 {
+    x.max(0.0) + (-x.abs()).exp().ln_1p()
+}
+
+fn sigmoid(x: f64) -> f64 {
+    if x >= 0.0 {
+        1.0 / (1.0 + (-x).exp())
+    } else {
+        let e = x.exp();
+        e / (1.0 + e)
+    }
+}
+
+/// A Conditional Neural Movement Primitive.
+///
+/// The encoder maps each observation to a representation; the
+/// representations of a condition set are averaged; the decoder maps
+/// (representation, query) to a mean and a standard deviation per output
+/// dimension. The model carries its names and the data normalisation, so
+/// callers speak data units.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cnmp {
+    pub(crate) config: CnmpConfig,
+    pub(crate) layout: Layout,
+    pub(crate) params: Vec<f64>,
+    pub(crate) info: ModelInfo,
+    pub(crate) norm: Normaliser,
+}
+
+impl Cnmp {
+    /// A new network with PyTorch's default initialisation
+    /// (uniform in ±1/sqrt(fan_in) for weights and biases), seeded.
+    pub fn new(config: CnmpConfig, seed: u64) -> Result<Self> {
+        config.validate()?;
+        let layout = Layout::new(&config);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut params = vec![0.0; layout.total];
+        for l in layout.encoder.iter().chain(&layout.decoder) {
+            let bound = 1.0 / (l.fan_in as f64).sqrt();
+            for p in &mut params[l.w..l.b + l.fan_out] {
+                *p = rng.random_range(-bound..bound);
+            }
+        }
+        let info = ModelInfo::unnamed(config.d_tp, config.d_y);
+        let norm = Normaliser::identity(config.d_y);
+        Ok(Cnmp {
+            config,
+            layout,
+            params,
+            info,
+            norm,
+        })
+    }
+
+    pub(crate) fn from_parts(
+        config: CnmpConfig,
+        params: Vec<f64>,
+        info: ModelInfo,
+        norm: Normaliser,
+    ) -> Result<Self> {
+        config.validate()?;
+        let layout = Layout::new(&config);
+        if params.len() != layout.total {
+            return Err(Error::DimensionMismatch {
+                what: "parameters",
+                expected: layout.total,
+                found: params.len(),
+            });
+        }
+        info.check(config.d_tp, config.d_y)?;
+        norm.check(config.d_y)?;
+        Ok(Cnmp {
+            config,
+            layout,
+            params,
+            info,
+            norm,
+        })
+    }
+
+    /// Replaces the names and skills.
+    pub fn with_info(mut self, info: ModelInfo) -> Result<Self> {
+        info.check(self.config.d_tp, self.config.d_y)?;
+        self.info = info;
+        Ok(self)
+    }
+
+    /// Replaces the value normalisation.
+    pub fn with_normaliser(mut self, norm: Normaliser) -> Result<Self> {
+        norm.check(self.config.d_y)?;
+        self.norm = norm;
+        Ok(self)
+    }
+
+    /// The network's settings.
+    pub fn config(&self) -> &CnmpConfig {
+        &self.config
+    }
+
+    /// Names and skills.
+    pub fn info(&self) -> &ModelInfo {
+        &self.info
+    }
+
+    /// The value normalisation.
+    pub fn normaliser(&self) -> &Normaliser {
+        &self.norm
+    }
+
+    /// The flat parameter vector (the gradient API's order).
+    pub fn params(&self) -> &[f64] {
+        &self.params
+    }
+
+    /// The flat parameter vector, for optimisers.
+    pub fn params_mut(&mut self) -> &mut [f64] {
+        &mut self.params
+    }
+
+    /// Number of parameters.
+    pub fn n_params(&self) -> usize {
+        self.params.len()
+    }
+
+    /// Named tensors of the parameters: (name, shape in PyTorch order
+    /// `[out, in]` or `[out]`, range in `params`).
+    pub fn tensors(&self) -> Vec<(String, Vec<usize>, std::ops::Range<usize>)> {
+        let mut out = Vec::new();
+        for (part, layers) in [
+            ("encoder", &self.layout.encoder),
+            ("decoder", &self.layout.decoder),
+        ] {
+            for (i, l) in layers.iter().enumerate() {
+                // nn.Sequential numbering: Linear, ReLU, Linear, ...
+                let k = 2 * i;
+                out.push((
+                    format!("{part}.{k}.weight"),
+                    vec![l.fan_out, l.fan_in],
+                    l.w..l.b,
+                ));
+                out.push((
+                    format!("{part}.{k}.bias"),
+                    vec![l.fan_out],
+                    l.b..l.b + l.fan_out,
+                ));
+            }
+        }
+        out
+    }
+
+    fn check_batch(&self, batch: &Batch) -> Result<()> {
+        let c = &self.config;
+        if batch.d_tp() != c.d_tp {
+            return Err(Error::DimensionMismatch {
+                what: "batch task parameters",
+                expected: c.d_tp,
+                found: batch.d_tp(),
+            });
+        }
+        if batch.d_y() != c.d_y {
+            return Err(Error::DimensionMismatch {
+                what: "batch values",
+                expected: c.d_y,
+                found: batch.d_y(),
+            });
+        }
+        for s in 0..batch.n_sets() {
+            if batch.observation_range(s).is_empty() {
+                return Err(Error::EmptyConditions { set: s });
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs encoder, mean and decoder; leaves every activation in `ws`.
+    /// The decoder output (M x 2 d_y) is the last entry of `ws.dec`.
+    fn forward(&self, batch: &Batch, ws: &mut Workspace) {
+        let c = &self.config;
+        let p = &self.params;
+        let (n, m, s) = (batch.n_observations(), batch.n_queries(), batch.n_sets());
+        let (d_tp, d_y) = (c.d_tp, c.d_y);
+
+        // Encoder input: t, [tp], normalised y.
+        let d_in = c.encoder_input();
+        {
+            let mut x = view_mut(&mut ws.enc_in, n, d_in);
+            for i in 0..n {
+                x[(i, 0)] = batch.obs_t[i];
+            }
+            let mut col = 1;
+            if c.variant.tp_in_encoder() {
+                for k in 0..d_tp {
+                    for i in 0..n {
+                        x[(i, col)] = batch.obs_tp[i * d_tp + k];
+                    }
+                    col += 1;
+                }
+            }
+            for k in 0..d_y {
+                let (sh, sc) = (self.norm.shift[k], self.norm.scale[k]);
+                for i in 0..n {
+                    x[(i, col)] = (batch.obs_y[i * d_y + k] - sh) / sc;
+                }
+                col += 1;
+            }
+        }
+        let n_enc = self.layout.encoder.len();
+        ws.enc.resize_with(n_enc, Vec::new);
+        for (li, l) in self.layout.encoder.iter().enumerate() {
+            let (prev, rest) = ws.enc.split_at_mut(li);
+            let x = if li == 0 {
+                view(&ws.enc_in, n, d_in)
+            } else {
+                view(&prev[li - 1], n, l.fan_in)
+            };
+            linear_fwd(p, l, x, &mut rest[0]);
+            if li + 1 < n_enc {
+                relu(&mut rest[0][..n * l.fan_out]);
+            }
+        }
+
+        // Mean over each set's observations.
+        let r = c.representation;
+        {
+            let e = view(&ws.enc[n_enc - 1], n, r);
+            let mut rep = view_mut(&mut ws.rep, s, r);
+            for si in 0..s {
+                let range = batch.observation_range(si);
+                let inv = 1.0 / range.len() as f64;
+                for j in 0..r {
+                    let col = e.col(j);
+                    let mut acc = 0.0;
+                    for i in range.clone() {
+                        acc += col[i];
+                    }
+                    rep[(si, j)] = acc * inv;
+                }
+            }
+        }
+
+        // Query input: t, [tp].
+        let d_q = c.query_input();
+        {
+            let mut q = view_mut(&mut ws.q_in, m, d_q);
+            for i in 0..m {
+                q[(i, 0)] = batch.q_t[i];
+            }
+            if c.variant.tp_in_query() {
+                for k in 0..d_tp {
+                    for i in 0..m {
+                        q[(i, 1 + k)] = batch.q_tp[i * d_tp + k];
+                    }
+                }
+            }
+        }
+        ws.set_of_query.clear();
+        for si in 0..s {
+            ws.set_of_query
+                .extend(std::iter::repeat_n(si, batch.query_range(si).len()));
+        }
+
+        // Decoder first layer, split: representation part once per set,
+        // query part per query.
+        let n_dec = self.layout.decoder.len();
+        ws.dec.resize_with(n_dec, Vec::new);
+        let l0 = self.layout.decoder[0];
+        let w0 = view(&p[l0.w..], l0.fan_in, l0.fan_out);
+        {
+            let mut proj = view_mut(&mut ws.rep_proj, s, l0.fan_out);
+            matmul(
+                proj.as_mut(),
+                Accum::Replace,
+                view(&ws.rep, s, r),
+                w0.subrows(0, r),
+                1.0,
+                Par::Seq,
+            );
+            add_bias(proj, &p[l0.b..l0.b + l0.fan_out]);
+        }
+        {
+            let mut z = view_mut(&mut ws.dec[0], m, l0.fan_out);
+            matmul(
+                z.as_mut(),
+                Accum::Replace,
+                view(&ws.q_in, m, d_q),
+                w0.subrows(r, d_q),
+                1.0,
+                Par::Seq,
+            );
+            let proj = view(&ws.rep_proj, s, l0.fan_out);
+            for j in 0..l0.fan_out {
+                let pc = proj.col(j);
+                for (i, v) in z.as_mut().col_mut(j).iter_mut().enumerate() {
+                    *v += pc[ws.set_of_query[i]];
+                }
+            }
+        }
+        if n_dec > 1 {
+            relu(&mut ws.dec[0][..m * l0.fan_out]);
+        }
+        for li in 1..n_dec {
+            let l = self.layout.decoder[li];
+            let (prev, rest) = ws.dec.split_at_mut(li);
+            linear_fwd(p, &l, view(&prev[li - 1], m, l.fan_in), &mut rest[0]);
+            if li + 1 < n_dec {
+                relu(&mut rest[0][..m * l.fan_out]);
+            }
+        }
+    }
+
+    /// Predicts with caller-owned buffers: means and standard deviations in
+    /// data units for every query of every set.
+    pub fn predict_with(
+        &self,
+        batch: &Batch,
+        ws: &mut Workspace,
+        out: &mut Prediction,
+    ) -> Result<()> {
+        self.check_batch(batch)?;
+        self.forward(batch, ws);
+        let (m, d_y) = (batch.n_queries(), self.config.d_y);
+        let o = view(ws.dec.last().expect("decoder has a layer"), m, 2 * d_y);
+        out.reset(d_y, batch);
+        for k in 0..d_y {
+            let (sh, sc) = (self.norm.shift[k], self.norm.scale[k]);
+            for i in 0..m {
+                out.mean[i * d_y + k] = o[(i, k)] * sc + sh;
+                out.std[i * d_y + k] = (softplus(o[(i, d_y + k)]) + self.config.std_floor) * sc;
+            }
+        }
+        Ok(())
+    }
+
+    /// Gaussian negative log-likelihood of the batch's targets (in
+    /// normalised units), averaged over each set's targets and then over the
+    /// sets, and its gradient with respect to [`Cnmp::params`], written
+    /// into `grad` (overwritten).
+    pub fn loss_grad(&self, batch: &Batch, ws: &mut Workspace, grad: &mut [f64]) -> Result<f64> {
+        self.check_batch(batch)?;
+        if let Some(index) = batch.first_missing_target() {
+            return Err(Error::MissingTargets { index });
+        }
+        if grad.len() != self.params.len() {
+            return Err(Error::DimensionMismatch {
+                what: "gradient buffer",
+                expected: self.params.len(),
+                found: grad.len(),
+            });
+        }
+        self.forward(batch, ws);
+        grad.fill(0.0);
+        let c = &self.config;
+        let p = &self.params;
+        let (n, m, s, d_y) = (
+            batch.n_observations(),
+            batch.n_queries(),
+            batch.n_sets(),
+            c.d_y,
+        );
+        let sets_with_targets = (0..s)
+            .filter(|&si| !batch.query_range(si).is_empty())
+            .count();
+        if sets_with_targets == 0 {
+            return Ok(0.0);
+        }
+        let n_dec = self.layout.decoder.len();
+
+        // Loss and its gradient at the decoder output.
+        let mut loss = 0.0;
+        {
+            let o = view(&ws.dec[n_dec - 1], m, 2 * d_y);
+            let mut d = view_mut(&mut ws.d_a, m, 2 * d_y);
+            for i in 0..m {
+                let si = ws.set_of_query[i];
+                let w = 1.0 / (sets_with_targets * batch.query_range(si).len()) as f64;
+                for k in 0..d_y {
+                    let (sh, sc) = (self.norm.shift[k], self.norm.scale[k]);
+                    let y = (batch.q_y[i * d_y + k] - sh) / sc;
+                    let mu = o[(i, k)];
+                    let raw = o[(i, d_y + k)];
+                    let sigma = softplus(raw) + c.std_floor;
+                    let diff = y - mu;
+                    let inv2 = 1.0 / (sigma * sigma);
+                    loss += w * (HALF_LN_2PI + sigma.ln() + 0.5 * diff * diff * inv2);
+                    d[(i, k)] = -w * diff * inv2;
+                    d[(i, d_y + k)] = w * (1.0 / sigma - diff * diff * inv2 / sigma) * sigmoid(raw);
+                }
+            }
+        }
+
+        // Decoder layers above the first.
+        for li in (1..n_dec).rev() {
+            let l = self.layout.decoder[li];
+            if li + 1 < n_dec {
+                relu_mask(&mut ws.d_a[..m * l.fan_out], &ws.dec[li][..m * l.fan_out]);
+            }
+            let dz = view(&ws.d_a, m, l.fan_out);
+            let x = view(&ws.dec[li - 1], m, l.fan_in);
+            let (gw, gb) = grad[l.w..l.b + l.fan_out].split_at_mut(l.w_len());
+            let gw = MatMut::from_column_major_slice_mut(gw, l.fan_in, l.fan_out);
+            matmul(gw, Accum::Replace, x.transpose(), dz, 1.0, Par::Seq);
+            col_sums(dz, gb);
+            let w = view(&p[l.w..], l.fan_in, l.fan_out);
+            let dx = view_mut(&mut ws.d_b, m, l.fan_in);
+            matmul(dx, Accum::Replace, dz, w.transpose(), 1.0, Par::Seq);
+            std::mem::swap(&mut ws.d_a, &mut ws.d_b);
+        }
+
+        // Decoder first layer, split as in the forward pass.
+        let r = c.representation;
+        let d_q = c.query_input();
+        let l0 = self.layout.decoder[0];
+        if n_dec > 1 {
+            relu_mask(&mut ws.d_a[..m * l0.fan_out], &ws.dec[0][..m * l0.fan_out]);
+        }
+        {
+            let dz = view(&ws.d_a, m, l0.fan_out);
+            let (gw, gb) = grad[l0.w..l0.b + l0.fan_out].split_at_mut(l0.w_len());
+            let mut gw = MatMut::from_column_major_slice_mut(gw, l0.fan_in, l0.fan_out);
+            matmul(
+                gw.as_mut().subrows_mut(r, d_q),
+                Accum::Replace,
+                view(&ws.q_in, m, d_q).transpose(),
+                dz,
+                1.0,
+                Par::Seq,
+            );
+            col_sums(dz, gb);
+            // Sum of the query gradients of each set.
+            let mut dp = view_mut(&mut ws.d_b, s, l0.fan_out);
+            for j in 0..l0.fan_out {
+                let dzc = dz.col(j);
+                let mut dpc = dp.as_mut().col_mut(j);
+                for si in 0..s {
+                    dpc[si] = 0.0;
+                }
+                for i in 0..m {
+                    dpc[ws.set_of_query[i]] += dzc[i];
+                }
+            }
+            let dp = view(&ws.d_b, s, l0.fan_out);
+            matmul(
+                gw.subrows_mut(0, r),
+                Accum::Replace,
+                view(&ws.rep, s, r).transpose(),
+                dp,
+                1.0,
+                Par::Seq,
+            );
+            let w0 = view(&p[l0.w..], l0.fan_in, l0.fan_out);
+            let drep = view_mut(&mut ws.d_rep, s, r);
+            matmul(
+                drep,
+                Accum::Replace,
+                dp,
+                w0.subrows(0, r).transpose(),
+                1.0,
+                Par::Seq,
+            );
+        }
+
+        // The mean spreads each set's gradient evenly over its observations.
+        {
+            let drep = view(&ws.d_rep, s, r);
+            let mut d = view_mut(&mut ws.d_a, n, r);
+            for si in 0..s {
+                let range = batch.observation_range(si);
+                let inv = 1.0 / range.len() as f64;
+                for j in 0..r {
+                    let g = drep[(si, j)] * inv;
+                    let mut col = d.as_mut().col_mut(j);
+                    for i in range.clone() {
+                        col[i] = g;
+                    }
+                }
+            }
+        }
+
+        // Encoder layers.
+        let n_enc = self.layout.encoder.len();
+        let d_in = c.encoder_input();
+        for li in (0..n_enc).rev() {
+            let l = self.layout.encoder[li];
+            if li + 1 < n_enc {
+                relu_mask(&mut ws.d_a[..n * l.fan_out], &ws.enc[li][..n * l.fan_out]);
+            }
+            let dz = view(&ws.d_a, n, l.fan_out);
+            let x = if li == 0 {
+                view(&ws.enc_in, n, d_in)
+            } else {
+                view(&ws.enc[li - 1], n, l.fan_in)
+            };
+            let (gw, gb) = grad[l.w..l.b + l.fan_out].split_at_mut(l.w_len());
+            let gw = MatMut::from_column_major_slice_mut(gw, l.fan_in, l.fan_out);
+            matmul(gw, Accum::Replace, x.transpose(), dz, 1.0, Par::Seq);
+            col_sums(dz, gb);
+            if li > 0 {
+                let w = view(&p[l.w..], l.fan_in, l.fan_out);
+                let dx = view_mut(&mut ws.d_b, n, l.fan_in);
+                matmul(dx, Accum::Replace, dz, w.transpose(), 1.0, Par::Seq);
+                std::mem::swap(&mut ws.d_a, &mut ws.d_b);
+            }
+        }
+        Ok(loss)
+    }
+
+    /// The loss alone (no gradient), for validation and gradient checks.
+    pub fn loss(&self, batch: &Batch, ws: &mut Workspace) -> Result<f64> {
+        self.check_batch(batch)?;
+        if let Some(index) = batch.first_missing_target() {
+            return Err(Error::MissingTargets { index });
+        }
+        self.forward(batch, ws);
+        let c = &self.config;
+        let (m, s, d_y) = (batch.n_queries(), batch.n_sets(), c.d_y);
+        let sets_with_targets = (0..s)
+            .filter(|&si| !batch.query_range(si).is_empty())
+            .count();
+        if sets_with_targets == 0 {
+            return Ok(0.0);
+        }
+        let o = view(ws.dec.last().expect("decoder has a layer"), m, 2 * d_y);
+        let mut loss = 0.0;
+        for i in 0..m {
+            let si = ws.set_of_query[i];
+            let w = 1.0 / (sets_with_targets * batch.query_range(si).len()) as f64;
+            for k in 0..d_y {
+                let y = (batch.q_y[i * d_y + k] - self.norm.shift[k]) / self.norm.scale[k];
+                let sigma = softplus(o[(i, d_y + k)]) + c.std_floor;
+                let diff = y - o[(i, k)];
+                loss += w * (HALF_LN_2PI + sigma.ln() + 0.5 * diff * diff / (sigma * sigma));
+            }
+        }
+        Ok(loss)
+    }
+}
+
+thread_local! {
+    static WORKSPACE: std::cell::RefCell<Workspace> = std::cell::RefCell::new(Workspace::default());
+}
+
+impl Predictor for Cnmp {
+    fn d_tp(&self) -> usize {
+        self.config.d_tp
+    }
+
+    fn d_y(&self) -> usize {
+        self.config.d_y
+    }
+
+    fn predict_into(&self, batch: &Batch, out: &mut Prediction) -> Result<()> {
+        WORKSPACE.with(|ws| match ws.try_borrow_mut() {
+            Ok(mut ws) => self.predict_with(batch, &mut ws, out),
+            Err(_) => self.predict_with(batch, &mut Workspace::default(), out),
+        })
+    }
+}
