@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! Every gradient of the network checked against central finite differences.
 
 use cnmp_core::{Batch, Cnmp, CnmpConfig, Normaliser, Variant, Workspace};

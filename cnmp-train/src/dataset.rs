@@ -1,0 +1,165 @@
+//! Demonstrations and datasets.
+
+use cnmp_core::{ModelInfo, Normaliser, Skill};
+
+use crate::error::{Error, Result};
+
+/// One demonstration: a trajectory of values over phase, with its task
+/// parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Demo {
+    /// Where it came from (file name, or a label for built-in data).
+    pub name: String,
+    /// Phase of each row, mapped from the demo's time to [0, 1].
+    pub phase: Vec<f64>,
+    /// Values, `phase.len() x d_y`, row-major.
+    pub values: Vec<f64>,
+    /// Task parameters (`d_tp` of them).
+    pub tp: Vec<f64>,
+    /// The skill this demo shows, if the data named it.
+    pub skill: Option<String>,
+    /// A validation ("interpolated") demo, not trained on.
+    pub validation: bool,
+}
+
+impl Demo {
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.phase.len()
+    }
+
+    /// Whether the demo has no rows.
+    pub fn is_empty(&self) -> bool {
+        self.phase.is_empty()
+    }
+
+    /// Values of row `i`.
+    pub fn row(&self, i: usize) -> &[f64] {
+        let d = self.values.len() / self.phase.len().max(1);
+        &self.values[i * d..(i + 1) * d]
+    }
+}
+
+/// A set of demonstrations sharing their dimensions and names.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Dataset {
+    /// Names of the value dimensions.
+    pub value_names: Vec<String>,
+    /// Names of the task parameters.
+    pub tp_names: Vec<String>,
+    /// The demonstrations, training and validation.
+    pub demos: Vec<Demo>,
+}
+
+/// Maps times to phase in [0, 1] (first time to 0, last to 1).
+pub fn phase_of(times: &[f64]) -> Result<Vec<f64>> {
+    let (Some(&first), Some(&last)) = (times.first(), times.last()) else {
+        return Err(Error::Dataset("a demo has no rows".into()));
+    };
+    let span = last - first;
+    if !(span > 0.0 && span.is_finite()) {
+        return Err(Error::Dataset(format!(
+            "time does not increase (from {first} to {last})"
+        )));
+    }
+    Ok(times.iter().map(|t| (t - first) / span).collect())
+}
+
+impl Dataset {
+    /// Number of value dimensions.
+    pub fn d_y(&self) -> usize {
+        self.value_names.len()
+    }
+
+    /// Number of task parameters.
+    pub fn d_tp(&self) -> usize {
+        self.tp_names.len()
+    }
+
+    /// Demos trained on.
+    pub fn training(&self) -> impl Iterator<Item = &Demo> {
+        self.demos.iter().filter(|d| !d.validation)
+    }
+
+    /// Validation ("interpolated") demos.
+    pub fn validation(&self) -> impl Iterator<Item = &Demo> {
+        self.demos.iter().filter(|d| d.validation)
+    }
+
+    /// Checks that every demo has the dataset's dimensions, finite values
+    /// and at least two rows, and that there is something to train on.
+    pub fn check(&self) -> Result<()> {
+        if self.d_y() == 0 {
+            return Err(Error::Dataset("no value dimension".into()));
+        }
+        if self.training().next().is_none() {
+            return Err(Error::Dataset("no training demo".into()));
+        }
+        for d in &self.demos {
+            let fail = |reason: String| Err(Error::Dataset(format!("demo `{}`: {reason}", d.name)));
+            if d.len() < 2 {
+                return fail(format!("{} rows; at least 2 are needed", d.len()));
+            }
+            if d.values.len() != d.len() * self.d_y() {
+                return fail(format!(
+                    "{} values for {} rows of {} dimensions",
+                    d.values.len(),
+                    d.len(),
+                    self.d_y()
+                ));
+            }
+            if d.tp.len() != self.d_tp() {
+                return fail(format!(
+                    "{} task parameters, the dataset has {}",
+                    d.tp.len(),
+                    self.d_tp()
+                ));
+            }
+            if let Some(i) = d
+                .values
+                .iter()
+                .chain(&d.phase)
+                .chain(&d.tp)
+                .position(|v| !v.is_finite())
+            {
+                return fail(format!("non-finite number (entry {i})"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The skills the data names, in order of first appearance, each with
+    /// the task parameters of its first demo.
+    pub fn skills(&self) -> Vec<Skill> {
+        let mut out: Vec<Skill> = Vec::new();
+        for d in &self.demos {
+            if let Some(name) = &d.skill {
+                if !out.iter().any(|s| &s.name == name) {
+                    out.push(Skill {
+                        name: name.clone(),
+                        tp: d.tp.clone(),
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// Names and skills for a model trained on this dataset.
+    pub fn model_info(&self) -> ModelInfo {
+        ModelInfo {
+            value_names: self.value_names.clone(),
+            tp_names: self.tp_names.clone(),
+            skills: self.skills(),
+        }
+    }
+
+    /// Per-dimension mean and standard deviation over the training demos.
+    pub fn fit_normaliser(&self) -> Normaliser {
+        Normaliser::fit(
+            self.d_y(),
+            self.training()
+                .flat_map(|d| (0..d.len()).map(move |i| d.row(i))),
+        )
+    }
+}
