@@ -1,0 +1,52 @@
+//! The one place where errors become text and exit codes.
+
+use std::fmt::Display;
+
+/// An error that ends the command: one line on stderr and an exit code.
+#[derive(Debug)]
+pub(crate) struct CliError {
+    /// 2 for bad input (files, arguments), 1 for a failure while running.
+    pub(crate) code: u8,
+    pub(crate) message: String,
+}
+
+impl CliError {
+    /// Bad input: exit code 2.
+    pub(crate) fn input(message: impl Display) -> Self {
+        CliError {
+            code: 2,
+            message: message.to_string(),
+        }
+    }
+
+    /// A failure while running (training diverged, an unsafe trajectory, ...): exit code 1.
+    pub(crate) fn failure(message: impl Display) -> Self {
+        CliError {
+            code: 1,
+            message: message.to_string(),
+        }
+    }
+}
+
+impl From<cnmp_core::Error> for CliError {
+    fn from(e: cnmp_core::Error) -> Self {
+        CliError::input(e)
+    }
+}
+
+impl From<cnmp_train::Error> for CliError {
+    fn from(e: cnmp_train::Error) -> Self {
+        match e {
+            cnmp_train::Error::Diverged { .. } => CliError::failure(e),
+            e => CliError::input(e),
+        }
+    }
+}
+
+/// Result of a subcommand.
+pub(crate) type CliResult<T = ()> = Result<T, CliError>;
+
+/// Maps an I/O error on `path` to an input error naming the file.
+pub(crate) fn io_err(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> CliError + '_ {
+    move |e| CliError::input(format!("{}: {e}", path.display()))
+}

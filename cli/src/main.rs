@@ -1,0 +1,45 @@
+//! `cnmp`: the command line of the CNMP toolkit.
+//!
+//! Each subcommand lives in its own module with a clap `Args` struct and a
+//! `run(Args) -> CliResult` function; `main` only dispatches and turns
+//! errors into one line on stderr and an exit code (2: bad input, 1: a
+//! failure while running).
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[allow(dead_code)]
+mod error;
+#[allow(dead_code)] // used by the figure-writing subcommands as they land
+mod plot;
+mod predict;
+mod util;
+
+/// Robot skill synthesis with Conditional Neural Movement Primitives.
+#[derive(Parser, Debug)]
+#[command(name = "cnmp", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Predict a trajectory from observations with a trained model.
+    Predict(predict::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Predict(a) => predict::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", e.message);
+            ExitCode::from(e.code)
+        }
+    }
+}

@@ -1,0 +1,119 @@
+//! `cnmp predict`: a trajectory from observations.
+
+use std::path::PathBuf;
+
+use cnmp_core::{Batch, Cnmp, Predictor};
+
+use crate::error::{CliError, CliResult};
+use crate::util::{num, parse_f64_list, Table};
+
+/// Predict a trajectory conditioned on observations.
+#[derive(clap::Args, Debug)]
+pub(crate) struct Args {
+    /// Model file written by `cnmp train`.
+    #[arg(long)]
+    model: PathBuf,
+    /// Observations `t,v1,v2,...;t,v1,...`: phase in [0,1], then one value
+    /// per output dimension in the data's units.
+    #[arg(long)]
+    obs: String,
+    /// Task parameters `a,b,...` for the whole prediction (where the
+    /// model's variant takes them).
+    #[arg(long, default_value = "")]
+    tp: String,
+    /// Number of evenly spaced phases to predict, from 0 to 1.
+    #[arg(long, default_value_t = 200)]
+    steps: usize,
+    /// Output CSV: `t`, then `<dim>_mean`, `<dim>_std` per dimension.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Parses `t,v1,...;t,v1,...` into (t, values) pairs for a model with `d_y` values.
+pub(crate) fn parse_obs(s: &str, d_y: usize) -> CliResult<Vec<(f64, Vec<f64>)>> {
+    s.split(';')
+        .filter(|p| !p.trim().is_empty())
+        .enumerate()
+        .map(|(i, part)| {
+            let v = parse_f64_list(part, &format!("--obs observation {}", i + 1))?;
+            if v.len() != d_y + 1 {
+                return Err(CliError::input(format!(
+                    "--obs observation {}: {} numbers, expected {} (t and {d_y} values)",
+                    i + 1,
+                    v.len(),
+                    d_y + 1
+                )));
+            }
+            if !(0.0..=1.0).contains(&v[0]) {
+                return Err(CliError::input(format!(
+                    "--obs observation {}: phase t={} is outside [0, 1]",
+                    i + 1,
+                    v[0]
+                )));
+            }
+            Ok((v[0], v[1..].to_vec()))
+        })
+        .collect()
+}
+
+/// Evenly spaced phases from 0 to 1.
+pub(crate) fn phases(steps: usize) -> CliResult<Vec<f64>> {
+    if steps < 2 {
+        return Err(CliError::input("--steps must be at least 2"));
+    }
+    Ok((0..steps).map(|i| i as f64 / (steps - 1) as f64).collect())
+}
+
+/// Checks a task-parameter vector against the model.
+pub(crate) fn check_tp(model: &Cnmp, tp: &[f64], flag: &str) -> CliResult {
+    let d = model.config().d_tp;
+    if tp.len() != d {
+        let names = model.info().tp_names.join(", ");
+        return Err(CliError::input(format!(
+            "{flag}: {} task parameters given, the model has {d} ({names})",
+            tp.len()
+        )));
+    }
+    Ok(())
+}
+
+/// Header `t, <dim>_mean, <dim>_std ...`.
+pub(crate) fn value_header(model: &Cnmp) -> Vec<String> {
+    model
+        .info()
+        .value_names
+        .iter()
+        .flat_map(|n| [format!("{n}_mean"), format!("{n}_std")])
+        .collect()
+}
+
+pub(crate) fn run(a: Args) -> CliResult {
+    let model = Cnmp::load(&a.model)?;
+    let d_y = model.config().d_y;
+    let obs = parse_obs(&a.obs, d_y)?;
+    if obs.is_empty() {
+        return Err(CliError::input("--obs: at least one observation is needed"));
+    }
+    let tp = parse_f64_list(&a.tp, "--tp")?;
+    check_tp(&model, &tp, "--tp")?;
+    let ts = phases(a.steps)?;
+    let mut batch = Batch::new(tp.len(), d_y);
+    batch.begin_set();
+    for (t, y) in &obs {
+        batch.observe(*t, &tp, y)?;
+    }
+    for &t in &ts {
+        batch.query(t, &tp)?;
+    }
+    let pred = model.predict(&batch)?;
+    let mut table = Table::new([vec!["t".to_string()], value_header(&model)].concat());
+    for (i, &t) in ts.iter().enumerate() {
+        let mut row = vec![num(t)];
+        for k in 0..d_y {
+            row.push(num(pred.mean(i)[k]));
+            row.push(num(pred.std(i)[k]));
+        }
+        table.push(row);
+    }
+    table.write(&a.out)
+}
