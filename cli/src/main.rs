@@ -11,9 +11,11 @@ use clap::{Parser, Subcommand};
 
 #[allow(dead_code)]
 mod error;
+mod eval;
 #[allow(dead_code)] // used by the figure-writing subcommands as they land
 mod plot;
 mod predict;
+mod train;
 mod util;
 
 /// Robot skill synthesis with Conditional Neural Movement Primitives.
@@ -26,14 +28,20 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Train a model on a built-in dataset or a folder of CSV demos.
+    Train(train::Args),
     /// Predict a trajectory from observations with a trained model.
     Predict(predict::Args),
+    /// Evaluate a model: the thesis table of MSE, MAE and RMSE.
+    Eval(eval::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Train(a) => train::run(a),
         Command::Predict(a) => predict::run(a),
+        Command::Eval(a) => eval::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -68,15 +68,3 @@ impl Table {
 pub(crate) fn num(v: f64) -> String {
     format!("{v}")
 }
-
-/// Formats a task-parameter vector as the data writes it: `1` or `[1,0,0]`.
-pub(crate) fn tp_label(tp: &[f64]) -> String {
-    if tp.len() == 1 {
-        num(tp[0])
-    } else {
-        format!(
-            "[{}]",
-            tp.iter().map(|v| num(*v)).collect::<Vec<_>>().join(",")
-        )
-    }
-}

@@ -1,0 +1,218 @@
+//! `cnmp train`: fit a model to a built-in set or a folder of demos.
+
+use std::path::{Path, PathBuf};
+
+use cnmp_core::Variant;
+use cnmp_train::{Dataset, LrSchedule, Progress, TrainConfig};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+
+use crate::error::{CliError, CliResult};
+
+/// Where the training data comes from.
+#[derive(clap::Args, Debug, Clone)]
+#[group(required = true, multiple = false)]
+pub(crate) struct DataArgs {
+    /// A built-in dataset: updown, three-skills.
+    #[arg(long)]
+    pub(crate) dataset: Option<String>,
+    /// A folder of CSV demos (one per file), optionally with a dataset.toml.
+    #[arg(long)]
+    pub(crate) data: Option<PathBuf>,
+}
+
+/// Manifest and data source together.
+#[derive(clap::Args, Debug, Clone)]
+pub(crate) struct DataSource {
+    #[command(flatten)]
+    pub(crate) source: DataArgs,
+    /// A manifest to use instead of DIR/dataset.toml (with --data).
+    #[arg(long, requires = "data")]
+    pub(crate) manifest: Option<PathBuf>,
+}
+
+impl DataSource {
+    pub(crate) fn load(&self) -> CliResult<Dataset> {
+        match (&self.source.dataset, &self.source.data) {
+            (Some(name), _) => Ok(Dataset::builtin(name)?),
+            (None, Some(dir)) => Ok(Dataset::from_dir(dir, self.manifest.as_deref())?),
+            (None, None) => Err(CliError::input("give --dataset NAME or --data DIR")),
+        }
+    }
+}
+
+/// Train a CNMP model.
+#[derive(clap::Args, Debug)]
+pub(crate) struct Args {
+    #[command(flatten)]
+    data: DataSource,
+    /// Task-parameter placement: both, condition-only or query-only.
+    #[arg(long, default_value = "both")]
+    variant: String,
+    /// Largest number of optimisation steps.
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Largest training time in seconds.
+    #[arg(long)]
+    time_budget: Option<f64>,
+    /// Seed of initialisation and sampling.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Use the thesis's training settings (1 task, 1 target, constant lr 1e-4, no normalisation).
+    #[arg(long)]
+    thesis: bool,
+    /// Tasks per step.
+    #[arg(long)]
+    batch: Option<usize>,
+    /// Target points per task.
+    #[arg(long)]
+    targets: Option<usize>,
+    /// Base learning rate.
+    #[arg(long)]
+    lr: Option<f64>,
+    /// Learning-rate schedule: `constant` or `cosine[:FINAL]` (decay to FINAL x lr).
+    #[arg(long)]
+    schedule: Option<String>,
+    /// Stop after this many validations without improvement.
+    #[arg(long)]
+    patience: Option<u32>,
+    /// Checkpoint file (default: OUT.ckpt), written atomically while training.
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
+    /// Resume from a checkpoint.
+    #[arg(long)]
+    resume: Option<PathBuf>,
+    /// Model file to write (atomically).
+    #[arg(long)]
+    out: PathBuf,
+    /// Print a JSON summary as the last stdout line.
+    #[arg(long)]
+    json: bool,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// The settings `cnmp train` uses by default.
+pub(crate) fn default_config() -> TrainConfig {
+    TrainConfig::default()
+}
+
+pub(crate) fn run(a: Args) -> CliResult {
+    let dataset = a.data.load()?;
+    let variant: Variant = a.variant.parse()?;
+    let mut config = if a.thesis {
+        TrainConfig::thesis()
+    } else {
+        default_config()
+    };
+    config.net.variant = variant;
+    config.seed = a.seed;
+    if let Some(s) = a.steps {
+        config.steps = s;
+    }
+    config.time_budget = a.time_budget;
+    if let Some(b) = a.batch {
+        config.batch_size = b;
+    }
+    if let Some(t) = a.targets {
+        config.targets = t;
+    }
+    if let Some(lr) = a.lr {
+        config.adam.lr = lr;
+    }
+    if let Some(s) = &a.schedule {
+        config.lr_schedule = parse_schedule(s)?;
+    }
+    if a.patience.is_some() {
+        config.patience = a.patience;
+    }
+    config.checkpoint = Some(a.checkpoint.clone().unwrap_or_else(|| ckpt_path(&a.out)));
+    let report = train_with_progress(&dataset, &config, a.resume.as_deref(), a.quiet)?;
+    report.model.save(&a.out)?;
+    let summary = json!({
+        "steps": report.steps,
+        "seconds": report.seconds,
+        "steps_per_s": report.steps_per_s,
+        "best_valid_mse": report.best_valid_mse,
+        "best_step": report.best_step,
+        "stop": report.stop,
+        "variant": variant.name(),
+        "model": a.out.display().to_string(),
+        "eval": crate::eval::report_json(&report.report),
+    });
+    if a.json {
+        println!("{summary}");
+    } else {
+        println!(
+            "trained {} steps in {:.1} s ({:.0} steps/s), best validation MSE {:.3e} at step {}; wrote {}",
+            report.steps,
+            report.seconds,
+            report.steps_per_s,
+            report.best_valid_mse,
+            report.best_step,
+            a.out.display()
+        );
+        crate::eval::print_table(&report.report);
+    }
+    Ok(())
+}
+
+fn parse_schedule(s: &str) -> CliResult<LrSchedule> {
+    match s.split_once(':') {
+        None if s == "constant" => Ok(LrSchedule::Constant),
+        None if s == "cosine" => Ok(LrSchedule::Cosine {
+            final_fraction: 0.01,
+        }),
+        Some(("cosine", f)) => {
+            let final_fraction: f64 = f
+                .parse()
+                .map_err(|_| CliError::input(format!("--schedule: `{f}` is not a number")))?;
+            Ok(LrSchedule::Cosine { final_fraction })
+        }
+        _ => Err(CliError::input(format!(
+            "--schedule: `{s}` is not constant or cosine[:FINAL]"
+        ))),
+    }
+}
+
+fn ckpt_path(out: &Path) -> PathBuf {
+    let mut s = out.as_os_str().to_owned();
+    s.push(".ckpt");
+    PathBuf::from(s)
+}
+
+/// Trains with a progress bar on stderr (hidden when `quiet` or not a terminal).
+pub(crate) fn train_with_progress(
+    dataset: &Dataset,
+    config: &TrainConfig,
+    resume: Option<&Path>,
+    quiet: bool,
+) -> CliResult<cnmp_train::TrainReport> {
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(1000)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {percent:>3}% {msg}")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    let mut cb = |p: &Progress<'_>| {
+        bar.set_position((p.fraction * 1000.0) as u64);
+        bar.set_message(format!(
+            "step {} loss {:.3} valid {:.2e} best {:.2e}",
+            p.step,
+            p.loss,
+            p.report.selection_mse(),
+            p.best_valid_mse
+        ));
+    };
+    let r = match resume {
+        Some(path) => cnmp_train::resume(dataset, path, config, &mut cb),
+        None => cnmp_train::train(dataset, config, &mut cb),
+    };
+    bar.finish_and_clear();
+    Ok(r?)
+}

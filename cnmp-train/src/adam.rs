@@ -1,0 +1,119 @@
+//! The Adam optimiser over a flat parameter vector.
+
+use serde::{Deserialize, Serialize};
+
+/// Adam settings (PyTorch defaults except the learning rate, thesis 1e-4).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AdamConfig {
+    /// Learning rate.
+    pub lr: f64,
+    /// First-moment decay.
+    pub beta1: f64,
+    /// Second-moment decay.
+    pub beta2: f64,
+    /// Added to the denominator.
+    pub eps: f64,
+}
+
+impl Default for AdamConfig {
+    fn default() -> Self {
+        AdamConfig {
+            lr: 1e-4,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+        }
+    }
+}
+
+/// Adam state: moment estimates and step count.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Adam {
+    /// Settings.
+    pub config: AdamConfig,
+    /// First moments.
+    pub m: Vec<f64>,
+    /// Second moments.
+    pub v: Vec<f64>,
+    /// Steps taken.
+    pub t: u64,
+}
+
+impl Adam {
+    /// Fresh state for `n` parameters.
+    pub fn new(config: AdamConfig, n: usize) -> Self {
+        Adam {
+            config,
+            m: vec![0.0; n],
+            v: vec![0.0; n],
+            t: 0,
+        }
+    }
+
+    /// One update of `params` with `grad`, at learning rate `lr`.
+    pub fn step(&mut self, params: &mut [f64], grad: &[f64], lr: f64) {
+        debug_assert_eq!(params.len(), grad.len());
+        self.t += 1;
+        let AdamConfig {
+            beta1, beta2, eps, ..
+        } = self.config;
+        let t = self.t as i32;
+        let bc1 = 1.0 - beta1.powi(t);
+        let bc2 = 1.0 - beta2.powi(t);
+        let step = lr / bc1;
+        let inv_sqrt_bc2 = 1.0 / bc2.sqrt();
+        let (b1c, b2c) = (1.0 - beta1, 1.0 - beta2);
+        for (((p, &g), m), v) in params
+            .iter_mut()
+            .zip(grad)
+            .zip(&mut self.m)
+            .zip(&mut self.v)
+        {
+            *m = beta1 * *m + b1c * g;
+            *v = beta2 * *v + b2c * g * g;
+            *p -= step * *m / (v.sqrt() * inv_sqrt_bc2 + eps);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn first_step_moves_each_parameter_by_lr() {
+        // With bias correction, Adam's first step is lr * sign(g).
+        let mut a = Adam::new(
+            AdamConfig {
+                lr: 0.1,
+                ..Default::default()
+            },
+            3,
+        );
+        let mut p = vec![1.0, 2.0, 3.0];
+        a.step(&mut p, &[0.5, -2.0, 1e-3], 0.1);
+        for (x, e) in p.iter().zip([0.9, 2.1, 2.9]) {
+            assert!((x - e).abs() < 1e-4, "{x} vs {e}");
+        }
+    }
+
+    #[test]
+    fn minimises_a_quadratic() {
+        let mut a = Adam::new(
+            AdamConfig {
+                lr: 0.05,
+                ..Default::default()
+            },
+            2,
+        );
+        let mut p = vec![3.0, -4.0];
+        for _ in 0..2000 {
+            let g = [2.0 * (p[0] - 1.0), 2.0 * (p[1] + 0.5)];
+            a.step(&mut p, &g, 0.05);
+        }
+        assert!(
+            (p[0] - 1.0).abs() < 1e-3 && (p[1] + 0.5).abs() < 1e-3,
+            "{p:?}"
+        );
+    }
+}

@@ -1,0 +1,153 @@
+//! Validation as the thesis does it: condition on the first point of each
+//! trajectory, predict all its points, and compare the predicted mean.
+
+use cnmp_core::{Batch, Cnmp, Predictor};
+use serde::Serialize;
+
+use crate::dataset::{Dataset, Demo};
+use crate::error::Result;
+
+/// Error measures of predicted means against demonstrations, in data units.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Default)]
+pub struct Metrics {
+    /// Mean squared error.
+    pub mse: f64,
+    /// Mean absolute error.
+    pub mae: f64,
+    /// Root of the mean squared error.
+    pub rmse: f64,
+}
+
+/// Metrics of the demos sharing one task-parameter vector.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GroupMetrics {
+    /// The task parameters as the data writes them (`1` or `[1,0,0]`).
+    pub tp: String,
+    /// Number of demos in the group.
+    pub demos: usize,
+    /// Their metrics (per-demo values averaged over the group's demos).
+    pub metrics: Metrics,
+}
+
+/// The thesis table: metrics by task parameter for the training
+/// ("demonstrated") and validation ("interpolated") demos.
+#[derive(Clone, Debug, PartialEq, Serialize, Default)]
+pub struct EvalReport {
+    /// Training demos, by task parameter.
+    pub demonstrated: Vec<GroupMetrics>,
+    /// Validation demos, by task parameter.
+    pub interpolated: Vec<GroupMetrics>,
+}
+
+impl EvalReport {
+    /// Mean MSE over the validation groups, or over the training groups
+    /// when there is no validation demo.
+    pub fn selection_mse(&self) -> f64 {
+        let groups = if self.interpolated.is_empty() {
+            &self.demonstrated
+        } else {
+            &self.interpolated
+        };
+        groups.iter().map(|g| g.metrics.mse).sum::<f64>() / groups.len().max(1) as f64
+    }
+
+    /// Mean MSE over every group of both kinds.
+    pub fn mean_mse(&self) -> f64 {
+        let all: Vec<f64> = self
+            .demonstrated
+            .iter()
+            .chain(&self.interpolated)
+            .map(|g| g.metrics.mse)
+            .collect();
+        all.iter().sum::<f64>() / all.len().max(1) as f64
+    }
+}
+
+/// Formats task parameters as the data writes them: `1` or `[1,0,0]`.
+pub fn tp_label(tp: &[f64]) -> String {
+    match tp {
+        [] => "-".to_string(),
+        [x] => format!("{x}"),
+        xs => format!(
+            "[{}]",
+            xs.iter()
+                .map(|x| format!("{x}"))
+                .collect::<Vec<_>>()
+                .join(",")
+        ),
+    }
+}
+
+/// Per-demo metrics: condition on the first point, predict every point.
+pub fn demo_metrics<'a>(
+    model: &Cnmp,
+    demos: impl IntoIterator<Item = &'a Demo>,
+) -> Result<Vec<Metrics>> {
+    let demos: Vec<&Demo> = demos.into_iter().collect();
+    let c = model.config();
+    let mut batch = Batch::new(c.d_tp, c.d_y);
+    for d in &demos {
+        batch.begin_set();
+        batch.observe(d.phase[0], &d.tp, d.row(0))?;
+        for &t in &d.phase {
+            batch.query(t, &d.tp)?;
+        }
+    }
+    let pred = model.predict(&batch)?;
+    Ok(demos
+        .iter()
+        .enumerate()
+        .map(|(s, d)| {
+            let (mut sq, mut ab) = (0.0, 0.0);
+            for (i, q) in pred.set_range(s).enumerate() {
+                for (p, y) in pred.mean(q).iter().zip(d.row(i)) {
+                    sq += (p - y) * (p - y);
+                    ab += (p - y).abs();
+                }
+            }
+            let n = (d.len() * c.d_y) as f64;
+            Metrics {
+                mse: sq / n,
+                mae: ab / n,
+                rmse: (sq / n).sqrt(),
+            }
+        })
+        .collect())
+}
+
+fn grouped<'a>(model: &Cnmp, demos: Vec<&'a Demo>) -> Result<Vec<GroupMetrics>> {
+    let per_demo = demo_metrics(model, demos.iter().copied())?;
+    let mut groups: Vec<(String, Vec<Metrics>)> = Vec::new();
+    for (d, m) in demos.iter().zip(per_demo) {
+        let label = tp_label(&d.tp);
+        match groups.iter_mut().find(|(l, _)| *l == label) {
+            Some((_, v)) => v.push(m),
+            None => groups.push((label, vec![m])),
+        }
+    }
+    Ok(groups
+        .into_iter()
+        .map(|(tp, ms)| {
+            let n = ms.len() as f64;
+            let mse = ms.iter().map(|m| m.mse).sum::<f64>() / n;
+            let mae = ms.iter().map(|m| m.mae).sum::<f64>() / n;
+            GroupMetrics {
+                tp,
+                demos: ms.len(),
+                metrics: Metrics {
+                    mse,
+                    mae,
+                    rmse: mse.sqrt(),
+                },
+            }
+        })
+        .collect())
+}
+
+/// The thesis table for `model` on `dataset`.
+pub fn evaluate(model: &Cnmp, dataset: &Dataset) -> Result<EvalReport> {
+    Ok(EvalReport {
+        demonstrated: grouped(model, dataset.training().collect())?,
+        interpolated: grouped(model, dataset.validation().collect())?,
+    })
+}

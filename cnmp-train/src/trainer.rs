@@ -1,0 +1,514 @@
+//! The training loop: sampling, Adam, validation, early stopping and
+//! checkpoints.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use cnmp_core::{Batch, Cnmp, CnmpConfig, Container, Variant, Workspace};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::adam::{Adam, AdamConfig};
+use crate::dataset::Dataset;
+use crate::error::{Error, Result};
+use crate::eval::{evaluate, EvalReport};
+
+/// How the learning rate changes over training.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LrSchedule {
+    /// The base rate throughout (the thesis).
+    Constant,
+    /// Cosine decay from the base rate to `final_fraction` of it, over the
+    /// step count or the time budget, whichever ends first.
+    Cosine {
+        /// Rate at the end, as a fraction of the base rate.
+        final_fraction: f64,
+    },
+}
+
+/// Training settings. `Default` gives this toolkit's measured defaults;
+/// [`TrainConfig::thesis`] the thesis's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainConfig {
+    /// Network settings; `d_tp` and `d_y` are taken from the data.
+    pub net: CnmpConfig,
+    /// Largest number of optimisation steps.
+    pub steps: u64,
+    /// Largest training time in seconds, if any.
+    pub time_budget: Option<f64>,
+    /// Seed of the initialisation and of the sampling.
+    pub seed: u64,
+    /// Optimiser settings (the base learning rate is `adam.lr`).
+    pub adam: AdamConfig,
+    /// Learning-rate schedule.
+    pub lr_schedule: LrSchedule,
+    /// Tasks (condition sets) per step.
+    pub batch_size: usize,
+    /// Each task takes n ~ U{1..obs_max} observations.
+    pub obs_max: usize,
+    /// Target points per task.
+    pub targets: usize,
+    /// Normalise each value dimension to zero mean and unit variance.
+    pub normalise: bool,
+    /// Validate every this many steps.
+    pub validate_every: u64,
+    /// Stop after this many validations without improvement (None: never).
+    pub patience: Option<u32>,
+    /// Where to write checkpoints (atomically), if anywhere.
+    pub checkpoint: Option<PathBuf>,
+    /// Seconds between checkpoints.
+    pub checkpoint_every: f64,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            net: CnmpConfig::default(),
+            steps: 1_000_000,
+            time_budget: None,
+            seed: 0,
+            adam: AdamConfig::default(),
+            lr_schedule: LrSchedule::Constant,
+            batch_size: 1,
+            obs_max: 5,
+            targets: 1,
+            normalise: false,
+            validate_every: 5000,
+            patience: None,
+            checkpoint: None,
+            checkpoint_every: 30.0,
+        }
+    }
+}
+
+impl TrainConfig {
+    /// The thesis's settings: one task of up to 5 observations and one
+    /// target per step, Adam at 1e-4, 1e6 steps, no normalisation.
+    pub fn thesis() -> Self {
+        TrainConfig {
+            steps: 1_000_000,
+            adam: AdamConfig::default(),
+            lr_schedule: LrSchedule::Constant,
+            batch_size: 1,
+            obs_max: 5,
+            targets: 1,
+            normalise: false,
+            ..Default::default()
+        }
+    }
+
+    /// Sets the variant.
+    pub fn with_variant(mut self, v: Variant) -> Self {
+        self.net.variant = v;
+        self
+    }
+
+    fn validate(&self) -> Result<()> {
+        let bad = |name, reason: &str| {
+            Err(Error::InvalidSetting {
+                name,
+                reason: reason.into(),
+            })
+        };
+        if self.batch_size == 0 {
+            return bad("batch_size", "must be at least 1");
+        }
+        if self.obs_max == 0 {
+            return bad("obs_max", "must be at least 1");
+        }
+        if self.targets == 0 {
+            return bad("targets", "must be at least 1");
+        }
+        if !(self.adam.lr > 0.0 && self.adam.lr.is_finite()) {
+            return bad("lr", "must be positive and finite");
+        }
+        if let Some(b) = self.time_budget {
+            if !(b > 0.0 && b.is_finite()) {
+                return bad("time_budget", "must be positive seconds");
+            }
+        }
+        if self.validate_every == 0 {
+            return bad("validate_every", "must be at least 1");
+        }
+        if let LrSchedule::Cosine { final_fraction } = self.lr_schedule {
+            if !(0.0..=1.0).contains(&final_fraction) {
+                return bad("lr_schedule", "final fraction must be in [0, 1]");
+            }
+        }
+        Ok(())
+    }
+
+    fn lr_at(&self, progress: f64) -> f64 {
+        match self.lr_schedule {
+            LrSchedule::Constant => self.adam.lr,
+            LrSchedule::Cosine { final_fraction } => {
+                let c = 0.5 * (1.0 + (std::f64::consts::PI * progress.clamp(0.0, 1.0)).cos());
+                self.adam.lr * (final_fraction + (1.0 - final_fraction) * c)
+            }
+        }
+    }
+}
+
+/// What the progress callback sees at each validation.
+#[derive(Clone, Debug)]
+pub struct Progress<'a> {
+    /// Steps done.
+    pub step: u64,
+    /// Step limit.
+    pub steps: u64,
+    /// Seconds since the start (of this run).
+    pub seconds: f64,
+    /// Fraction of the step count or time budget used, whichever is larger.
+    pub fraction: f64,
+    /// Mean training loss since the previous validation.
+    pub loss: f64,
+    /// The validation just done.
+    pub report: &'a EvalReport,
+    /// Best selection MSE so far.
+    pub best_valid_mse: f64,
+}
+
+/// Why training stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopReason {
+    /// The step count was reached.
+    Steps,
+    /// The time budget was used up.
+    TimeBudget,
+    /// Validation stopped improving for `patience` validations.
+    EarlyStop,
+}
+
+/// The outcome of training.
+#[derive(Clone, Debug)]
+pub struct TrainReport {
+    /// The model with the best validation error seen.
+    pub model: Cnmp,
+    /// Steps done (including resumed ones).
+    pub steps: u64,
+    /// Seconds of this run.
+    pub seconds: f64,
+    /// Steps per second of this run.
+    pub steps_per_s: f64,
+    /// Best selection MSE (validation demos, or training demos without any).
+    pub best_valid_mse: f64,
+    /// Step of the best model.
+    pub best_step: u64,
+    /// Why training stopped.
+    pub stop: StopReason,
+    /// The evaluation of the returned model.
+    pub report: EvalReport,
+}
+
+#[derive(Serialize, Deserialize)]
+struct TrainState {
+    step: u64,
+    adam_t: u64,
+    seed: u64,
+    word_pos: String,
+    best_valid_mse: f64,
+    best_step: u64,
+    config: TrainConfig,
+}
+
+/// Draws training batches: each task is a random training demo with
+/// n ~ U{1..obs_max} observation points and `targets` other points.
+#[derive(Debug)]
+pub struct Sampler<'a> {
+    dataset: &'a Dataset,
+    demos: Vec<usize>,
+    perm: Vec<usize>,
+    batch_size: usize,
+    obs_max: usize,
+    targets: usize,
+}
+
+impl<'a> Sampler<'a> {
+    /// A sampler over the training demos of `dataset`.
+    pub fn new(dataset: &'a Dataset, batch_size: usize, obs_max: usize, targets: usize) -> Self {
+        let demos: Vec<usize> = dataset
+            .demos
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| !d.validation)
+            .map(|(i, _)| i)
+            .collect();
+        Sampler {
+            dataset,
+            demos,
+            perm: Vec::new(),
+            batch_size,
+            obs_max,
+            targets,
+        }
+    }
+
+    /// Fills `batch` with a fresh sample.
+    pub fn sample(&mut self, rng: &mut impl Rng, batch: &mut Batch) -> Result<()> {
+        batch.clear();
+        for _ in 0..self.batch_size {
+            let demo = &self.dataset.demos[self.demos[rng.random_range(0..self.demos.len())]];
+            let len = demo.len();
+            let n = rng.random_range(1..=self.obs_max.min(len - 1));
+            let m = self.targets.min(len - n);
+            if self.perm.len() != len {
+                self.perm = (0..len).collect();
+            }
+            // Partial Fisher-Yates: the first n + m entries are a uniform sample.
+            for i in 0..n + m {
+                let j = rng.random_range(i..len);
+                self.perm.swap(i, j);
+            }
+            batch.begin_set();
+            for &i in &self.perm[..n] {
+                batch.observe(demo.phase[i], &demo.tp, demo.row(i))?;
+            }
+            for &i in &self.perm[n..n + m] {
+                batch.target(demo.phase[i], &demo.tp, demo.row(i))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Trains a CNMP on `dataset`, calling `progress` after each validation.
+pub fn train(
+    dataset: &Dataset,
+    config: &TrainConfig,
+    progress: &mut dyn FnMut(&Progress<'_>),
+) -> Result<TrainReport> {
+    run(dataset, config, None, progress)
+}
+
+/// Resumes training from a checkpoint written by an earlier run with the
+/// same dataset dimensions; the checkpoint's settings are used except the
+/// step count, time budget and checkpoint path of `config`.
+pub fn resume(
+    dataset: &Dataset,
+    checkpoint: &Path,
+    config: &TrainConfig,
+    progress: &mut dyn FnMut(&Progress<'_>),
+) -> Result<TrainReport> {
+    run(dataset, config, Some(checkpoint), progress)
+}
+
+fn run(
+    dataset: &Dataset,
+    config: &TrainConfig,
+    resume_from: Option<&Path>,
+    progress: &mut dyn FnMut(&Progress<'_>),
+) -> Result<TrainReport> {
+    dataset.check()?;
+    config.validate()?;
+    let start = Instant::now();
+    let mut config = config.clone();
+    config.net.d_tp = dataset.d_tp();
+    config.net.d_y = dataset.d_y();
+
+    let (mut model, mut adam, mut rng, mut step, mut best_mse, mut best_step) = match resume_from {
+        None => {
+            let norm = if config.normalise {
+                dataset.fit_normaliser()
+            } else {
+                cnmp_core::Normaliser::identity(dataset.d_y())
+            };
+            let model = Cnmp::new(config.net.clone(), config.seed)?
+                .with_info(dataset.model_info())?
+                .with_normaliser(norm)?;
+            let n = model.n_params();
+            let rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed_cafe);
+            (
+                model,
+                Adam::new(config.adam, n),
+                rng,
+                0u64,
+                f64::INFINITY,
+                0u64,
+            )
+        }
+        Some(path) => {
+            let (model, adam, rng, state) = read_checkpoint(path, dataset)?;
+            let TrainState {
+                step,
+                best_valid_mse,
+                best_step,
+                config: saved,
+                ..
+            } = state;
+            config = TrainConfig {
+                steps: config.steps,
+                time_budget: config.time_budget,
+                checkpoint: config.checkpoint.clone(),
+                ..saved
+            };
+            (model, adam, rng, step, best_valid_mse, best_step)
+        }
+    };
+    let mut best = model.clone();
+    let mut sampler = Sampler::new(dataset, config.batch_size, config.obs_max, config.targets);
+    let mut batch = Batch::new(dataset.d_tp(), dataset.d_y());
+    let mut ws = Workspace::default();
+    let mut grad = vec![0.0; model.n_params()];
+    let mut last_ckpt = Instant::now();
+    let mut have_ckpt = false;
+    let mut stale = 0u32;
+    let mut loss_sum = 0.0;
+    let mut loss_n = 0u64;
+    let first_step = step;
+    let stop;
+    loop {
+        let elapsed = start.elapsed().as_secs_f64();
+        let fraction = (step as f64 / config.steps.max(1) as f64)
+            .max(config.time_budget.map_or(0.0, |b| elapsed / b));
+        let done_steps = step >= config.steps;
+        let done_time = config.time_budget.is_some_and(|b| elapsed >= b);
+        let validate_now = step.is_multiple_of(config.validate_every) || done_steps || done_time;
+        if validate_now && (step > first_step || resume_from.is_none()) {
+            let report = evaluate(&model, dataset)?;
+            let mse = report.selection_mse();
+            if mse < best_mse || step == 0 {
+                best_mse = mse;
+                best_step = step;
+                best.clone_from(&model);
+                stale = 0;
+            } else {
+                stale += 1;
+            }
+            let loss = if loss_n > 0 {
+                loss_sum / loss_n as f64
+            } else {
+                f64::NAN
+            };
+            loss_sum = 0.0;
+            loss_n = 0;
+            progress(&Progress {
+                step,
+                steps: config.steps,
+                seconds: elapsed,
+                fraction: fraction.min(1.0),
+                loss,
+                report: &report,
+                best_valid_mse: best_mse,
+            });
+            if let Some(path) = &config.checkpoint {
+                if last_ckpt.elapsed().as_secs_f64() >= config.checkpoint_every
+                    || done_steps
+                    || done_time
+                {
+                    let state = TrainState {
+                        step,
+                        adam_t: adam.t,
+                        seed: config.seed,
+                        word_pos: rng.get_word_pos().to_string(),
+                        best_valid_mse: best_mse,
+                        best_step,
+                        config: config.clone(),
+                    };
+                    write_checkpoint(path, &model, &adam, &state)?;
+                    last_ckpt = Instant::now();
+                    have_ckpt = true;
+                }
+            }
+            if done_steps {
+                stop = StopReason::Steps;
+                break;
+            }
+            if done_time {
+                stop = StopReason::TimeBudget;
+                break;
+            }
+            if config.patience.is_some_and(|p| stale >= p) {
+                stop = StopReason::EarlyStop;
+                break;
+            }
+        } else if done_steps || done_time {
+            stop = if done_steps {
+                StopReason::Steps
+            } else {
+                StopReason::TimeBudget
+            };
+            break;
+        }
+        sampler.sample(&mut rng, &mut batch)?;
+        let loss = model.loss_grad(&batch, &mut ws, &mut grad)?;
+        if !loss.is_finite() || grad.iter().any(|g| !g.is_finite()) {
+            return Err(Error::Diverged {
+                step: step + 1,
+                loss,
+                checkpoint: config.checkpoint.clone().filter(|_| have_ckpt),
+            });
+        }
+        loss_sum += loss;
+        loss_n += 1;
+        let lr = config.lr_at(fraction);
+        adam.step(model.params_mut(), &grad, lr);
+        step += 1;
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let report = evaluate(&best, dataset)?;
+    Ok(TrainReport {
+        model: best,
+        steps: step,
+        seconds,
+        steps_per_s: (step - first_step) as f64 / seconds.max(1e-9),
+        best_valid_mse: best_mse,
+        best_step,
+        stop,
+        report,
+    })
+}
+
+fn write_checkpoint(path: &Path, model: &Cnmp, adam: &Adam, state: &TrainState) -> Result<()> {
+    let mut c = model.to_container();
+    let n = adam.m.len();
+    c.tensors.insert("adam.m".into(), (vec![n], adam.m.clone()));
+    c.tensors.insert("adam.v".into(), (vec![n], adam.v.clone()));
+    c.metadata.insert(
+        "train_state".into(),
+        serde_json::to_string(state).expect("serialises"),
+    );
+    c.write(path)?;
+    Ok(())
+}
+
+fn read_checkpoint(path: &Path, dataset: &Dataset) -> Result<(Cnmp, Adam, ChaCha8Rng, TrainState)> {
+    let fail = |reason: String| Error::Resume {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let mut c = Container::read(path)?;
+    let state: TrainState = serde_json::from_str(
+        c.metadata
+            .get("train_state")
+            .ok_or_else(|| fail("not a training checkpoint (no train_state)".into()))?,
+    )
+    .map_err(|e| fail(format!("train_state is malformed: {e}")))?;
+    let model = Cnmp::from_container(&mut c, path)?;
+    let (d_tp, d_y) = (model.config().d_tp, model.config().d_y);
+    if d_tp != dataset.d_tp() || d_y != dataset.d_y() {
+        return Err(fail(format!(
+            "checkpoint has {d_tp} task parameters and {d_y} values, the dataset {} and {}",
+            dataset.d_tp(),
+            dataset.d_y()
+        )));
+    }
+    let n = model.n_params();
+    let m = c.take("adam.m", n, path)?;
+    let v = c.take("adam.v", n, path)?;
+    let adam = Adam {
+        config: state.config.adam,
+        m,
+        v,
+        t: state.adam_t,
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(state.seed ^ 0x5eed_cafe);
+    let pos: u128 = state
+        .word_pos
+        .parse()
+        .map_err(|_| fail("bad RNG position".into()))?;
+    rng.set_word_pos(pos);
+    Ok((model, adam, rng, state))
+}
