@@ -9,10 +9,9 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-#[allow(dead_code)]
+mod demo;
 mod error;
 mod eval;
-#[allow(dead_code)] // used by the figure-writing subcommands as they land
 mod plot;
 mod predict;
 mod train;
@@ -34,6 +33,8 @@ enum Command {
     Predict(predict::Args),
     /// Evaluate a model: the thesis table of MSE, MAE and RMSE.
     Eval(eval::Args),
+    /// The main job on built-in data: train, predict, evaluate and draw figures.
+    Demo(demo::Args),
 }
 
 fn main() -> ExitCode {
@@ -42,6 +43,7 @@ fn main() -> ExitCode {
         Command::Train(a) => train::run(a),
         Command::Predict(a) => predict::run(a),
         Command::Eval(a) => eval::run(a),
+        Command::Demo(a) => demo::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

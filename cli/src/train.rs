@@ -73,6 +73,9 @@ pub(crate) struct Args {
     /// Learning-rate schedule: `constant` or `cosine[:FINAL]` (decay to FINAL x lr).
     #[arg(long)]
     schedule: Option<String>,
+    /// Normalise each value dimension to zero mean and unit variance (`true` or `false`).
+    #[arg(long)]
+    normalise: Option<bool>,
     /// Stop after this many validations without improvement.
     #[arg(long)]
     patience: Option<u32>,
@@ -123,6 +126,9 @@ pub(crate) fn run(a: Args) -> CliResult {
     }
     if let Some(s) = &a.schedule {
         config.lr_schedule = parse_schedule(s)?;
+    }
+    if let Some(n) = a.normalise {
+        config.normalise = n;
     }
     if a.patience.is_some() {
         config.patience = a.patience;

@@ -69,12 +69,17 @@ impl Default for TrainConfig {
             steps: 1_000_000,
             time_budget: None,
             seed: 0,
-            adam: AdamConfig::default(),
-            lr_schedule: LrSchedule::Constant,
-            batch_size: 1,
+            adam: AdamConfig {
+                lr: 1e-3,
+                ..AdamConfig::default()
+            },
+            lr_schedule: LrSchedule::Cosine {
+                final_fraction: 0.01,
+            },
+            batch_size: 4,
             obs_max: 5,
-            targets: 1,
-            normalise: false,
+            targets: 16,
+            normalise: true,
             validate_every: 5000,
             patience: None,
             checkpoint: None,

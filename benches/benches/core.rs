@@ -1,0 +1,101 @@
+//! Training steps and predictions of the CNMP core.
+#![allow(missing_docs)] // criterion_group! generates undocumented items
+
+use cnmp_benches::{updown_model, MEASUREMENT, WARM_UP};
+use cnmp_core::{Batch, Prediction, Workspace};
+use cnmp_train::{Adam, AdamConfig, Sampler};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// One thesis step: 1 task, up to 5 observations, 1 target, forward +
+/// backward + Adam; plus batched steps of the toolkit's defaults.
+fn train_step(c: &mut Criterion) {
+    let (mut model, data) = updown_model();
+    let mut g = c.benchmark_group("train_step");
+    g.measurement_time(MEASUREMENT).warm_up_time(WARM_UP);
+    for (id, batch_size, targets) in [
+        ("thesis", 1, 1),
+        ("batch4_targets16", 4, 16),
+        ("batch16_targets16", 16, 16),
+    ] {
+        let mut sampler = Sampler::new(&data, batch_size, 5, targets);
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        // Pre-drawn batches, as the reference pre-draws its samples.
+        let batches: Vec<Batch> = (0..256)
+            .map(|_| {
+                let mut b = Batch::new(data.d_tp(), data.d_y());
+                sampler.sample(&mut rng, &mut b).expect("sample");
+                b
+            })
+            .collect();
+        let mut ws = Workspace::default();
+        let mut grad = vec![0.0; model.n_params()];
+        let mut adam = Adam::new(AdamConfig::default(), model.n_params());
+        let mut i = 0;
+        g.bench_function(id, |b| {
+            b.iter(|| {
+                let batch = &batches[i % batches.len()];
+                i += 1;
+                let loss = model.loss_grad(batch, &mut ws, &mut grad).expect("loss");
+                adam.step(model.params_mut(), &grad, 1e-4);
+                loss
+            })
+        });
+    }
+    g.finish();
+}
+
+/// A 200-point trajectory from one observation, and many condition sets of
+/// two queries each (the planner's call).
+fn predict(c: &mut Criterion) {
+    let (model, data) = updown_model();
+    let demo = &data.demos[0];
+    let mut g = c.benchmark_group("predict");
+    g.measurement_time(MEASUREMENT).warm_up_time(WARM_UP);
+    let mut batch = Batch::new(1, 1);
+    batch.begin_set();
+    batch
+        .observe(demo.phase[0], &demo.tp, demo.row(0))
+        .expect("observe");
+    for &t in &demo.phase {
+        batch.query(t, &demo.tp).expect("query");
+    }
+    let mut ws = Workspace::default();
+    let mut out = Prediction::default();
+    g.bench_function("trajectory_200", |b| {
+        b.iter(|| {
+            model
+                .predict_with(&batch, &mut ws, &mut out)
+                .expect("predict")
+        })
+    });
+    for sets in [16usize, 256, 4096] {
+        let mut batch = Batch::new(1, 1);
+        for s in 0..sets {
+            batch.begin_set();
+            let y = (s as f64 / sets as f64) - 0.5;
+            batch
+                .observe(0.0, &[1.0 + (s % 2) as f64], &[y])
+                .expect("observe");
+            batch.query(0.0, &[1.0 + (s % 2) as f64]).expect("query");
+            batch.query(1.0, &[1.0 + (s % 2) as f64]).expect("query");
+        }
+        g.throughput(Throughput::Elements(sets as u64));
+        g.bench_with_input(
+            BenchmarkId::new("sets_2_queries", sets),
+            &batch,
+            |b, batch| {
+                b.iter(|| {
+                    model
+                        .predict_with(batch, &mut ws, &mut out)
+                        .expect("predict")
+                })
+            },
+        );
+    }
+    g.finish();
+}
+
+criterion_group!(benches, train_step, predict);
+criterion_main!(benches);
