@@ -1,0 +1,510 @@
+//! Blending skills through conditions: the conditioning path and its
+//! prediction.
+
+use cnmp_core::{Batch, Observation, Predictor};
+
+use crate::closest::{check_weights, Search};
+use crate::error::{finite, phase, same_len, Error, Result};
+use crate::schedule::{lerp, lerp_into, Schedule, ScheduleKind};
+use crate::trajectory::{max_step, Metrics, Quality, Trajectory};
+
+/// Settings of a [`Blender`]. `Default` follows the thesis: all-pairs
+/// search over 200 points, unweighted distance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlendSettings {
+    /// Which pairs of points the closest-point search compares.
+    pub search: Search,
+    /// Number of evenly spaced phases in [0, 1] at which each condition's
+    /// trajectory is predicted for the closest-point search (at least 2).
+    pub search_points: usize,
+    /// Per-dimension weights of the search distance (`None`: all 1).
+    /// Finite, non-negative, at least one positive, one per output dimension.
+    pub weights: Option<Vec<f64>>,
+}
+
+impl Default for BlendSettings {
+    fn default() -> Self {
+        BlendSettings {
+            search: Search::AllPairs,
+            search_points: 200,
+            weights: None,
+        }
+    }
+}
+
+/// One transition between two consecutive conditions (in time): the
+/// conditioning point moves from `start`, the point of the first
+/// condition's trajectory closest to the second's, to `end`, the matching
+/// point on the second condition's trajectory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Transition {
+    /// Index of the earlier condition, as given.
+    pub from: usize,
+    /// Index of the later condition, as given.
+    pub to: usize,
+    /// Start of the conditioning path: a point of `from`'s trajectory, with
+    /// `from`'s task parameters.
+    pub start: Observation,
+    /// End of the conditioning path: a point of `to`'s trajectory, with
+    /// `to`'s task parameters.
+    pub end: Observation,
+    /// Search distance between `start` and `end` (0 where the two
+    /// trajectories intersect: then only the task parameters change).
+    pub distance: f64,
+}
+
+/// The result of a blend.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Blend {
+    /// The blended trajectory at every query time.
+    pub trajectory: Trajectory,
+    /// The conditioning path: the one observation used at each query time.
+    /// Its task parameters are also the query's.
+    pub path: Vec<Observation>,
+    /// The transitions between consecutive conditions, in time order.
+    pub transitions: Vec<Transition>,
+    /// The plain CNMP conditioned on all the conditions at once, queried
+    /// with [`Blend::baseline_tp`], at the same query times.
+    pub baseline: Trajectory,
+    /// The task parameters of the baseline's queries: the mean of the
+    /// conditions' task parameters.
+    pub baseline_tp: Vec<f64>,
+    /// Condition errors and largest steps of the blend and the baseline.
+    pub metrics: Metrics,
+}
+
+/// Blends skills through conditions with a [`Schedule`].
+///
+/// See the crate documentation for the method; [`Blender::blend`] runs it
+/// for any number of conditions, [`Blender::single_point`] is the
+/// single-conditioning-point blend of thesis fig. 4.11.
+pub struct Blender<S = ScheduleKind> {
+    schedule: S,
+    settings: BlendSettings,
+}
+
+impl<S> std::fmt::Debug for Blender<S> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Blender")
+            .field("schedule", &std::any::type_name::<S>())
+            .field("settings", &self.settings)
+            .finish()
+    }
+}
+
+impl<S: Schedule> Blender<S> {
+    /// A blender with these settings; bad settings are an error here.
+    pub fn new(schedule: S, settings: BlendSettings) -> Result<Self> {
+        if settings.search_points < 2 {
+            return Err(Error::InvalidSetting {
+                name: "search_points",
+                reason: format!("must be at least 2, got {}", settings.search_points),
+            });
+        }
+        if let Some(w) = &settings.weights {
+            check_weights(Some(w), w.len())?;
+        }
+        Ok(Blender { schedule, settings })
+    }
+
+    /// The schedule.
+    pub fn schedule(&self) -> &S {
+        &self.schedule
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &BlendSettings {
+        &self.settings
+    }
+
+    /// Blends through `conditions` (any order; each an observation
+    /// `(t, tp, y)` in data units) and predicts at `times` (increasing
+    /// phases in [0, 1]).
+    ///
+    /// Before the first condition in time the first holds, after the last
+    /// the last holds; between two consecutive conditions the conditioning
+    /// point moves along their [`Transition`] with the schedule, over
+    /// exactly their time span. Two predictor calls in all: one for the
+    /// conditions' trajectories (the closest-point search), one for every
+    /// query time, the conditions' times and the baseline together.
+    pub fn blend<P: Predictor + ?Sized>(
+        &self,
+        model: &P,
+        conditions: &[Observation],
+        times: &[f64],
+    ) -> Result<Blend> {
+        let (d_tp, d_y) = (model.d_tp(), model.d_y());
+        check_conditions(conditions, d_tp, d_y)?;
+        check_times(times)?;
+        if let Some(w) = &self.settings.weights {
+            same_len("distance weights", d_y, w.len())?;
+        }
+        let order = time_order(conditions)?;
+        let transitions = self.transitions(model, conditions, &order)?;
+        let path = Path {
+            conditions,
+            order: &order,
+            transitions: &transitions,
+            schedule: &self.schedule,
+        };
+        let mut blend = predict_path(model, conditions, times, |t, obs| path.at(t, obs))?;
+        blend.transitions = transitions;
+        Ok(blend)
+    }
+
+    /// The single-conditioning-point blend (thesis fig. 4.11): one
+    /// observation at `observation.t` with values `observation.y`, whose
+    /// task parameters go from `observation.tp` (at phase 0) to `tp_to`
+    /// (at phase 1) by the schedule; each query time `t` is answered with
+    /// the observation of phase `t`, its task parameters also in the query.
+    ///
+    /// The baseline is the plain CNMP with the observation as given.
+    pub fn single_point<P: Predictor + ?Sized>(
+        &self,
+        model: &P,
+        observation: &Observation,
+        tp_to: &[f64],
+        times: &[f64],
+    ) -> Result<Blend> {
+        let (d_tp, d_y) = (model.d_tp(), model.d_y());
+        let conditions = std::slice::from_ref(observation);
+        check_conditions(conditions, d_tp, d_y)?;
+        same_len("target task parameters", d_tp, tp_to.len())?;
+        finite(|| "target task parameters".into(), tp_to)?;
+        check_times(times)?;
+        predict_path(model, conditions, times, |t, obs| {
+            obs.t = observation.t;
+            obs.y.clone_from(&observation.y);
+            obs.tp.resize(d_tp, 0.0);
+            let m = self.schedule.mix_clamped(t);
+            lerp_into(&observation.tp, tp_to, m, &mut obs.tp);
+        })
+    }
+
+    /// The transitions between consecutive conditions in time: predicts
+    /// every condition's trajectory over the search grid in one call and
+    /// runs the closest-point search on each consecutive pair.
+    fn transitions<P: Predictor + ?Sized>(
+        &self,
+        model: &P,
+        conditions: &[Observation],
+        order: &[usize],
+    ) -> Result<Vec<Transition>> {
+        if order.len() < 2 {
+            return Ok(Vec::new());
+        }
+        let n = self.settings.search_points;
+        let grid: Vec<f64> = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
+        let mut batch = Batch::new(model.d_tp(), model.d_y());
+        for &c in order {
+            let cond = &conditions[c];
+            batch.begin_set();
+            batch.observe(cond.t, &cond.tp, &cond.y)?;
+            for &t in &grid {
+                batch.query(t, &cond.tp)?;
+            }
+        }
+        let pred = model.predict(&batch)?;
+        let d_y = model.d_y();
+        let rows = |k: usize| &pred.mean[k * n * d_y..(k + 1) * n * d_y];
+        let weights = self.settings.weights.as_deref();
+        let mut out = Vec::with_capacity(order.len() - 1);
+        for k in 0..order.len() - 1 {
+            let (a, b) = (rows(k), rows(k + 1));
+            let p = self.settings.search.find(a, b, d_y, weights)?;
+            let (from, to) = (order[k], order[k + 1]);
+            out.push(Transition {
+                from,
+                to,
+                start: Observation::new(
+                    grid[p.i],
+                    conditions[from].tp.clone(),
+                    &a[p.i * d_y..(p.i + 1) * d_y],
+                ),
+                end: Observation::new(
+                    grid[p.j],
+                    conditions[to].tp.clone(),
+                    &b[p.j * d_y..(p.j + 1) * d_y],
+                ),
+                distance: p.distance,
+            });
+        }
+        Ok(out)
+    }
+}
+
+/// The conditioning path of many conditions.
+struct Path<'a, S> {
+    conditions: &'a [Observation],
+    order: &'a [usize],
+    transitions: &'a [Transition],
+    schedule: &'a S,
+}
+
+impl<S: Schedule> Path<'_, S> {
+    /// Writes the observation used at phase `t` into `obs`.
+    fn at(&self, t: f64, obs: &mut Observation) {
+        let first = &self.conditions[self.order[0]];
+        let last = &self.conditions[self.order[self.order.len() - 1]];
+        let hold = if self.transitions.is_empty() || t < first.t {
+            Some(first)
+        } else if t > last.t {
+            Some(last)
+        } else {
+            None
+        };
+        if let Some(c) = hold {
+            obs.clone_from(c);
+            return;
+        }
+        // The transition whose span holds t: the last one starting at or
+        // before t (t == last.t falls in the final one, at its end).
+        let k = self
+            .order
+            .partition_point(|&c| self.conditions[c].t <= t)
+            .clamp(1, self.transitions.len())
+            - 1;
+        let tr = &self.transitions[k];
+        let (t0, t1) = (self.conditions[tr.from].t, self.conditions[tr.to].t);
+        let m = self.schedule.mix_clamped((t - t0) / (t1 - t0));
+        obs.t = lerp(tr.start.t, tr.end.t, m);
+        obs.tp.resize(tr.start.tp.len(), 0.0);
+        lerp_into(&tr.start.tp, &tr.end.tp, m, &mut obs.tp);
+        obs.y.resize(tr.start.y.len(), 0.0);
+        lerp_into(&tr.start.y, &tr.end.y, m, &mut obs.y);
+    }
+}
+
+/// Predicts along a conditioning path in one call: one set per query time
+/// and per condition time (each its own observation), then the baseline set
+/// (all conditions, queried at the query and condition times).
+fn predict_path<P: Predictor + ?Sized>(
+    model: &P,
+    conditions: &[Observation],
+    times: &[f64],
+    path_at: impl Fn(f64, &mut Observation),
+) -> Result<Blend> {
+    let (d_tp, d_y) = (model.d_tp(), model.d_y());
+    let n_c = conditions.len();
+    let mut batch = Batch::new(d_tp, d_y);
+    let mut path = Vec::with_capacity(times.len());
+    let mut obs = Observation::new(0.0, Vec::new(), Vec::new());
+    for (k, &t) in times
+        .iter()
+        .chain(conditions.iter().map(|c| &c.t))
+        .enumerate()
+    {
+        path_at(t, &mut obs);
+        batch.begin_set();
+        batch.observe(obs.t, &obs.tp, &obs.y)?;
+        batch.query(t, &obs.tp)?;
+        if k < times.len() {
+            path.push(obs.clone());
+        }
+    }
+    let mut baseline_tp = vec![0.0; d_tp];
+    for c in conditions {
+        for (b, v) in baseline_tp.iter_mut().zip(&c.tp) {
+            *b += v / n_c as f64;
+        }
+    }
+    batch.begin_set();
+    for c in conditions {
+        batch.observe(c.t, &c.tp, &c.y)?;
+    }
+    for &t in times.iter().chain(conditions.iter().map(|c| &c.t)) {
+        batch.query(t, &baseline_tp)?;
+    }
+    let pred = model.predict(&batch)?;
+
+    let n = times.len();
+    let trajectory = Trajectory {
+        t: times.to_vec(),
+        mean: pred.mean[..n * d_y].to_vec(),
+        std: pred.std[..n * d_y].to_vec(),
+        d_y,
+    };
+    let base_start = (n + n_c) * d_y;
+    let baseline = Trajectory {
+        t: times.to_vec(),
+        mean: pred.mean[base_start..base_start + n * d_y].to_vec(),
+        std: pred.std[base_start..base_start + n * d_y].to_vec(),
+        d_y,
+    };
+    let errors = |first_query: usize| -> Vec<f64> {
+        conditions
+            .iter()
+            .enumerate()
+            .map(|(i, c)| distance(pred.mean(first_query + i), &c.y))
+            .collect()
+    };
+    let metrics = Metrics {
+        blend: Quality {
+            condition_errors: errors(n),
+            max_step: max_step(&trajectory.mean, d_y),
+        },
+        baseline: Quality {
+            condition_errors: errors(2 * n + n_c),
+            max_step: max_step(&baseline.mean, d_y),
+        },
+    };
+    Ok(Blend {
+        trajectory,
+        path,
+        transitions: Vec::new(),
+        baseline,
+        baseline_tp,
+        metrics,
+    })
+}
+
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Checks every condition against the model's dimensions and ranges.
+pub(crate) fn check_conditions(conditions: &[Observation], d_tp: usize, d_y: usize) -> Result<()> {
+    if conditions.is_empty() {
+        return Err(Error::NoConditions);
+    }
+    for (i, c) in conditions.iter().enumerate() {
+        let name = || format!("condition {}", i + 1);
+        phase(name, c.t)?;
+        same_len(
+            format!("condition {} task parameters", i + 1),
+            d_tp,
+            c.tp.len(),
+        )?;
+        same_len(format!("condition {} values", i + 1), d_y, c.y.len())?;
+        finite(|| format!("condition {} task parameters", i + 1), &c.tp)?;
+        finite(|| format!("condition {} values", i + 1), &c.y)?;
+    }
+    Ok(())
+}
+
+/// Query times: at least one, each in [0, 1], increasing.
+pub(crate) fn check_times(times: &[f64]) -> Result<()> {
+    if times.is_empty() {
+        return Err(Error::Empty {
+            what: "the list of query times",
+        });
+    }
+    for (i, &t) in times.iter().enumerate() {
+        phase(|| format!("query time {}", i + 1), t)?;
+        if i > 0 && t <= times[i - 1] {
+            return Err(Error::InvalidSetting {
+                name: "times",
+                reason: format!(
+                    "query times must increase: time {} ({t}) follows {}",
+                    i + 1,
+                    times[i - 1]
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Indices of the conditions sorted by time; two at the same time are an error.
+fn time_order(conditions: &[Observation]) -> Result<Vec<usize>> {
+    let mut order: Vec<usize> = (0..conditions.len()).collect();
+    order.sort_by(|&a, &b| conditions[a].t.total_cmp(&conditions[b].t));
+    for w in order.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        if conditions[a].t == conditions[b].t {
+            return Err(Error::SameTime {
+                first: a.min(b) + 1,
+                second: a.max(b) + 1,
+                t: conditions[a].t,
+            });
+        }
+    }
+    Ok(order)
+}
+
+/// Evenly spaced phases from 0 to 1 (`steps` of them, at least 2).
+///
+/// ```
+/// assert_eq!(blend::phases(3)?, vec![0.0, 0.5, 1.0]);
+/// # Ok::<(), blend::Error>(())
+/// ```
+pub fn phases(steps: usize) -> Result<Vec<f64>> {
+    if steps < 2 {
+        return Err(Error::InvalidSetting {
+            name: "steps",
+            reason: format!("at least 2 phases are needed, got {steps}"),
+        });
+    }
+    Ok((0..steps).map(|i| i as f64 / (steps - 1) as f64).collect())
+}
+
+/// Predictions over a grid of task parameters between two skills, all
+/// conditioned on one observation (its values and time; its task
+/// parameters replaced by each row's): the task-parameter interpolation
+/// surface that a heat map over time x task parameter shows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Surface {
+    /// The mix of each row, from 0 (`tp_from`) to 1 (`tp_to`).
+    pub mix: Vec<f64>,
+    /// The task parameters of each row.
+    pub tp: Vec<Vec<f64>>,
+    /// The phases of each column.
+    pub t: Vec<f64>,
+    /// Means, `rows x columns x d_y`, row-major.
+    pub mean: Vec<f64>,
+    /// Number of output dimensions.
+    pub d_y: usize,
+}
+
+impl Surface {
+    /// The mean at row `r` (task parameters) and column `c` (phase).
+    pub fn mean_at(&self, r: usize, c: usize) -> &[f64] {
+        let i = (r * self.t.len() + c) * self.d_y;
+        &self.mean[i..i + self.d_y]
+    }
+}
+
+/// Computes the [`Surface`] of `rows` task-parameter vectors evenly mixed
+/// from `tp_from` to `tp_to`, conditioned on `observation`, at `times`. One
+/// predictor call.
+pub fn tp_surface<P: Predictor + ?Sized>(
+    model: &P,
+    observation: &Observation,
+    tp_from: &[f64],
+    tp_to: &[f64],
+    rows: usize,
+    times: &[f64],
+) -> Result<Surface> {
+    let (d_tp, d_y) = (model.d_tp(), model.d_y());
+    check_conditions(std::slice::from_ref(observation), d_tp, d_y)?;
+    same_len("first task parameters", d_tp, tp_from.len())?;
+    same_len("second task parameters", d_tp, tp_to.len())?;
+    finite(|| "first task parameters".into(), tp_from)?;
+    finite(|| "second task parameters".into(), tp_to)?;
+    check_times(times)?;
+    let mix = phases(rows)?;
+    let mut batch = Batch::new(d_tp, d_y);
+    let mut tps = Vec::with_capacity(rows);
+    for &m in &mix {
+        let mut tp = vec![0.0; d_tp];
+        lerp_into(tp_from, tp_to, m, &mut tp);
+        batch.begin_set();
+        batch.observe(observation.t, &tp, &observation.y)?;
+        for &t in times {
+            batch.query(t, &tp)?;
+        }
+        tps.push(tp);
+    }
+    let pred = model.predict(&batch)?;
+    Ok(Surface {
+        mix,
+        tp: tps,
+        t: times.to_vec(),
+        mean: pred.mean,
+        d_y,
+    })
+}
