@@ -1,0 +1,200 @@
+//! The crate's error type.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// What is wrong with one point of a trajectory, as found by the safety
+/// check ([`crate::SafetyCheck`]).
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Fault {
+    /// A position (or the time) is NaN or infinite.
+    NotFinite {
+        /// The value found.
+        value: f64,
+    },
+    /// A joint position outside its limits.
+    Position {
+        /// The commanded position (rad).
+        value: f64,
+        /// Lower limit (rad).
+        min: f64,
+        /// Upper limit (rad).
+        max: f64,
+    },
+    /// A joint velocity (finite difference to the previous point) above
+    /// its limit.
+    Velocity {
+        /// Absolute velocity (rad/s).
+        value: f64,
+        /// Limit (rad/s).
+        limit: f64,
+    },
+    /// A joint acceleration (second difference around this point) above
+    /// its limit.
+    Acceleration {
+        /// Absolute acceleration (rad/s^2).
+        value: f64,
+        /// Limit (rad/s^2).
+        limit: f64,
+    },
+    /// A change from the previous point larger than the largest allowed
+    /// per-step change, whatever the timing.
+    Step {
+        /// Absolute change (rad).
+        change: f64,
+        /// Limit (rad).
+        limit: f64,
+    },
+    /// The time of this point is not after the time of the previous one.
+    TimeNotIncreasing {
+        /// Time of the previous point (s).
+        previous: f64,
+        /// Time of this point (s).
+        this: f64,
+    },
+    /// The first point is farther from the arm's current state than allowed.
+    FarFromCurrent {
+        /// Current position (rad).
+        current: f64,
+        /// Commanded first position (rad).
+        first: f64,
+        /// Largest allowed distance (rad).
+        limit: f64,
+    },
+    /// The point has a different number of joints than the arm.
+    JointCount {
+        /// Joints of the arm.
+        expected: usize,
+        /// Values in the point.
+        found: usize,
+    },
+}
+
+impl fmt::Display for Fault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Fault::NotFinite { value } => write!(f, "value is {value}"),
+            Fault::Position { value, min, max } => {
+                write!(f, "position {value:.6} rad outside [{min:.6}, {max:.6}]")
+            }
+            Fault::Velocity { value, limit } => {
+                write!(f, "velocity {value:.4} rad/s above limit {limit:.4}")
+            }
+            Fault::Acceleration { value, limit } => {
+                write!(f, "acceleration {value:.4} rad/s^2 above limit {limit:.4}")
+            }
+            Fault::Step { change, limit } => {
+                write!(f, "jump of {change:.6} rad in one step (largest allowed {limit:.6})")
+            }
+            Fault::TimeNotIncreasing { previous, this } => {
+                write!(f, "time {this} s is not after the previous point's {previous} s")
+            }
+            Fault::FarFromCurrent {
+                current,
+                first,
+                limit,
+            } => write!(
+                f,
+                "first point {first:.6} rad is {:.6} rad from the current {current:.6} (allowed {limit:.6}); move there slowly first",
+                (first - current).abs()
+            ),
+            Fault::JointCount { expected, found } => {
+                write!(f, "{found} joint values, the arm has {expected}")
+            }
+        }
+    }
+}
+
+/// Errors of arm models, recordings, the safety check and robot backends.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The safety check refused a trajectory: the first offending point
+    /// (0-based) and joint.
+    #[error("unsafe trajectory at point {point}{}: {fault}", joint.as_ref().map(|j| format!(", joint `{j}`")).unwrap_or_default())]
+    Unsafe {
+        /// Index of the first offending point (0-based).
+        point: usize,
+        /// Name of the offending joint, when one joint is at fault.
+        joint: Option<String>,
+        /// What is wrong.
+        fault: Fault,
+    },
+    /// Two things that must have the same size do not.
+    #[error("{what}: expected {expected} values, found {found}")]
+    DimensionMismatch {
+        /// Expected size.
+        expected: usize,
+        /// Size found.
+        found: usize,
+        /// What was measured.
+        what: &'static str,
+    },
+    /// A robot name is unknown.
+    #[error("unknown robot `{name}` (available: {available})")]
+    UnknownRobot {
+        /// The name asked for.
+        name: String,
+        /// The names that exist, comma-separated.
+        available: String,
+    },
+    /// Inverse kinematics did not reach the pose within tolerance.
+    #[error("inverse kinematics failed{}: position error {position_error:.3e} m, orientation error {orientation_error:.3e} rad after {iterations} iterations", point.map(|p| format!(" at point {p}")).unwrap_or_default())]
+    IkFailed {
+        /// The trajectory point, when solving along a trajectory.
+        point: Option<usize>,
+        /// Remaining position error (m).
+        position_error: f64,
+        /// Remaining orientation error (rad).
+        orientation_error: f64,
+        /// Iterations spent.
+        iterations: usize,
+    },
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// A CSV file is malformed; `line` and `column` are 1-based (0 when unknown).
+    #[error("{path}:{line}:{column}: {reason}")]
+    Csv {
+        /// The file (`<memory>` when not read from a file).
+        path: PathBuf,
+        /// 1-based line (the header is line 1).
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A trajectory or recording is unusable as a whole.
+    #[error("invalid trajectory: {reason}")]
+    InvalidTrajectory {
+        /// What is wrong.
+        reason: String,
+    },
+    /// A setting is out of range.
+    #[error("invalid setting `{name}`: {reason}")]
+    InvalidSetting {
+        /// The setting.
+        name: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// A robot backend failed (connection, topic, timeout).
+    #[error("robot backend: {reason}")]
+    Backend {
+        /// What went wrong.
+        reason: String,
+    },
+    /// An error of the training data types.
+    #[error(transparent)]
+    Train(#[from] cnmp_train::Error),
+}
+
+/// Result alias of this crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,81 @@
+//! # robots
+//!
+//! Run what the CNMP toolkit synthesises on a real arm, safely, and turn
+//! recordings into training data.
+//!
+//! - [`Arm`]: kinematic models of the UR10 (CB3) and both Baxter arms, with
+//!   forward kinematics ([`Arm::fk`]), damped-least-squares inverse
+//!   kinematics within the joint limits ([`Arm::ik`], [`Arm::ik_path`]
+//!   seeded from the previous solution) and the manufacturers' joint
+//!   limits ([`JointLimit`]).
+//! - [`SafetyCheck`]: the check every motion passes first: joint limits,
+//!   velocity, acceleration, the largest per-step change, NaN, time order
+//!   and the distance of the first point from the current state. A refusal
+//!   ([`Error::Unsafe`]) names the first offending point and joint.
+//! - [`Robot`]: anything that executes a timed [`JointTrajectory`]. The
+//!   [`SimArm`] integrates commands at the controller rate, enforces its
+//!   limits and records what it executed; [`Limited`] wraps any robot with
+//!   tighter limits.
+//! - [`Recording`]: the recorder CSV layout of the UR10 and Baxter
+//!   (`Time`, `ROS secs`, `ROS nsecs`, `________p_x________` ...,
+//!   `gripper_position`, `gripper_force`, joints by name), read, written,
+//!   turned into rows of named columns ([`Recording::table`]) and converted
+//!   to and from training demos ([`Recording::to_demo`],
+//!   [`Recording::from_demo`]) in joint or Cartesian [`Space`].
+//!
+//! Kinematics are a small module of this crate (3x3 rotations, rigid
+//! transforms, a 6x6 Cholesky solve) rather than a dependency: two fixed
+//! chains need neither URDF parsing nor a general linear-algebra library.
+//!
+//! ```
+//! use robots::{Arm, IkSettings, JointTrajectory, Robot, SafetyCheck, SimArm};
+//!
+//! let arm = Arm::ur10();
+//! // FK of the upright home pose, then IK back from a nearby seed.
+//! let pose = arm.fk(arm.home())?;
+//! assert!((pose.position[2] - 1.4273).abs() < 1e-9);
+//! let seed: Vec<f64> = arm.home().iter().map(|q| q + 0.05).collect();
+//! let q = arm.ik(&pose, &seed, &IkSettings::default())?;
+//! assert!(arm.fk(&q)?.position_distance(&pose) < 1e-6);
+//!
+//! // A slow move of the first joint, checked and played on the simulator.
+//! let times: Vec<f64> = (0..=20).map(|i| i as f64 * 0.1).collect();
+//! let rows = times
+//!     .iter()
+//!     .map(|t| {
+//!         let mut q = arm.home().to_vec();
+//!         q[0] = 0.2 * t;
+//!         q
+//!     })
+//!     .collect();
+//! let traj = JointTrajectory::new(arm.joint_names().to_vec(), &times, rows)?;
+//! SafetyCheck::new(&arm).check(&traj, Some(arm.home()))?;
+//! let mut sim = SimArm::new(arm, 125.0)?;
+//! sim.execute(&traj)?;
+//! assert!((sim.joint_state()?.positions[0] - 0.4).abs() < 1e-9);
+//! # Ok::<(), robots::Error>(())
+//! ```
+//!
+//! Run `cargo run -p robots --example sim_play` for a tour: FK, IK of a
+//! Cartesian line, the safety check refusing a jump, and a simulated play
+//! written in the recorder layout.
+
+mod arm;
+mod error;
+mod ik;
+mod math;
+mod recorder;
+mod robot;
+mod safety;
+mod trajectory;
+
+pub use arm::{Arm, JointLimit, Pose, RobotKind, Side, BAXTER_JOINTS, UR10_JOINTS};
+pub use error::{Error, Fault, Result};
+pub use ik::IkSettings;
+pub use recorder::{
+    ArmColumns, ArmSample, DemoSpec, Recording, Sample, Space, Table, GRIPPER_FORCE_COLUMN,
+    GRIPPER_POSITION_COLUMN, POSE_COLUMNS, ROS_NSECS_COLUMN, ROS_SECS_COLUMN, TIME_COLUMN,
+};
+pub use robot::{JointState, Limited, Robot, SimArm};
+pub use safety::SafetyCheck;
+pub use trajectory::{JointTrajectory, TrajPoint};
