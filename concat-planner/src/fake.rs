@@ -1,0 +1,175 @@
+//! An analytic stand-in for a trained model.
+
+use cnmp_core::{Batch, Prediction, Predictor};
+
+/// An analytic [`Predictor`] for tests, examples and benchmarks: each skill's
+/// task-parameter vector is its displacement (`d_tp = d_y`).
+///
+/// Conditioned on `y0` at phase `t0` (the set's first observation), the
+/// predicted mean at phase `t` is `c + (t - t0) * tp`, where `c` is `y0`
+/// clamped into a box, as a model that cannot extrapolate past its
+/// demonstrations would do: from a state outside the box the predicted start
+/// jumps back to it. The predicted std is `base + growth * e`, where `e` is
+/// how far `y0` lies outside the box (largest excess over the dimensions).
+/// A skill can have a box of its own ([`ShiftModel::with_skill_box`]), as
+/// skills whose demonstrations start in different places do.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShiftModel {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    base_std: f64,
+    growth: f64,
+    skill_boxes: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)>,
+}
+
+impl ShiftModel {
+    /// A model of `d` dimensions with no box (never jumps) and std 0.01.
+    pub fn new(d: usize) -> Self {
+        ShiftModel {
+            lower: vec![f64::NEG_INFINITY; d],
+            upper: vec![f64::INFINITY; d],
+            base_std: 0.01,
+            growth: 1.0,
+            skill_boxes: Vec::new(),
+        }
+    }
+
+    /// Gives the skill with task parameters `tp` its own box.
+    pub fn with_skill_box(mut self, tp: Vec<f64>, lower: Vec<f64>, upper: Vec<f64>) -> Self {
+        assert_eq!(tp.len(), self.lower.len(), "skill task-parameter length");
+        assert_eq!(lower.len(), self.lower.len(), "box lower bound length");
+        assert_eq!(upper.len(), self.upper.len(), "box upper bound length");
+        self.skill_boxes.push((tp, lower, upper));
+        self
+    }
+
+    fn box_of(&self, tp: &[f64]) -> (&[f64], &[f64]) {
+        self.skill_boxes
+            .iter()
+            .find(|(t, _, _)| t.as_slice() == tp)
+            .map_or((&self.lower, &self.upper), |(_, l, u)| (l, u))
+    }
+
+    /// Sets the box that the conditioned start is clamped into.
+    pub fn with_box(mut self, lower: Vec<f64>, upper: Vec<f64>) -> Self {
+        assert_eq!(lower.len(), self.lower.len(), "box lower bound length");
+        assert_eq!(upper.len(), self.upper.len(), "box upper bound length");
+        self.lower = lower;
+        self.upper = upper;
+        self
+    }
+
+    /// Sets the std inside the box and its growth per unit outside.
+    pub fn with_std(mut self, base: f64, growth: f64) -> Self {
+        self.base_std = base;
+        self.growth = growth;
+        self
+    }
+
+    /// How far `y` lies outside the box of the skill with task parameters
+    /// `tp` (0 inside).
+    pub fn outside_for(&self, tp: &[f64], y: &[f64]) -> f64 {
+        let (lo, hi) = self.box_of(tp);
+        y.iter()
+            .enumerate()
+            .map(|(i, v)| (lo[i] - v).max(v - hi[i]).max(0.0))
+            .fold(0.0, f64::max)
+    }
+
+    /// `y` clamped into the box of the skill with task parameters `tp`.
+    pub fn clamp_for(&self, tp: &[f64], y: &[f64]) -> Vec<f64> {
+        let (lo, hi) = self.box_of(tp);
+        y.iter()
+            .enumerate()
+            .map(|(i, v)| v.max(lo[i]).min(hi[i]))
+            .collect()
+    }
+
+    /// How far `y` lies outside the common box (0 inside).
+    pub fn outside(&self, y: &[f64]) -> f64 {
+        self.outside_for(&[], y)
+    }
+
+    /// `y` clamped into the common box.
+    pub fn clamp(&self, y: &[f64]) -> Vec<f64> {
+        self.clamp_for(&[], y)
+    }
+}
+
+impl Predictor for ShiftModel {
+    fn d_tp(&self) -> usize {
+        self.lower.len()
+    }
+
+    fn d_y(&self) -> usize {
+        self.lower.len()
+    }
+
+    fn predict_into(&self, batch: &Batch, out: &mut Prediction) -> cnmp_core::Result<()> {
+        let d = self.d_y();
+        if batch.d_y() != d || batch.d_tp() != d {
+            return Err(cnmp_core::Error::DimensionMismatch {
+                what: "batch dimensions",
+                expected: d,
+                found: batch.d_y(),
+            });
+        }
+        out.reset(d, batch);
+        let (obs_t, obs_y) = observations(batch);
+        for s in 0..batch.n_sets() {
+            let obs = batch.observation_range(s);
+            if obs.is_empty() {
+                return Err(cnmp_core::Error::EmptyConditions { set: s });
+            }
+            let t0 = obs_t[obs.start];
+            let y0 = &obs_y[obs.start * d..(obs.start + 1) * d];
+            let qs = batch.query_range(s);
+            let tp = if qs.is_empty() {
+                &[][..]
+            } else {
+                batch.query_tp(qs.start)
+            };
+            let c = self.clamp_for(tp, y0);
+            let std = self.base_std + self.growth * self.outside_for(tp, y0);
+            for q in qs {
+                let t = batch.query_t(q);
+                let tp = batch.query_tp(q);
+                for k in 0..d {
+                    out.mean[q * d + k] = c[k] + (t - t0) * tp[k];
+                    out.std[q * d + k] = std;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The phases and values of every observation of `batch`, flat.
+///
+/// Stopgap: cnmp-core's `Batch` has no public accessor for its observations
+/// yet, so they are read back from its derived `Debug` form (which prints
+/// every f64 so that it parses back exactly). Replace with the accessor once
+/// the core has one.
+fn observations(batch: &Batch) -> (Vec<f64>, Vec<f64>) {
+    let text = format!("{batch:?}");
+    (field(&text, "obs_t: ["), field(&text, "obs_y: ["))
+}
+
+fn field(text: &str, key: &str) -> Vec<f64> {
+    let Some(start) = text.find(key).map(|i| i + key.len()) else {
+        return Vec::new();
+    };
+    let end = text[start..].find(']').map_or(text.len(), |e| start + e);
+    text[start..end]
+        .split(',')
+        .filter_map(|x| {
+            let x = x.trim();
+            match x {
+                "" => None,
+                "inf" => Some(f64::INFINITY),
+                "-inf" => Some(f64::NEG_INFINITY),
+                _ => x.parse().ok(),
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,474 @@
+//! Pruners: decide for each candidate child whether the search keeps it.
+
+use std::fmt;
+
+use cnmp_core::Skill;
+
+use crate::error::{Error, Result};
+use crate::goal::{max_abs, Tolerance};
+use crate::tree::{NodeId, SearchTree};
+
+/// Why a node was pruned: the pruner's name and what it measured.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PruneReason {
+    /// Name of the pruner (`junction`, `sequence`, `std`, `bounds`, ...).
+    pub pruner: String,
+    /// What it measured, for people.
+    pub detail: String,
+}
+
+impl fmt::Display for PruneReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.detail.is_empty() {
+            f.write_str(&self.pruner)
+        } else {
+            write!(f, "{}: {}", self.pruner, self.detail)
+        }
+    }
+}
+
+/// A pruner's decision for one candidate (modelled on petgraph's `Control`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Decision {
+    /// Keep the candidate.
+    Keep,
+    /// Remove it (and so its whole subtree).
+    Prune(PruneReason),
+    /// End the whole search now; the candidate is not added.
+    Stop,
+}
+
+impl Decision {
+    /// A prune by `pruner`, with what it measured.
+    pub fn prune(pruner: impl Into<String>, detail: impl Into<String>) -> Self {
+        Decision::Prune(PruneReason {
+            pruner: pruner.into(),
+            detail: detail.into(),
+        })
+    }
+
+    /// [`Decision::Keep`] unless `cond`, then a prune by `pruner`.
+    pub fn prune_if(cond: bool, pruner: &str, detail: impl FnOnce() -> String) -> Self {
+        if cond {
+            Decision::prune(pruner, detail())
+        } else {
+            Decision::Keep
+        }
+    }
+}
+
+/// A child the search is about to add: a skill applied from a parent state,
+/// with the predictions at the skill's start and end.
+#[derive(Clone, Copy, Debug)]
+pub struct Candidate<'a> {
+    /// The tree so far (to walk the parent's ancestors).
+    pub tree: &'a SearchTree,
+    /// The parent node.
+    pub parent: NodeId,
+    /// Index of the skill applied.
+    pub skill_index: usize,
+    /// The skill applied.
+    pub skill: &'a Skill,
+    /// Depth the child would have.
+    pub depth: usize,
+    /// The state the skill is conditioned on (the parent's state).
+    pub from: &'a [f64],
+    /// Predicted mean at t = 0.
+    pub start_mean: &'a [f64],
+    /// Predicted std at t = 0.
+    pub start_std: &'a [f64],
+    /// Predicted mean at t = 1: the child's state.
+    pub end_mean: &'a [f64],
+    /// Predicted std at t = 1.
+    pub end_std: &'a [f64],
+    /// The skill's whole predicted trajectory (means, `steps x d_y`,
+    /// row-major, t from 0 to 1), present only when some pruner asked for it
+    /// with [`Pruner::needs_trajectory`].
+    pub segment: Option<&'a [f64]>,
+    /// Names of the state dimensions.
+    pub names: &'a [String],
+}
+
+impl Candidate<'_> {
+    /// Number of state dimensions.
+    pub fn d_y(&self) -> usize {
+        self.from.len()
+    }
+
+    /// Largest absolute difference between the predicted start and the
+    /// state the skill was conditioned on.
+    pub fn junction_gap(&self) -> f64 {
+        max_abs(self.start_mean, self.from)
+    }
+
+    /// The last point of the concatenated trajectory before this skill: the
+    /// parent's predicted end, or `None` when the parent is the root (the
+    /// start state is not part of the predicted trajectory).
+    pub fn previous_end(&self) -> Option<&[f64]> {
+        (self.depth > 1).then_some(self.from)
+    }
+
+    /// Largest absolute consecutive difference of the concatenated
+    /// trajectory over this skill's segment, the junction with the previous
+    /// skill included; `None` without a segment.
+    pub fn max_sequence_step(&self) -> Option<f64> {
+        let seg = self.segment?;
+        let d = self.d_y();
+        let mut worst: f64 = 0.0;
+        let mut prev = self.previous_end();
+        for row in seg.chunks_exact(d) {
+            if let Some(p) = prev {
+                worst = worst.max(max_abs(row, p));
+            }
+            prev = Some(row);
+        }
+        Some(worst)
+    }
+
+    fn dim_name(&self, d: usize) -> &str {
+        self.names.get(d).map_or("?", String::as_str)
+    }
+}
+
+/// Decides for a candidate child: keep it, prune it, or stop the search.
+///
+/// One required method. Pruners compose with [`all_of`] and [`any_of`], and
+/// any `Fn(&Candidate) -> Decision + Send + Sync` closure is one.
+pub trait Pruner: Send + Sync {
+    /// The decision for `c`.
+    fn decide(&self, c: &Candidate<'_>) -> Decision;
+
+    /// Whether [`Candidate::segment`] must be filled (costs a whole
+    /// trajectory per candidate instead of two points).
+    fn needs_trajectory(&self) -> bool {
+        false
+    }
+}
+
+impl<F> Pruner for F
+where
+    F: Fn(&Candidate<'_>) -> Decision + Send + Sync,
+{
+    fn decide(&self, c: &Candidate<'_>) -> Decision {
+        self(c)
+    }
+}
+
+impl Pruner for Box<dyn Pruner> {
+    fn decide(&self, c: &Candidate<'_>) -> Decision {
+        (**self).decide(c)
+    }
+    fn needs_trajectory(&self) -> bool {
+        (**self).needs_trajectory()
+    }
+}
+
+impl<P: Pruner> Pruner for Vec<P> {
+    /// A list acts as [`any_of`].
+    fn decide(&self, c: &Candidate<'_>) -> Decision {
+        any_decision(self.iter(), c)
+    }
+    fn needs_trajectory(&self) -> bool {
+        self.iter().any(Pruner::needs_trajectory)
+    }
+}
+
+fn any_decision<'p, P: Pruner + 'p>(
+    ps: impl Iterator<Item = &'p P>,
+    c: &Candidate<'_>,
+) -> Decision {
+    for p in ps {
+        match p.decide(c) {
+            Decision::Keep => {}
+            d => return d,
+        }
+    }
+    Decision::Keep
+}
+
+/// Prunes when any of its pruners prunes (the first, in order, gives the
+/// reason); stops when one stops before that. The usual way to combine.
+#[derive(Default)]
+pub struct AnyOf(pub Vec<Box<dyn Pruner>>);
+
+/// Prunes only when every one of its pruners prunes (reasons joined); stops
+/// when any stops. An empty `AllOf` keeps everything.
+#[derive(Default)]
+pub struct AllOf(pub Vec<Box<dyn Pruner>>);
+
+impl fmt::Debug for AnyOf {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "AnyOf({} pruners)", self.0.len())
+    }
+}
+
+impl fmt::Debug for AllOf {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "AllOf({} pruners)", self.0.len())
+    }
+}
+
+/// Combines pruners: prune when any prunes. See [`AnyOf`].
+pub fn any_of(pruners: Vec<Box<dyn Pruner>>) -> AnyOf {
+    AnyOf(pruners)
+}
+
+/// Combines pruners: prune only when all prune. See [`AllOf`].
+pub fn all_of(pruners: Vec<Box<dyn Pruner>>) -> AllOf {
+    AllOf(pruners)
+}
+
+impl Pruner for AnyOf {
+    fn decide(&self, c: &Candidate<'_>) -> Decision {
+        any_decision(self.0.iter(), c)
+    }
+    fn needs_trajectory(&self) -> bool {
+        self.0.iter().any(|p| p.needs_trajectory())
+    }
+}
+
+impl Pruner for AllOf {
+    fn decide(&self, c: &Candidate<'_>) -> Decision {
+        if self.0.is_empty() {
+            return Decision::Keep;
+        }
+        let mut reasons = Vec::new();
+        let mut keep = false;
+        for p in &self.0 {
+            match p.decide(c) {
+                Decision::Stop => return Decision::Stop,
+                Decision::Keep => keep = true,
+                Decision::Prune(r) => reasons.push(r),
+            }
+        }
+        if keep {
+            return Decision::Keep;
+        }
+        Decision::Prune(PruneReason {
+            pruner: reasons
+                .iter()
+                .map(|r| r.pruner.as_str())
+                .collect::<Vec<_>>()
+                .join("&"),
+            detail: reasons
+                .iter()
+                .map(|r| r.detail.as_str())
+                .collect::<Vec<_>>()
+                .join("; "),
+        })
+    }
+    fn needs_trajectory(&self) -> bool {
+        self.0.iter().any(|p| p.needs_trajectory())
+    }
+}
+
+fn check_threshold(name: &'static str, v: f64) -> Result<f64> {
+    if v.is_nan() || v < 0.0 {
+        Err(Error::InvalidSetting {
+            name,
+            reason: format!("threshold {v} must be at least 0"),
+        })
+    } else {
+        Ok(v)
+    }
+}
+
+/// `junction:THETA`: prunes a skill whose predicted start differs from the
+/// state it was conditioned on by more than the tolerance. A model cannot
+/// extrapolate past its demonstrations, so an infeasible chain shows as a
+/// jump here.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Junction {
+    tol: Tolerance,
+}
+
+impl Junction {
+    /// Every dimension within `theta`.
+    pub fn new(theta: f64) -> Result<Self> {
+        Ok(Junction {
+            tol: Tolerance::MaxAbs(check_threshold("junction", theta)?),
+        })
+    }
+
+    /// Any tolerance, for example per dimension (world dimensions of
+    /// env-state can have their own; an infinite entry ignores a dimension).
+    pub fn with_tolerance(tol: Tolerance, d: usize) -> Result<Self> {
+        tol.validate(d, "junction")?;
+        Ok(Junction { tol })
+    }
+
+    /// The tolerance.
+    pub fn tolerance(&self) -> &Tolerance {
+        &self.tol
+    }
+}
+
+impl Pruner for Junction {
+    fn decide(&self, c: &Candidate<'_>) -> Decision {
+        Decision::prune_if(!self.tol.within(c.start_mean, c.from), "junction", || {
+            let (d, gap) = worst_dim(c.start_mean, c.from);
+            format!(
+                "start of {} is {gap:.4} away from the state in {}",
+                c.skill.name,
+                c.dim_name(d)
+            )
+        })
+    }
+}
+
+fn worst_dim(a: &[f64], b: &[f64]) -> (usize, f64) {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .enumerate()
+        .fold((0, 0.0), |acc, (i, v)| if v > acc.1 { (i, v) } else { acc })
+}
+
+/// `sequence:THETA`: prunes when any consecutive difference of the whole
+/// concatenated trajectory (junctions included) exceeds `theta` in some
+/// dimension, the filter of the thesis (listing 5.15). Needs whole
+/// trajectories.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sequence {
+    theta: f64,
+}
+
+impl Sequence {
+    /// Consecutive differences at most `theta`.
+    pub fn new(theta: f64) -> Result<Self> {
+        Ok(Sequence {
+            theta: check_threshold("sequence", theta)?,
+        })
+    }
+}
+
+impl Pruner for Sequence {
+    fn decide(&self, c: &Candidate<'_>) -> Decision {
+        match c.max_sequence_step() {
+            Some(step) => Decision::prune_if(step > self.theta, "sequence", || {
+                format!("step of {step:.4} in {}", c.skill.name)
+            }),
+            None => Decision::Keep,
+        }
+    }
+    fn needs_trajectory(&self) -> bool {
+        true
+    }
+}
+
+/// `std:S`: prunes when the predicted std at the skill's start or end
+/// exceeds `S` in some dimension (the model is unsure there).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StdLimit {
+    max: f64,
+}
+
+impl StdLimit {
+    /// Stds at most `max`.
+    pub fn new(max: f64) -> Result<Self> {
+        Ok(StdLimit {
+            max: check_threshold("std", max)?,
+        })
+    }
+}
+
+impl Pruner for StdLimit {
+    fn decide(&self, c: &Candidate<'_>) -> Decision {
+        let worst = c
+            .start_std
+            .iter()
+            .chain(c.end_std)
+            .copied()
+            .fold(0.0, f64::max);
+        Decision::prune_if(worst > self.max, "std", || {
+            format!("std {worst:.4} in {}", c.skill.name)
+        })
+    }
+}
+
+/// State bounds (workspace limits): prunes when the predicted start or end,
+/// or any point of the segment when one is computed, leaves the box.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bounds {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+}
+
+impl Bounds {
+    /// The box `lower <= state <= upper`; use infinities for free dimensions.
+    pub fn new(lower: Vec<f64>, upper: Vec<f64>) -> Result<Self> {
+        if lower.len() != upper.len() {
+            return Err(Error::DimensionMismatch {
+                what: "bounds".into(),
+                expected: lower.len(),
+                found: upper.len(),
+            });
+        }
+        if let Some(i) =
+            (0..lower.len()).find(|&i| lower[i].partial_cmp(&upper[i]).is_none_or(|o| o.is_gt()))
+        {
+            return Err(Error::InvalidSetting {
+                name: "bounds",
+                reason: format!(
+                    "lower bound {} above upper bound {} in dimension {i}",
+                    lower[i], upper[i]
+                ),
+            });
+        }
+        Ok(Bounds { lower, upper })
+    }
+
+    fn outside(&self, s: &[f64]) -> Option<usize> {
+        (0..s.len().min(self.lower.len())).find(|&i| s[i] < self.lower[i] || s[i] > self.upper[i])
+    }
+}
+
+impl Pruner for Bounds {
+    fn decide(&self, c: &Candidate<'_>) -> Decision {
+        let seg = c.segment.into_iter().flat_map(|s| s.chunks_exact(c.d_y()));
+        for p in [c.start_mean, c.end_mean].into_iter().chain(seg) {
+            if let Some(d) = self.outside(p) {
+                return Decision::prune(
+                    "bounds",
+                    format!(
+                        "{} = {:.4} outside [{}, {}] in {}",
+                        c.dim_name(d),
+                        p[d],
+                        self.lower[d],
+                        self.upper[d],
+                        c.skill.name
+                    ),
+                );
+            }
+        }
+        Decision::Keep
+    }
+}
+
+/// Parses a pruner as the command line writes it: `junction:THETA`,
+/// `sequence:THETA` or `std:S`.
+pub fn parse_pruner(spec: &str) -> Result<Box<dyn Pruner>> {
+    let bad = |reason: String| Error::InvalidSetting {
+        name: "prune",
+        reason,
+    };
+    let (kind, value) = spec.split_once(':').ok_or_else(|| {
+        bad(format!(
+            "`{spec}`: expected junction:THETA, sequence:THETA or std:S"
+        ))
+    })?;
+    let v: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| bad(format!("`{spec}`: `{value}` is not a number")))?;
+    Ok(match kind.trim() {
+        "junction" => Box::new(Junction::new(v)?),
+        "sequence" => Box::new(Sequence::new(v)?),
+        "std" => Box::new(StdLimit::new(v)?),
+        other => {
+            return Err(bad(format!(
+                "unknown pruner `{other}` (expected junction, sequence or std)"
+            )))
+        }
+    })
+}
