@@ -23,6 +23,16 @@
 //!   to and from training demos ([`Recording::to_demo`],
 //!   [`Recording::from_demo`]) in joint or Cartesian [`Space`].
 //!
+//! With the cargo feature `ros`, the module `ros` bridges to ROS 1 through
+//! rosrust: `ros::RosArm` is a [`Robot`] that publishes where a UR10
+//! (`/scaled_pos_joint_traj_controller/command`) or a Baxter
+//! (`/robot/limb/<side>/joint_command`) listens, reads their joint states
+//! and records them; `ros::SimNode` is a simulated robot at the other end.
+//! It builds against the message files of Debian's `ros-*-msgs` packages
+//! (`ROSRUST_MSG_PATH`, set by the build script to this crate's `msg/` and
+//! `/usr/share`); `robots/ci/ros-test.sh` installs them, starts a master
+//! and runs its tests.
+//!
 //! Kinematics are a small module of this crate (3x3 rotations, rigid
 //! transforms, a 6x6 Cholesky solve) rather than a dependency: two fixed
 //! chains need neither URDF parsing nor a general linear-algebra library.
@@ -66,6 +76,8 @@ mod ik;
 mod math;
 mod recorder;
 mod robot;
+#[cfg(feature = "ros")]
+pub mod ros;
 mod safety;
 mod trajectory;
 
