@@ -12,6 +12,8 @@ use clap::{Parser, Subcommand};
 mod demo;
 mod error;
 mod eval;
+mod plan_cmd;
+mod plan_plot;
 mod plot;
 mod predict;
 mod train;
@@ -35,6 +37,8 @@ enum Command {
     Eval(eval::Args),
     /// The main job on built-in data: train, predict, evaluate and draw figures.
     Demo(demo::Args),
+    /// Chain skills from a start state to a goal: a search tree with pruning.
+    Plan(plan_cmd::Args),
 }
 
 fn main() -> ExitCode {
@@ -44,6 +48,7 @@ fn main() -> ExitCode {
         Command::Predict(a) => predict::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Demo(a) => demo::run(a),
+        Command::Plan(a) => plan_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

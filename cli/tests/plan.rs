@@ -1,0 +1,217 @@
+//! `cnmp plan` end to end, on an untrained model with three stored skills.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use cnmp_core::{Cnmp, CnmpConfig, ModelInfo, Skill};
+
+fn model(dir: &Path) -> PathBuf {
+    let config = CnmpConfig {
+        d_tp: 3,
+        d_y: 1,
+        encoder_hidden: vec![16],
+        representation: 16,
+        decoder_hidden: vec![16],
+        ..Default::default()
+    };
+    let mut info = ModelInfo::unnamed(3, 1);
+    info.value_names = vec!["y".into()];
+    info.skills = ["line", "parabola", "sine"]
+        .iter()
+        .enumerate()
+        .map(|(i, n)| Skill {
+            name: n.to_string(),
+            tp: (0..3).map(|j| if i == j { 1.0 } else { 0.0 }).collect(),
+        })
+        .collect();
+    let path = dir.join("m.cnmp");
+    Cnmp::new(config, 5)
+        .unwrap()
+        .with_info(info)
+        .unwrap()
+        .save(&path)
+        .unwrap();
+    path
+}
+
+fn cnmp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cnmp"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn json(out: &Output) -> serde_json::Value {
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    serde_json::from_str(stdout.lines().last().expect("a JSON line")).unwrap()
+}
+
+fn err(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).to_string()
+}
+
+#[test]
+fn plans_every_sequence_and_writes_the_trajectory() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let csv = dir.path().join("plan.csv");
+    let tree = dir.path().join("tree.png");
+    let out = cnmp(&[
+        "plan",
+        "--model",
+        m.to_str().unwrap(),
+        "--start",
+        "0.5",
+        "--depth",
+        "3",
+        "--out",
+        csv.to_str().unwrap(),
+        "--tree",
+        tree.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", err(&out));
+    let v = json(&out);
+    assert_eq!(v["leaves"], 27);
+    assert_eq!(v["sequences_kept"], 27);
+    assert_eq!(v["expanded"], 39);
+    assert_eq!(v["pruned"], 0);
+    assert_eq!(v["plan"].as_array().unwrap().len(), 3);
+    assert!(v["seconds"].as_f64().unwrap() >= 0.0);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "t,skill,y_mean,y_std");
+    assert_eq!(lines.count(), 600);
+    assert!(tree.metadata().unwrap().len() > 1000);
+
+    // A pruner that removes everything: the counts, then exit code 1.
+    let out = cnmp(&[
+        "plan",
+        "--model",
+        m.to_str().unwrap(),
+        "--start",
+        "0.5",
+        "--depth",
+        "3",
+        "--prune",
+        "std:0",
+        "--out",
+        csv.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let v = json(&out);
+    assert_eq!(v["leaves"], 27);
+    assert_eq!(v["pruned"], 3);
+    assert_eq!(v["sequences_kept"], 0);
+    assert!(err(&out).contains("every sequence was pruned"));
+}
+
+#[test]
+fn named_skills_and_goals() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let m = m.to_str().unwrap();
+    let csv = dir.path().join("plan.csv");
+    let c = csv.to_str().unwrap();
+    let out = cnmp(&[
+        "plan", "--model", m, "--skill", "a=1,0,0", "--skill", "b=0,0,1", "--start", "0.5",
+        "--depth", "3", "--out", c, "--json",
+    ]);
+    assert!(out.status.success(), "{}", err(&out));
+    assert_eq!(json(&out)["leaves"], 8);
+
+    // The end of a known two-skill sequence as the goal: bfs and astar
+    // find a plan of at most two skills.
+    let out = cnmp(&[
+        "plan", "--model", m, "--start", "0.5", "--depth", "2", "--out", c,
+    ]);
+    assert!(out.status.success(), "{}", err(&out));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let last = text.lines().last().unwrap();
+    let goal = last.split(',').nth(2).unwrap().to_string();
+    for s in ["bfs", "astar", "exhaustive", "beam:2"] {
+        let out = cnmp(&[
+            "plan",
+            "--model",
+            m,
+            "--start",
+            "0.5",
+            "--goal",
+            &goal,
+            "--tol",
+            "1e-9",
+            "--depth",
+            "3",
+            "--strategy",
+            s,
+            "--out",
+            c,
+            "--json",
+        ]);
+        assert!(out.status.success(), "{s}: {}", err(&out));
+        let v = json(&out);
+        let n = v["plan"].as_array().unwrap().len();
+        assert!((1..=3).contains(&n), "{s}: {v}");
+        if s == "bfs" || s == "astar" {
+            assert!(n <= 2, "{s}: {v}");
+        }
+    }
+}
+
+#[test]
+fn bad_input_exits_with_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let m = m.to_str().unwrap();
+    let c = dir.path().join("p.csv");
+    let c = c.to_str().unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["--skill", "a=1", "--start", "0.5", "--depth", "2"],
+            "skill `a`",
+        ),
+        (
+            &["--start", "0.5,1", "--depth", "2"],
+            "--start: 2 values given",
+        ),
+        (&["--start", "0.5", "--depth", "0"], "depth"),
+        (
+            &["--start", "0.5", "--depth", "2", "--strategy", "zigzag"],
+            "unknown strategy `zigzag`",
+        ),
+        (
+            &["--start", "0.5", "--depth", "20"],
+            "node budget of 10000000",
+        ),
+        (
+            &["--start", "0.5", "--depth", "5", "--max-nodes", "100"],
+            "node budget of 100",
+        ),
+        (
+            &["--start", "0.5", "--depth", "2", "--strategy", "astar"],
+            "needs a goal",
+        ),
+        (
+            &["--start", "0.5", "--depth", "2", "--prune", "wobble:1"],
+            "unknown pruner",
+        ),
+        (
+            &["--start", "0.5", "--depth", "2", "--tol", "0.1"],
+            "--tol needs a --goal",
+        ),
+        (
+            &["--start", "0.5", "--goal", "1,2", "--depth", "2"],
+            "--goal: 2 values",
+        ),
+    ];
+    for (args, msg) in cases {
+        let mut all = vec!["plan", "--model", m, "--out", c];
+        all.extend_from_slice(args);
+        let out = cnmp(&all);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", err(&out));
+        let e = err(&out);
+        assert!(e.contains(msg), "{args:?}: {e}");
+        assert_eq!(e.trim().lines().count(), 1, "{e}");
+    }
+}
