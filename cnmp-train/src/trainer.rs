@@ -259,10 +259,11 @@ impl<'a> Sampler<'a> {
             let len = demo.len();
             let n = rng.random_range(1..=self.obs_max.min(len - 1));
             let m = self.targets.min(len - n);
-            if self.perm.len() != len {
-                self.perm = (0..len).collect();
-            }
-            // Partial Fisher-Yates: the first n + m entries are a uniform sample.
+            // Partial Fisher-Yates from the identity: the first n + m entries
+            // are a uniform sample that depends on the RNG alone (so a resumed
+            // run draws what an uninterrupted one would).
+            self.perm.clear();
+            self.perm.extend(0..len);
             for i in 0..n + m {
                 let j = rng.random_range(i..len);
                 self.perm.swap(i, j);

@@ -1,0 +1,140 @@
+//! The training loop: it learns, it is reproducible, it resumes exactly, and
+//! it stops with a clear error when the loss diverges.
+
+use cnmp_core::Cnmp;
+use cnmp_train::{evaluate, train, Dataset, Error, LrSchedule, TrainConfig};
+
+fn quick(steps: u64) -> TrainConfig {
+    TrainConfig {
+        steps,
+        validate_every: 100,
+        ..TrainConfig::default()
+    }
+}
+
+#[test]
+fn training_lowers_the_validation_error() {
+    let data = Dataset::builtin("updown").unwrap();
+    let untrained = Cnmp::new(
+        cnmp_core::CnmpConfig {
+            d_tp: 1,
+            d_y: 1,
+            ..Default::default()
+        },
+        0,
+    )
+    .unwrap();
+    let before = evaluate(&untrained, &data).unwrap().selection_mse();
+    let report = train(&data, &quick(1500), &mut |_| {}).unwrap();
+    assert_eq!(report.steps, 1500);
+    assert!(
+        report.best_valid_mse < before / 20.0,
+        "{} vs {before}",
+        report.best_valid_mse
+    );
+    assert!(report.best_valid_mse < 2e-3, "{}", report.best_valid_mse);
+    assert_eq!(report.model.info().skills.len(), 2);
+    assert_eq!(report.model.info().skills[1].name, "down");
+}
+
+#[test]
+fn same_seed_same_model() {
+    let data = Dataset::builtin("three-skills").unwrap();
+    let a = train(&data, &quick(200), &mut |_| {}).unwrap().model;
+    let b = train(&data, &quick(200), &mut |_| {}).unwrap().model;
+    assert!(a == b, "same seed gave different models");
+    let c = train(
+        &data,
+        &TrainConfig {
+            seed: 1,
+            ..quick(200)
+        },
+        &mut |_| {},
+    )
+    .unwrap()
+    .model;
+    assert_ne!(a.params(), c.params());
+}
+
+#[test]
+fn resuming_continues_exactly() {
+    let data = Dataset::builtin("updown").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let base = TrainConfig {
+        lr_schedule: LrSchedule::Constant,
+        checkpoint_every: 0.0,
+        ..quick(400)
+    };
+    let straight = dir.path().join("straight.ckpt");
+    train(
+        &data,
+        &TrainConfig {
+            checkpoint: Some(straight.clone()),
+            ..base.clone()
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    let split = dir.path().join("split.ckpt");
+    let first = TrainConfig {
+        steps: 200,
+        checkpoint: Some(split.clone()),
+        ..base.clone()
+    };
+    train(&data, &first, &mut |_| {}).unwrap();
+    let mut seen = Vec::new();
+    let rest = TrainConfig {
+        checkpoint: Some(split.clone()),
+        ..base
+    };
+    let report = cnmp_train::resume(&data, &split, &rest, &mut |p| seen.push(p.step)).unwrap();
+    assert_eq!(report.steps, 400);
+    assert_eq!(seen.first(), Some(&300));
+    // The checkpoint holds the current model: both runs end bit for bit alike.
+    let (a, b) = (Cnmp::load(&straight).unwrap(), Cnmp::load(&split).unwrap());
+    assert!(a
+        .params()
+        .iter()
+        .zip(b.params())
+        .all(|(x, y)| x.to_bits() == y.to_bits()));
+}
+
+#[test]
+fn divergence_is_an_error_naming_the_step() {
+    let data = Dataset::builtin("updown").unwrap();
+    let mut config = quick(1000);
+    config.adam.lr = 1e300;
+    config.lr_schedule = LrSchedule::Constant;
+    match train(&data, &config, &mut |_| {}) {
+        Err(Error::Diverged {
+            step,
+            checkpoint: None,
+            ..
+        }) => assert!(step >= 1 && step <= 1000),
+        other => panic!("expected divergence, got {other:?}"),
+    }
+}
+
+#[test]
+fn bad_settings_are_errors() {
+    let data = Dataset::builtin("updown").unwrap();
+    for config in [
+        TrainConfig {
+            batch_size: 0,
+            ..quick(10)
+        },
+        TrainConfig {
+            targets: 0,
+            ..quick(10)
+        },
+        TrainConfig {
+            time_budget: Some(-1.0),
+            ..quick(10)
+        },
+    ] {
+        assert!(matches!(
+            train(&data, &config, &mut |_| {}),
+            Err(Error::InvalidSetting { .. })
+        ));
+    }
+}
