@@ -3,15 +3,18 @@
 //!
 //! `planner/exhaustive_{n_a}x{d}`: exhaustive expansion of `n_a` skills to
 //! depth `d` with a junction pruner that keeps everything, so every one of
-//! the `n_a + n_a^2 + ... + n_a^d` children is predicted (3x8: 9,840).
-//! `planner/astar_three_skills`: A* to a state three skills away.
+//! the `n_a + n_a^2 + ... + n_a^d` children is predicted (3x8: 9,840); the
+//! plan's stitched 200-point trajectory is left out (it is one more call of
+//! `d x 200` queries, which would hide the growth at small sizes).
+//! `planner/astar_three_skills`: A* to a state three skills away, the plan's
+//! trajectory included.
 //! Per-expansion cost = time / expansions (printed before each group).
 
 // criterion's macros define undocumented functions.
 #![allow(missing_docs)]
 
 use cnmp_core::{Cnmp, CnmpConfig, ModelInfo, Skill};
-use concat_planner::{Junction, Planner, StateGoal, Strategy};
+use concat_planner::{Junction, PlanConfig, Planner, StateGoal, Strategy};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
 use std::time::Duration;
@@ -43,7 +46,11 @@ fn exhaustive(c: &mut Criterion) {
             let planner = Planner::for_model(&m)
                 .unwrap()
                 .prune(Junction::new(1e9).unwrap())
-                .depth(d);
+                .config(PlanConfig {
+                    depth: d,
+                    trajectory: false,
+                    ..PlanConfig::default()
+                });
             let expansions = planner.plan(&[0.5]).unwrap().stats.expanded;
             eprintln!("planner/exhaustive_{n_a}x{d}: {expansions} expansions per iteration");
             g.bench_function(

@@ -99,6 +99,9 @@ pub struct PlanConfig {
     pub batch: usize,
     /// Whether the search ends at the first goal reached.
     pub stop_at_goal: bool,
+    /// Whether to predict the plan's stitched trajectory ([`Plan::trajectory`]
+    /// stays empty without it; [`Planner::trajectory_of`] gives it later).
+    pub trajectory: bool,
 }
 
 impl Default for PlanConfig {
@@ -110,6 +113,7 @@ impl Default for PlanConfig {
             steps: 200,
             batch: 8192,
             stop_at_goal: true,
+            trajectory: true,
         }
     }
 }
@@ -470,7 +474,11 @@ impl<P: Predictor> Planner<P> {
         let (skill_indices, trajectory, cost) = match best {
             Some(b) => (
                 tree.skills_to(b),
-                self.trajectory_of(&tree, b)?,
+                if self.config.trajectory {
+                    self.trajectory_of(&tree, b)?
+                } else {
+                    Trajectory::default()
+                },
                 tree.node(b).cost,
             ),
             None => (Vec::new(), Trajectory::default(), 0.0),

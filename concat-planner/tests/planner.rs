@@ -57,6 +57,16 @@ fn exhaustive_counts_every_sequence() {
     assert_eq!(tr.junctions, [1.0, 2.0]);
     assert!((tr.t[tr.len() - 1] - 3.0).abs() < EPS);
     assert!(tr.junction_jumps().iter().all(|j| j.abs() < EPS));
+    let lean = Planner::new(&m, three())
+        .unwrap()
+        .config(PlanConfig {
+            trajectory: false,
+            ..Default::default()
+        })
+        .plan(&[0.5])
+        .unwrap();
+    assert!(lean.found && lean.trajectory.is_empty());
+    assert_eq!(lean.stats.batches, 3);
 }
 
 #[test]
