@@ -20,6 +20,38 @@ pub struct BlendSettings {
     /// Per-dimension weights of the search distance (`None`: all 1).
     /// Finite, non-negative, at least one positive, one per output dimension.
     pub weights: Option<Vec<f64>>,
+    /// When, within two conditions' time span, the transition runs.
+    pub window: Window,
+    /// Weight of the phase difference in the all-pairs search distance,
+    /// `d² = sum_d w_d (a_d - b_d)² + time_weight (t_a - t_b)²`. 0 is the
+    /// thesis's distance over the output dimensions only; the small default
+    /// (1e-3) only decides between pairs about as close in value, which
+    /// one-dimensional skills have in plenty (every value both trajectories
+    /// take is a zero-distance pair), in favour of the pair closest in time:
+    /// crossing skills then meet at their crossing.
+    pub time_weight: f64,
+}
+
+/// When a transition between two conditions runs, in query time. Either
+/// way it lies within the two conditions' span, so a short span makes it
+/// fast.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub enum Window {
+    /// Over the whole span, from the first condition's time to the
+    /// second's (the thesis's transition).
+    #[default]
+    Span,
+    /// Centred on the closest points' times and as wide as they are apart
+    /// plus `width` times the span (`width` in [0, 1]), shifted to fit in
+    /// the span. The task parameters then change where the two
+    /// trajectories are close, so the blend moves little faster than the
+    /// skills it blends; `width = 0` with intersecting trajectories
+    /// switches at the crossing.
+    Closest {
+        /// Extra width as a fraction of the span, in [0, 1].
+        width: f64,
+    },
 }
 
 impl Default for BlendSettings {
@@ -28,6 +60,8 @@ impl Default for BlendSettings {
             search: Search::AllPairs,
             search_points: 200,
             weights: None,
+            window: Window::Span,
+            time_weight: 1e-3,
         }
     }
 }
@@ -51,6 +85,9 @@ pub struct Transition {
     /// Search distance between `start` and `end` (0 where the two
     /// trajectories intersect: then only the task parameters change).
     pub distance: f64,
+    /// The query times over which the conditioning point moves (see
+    /// [`Window`]); before it the point is `start`, after it `end`.
+    pub window: [f64; 2],
 }
 
 /// The result of a blend.
@@ -103,6 +140,22 @@ impl<S: Schedule> Blender<S> {
         }
         if let Some(w) = &settings.weights {
             check_weights(Some(w), w.len())?;
+        }
+        if !(settings.time_weight.is_finite() && settings.time_weight >= 0.0) {
+            return Err(Error::InvalidSetting {
+                name: "time_weight",
+                reason: format!("must be finite and >= 0, got {}", settings.time_weight),
+            });
+        }
+        if let Window::Closest { width } = settings.window {
+            if !(0.0..=1.0).contains(&width) {
+                return Err(Error::InvalidSetting {
+                    name: "window",
+                    reason: format!(
+                        "the closest-point window's width must be in [0, 1], got {width}"
+                    ),
+                });
+            }
         }
         Ok(Blender { schedule, settings })
     }
@@ -207,12 +260,47 @@ impl<S: Schedule> Blender<S> {
         let pred = model.predict(&batch)?;
         let d_y = model.d_y();
         let rows = |k: usize| &pred.mean[k * n * d_y..(k + 1) * n * d_y];
-        let weights = self.settings.weights.as_deref();
+        // The phase as one more column of the search, where it has a weight.
+        let tw = self.settings.time_weight;
+        let with_time = tw > 0.0 && self.settings.search == Search::AllPairs;
+        let dim = d_y + usize::from(with_time);
+        let weights: Option<Vec<f64>> = match (&self.settings.weights, with_time) {
+            (w, false) => w.clone(),
+            (Some(w), true) => Some(w.iter().copied().chain([tw]).collect()),
+            (None, true) => Some(vec![1.0; d_y].into_iter().chain([tw]).collect()),
+        };
+        let columns = |k: usize| -> std::borrow::Cow<'_, [f64]> {
+            if with_time {
+                let mut v = Vec::with_capacity(n * dim);
+                for (row, &t) in rows(k).chunks_exact(d_y).zip(&grid) {
+                    v.extend_from_slice(row);
+                    v.push(t);
+                }
+                v.into()
+            } else {
+                rows(k).into()
+            }
+        };
         let mut out = Vec::with_capacity(order.len() - 1);
         for k in 0..order.len() - 1 {
             let (a, b) = (rows(k), rows(k + 1));
-            let p = self.settings.search.find(a, b, d_y, weights)?;
+            let p =
+                self.settings
+                    .search
+                    .find(&columns(k), &columns(k + 1), dim, weights.as_deref())?;
             let (from, to) = (order[k], order[k + 1]);
+            let (ta, tb) = (conditions[from].t, conditions[to].t);
+            let window = match self.settings.window {
+                Window::Span => [ta, tb],
+                Window::Closest { width } => {
+                    let (c0, c1) = (grid[p.i].min(grid[p.j]), grid[p.i].max(grid[p.j]));
+                    let span = tb - ta;
+                    let w = (c1 - c0 + width * span).min(span);
+                    let lo = ta + 0.5 * w;
+                    let centre = (0.5 * (c0 + c1)).clamp(lo, (tb - 0.5 * w).max(lo));
+                    [(centre - 0.5 * w).max(ta), (centre + 0.5 * w).min(tb)]
+                }
+            };
             out.push(Transition {
                 from,
                 to,
@@ -227,6 +315,7 @@ impl<S: Schedule> Blender<S> {
                     &b[p.j * d_y..(p.j + 1) * d_y],
                 ),
                 distance: p.distance,
+                window,
             });
         }
         Ok(out)
@@ -265,8 +354,15 @@ impl<S: Schedule> Path<'_, S> {
             .clamp(1, self.transitions.len())
             - 1;
         let tr = &self.transitions[k];
-        let (t0, t1) = (self.conditions[tr.from].t, self.conditions[tr.to].t);
-        let m = self.schedule.mix_clamped((t - t0) / (t1 - t0));
+        let [t0, t1] = tr.window;
+        let s = if t1 > t0 {
+            (t - t0) / (t1 - t0)
+        } else if t < t0 {
+            0.0
+        } else {
+            1.0
+        };
+        let m = self.schedule.mix_clamped(s);
         obs.t = lerp(tr.start.t, tr.end.t, m);
         obs.tp.resize(tr.start.tp.len(), 0.0);
         lerp_into(&tr.start.tp, &tr.end.tp, m, &mut obs.tp);

@@ -36,6 +36,13 @@
 //!   intersect only the task parameters change. The query carries the same
 //!   mixed task parameters.
 //!
+//! By default ([`Window::Span`]) the transition runs over the whole span
+//! `[t_a, t_b]`; [`Window::Closest`] runs it in a window around the closest
+//! points' times instead, so the task parameters change where the two
+//! trajectories are close (on crossing skills such as `updown`, a blend
+//! whose transition spans the whole interval moves faster than either
+//! skill: its speed picks up `schedule' x (y_b - y_a)`).
+//!
 //! At `t_a` the observation lies on `a`'s trajectory with `a`'s task
 //! parameters, so the blend passes `a`; at `t_b` likewise `b`. The whole
 //! blend costs two predictor calls, however many query times.
@@ -74,7 +81,7 @@ mod error;
 mod schedule;
 mod trajectory;
 
-pub use blender::{phases, tp_surface, Blend, BlendSettings, Blender, Surface, Transition};
+pub use blender::{phases, tp_surface, Blend, BlendSettings, Blender, Surface, Transition, Window};
 pub use closest::{closest_all_pairs, closest_same_time, ClosestPair, Search};
 pub use error::{Error, Result};
 pub use schedule::{

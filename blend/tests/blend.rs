@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use blend::{
     phases, tp_surface, BlendSettings, Blender, Error, Linear, Logarithmic, MinimumJerk, Schedule,
-    ScheduleKind, Search, Sigmoid, Step,
+    ScheduleKind, Search, Sigmoid, Step, Window,
 };
 use cnmp_core::{Batch, Cnmp, CnmpConfig, Observation, Prediction, Predictor, Variant};
 use fake::Analytic;
@@ -84,6 +84,44 @@ fn updown_blend_passes_both_conditions_and_the_baseline_does_not() {
         assert!((r.trajectory.mean_at(199)[0] - 0.05).abs() < 1e-9);
         assert_eq!(r.baseline_tp, [1.5]);
     }
+}
+
+#[test]
+fn the_closest_window_switches_where_the_skills_cross() {
+    let model = fake::updown();
+    let conditions = [
+        Observation::new(0.0, [1.0], [-0.05]),
+        Observation::new(1.0, [2.0], [0.05]),
+    ];
+    let times = phases(200).unwrap();
+    for width in [0.0, 0.2] {
+        let settings = BlendSettings {
+            window: Window::Closest { width },
+            ..Default::default()
+        };
+        let r = Blender::new(MinimumJerk, settings)
+            .unwrap()
+            .blend(&model, &conditions, &times)
+            .unwrap();
+        let [w0, w1] = r.transitions[0].window;
+        assert!((0.5 * (w0 + w1) - 0.6).abs() < 0.01, "{w0} {w1}");
+        assert!((w1 - w0 - width).abs() < 0.01);
+        assert!(r.metrics.blend.condition_errors.iter().all(|e| *e < 1e-9));
+        // Before the window the blend is the ascending line, after it the
+        // descending one.
+        assert!((r.trajectory.mean_at(40)[0] - (0.2 * 40.0 / 199.0 * 2.5 - 0.05)).abs() < 1e-9);
+        let step = r.metrics.blend.max_step[0];
+        let demo_step = 0.5 / 199.0;
+        if width == 0.0 {
+            assert!(step <= 1.1 * demo_step, "{step} vs {demo_step}");
+        }
+    }
+    // Widths outside [0, 1] are refused.
+    let bad = BlendSettings {
+        window: Window::Closest { width: 1.5 },
+        ..Default::default()
+    };
+    assert!(Blender::new(Linear, bad).is_err());
 }
 
 #[test]
@@ -207,6 +245,7 @@ fn every_variant_blends() {
                 search,
                 search_points: 50,
                 weights: Some(vec![1.0, 0.5]),
+                ..Default::default()
             };
             let r = Blender::new(Logarithmic, settings)
                 .unwrap()
@@ -337,12 +376,15 @@ proptest! {
         (kind, param) in (0usize..6, 0.0f64..1.0),
         steps in 2usize..120,
         same_time in any::<bool>(),
+        width in prop::option::of(0.0f64..=1.0),
     ) {
         let model = two_d();
         let settings = BlendSettings {
             search: if same_time { Search::SameTime } else { Search::AllPairs },
             search_points: 64,
             weights: None,
+            window: width.map_or(Window::Span, |width| Window::Closest { width }),
+            time_weight: if same_time { 0.0 } else { 1e-3 },
         };
         let r = Blender::new(make_schedule(kind, param), settings).unwrap()
             .blend(&model, &conds, &phases(steps).unwrap()).unwrap();

@@ -9,6 +9,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod blend_cmd;
+mod blend_plot;
 mod demo;
 mod error;
 mod eval;
@@ -16,6 +18,8 @@ mod plan_cmd;
 mod plan_plot;
 mod plot;
 mod predict;
+mod robot_cmd;
+mod robot_plot;
 mod train;
 mod util;
 
@@ -39,6 +43,12 @@ enum Command {
     Demo(demo::Args),
     /// Chain skills from a start state to a goal: a search tree with pruning.
     Plan(plan_cmd::Args),
+    /// Blend skills through conditions by shifting the task parameters in time.
+    Blend(blend_cmd::Args),
+    /// Check, convert (FK/IK), play and record robot trajectories.
+    Robot(robot_cmd::Args),
+    /// Draw figures of trajectories.
+    Plot(robot_plot::Args),
 }
 
 fn main() -> ExitCode {
@@ -49,6 +59,9 @@ fn main() -> ExitCode {
         Command::Eval(a) => eval::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Plan(a) => plan_cmd::run(a),
+        Command::Blend(a) => blend_cmd::run(a),
+        Command::Robot(a) => robot_cmd::run(a),
+        Command::Plot(a) => robot_plot::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
