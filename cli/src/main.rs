@@ -9,6 +9,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod blend_cmd;
+mod blend_plot;
 mod demo;
 mod error;
 mod eval;
@@ -39,6 +41,8 @@ enum Command {
     Demo(demo::Args),
     /// Chain skills from a start state to a goal: a search tree with pruning.
     Plan(plan_cmd::Args),
+    /// Blend skills through conditions by shifting the task parameters in time.
+    Blend(blend_cmd::Args),
 }
 
 fn main() -> ExitCode {
@@ -49,6 +53,7 @@ fn main() -> ExitCode {
         Command::Eval(a) => eval::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Plan(a) => plan_cmd::run(a),
+        Command::Blend(a) => blend_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
