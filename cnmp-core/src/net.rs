@@ -142,9 +142,10 @@ fn relu_mask(d: &mut [f64], a: &[f64]) {
     }
 }
 
+/// Writes the column sums of `d` (the bias gradient) into `out`.
 fn col_sums(d: MatRef<'_, f64>, out: &mut [f64]) {
     for (j, o) in out.iter_mut().enumerate() {
-        *o += d.col(j).iter().sum::<f64>();
+        *o = d.col(j).iter().sum::<f64>();
     }
 }
 
@@ -498,7 +499,8 @@ impl Cnmp {
             });
         }
         self.forward(batch, ws);
-        grad.fill(0.0);
+        // Every entry of `grad` is written below (weights by the products,
+        // biases by the column sums), so it needs no clearing.
         let c = &self.config;
         let p = &self.params;
         let (n, m, s, d_y) = (

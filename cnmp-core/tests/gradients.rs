@@ -48,7 +48,8 @@ fn check(config: CnmpConfig, seed: u64) {
         .unwrap();
     let b = batch(d_tp, d_y, &mut rng);
     let mut ws = Workspace::default();
-    let mut grad = vec![0.0; model.n_params()];
+    // Poisoned: every entry must be written by loss_grad.
+    let mut grad = vec![f64::NAN; model.n_params()];
     let loss = model.loss_grad(&b, &mut ws, &mut grad).unwrap();
     assert!((loss - model.loss(&b, &mut ws).unwrap()).abs() < 1e-12);
     let h = 1e-5;

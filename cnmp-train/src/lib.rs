@@ -2,6 +2,30 @@
 //!
 //! Training for [`cnmp_core::Cnmp`]: datasets, sampling, Adam, validation
 //! and checkpoints.
+//!
+//! Main types:
+//! - [`Dataset`]: demonstrations with their task parameters and skills, from
+//!   a folder of CSV files ([`Dataset::from_dir`], with an optional
+//!   `dataset.toml` manifest) or a built-in set ([`Dataset::builtin`]).
+//! - [`TrainConfig`] and [`train`] / [`resume`]: the training loop (sampling
+//!   of condition sets and targets, Adam, learning-rate schedule, validation,
+//!   best-model keeping, early stop, time budget, atomic checkpoints).
+//! - [`evaluate`]: the thesis table (MSE, MAE, RMSE by demonstrated /
+//!   interpolated demos and task parameter).
+//!
+//! ```
+//! use cnmp_train::{evaluate, train, Dataset, TrainConfig};
+//!
+//! let data = Dataset::builtin("updown")?;
+//! let config = TrainConfig { steps: 300, validate_every: 100, ..TrainConfig::default() };
+//! let report = train(&data, &config, &mut |p| eprintln!("step {}", p.step))?;
+//! let table = evaluate(&report.model, &data)?;
+//! assert_eq!(table.interpolated.len(), 2); // tp 1 and tp 2
+//! assert!(report.best_valid_mse.is_finite());
+//! # Ok::<(), cnmp_train::Error>(())
+//! ```
+//!
+//! Example program: `cargo run --release -p cnmp-train --example train_updown`.
 
 mod adam;
 mod builtin;

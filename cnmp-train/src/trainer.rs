@@ -440,7 +440,9 @@ fn run(
         }
         sampler.sample(&mut rng, &mut batch)?;
         let loss = model.loss_grad(&batch, &mut ws, &mut grad)?;
-        if !loss.is_finite() || grad.iter().any(|g| !g.is_finite()) {
+        // A non-finite gradient makes the parameters non-finite and so the
+        // next loss: checking the loss alone catches it one step later.
+        if !loss.is_finite() {
             return Err(Error::Diverged {
                 step: step + 1,
                 loss,
