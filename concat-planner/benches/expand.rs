@@ -51,7 +51,7 @@ fn exhaustive(c: &mut Criterion) {
                     trajectory: false,
                     ..PlanConfig::default()
                 });
-            let expansions = planner.plan(&[0.5]).unwrap().stats.expanded;
+            let expansions: usize = (1..=d as u32).map(|k| n_a.pow(k)).sum();
             eprintln!("planner/exhaustive_{n_a}x{d}: {expansions} expansions per iteration");
             g.bench_function(
                 BenchmarkId::from_parameter(format!("exhaustive_{n_a}x{d}")),

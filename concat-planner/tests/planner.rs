@@ -348,6 +348,8 @@ enum Spec {
     Junction(f64),
     Std(f64),
     Bounds(f64, f64),
+    /// A closure: no skill `.0` as step number `.1`.
+    Forbid(usize, usize),
 }
 
 fn spec() -> impl proptest::strategy::Strategy<Value = Spec> {
@@ -355,6 +357,7 @@ fn spec() -> impl proptest::strategy::Strategy<Value = Spec> {
         (0.0..0.6f64).prop_map(Spec::Junction),
         (0.01..0.6f64).prop_map(Spec::Std),
         (-2.0..0.0f64, 0.0..2.0f64).prop_map(|(a, b)| Spec::Bounds(a, b)),
+        (0usize..3, 1usize..5).prop_map(|(k, d)| Spec::Forbid(k, d)),
     ]
 }
 
@@ -390,6 +393,9 @@ proptest! {
                 Spec::Junction(t) => planner.prune(Junction::new(t).unwrap()),
                 Spec::Std(v) => planner.prune(StdLimit::new(v).unwrap()),
                 Spec::Bounds(a, b) => planner.prune(Bounds::new(vec![a], vec![b]).unwrap()),
+                Spec::Forbid(k, d) => planner.prune(move |c: &Candidate<'_>| {
+                    Decision::prune_if(c.skill_index == k && c.depth == d, "forbid", String::new)
+                }),
             };
         }
         let plan = planner.plan(&[start]).unwrap();
@@ -410,6 +416,7 @@ proptest! {
                     Spec::Bounds(a, b) => {
                         prop_assert!(begin >= a && begin <= b && end >= a && end <= b)
                     }
+                    Spec::Forbid(k, d) => prop_assert!(!(n.skill == Some(k) && n.depth == d)),
                 }
             }
             prop_assert!((n.state[0] - end).abs() < EPS);
