@@ -122,27 +122,42 @@ pub fn closest_all_pairs(
         Some(w) => w.iter().map(|x| x.sqrt()).collect(),
         None => vec![1.0; dim],
     };
-    // Column-major, weighted copy of b: bt[d * nb + j] = sqrt(w_d) b[j][d].
-    let mut bt = vec![0.0; nb * dim];
+    // Column-major, weighted copy of b, each column padded to whole blocks
+    // of LANES with a far-away value (its squared distance is infinite):
+    // bt[d * nbp + j] = sqrt(w_d) b[j][d].
+    const LANES: usize = 8;
+    let nbp = nb.div_ceil(LANES) * LANES;
+    let mut bt = vec![1e300; nbp * dim];
     for (j, row) in b.chunks_exact(dim).enumerate() {
         for (d, (&v, &s)) in row.iter().zip(&scale).enumerate() {
-            bt[d * nb + j] = v * s;
+            bt[d * nbp + j] = v * s;
         }
     }
-    let mut dist = vec![0.0; nb];
+    let mut ai = vec![0.0; dim];
     let mut best: (usize, usize, f64) = (0, 0, f64::INFINITY);
     for (i, row) in a.chunks_exact(dim).enumerate() {
-        dist.fill(0.0);
-        for (col, (&v, &s)) in bt.chunks_exact(nb).zip(row.iter().zip(&scale)) {
-            let x = v * s;
-            for (o, &c) in dist.iter_mut().zip(col) {
-                let e = c - x;
-                *o += e * e;
-            }
+        for ((o, &v), &s) in ai.iter_mut().zip(row).zip(&scale) {
+            *o = v * s;
         }
-        for (j, &d2) in dist.iter().enumerate() {
-            if better(d2, i.abs_diff(j), best.2, best.0.abs_diff(best.1)) {
-                best = (i, j, d2);
+        for blk in 0..nbp / LANES {
+            // LANES distances kept in registers over all dimensions.
+            let mut acc = [0.0f64; LANES];
+            for (d, &x) in ai.iter().enumerate() {
+                let col = &bt[d * nbp + blk * LANES..][..LANES];
+                for k in 0..LANES {
+                    let e = col[k] - x;
+                    acc[k] += e * e;
+                }
+            }
+            // Most blocks hold nothing as close as the best so far.
+            if best.2 != f64::INFINITY && block_min(&acc) > best.2 + tolerance(best.2) {
+                continue;
+            }
+            for (k, &d2) in acc.iter().enumerate() {
+                let j = blk * LANES + k;
+                if j < nb && better(d2, i.abs_diff(j), best.2, best.0.abs_diff(best.1)) {
+                    best = (i, j, d2);
+                }
             }
         }
     }
@@ -154,6 +169,22 @@ pub fn closest_all_pairs(
     })
 }
 
+/// How much larger than `best_d2` a squared distance may be and still tie.
+#[inline]
+fn tolerance(best_d2: f64) -> f64 {
+    1e-12 + 1e-9 * best_d2
+}
+
+/// The smallest of a block of distances.
+#[inline]
+fn block_min(v: &[f64; 8]) -> f64 {
+    let m = |a: f64, b: f64| if a < b { a } else { b };
+    m(
+        m(m(v[0], v[1]), m(v[2], v[3])),
+        m(m(v[4], v[5]), m(v[6], v[7])),
+    )
+}
+
 /// Whether a pair at squared distance `d2`, `gap` rows apart, beats the
 /// best so far: clearly closer, or as close within rounding and nearer in
 /// rows (so that where many pairs tie, as on two crossing lines in one
@@ -163,7 +194,7 @@ fn better(d2: f64, gap: usize, best_d2: f64, best_gap: usize) -> bool {
     if best_d2 == f64::INFINITY {
         return d2 < best_d2;
     }
-    let tol = 1e-12 + 1e-9 * best_d2;
+    let tol = tolerance(best_d2);
     d2 < best_d2 - tol || (d2 <= best_d2 + tol && gap < best_gap)
 }
 
