@@ -510,6 +510,60 @@ impl Recording {
         })
     }
 
+    /// The index of the recording's arm whose joint columns are those of
+    /// `arm`, if any.
+    pub fn find_arm(&self, arm: &Arm) -> Option<usize> {
+        self.arms
+            .iter()
+            .position(|c| c.joint_names == arm.joint_names())
+    }
+
+    /// Fills the pose columns of arm `index` from its joints by FK with the
+    /// model `arm` (whose joints the columns must be).
+    pub fn compute_arm_poses(&mut self, index: usize, arm: &Arm) -> Result<()> {
+        let cols = self.arm_columns(index)?;
+        if cols.joint_names != arm.joint_names() {
+            return Err(Error::InvalidTrajectory {
+                reason: format!(
+                    "arm {index} has joints [{}], not those of {} [{}]",
+                    cols.joint_names.join(", "),
+                    arm.kind(),
+                    arm.joint_names().join(", ")
+                ),
+            });
+        }
+        for (row, s) in self.samples.iter_mut().enumerate() {
+            let q = &s.arms[index].joints;
+            if q.iter().any(|v| !v.is_finite()) {
+                return Err(Error::InvalidTrajectory {
+                    reason: format!("row {} of arm {index}: joint value not finite", row + 1),
+                });
+            }
+            s.arms[index].pose = arm.fk(q)?.to_array();
+        }
+        self.arms[index].has_pose = true;
+        Ok(())
+    }
+
+    /// Fills the joint columns of arm `index` from its pose columns by IK
+    /// with the model `arm`, the first row seeded from `seed`, each later
+    /// row from the previous solution. The joint columns become `arm`'s.
+    pub fn compute_arm_joints(
+        &mut self,
+        index: usize,
+        arm: &Arm,
+        seed: &[f64],
+        settings: &IkSettings,
+    ) -> Result<()> {
+        let poses = self.poses(index)?;
+        let qs = arm.ik_path(&poses, seed, settings)?;
+        for (s, q) in self.samples.iter_mut().zip(qs) {
+            s.arms[index].joints = q;
+        }
+        self.arms[index].joint_names = arm.joint_names().to_vec();
+        Ok(())
+    }
+
     /// Fills the pose columns of every arm from its joints by FK (`arms`:
     /// the model of each arm, in order).
     pub fn compute_poses(&mut self, arms: &[&Arm]) -> Result<()> {

@@ -233,6 +233,19 @@ impl RosArm {
         self
     }
 
+    /// The same bridge streaming Baxter joint commands at `rate_hz`
+    /// (default 100 Hz; the UR10 takes whole trajectories).
+    pub fn with_rate(mut self, rate_hz: f64) -> Result<RosArm> {
+        if !(rate_hz > 0.0 && rate_hz.is_finite()) {
+            return Err(Error::InvalidSetting {
+                name: "rate",
+                reason: format!("must be positive, got {rate_hz}"),
+            });
+        }
+        self.baxter_rate_hz = rate_hz;
+        Ok(self)
+    }
+
     /// The arm model.
     pub fn arm(&self) -> &Arm {
         &self.arm
