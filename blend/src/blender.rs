@@ -86,7 +86,7 @@ pub struct Transition {
     /// trajectories intersect: then only the task parameters change).
     pub distance: f64,
     /// The query times over which the conditioning point moves (see
-    /// [`Window`]); before it the point is `start`, after it `end`.
+    /// [`Window`]); before it condition `from` holds, after it `to`.
     pub window: [f64; 2],
 }
 
@@ -363,6 +363,17 @@ impl<S: Schedule> Path<'_, S> {
             1.0
         };
         let m = self.schedule.mix_clamped(s);
+        // Where the mix is still 0 the earlier condition holds, where it is
+        // already 1 the later one: they lie on the same trajectories as the
+        // path's ends, and a CNMP meets its own observation best.
+        if m <= 0.0 {
+            obs.clone_from(&self.conditions[tr.from]);
+            return;
+        }
+        if m >= 1.0 {
+            obs.clone_from(&self.conditions[tr.to]);
+            return;
+        }
         obs.t = lerp(tr.start.t, tr.end.t, m);
         obs.tp.resize(tr.start.tp.len(), 0.0);
         lerp_into(&tr.start.tp, &tr.end.tp, m, &mut obs.tp);

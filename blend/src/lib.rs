@@ -34,7 +34,9 @@
 //!   trajectory to the closest point on `b`'s: its time, values and task
 //!   parameters are `(1 - m) start + m end`; where the trajectories
 //!   intersect only the task parameters change. The query carries the same
-//!   mixed task parameters.
+//!   mixed task parameters. Where the mix is still 0 (at `t_a`) condition
+//!   `a` itself holds, where it is already 1 (at `t_b`) condition `b`: they
+//!   lie on the same trajectories as the path's ends.
 //!
 //! By default ([`Window::Span`]) the transition runs over the whole span
 //! `[t_a, t_b]`; [`Window::Closest`] runs it in a window around the closest
@@ -43,8 +45,9 @@
 //! whose transition spans the whole interval moves faster than either
 //! skill: its speed picks up `schedule' x (y_b - y_a)`).
 //!
-//! At `t_a` the observation lies on `a`'s trajectory with `a`'s task
-//! parameters, so the blend passes `a`; at `t_b` likewise `b`. The whole
+//! At `t_a` the observation is `a` with `a`'s task parameters, so the
+//! blend passes `a` as well as the model reproduces its own observation;
+//! at `t_b` likewise `b`. The whole
 //! blend costs two predictor calls, however many query times.
 //! [`Blender::single_point`] is the simpler single-conditioning-point blend
 //! of thesis fig. 4.11 and [`tp_surface`] the task-parameter interpolation
