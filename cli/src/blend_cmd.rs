@@ -293,7 +293,8 @@ const DEMO_SCHEDULES: [&str; 5] = ["linear", "sigmoid:10", "step:0.5", "log", "m
 
 /// The blend part of `cnmp demo`, for a model trained on `updown`: from an
 /// ascending demo at t = 0 (tp 1, y = -0.05) to a descending one at t = 1
-/// (tp 2, y = 0.05), with every schedule. Writes `blend_updown.csv` and
+/// (tp 2, y = 0.05), with every schedule, over the whole span and (in the
+/// summary only) in a window around the closest points. Writes `blend_updown.csv` and
 /// `blend_updown_path.csv` (linear schedule), `blend_updown_<schedule>.csv`,
 /// and the figures `blend_surface.png`, `blend_trajectory.png` and
 /// `blend_path.png` into `out_dir`; returns a JSON summary.
@@ -345,6 +346,18 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
         m["path_end"] = json!({"t": r.transitions[0].end.t, "y": r.transitions[0].end.y});
         per_schedule.insert(name.to_string(), m);
         results.push((name, r));
+    }
+    // The same with the transition around the closest points (20% of the span).
+    let mut closest = serde_json::Map::new();
+    for name in DEMO_SCHEDULES {
+        let settings = BlendSettings {
+            window: Window::Closest { width: 0.2 },
+            ..Default::default()
+        };
+        let r = Blender::new(parse_schedule(name)?, settings)?.blend(model, &conditions, &times)?;
+        let mut m = metrics_json(&r);
+        m["within_demo_speed"] = json!(r.metrics.blend.max_step[0] <= 1.1 * demo_step);
+        closest.insert(name.to_string(), m);
     }
     let linear = &results[0].1;
     blend_table(model, linear).write(&out_dir.join("blend_updown.csv"))?;
@@ -403,6 +416,7 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
         "conditions": conditions.iter().map(|c| json!({"t": c.t, "tp": c.tp, "y": c.y})).collect::<Vec<_>>(),
         "demo_max_step": demo_step,
         "schedules": per_schedule,
+        "closest_window_0.2": closest,
         "files": files,
     }))
 }
