@@ -18,6 +18,8 @@ mod plan_cmd;
 mod plan_plot;
 mod plot;
 mod predict;
+mod robot_cmd;
+mod robot_plot;
 mod train;
 mod util;
 
@@ -43,6 +45,10 @@ enum Command {
     Plan(plan_cmd::Args),
     /// Blend skills through conditions by shifting the task parameters in time.
     Blend(blend_cmd::Args),
+    /// Check, convert (FK/IK), play and record robot trajectories.
+    Robot(robot_cmd::Args),
+    /// Draw figures of trajectories.
+    Plot(robot_plot::Args),
 }
 
 fn main() -> ExitCode {
@@ -54,6 +60,8 @@ fn main() -> ExitCode {
         Command::Demo(a) => demo::run(a),
         Command::Plan(a) => plan_cmd::run(a),
         Command::Blend(a) => blend_cmd::run(a),
+        Command::Robot(a) => robot_cmd::run(a),
+        Command::Plot(a) => robot_plot::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,308 @@
+//! `cnmp plot traj`: a recorder file as a figure: the 3D end-effector path
+//! coloured by gripper aperture, and one subplot per joint or Cartesian
+//! dimension over time.
+
+use std::path::{Path, PathBuf};
+
+use clap::{Subcommand, ValueEnum};
+use plotters::prelude::*;
+use robots::{Recording, RobotKind, POSE_COLUMNS};
+
+use crate::error::{CliError, CliResult};
+use crate::plot::{init_font, plot_err, PALETTE};
+use crate::robot_cmd::robot_err;
+
+/// Draw figures.
+#[derive(clap::Args, Debug)]
+pub(crate) struct Args {
+    #[command(subcommand)]
+    command: PlotCommand,
+}
+
+#[derive(Subcommand, Debug)]
+enum PlotCommand {
+    /// A robot trajectory (recorder CSV): 3D end-effector path coloured by
+    /// gripper aperture, one subplot per dimension.
+    Traj(TrajArgs),
+}
+
+/// Which dimensions get a subplot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Dims {
+    /// Joints when the file has them, else the pose.
+    Auto,
+    /// One subplot per joint.
+    Joint,
+    /// One subplot per pose column (p_x .. q_w).
+    Cartesian,
+}
+
+#[derive(clap::Args, Debug)]
+struct TrajArgs {
+    /// Recorder CSV.
+    file: PathBuf,
+    /// PNG to write.
+    #[arg(long)]
+    out: PathBuf,
+    /// The robot, to compute poses from joints when the file has none
+    /// (default: recognised from the joint names).
+    #[arg(long)]
+    robot: Option<String>,
+    /// Which arm of the file (0-based).
+    #[arg(long, default_value_t = 0)]
+    arm: usize,
+    /// Which dimensions get a subplot.
+    #[arg(long, value_enum, default_value_t = Dims::Auto)]
+    dims: Dims,
+}
+
+/// Runs `cnmp plot ...`.
+pub(crate) fn run(args: Args) -> CliResult {
+    match args.command {
+        PlotCommand::Traj(a) => traj(a),
+    }
+}
+
+fn traj(a: TrajArgs) -> CliResult {
+    let mut rec = Recording::read(&a.file).map_err(robot_err(&a.file))?;
+    let Some(cols) = rec.arms.get(a.arm).cloned() else {
+        return Err(CliError::input(format!(
+            "{}: --arm {}, but the file has {} arm(s)",
+            a.file.display(),
+            a.arm,
+            rec.arms.len()
+        )));
+    };
+    if rec.samples.len() < 2 {
+        return Err(CliError::input(format!(
+            "{}: fewer than two rows",
+            a.file.display()
+        )));
+    }
+    if !cols.has_pose {
+        let kind = match &a.robot {
+            Some(r) => r
+                .parse::<RobotKind>()
+                .map_err(|e| CliError::input(format!("--robot: {e}")))?,
+            None => RobotKind::ALL
+                .into_iter()
+                .find(|k| k.arm().joint_names() == cols.joint_names.as_slice())
+                .ok_or_else(|| {
+                    CliError::input(format!(
+                        "{}: no pose columns and joints [{}] of no known robot; pass --robot",
+                        a.file.display(),
+                        cols.joint_names.join(", ")
+                    ))
+                })?,
+        };
+        rec.compute_arm_poses(a.arm, &kind.arm())
+            .map_err(robot_err(&a.file))?;
+    }
+    let t0 = rec.samples[0].time_ms;
+    let time: Vec<f64> = rec
+        .samples
+        .iter()
+        .map(|s| (s.time_ms - t0) / 1000.0)
+        .collect();
+    let path: Vec<(f64, f64, f64)> = rec
+        .samples
+        .iter()
+        .map(|s| {
+            let p = &s.arms[a.arm].pose;
+            (p[0], p[1], p[2])
+        })
+        .collect();
+    let gripper: Option<Vec<f64>> = cols.has_gripper.then(|| {
+        rec.samples
+            .iter()
+            .map(|s| s.arms[a.arm].gripper_position)
+            .collect()
+    });
+    let use_joints = match a.dims {
+        Dims::Joint => true,
+        Dims::Cartesian => false,
+        Dims::Auto => !cols.joint_names.is_empty(),
+    };
+    let dims: Vec<(String, Vec<f64>)> = if use_joints {
+        if cols.joint_names.is_empty() {
+            return Err(CliError::input(format!(
+                "{}: no joint columns",
+                a.file.display()
+            )));
+        }
+        cols.joint_names
+            .iter()
+            .enumerate()
+            .map(|(j, n)| {
+                (
+                    n.clone(),
+                    rec.samples
+                        .iter()
+                        .map(|s| s.arms[a.arm].joints[j])
+                        .collect(),
+                )
+            })
+            .collect()
+    } else {
+        POSE_COLUMNS
+            .iter()
+            .enumerate()
+            .map(|(k, n)| {
+                (
+                    n.trim_matches('_').to_string(),
+                    rec.samples.iter().map(|s| s.arms[a.arm].pose[k]).collect(),
+                )
+            })
+            .collect()
+    };
+    draw(
+        &a.out,
+        &a.file,
+        &time,
+        &path,
+        gripper.as_deref(),
+        &dims,
+        use_joints,
+    )
+}
+
+fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for x in v.filter(|x| x.is_finite()) {
+        lo = lo.min(x);
+        hi = hi.max(x);
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-3);
+    (lo - pad, hi + pad)
+}
+
+fn draw(
+    out: &Path,
+    file: &Path,
+    time: &[f64],
+    path: &[(f64, f64, f64)],
+    gripper: Option<&[f64]>,
+    dims: &[(String, Vec<f64>)],
+    joints: bool,
+) -> CliResult {
+    init_font();
+    let err = plot_err(out);
+    let root = BitMapBackend::new(out, (1500, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(&err)?;
+    let (left, right) = root.split_horizontally(700);
+
+    // The 3D path, each segment coloured by the gripper aperture.
+    let (xr, yr, zr) = (
+        range(path.iter().map(|p| p.0)),
+        range(path.iter().map(|p| p.1)),
+        range(path.iter().map(|p| p.2)),
+    );
+    let name = file.file_name().map_or_else(
+        || file.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    let mut chart = ChartBuilder::on(&left)
+        .caption(format!("{name}: end effector (m)"), ("sans-serif", 20))
+        .margin(20)
+        .build_cartesian_3d(xr.0..xr.1, zr.0..zr.1, yr.0..yr.1)
+        .map_err(&err)?;
+    chart.with_projection(|mut p| {
+        p.pitch = 0.5;
+        p.yaw = 0.7;
+        p.scale = 0.85;
+        p.into_matrix()
+    });
+    chart
+        .configure_axes()
+        .x_labels(5)
+        .y_labels(5)
+        .z_labels(5)
+        .draw()
+        .map_err(&err)?;
+    let (g0, g1) = gripper.map_or((0.0, 1.0), |g| {
+        let (lo, hi) = g
+            .iter()
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(*v), b.max(*v))
+            });
+        if lo.is_finite() && hi > lo {
+            (lo, hi)
+        } else {
+            (lo.min(0.0), lo.max(0.0) + 1.0)
+        }
+    });
+    let colour = |i: usize| -> RGBColor {
+        match gripper {
+            Some(g) if g[i].is_finite() => ViridisRGB::get_color_normalized(g[i], g0, g1),
+            _ => PALETTE[0],
+        }
+    };
+    // Plotters' 3D axes are (x, y-up, z): show base z as "up".
+    chart
+        .draw_series(path.windows(2).enumerate().map(|(i, w)| {
+            PathElement::new(
+                vec![(w[0].0, w[0].2, w[0].1), (w[1].0, w[1].2, w[1].1)],
+                colour(i).stroke_width(3),
+            )
+        }))
+        .map_err(&err)?;
+    chart
+        .draw_series([0, path.len() - 1].map(|i| {
+            let p = path[i];
+            Circle::new((p.0, p.2, p.1), 5, colour(i).filled())
+        }))
+        .map_err(&err)?;
+    let varies = gripper.is_some_and(|g| g.iter().any(|v| v.is_finite() && *v != g[0]));
+    let legend = match gripper {
+        Some(_) if varies => format!(
+            "colour: gripper aperture {g0:.3} (dark) .. {g1:.3} (yellow); axes x, z (up), y"
+        ),
+        Some(g) => format!("gripper constant at {:.3}; axes x, z (up), y", g[0]),
+        None => "no gripper column; axes x, z (up), y".to_string(),
+    };
+    left.draw(&Text::new(
+        legend,
+        (20, 770),
+        ("sans-serif", 15).into_font(),
+    ))
+    .map_err(&err)?;
+
+    // One subplot per dimension over time.
+    let n = dims.len().max(1);
+    let cols = if n > 4 { 2 } else { 1 };
+    let rows = n.div_ceil(cols);
+    let areas = right.split_evenly((rows, cols));
+    let tr = range(time.iter().copied());
+    for (k, ((label, values), area)) in dims.iter().zip(areas).enumerate() {
+        let vr = range(values.iter().copied());
+        let mut c = ChartBuilder::on(&area)
+            .caption(
+                format!("{label}{}", if joints { " (rad)" } else { "" }),
+                ("sans-serif", 14),
+            )
+            .margin(6)
+            .x_label_area_size(22)
+            .y_label_area_size(48)
+            .build_cartesian_2d(tr.0..tr.1, vr.0..vr.1)
+            .map_err(&err)?;
+        c.configure_mesh()
+            .x_labels(5)
+            .y_labels(4)
+            .x_desc("s")
+            .label_style(("sans-serif", 11))
+            .draw()
+            .map_err(&err)?;
+        let colour = PALETTE[k % PALETTE.len()];
+        c.draw_series(LineSeries::new(
+            time.iter().copied().zip(values.iter().copied()),
+            colour.stroke_width(2),
+        ))
+        .map_err(&err)?;
+    }
+    root.present().map_err(&err)?;
+    Ok(())
+}

@@ -1,0 +1,258 @@
+//! `cnmp robot ...` and `cnmp plot traj` end to end on the built binary.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use robots::{Arm, ArmColumns, JointTrajectory, Recording, Side};
+
+fn cnmp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cnmp"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "stdout: {}\nstderr: {}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// A smooth 4 s trajectory from the arm's home at 50 Hz, gripper closing.
+fn smooth(arm: &Arm) -> JointTrajectory {
+    let times: Vec<f64> = (0..=200).map(|i| i as f64 * 0.02).collect();
+    let rows = times
+        .iter()
+        .map(|t| {
+            arm.home()
+                .iter()
+                .enumerate()
+                .map(|(j, q)| {
+                    let s = (std::f64::consts::PI * t / 4.0).sin();
+                    q + 0.3 * (1.0 + 0.1 * j as f64) * s * s
+                })
+                .collect()
+        })
+        .collect();
+    let mut tr = JointTrajectory::new(arm.joint_names().to_vec(), &times, rows).unwrap();
+    for p in &mut tr.points {
+        p.gripper = Some(0.085 * (1.0 - p.time / 4.0));
+    }
+    tr
+}
+
+fn write(dir: &Path, name: &str, rec: &Recording) -> PathBuf {
+    let p = dir.join(name);
+    rec.write(&p).unwrap();
+    p
+}
+
+#[test]
+fn check_passes_clean_and_refuses_a_jump_naming_point_and_joint() {
+    let dir = tempfile::tempdir().unwrap();
+    let arm = Arm::ur10();
+    let tr = smooth(&arm);
+    let good = write(
+        dir.path(),
+        "good.csv",
+        &Recording::from_trajectory(&arm, &tr).unwrap(),
+    );
+    let o = cnmp(&[
+        "robot",
+        "check",
+        "--robot",
+        "ur10",
+        "--traj",
+        good.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("safe: 201 points"));
+
+    let mut bad = tr.clone();
+    bad.points[57].positions[2] += 0.3;
+    let bad = write(
+        dir.path(),
+        "bad.csv",
+        &Recording::from_trajectory(&arm, &bad).unwrap(),
+    );
+    let o = cnmp(&[
+        "robot",
+        "check",
+        "--robot",
+        "ur10",
+        "--traj",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("point 57") && err.contains("elbow_joint") && err.contains("CSV line 59"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+
+    let o = cnmp(&[
+        "robot",
+        "check",
+        "--robot",
+        "kuka",
+        "--traj",
+        good.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let o = cnmp(&[
+        "robot",
+        "check",
+        "--robot",
+        "baxter-left",
+        "--traj",
+        good.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+}
+
+#[test]
+fn fk_then_ik_round_trip_through_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let arm = Arm::baxter(Side::Right);
+    let mut rec = Recording::from_trajectory(&arm, &smooth(&arm)).unwrap();
+    // Joints only: drop the pose columns.
+    rec.arms[0] = ArmColumns {
+        has_pose: false,
+        ..rec.arms[0].clone()
+    };
+    let joints = write(dir.path(), "joints.csv", &rec);
+    let posed = dir.path().join("posed.csv");
+    let o = cnmp(&[
+        "robot",
+        "fk",
+        "--robot",
+        "baxter-right",
+        "--traj",
+        joints.to_str().unwrap(),
+        "--out",
+        posed.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let p = Recording::read(&posed).unwrap();
+    assert!(p.arms[0].has_pose);
+    let want = arm.fk(&p.samples[100].arms[0].joints).unwrap().to_array();
+    assert_eq!(p.samples[100].arms[0].pose, want);
+
+    let back = dir.path().join("back.csv");
+    let o = cnmp(&[
+        "robot",
+        "ik",
+        "--robot",
+        "baxter-right",
+        "--traj",
+        posed.to_str().unwrap(),
+        "--out",
+        back.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let b = Recording::read(&back).unwrap();
+    for s in &b.samples {
+        let got = arm.fk(&s.arms[0].joints).unwrap();
+        let target = robots::Pose::from_array(s.arms[0].pose);
+        assert!(got.position_distance(&target) < 1e-4);
+        assert!(got.orientation_distance(&target) < 1e-3);
+    }
+}
+
+#[test]
+fn play_on_the_simulator_writes_what_it_executed() {
+    let dir = tempfile::tempdir().unwrap();
+    let arm = Arm::ur10();
+    let traj = write(
+        dir.path(),
+        "t.csv",
+        &Recording::from_trajectory(&arm, &smooth(&arm)).unwrap(),
+    );
+    let out = dir.path().join("executed.csv");
+    let o = cnmp(&[
+        "robot",
+        "play",
+        "--robot",
+        "ur10",
+        "--traj",
+        traj.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let ex = Recording::read(&out).unwrap();
+    // Starts at the first point, 4 s at 125 Hz.
+    assert_eq!(ex.samples.len(), 2 + 500);
+    // From home with a far first point: refused, unless approached.
+    let mut far = smooth(&arm);
+    for p in &mut far.points {
+        p.positions[0] += 0.5;
+    }
+    let far = write(
+        dir.path(),
+        "far.csv",
+        &Recording::from_trajectory(&arm, &far).unwrap(),
+    );
+    let o = cnmp(&[
+        "robot",
+        "play",
+        "--robot",
+        "ur10",
+        "--traj",
+        far.to_str().unwrap(),
+        "--start",
+        "home",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("point 0"),
+        "{}",
+        text(&o)
+    );
+    let o = cnmp(&[
+        "robot",
+        "play",
+        "--robot",
+        "ur10",
+        "--traj",
+        far.to_str().unwrap(),
+        "--start",
+        "home",
+        "--approach",
+        "0.3",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+}
+
+#[test]
+fn plot_traj_writes_a_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let arm = Arm::ur10();
+    let traj = write(
+        dir.path(),
+        "t.csv",
+        &Recording::from_trajectory(&arm, &smooth(&arm)).unwrap(),
+    );
+    for dims in ["joint", "cartesian"] {
+        let png = dir.path().join(format!("{dims}.png"));
+        let o = cnmp(&[
+            "plot",
+            "traj",
+            traj.to_str().unwrap(),
+            "--out",
+            png.to_str().unwrap(),
+            "--dims",
+            dims,
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        let bytes = std::fs::read(&png).unwrap();
+        assert!(
+            bytes.len() > 10_000 && bytes.starts_with(b"\x89PNG"),
+            "{}",
+            bytes.len()
+        );
+    }
+}
