@@ -165,9 +165,13 @@ fn write_eval(eval: &EvalReport, path: &Path) -> CliResult {
 
 pub(crate) fn run(a: Args) -> CliResult {
     std::fs::create_dir_all(&a.out).map_err(io_err(&a.out))?;
-    let (_updown, _, updown) = one_dataset("updown", &a)?;
+    let (updown_model, _, updown) = one_dataset("updown", &a)?;
     let (_, _, three) = one_dataset("three-skills", &a)?;
-    let summary = json!({"updown": updown, "three-skills": three});
+    eprintln!("demo: blending up and down");
+    let blend = crate::blend_cmd::demo(&updown_model, &a.out)?;
+    eprintln!("demo: concatenating up and down");
+    let plan = crate::plan_cmd::demo(&updown_model, &a.out)?;
+    let summary = json!({"updown": updown, "three-skills": three, "blend": blend, "plan": plan});
     let path = a.out.join("summary.json");
     cnmp_core::write_atomic(
         &path,

@@ -210,6 +210,21 @@ impl Batch {
         &self.q_y[q * self.d_y..(q + 1) * self.d_y]
     }
 
+    /// Phase of observation `o` (in the flat order over all sets).
+    pub fn observation_t(&self, o: usize) -> f64 {
+        self.obs_t[o]
+    }
+
+    /// Task parameters of observation `o`.
+    pub fn observation_tp(&self, o: usize) -> &[f64] {
+        &self.obs_tp[o * self.d_tp..(o + 1) * self.d_tp]
+    }
+
+    /// Values of observation `o`.
+    pub fn observation_y(&self, o: usize) -> &[f64] {
+        &self.obs_y[o * self.d_y..(o + 1) * self.d_y]
+    }
+
     /// Phase of query `q`.
     pub fn query_t(&self, q: usize) -> f64 {
         self.q_t[q]

@@ -115,7 +115,7 @@ pub fn demo_metrics<'a>(
         .collect())
 }
 
-fn grouped<'a>(model: &Cnmp, demos: Vec<&'a Demo>) -> Result<Vec<GroupMetrics>> {
+fn grouped(model: &Cnmp, demos: Vec<&Demo>) -> Result<Vec<GroupMetrics>> {
     let per_demo = demo_metrics(model, demos.iter().copied())?;
     let mut groups: Vec<(String, Vec<Metrics>)> = Vec::new();
     for (d, m) in demos.iter().zip(per_demo) {

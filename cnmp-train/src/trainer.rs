@@ -371,7 +371,7 @@ fn run(
             .max(config.time_budget.map_or(0.0, |b| elapsed / b));
         let done_steps = step >= config.steps;
         let done_time = config.time_budget.is_some_and(|b| elapsed >= b);
-        let validate_now = step.is_multiple_of(config.validate_every) || done_steps || done_time;
+        let validate_now = step % config.validate_every == 0 || done_steps || done_time;
         if validate_now && (step > first_step || resume_from.is_none()) {
             let report = evaluate(&model, dataset)?;
             let mse = report.selection_mse();

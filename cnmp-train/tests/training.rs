@@ -110,7 +110,7 @@ fn divergence_is_an_error_naming_the_step() {
             step,
             checkpoint: None,
             ..
-        }) => assert!(step >= 1 && step <= 1000),
+        }) => assert!((1..=1000).contains(&step)),
         other => panic!("expected divergence, got {other:?}"),
     }
 }
