@@ -116,6 +116,15 @@ impl Predictor for ShiftModel {
         }
         out.reset(d, batch);
         let (obs_t, obs_y) = observations(batch);
+        let n = batch.n_observations();
+        if obs_t.len() != n || obs_y.len() != n * d {
+            // The stopgap below no longer matches the core's Batch.
+            return Err(cnmp_core::Error::DimensionMismatch {
+                what: "observations read back from the batch",
+                expected: n,
+                found: obs_t.len(),
+            });
+        }
         for s in 0..batch.n_sets() {
             let obs = batch.observation_range(s);
             if obs.is_empty() {
@@ -172,4 +181,32 @@ fn field(text: &str, key: &str) -> Vec<f64> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shifts_and_clamps() {
+        let m = ShiftModel::new(1)
+            .with_box(vec![-1.0], vec![1.0])
+            .with_skill_box(vec![-0.5], vec![0.4], vec![0.6]);
+        let mut b = Batch::new(1, 1);
+        for (y0, tp) in [(0.3, 0.5), (2.0, 0.5), (1e-7, -0.5)] {
+            b.begin_set();
+            b.observe(0.0, &[tp], &[y0]).unwrap();
+            b.query(0.0, &[tp]).unwrap();
+            b.query(1.0, &[tp]).unwrap();
+        }
+        let p = m.predict(&b).unwrap();
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert!(close(p.mean(0)[0], 0.3) && close(p.mean(1)[0], 0.8));
+        assert!(close(p.std(0)[0], 0.01));
+        assert!(close(p.mean(2)[0], 1.0) && close(p.mean(3)[0], 1.5));
+        assert!(close(p.std(2)[0], 1.01));
+        // The skill's own box: from ~0 the start jumps to 0.4.
+        assert!(close(p.mean(4)[0], 0.4) && close(p.mean(5)[0], -0.1));
+        assert!(close(p.std(4)[0], 0.01 + 0.4 - 1e-7));
+    }
 }
