@@ -208,7 +208,7 @@ pub(crate) fn trajectory(
         series.push(Series::line(
             format!("blend {name}"),
             xy(b),
-            PALETTE[(k + 3) % PALETTE.len()],
+            PALETTE[[4, 5, 6, 2, 1][(k - 1) % 5]],
         ));
     }
     let mut s = Series::line(format!("blend {} ± std", all[0].0), xy(main), PALETTE[0]);
