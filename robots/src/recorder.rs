@@ -716,6 +716,45 @@ impl Recording {
         Ok(ds)
     }
 
+    /// A recording of `arm` from rows of named columns at `times_s` (s):
+    /// the columns are `arm`'s joints (poses by FK) or the seven pose
+    /// columns (joints by IK from home), optionally `gripper_position`;
+    /// `<name>_mean` columns of a `cnmp predict` output count as `<name>`.
+    /// This is what a command writing `--format recorder` needs.
+    pub fn from_named_rows(
+        arm: &Arm,
+        times_s: &[f64],
+        names: &[String],
+        rows: &[Vec<f64>],
+        ik: &IkSettings,
+    ) -> Result<Recording> {
+        if times_s.len() != rows.len() {
+            return Err(Error::DimensionMismatch {
+                expected: times_s.len(),
+                found: rows.len(),
+                what: "rows (one per time)",
+            });
+        }
+        if let Some(r) = rows.iter().find(|r| r.len() != names.len()) {
+            return Err(Error::DimensionMismatch {
+                expected: names.len(),
+                found: r.len(),
+                what: "values in a row (one per name)",
+            });
+        }
+        let phase = phase_of(times_s)?;
+        let demo = Demo {
+            name: String::new(),
+            phase,
+            values: rows.concat(),
+            tp: Vec::new(),
+            skill: None,
+            validation: false,
+        };
+        let span = times_s[times_s.len() - 1] - times_s[0];
+        Recording::from_demo(arm, &demo, names, span, ik)
+    }
+
     /// A recording of `arm` from a demo (or a prediction) whose values are
     /// named `value_names`: joint names (pose by FK) or the seven pose
     /// columns (joints by IK seeded from home), optionally with
@@ -741,10 +780,15 @@ impl Recording {
                 what: "demo values (rows x named dimensions)",
             });
         }
+        // A name matches itself, its padded or unpadded form, or the
+        // `<name>_mean` column of a `cnmp predict` output.
         let find = |n: &str| {
-            value_names
-                .iter()
-                .position(|v| v == n || strip(v) == strip(n))
+            value_names.iter().position(|v| {
+                v == n
+                    || strip(v) == strip(n)
+                    || v.strip_suffix("_mean")
+                        .is_some_and(|m| strip(m) == strip(n))
+            })
         };
         let gripper = find(GRIPPER_POSITION_COLUMN);
         let joint_idx: Option<Vec<usize>> = arm.joint_names().iter().map(|n| find(n)).collect();

@@ -156,3 +156,34 @@ fn malformed_files_name_line_and_column() {
     .to_string();
     assert!(e.contains("x.csv:1:4"), "{e}");
 }
+
+#[test]
+fn named_rows_of_a_prediction_become_a_recording() {
+    let arm = Arm::ur10();
+    let mut names: Vec<String> = vec!["t".into()];
+    for j in arm.joint_names() {
+        names.push(format!("{j}_mean"));
+        names.push(format!("{j}_std"));
+    }
+    let times: Vec<f64> = (0..10).map(|i| i as f64 * 0.1).collect();
+    let rows: Vec<Vec<f64>> = times
+        .iter()
+        .map(|t| {
+            let mut r = vec![*t];
+            for q in arm.home() {
+                r.push(q + 0.1 * t);
+                r.push(0.01);
+            }
+            r
+        })
+        .collect();
+    let rec =
+        Recording::from_named_rows(&arm, &times, &names, &rows, &IkSettings::default()).unwrap();
+    assert_eq!(rec.samples.len(), 10);
+    assert_eq!(rec.arms[0].joint_names, arm.joint_names());
+    assert!((rec.samples[9].arms[0].joints[1] - (arm.home()[1] + 0.1 * 0.9)).abs() < 1e-12);
+    assert!((rec.samples[9].time_ms - 900.0).abs() < 1e-9);
+    let bad = vec!["y".to_string()];
+    let one: Vec<Vec<f64>> = times.iter().map(|t| vec![*t]).collect();
+    assert!(Recording::from_named_rows(&arm, &times, &bad, &one, &IkSettings::default()).is_err());
+}
