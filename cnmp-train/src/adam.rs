@@ -52,28 +52,72 @@ impl Adam {
 
     /// One update of `params` with `grad`, at learning rate `lr`.
     pub fn step(&mut self, params: &mut [f64], grad: &[f64], lr: f64) {
-        debug_assert_eq!(params.len(), grad.len());
+        assert_eq!(params.len(), grad.len(), "one gradient entry per parameter");
+        assert_eq!(
+            params.len(),
+            self.m.len(),
+            "optimiser state sized for the parameters"
+        );
         self.t += 1;
         let AdamConfig {
             beta1, beta2, eps, ..
         } = self.config;
         let t = self.t as i32;
-        let bc1 = 1.0 - beta1.powi(t);
-        let bc2 = 1.0 - beta2.powi(t);
-        let step = lr / bc1;
-        let inv_sqrt_bc2 = 1.0 / bc2.sqrt();
-        let (b1c, b2c) = (1.0 - beta1, 1.0 - beta2);
-        for (((p, &g), m), v) in params
-            .iter_mut()
-            .zip(grad)
-            .zip(&mut self.m)
-            .zip(&mut self.v)
+        let k = Coefficients {
+            beta1,
+            beta2,
+            step: lr / (1.0 - beta1.powi(t)),
+            inv_sqrt_bc2: 1.0 / (1.0 - beta2.powi(t)).sqrt(),
+            eps,
+        };
+        #[cfg(target_arch = "x86_64")]
         {
-            *m = beta1 * *m + b1c * g;
-            *v = beta2 * *v + b2c * g * g;
-            *p -= step * *m / (v.sqrt() * inv_sqrt_bc2 + eps);
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                // SAFETY: the CPU has the features `update_avx2` is compiled for.
+                #[allow(unsafe_code)]
+                unsafe {
+                    update_avx2(params, grad, &mut self.m, &mut self.v, k)
+                };
+                return;
+            }
         }
+        update(params, grad, &mut self.m, &mut self.v, k);
     }
+}
+
+#[derive(Clone, Copy)]
+struct Coefficients {
+    beta1: f64,
+    beta2: f64,
+    step: f64,
+    inv_sqrt_bc2: f64,
+    eps: f64,
+}
+
+/// The update over equal-length slices, written so that it vectorises.
+#[inline(always)]
+fn update(p: &mut [f64], g: &[f64], m: &mut [f64], v: &mut [f64], k: Coefficients) {
+    let n = p.len();
+    let (g, m, v) = (&g[..n], &mut m[..n], &mut v[..n]);
+    let (b1c, b2c) = (1.0 - k.beta1, 1.0 - k.beta2);
+    for i in 0..n {
+        let gi = g[i];
+        let mi = k.beta1 * m[i] + b1c * gi;
+        let vi = k.beta2 * v[i] + b2c * gi * gi;
+        m[i] = mi;
+        v[i] = vi;
+        p[i] -= k.step * mi / (vi.sqrt() * k.inv_sqrt_bc2 + k.eps);
+    }
+}
+
+/// [`update`] compiled for AVX2 and FMA (chosen at run time).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[allow(unsafe_code)]
+unsafe fn update_avx2(p: &mut [f64], g: &[f64], m: &mut [f64], v: &mut [f64], k: Coefficients) {
+    update(p, g, m, v, k)
 }
 
 #[cfg(test)]
