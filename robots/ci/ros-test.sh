@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Tests the robots crate's ROS 1 bridge (cargo feature `ros`) against a real
 # ROS master from Debian's packages. Installs what it needs, starts
-# `rosmaster --core -p 11311` on 127.0.0.1, runs
+# `rosmaster --core -p 11311` on 127.0.0.1, lints and runs
 # `cargo test -p robots --features ros`, and stops the master.
 # Extra arguments go to cargo test. Run from anywhere, as root (CI) or with
 # the packages already installed.
@@ -43,4 +43,6 @@ for _ in $(seq 1 100); do
 done
 [ "$up" = 1 ] || { cat "$log" >&2; echo "ros-test: rosmaster did not answer" >&2; exit 1; }
 
+# Lint the feature-gated code too (the workspace clippy builds without it).
+cargo clippy -p robots --all-targets --features ros -- -D warnings
 cargo test -p robots --features ros "$@"
