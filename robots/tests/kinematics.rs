@@ -222,6 +222,30 @@ fn ur10_ik_from_home_with_restarts() {
 }
 
 #[test]
+fn baxter_ik_from_home_with_restarts() {
+    let arm = Arm::baxter(Side::Right);
+    let config = Config {
+        cases: 50,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let mut runner =
+        TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha));
+    let strategy: Vec<_> = arm.limits().iter().map(|l| l.min..l.max).collect();
+    runner
+        .run(&strategy, |q| {
+            let target = arm.fk(&q).unwrap();
+            let sol = arm.ik(&target, arm.home(), &IkSettings::default()).unwrap();
+            let got = arm.fk(&sol).unwrap();
+            prop_assert!(arm.within_limits(&sol));
+            prop_assert!(got.position_distance(&target) < 1e-4);
+            prop_assert!(got.orientation_distance(&target) < 1e-3);
+            Ok(())
+        })
+        .unwrap();
+}
+
+#[test]
 fn ik_path_follows_a_line_seeded_from_the_previous_solution() {
     let arm = Arm::ur10();
     let start = arm.fk(&[0.3, -1.2, 1.4, -1.8, -1.57, 0.2]).unwrap();
