@@ -46,6 +46,8 @@ pub(crate) struct Args {
     /// `<dim>_mean`, `<dim>_std` per dimension.
     #[arg(long)]
     out: PathBuf,
+    #[command(flatten)]
+    format: crate::recorder_out::OutputFormat,
     /// Also write the conditioning path: at each t the observation used,
     /// `t, obs_t, obs_<tp>..., obs_<dim>...`.
     #[arg(long)]
@@ -265,7 +267,13 @@ pub(crate) fn run(a: Args) -> CliResult {
     };
     let times = crate::predict::phases(a.steps)?;
     let r = Blender::new(schedule, settings)?.blend(&model, &conditions, &times)?;
-    blend_table(&model, &r).write(&a.out)?;
+    if a.format.is_recorder() {
+        let names = &model.info().value_names;
+        a.format
+            .write_recorder(&a.out, &r.trajectory.t, names, &r.trajectory.mean)?;
+    } else {
+        blend_table(&model, &r).write(&a.out)?;
+    }
     if let Some(p) = &a.path_out {
         path_table(&model, &r).write(p)?;
     }

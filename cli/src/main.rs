@@ -18,6 +18,7 @@ mod plan_cmd;
 mod plan_plot;
 mod plot;
 mod predict;
+mod recorder_out;
 mod robot_cmd;
 mod robot_plot;
 mod train;

@@ -64,6 +64,8 @@ pub(crate) struct Args {
     /// `<dim>_std` per dimension.
     #[arg(long)]
     out: PathBuf,
+    #[command(flatten)]
+    format: crate::recorder_out::OutputFormat,
     /// Also draw the search tree as a PNG (nodes coloured by status,
     /// pruned nodes as crosses with their reasons counted in the legend).
     #[arg(long, value_name = "PNG")]
@@ -194,7 +196,12 @@ pub(crate) fn run(a: Args) -> CliResult {
     let plan = planner.plan(&start)?;
     let seconds = clock.elapsed().as_secs_f64();
     if plan.found {
-        trajectory_table(&plan.trajectory, planner.skills(), &names, None).write(&a.out)?;
+        if a.format.is_recorder() {
+            a.format
+                .write_recorder(&a.out, &plan.trajectory.t, &names, &plan.trajectory.mean)?;
+        } else {
+            trajectory_table(&plan.trajectory, planner.skills(), &names, None).write(&a.out)?;
+        }
     }
     if let Some(png) = &a.tree {
         let title = format!(

@@ -27,6 +27,8 @@ pub(crate) struct Args {
     /// Output CSV: `t`, then `<dim>_mean`, `<dim>_std` per dimension.
     #[arg(long)]
     out: PathBuf,
+    #[command(flatten)]
+    format: crate::recorder_out::OutputFormat,
 }
 
 /// Parses `t,v1,...;t,v1,...` into (t, values) pairs for a model with `d_y` values.
@@ -106,6 +108,11 @@ pub(crate) fn run(a: Args) -> CliResult {
         batch.query(t, &tp)?;
     }
     let pred = model.predict(&batch)?;
+    if a.format.is_recorder() {
+        return a
+            .format
+            .write_recorder(&a.out, &ts, &model.info().value_names, &pred.mean);
+    }
     let mut table = Table::new([vec!["t".to_string()], value_header(&model)].concat());
     for (i, &t) in ts.iter().enumerate() {
         let mut row = vec![num(t)];

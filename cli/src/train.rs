@@ -76,6 +76,9 @@ pub(crate) struct Args {
     /// Normalise each value dimension to zero mean and unit variance (`true` or `false`).
     #[arg(long)]
     normalise: Option<bool>,
+    /// Validate (and keep the best model) every this many steps.
+    #[arg(long)]
+    validate_every: Option<u64>,
     /// Stop after this many validations without improvement.
     #[arg(long)]
     patience: Option<u32>,
@@ -129,6 +132,9 @@ pub(crate) fn run(a: Args) -> CliResult {
     }
     if let Some(n) = a.normalise {
         config.normalise = n;
+    }
+    if let Some(v) = a.validate_every {
+        config.validate_every = v;
     }
     if a.patience.is_some() {
         config.patience = a.patience;

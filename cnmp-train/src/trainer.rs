@@ -79,7 +79,7 @@ impl Default for TrainConfig {
             batch_size: 4,
             obs_max: 5,
             targets: 16,
-            normalise: true,
+            normalise: false,
             validate_every: 5000,
             patience: None,
             checkpoint: None,
