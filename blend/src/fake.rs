@@ -3,10 +3,6 @@
 //! observations of `y - f(t_obs, tp_obs)`. Given observations on one
 //! `f(., tp)` curve it reproduces them exactly, as a perfectly trained
 //! model would.
-//!
-//! `cnmp_core::Batch` has no public accessor for its observations (only for
-//! queries), so this fake reads them back from the batch's `Debug` text.
-//! Test code only; it goes away once the core offers accessors.
 
 use cnmp_core::{Batch, Prediction, Predictor};
 
@@ -25,21 +21,6 @@ impl<F> std::fmt::Debug for Analytic<F> {
     }
 }
 
-fn field<T: std::str::FromStr>(debug: &str, name: &str) -> Vec<T>
-where
-    T::Err: std::fmt::Debug,
-{
-    let key = format!(" {name}: [");
-    let start = debug.find(&key).expect("field in Batch's Debug") + key.len();
-    let end = start + debug[start..].find(']').expect("closing bracket");
-    debug[start..end]
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(|s| s.parse().expect("a number"))
-        .collect()
-}
-
 impl<F: Fn(f64, &[f64], &mut [f64]) + Send + Sync> Predictor for Analytic<F> {
     fn d_tp(&self) -> usize {
         self.d_tp
@@ -50,11 +31,7 @@ impl<F: Fn(f64, &[f64], &mut [f64]) + Send + Sync> Predictor for Analytic<F> {
     }
 
     fn predict_into(&self, batch: &Batch, out: &mut Prediction) -> cnmp_core::Result<()> {
-        let debug = format!("{batch:?}");
-        let obs_t: Vec<f64> = field(&debug, "obs_t");
-        let obs_tp: Vec<f64> = field(&debug, "obs_tp");
-        let obs_y: Vec<f64> = field(&debug, "obs_y");
-        let (d_tp, d_y) = (self.d_tp, self.d_y);
+        let d_y = self.d_y;
         out.reset(d_y, batch);
         let mut f = vec![0.0; d_y];
         let mut offset = vec![0.0; d_y];
@@ -65,9 +42,10 @@ impl<F: Fn(f64, &[f64], &mut [f64]) + Send + Sync> Predictor for Analytic<F> {
             }
             offset.fill(0.0);
             for o in obs.clone() {
-                (self.f)(obs_t[o], &obs_tp[o * d_tp..(o + 1) * d_tp], &mut f);
+                (self.f)(batch.observation_t(o), batch.observation_tp(o), &mut f);
+                let y = batch.observation_y(o);
                 for k in 0..d_y {
-                    offset[k] += (obs_y[o * d_y + k] - f[k]) / obs.len() as f64;
+                    offset[k] += (y[k] - f[k]) / obs.len() as f64;
                 }
             }
             for q in batch.query_range(s) {

@@ -115,23 +115,13 @@ impl Predictor for ShiftModel {
             });
         }
         out.reset(d, batch);
-        let (obs_t, obs_y) = observations(batch);
-        let n = batch.n_observations();
-        if obs_t.len() != n || obs_y.len() != n * d {
-            // The stopgap below no longer matches the core's Batch.
-            return Err(cnmp_core::Error::DimensionMismatch {
-                what: "observations read back from the batch",
-                expected: n,
-                found: obs_t.len(),
-            });
-        }
         for s in 0..batch.n_sets() {
             let obs = batch.observation_range(s);
             if obs.is_empty() {
                 return Err(cnmp_core::Error::EmptyConditions { set: s });
             }
-            let t0 = obs_t[obs.start];
-            let y0 = &obs_y[obs.start * d..(obs.start + 1) * d];
+            let t0 = batch.observation_t(obs.start);
+            let y0 = batch.observation_y(obs.start);
             let qs = batch.query_range(s);
             let tp = if qs.is_empty() {
                 &[][..]
@@ -151,36 +141,6 @@ impl Predictor for ShiftModel {
         }
         Ok(())
     }
-}
-
-/// The phases and values of every observation of `batch`, flat.
-///
-/// Stopgap: cnmp-core's `Batch` has no public accessor for its observations
-/// yet, so they are read back from its derived `Debug` form (which prints
-/// every f64 so that it parses back exactly). Replace with the accessor once
-/// the core has one.
-fn observations(batch: &Batch) -> (Vec<f64>, Vec<f64>) {
-    let text = format!("{batch:?}");
-    (field(&text, "obs_t: ["), field(&text, "obs_y: ["))
-}
-
-fn field(text: &str, key: &str) -> Vec<f64> {
-    let Some(start) = text.find(key).map(|i| i + key.len()) else {
-        return Vec::new();
-    };
-    let end = text[start..].find(']').map_or(text.len(), |e| start + e);
-    text[start..end]
-        .split(',')
-        .filter_map(|x| {
-            let x = x.trim();
-            match x {
-                "" => None,
-                "inf" => Some(f64::INFINITY),
-                "-inf" => Some(f64::NEG_INFINITY),
-                _ => x.parse().ok(),
-            }
-        })
-        .collect()
 }
 
 #[cfg(test)]
