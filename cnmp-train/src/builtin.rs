@@ -29,6 +29,7 @@ macro_rules! builtins {
 builtins! {
     "updown" => updown,
     "three-skills" => three_skills,
+    "two-arms" => two_arms,
 }
 
 impl Dataset {
@@ -43,6 +44,15 @@ impl Dataset {
     ///   0.49}), parabolas `-0.7 x² + 1.4 x + c` (c in {0.0, 0.4}), sines
     ///   `0.1 sin(10 (x - 1.4)) + c` (c in {0.3, 1.0}); validation demos with
     ///   c = 0.74, 0.2, 0.65.
+    ///
+    /// - `two-arms`: the thesis's two-arm example (table 4.4). Values
+    ///   `[left_arm, object, right_arm]`, each at 0 (left), 1 (centre) or 2
+    ///   (right); eight skills with one-hot task parameters (see
+    ///   [`TWO_ARMS_SKILLS`]), three demos each with a constant offset of
+    ///   -0.05, 0 or 0.05 on every dimension, and one validation demo at
+    ///   0.025. The arm rests for the first 15 % of the phase, moves with a
+    ///   smoothstep until 85 %, then rests; the object moves only while it is
+    ///   held (pick-place skills), with the arm.
     ///
     /// Training demos come first, then the validation demos, in the order
     /// above.
@@ -165,6 +175,73 @@ fn three_skills() -> Dataset {
     }
 }
 
+/// The skills of `two-arms`: name, state before, state after, over
+/// `[left_arm, object, right_arm]`.
+pub const TWO_ARMS_SKILLS: [(&str, [f64; 3], [f64; 3]); 8] = [
+    ("left-move-to-centre", [0.0, 1.0, 2.0], [1.0, 1.0, 2.0]),
+    ("left-move-to-side", [1.0, 1.0, 2.0], [0.0, 1.0, 2.0]),
+    (
+        "left-pick-place-to-centre",
+        [0.0, 0.0, 2.0],
+        [1.0, 1.0, 2.0],
+    ),
+    ("left-pick-place-to-side", [1.0, 1.0, 2.0], [0.0, 0.0, 2.0]),
+    ("right-move-to-centre", [0.0, 1.0, 2.0], [0.0, 1.0, 1.0]),
+    ("right-move-to-side", [0.0, 1.0, 1.0], [0.0, 1.0, 2.0]),
+    (
+        "right-pick-place-to-centre",
+        [0.0, 2.0, 2.0],
+        [0.0, 1.0, 1.0],
+    ),
+    ("right-pick-place-to-side", [0.0, 1.0, 1.0], [0.0, 2.0, 2.0]),
+];
+
+/// Smooth 0 -> 1 over phase `x`: rest until 0.15, smoothstep, rest from 0.85.
+fn two_arms_profile(x: f64) -> f64 {
+    let u = ((x - 0.15) / 0.7).clamp(0.0, 1.0);
+    u * u * (3.0 - 2.0 * u)
+}
+
+/// The `two-arms` dataset (see [`Dataset::builtin`]).
+fn two_arms() -> Dataset {
+    let x = linspace(0.0, 1.0, STEPS);
+    let n = TWO_ARMS_SKILLS.len();
+    let mut demos = Vec::new();
+    for (offset, validation) in [(-0.05, false), (0.0, false), (0.05, false), (0.025, true)] {
+        for (k, (name, from, to)) in TWO_ARMS_SKILLS.iter().enumerate() {
+            let mut tp = vec![0.0; n];
+            tp[k] = 1.0;
+            // Every dimension that changes moves along the same profile: the
+            // arm that acts, and the object only while that arm holds it.
+            let y = x
+                .iter()
+                .flat_map(|&x| {
+                    let s = two_arms_profile(x);
+                    (0..3).map(move |d| from[d] + s * (to[d] - from[d]) + offset)
+                })
+                .collect();
+            let kind = if validation { " (validation)" } else { "" };
+            demos.push(demo(
+                format!("{name} offset={offset}{kind}"),
+                &x,
+                y,
+                &tp,
+                name,
+                validation,
+            ));
+        }
+    }
+    demos.sort_by_key(|d| d.validation);
+    Dataset {
+        value_names: vec!["left_arm".into(), "object".into(), "right_arm".into()],
+        tp_names: TWO_ARMS_SKILLS
+            .iter()
+            .map(|(name, _, _)| format!("tp_{name}"))
+            .collect(),
+        demos,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -176,6 +253,28 @@ mod tests {
         assert_eq!(v[0], -0.5);
         assert_eq!(v[199], 0.5);
         assert_eq!(linspace(0.0, 1.0, 1), vec![0.0]);
+    }
+
+    #[test]
+    fn two_arms_object_moves_only_while_held() {
+        let data = Dataset::builtin("two-arms").unwrap();
+        assert_eq!(data.training().count(), 24);
+        assert_eq!(data.skills().len(), 8);
+        for d in data.training() {
+            let first = d.row(0).to_vec();
+            let last = d.row(d.len() - 1).to_vec();
+            let held = d.skill.as_deref().is_some_and(|s| s.contains("pick-place"));
+            assert_eq!((first[1] - last[1]).abs() > 0.5, held, "{}", d.name);
+            // Smooth: small steps everywhere.
+            for i in 1..d.len() {
+                let step = d
+                    .row(i)
+                    .iter()
+                    .zip(d.row(i - 1))
+                    .map(|(a, b)| (a - b).abs());
+                assert!(step.fold(0.0, f64::max) < 0.02, "{}", d.name);
+            }
+        }
     }
 
     #[test]

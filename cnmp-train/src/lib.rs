@@ -36,7 +36,7 @@ mod load;
 mod trainer;
 
 pub use adam::{Adam, AdamConfig};
-pub use builtin::BUILTIN_DATASETS;
+pub use builtin::{BUILTIN_DATASETS, TWO_ARMS_SKILLS};
 pub use dataset::{phase_of, Dataset, Demo};
 pub use error::{Error, Result};
 pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics};
