@@ -24,6 +24,15 @@ impl From<concat_planner::Error> for CliError {
     }
 }
 
+impl From<env_state::Error> for CliError {
+    fn from(e: env_state::Error) -> Self {
+        match e {
+            env_state::Error::Planner(e) => CliError::from(e),
+            e => CliError::input(e),
+        }
+    }
+}
+
 /// Chain skills from a start state: a search tree with pruning.
 #[derive(clap::Args, Debug)]
 pub(crate) struct Args {
@@ -41,9 +50,31 @@ pub(crate) struct Args {
     /// is enumerated and the plan is the kept one of lowest cost.
     #[arg(long)]
     goal: Option<String>,
-    /// Euclidean tolerance of the goal [default: 0.05].
+    /// A goal on some dimensions only, `NAME=VALUE[,NAME=VALUE...]` (for
+    /// example `object=2`); the others are free. Each named dimension must be
+    /// within `--tol`; a discrete one (see `--levels`) is read at its nearest
+    /// level first.
+    #[arg(long, value_name = "NAME=VALUE,...", conflicts_with = "goal")]
+    goal_dims: Option<String>,
+    /// Tolerance of the goal: Euclidean for `--goal`, per dimension for
+    /// `--goal-dims` [default: 0.05].
     #[arg(long)]
     tol: Option<f64>,
+    /// A forbidden state, as a conjunction of clauses `NAME OP VALUE` joined
+    /// by `&`, `OP` one of `=`, `!=`, `<`, `>`: a step whose predicted start
+    /// or end satisfies every clause is pruned. `"left_arm=1 & right_arm=1"`
+    /// forbids both arms in the centre. Repeat for more.
+    #[arg(long = "constraint", value_name = "CLAUSES")]
+    constraints: Vec<String>,
+    /// Marks a dimension as a discrete world dimension with these levels,
+    /// `NAME=L1:L2:...` (for example `object=0:1:2`); repeat for more.
+    /// A model trained on `two-arms` gets its levels without it.
+    #[arg(long = "levels", value_name = "NAME=L1:L2:...")]
+    levels: Vec<String>,
+    /// Prunes a step whose predicted start moves a world dimension by more
+    /// than THETA from the state (the action expects another world).
+    #[arg(long, value_name = "THETA")]
+    world_jump: Option<f64>,
     /// Largest number of skills in a row (3 for the thesis's `max_depth=2`).
     #[arg(long)]
     depth: usize,
@@ -104,6 +135,34 @@ fn state_arg(s: &str, flag: &str, names: &[String]) -> CliResult<Vec<f64>> {
         )));
     }
     Ok(v)
+}
+
+/// The world of a model's dimensions: the `two-arms` one when the names are
+/// its own and no `--levels` is given, else continuous dimensions with the
+/// `--levels` ones marked discrete.
+fn world_of(names: &[String], levels: &[String]) -> CliResult<env_state::World> {
+    let two = env_state::World::two_arms();
+    if levels.is_empty() && names == two.names().as_slice() {
+        return Ok(two);
+    }
+    let mut world = env_state::World::new(names.iter().cloned())?;
+    for spec in levels {
+        let (name, ls) = spec.split_once('=').ok_or_else(|| {
+            CliError::input(format!(
+                "--levels `{spec}`: expected NAME=L1:L2:..., for example object=0:1:2"
+            ))
+        })?;
+        let ls = ls
+            .split(':')
+            .map(|l| {
+                l.trim().parse::<f64>().map_err(|_| {
+                    CliError::input(format!("--levels `{spec}`: `{l}` is not a number"))
+                })
+            })
+            .collect::<CliResult<Vec<_>>>()?;
+        world = world.mark(name.trim(), env_state::Kind::Discrete(ls))?;
+    }
+    Ok(world)
 }
 
 /// The CSV of a stitched trajectory: `t`, `skill`, then mean and std per
@@ -177,12 +236,27 @@ pub(crate) fn run(a: Args) -> CliResult {
     for spec in &a.prune {
         planner = planner.prune(parse_pruner(spec)?);
     }
+    let world = world_of(&names, &a.levels)?;
+    for c in &a.constraints {
+        planner = planner.prune(env_state::Constraint::parse(&world, c)?);
+    }
+    if let Some(theta) = a.world_jump {
+        planner = planner.prune(env_state::WorldJump::new(&world, theta)?);
+    }
     match (&a.goal, a.tol) {
+        _ if a.goal_dims.is_some() => {
+            let text = a.goal_dims.as_deref().unwrap_or_default();
+            planner = planner.goal(env_state::DimGoal::parse(
+                &world,
+                text,
+                a.tol.unwrap_or(0.05),
+            )?);
+        }
         (Some(g), tol) => {
             let goal = state_arg(g, "--goal", &names)?;
             planner = planner.goal(StateGoal::euclidean(goal, tol.unwrap_or(0.05))?);
         }
-        (None, Some(_)) => return Err(CliError::input("--tol needs a --goal")),
+        (None, Some(_)) => return Err(CliError::input("--tol needs a --goal or --goal-dims")),
         (None, None) => {}
     }
     let planner = planner.config(PlanConfig {
@@ -235,7 +309,7 @@ pub(crate) fn run(a: Args) -> CliResult {
         }
     }
     if !plan.found {
-        let why = if a.goal.is_some() {
+        let why = if a.goal.is_some() || a.goal_dims.is_some() {
             format!("no plan reaches the goal within {} skills", a.depth)
         } else {
             "every sequence was pruned".to_string()

@@ -215,3 +215,84 @@ fn bad_input_exits_with_code_2() {
         assert_eq!(e.trim().lines().count(), 1, "{e}");
     }
 }
+
+/// An untrained model with the `two-arms` names and eight one-hot skills.
+fn two_arms_model(dir: &Path) -> PathBuf {
+    let config = CnmpConfig {
+        d_tp: 8,
+        d_y: 3,
+        encoder_hidden: vec![8],
+        representation: 8,
+        decoder_hidden: vec![8],
+        ..Default::default()
+    };
+    let mut info = ModelInfo::unnamed(8, 3);
+    info.value_names = vec!["left_arm".into(), "object".into(), "right_arm".into()];
+    info.skills = (0..8)
+        .map(|i| Skill {
+            name: format!("s{i}"),
+            tp: (0..8).map(|j| if i == j { 1.0 } else { 0.0 }).collect(),
+        })
+        .collect();
+    let path = dir.join("arms.cnmp");
+    Cnmp::new(config, 5)
+        .unwrap()
+        .with_info(info)
+        .unwrap()
+        .save(&path)
+        .unwrap();
+    path
+}
+
+#[test]
+fn goal_dims_and_constraints_are_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = two_arms_model(dir.path());
+    let csv = dir.path().join("plan.csv");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "plan",
+            "--model",
+            m.to_str().unwrap(),
+            "--start",
+            "0,0,2",
+            "--depth",
+            "1",
+            "--out",
+            csv.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        cnmp(&args)
+    };
+    for (extra, expected) in [
+        (&["--goal-dims", "cup=2"][..], "unknown dimension `cup`"),
+        (&["--goal-dims", "object=3"][..], "not a level"),
+        (&["--goal-dims", "object"][..], "malformed goal"),
+        (
+            &["--goal-dims", "object=2", "--constraint", "left_arm=1 &"][..],
+            "malformed constraint",
+        ),
+        (
+            &["--goal-dims", "object=2", "--constraint", "head=1"][..],
+            "unknown dimension `head`",
+        ),
+    ] {
+        let out = run(extra);
+        assert!(!out.status.success(), "{extra:?}");
+        assert!(err(&out).contains(expected), "{extra:?}: {}", err(&out));
+    }
+    // Well formed: the search runs (an untrained model reaches nothing).
+    let out = run(&[
+        "--goal-dims",
+        "object=2",
+        "--tol",
+        "0.1",
+        "--constraint",
+        "left_arm=1 & right_arm=1",
+        "--world-jump",
+        "0.2",
+        "--json",
+    ]);
+    let v = json(&out);
+    assert_eq!(v["expanded"], 8, "{}", err(&out));
+}
