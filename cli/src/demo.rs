@@ -167,11 +167,21 @@ pub(crate) fn run(a: Args) -> CliResult {
     std::fs::create_dir_all(&a.out).map_err(io_err(&a.out))?;
     let (updown_model, _, updown) = one_dataset("updown", &a)?;
     let (_, _, three) = one_dataset("three-skills", &a)?;
+    let (arms_model, _, arms) = one_dataset("two-arms", &a)?;
     eprintln!("demo: blending up and down");
     let blend = crate::blend_cmd::demo(&updown_model, &a.out)?;
     eprintln!("demo: concatenating up and down");
     let plan = crate::plan_cmd::demo(&updown_model, &a.out)?;
-    let summary = json!({"updown": updown, "three-skills": three, "blend": blend, "plan": plan});
+    eprintln!("demo: planning the two-arm example");
+    let arms_plan = crate::plan_cmd::two_arms_demo(&arms_model, &a.out)?;
+    let summary = json!({
+        "updown": updown,
+        "three-skills": three,
+        "two-arms": arms,
+        "blend": blend,
+        "plan": plan,
+        "two-arms-plan": arms_plan,
+    });
     let path = a.out.join("summary.json");
     cnmp_core::write_atomic(
         &path,

@@ -228,6 +228,7 @@ fn demo_writes_models_tables_and_figures() {
         "updown_predictions.png",
         "three-skills.cnmp",
         "three-skills_predictions.png",
+        "two-arms.cnmp",
         "summary.json",
     ] {
         let p = dir.path().join(f);
