@@ -836,26 +836,35 @@ impl<'p, P: Predictor> Search<'p, P> {
         Ok(())
     }
 
-    fn bfs(&mut self) -> Result<()> {
+    /// Expands every node of `level` (in batched calls) and returns the
+    /// open children, or `None` when the search must stop.
+    fn expand_level(&mut self, level: &[NodeId]) -> Result<Option<Vec<NodeId>>> {
         let per_call = self.parents_per_call();
-        let mut level = vec![self.tree.root()];
-        while !level.is_empty() {
-            let mut next = Vec::new();
-            for chunk in level.chunks(per_call) {
-                let children = self.expand(chunk)?;
-                let mut found = false;
-                for c in children {
-                    match self.classify(c) {
-                        Class::Goal => found = true,
-                        Class::Leaf => {}
-                        Class::Open => next.push(c),
-                    }
-                }
-                if self.stop_now(found) {
-                    return Ok(());
+        let mut open = Vec::new();
+        for chunk in level.chunks(per_call) {
+            let children = self.expand(chunk)?;
+            let mut found = false;
+            for c in children {
+                match self.classify(c) {
+                    Class::Goal => found = true,
+                    Class::Leaf => {}
+                    Class::Open => open.push(c),
                 }
             }
-            level = next;
+            if self.stop_now(found) {
+                return Ok(None);
+            }
+        }
+        Ok(Some(open))
+    }
+
+    fn bfs(&mut self) -> Result<()> {
+        let mut level = vec![self.tree.root()];
+        while !level.is_empty() {
+            match self.expand_level(&level)? {
+                Some(next) => level = next,
+                None => return Ok(()),
+            }
         }
         Ok(())
     }
@@ -871,24 +880,11 @@ impl<'p, P: Predictor> Search<'p, P> {
     }
 
     fn beam(&mut self, k: usize) -> Result<()> {
-        let per_call = self.parents_per_call();
         let mut level = vec![self.tree.root()];
         while !level.is_empty() {
-            let mut open = Vec::new();
-            for chunk in level.chunks(per_call) {
-                let children = self.expand(chunk)?;
-                let mut found = false;
-                for c in children {
-                    match self.classify(c) {
-                        Class::Goal => found = true,
-                        Class::Leaf => {}
-                        Class::Open => open.push(c),
-                    }
-                }
-                if self.stop_now(found) {
-                    return Ok(());
-                }
-            }
+            let Some(open) = self.expand_level(&level)? else {
+                return Ok(());
+            };
             let mut scored: Vec<(OrderedFloat<f64>, OrderedFloat<f64>, NodeId)> = open
                 .iter()
                 .map(|&c| {
