@@ -306,7 +306,6 @@ const DEMO_SCHEDULES: [&str; 5] = ["linear", "sigmoid:10", "step:0.5", "log", "m
 /// `blend_updown_path.csv` (linear schedule), `blend_updown_<schedule>.csv`,
 /// and the figures `blend_surface.png`, `blend_trajectory.png` and
 /// `blend_path.png` into `out_dir`; returns a JSON summary.
-#[allow(dead_code)] // called by `cnmp demo` (cli/src/demo.rs)
 pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value> {
     if model.d_tp() != 1 || model.d_y() != 1 {
         return Err(CliError::input(format!(

@@ -326,34 +326,13 @@ pub(crate) fn run(a: Args) -> CliResult {
 /// sequence of `up` and `down` from y = 0 to depth 4 (fig. 4.20), and those
 /// a junction pruner keeps (fig. 4.21). Writes CSVs and PNGs into `out_dir`
 /// and returns a summary.
-#[allow(dead_code)] // called by `cnmp demo` (cli/src/demo.rs)
 pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value> {
     const DEPTH: usize = 4;
     const THETA: f64 = 0.1;
     std::fs::create_dir_all(out_dir).map_err(crate::error::io_err(out_dir))?;
     let start = vec![0.0; model.config().d_y];
-    let base = || -> CliResult<Planner<&Cnmp>> {
-        let p = if model.info().skills.is_empty() {
-            // A model saved without skill names: the updown skills.
-            Planner::new(
-                model,
-                vec![
-                    Skill {
-                        name: "up".into(),
-                        tp: vec![1.0],
-                    },
-                    Skill {
-                        name: "down".into(),
-                        tp: vec![2.0],
-                    },
-                ],
-            )?
-            .with_names(model.info().value_names.clone())?
-        } else {
-            Planner::for_model(model)?
-        };
-        Ok(p.depth(DEPTH))
-    };
+    // The model's stored skills (`up` and `down` for a model trained on updown).
+    let base = || -> CliResult<Planner<&Cnmp>> { Ok(Planner::for_model(model)?.depth(DEPTH)) };
     let all_planner = base()?;
     let skills = all_planner.skills().to_vec();
     let names = all_planner.names().to_vec();
