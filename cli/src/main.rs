@@ -9,6 +9,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod blend_cmd;
 mod blend_plot;
 mod demo;
@@ -50,6 +51,8 @@ enum Command {
     Robot(robot_cmd::Args),
     /// Draw figures of trajectories.
     Plot(robot_plot::Args),
+    /// Benchmarks on real demonstrations (LASA via-point generalisation).
+    Bench(bench::Args),
 }
 
 fn main() -> ExitCode {
@@ -63,6 +66,7 @@ fn main() -> ExitCode {
         Command::Blend(a) => blend_cmd::run(a),
         Command::Robot(a) => robot_cmd::run(a),
         Command::Plot(a) => robot_plot::run(a),
+        Command::Bench(a) => bench::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,8 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use cnmp_core::Variant;
-use cnmp_train::{Dataset, LrSchedule, Progress, TrainConfig};
+use cnmp_train::{Augment, Dataset, LrSchedule, Progress, TrainConfig};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
@@ -41,24 +40,19 @@ impl DataSource {
     }
 }
 
-/// Train a CNMP model.
-#[derive(clap::Args, Debug)]
-pub(crate) struct Args {
-    #[command(flatten)]
-    data: DataSource,
+/// The training settings, shared by `cnmp train` and `cnmp bench`.
+#[derive(clap::Args, Debug, Clone)]
+pub(crate) struct TrainFlags {
     /// Task-parameter placement: both, condition-only or query-only.
     #[arg(long, default_value = "both")]
-    variant: String,
+    pub(crate) variant: String,
     /// Largest number of optimisation steps.
     #[arg(long)]
     steps: Option<u64>,
-    /// Largest training time in seconds.
-    #[arg(long)]
-    time_budget: Option<f64>,
     /// Seed of initialisation and sampling.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Use the thesis's training settings (1 task, 1 target, constant lr 1e-4, no normalisation).
+    /// Use the thesis's training settings (1 task, 1 target, constant lr 1e-4, no normalisation, no augmentation).
     #[arg(long)]
     thesis: bool,
     /// Tasks per step.
@@ -67,6 +61,9 @@ pub(crate) struct Args {
     /// Target points per task.
     #[arg(long)]
     targets: Option<usize>,
+    /// Largest number of observations per task.
+    #[arg(long)]
+    obs_max: Option<usize>,
     /// Base learning rate.
     #[arg(long)]
     lr: Option<f64>,
@@ -76,12 +73,73 @@ pub(crate) struct Args {
     /// Normalise each value dimension to zero mean and unit variance (`true` or `false`).
     #[arg(long)]
     normalise: Option<bool>,
+    /// Synthetic demos mixed from each skill's demos: `none`, `convex[:FRACTION]` or `gaussian[:FRACTION[:SCALE]]`.
+    #[arg(long)]
+    augment: Option<String>,
     /// Validate (and keep the best model) every this many steps.
     #[arg(long)]
     validate_every: Option<u64>,
     /// Stop after this many validations without improvement.
     #[arg(long)]
     patience: Option<u32>,
+}
+
+impl TrainFlags {
+    /// The defaults (or the thesis's settings) with the flags given applied.
+    pub(crate) fn config(&self) -> CliResult<TrainConfig> {
+        let mut config = if self.thesis {
+            TrainConfig::thesis()
+        } else {
+            default_config()
+        };
+        config.net.variant = self.variant.parse()?;
+        config.seed = self.seed;
+        if let Some(s) = self.steps {
+            config.steps = s;
+        }
+        if let Some(b) = self.batch {
+            config.batch_size = b;
+        }
+        if let Some(t) = self.targets {
+            config.targets = t;
+        }
+        if let Some(o) = self.obs_max {
+            config.obs_max = o;
+        }
+        if let Some(lr) = self.lr {
+            config.adam.lr = lr;
+        }
+        if let Some(s) = &self.schedule {
+            config.lr_schedule = parse_schedule(s)?;
+        }
+        if let Some(n) = self.normalise {
+            config.normalise = n;
+        }
+        if let Some(a) = &self.augment {
+            config.augment = a
+                .parse::<Augment>()
+                .map_err(|e| CliError::input(format!("--augment: {e}")))?;
+        }
+        if let Some(v) = self.validate_every {
+            config.validate_every = v;
+        }
+        if self.patience.is_some() {
+            config.patience = self.patience;
+        }
+        Ok(config)
+    }
+}
+
+/// Train a CNMP model.
+#[derive(clap::Args, Debug)]
+pub(crate) struct Args {
+    #[command(flatten)]
+    data: DataSource,
+    #[command(flatten)]
+    flags: TrainFlags,
+    /// Largest training time in seconds.
+    #[arg(long)]
+    time_budget: Option<f64>,
     /// Checkpoint file (default: OUT.ckpt), written atomically while training.
     #[arg(long)]
     checkpoint: Option<PathBuf>,
@@ -106,39 +164,9 @@ pub(crate) fn default_config() -> TrainConfig {
 
 pub(crate) fn run(a: Args) -> CliResult {
     let dataset = a.data.load()?;
-    let variant: Variant = a.variant.parse()?;
-    let mut config = if a.thesis {
-        TrainConfig::thesis()
-    } else {
-        default_config()
-    };
-    config.net.variant = variant;
-    config.seed = a.seed;
-    if let Some(s) = a.steps {
-        config.steps = s;
-    }
+    let mut config = a.flags.config()?;
+    let variant = config.net.variant;
     config.time_budget = a.time_budget;
-    if let Some(b) = a.batch {
-        config.batch_size = b;
-    }
-    if let Some(t) = a.targets {
-        config.targets = t;
-    }
-    if let Some(lr) = a.lr {
-        config.adam.lr = lr;
-    }
-    if let Some(s) = &a.schedule {
-        config.lr_schedule = parse_schedule(s)?;
-    }
-    if let Some(n) = a.normalise {
-        config.normalise = n;
-    }
-    if let Some(v) = a.validate_every {
-        config.validate_every = v;
-    }
-    if a.patience.is_some() {
-        config.patience = a.patience;
-    }
     config.checkpoint = Some(a.checkpoint.clone().unwrap_or_else(|| ckpt_path(&a.out)));
     let report = train_with_progress(&dataset, &config, a.resume.as_deref(), a.quiet)?;
     report.model.save(&a.out)?;

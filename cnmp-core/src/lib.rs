@@ -43,6 +43,7 @@ mod io;
 mod meta;
 mod net;
 mod predict;
+mod via;
 
 pub use batch::{Batch, Observation, Query};
 pub use config::{CnmpConfig, Variant};
@@ -51,3 +52,4 @@ pub use io::{write_atomic, Container, FORMAT_VERSION};
 pub use meta::{ModelInfo, Normaliser, Skill};
 pub use net::{Cnmp, Workspace};
 pub use predict::{Prediction, Predictor};
+pub use via::PassThrough;

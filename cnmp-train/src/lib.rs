@@ -32,7 +32,9 @@ mod builtin;
 mod dataset;
 mod error;
 mod eval;
+pub mod lasa;
 mod load;
+mod sampler;
 mod trainer;
 
 pub use adam::{Adam, AdamConfig};
@@ -40,6 +42,5 @@ pub use builtin::{BUILTIN_DATASETS, TWO_ARMS_SKILLS};
 pub use dataset::{phase_of, Dataset, Demo};
 pub use error::{Error, Result};
 pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics};
-pub use trainer::{
-    resume, train, LrSchedule, Progress, Sampler, StopReason, TrainConfig, TrainReport,
-};
+pub use sampler::{Augment, Sampler};
+pub use trainer::{resume, train, LrSchedule, Progress, StopReason, TrainConfig, TrainReport};

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use cnmp_core::{Batch, Cnmp, CnmpConfig, Container, Variant, Workspace};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -13,6 +13,7 @@ use crate::adam::{Adam, AdamConfig};
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
 use crate::eval::{evaluate, EvalReport};
+use crate::sampler::{Augment, Sampler};
 
 /// How the learning rate changes over training.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -52,6 +53,9 @@ pub struct TrainConfig {
     pub targets: usize,
     /// Normalise each value dimension to zero mean and unit variance.
     pub normalise: bool,
+    /// Synthetic demos mixed from the demos of each skill.
+    #[serde(default)]
+    pub augment: Augment,
     /// Validate every this many steps.
     pub validate_every: u64,
     /// Stop after this many validations without improvement (None: never).
@@ -80,6 +84,7 @@ impl Default for TrainConfig {
             obs_max: 5,
             targets: 16,
             normalise: false,
+            augment: Augment::None,
             validate_every: 5000,
             patience: None,
             checkpoint: None,
@@ -100,6 +105,7 @@ impl TrainConfig {
             obs_max: 5,
             targets: 1,
             normalise: false,
+            augment: Augment::None,
             ..Default::default()
         }
     }
@@ -133,6 +139,12 @@ impl TrainConfig {
             if !(b > 0.0 && b.is_finite()) {
                 return bad("time_budget", "must be positive seconds");
             }
+        }
+        if let Err(reason) = self.augment.check() {
+            return Err(Error::InvalidSetting {
+                name: "augment",
+                reason,
+            });
         }
         if self.validate_every == 0 {
             return bad("validate_every", "must be at least 1");
@@ -219,67 +231,6 @@ struct TrainState {
     config: TrainConfig,
 }
 
-/// Draws training batches: each task is a random training demo with
-/// n ~ U{1..obs_max} observation points and `targets` other points.
-#[derive(Debug)]
-pub struct Sampler<'a> {
-    dataset: &'a Dataset,
-    demos: Vec<usize>,
-    perm: Vec<usize>,
-    batch_size: usize,
-    obs_max: usize,
-    targets: usize,
-}
-
-impl<'a> Sampler<'a> {
-    /// A sampler over the training demos of `dataset`.
-    pub fn new(dataset: &'a Dataset, batch_size: usize, obs_max: usize, targets: usize) -> Self {
-        let demos: Vec<usize> = dataset
-            .demos
-            .iter()
-            .enumerate()
-            .filter(|(_, d)| !d.validation)
-            .map(|(i, _)| i)
-            .collect();
-        Sampler {
-            dataset,
-            demos,
-            perm: Vec::new(),
-            batch_size,
-            obs_max,
-            targets,
-        }
-    }
-
-    /// Fills `batch` with a fresh sample.
-    pub fn sample(&mut self, rng: &mut impl Rng, batch: &mut Batch) -> Result<()> {
-        batch.clear();
-        for _ in 0..self.batch_size {
-            let demo = &self.dataset.demos[self.demos[rng.random_range(0..self.demos.len())]];
-            let len = demo.len();
-            let n = rng.random_range(1..=self.obs_max.min(len - 1));
-            let m = self.targets.min(len - n);
-            // Partial Fisher-Yates from the identity: the first n + m entries
-            // are a uniform sample that depends on the RNG alone (so a resumed
-            // run draws what an uninterrupted one would).
-            self.perm.clear();
-            self.perm.extend(0..len);
-            for i in 0..n + m {
-                let j = rng.random_range(i..len);
-                self.perm.swap(i, j);
-            }
-            batch.begin_set();
-            for &i in &self.perm[..n] {
-                batch.observe(demo.phase[i], &demo.tp, demo.row(i))?;
-            }
-            for &i in &self.perm[n..n + m] {
-                batch.target(demo.phase[i], &demo.tp, demo.row(i))?;
-            }
-        }
-        Ok(())
-    }
-}
-
 /// Trains a CNMP on `dataset`, calling `progress` after each validation.
 pub fn train(
     dataset: &Dataset,
@@ -354,7 +305,8 @@ fn run(
         }
     };
     let mut best = model.clone();
-    let mut sampler = Sampler::new(dataset, config.batch_size, config.obs_max, config.targets);
+    let mut sampler = Sampler::new(dataset, config.batch_size, config.obs_max, config.targets)
+        .with_augment(config.augment);
     let mut batch = Batch::new(dataset.d_tp(), dataset.d_y());
     let mut ws = Workspace::default();
     let mut grad = vec![0.0; model.n_params()];

@@ -1,0 +1,201 @@
+//! `cnmp bench lasa`: the via-point generalisation benchmark on real
+//! demonstrations.
+
+use std::path::PathBuf;
+
+use cnmp_train::lasa::{self, BenchConfig, FoldResult, Summary, PROTOCOLS};
+use serde_json::{json, Map, Value};
+
+use crate::error::{CliError, CliResult};
+use crate::train::TrainFlags;
+
+/// Benchmarks on real data.
+#[derive(clap::Args, Debug)]
+pub(crate) struct Args {
+    #[command(subcommand)]
+    what: What,
+}
+
+#[derive(clap::Subcommand, Debug)]
+enum What {
+    /// Leave-one-demo-out via-point generalisation on LASA-style shape folders.
+    Lasa(LasaArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct LasaArgs {
+    /// A folder of shape folders, each holding one CSV demo per file (t,x,y).
+    #[arg(long)]
+    data: PathBuf,
+    /// Held-out demos: `all`, or comma-separated demo indices.
+    #[arg(long, default_value = "all")]
+    folds: String,
+    /// Largest training time of each fold, in seconds.
+    #[arg(long, default_value_t = 10.0)]
+    time_budget_per_fold: f64,
+    /// Folds trained at once, one thread each.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Bend the conditioned mean through the via-points with a Gaussian kernel of this length (phase units); 0: the model alone.
+    #[arg(long, default_value_t = 0.1)]
+    pass_through: f64,
+    #[command(flatten)]
+    flags: TrainFlags,
+    /// Print a JSON summary as the last stdout line.
+    #[arg(long)]
+    json: bool,
+}
+
+pub(crate) fn run(a: Args) -> CliResult {
+    match a.what {
+        What::Lasa(a) => run_lasa(a),
+    }
+}
+
+fn parse_folds(s: &str) -> CliResult<Option<Vec<usize>>> {
+    if s == "all" {
+        return Ok(None);
+    }
+    s.split(',')
+        .map(|p| {
+            p.trim().parse::<usize>().map_err(|_| {
+                CliError::input(format!(
+                    "--folds: `{p}` is not a demo index (give `all` or indices such as 0,3)"
+                ))
+            })
+        })
+        .collect::<CliResult<Vec<_>>>()
+        .map(Some)
+}
+
+fn run_lasa(a: LasaArgs) -> CliResult {
+    let folds = parse_folds(&a.folds)?;
+    if !(a.time_budget_per_fold > 0.0 && a.time_budget_per_fold.is_finite()) {
+        return Err(CliError::input(
+            "--time-budget-per-fold: must be positive seconds",
+        ));
+    }
+    if a.jobs == 0 {
+        return Err(CliError::input("--jobs: must be at least 1"));
+    }
+    let mut train = a.flags.config()?;
+    train.time_budget = Some(a.time_budget_per_fold);
+    if !(a.pass_through >= 0.0 && a.pass_through.is_finite()) {
+        return Err(CliError::input("--pass-through: must be a length >= 0"));
+    }
+    let config = BenchConfig {
+        train,
+        pass_through: (a.pass_through > 0.0).then_some(a.pass_through),
+    };
+    let shapes = lasa::load_shapes(&a.data)?;
+    if let Some(f) = &folds {
+        for s in &shapes {
+            if let Some(h) = f.iter().find(|&&h| h >= s.data.demos.len()) {
+                return Err(CliError::input(format!(
+                    "--folds: shape `{}` has {} demos, there is no demo {h}",
+                    s.name,
+                    s.data.demos.len()
+                )));
+            }
+        }
+    }
+    eprintln!(
+        "{} shapes, {} s per fold, {} job(s)",
+        shapes.len(),
+        a.time_budget_per_fold,
+        a.jobs
+    );
+    let done = |f: &FoldResult, k: usize, n: usize| {
+        let s: Vec<String> = f.scores.iter().map(|s| format!("{:.3}", s.rmse)).collect();
+        let via = f.scores.iter().map(|s| s.via_error).fold(0.0, f64::max);
+        let raw: Vec<String> = f.raw.iter().map(|s| format!("{:.3}", s.rmse)).collect();
+        let raw_via = f.raw.iter().map(|s| s.via_error).fold(0.0, f64::max);
+        eprintln!(
+            "[{k}/{n}] {} demo {}: {} (model alone {}, via max {:.3}), mean demo {:.3}, via max {:.3}, {} steps",
+            f.shape,
+            f.held_out,
+            s.join(" / "),
+            raw.join(" / "),
+            raw_via,
+            f.mean_demo,
+            via,
+            f.steps
+        );
+    };
+    let results = lasa::run(&shapes, folds.as_deref(), &config, a.jobs, &done)?;
+    let overall = lasa::summarise(&results);
+    let mut per_shape = Map::new();
+    let mut rows = Vec::new();
+    for s in &shapes {
+        let sum = lasa::summarise(results.iter().filter(|r| r.shape == s.name));
+        per_shape.insert(s.name.clone(), summary_json(&sum, false));
+        rows.push((s.name.clone(), sum));
+    }
+    if a.json {
+        let mut v = summary_json(&overall, true);
+        let o = v.as_object_mut().expect("an object");
+        o.insert("per_shape".into(), Value::Object(per_shape));
+        o.insert(
+            "steps_per_fold".into(),
+            json!(
+                results.iter().map(|r| r.steps as f64).sum::<f64>() / results.len().max(1) as f64
+            ),
+        );
+        o.insert(
+            "seconds_per_fold".into(),
+            json!(results.iter().map(|r| r.seconds).sum::<f64>() / results.len().max(1) as f64),
+        );
+        println!("{v}");
+    } else {
+        println!(
+            "{:<20} {:>8} {:>9} {:>8} {:>9} {:>8} | model alone: {:>8} {:>9} {:>8} {:>8}",
+            "shape",
+            "start",
+            "start_mid",
+            "three",
+            "mean_demo",
+            "via_max",
+            "start",
+            "start_mid",
+            "three",
+            "via_max"
+        );
+        rows.push(("all".into(), overall));
+        for (name, s) in &rows {
+            println!(
+                "{:<20} {:>8.3} {:>9.3} {:>8.3} {:>9.3} {:>8.3} | {:>20.3} {:>9.3} {:>8.3} {:>8.3}",
+                name,
+                s.rmse[0],
+                s.rmse[1],
+                s.rmse[2],
+                s.mean_demo,
+                s.via_error_max,
+                s.raw_rmse[0],
+                s.raw_rmse[1],
+                s.raw_rmse[2],
+                s.raw_via_error_max
+            );
+        }
+    }
+    Ok(())
+}
+
+fn summary_json(s: &Summary, overall: bool) -> Value {
+    let mut o = Map::new();
+    for (p, r) in PROTOCOLS.iter().zip(&s.rmse) {
+        o.insert(p.name.into(), json!(r));
+    }
+    o.insert("mean_demo".into(), json!(s.mean_demo));
+    o.insert("via_error_max".into(), json!(s.via_error_max));
+    let mut raw = Map::new();
+    for (p, r) in PROTOCOLS.iter().zip(&s.raw_rmse) {
+        raw.insert(p.name.into(), json!(r));
+    }
+    raw.insert("via_error_max".into(), json!(s.raw_via_error_max));
+    o.insert("model_alone".into(), Value::Object(raw));
+    if overall {
+        o.insert("via_error_mean".into(), json!(s.via_error_mean));
+        o.insert("folds".into(), json!(s.folds));
+    }
+    Value::Object(o)
+}

@@ -1,0 +1,182 @@
+//! Making a prediction pass through its observations.
+
+use crate::batch::Batch;
+use crate::error::{Error, Result};
+use crate::predict::{Prediction, Predictor};
+
+/// A [`Predictor`] whose means pass through the observations of each
+/// condition set: a via-point given is a via-point honoured.
+///
+/// A trained CNMP reproduces its observations only as well as it fits its
+/// data, which on a few real demonstrations is often millimetres off. This
+/// wrapper predicts the inner model at the observations' phases as well,
+/// and adds to the mean of every query the smooth interpolation of the
+/// misses: a Gaussian-kernel (squared-exponential, `length` in phase
+/// units) interpolant through the residual of each observation, per output
+/// dimension, which is the posterior mean of a Gaussian process on the
+/// residual with exact observations. Far from the observations (several
+/// `length`s) the prediction is the inner model's; the standard deviations
+/// are the inner model's everywhere.
+///
+/// Observations at (nearly) the same phase with different values cannot
+/// both be met; a small jitter on the kernel's diagonal then meets them in
+/// the least-squares sense instead of failing.
+///
+/// ```
+/// use cnmp_core::{Batch, Cnmp, CnmpConfig, PassThrough, Predictor};
+///
+/// let model = Cnmp::new(CnmpConfig { d_y: 1, ..Default::default() }, 3)?;
+/// let via = PassThrough::new(&model, 0.1)?;
+/// let mut batch = Batch::new(0, 1);
+/// batch.begin_set();
+/// batch.observe(0.5, &[], &[2.0])?;
+/// batch.query(0.5, &[])?;
+/// batch.query(1.0, &[])?;
+/// let pred = via.predict(&batch)?;
+/// assert!((pred.mean(0)[0] - 2.0).abs() < 1e-6);
+/// # Ok::<(), cnmp_core::Error>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct PassThrough<P> {
+    inner: P,
+    length: f64,
+}
+
+impl<P: Predictor> PassThrough<P> {
+    /// Wraps `inner`; `length` is the kernel's length scale in phase
+    /// units (positive and finite).
+    pub fn new(inner: P, length: f64) -> Result<Self> {
+        if !(length > 0.0 && length.is_finite()) {
+            return Err(Error::InvalidConfig {
+                name: "pass-through length",
+                reason: format!("{length} is not a positive finite phase span"),
+            });
+        }
+        Ok(PassThrough { inner, length })
+    }
+
+    /// The wrapped predictor.
+    pub fn inner(&self) -> &P {
+        &self.inner
+    }
+
+    /// The kernel's length scale.
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
+    fn kernel(&self, a: f64, b: f64) -> f64 {
+        let d = (a - b) / self.length;
+        (-0.5 * d * d).exp()
+    }
+}
+
+impl<P: Predictor> Predictor for PassThrough<P> {
+    fn d_tp(&self) -> usize {
+        self.inner.d_tp()
+    }
+
+    fn d_y(&self) -> usize {
+        self.inner.d_y()
+    }
+
+    fn predict_into(&self, batch: &Batch, out: &mut Prediction) -> Result<()> {
+        let (d_tp, d_y) = (self.d_tp(), self.d_y());
+        // The same sets, each with its observations' phases queried after
+        // the caller's queries.
+        let mut ext = Batch::new(d_tp, d_y);
+        for s in 0..batch.n_sets() {
+            ext.begin_set();
+            for o in batch.observation_range(s) {
+                ext.observe(
+                    batch.observation_t(o),
+                    batch.observation_tp(o),
+                    batch.observation_y(o),
+                )?;
+            }
+            for q in batch.query_range(s) {
+                ext.query(batch.query_t(q), batch.query_tp(q))?;
+            }
+            for o in batch.observation_range(s) {
+                ext.query(batch.observation_t(o), batch.observation_tp(o))?;
+            }
+        }
+        let full = self.inner.predict(&ext)?;
+        out.reset(d_y, batch);
+        let mut gram = Vec::new();
+        let mut resid = Vec::new();
+        for s in 0..batch.n_sets() {
+            let (obs, qs, fr) = (
+                batch.observation_range(s),
+                batch.query_range(s),
+                full.set_range(s),
+            );
+            let n = obs.len();
+            let ts: Vec<f64> = obs.clone().map(|o| batch.observation_t(o)).collect();
+            gram.clear();
+            for &a in &ts {
+                gram.extend(ts.iter().map(|&b| self.kernel(a, b)));
+            }
+            for i in 0..n {
+                gram[i * n + i] += 1e-9;
+            }
+            cholesky(&mut gram, n);
+            for k in 0..d_y {
+                resid.clear();
+                resid.extend(obs.clone().enumerate().map(|(i, o)| {
+                    batch.observation_y(o)[k] - full.mean(fr.start + qs.len() + i)[k]
+                }));
+                cholesky_solve(&gram, n, &mut resid);
+                for (j, q) in qs.clone().enumerate() {
+                    let tq = batch.query_t(q);
+                    let bend: f64 = ts
+                        .iter()
+                        .zip(&resid)
+                        .map(|(&t, a)| a * self.kernel(tq, t))
+                        .sum();
+                    out.mean[q * d_y + k] = full.mean(fr.start + j)[k] + bend;
+                    out.std[q * d_y + k] = full.std(fr.start + j)[k];
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// In-place Cholesky factor (lower triangle) of a symmetric positive
+/// definite `n x n` row-major matrix.
+fn cholesky(a: &mut [f64], n: usize) {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        let d = d.max(1e-300).sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut v = a[i * n + j];
+            for k in 0..j {
+                v -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = v / d;
+        }
+    }
+}
+
+/// Solves `L L^T x = b` in place with the factor of [`cholesky`].
+fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
+    for i in 0..n {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= l[i * n + k] * b[k];
+        }
+        b[i] = v / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut v = b[i];
+        for k in i + 1..n {
+            v -= l[k * n + i] * b[k];
+        }
+        b[i] = v / l[i * n + i];
+    }
+}
