@@ -37,7 +37,7 @@ struct LasaArgs {
     #[arg(long, default_value_t = 1)]
     jobs: usize,
     /// Bend the conditioned mean through the via-points with a Gaussian kernel of this length (phase units); 0: the model alone.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = lasa::DEFAULT_PASS_THROUGH)]
     pass_through: f64,
     #[command(flatten)]
     flags: TrainFlags,

@@ -464,6 +464,7 @@ mod tests {
                             tp: vec![2.0],
                         },
                     ],
+                    ..Default::default()
                 };
                 Cnmp::new(config, 2).unwrap().with_info(info).unwrap()
             }

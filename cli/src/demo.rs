@@ -23,6 +23,12 @@ pub(crate) struct Args {
     /// Seed of every training run.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// A folder of LASA-style shape folders: the first shape is drawn with demo 0 held out (skipped when the folder does not exist).
+    #[arg(long, default_value = "data/lasa")]
+    lasa: PathBuf,
+    /// Training seconds of the LASA fold.
+    #[arg(long, default_value_t = 10.0)]
+    lasa_time_budget: f64,
     /// No progress bars.
     #[arg(long, short)]
     quiet: bool,
@@ -174,7 +180,31 @@ pub(crate) fn run(a: Args) -> CliResult {
     let plan = crate::plan_cmd::demo(&updown_model, &a.out)?;
     eprintln!("demo: planning the two-arm example");
     let arms_plan = crate::plan_cmd::two_arms_demo(&arms_model, &a.out)?;
+    let lasa = if a.lasa.is_dir() {
+        eprintln!(
+            "demo: LASA from {} ({} s of training)",
+            a.lasa.display(),
+            a.lasa_time_budget
+        );
+        let config = cnmp_train::lasa::BenchConfig {
+            train: TrainConfig {
+                time_budget: Some(a.lasa_time_budget),
+                seed: a.seed,
+                checkpoint: None,
+                ..crate::train::default_config()
+            },
+            pass_through: Some(cnmp_train::lasa::DEFAULT_PASS_THROUGH),
+        };
+        crate::lasa_demo::demo(&a.lasa, 0, &config, &a.out)?
+    } else {
+        eprintln!(
+            "demo: no LASA figure ({} is not a folder; give --lasa DIR)",
+            a.lasa.display()
+        );
+        Value::Null
+    };
     let summary = json!({
+        "lasa": lasa,
         "updown": updown,
         "three-skills": three,
         "two-arms": arms,

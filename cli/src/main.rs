@@ -15,6 +15,7 @@ mod blend_plot;
 mod demo;
 mod error;
 mod eval;
+mod lasa_demo;
 mod plan_cmd;
 mod plan_plot;
 mod plot;

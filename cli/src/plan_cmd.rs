@@ -68,7 +68,7 @@ pub(crate) struct Args {
     constraints: Vec<String>,
     /// Marks a dimension as a discrete world dimension with these levels,
     /// `NAME=L1:L2:...` (for example `object=0:1:2`); repeat for more.
-    /// A model trained on `two-arms` gets its levels without it.
+    /// A model whose data gave levels (a manifest's `levels`, the `two-arms` set) has them without it.
     #[arg(long = "levels", value_name = "NAME=L1:L2:...")]
     levels: Vec<String>,
     /// Prunes a step whose predicted start moves a world dimension by more
@@ -137,15 +137,19 @@ fn state_arg(s: &str, flag: &str, names: &[String]) -> CliResult<Vec<f64>> {
     Ok(v)
 }
 
-/// The world of a model's dimensions: the `two-arms` one when the names are
-/// its own and no `--levels` is given, else continuous dimensions with the
-/// `--levels` ones marked discrete.
-fn world_of(names: &[String], levels: &[String]) -> CliResult<env_state::World> {
-    let two = env_state::World::two_arms();
-    if levels.is_empty() && names == two.names().as_slice() {
-        return Ok(two);
-    }
-    let mut world = env_state::World::new(names.iter().cloned())?;
+/// The world of a model's dimensions as its data described them (world
+/// dimensions and discrete levels), with the `--levels` ones marked
+/// discrete on top.
+fn world_of(
+    info: &cnmp_core::ModelInfo,
+    names: &[String],
+    levels: &[String],
+) -> CliResult<env_state::World> {
+    let mut world = if names == info.value_names.as_slice() {
+        env_state::World::of_model(info)?
+    } else {
+        env_state::World::new(names.iter().cloned())?
+    };
     for spec in levels {
         let (name, ls) = spec.split_once('=').ok_or_else(|| {
             CliError::input(format!(
@@ -236,7 +240,7 @@ pub(crate) fn run(a: Args) -> CliResult {
     for spec in &a.prune {
         planner = planner.prune(parse_pruner(spec)?);
     }
-    let world = world_of(&names, &a.levels)?;
+    let world = world_of(model.info(), &names, &a.levels)?;
     for c in &a.constraints {
         planner = planner.prune(env_state::Constraint::parse(&world, c)?);
     }

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use cnmp_core::{Batch, Cnmp, Predictor};
+use cnmp_core::{Batch, Cnmp, PassThrough, Predictor};
 
 use crate::error::{CliError, CliResult};
 use crate::util::{num, parse_f64_list, Table};
@@ -27,6 +27,10 @@ pub(crate) struct Args {
     /// Output CSV: `t`, then `<dim>_mean`, `<dim>_std` per dimension.
     #[arg(long)]
     out: PathBuf,
+    /// Bend the mean through every observation with a Gaussian kernel of
+    /// this length (phase units, for example 0.1); 0: the model as it is.
+    #[arg(long, default_value_t = 0.0)]
+    pass_through: f64,
     #[command(flatten)]
     format: crate::recorder_out::OutputFormat,
 }
@@ -107,7 +111,14 @@ pub(crate) fn run(a: Args) -> CliResult {
     for &t in &ts {
         batch.query(t, &tp)?;
     }
-    let pred = model.predict(&batch)?;
+    if !(a.pass_through >= 0.0 && a.pass_through.is_finite()) {
+        return Err(CliError::input("--pass-through: must be a length >= 0"));
+    }
+    let pred = if a.pass_through > 0.0 {
+        PassThrough::new(&model, a.pass_through)?.predict(&batch)?
+    } else {
+        model.predict(&batch)?
+    };
     if a.format.is_recorder() {
         return a
             .format

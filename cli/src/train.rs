@@ -49,6 +49,9 @@ pub(crate) struct TrainFlags {
     /// Largest number of optimisation steps.
     #[arg(long)]
     steps: Option<u64>,
+    /// Width of every hidden layer and of the representation (default 128).
+    #[arg(long)]
+    width: Option<usize>,
     /// Seed of initialisation and sampling.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -76,6 +79,9 @@ pub(crate) struct TrainFlags {
     /// Synthetic demos mixed from each skill's demos: `none`, `convex[:FRACTION]` or `gaussian[:FRACTION[:SCALE]]`.
     #[arg(long)]
     augment: Option<String>,
+    /// Noise added to the observations while training, as a fraction of each dimension's std.
+    #[arg(long)]
+    obs_noise: Option<f64>,
     /// Validate (and keep the best model) every this many steps.
     #[arg(long)]
     validate_every: Option<u64>,
@@ -96,6 +102,12 @@ impl TrainFlags {
         config.seed = self.seed;
         if let Some(s) = self.steps {
             config.steps = s;
+        }
+        if let Some(w) = self.width {
+            let net = &mut config.net;
+            net.encoder_hidden.iter_mut().for_each(|h| *h = w);
+            net.decoder_hidden.iter_mut().for_each(|h| *h = w);
+            net.representation = w;
         }
         if let Some(b) = self.batch {
             config.batch_size = b;
@@ -119,6 +131,9 @@ impl TrainFlags {
             config.augment = a
                 .parse::<Augment>()
                 .map_err(|e| CliError::input(format!("--augment: {e}")))?;
+        }
+        if let Some(n) = self.obs_noise {
+            config.obs_noise = n;
         }
         if let Some(v) = self.validate_every {
             config.validate_every = v;

@@ -31,6 +31,7 @@ fn model(dir: &Path, variant: Variant) -> PathBuf {
                 tp: vec![2.0],
             },
         ],
+        ..Default::default()
     };
     let m = Cnmp::new(config, 5).unwrap().with_info(info).unwrap();
     let path = dir.join(format!("{variant}.cnmp"));

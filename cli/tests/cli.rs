@@ -86,6 +86,32 @@ fn train_predict_eval_round_trip() {
     assert_eq!(rows[49][0], 1.0);
     assert!(rows.iter().all(|r| r[2] > 0.0));
 
+    // With --pass-through the mean meets the observations exactly.
+    let o = cnmp(&[
+        "predict",
+        "--model",
+        model.to_str().unwrap(),
+        "--obs",
+        "0,-0.15;0.5,0.4",
+        "--tp",
+        "1",
+        "--steps",
+        "3",
+        "--pass-through",
+        "0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert!((rows[0][1] + 0.15).abs() < 1e-6, "{text}");
+    assert!((rows[1][1] - 0.4).abs() < 1e-6, "{text}");
+
     let o = cnmp(&[
         "eval",
         "--model",
@@ -218,10 +244,16 @@ fn demo_writes_models_tables_and_figures() {
         dir.path().to_str().unwrap(),
         "--time-budget",
         "1",
+        "--lasa",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../data/lasa"),
+        "--lasa-time-budget",
+        "1",
         "-q",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     for f in [
+        "lasa.png",
+        "lasa_prediction.csv",
         "updown.cnmp",
         "updown_eval.json",
         "updown_predictions.csv",
@@ -239,4 +271,11 @@ fn demo_writes_models_tables_and_figures() {
     }
     let png = std::fs::read(dir.path().join("updown_predictions.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["lasa"]["shape"], "Sshape");
+    for p in ["start", "start_mid", "three"] {
+        assert!(summary["lasa"]["scores"][p]["via_error"].as_f64().unwrap() < 1e-3);
+    }
 }

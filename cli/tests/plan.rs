@@ -228,6 +228,13 @@ fn two_arms_model(dir: &Path) -> PathBuf {
     };
     let mut info = ModelInfo::unnamed(8, 3);
     info.value_names = vec!["left_arm".into(), "object".into(), "right_arm".into()];
+    // As a model trained on `two-arms` carries them.
+    info.world = vec!["object".into()];
+    info.levels = info
+        .value_names
+        .iter()
+        .map(|n| (n.clone(), vec![0.0, 1.0, 2.0]))
+        .collect();
     info.skills = (0..8)
         .map(|i| Skill {
             name: format!("s{i}"),

@@ -20,6 +20,13 @@ pub struct ModelInfo {
     pub tp_names: Vec<String>,
     /// The skills the data named, if any.
     pub skills: Vec<Skill>,
+    /// The output dimensions that describe the world rather than the robot
+    /// (env-state), by name.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub world: Vec<String>,
+    /// Discrete output dimensions and their levels, by name.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub levels: std::collections::BTreeMap<String, Vec<f64>>,
 }
 
 impl ModelInfo {
@@ -28,7 +35,7 @@ impl ModelInfo {
         ModelInfo {
             value_names: (0..d_y).map(|i| format!("y{i}")).collect(),
             tp_names: (0..d_tp).map(|i| format!("tp{i}")).collect(),
-            skills: Vec::new(),
+            ..Default::default()
         }
     }
 
@@ -48,6 +55,22 @@ impl ModelInfo {
         eq("task-parameter names", d_tp, self.tp_names.len())?;
         for s in &self.skills {
             eq("skill task parameters", d_tp, s.tp.len())?;
+        }
+        let bad = |reason: String| {
+            Err(Error::InvalidConfig {
+                name: "world dimensions",
+                reason,
+            })
+        };
+        for name in self.world.iter().chain(self.levels.keys()) {
+            if !self.value_names.contains(name) {
+                return bad(format!("`{name}` is not one of the value names"));
+            }
+        }
+        for (name, l) in &self.levels {
+            if l.is_empty() || l.iter().any(|v| !v.is_finite()) {
+                return bad(format!("`{name}` needs at least one finite level"));
+            }
         }
         Ok(())
     }

@@ -25,7 +25,7 @@ use crate::predict::{Prediction, Predictor};
 /// ```
 /// use cnmp_core::{Batch, Cnmp, CnmpConfig, PassThrough, Predictor};
 ///
-/// let model = Cnmp::new(CnmpConfig { d_y: 1, ..Default::default() }, 3)?;
+/// let model = Cnmp::new(CnmpConfig { d_tp: 0, d_y: 1, ..Default::default() }, 3)?;
 /// let via = PassThrough::new(&model, 0.1)?;
 /// let mut batch = Batch::new(0, 1);
 /// batch.begin_set();

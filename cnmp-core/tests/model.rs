@@ -20,6 +20,7 @@ fn model(variant: Variant) -> Cnmp {
             name: "up".into(),
             tp: vec![1.0, 0.0],
         }],
+        ..Default::default()
     };
     Cnmp::new(c, 11)
         .unwrap()

@@ -132,6 +132,7 @@ fn updown() -> Dataset {
         value_names: vec!["y".into()],
         tp_names: vec!["tp".into()],
         demos,
+        ..Default::default()
     }
 }
 
@@ -172,6 +173,7 @@ fn three_skills() -> Dataset {
         value_names: vec!["y".into()],
         tp_names: vec!["tp_line".into(), "tp_parabola".into(), "tp_sine".into()],
         demos,
+        ..Default::default()
     }
 }
 
@@ -239,6 +241,12 @@ fn two_arms() -> Dataset {
             .map(|(name, _, _)| format!("tp_{name}"))
             .collect(),
         demos,
+        // The object is the world; all three dimensions are discrete.
+        world: vec!["object".into()],
+        levels: ["left_arm", "object", "right_arm"]
+            .iter()
+            .map(|n| (n.to_string(), vec![0.0, 1.0, 2.0]))
+            .collect(),
     }
 }
 

@@ -49,6 +49,10 @@ pub struct Dataset {
     pub tp_names: Vec<String>,
     /// The demonstrations, training and validation.
     pub demos: Vec<Demo>,
+    /// Value dimensions that describe the world (env-state), by name.
+    pub world: Vec<String>,
+    /// Discrete value dimensions and their levels, by name.
+    pub levels: std::collections::BTreeMap<String, Vec<f64>>,
 }
 
 /// Maps times to phase in [0, 1] (first time to 0, last to 1).
@@ -151,6 +155,8 @@ impl Dataset {
             value_names: self.value_names.clone(),
             tp_names: self.tp_names.clone(),
             skills: self.skills(),
+            world: self.world.clone(),
+            levels: self.levels.clone(),
         }
     }
 

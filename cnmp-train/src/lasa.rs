@@ -218,6 +218,11 @@ pub fn score(model: &dyn Predictor, held: &[f64]) -> Result<Vec<(Conditioned, Pr
     Ok(out)
 }
 
+/// The pass-through length the benchmark uses unless told otherwise: a
+/// tenth of the motion, short enough to leave the rest of the prediction
+/// to the model.
+pub const DEFAULT_PASS_THROUGH: f64 = 0.1;
+
 /// Settings of a benchmark run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BenchConfig {

@@ -10,8 +10,13 @@
 //! - [`TrainConfig`] and [`train`] / [`resume`]: the training loop (sampling
 //!   of condition sets and targets, Adam, learning-rate schedule, validation,
 //!   best-model keeping, early stop, time budget, atomic checkpoints).
+//! - [`Sampler`] and [`Augment`]: training batches, with synthetic demos
+//!   mixed from the demos of each skill so that a few real demonstrations
+//!   generalise (the default: Gaussian mixes with the demos' own spread).
 //! - [`evaluate`]: the thesis table (MSE, MAE, RMSE by demonstrated /
 //!   interpolated demos and task parameter).
+//! - [`lasa`]: the leave-one-demo-out via-point benchmark on real
+//!   demonstrations (the LASA handwriting set), against the mean demo.
 //!
 //! ```
 //! use cnmp_train::{evaluate, train, Dataset, TrainConfig};

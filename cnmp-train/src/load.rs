@@ -1,11 +1,10 @@
 //! Loading datasets from folders of CSV files, with an optional manifest
 //! (the formats are documented on [`Dataset::from_dir`]).
 
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use serde::de::IgnoredAny;
 use serde::Deserialize;
 use toml::Spanned;
 
@@ -26,12 +25,10 @@ struct Manifest {
     values: Option<Spanned<Vec<String>>>,
     #[serde(default)]
     task_parameters: Vec<String>,
-    /// Reserved for world dimensions (env-state); ignored here.
-    #[serde(default, rename = "world")]
-    _world: Option<IgnoredAny>,
-    /// Reserved for the levels of discrete world dimensions; ignored here.
-    #[serde(default, rename = "levels")]
-    _levels: Option<IgnoredAny>,
+    /// Value columns that describe the world (env-state).
+    world: Option<Spanned<Vec<String>>>,
+    /// Levels of discrete value columns.
+    levels: Option<Spanned<BTreeMap<String, Vec<f64>>>>,
     #[serde(default)]
     demo: Vec<ManifestDemo>,
 }
@@ -107,8 +104,10 @@ impl Dataset {
     /// Only the listed demos are loaded. A demo file is looked for next to the
     /// manifest first, then in the dataset folder. A value name matches a header
     /// name exactly, or an underscore-padded header such as `________p_x________`
-    /// by its bare name `p_x`. The keys `world` and `levels` are accepted and
-    /// ignored for now.
+    /// by its bare name `p_x`. Two more keys describe the world (env-state):
+    /// `world = ["object"]` marks value columns as world dimensions, and
+    /// `levels = { object = [0, 1, 2] }` makes value columns discrete with
+    /// these levels; both travel with a model trained on the data.
     ///
     /// # Errors
     ///
@@ -342,6 +341,7 @@ fn load_with_manifest(dir: &Path, manifest_path: &Path) -> Result<Dataset> {
             .unwrap_or_default(),
         tp_names: manifest.task_parameters.clone(),
         demos: Vec::with_capacity(manifest.demo.len()),
+        ..Default::default()
     };
     let mut first: Option<PathBuf> = None;
     for entry in &manifest.demo {
@@ -434,6 +434,41 @@ fn load_with_manifest(dir: &Path, manifest_path: &Path) -> Result<Dataset> {
             skill: entry.skill.clone(),
             validation: entry.validation,
         });
+    }
+    if let Some(world) = &manifest.world {
+        check_names(world.get_ref(), "world").map_err(|reason| fail(world.span(), reason))?;
+        for name in world.get_ref() {
+            if !data.value_names.contains(name) {
+                return Err(fail(
+                    world.span(),
+                    format!(
+                        "world dimension `{name}` is not a value column (values: {})",
+                        list(&data.value_names)
+                    ),
+                ));
+            }
+        }
+        data.world = world.get_ref().clone();
+    }
+    if let Some(levels) = &manifest.levels {
+        for (name, l) in levels.get_ref() {
+            if !data.value_names.contains(name) {
+                return Err(fail(
+                    levels.span(),
+                    format!(
+                        "levels for `{name}`, which is not a value column (values: {})",
+                        list(&data.value_names)
+                    ),
+                ));
+            }
+            if l.is_empty() || l.iter().any(|v| !v.is_finite()) {
+                return Err(fail(
+                    levels.span(),
+                    format!("levels of `{name}` must be one or more finite numbers"),
+                ));
+            }
+        }
+        data.levels = levels.get_ref().clone();
     }
     Ok(data)
 }

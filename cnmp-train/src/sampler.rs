@@ -145,6 +145,7 @@ pub struct Sampler<'a> {
     perm: Vec<usize>,
     weights: Vec<f64>,
     obs: Vec<f64>,
+    noise: Vec<f64>,
     batch_size: usize,
     obs_max: usize,
     targets: usize,
@@ -168,6 +169,7 @@ impl<'a> Sampler<'a> {
             perm: Vec::new(),
             weights: Vec::new(),
             obs: Vec::new(),
+            noise: Vec::new(),
             batch_size,
             obs_max,
             targets,
@@ -185,6 +187,45 @@ impl<'a> Sampler<'a> {
         self
     }
 
+    /// Adds independent Gaussian noise of standard deviation `std[k]` to
+    /// value `k` of every observation (never to the targets): the model
+    /// learns what to expect from observations that are a little off, as a
+    /// user's via-points are, instead of trusting each one exactly. Empty
+    /// or all zeros: no noise.
+    pub fn with_obs_noise(mut self, std: Vec<f64>) -> Self {
+        self.noise = if std.iter().any(|&s| s > 0.0) {
+            std
+        } else {
+            Vec::new()
+        };
+        self
+    }
+
+    /// Observes `y` (plus noise, if any) at `t`.
+    fn observe(
+        &mut self,
+        rng: &mut impl Rng,
+        batch: &mut Batch,
+        t: f64,
+        tp: &[f64],
+        y: &[f64],
+    ) -> Result<()> {
+        if self.noise.is_empty() {
+            batch.observe(t, tp, y)?;
+        } else {
+            let mut noisy = std::mem::take(&mut self.obs);
+            noisy.clear();
+            noisy.extend(
+                y.iter()
+                    .zip(&self.noise)
+                    .map(|(v, s)| v + s * standard_normal(rng)),
+            );
+            batch.observe(t, tp, &noisy)?;
+            self.obs = noisy;
+        }
+        Ok(())
+    }
+
     /// Fills `batch` with a fresh sample.
     pub fn sample(&mut self, rng: &mut impl Rng, batch: &mut Batch) -> Result<()> {
         batch.clear();
@@ -197,8 +238,9 @@ impl<'a> Sampler<'a> {
             let demo = &self.dataset.demos[self.demos[rng.random_range(0..self.demos.len())]];
             let (n, m) = self.draw_points(rng, demo.len());
             batch.begin_set();
-            for &i in &self.perm[..n] {
-                batch.observe(demo.phase[i], &demo.tp, demo.row(i))?;
+            for k in 0..n {
+                let i = self.perm[k];
+                self.observe(rng, batch, demo.phase[i], &demo.tp, demo.row(i))?;
             }
             for &i in &self.perm[n..n + m] {
                 batch.target(demo.phase[i], &demo.tp, demo.row(i))?;
@@ -256,22 +298,24 @@ impl<'a> Sampler<'a> {
         }
         let grid = self.groups[g].grid;
         let (n, m) = self.draw_points(rng, grid);
-        let group = &self.groups[g];
         let step = 1.0 / (grid - 1) as f64;
+        let mut mix = vec![0.0; d_y];
+        let tp = self.groups[g].tp.clone();
         batch.begin_set();
-        for (k, &i) in self.perm[..n + m].iter().enumerate() {
-            self.obs.clear();
-            self.obs.resize(d_y, 0.0);
+        for k in 0..n + m {
+            let i = self.perm[k];
+            let group = &self.groups[g];
+            mix.iter_mut().for_each(|v| *v = 0.0);
             for (member, &w) in self.weights.iter().enumerate() {
-                for (o, v) in self.obs.iter_mut().zip(group.value(member, i, d_y)) {
+                for (o, v) in mix.iter_mut().zip(group.value(member, i, d_y)) {
                     *o += w * v;
                 }
             }
             let t = i as f64 * step;
             if k < n {
-                batch.observe(t, &group.tp, &self.obs)?;
+                self.observe(rng, batch, t, &tp, &mix)?;
             } else {
-                batch.target(t, &group.tp, &self.obs)?;
+                batch.target(t, &tp, &mix)?;
             }
         }
         Ok(())

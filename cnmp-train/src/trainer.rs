@@ -56,6 +56,11 @@ pub struct TrainConfig {
     /// Synthetic demos mixed from the demos of each skill.
     #[serde(default)]
     pub augment: Augment,
+    /// Standard deviation of the Gaussian noise added to every observation
+    /// value while training (never to targets), as a fraction of each value
+    /// dimension's standard deviation over the training demos; 0: none.
+    #[serde(default)]
+    pub obs_noise: f64,
     /// Validate every this many steps.
     pub validate_every: u64,
     /// Stop after this many validations without improvement (None: never).
@@ -83,8 +88,12 @@ impl Default for TrainConfig {
             batch_size: 4,
             obs_max: 5,
             targets: 16,
-            normalise: false,
-            augment: Augment::None,
+            normalise: true,
+            augment: Augment::Gaussian {
+                fraction: 0.8,
+                scale: 1.5,
+            },
+            obs_noise: 0.0,
             validate_every: 5000,
             patience: None,
             checkpoint: None,
@@ -106,6 +115,7 @@ impl TrainConfig {
             targets: 1,
             normalise: false,
             augment: Augment::None,
+            obs_noise: 0.0,
             ..Default::default()
         }
     }
@@ -145,6 +155,9 @@ impl TrainConfig {
                 name: "augment",
                 reason,
             });
+        }
+        if !(self.obs_noise >= 0.0 && self.obs_noise.is_finite()) {
+            return bad("obs_noise", "must be a finite fraction >= 0");
         }
         if self.validate_every == 0 {
             return bad("validate_every", "must be at least 1");
@@ -306,7 +319,15 @@ fn run(
     };
     let mut best = model.clone();
     let mut sampler = Sampler::new(dataset, config.batch_size, config.obs_max, config.targets)
-        .with_augment(config.augment);
+        .with_augment(config.augment)
+        .with_obs_noise(
+            dataset
+                .fit_normaliser()
+                .scale
+                .iter()
+                .map(|s| s * config.obs_noise)
+                .collect(),
+        );
     let mut batch = Batch::new(dataset.d_tp(), dataset.d_y());
     let mut ws = Workspace::default();
     let mut grad = vec![0.0; model.n_params()];

@@ -69,6 +69,22 @@ impl World {
         Ok(w)
     }
 
+    /// The dimensions of a trained model: its value names, each discrete
+    /// when its data gave levels for it and a world dimension when its data
+    /// marked it so (the manifest's `world` and `levels`, or a built-in
+    /// set such as `two-arms`).
+    pub fn of_model(info: &cnmp_core::ModelInfo) -> Result<Self> {
+        let mut w = World { dims: Vec::new() };
+        for n in &info.value_names {
+            let kind = match info.levels.get(n) {
+                Some(l) => Kind::Discrete(l.clone()),
+                None => Kind::Continuous,
+            };
+            w.push(n.clone(), kind, info.world.contains(n))?;
+        }
+        Ok(w)
+    }
+
     /// Appends a world dimension after the existing ones.
     pub fn with_world(mut self, name: impl Into<String>, kind: Kind) -> Result<Self> {
         self.push(name.into(), kind, true)?;

@@ -686,6 +686,7 @@ impl Recording {
             value_names: Vec::new(),
             tp_names,
             demos: Vec::new(),
+            ..Default::default()
         };
         for (i, (path, rec, tp)) in recordings.iter().enumerate() {
             let names = rec.value_names(spec)?;

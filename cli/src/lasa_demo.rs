@@ -1,0 +1,194 @@
+//! The LASA part of `cnmp demo`: one real shape, one demo held out, the
+//! CNMP conditioned on three of its via-points, drawn against the demos.
+
+use std::path::Path;
+
+use cnmp_core::PassThrough;
+use cnmp_train::lasa::{self, BenchConfig, Conditioned, PHASES, PROTOCOLS};
+use serde_json::{json, Value};
+
+use crate::error::{CliError, CliResult};
+use crate::plot::{line_panels, Series, PALETTE};
+use crate::util::{num, Table};
+
+/// Light grey for the training demos.
+const GREY: plotters::style::RGBColor = plotters::style::RGBColor(170, 170, 170);
+/// The held-out demo.
+const BLACK: plotters::style::RGBColor = plotters::style::RGBColor(0, 0, 0);
+
+/// Trains on the first shape of `data` with its demo `held_out` left out,
+/// scores the fold and draws `lasa.png` (x-y, x and y over phase) and
+/// writes `lasa_prediction.csv` into `out`.
+pub(crate) fn demo(
+    data: &Path,
+    held_out: usize,
+    config: &BenchConfig,
+    out: &Path,
+) -> CliResult<Value> {
+    let shapes = lasa::load_shapes(data)?;
+    let shape = &shapes[0];
+    if shape.data.d_y() != 2 {
+        return Err(CliError::input(format!(
+            "{}: the LASA figure draws 2-D shapes, `{}` has {} value columns",
+            data.display(),
+            shape.name,
+            shape.data.d_y()
+        )));
+    }
+    let (fold, model) = lasa::run_fold(shape, held_out, config)?;
+    let d_y = shape.data.d_y();
+    let held = lasa::resample(&shape.data.demos[held_out], PHASES, d_y);
+    let scored = match config.pass_through {
+        Some(l) => lasa::score(&PassThrough::new(&model, l)?, &held)?,
+        None => lasa::score(&model, &held)?,
+    };
+    let three = PROTOCOLS.len() - 1;
+    let (pred, _) = &scored[three];
+    write_csv(pred, &held, &out.join("lasa_prediction.csv"))?;
+    plot(shape, held_out, &held, pred, &out.join("lasa.png"))?;
+    let scores: serde_json::Map<String, Value> = PROTOCOLS
+        .iter()
+        .zip(&fold.scores)
+        .map(|(p, s)| {
+            (
+                p.name.to_string(),
+                json!({"rmse": s.rmse, "via_error": s.via_error}),
+            )
+        })
+        .collect();
+    println!(
+        "== LASA {} (demo {held_out} held out, {} steps): RMSE {} mm, mean demo {:.3} mm",
+        shape.name,
+        fold.steps,
+        PROTOCOLS
+            .iter()
+            .zip(&fold.scores)
+            .map(|(p, s)| format!("{} {:.3}", p.name, s.rmse))
+            .collect::<Vec<_>>()
+            .join(", "),
+        fold.mean_demo
+    );
+    Ok(json!({
+        "shape": shape.name,
+        "held_out": held_out,
+        "steps": fold.steps,
+        "mean_demo": fold.mean_demo,
+        "scores": scores,
+    }))
+}
+
+fn write_csv(pred: &Conditioned, held: &[f64], path: &Path) -> CliResult {
+    let mut table = Table::new(
+        ["t", "x", "y", "x_mean", "y_mean", "x_std", "y_std"]
+            .map(String::from)
+            .to_vec(),
+    );
+    for i in 0..PHASES {
+        let t = i as f64 / (PHASES - 1) as f64;
+        table.push(vec![
+            num(t),
+            num(held[2 * i]),
+            num(held[2 * i + 1]),
+            num(pred.mean[2 * i]),
+            num(pred.mean[2 * i + 1]),
+            num(pred.std[2 * i]),
+            num(pred.std[2 * i + 1]),
+        ]);
+    }
+    table.write(path)
+}
+
+fn plot(
+    shape: &lasa::Shape,
+    held_out: usize,
+    held: &[f64],
+    pred: &Conditioned,
+    path: &Path,
+) -> CliResult {
+    let d_y = shape.data.d_y();
+    let phase = |i: usize| i as f64 / (PHASES - 1) as f64;
+    let vias: Vec<usize> = PROTOCOLS[PROTOCOLS.len() - 1]
+        .phases
+        .iter()
+        .map(|&p| lasa::phase_index(p))
+        .collect();
+    let blue = PALETTE[0];
+    let red = PALETTE[3];
+    // Panel 0: the plane; panels 1 and 2: each dimension over phase.
+    let mut panels = Vec::new();
+    for panel in 0..=d_y.min(2) {
+        let pick = |v: &[f64], i: usize| -> (f64, f64) {
+            if panel == 0 {
+                (v[i * d_y], v[i * d_y + 1])
+            } else {
+                (phase(i), v[i * d_y + panel - 1])
+            }
+        };
+        let mut series = Vec::new();
+        for (k, d) in shape.data.demos.iter().enumerate() {
+            if k == held_out {
+                continue;
+            }
+            let v = lasa::resample(d, PHASES, d_y);
+            let label = if series.is_empty() {
+                "training demos"
+            } else {
+                ""
+            };
+            series.push(Series::line(
+                label,
+                (0..PHASES).map(|i| pick(&v, i)).collect(),
+                GREY,
+            ));
+        }
+        series.push(Series {
+            dashed: true,
+            ..Series::line(
+                format!("held-out demo {held_out}"),
+                (0..PHASES).map(|i| pick(held, i)).collect(),
+                BLACK,
+            )
+        });
+        let band = (panel > 0).then(|| {
+            (0..PHASES)
+                .map(|i| 2.0 * pred.std[i * d_y + panel - 1])
+                .collect()
+        });
+        series.push(Series {
+            band,
+            ..Series::line(
+                if panel > 0 {
+                    "CNMP mean, 2 std"
+                } else {
+                    "CNMP mean"
+                },
+                (0..PHASES).map(|i| pick(&pred.mean, i)).collect(),
+                blue,
+            )
+        });
+        series.push(Series {
+            markers: true,
+            ..Series::line(
+                "via-points",
+                vias.iter().map(|&i| pick(held, i)).collect(),
+                red,
+            )
+        });
+        let names = &shape.data.value_names;
+        let (title, xl, yl) = if panel == 0 {
+            (
+                format!("LASA {}: 3 via-points", shape.name),
+                format!("{} (mm)", names[0]),
+                format!("{} (mm)", names[1]),
+            )
+        } else {
+            (
+                format!("{} over phase", names[panel - 1]),
+                "phase".to_string(),
+                format!("{} (mm)", names[panel - 1]),
+            )
+        };
+        panels.push((title, xl, yl, series));
+    }
+    line_panels(path, &panels, (520, 480))
+}

@@ -1,0 +1,109 @@
+//! `PassThrough`: the mean meets every observation, and far from the
+//! observations the prediction is the inner model's.
+
+use cnmp_core::{Batch, Cnmp, CnmpConfig, PassThrough, Predictor, Variant};
+use proptest::prelude::*;
+
+fn model(variant: Variant, seed: u64) -> Cnmp {
+    let config = CnmpConfig {
+        variant,
+        d_tp: 1,
+        d_y: 3,
+        encoder_hidden: vec![24],
+        representation: 24,
+        decoder_hidden: vec![24],
+        ..Default::default()
+    };
+    Cnmp::new(config, seed).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn meets_every_observation(
+        seed in 0u64..1000,
+        v in 0usize..3,
+        obs in prop::collection::vec((0.0f64..=1.0, -3.0f64..3.0, -3.0f64..3.0, -3.0f64..3.0), 1..5),
+        length in 0.02f64..0.3,
+    ) {
+        let variant = [Variant::Both, Variant::ConditionOnly, Variant::QueryOnly][v];
+        let m = model(variant, seed);
+        // Observations at least 2 lengths apart can all be met exactly.
+        let mut ts: Vec<f64> = Vec::new();
+        let mut batch = Batch::new(1, 3);
+        batch.begin_set();
+        for (t, a, b, c) in &obs {
+            if ts.iter().all(|u| (u - t).abs() > 2.0 * length) {
+                ts.push(*t);
+                batch.observe(*t, &[0.5], &[*a, *b, *c]).unwrap();
+            }
+        }
+        for o in 0..batch.n_observations() {
+            batch.query(batch.observation_t(o), &[0.5]).unwrap();
+        }
+        let via = PassThrough::new(&m, length).unwrap();
+        let pred = via.predict(&batch).unwrap();
+        let plain = m.predict(&batch).unwrap();
+        for o in 0..batch.n_observations() {
+            for k in 0..3 {
+                prop_assert!((pred.mean(o)[k] - batch.observation_y(o)[k]).abs() < 1e-5,
+                    "observation {o} dim {k}: {} vs {}", pred.mean(o)[k], batch.observation_y(o)[k]);
+                // The inner model's std (up to rounding: the wrapper's batch
+                // has more rows, so the products are blocked differently).
+                prop_assert!((pred.std(o)[k] - plain.std(o)[k]).abs() <= 1e-12 * plain.std(o)[k]);
+            }
+        }
+    }
+}
+
+#[test]
+fn far_from_the_observations_nothing_changes() {
+    let m = model(Variant::Both, 1);
+    let mut batch = Batch::new(1, 3);
+    batch.begin_set();
+    batch.observe(0.0, &[1.0], &[5.0, -5.0, 2.0]).unwrap();
+    for i in 0..=10 {
+        batch.query(i as f64 / 10.0, &[1.0]).unwrap();
+    }
+    // A second set with other observations is corrected on its own.
+    batch.begin_set();
+    batch.observe(1.0, &[1.0], &[0.0, 0.0, 0.0]).unwrap();
+    batch.query(0.0, &[1.0]).unwrap();
+    let via = PassThrough::new(&m, 0.05).unwrap();
+    let pred = via.predict(&batch).unwrap();
+    let plain = m.predict(&batch).unwrap();
+    assert!((pred.mean(0)[0] - 5.0).abs() < 1e-6);
+    // At t = 1, 20 lengths away, the bend is below 1e-80.
+    for k in 0..3 {
+        assert!((pred.mean(10)[k] - plain.mean(10)[k]).abs() < 1e-12);
+        assert!((pred.mean(11)[k] - plain.mean(11)[k]).abs() < 1e-12);
+    }
+    // The bend decays monotonically away from the observation.
+    let bend = |q: usize| (pred.mean(q)[0] - plain.mean(q)[0]).abs();
+    assert!(bend(0) > bend(1) && bend(1) > bend(2));
+}
+
+#[test]
+fn repeated_phases_do_not_fail() {
+    let m = model(Variant::QueryOnly, 2);
+    let mut batch = Batch::new(1, 3);
+    batch.begin_set();
+    batch.observe(0.3, &[0.0], &[1.0, 1.0, 1.0]).unwrap();
+    batch.observe(0.3, &[0.0], &[3.0, 3.0, 3.0]).unwrap();
+    batch.query(0.3, &[0.0]).unwrap();
+    let pred = PassThrough::new(&m, 0.1).unwrap().predict(&batch).unwrap();
+    // Two values at one phase: met in the least-squares sense (their mean).
+    for k in 0..3 {
+        assert!((pred.mean(0)[k] - 2.0).abs() < 1e-3, "{}", pred.mean(0)[k]);
+    }
+}
+
+#[test]
+fn bad_length_is_an_error() {
+    let m = model(Variant::Both, 0);
+    for l in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let e = PassThrough::new(&m, l).unwrap_err().to_string();
+        assert!(e.contains("pass-through length"), "{e}");
+    }
+}
