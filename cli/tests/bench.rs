@@ -1,4 +1,4 @@
-//! `cnmp bench lasa` end to end on the real S shape shipped in
+//! `cnmp bench lasa` end to end on the real Leaf_1 shape shipped in
 //! `data/lasa`: the --json line, the via-points met, and one-line errors.
 
 use std::path::{Path, PathBuf};
@@ -47,14 +47,14 @@ fn bench_lasa_reports_every_protocol_and_meets_the_via_points() {
             r > 0.0 && r < mean_demo,
             "{p}: {r} vs mean demo {mean_demo}"
         );
-        assert_eq!(v["per_shape"]["Sshape"][p].as_f64().unwrap(), r);
+        assert_eq!(v["per_shape"]["Leaf_1"][p].as_f64().unwrap(), r);
         assert!(v["model_alone"][p].as_f64().unwrap() > 0.0);
     }
     assert_eq!(v["folds"], 2);
     assert!(v["via_error_max"].as_f64().unwrap() < 1e-3, "{v}");
     // Progress went to stderr, one line per fold.
     let err = stderr(&o);
-    assert!(err.contains("[2/2] Sshape demo"), "{err}");
+    assert!(err.contains("[2/2] Leaf_1 demo"), "{err}");
 }
 
 #[test]

@@ -274,7 +274,7 @@ fn demo_writes_models_tables_and_figures() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
             .unwrap();
-    assert_eq!(summary["lasa"]["shape"], "Sshape");
+    assert_eq!(summary["lasa"]["shape"], "Leaf_1");
     for p in ["start", "start_mid", "three"] {
         assert!(summary["lasa"]["scores"][p]["via_error"].as_f64().unwrap() < 1e-3);
     }
