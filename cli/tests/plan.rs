@@ -303,3 +303,83 @@ fn goal_dims_and_constraints_are_checked() {
     let v = json(&out);
     assert_eq!(v["expanded"], 8, "{}", err(&out));
 }
+
+/// The thesis's example end to end on a model trained with the defaults
+/// (12,000 steps, seeded: the same model on every machine): exactly the
+/// four-step plan with bfs and astar, no shorter one, and no row with both
+/// arms in the centre.
+#[test]
+fn two_arms_trained_with_the_defaults_gives_the_thesis_plan() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("arms.cnmp");
+    let out = cnmp(&[
+        "train",
+        "--dataset",
+        "two-arms",
+        "--steps",
+        "12000",
+        "--out",
+        m.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(out.status.success(), "{}", err(&out));
+    let csv = dir.path().join("plan.csv");
+    let plan = |strategy: &str, depth: &str| {
+        cnmp(&[
+            "plan",
+            "--model",
+            m.to_str().unwrap(),
+            "--start",
+            "0,0,2",
+            "--goal-dims",
+            "object=2",
+            "--tol",
+            "0.1",
+            "--constraint",
+            "left_arm=1 & right_arm=1",
+            "--prune",
+            "junction:0.2",
+            "--world-jump",
+            "0.2",
+            "--depth",
+            depth,
+            "--strategy",
+            strategy,
+            "--out",
+            csv.to_str().unwrap(),
+            "--json",
+        ])
+    };
+    for strategy in ["bfs", "astar"] {
+        let v = json(&plan(strategy, "6"));
+        assert_eq!(
+            v["plan"],
+            serde_json::json!([
+                "left-pick-place-to-centre",
+                "left-move-to-side",
+                "right-move-to-centre",
+                "right-pick-place-to-side"
+            ]),
+            "{strategy}: {v}"
+        );
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (l, r) = (col("left_arm_mean"), col("right_arm_mean"));
+        for row in text.lines().skip(1) {
+            let f: Vec<&str> = row.split(',').collect();
+            let (a, b): (f64, f64) = (f[l].parse().unwrap(), f[r].parse().unwrap());
+            assert!(
+                !((a - 1.0).abs() < 0.5 && (b - 1.0).abs() < 0.5),
+                "both arms in the centre: {row}"
+            );
+        }
+    }
+    let short = plan("bfs", "3");
+    assert!(
+        !short.status.success(),
+        "a plan of 3 skills: {}",
+        String::from_utf8_lossy(&short.stdout)
+    );
+    assert!(err(&short).contains("no plan"), "{}", err(&short));
+}
