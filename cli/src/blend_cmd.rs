@@ -17,7 +17,7 @@ pub(crate) struct Args {
     /// Model file written by `cnmp train`.
     #[arg(long)]
     model: PathBuf,
-    /// A condition `t=PHASE;tp=A,B,...;y=V1,V2,...`: phase in [0,1], the
+    /// A condition `t=PHASE;tp=A,B,...;y=V1,V2,...`: phase in [0, 1], the
     /// task parameters (numbers, or a skill name stored in the model) and
     /// one value per output dimension in data units. Give two or more.
     #[arg(long = "cond", required = true)]

@@ -13,7 +13,7 @@ pub(crate) struct Args {
     /// Model file written by `cnmp train`.
     #[arg(long)]
     model: PathBuf,
-    /// Observations `t,v1,v2,...;t,v1,...`: phase in [0,1], then one value
+    /// Observations `t,v1,v2,...;t,v1,...`: phase in [0, 1], then one value
     /// per output dimension in the data's units.
     #[arg(long)]
     obs: String,

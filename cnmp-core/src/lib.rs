@@ -16,6 +16,8 @@
 //!   and so can any analytic stand-in.
 //! - [`Cnmp::loss_grad`]: the Gaussian negative log-likelihood and its
 //!   gradient over the flat parameter vector, for optimisers.
+//! - [`PassThrough`]: wraps any [`Predictor`] so that its means pass
+//!   through the observations (via-points honoured exactly).
 //!
 //! ```
 //! use cnmp_core::{Batch, Cnmp, CnmpConfig, Predictor, Variant};

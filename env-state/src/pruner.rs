@@ -90,7 +90,7 @@ type Predicate = Arc<dyn Fn(&[f64]) -> bool + Send + Sync>;
 /// `!=`, `<`, `>`: `"left_arm=1 & right_arm=1"` forbids both arms in the
 /// centre. Discrete dimensions are read at their nearest level; on a
 /// continuous one `=` means within the constraint's tolerance (default
-/// 1e-6, [`Constraint::with_tolerance`]). Any predicate on the raw state is
+/// 1e-6, [`Constraint::parse_with`]). Any predicate on the raw state is
 /// one too ([`Constraint::predicate`]).
 #[derive(Clone)]
 pub struct Constraint {
