@@ -97,5 +97,21 @@ fn predict(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, train_step, predict);
+/// The optimiser alone: one Adam update of the default network's 67,074
+/// parameters (the floor under any training step).
+fn adam_step(c: &mut Criterion) {
+    let (mut model, _) = updown_model();
+    let mut g = c.benchmark_group("adam");
+    g.measurement_time(MEASUREMENT).warm_up_time(WARM_UP);
+    let n = model.n_params();
+    let grad: Vec<f64> = (0..n).map(|i| ((i % 17) as f64 - 8.0) * 1e-3).collect();
+    let mut adam = Adam::new(AdamConfig::default(), n);
+    g.throughput(Throughput::Elements(n as u64));
+    g.bench_function("step_default_net", |b| {
+        b.iter(|| adam.step(model.params_mut(), &grad, 1e-4))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, train_step, predict, adam_step);
 criterion_main!(benches);
