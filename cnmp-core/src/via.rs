@@ -103,8 +103,7 @@ impl<P: Predictor> Predictor for PassThrough<P> {
         }
         let full = self.inner.predict(&ext)?;
         out.reset(d_y, batch);
-        let mut gram = Vec::new();
-        let mut resid = Vec::new();
+        let (mut gram, mut resid, mut ts) = (Vec::new(), Vec::new(), Vec::new());
         for s in 0..batch.n_sets() {
             let (obs, qs, fr) = (
                 batch.observation_range(s),
@@ -112,7 +111,8 @@ impl<P: Predictor> Predictor for PassThrough<P> {
                 full.set_range(s),
             );
             let n = obs.len();
-            let ts: Vec<f64> = obs.clone().map(|o| batch.observation_t(o)).collect();
+            ts.clear();
+            ts.extend(obs.clone().map(|o| batch.observation_t(o)));
             gram.clear();
             for &a in &ts {
                 gram.extend(ts.iter().map(|&b| self.kernel(a, b)));

@@ -145,6 +145,7 @@ pub struct Sampler<'a> {
     perm: Vec<usize>,
     weights: Vec<f64>,
     obs: Vec<f64>,
+    mix: Vec<f64>,
     noise: Vec<f64>,
     batch_size: usize,
     obs_max: usize,
@@ -169,6 +170,7 @@ impl<'a> Sampler<'a> {
             perm: Vec::new(),
             weights: Vec::new(),
             obs: Vec::new(),
+            mix: Vec::new(),
             noise: Vec::new(),
             batch_size,
             obs_max,
@@ -201,31 +203,6 @@ impl<'a> Sampler<'a> {
         self
     }
 
-    /// Observes `y` (plus noise, if any) at `t`.
-    fn observe(
-        &mut self,
-        rng: &mut impl Rng,
-        batch: &mut Batch,
-        t: f64,
-        tp: &[f64],
-        y: &[f64],
-    ) -> Result<()> {
-        if self.noise.is_empty() {
-            batch.observe(t, tp, y)?;
-        } else {
-            let mut noisy = std::mem::take(&mut self.obs);
-            noisy.clear();
-            noisy.extend(
-                y.iter()
-                    .zip(&self.noise)
-                    .map(|(v, s)| v + s * standard_normal(rng)),
-            );
-            batch.observe(t, tp, &noisy)?;
-            self.obs = noisy;
-        }
-        Ok(())
-    }
-
     /// Fills `batch` with a fresh sample.
     pub fn sample(&mut self, rng: &mut impl Rng, batch: &mut Batch) -> Result<()> {
         batch.clear();
@@ -238,9 +215,16 @@ impl<'a> Sampler<'a> {
             let demo = &self.dataset.demos[self.demos[rng.random_range(0..self.demos.len())]];
             let (n, m) = self.draw_points(rng, demo.len());
             batch.begin_set();
-            for k in 0..n {
-                let i = self.perm[k];
-                self.observe(rng, batch, demo.phase[i], &demo.tp, demo.row(i))?;
+            for &i in &self.perm[..n] {
+                observe(
+                    rng,
+                    batch,
+                    &self.noise,
+                    &mut self.obs,
+                    demo.phase[i],
+                    &demo.tp,
+                    demo.row(i),
+                )?;
             }
             for &i in &self.perm[n..n + m] {
                 batch.target(demo.phase[i], &demo.tp, demo.row(i))?;
@@ -277,6 +261,8 @@ impl<'a> Sampler<'a> {
                 // Dirichlet(1, ..., 1): normalised unit exponentials.
                 self.weights
                     .extend((0..members).map(|_| -(1.0 - rng.random::<f64>()).ln()));
+                let sum: f64 = self.weights.iter().sum();
+                self.weights.iter_mut().for_each(|w| *w /= sum);
             }
             Augment::Gaussian { scale, .. } => {
                 let s = scale / ((members - 1) as f64).sqrt();
@@ -290,36 +276,61 @@ impl<'a> Sampler<'a> {
                 }
             }
         }
-        if let Augment::Convex { .. } = self.augment {
-            let sum: f64 = self.weights.iter().sum();
-            for w in &mut self.weights {
-                *w /= sum;
-            }
-        }
         let grid = self.groups[g].grid;
         let (n, m) = self.draw_points(rng, grid);
         let step = 1.0 / (grid - 1) as f64;
-        let mut mix = vec![0.0; d_y];
-        let tp = self.groups[g].tp.clone();
+        let Sampler {
+            groups,
+            weights,
+            perm,
+            noise,
+            obs,
+            mix,
+            ..
+        } = self;
+        let group = &groups[g];
         batch.begin_set();
-        for k in 0..n + m {
-            let i = self.perm[k];
-            let group = &self.groups[g];
-            mix.iter_mut().for_each(|v| *v = 0.0);
-            for (member, &w) in self.weights.iter().enumerate() {
+        for (k, &i) in perm[..n + m].iter().enumerate() {
+            mix.clear();
+            mix.resize(d_y, 0.0);
+            for (member, &w) in weights.iter().enumerate() {
                 for (o, v) in mix.iter_mut().zip(group.value(member, i, d_y)) {
                     *o += w * v;
                 }
             }
             let t = i as f64 * step;
             if k < n {
-                self.observe(rng, batch, t, &tp, &mix)?;
+                observe(rng, batch, noise, obs, t, &group.tp, mix)?;
             } else {
-                batch.target(t, &tp, &mix)?;
+                batch.target(t, &group.tp, mix)?;
             }
         }
         Ok(())
     }
+}
+
+/// Observes `y` at `t`, plus independent noise of standard deviation
+/// `noise[k]` on value `k` when `noise` is not empty (`buf` holds the noisy
+/// values).
+fn observe(
+    rng: &mut impl Rng,
+    batch: &mut Batch,
+    noise: &[f64],
+    buf: &mut Vec<f64>,
+    t: f64,
+    tp: &[f64],
+    y: &[f64],
+) -> Result<()> {
+    if noise.is_empty() {
+        return Ok(batch.observe(t, tp, y)?);
+    }
+    buf.clear();
+    buf.extend(
+        y.iter()
+            .zip(noise)
+            .map(|(v, s)| v + s * standard_normal(rng)),
+    );
+    Ok(batch.observe(t, tp, buf)?)
 }
 
 /// A draw from N(0, 1) (Box-Muller).

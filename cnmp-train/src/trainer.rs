@@ -320,14 +320,12 @@ fn run(
     let mut best = model.clone();
     let mut sampler = Sampler::new(dataset, config.batch_size, config.obs_max, config.targets)
         .with_augment(config.augment)
-        .with_obs_noise(
-            dataset
-                .fit_normaliser()
-                .scale
-                .iter()
-                .map(|s| s * config.obs_noise)
-                .collect(),
-        );
+        .with_obs_noise(if config.obs_noise > 0.0 {
+            let scale = dataset.fit_normaliser().scale;
+            scale.iter().map(|s| s * config.obs_noise).collect()
+        } else {
+            Vec::new()
+        });
     let mut batch = Batch::new(dataset.d_tp(), dataset.d_y());
     let mut ws = Workspace::default();
     let mut grad = vec![0.0; model.n_params()];
