@@ -1,15 +1,18 @@
 //! Blending skills through conditions: the conditioning path and its
 //! prediction.
 
-use cnmp_core::{Batch, Observation, Predictor};
+use cnmp_core::{Batch, Observation, PassThrough, Prediction, Predictor};
 
 use crate::closest::{check_weights, Search};
 use crate::error::{finite, phase, same_len, Error, Result};
+use crate::follow::{lerp_speed, Follow, Grid};
 use crate::schedule::{lerp, lerp_into, Schedule, ScheduleKind};
 use crate::trajectory::{max_step, Metrics, Quality, Trajectory};
 
-/// Settings of a [`Blender`]. `Default` follows the thesis: all-pairs
-/// search over 200 points, unweighted distance.
+/// Settings of a [`Blender`]. `Default`: the thesis's all-pairs search over
+/// 200 points with unweighted distance, and the path that follows the blend
+/// ([`PathKind::Follow`]) over the whole span. `path: Thesis` is the
+/// thesis's blend.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BlendSettings {
     /// Which pairs of points the closest-point search compares.
@@ -22,6 +25,16 @@ pub struct BlendSettings {
     pub weights: Option<Vec<f64>>,
     /// When, within two conditions' time span, the transition runs.
     pub window: Window,
+    /// How the conditioning point moves during a transition.
+    pub path: PathKind,
+    /// Make the blend's predictions pass through their observations
+    /// ([`cnmp_core::PassThrough`] with this kernel length, in phase): the
+    /// conditions' trajectories then start exactly on their conditions,
+    /// and each query answered with a path point at its own time (as
+    /// [`PathKind::Follow`] does) exactly on it. A trained CNMP meets an
+    /// observation with task parameters between its skills' only roughly.
+    /// The baseline stays the plain CNMP. `None`: the model as it is.
+    pub pass_through: Option<f64>,
     /// Weight of the phase difference in the all-pairs search distance,
     /// `d² = sum_d w_d (a_d - b_d)² + time_weight (t_a - t_b)²`. 0 is the
     /// thesis's distance over the output dimensions only; the small default
@@ -32,6 +45,44 @@ pub struct BlendSettings {
     pub time_weight: f64,
 }
 
+/// How the conditioning point moves between two conditions' trajectories
+/// within a transition's window.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum PathKind {
+    /// The point stays at the query time and follows the blend: its values
+    /// integrate the two trajectories' velocities mixed by the schedule,
+    /// plus the share of the gap left at the window's end that the schedule
+    /// gives each instant (see the crate documentation). Where that would
+    /// move faster than the fastest of the conditions' trajectories, the
+    /// dimension is held to that speed (the gap's share is reshaped, the path still
+    /// ends on the second trajectory), so a blend moves no faster than the
+    /// skills it blends wherever the window leaves the time to. The
+    /// thesis's path turns about the closest points instead, and picks up
+    /// speed with the distance from them. The default.
+    #[default]
+    Follow,
+    /// The thesis's (figs. 4.13-4.15): time, values and task parameters
+    /// move from the closest point on the first trajectory to the closest
+    /// point on the second, `(1 - m) start + m end`.
+    Thesis,
+}
+
+impl std::str::FromStr for PathKind {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "follow" => Ok(PathKind::Follow),
+            "thesis" => Ok(PathKind::Thesis),
+            _ => Err(Error::InvalidSetting {
+                name: "path",
+                reason: format!("`{s}` is not follow or thesis"),
+            }),
+        }
+    }
+}
+
 /// When a transition between two conditions runs, in query time. Either
 /// way it lies within the two conditions' span, so a short span makes it
 /// fast.
@@ -39,7 +90,7 @@ pub struct BlendSettings {
 #[non_exhaustive]
 pub enum Window {
     /// Over the whole span, from the first condition's time to the
-    /// second's (the thesis's transition).
+    /// second's (the thesis's transition). The default.
     #[default]
     Span,
     /// Centred on the closest points' times and as wide as they are apart
@@ -54,6 +105,9 @@ pub enum Window {
     },
 }
 
+/// The default [`BlendSettings::pass_through`] kernel length, in phase.
+pub const DEFAULT_PASS_THROUGH: f64 = 0.1;
+
 impl Default for BlendSettings {
     fn default() -> Self {
         BlendSettings {
@@ -61,6 +115,8 @@ impl Default for BlendSettings {
             search_points: 200,
             weights: None,
             window: Window::Span,
+            path: PathKind::Follow,
+            pass_through: Some(DEFAULT_PASS_THROUGH),
             time_weight: 1e-3,
         }
     }
@@ -88,6 +144,13 @@ pub struct Transition {
     /// The query times over which the conditioning point moves (see
     /// [`Window`]); before it condition `from` holds, after it `to`.
     pub window: [f64; 2],
+    /// The fastest of all the conditions' predicted trajectories, per
+    /// dimension, in change per unit phase (the speed a
+    /// [`PathKind::Follow`] path is held to).
+    pub speed_limit: Vec<f64>,
+    /// The conditioning point's fastest change per unit phase within the
+    /// window, per dimension.
+    pub path_speed: Vec<f64>,
 }
 
 /// The result of a blend.
@@ -147,6 +210,14 @@ impl<S: Schedule> Blender<S> {
                 reason: format!("must be finite and >= 0, got {}", settings.time_weight),
             });
         }
+        if let Some(l) = settings.pass_through {
+            if !(l > 0.0 && l.is_finite()) {
+                return Err(Error::InvalidSetting {
+                    name: "pass_through",
+                    reason: format!("the kernel length must be positive and finite, got {l}"),
+                });
+            }
+        }
         if let Window::Closest { width } = settings.window {
             if !(0.0..=1.0).contains(&width) {
                 return Err(Error::InvalidSetting {
@@ -177,9 +248,9 @@ impl<S: Schedule> Blender<S> {
     /// Before the first condition in time the first holds, after the last
     /// the last holds; between two consecutive conditions the conditioning
     /// point moves along their [`Transition`] with the schedule, over
-    /// exactly their time span. Two predictor calls in all: one for the
+    /// exactly their time span. Three predictor calls in all: one for the
     /// conditions' trajectories (the closest-point search), one for every
-    /// query time, the conditions' times and the baseline together.
+    /// query time and the conditions' times, one for the baseline.
     pub fn blend<P: Predictor + ?Sized>(
         &self,
         model: &P,
@@ -193,14 +264,21 @@ impl<S: Schedule> Blender<S> {
             same_len("distance weights", d_y, w.len())?;
         }
         let order = time_order(conditions)?;
-        let transitions = self.transitions(model, conditions, &order)?;
+        let (transitions, legs) = self.transitions(model, conditions, &order)?;
         let path = Path {
             conditions,
             order: &order,
             transitions: &transitions,
+            legs: &legs,
             schedule: &self.schedule,
         };
-        let mut blend = predict_path(model, conditions, times, |t, obs| path.at(t, obs))?;
+        let mut blend = predict_path(
+            model,
+            self.settings.pass_through,
+            conditions,
+            times,
+            |t, obs| path.at(t, obs),
+        )?;
         blend.transitions = transitions;
         Ok(blend)
     }
@@ -225,13 +303,19 @@ impl<S: Schedule> Blender<S> {
         same_len("target task parameters", d_tp, tp_to.len())?;
         finite(|| "target task parameters".into(), tp_to)?;
         check_times(times)?;
-        predict_path(model, conditions, times, |t, obs| {
-            obs.t = observation.t;
-            obs.y.clone_from(&observation.y);
-            obs.tp.resize(d_tp, 0.0);
-            let m = self.schedule.mix_clamped(t);
-            lerp_into(&observation.tp, tp_to, m, &mut obs.tp);
-        })
+        predict_path(
+            model,
+            self.settings.pass_through,
+            conditions,
+            times,
+            |t, obs| {
+                obs.t = observation.t;
+                obs.y.clone_from(&observation.y);
+                obs.tp.resize(d_tp, 0.0);
+                let m = self.schedule.mix_clamped(t);
+                lerp_into(&observation.tp, tp_to, m, &mut obs.tp);
+            },
+        )
     }
 
     /// The transitions between consecutive conditions in time: predicts
@@ -242,9 +326,9 @@ impl<S: Schedule> Blender<S> {
         model: &P,
         conditions: &[Observation],
         order: &[usize],
-    ) -> Result<Vec<Transition>> {
+    ) -> Result<(Vec<Transition>, Vec<Leg>)> {
         if order.len() < 2 {
-            return Ok(Vec::new());
+            return Ok((Vec::new(), Vec::new()));
         }
         let n = self.settings.search_points;
         let grid: Vec<f64> = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
@@ -257,7 +341,7 @@ impl<S: Schedule> Blender<S> {
                 batch.query(t, &cond.tp)?;
             }
         }
-        let pred = model.predict(&batch)?;
+        let pred = predict_through(model, self.settings.pass_through, &batch)?;
         let d_y = model.d_y();
         let rows = |k: usize| &pred.mean[k * n * d_y..(k + 1) * n * d_y];
         // The phase as one more column of the search, where it has a weight.
@@ -281,45 +365,95 @@ impl<S: Schedule> Blender<S> {
                 rows(k).into()
             }
         };
+        let grid_of = |k: usize| Grid {
+            rows: rows(k).to_vec(),
+            n,
+            d: d_y,
+        };
+        // The fastest of all the conditions' trajectories, per dimension.
+        let mut speed_limit = vec![0.0f64; d_y];
+        for k in 0..order.len() {
+            for (l, s) in speed_limit.iter_mut().zip(grid_of(k).speed()) {
+                *l = l.max(s);
+            }
+        }
         let mut out = Vec::with_capacity(order.len() - 1);
+        let mut legs = Vec::with_capacity(order.len() - 1);
         for k in 0..order.len() - 1 {
-            let (a, b) = (rows(k), rows(k + 1));
             let p =
                 self.settings
                     .search
                     .find(&columns(k), &columns(k + 1), dim, weights.as_deref())?;
             let (from, to) = (order[k], order[k + 1]);
-            let (ta, tb) = (conditions[from].t, conditions[to].t);
-            let window = match self.settings.window {
-                Window::Span => [ta, tb],
-                Window::Closest { width } => {
-                    let (c0, c1) = (grid[p.i].min(grid[p.j]), grid[p.i].max(grid[p.j]));
-                    let span = tb - ta;
-                    let w = (c1 - c0 + width * span).min(span);
-                    let lo = ta + 0.5 * w;
-                    let centre = (0.5 * (c0 + c1)).clamp(lo, (tb - 0.5 * w).max(lo));
-                    [(centre - 0.5 * w).max(ta), (centre + 0.5 * w).min(tb)]
+            let (a, b) = (grid_of(k), grid_of(k + 1));
+            let start = &rows(k)[p.i * d_y..(p.i + 1) * d_y];
+            let end = &rows(k + 1)[p.j * d_y..(p.j + 1) * d_y];
+            let speed_limit = speed_limit.clone();
+            let span = [conditions[from].t, conditions[to].t];
+            let closest = [grid[p.i].min(grid[p.j]), grid[p.i].max(grid[p.j])];
+            let speed_in = |w: [f64; 2]| -> (Vec<f64>, Option<Follow>) {
+                if w[1] <= w[0] {
+                    let jump = start.iter().zip(end).map(
+                        |(x, y)| {
+                            if x == y {
+                                0.0
+                            } else {
+                                f64::INFINITY
+                            }
+                        },
+                    );
+                    return (jump.collect(), None);
+                }
+                match self.settings.path {
+                    PathKind::Follow => {
+                        let f = Follow::new(&a, &b, w, &self.schedule, &speed_limit);
+                        (f.speed().to_vec(), Some(f))
+                    }
+                    PathKind::Thesis => (lerp_speed(start, end, w, &self.schedule), None),
                 }
             };
+            let window = match self.settings.window {
+                Window::Span => span,
+                Window::Closest { width } => place(
+                    closest,
+                    closest[1] - closest[0] + width * (span[1] - span[0]),
+                    span,
+                ),
+            };
+            let (path_speed, follow) = speed_in(window);
+            legs.push(Leg { a, b, follow });
             out.push(Transition {
                 from,
                 to,
-                start: Observation::new(
-                    grid[p.i],
-                    conditions[from].tp.clone(),
-                    &a[p.i * d_y..(p.i + 1) * d_y],
-                ),
-                end: Observation::new(
-                    grid[p.j],
-                    conditions[to].tp.clone(),
-                    &b[p.j * d_y..(p.j + 1) * d_y],
-                ),
+                start: Observation::new(grid[p.i], conditions[from].tp.clone(), start),
+                end: Observation::new(grid[p.j], conditions[to].tp.clone(), end),
                 distance: p.distance,
                 window,
+                speed_limit,
+                path_speed,
             });
         }
-        Ok(out)
+        Ok((out, legs))
     }
+}
+
+/// A window of width `w` (at most the span) centred on `closest`, shifted
+/// to fit in `span`.
+fn place(closest: [f64; 2], w: f64, span: [f64; 2]) -> [f64; 2] {
+    let [ta, tb] = span;
+    let w = w.min(tb - ta);
+    let lo = ta + 0.5 * w;
+    let centre = (0.5 * (closest[0] + closest[1])).clamp(lo, (tb - 0.5 * w).max(lo));
+    [(centre - 0.5 * w).max(ta), (centre + 0.5 * w).min(tb)]
+}
+
+/// What the path needs of one transition besides its [`Transition`]: the
+/// two trajectories on the search grid and, for [`PathKind::Follow`], the
+/// integrated path.
+struct Leg {
+    a: Grid,
+    b: Grid,
+    follow: Option<Follow>,
 }
 
 /// The conditioning path of many conditions.
@@ -327,6 +461,7 @@ struct Path<'a, S> {
     conditions: &'a [Observation],
     order: &'a [usize],
     transitions: &'a [Transition],
+    legs: &'a [Leg],
     schedule: &'a S,
 }
 
@@ -374,19 +509,43 @@ impl<S: Schedule> Path<'_, S> {
             obs.clone_from(&self.conditions[tr.to]);
             return;
         }
-        obs.t = lerp(tr.start.t, tr.end.t, m);
         obs.tp.resize(tr.start.tp.len(), 0.0);
         lerp_into(&tr.start.tp, &tr.end.tp, m, &mut obs.tp);
         obs.y.resize(tr.start.y.len(), 0.0);
-        lerp_into(&tr.start.y, &tr.end.y, m, &mut obs.y);
+        let leg = &self.legs[k];
+        match &leg.follow {
+            Some(f) => {
+                obs.t = t;
+                f.at(&leg.a, &leg.b, t, m, &mut obs.y);
+            }
+            None => {
+                obs.t = lerp(tr.start.t, tr.end.t, m);
+                lerp_into(&tr.start.y, &tr.end.y, m, &mut obs.y);
+            }
+        }
     }
 }
 
-/// Predicts along a conditioning path in one call: one set per query time
-/// and per condition time (each its own observation), then the baseline set
-/// (all conditions, queried at the query and condition times).
+/// `model`'s prediction of `batch`, through [`PassThrough`] when a kernel
+/// length is given.
+fn predict_through<P: Predictor + ?Sized>(
+    model: &P,
+    pass_through: Option<f64>,
+    batch: &Batch,
+) -> Result<Prediction> {
+    Ok(match pass_through {
+        Some(l) => PassThrough::new(model, l)?.predict(batch)?,
+        None => model.predict(batch)?,
+    })
+}
+
+/// Predicts along a conditioning path: one call for a set per query time
+/// and per condition time (each its own observation, through the pass
+/// through if any), one for the baseline set (all conditions, queried at
+/// the query and condition times, the plain model).
 fn predict_path<P: Predictor + ?Sized>(
     model: &P,
+    pass_through: Option<f64>,
     conditions: &[Observation],
     times: &[f64],
     path_at: impl Fn(f64, &mut Observation),
@@ -409,12 +568,14 @@ fn predict_path<P: Predictor + ?Sized>(
             path.push(obs.clone());
         }
     }
+    let pred = predict_through(model, pass_through, &batch)?;
     let mut baseline_tp = vec![0.0; d_tp];
     for c in conditions {
         for (b, v) in baseline_tp.iter_mut().zip(&c.tp) {
             *b += v / n_c as f64;
         }
     }
+    let mut batch = Batch::new(d_tp, d_y);
     batch.begin_set();
     for c in conditions {
         batch.observe(c.t, &c.tp, &c.y)?;
@@ -422,7 +583,7 @@ fn predict_path<P: Predictor + ?Sized>(
     for &t in times.iter().chain(conditions.iter().map(|c| &c.t)) {
         batch.query(t, &baseline_tp)?;
     }
-    let pred = model.predict(&batch)?;
+    let base = model.predict(&batch)?;
 
     let n = times.len();
     let trajectory = Trajectory {
@@ -431,27 +592,26 @@ fn predict_path<P: Predictor + ?Sized>(
         std: pred.std[..n * d_y].to_vec(),
         d_y,
     };
-    let base_start = (n + n_c) * d_y;
     let baseline = Trajectory {
         t: times.to_vec(),
-        mean: pred.mean[base_start..base_start + n * d_y].to_vec(),
-        std: pred.std[base_start..base_start + n * d_y].to_vec(),
+        mean: base.mean[..n * d_y].to_vec(),
+        std: base.std[..n * d_y].to_vec(),
         d_y,
     };
-    let errors = |first_query: usize| -> Vec<f64> {
+    let errors = |p: &Prediction| -> Vec<f64> {
         conditions
             .iter()
             .enumerate()
-            .map(|(i, c)| distance(pred.mean(first_query + i), &c.y))
+            .map(|(i, c)| distance(p.mean(n + i), &c.y))
             .collect()
     };
     let metrics = Metrics {
         blend: Quality {
-            condition_errors: errors(n),
+            condition_errors: errors(&pred),
             max_step: max_step(&trajectory.mean, d_y),
         },
         baseline: Quality {
-            condition_errors: errors(2 * n + n_c),
+            condition_errors: errors(&base),
             max_step: max_step(&baseline.mean, d_y),
         },
     };

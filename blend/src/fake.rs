@@ -70,3 +70,18 @@ pub(crate) fn updown() -> Analytic<impl Fn(f64, &[f64], &mut [f64]) + Send + Syn
         std: 0.01,
     }
 }
+
+/// The `three-skills` shapes (line, parabola, sine, one-hot task
+/// parameters, mixed linearly), each known up to an offset.
+pub(crate) fn three_skills() -> Analytic<impl Fn(f64, &[f64], &mut [f64]) + Send + Sync> {
+    Analytic {
+        d_tp: 3,
+        d_y: 1,
+        f: |t: f64, tp: &[f64], out: &mut [f64]| {
+            out[0] = tp[0] * (-0.5 * t)
+                + tp[1] * (-0.7 * t * t + 1.4 * t)
+                + tp[2] * 0.1 * (10.0 * (t - 1.4)).sin();
+        },
+        std: 0.01,
+    }
+}

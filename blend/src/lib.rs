@@ -29,26 +29,40 @@
 //! observation, the point of the *conditioning path* at `t`:
 //! - before the first condition, the first condition itself; after the
 //!   last, the last;
-//! - between conditions `a` and `b`, with `s = (t - t_a) / (t_b - t_a)` and
-//!   `m = schedule(s)`, the point moves from the closest point on `a`'s
-//!   trajectory to the closest point on `b`'s: its time, values and task
-//!   parameters are `(1 - m) start + m end`; where the trajectories
-//!   intersect only the task parameters change. The query carries the same
-//!   mixed task parameters. Where the mix is still 0 (at `t_a`) condition
-//!   `a` itself holds, where it is already 1 (at `t_b`) condition `b`: they
-//!   lie on the same trajectories as the path's ends.
+//! - between conditions `a` and `b`, with `s` the phase of `t` in the
+//!   transition's window ([`Window`]: by default the whole span
+//!   `[t_a, t_b]`) and `m = schedule(s)`, the task parameters are
+//!   `(1 - m) tp_a + m tp_b`, in the observation and in the query. Where
+//!   the mix is still 0 condition `a` itself holds, where it is already 1
+//!   condition `b`.
 //!
-//! By default ([`Window::Span`]) the transition runs over the whole span
-//! `[t_a, t_b]`; [`Window::Closest`] runs it in a window around the closest
-//! points' times instead, so the task parameters change where the two
-//! trajectories are close (on crossing skills such as `updown`, a blend
-//! whose transition spans the whole interval moves faster than either
-//! skill: its speed picks up `schedule' x (y_b - y_a)`).
+//! How the point moves within the window is the [`PathKind`]:
+//! - [`PathKind::Follow`] (the default) keeps it at the query time and
+//!   moves its values with the two trajectories' velocities mixed,
+//!   `(1 - m) A' + m B'`, plus the share `m' G` of what that leaves between
+//!   it and `B` at the window's end (`G = integral of (B - A) dm`), so it
+//!   starts on `A` and ends on `B`. Where that would move faster than the
+//!   fastest of the conditions' trajectories, the share is reshaped so the
+//!   dimension moves at most that fast (velocities `clamp(v + lambda
+//!   m', -limit, limit)`), as long as the window leaves the time to: the
+//!   blend then moves no faster than the skills it blends.
+//! - [`PathKind::Thesis`] moves it from the closest point on `a`'s
+//!   trajectory to the closest point on `b`'s, time, values and task
+//!   parameters `(1 - m) start + m end`; where the trajectories intersect
+//!   only the task parameters change (thesis figs. 4.13-4.15). The
+//!   trajectory then turns about the closest points and picks up speed with
+//!   the distance from them, `m' (t - t_x)` times the skills' difference in
+//!   slope: on `updown` 1.7x (linear) to 4.5x (log) the demonstrations'
+//!   fastest step.
 //!
-//! At `t_a` the observation is `a` with `a`'s task parameters, so the
-//! blend passes `a` as well as the model reproduces its own observation;
-//! at `t_b` likewise `b`. The whole
-//! blend costs two predictor calls, however many query times.
+//! By default the blend's own predictions pass through their observations
+//! ([`BlendSettings::pass_through`], [`cnmp_core::PassThrough`]): the
+//! conditions' trajectories start exactly on their conditions, and a path
+//! point at its own query time is met exactly (a trained CNMP conditioned
+//! on task parameters between its skills' meets its observation only
+//! roughly). The baseline, the plain CNMP conditioned on all conditions at
+//! once, never passes through. A blend costs three predictor calls,
+//! however many query times.
 //! [`Blender::single_point`] is the simpler single-conditioning-point blend
 //! of thesis fig. 4.11 and [`tp_surface`] the task-parameter interpolation
 //! surface.
@@ -81,10 +95,14 @@
 mod blender;
 mod closest;
 mod error;
+mod follow;
 mod schedule;
 mod trajectory;
 
-pub use blender::{phases, tp_surface, Blend, BlendSettings, Blender, Surface, Transition, Window};
+pub use blender::{
+    phases, tp_surface, Blend, BlendSettings, Blender, PathKind, Surface, Transition, Window,
+    DEFAULT_PASS_THROUGH,
+};
 pub use closest::{closest_all_pairs, closest_same_time, ClosestPair, Search};
 pub use error::{Error, Result};
 pub use schedule::{

@@ -8,8 +8,8 @@ mod fake;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use blend::{
-    phases, tp_surface, BlendSettings, Blender, Error, Linear, Logarithmic, MinimumJerk, Schedule,
-    ScheduleKind, Search, Sigmoid, Step, Window,
+    phases, tp_surface, BlendSettings, Blender, Error, Linear, Logarithmic, MinimumJerk, PathKind,
+    Schedule, ScheduleKind, Search, Sigmoid, Step, Window,
 };
 use cnmp_core::{Batch, Cnmp, CnmpConfig, Observation, Prediction, Predictor, Variant};
 use fake::Analytic;
@@ -125,7 +125,7 @@ fn the_closest_window_switches_where_the_skills_cross() {
 }
 
 #[test]
-fn a_blend_is_two_predictor_calls() {
+fn a_blend_is_three_predictor_calls() {
     let model = Counting {
         inner: two_d(),
         calls: AtomicUsize::new(0),
@@ -139,7 +139,7 @@ fn a_blend_is_two_predictor_calls() {
     let r = blender
         .blend(&model, &conditions, &phases(300).unwrap())
         .unwrap();
-    assert_eq!(model.calls.load(Ordering::Relaxed), 2);
+    assert_eq!(model.calls.load(Ordering::Relaxed), 3);
     assert_eq!(r.transitions.len(), 2);
     assert_eq!(r.trajectory.len(), 300);
     assert_eq!(r.baseline.len(), 300);
@@ -190,7 +190,11 @@ fn one_condition_is_the_plain_cnmp() {
     let blender = Blender::new(Linear, BlendSettings::default()).unwrap();
     let r = blender.blend(&model, &[c], &phases(20).unwrap()).unwrap();
     assert!(r.transitions.is_empty());
-    assert_eq!(r.trajectory.mean, r.baseline.mean);
+    // The analytic model meets its observation, so the pass-through adds
+    // nothing but rounding.
+    for (a, b) in r.trajectory.mean.iter().zip(&r.baseline.mean) {
+        assert!((a - b).abs() < 1e-12, "{a} {b}");
+    }
     assert!(r.metrics.blend.condition_errors[0] < 1e-12);
 }
 
@@ -377,14 +381,20 @@ proptest! {
         steps in 2usize..120,
         same_time in any::<bool>(),
         width in prop::option::of(0.0f64..=1.0),
+        thesis in any::<bool>(),
     ) {
         let model = two_d();
         let settings = BlendSettings {
             search: if same_time { Search::SameTime } else { Search::AllPairs },
             search_points: 64,
             weights: None,
-            window: width.map_or(Window::Span, |width| Window::Closest { width }),
+            window: match width {
+                None => Window::Span,
+                Some(width) => Window::Closest { width },
+            },
+            path: if thesis { PathKind::Thesis } else { PathKind::Follow },
             time_weight: if same_time { 0.0 } else { 1e-3 },
+            pass_through: if thesis { None } else { Some(0.1) },
         };
         let r = Blender::new(make_schedule(kind, param), settings).unwrap()
             .blend(&model, &conds, &phases(steps).unwrap()).unwrap();
@@ -406,6 +416,114 @@ proptest! {
                 let got = r.trajectory.mean_at(i);
                 prop_assert!((got[0] - c.y[0]).abs() < 1e-9 && (got[1] - c.y[1]).abs() < 1e-9);
             }
+        }
+    }
+}
+
+/// A built-in set as the analytic stand-in knows it: its skills' task
+/// parameters and the offsets its training demos span (`updown`'s lines
+/// and `three-skills`' shapes differ from skill to skill only by them).
+struct Set {
+    skills: Vec<(Vec<f64>, [f64; 2])>,
+}
+
+fn updown_set() -> Set {
+    // up: y = (t - 0.5) / 2 + p1, p1 in [0.1, 0.3]; down: -(t - 0.5) / 2 + p1,
+    // p1 in [0.2, 0.4]; offsets at t = 0.
+    Set {
+        skills: vec![(vec![1.0], [-0.15, 0.05]), (vec![2.0], [0.45, 0.65])],
+    }
+}
+
+fn three_skills_set() -> Set {
+    // line c in [0.49, 0.99], parabola [0, 0.4], sine 0.1 sin(10 (t - 1.4)) + c, c in [0.3, 1.0].
+    Set {
+        skills: vec![
+            (vec![1.0, 0.0, 0.0], [0.49, 0.99]),
+            (vec![0.0, 1.0, 0.0], [0.0, 0.4]),
+            (vec![0.0, 0.0, 1.0], [0.3 - 0.099, 1.0 - 0.099]),
+        ],
+    }
+}
+
+/// The fastest per-step change, over `times`, of the demos of `skills`.
+fn demo_step<P: Predictor + ?Sized>(model: &P, tps: &[&[f64]], times: &[f64]) -> f64 {
+    let mut b = Batch::new(model.d_tp(), 1);
+    for tp in tps {
+        b.begin_set();
+        b.observe(0.0, tp, &[0.0]).unwrap();
+        for &t in times {
+            b.query(t, tp).unwrap();
+        }
+    }
+    let p = model.predict(&b).unwrap();
+    p.mean
+        .chunks(times.len())
+        .map(|m| blend::max_step(m, 1)[0])
+        .fold(0.0, f64::max)
+}
+
+/// Linear, sigmoid (steepness in [1, 30]), logarithmic or minimum-jerk.
+fn smooth_schedule(kind: usize, p: f64) -> ScheduleKind {
+    match kind {
+        0 => ScheduleKind::Linear(Linear),
+        1 => ScheduleKind::Sigmoid(Sigmoid::new(1.0 + 29.0 * p).unwrap()),
+        2 => ScheduleKind::Logarithmic(Logarithmic),
+        _ => ScheduleKind::MinimumJerk(MinimumJerk),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    /// Conditions on the demos of random skills, two or three of them at
+    /// times at least 0.3 apart: the default blend never steps faster than
+    /// the fastest demo step of the skills it blends, within 10 %.
+    #[test]
+    fn a_blend_moves_no_faster_than_its_demos(
+        three_skills in any::<bool>(),
+        picks in prop::collection::vec((0usize..3, 0.0f64..=1.0), 2..=3),
+        gaps in prop::collection::vec(0.3f64..0.5, 2),
+        start in 0.0f64..0.2,
+        (kind, p) in (0usize..4, 0.0f64..1.0),
+        steps in 50usize..300,
+    ) {
+        let (set, model): (Set, Box<dyn Predictor>) = if three_skills {
+            (three_skills_set(), Box::new(fake::three_skills()))
+        } else {
+            (updown_set(), Box::new(fake::updown()))
+        };
+        let mut t = start;
+        let mut conds = Vec::new();
+        for (k, &(skill, u)) in picks.iter().enumerate() {
+            let (tp, [lo, hi]) = &set.skills[skill % set.skills.len()];
+            let mut y = [0.0];
+            let mut b = Batch::new(model.d_tp(), 1);
+            b.begin_set();
+            b.observe(0.0, tp, &[lo + u * (hi - lo)]).unwrap();
+            b.query(t.min(1.0), tp).unwrap();
+            y[0] = model.predict(&b).unwrap().mean[0];
+            conds.push(Observation::new(t.min(1.0), tp.clone(), y));
+            if k < gaps.len() {
+                t += gaps[k];
+            }
+        }
+        let times = phases(steps).unwrap();
+        let tps: Vec<&[f64]> = conds.iter().map(|c| c.tp.as_slice()).collect();
+        let limit = demo_step(&*model, &tps, &times);
+        // What the conditions themselves ask: their values' change over the
+        // time between them, per step.
+        let asked = conds.windows(2).map(|w| {
+            (w[1].y[0] - w[0].y[0]).abs() / (w[1].t - w[0].t) / (steps - 1) as f64
+        }).fold(0.0, f64::max);
+        prop_assume!(asked <= limit);
+        let schedule = smooth_schedule(kind, p);
+        let r = Blender::new(schedule, BlendSettings::default()).unwrap()
+            .blend(&*model, &conds, &times).unwrap();
+        let step = r.metrics.blend.max_step[0];
+        prop_assert!(step <= 1.1 * limit, "{schedule}: {step} vs {limit} ({:?})", r.transitions);
+        for e in &r.metrics.blend.condition_errors {
+            prop_assert!(*e < 1e-9);
         }
     }
 }

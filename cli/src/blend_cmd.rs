@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use blend::{Blend, BlendSettings, Blender, ScheduleKind, Search, Window};
+use blend::{Blend, BlendSettings, Blender, PathKind, ScheduleKind, Search, Window};
 use cnmp_core::{Cnmp, Observation, Predictor};
 use serde_json::json;
 
@@ -38,6 +38,18 @@ pub(crate) struct Args {
     /// widened by W x the span, default 0.2).
     #[arg(long, default_value = "span")]
     window: String,
+    /// How the conditioning point moves in a transition: `follow` (along
+    /// the blend, the two skills' velocities mixed, held to the faster
+    /// skill's speed) or `thesis` (from the closest point on one
+    /// trajectory to the closest on the next).
+    #[arg(long, default_value = "follow")]
+    path: String,
+    /// Kernel length (phase) with which the blend's predictions are made to
+    /// pass through their observations, so the blend meets its conditions
+    /// and, on the `follow` path, its path; 0 uses the model as it is. The
+    /// plain-CNMP baseline never passes through.
+    #[arg(long, default_value_t = blend::DEFAULT_PASS_THROUGH)]
+    pass_through: f64,
     /// Per-dimension weights of the closest-point distance `w1,w2,...`
     /// (default: all 1).
     #[arg(long)]
@@ -263,6 +275,19 @@ pub(crate) fn run(a: Args) -> CliResult {
         search: parse_search(&a.search)?,
         weights,
         window: parse_window(&a.window)?,
+        path: a
+            .path
+            .parse()
+            .map_err(|e| CliError::input(format!("--path: {e}")))?,
+        pass_through: match a.pass_through {
+            l if l == 0.0 => None,
+            l if l > 0.0 && l.is_finite() => Some(l),
+            l => {
+                return Err(CliError::input(format!(
+                    "--pass-through: {l} is not a kernel length >= 0"
+                )))
+            }
+        },
         ..Default::default()
     };
     let times = crate::predict::phases(a.steps)?;
@@ -301,8 +326,8 @@ const DEMO_SCHEDULES: [&str; 5] = ["linear", "sigmoid:10", "step:0.5", "log", "m
 
 /// The blend part of `cnmp demo`, for a model trained on `updown`: from an
 /// ascending demo at t = 0 (tp 1, y = -0.05) to a descending one at t = 1
-/// (tp 2, y = 0.05), with every schedule, over the whole span and (in the
-/// summary only) in a window around the closest points. Writes `blend_updown.csv` and
+/// (tp 2, y = 0.05), with every schedule, with the default settings and (in
+/// the summary only) with the thesis's path over the whole span. Writes `blend_updown.csv` and
 /// `blend_updown_path.csv` (linear schedule), `blend_updown_<schedule>.csv`,
 /// and the figures `blend_surface.png`, `blend_trajectory.png` and
 /// `blend_path.png` into `out_dir`; returns a JSON summary.
@@ -354,17 +379,18 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
         per_schedule.insert(name.to_string(), m);
         results.push((name, r));
     }
-    // The same with the transition around the closest points (20% of the span).
-    let mut closest = serde_json::Map::new();
+    // The thesis's blend for comparison: its path over the whole span.
+    let mut thesis = serde_json::Map::new();
     for name in DEMO_SCHEDULES {
         let settings = BlendSettings {
-            window: Window::Closest { width: 0.2 },
+            path: PathKind::Thesis,
+            window: Window::Span,
             ..Default::default()
         };
         let r = Blender::new(parse_schedule(name)?, settings)?.blend(model, &conditions, &times)?;
         let mut m = metrics_json(&r);
         m["within_demo_speed"] = json!(r.metrics.blend.max_step[0] <= 1.1 * demo_step);
-        closest.insert(name.to_string(), m);
+        thesis.insert(name.to_string(), m);
     }
     let linear = &results[0].1;
     blend_table(model, linear).write(&out_dir.join("blend_updown.csv"))?;
@@ -423,7 +449,7 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
         "conditions": conditions.iter().map(|c| json!({"t": c.t, "tp": c.tp, "y": c.y})).collect::<Vec<_>>(),
         "demo_max_step": demo_step,
         "schedules": per_schedule,
-        "closest_window_0.2": closest,
+        "thesis_path_span": thesis,
         "files": files,
     }))
 }

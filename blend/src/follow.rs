@@ -1,0 +1,376 @@
+//! The velocity-blended conditioning path ([`crate::PathKind::Follow`]) and
+//! the speed of the thesis's path.
+//!
+//! Within a window `[t0, t1]` with mix `m(t)`, and `A`, `B` the two
+//! conditions' predicted trajectories, the path is
+//!
+//! `Y(t) = (1 - m) A(t) + m B(t) - G(t) + m G(t1)`,
+//! `G(t) = integral from t0 to t of (B - A) dm`.
+//!
+//! Its velocity is `(1 - m) A' + m B' + m' G(t1)`: the two skills'
+//! velocities mixed (never faster than the faster one, per dimension), plus
+//! what closing the gap left at the window's end needs, spread by the
+//! schedule. `Y(t0) = A(t0)`, `Y(t1) = B(t1)`. Two trajectories that cross
+//! in the middle of a symmetric window leave no gap (`G(t1) = 0`), two
+//! parallel ones a constant gap, which the path then crosses as the plain
+//! mix `(1 - m) A + m B` does.
+
+use crate::schedule::Schedule;
+
+/// Sub-steps of a window on which `G` is integrated and speeds measured.
+const SUB_STEPS: usize = 400;
+
+/// A trajectory predicted on `n` evenly spaced phases over [0, 1],
+/// row-major `n x d`.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Grid {
+    pub(crate) rows: Vec<f64>,
+    pub(crate) n: usize,
+    pub(crate) d: usize,
+}
+
+impl Grid {
+    /// Linear interpolation at phase `t` (clamped to [0, 1]) into `out`.
+    pub(crate) fn sample(&self, t: f64, out: &mut [f64]) {
+        let x = t.clamp(0.0, 1.0) * (self.n - 1) as f64;
+        let i = (x.floor() as usize).min(self.n - 2);
+        let f = x - i as f64;
+        let (lo, hi) = (&self.rows[i * self.d..], &self.rows[(i + 1) * self.d..]);
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = lo[k] * (1.0 - f) + hi[k] * f;
+        }
+    }
+
+    /// The fastest change per unit phase, per dimension, measured over
+    /// spans of [`SPEED_SPAN`] of the phase (at least one grid step), so
+    /// that a trained model's wiggle from one grid step to the next does
+    /// not count as the skill's speed.
+    pub(crate) fn speed(&self) -> Vec<f64> {
+        let k = ((SPEED_SPAN * (self.n - 1) as f64).round() as usize).clamp(1, self.n - 1);
+        let h = k as f64 / (self.n - 1) as f64;
+        let d = self.d;
+        let mut s = vec![0.0f64; d];
+        for i in 0..self.n - k {
+            for (j, sj) in s.iter_mut().enumerate() {
+                let change = self.rows[(i + k) * d + j] - self.rows[i * d + j];
+                *sj = sj.max(change.abs() / h);
+            }
+        }
+        s
+    }
+}
+
+/// The phase span over which [`Grid::speed`] measures a trajectory's speed.
+const SPEED_SPAN: f64 = 0.025;
+
+/// The path of one window, integrated on [`SUB_STEPS`] sub-steps.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Follow {
+    t0: f64,
+    t1: f64,
+    /// The mix at each sub-step point, `SUB_STEPS + 1` of them.
+    m: Vec<f64>,
+    /// `B - A` at each sub-step point, `(SUB_STEPS + 1) x d`.
+    gap: Vec<f64>,
+    /// `G` at each sub-step point, same layout.
+    g: Vec<f64>,
+    /// The path at each sub-step point where some dimension was held to
+    /// its speed limit (see [`Follow::new`]), same layout.
+    held: Option<Vec<f64>>,
+    /// The path's fastest change per unit phase, per dimension.
+    speed: Vec<f64>,
+    d: usize,
+}
+
+impl Follow {
+    /// Integrates the path of `a` into `b` over `[t0, t1]` (`t1 > t0`).
+    ///
+    /// Where the path would move faster than `limit` (change per unit
+    /// phase, per dimension) and the schedule has no jump, that dimension's
+    /// velocity becomes `clamp(v_mix + lambda phi, -limit, limit)`, with
+    /// `v_mix` the mixed skill velocity, `phi` the schedule's rate scaled
+    /// to mean 1 over the window (the shape the gap is closed with), and
+    /// `lambda` chosen so that the path still ends on `b`: the least change
+    /// of the gap's share that keeps the speed, found by bisection. Where
+    /// the limit cannot cover the distance in the window, the least speed
+    /// that can (within 2 %) is the limit instead, and the plain path stays
+    /// where it is slower still.
+    pub(crate) fn new<S: Schedule + ?Sized>(
+        a: &Grid,
+        b: &Grid,
+        window: [f64; 2],
+        schedule: &S,
+        limit: &[f64],
+    ) -> Follow {
+        let [t0, t1] = window;
+        let d = a.d;
+        let k = SUB_STEPS;
+        let h = (t1 - t0) / k as f64;
+        let mut m = Vec::with_capacity(k + 1);
+        let mut ya = vec![0.0; (k + 1) * d];
+        let mut yb = vec![0.0; (k + 1) * d];
+        for i in 0..=k {
+            let s = i as f64 / k as f64;
+            m.push(schedule.mix_clamped(s));
+            a.sample(t0 + s * (t1 - t0), &mut ya[i * d..(i + 1) * d]);
+            b.sample(t0 + s * (t1 - t0), &mut yb[i * d..(i + 1) * d]);
+        }
+        let gap: Vec<f64> = yb.iter().zip(&ya).map(|(b, a)| b - a).collect();
+        let mut g = vec![0.0; (k + 1) * d];
+        for i in 1..=k {
+            let dm = m[i] - m[i - 1];
+            for j in 0..d {
+                let mean_gap = 0.5 * (gap[(i - 1) * d + j] + gap[i * d + j]);
+                g[i * d + j] = g[(i - 1) * d + j] + mean_gap * dm;
+            }
+        }
+        let g_end = g[k * d..].to_vec();
+        let mut path: Vec<f64> = (0..(k + 1) * d)
+            .map(|x| {
+                let (i, j) = (x / d, x % d);
+                (1.0 - m[i]) * ya[x] + m[i] * yb[x] - g[x] + m[i] * g_end[j]
+            })
+            .collect();
+        let speed_of = |path: &[f64], j: usize| {
+            (1..=k)
+                .map(|i| (path[i * d + j] - path[(i - 1) * d + j]).abs() / h)
+                .fold(0.0, f64::max)
+        };
+        let mut speed: Vec<f64> = (0..d).map(|j| speed_of(&path, j)).collect();
+        let jumps = m.windows(2).any(|w| (w[1] - w[0]).abs() > 0.25);
+        let mut held = false;
+        if !jumps {
+            // The schedule's rate, mean 1 over the window (uniform where
+            // the mix never rises).
+            let rise: Vec<f64> = m.windows(2).map(|w| (w[1] - w[0]).max(0.0)).collect();
+            let total: f64 = rise.iter().sum();
+            let phi: Vec<f64> = if total > 0.0 {
+                rise.iter().map(|r| r / total * k as f64).collect()
+            } else {
+                vec![1.0; k]
+            };
+            for j in 0..d {
+                if speed[j] <= limit[j] * (1.0 + 1e-9) {
+                    continue;
+                }
+                let v: Vec<f64> = (0..k)
+                    .map(|i| {
+                        let mm = 0.5 * (m[i] + m[i + 1]);
+                        let va = ya[(i + 1) * d + j] - ya[i * d + j];
+                        let vb = yb[(i + 1) * d + j] - yb[i * d + j];
+                        ((1.0 - mm) * va + mm * vb) / h
+                    })
+                    .collect();
+                let distance = gap[k * d + j] + ya[k * d + j] - ya[j];
+                // Where the limit cannot cover the distance in the window,
+                // the least speed that can, if slower than the plain path.
+                let mut l = limit[j];
+                let column = loop {
+                    match hold_to_limit(&v, &phi, l, h, distance) {
+                        Some(c) => break Some(c),
+                        None if l < speed[j] => l *= 1.02,
+                        None => break None,
+                    }
+                };
+                if let Some(column) = column {
+                    for (i, y) in column.iter().enumerate() {
+                        path[i * d + j] = ya[j] + y;
+                    }
+                    speed[j] = speed_of(&path, j);
+                    held = true;
+                }
+            }
+        }
+        Follow {
+            t0,
+            t1,
+            m,
+            gap,
+            g,
+            held: held.then_some(path),
+            speed,
+            d,
+        }
+    }
+
+    /// The path's values at query time `t` in the window, where the mix is
+    /// `mix`, with `a` and `b` the two trajectories.
+    pub(crate) fn at(&self, a: &Grid, b: &Grid, t: f64, mix: f64, out: &mut [f64]) {
+        let d = self.d;
+        let x = ((t - self.t0) / (self.t1 - self.t0)).clamp(0.0, 1.0) * SUB_STEPS as f64;
+        let l = (x.floor() as usize).min(SUB_STEPS - 1);
+        if let Some(path) = &self.held {
+            let f = x - l as f64;
+            for (j, o) in out.iter_mut().enumerate() {
+                *o = path[l * d + j] * (1.0 - f) + path[(l + 1) * d + j] * f;
+            }
+            return;
+        }
+        let (mut ya, mut yb) = (vec![0.0; d], vec![0.0; d]);
+        a.sample(t, &mut ya);
+        b.sample(t, &mut yb);
+        let g_end = &self.g[SUB_STEPS * d..];
+        for j in 0..d {
+            let gap_t = yb[j] - ya[j];
+            // The trapezoid from the last sub-step point to t, with the
+            // exact mix at t (a step schedule jumps inside one sub-step).
+            let g_t = self.g[l * d + j] + 0.5 * (self.gap[l * d + j] + gap_t) * (mix - self.m[l]);
+            out[j] = (1.0 - mix) * ya[j] + mix * yb[j] - g_t + mix * g_end[j];
+        }
+    }
+
+    /// The path's fastest change per unit phase over the window, per
+    /// dimension, measured on the sub-steps.
+    pub(crate) fn speed(&self) -> &[f64] {
+        &self.speed
+    }
+}
+
+/// One dimension's path held to `limit`: velocities
+/// `clamp(v_i + lambda phi_i, -limit, limit)` over steps of `h`, `lambda`
+/// such that they cover `distance`; the positions from 0, one more than
+/// `v`. `None` where the limit cannot cover the distance.
+fn hold_to_limit(v: &[f64], phi: &[f64], limit: f64, h: f64, distance: f64) -> Option<Vec<f64>> {
+    let covered = |lambda: f64| -> f64 {
+        v.iter()
+            .zip(phi)
+            .map(|(v, p)| (v + lambda * p).clamp(-limit, limit) * h)
+            .sum()
+    };
+    let (reach_lo, reach_hi) = v.iter().zip(phi).fold((0.0, 0.0), |(lo, hi), (&v, &p)| {
+        let c = v.clamp(-limit, limit);
+        if p > 0.0 {
+            (lo - limit * h, hi + limit * h)
+        } else {
+            (lo + c * h, hi + c * h)
+        }
+    });
+    let margin = 1e-9 * (limit * h * v.len() as f64).max(1e-300);
+    if !(distance > reach_lo + margin && distance < reach_hi - margin) {
+        return None;
+    }
+    // Bracket, then bisect: `covered` does not decrease with lambda.
+    let scale = v.iter().fold(limit, |s, v| s.max(v.abs())) + limit;
+    let (mut lo, mut hi) = (-scale, scale);
+    while covered(lo) > distance {
+        lo *= 2.0;
+    }
+    while covered(hi) < distance {
+        hi *= 2.0;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if covered(mid) < distance {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo <= 1e-15 * scale {
+            break;
+        }
+    }
+    let lambda = 0.5 * (lo + hi);
+    let mut y = Vec::with_capacity(v.len() + 1);
+    y.push(0.0);
+    for (v, p) in v.iter().zip(phi) {
+        let last = y[y.len() - 1];
+        y.push(last + (v + lambda * p).clamp(-limit, limit) * h);
+    }
+    // Spread what bisection left (rounding) so the path ends exactly.
+    let left = distance - y[v.len()];
+    let n = v.len() as f64;
+    for (i, yi) in y.iter_mut().enumerate() {
+        *yi += left * i as f64 / n;
+    }
+    Some(y)
+}
+
+/// The fastest change per unit phase of the thesis path's values over a
+/// window: they move from `start` to `end` with the mix.
+pub(crate) fn lerp_speed<S: Schedule + ?Sized>(
+    start: &[f64],
+    end: &[f64],
+    window: [f64; 2],
+    schedule: &S,
+) -> Vec<f64> {
+    let h = (window[1] - window[0]) / SUB_STEPS as f64;
+    let mut fastest_mix = 0.0f64;
+    let mut prev = schedule.mix_clamped(0.0);
+    for i in 1..=SUB_STEPS {
+        let m = schedule.mix_clamped(i as f64 / SUB_STEPS as f64);
+        fastest_mix = fastest_mix.max((m - prev).abs() / h);
+        prev = m;
+    }
+    start
+        .iter()
+        .zip(end)
+        .map(|(s, e)| (e - s).abs() * fastest_mix)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::schedule::{Linear, MinimumJerk};
+
+    fn line(slope: f64, at_zero: f64, n: usize) -> Grid {
+        let rows = (0..n)
+            .map(|i| at_zero + slope * i as f64 / (n - 1) as f64)
+            .collect();
+        Grid { rows, n, d: 1 }
+    }
+
+    #[test]
+    fn crossing_lines_turn_at_the_skills_speed() {
+        // Up and down lines crossing at t = 0.6, a window centred there.
+        let (a, b) = (line(0.5, -0.05, 200), line(-0.5, 0.55, 200));
+        for schedule in [&Linear as &dyn Schedule, &MinimumJerk] {
+            let f = Follow::new(&a, &b, [0.3, 0.9], schedule, &[0.5]);
+            assert!(f.held.is_none());
+            let s = f.speed();
+            assert!(s[0] <= 0.5 + 1e-9, "{s:?}");
+            let mut y = [0.0];
+            f.at(&a, &b, 0.3, 0.0, &mut y);
+            assert!((y[0] - 0.1).abs() < 1e-12);
+            f.at(&a, &b, 0.9, 1.0, &mut y);
+            assert!((y[0] - 0.1).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn parallel_lines_are_the_plain_mix() {
+        let (a, b) = (line(0.3, 0.0, 100), line(0.3, 1.0, 100));
+        let f = Follow::new(&a, &b, [0.2, 0.8], &Linear, &[10.0]);
+        let mut y = [0.0];
+        for t in [0.2, 0.35, 0.5, 0.8] {
+            let m = Linear.mix_clamped((t - 0.2) / 0.6);
+            f.at(&a, &b, t, m, &mut y);
+            assert!((y[0] - (0.3 * t + m)).abs() < 1e-9, "{t}: {}", y[0]);
+        }
+        // Crossing the gap of 1 in 0.6 adds 1 / 0.6 to the skills' 0.3.
+        let s = f.speed()[0];
+        assert!((s - (0.3 + 1.0 / 0.6)).abs() < 1e-6, "{s}");
+    }
+
+    #[test]
+    fn a_path_too_fast_is_held_to_the_limit_and_still_ends_on_b() {
+        // Crossing lines over a window not centred on the crossing: the
+        // plain path picks up 0.1 / 0.6 of speed; held to 0.5 it ends on b.
+        let (a, b) = (line(0.5, -0.05, 200), line(-0.5, 0.55, 200));
+        for schedule in [&Linear as &dyn Schedule, &MinimumJerk] {
+            let plain = Follow::new(&a, &b, [0.2, 0.8], schedule, &[10.0]);
+            assert!(plain.speed()[0] > 0.55, "{:?}", plain.speed());
+            let f = Follow::new(&a, &b, [0.2, 0.8], schedule, &[0.5]);
+            assert!(f.speed()[0] <= 0.5 + 1e-9, "{:?}", f.speed());
+            let mut y = [0.0];
+            f.at(&a, &b, 0.2, 0.0, &mut y);
+            assert!((y[0] - 0.05).abs() < 1e-12, "{y:?}");
+            f.at(&a, &b, 0.8, 1.0, &mut y);
+            assert!((y[0] - 0.15).abs() < 1e-12, "{y:?}");
+        }
+        // A distance the limit cannot cover: the least speed that can.
+        let (a, b) = (line(0.0, 0.0, 100), line(0.0, 1.0, 100));
+        let f = Follow::new(&a, &b, [0.2, 0.8], &Linear, &[0.5]);
+        assert!((f.speed()[0] - 1.0 / 0.6).abs() < 0.04, "{:?}", f.speed());
+    }
+}
