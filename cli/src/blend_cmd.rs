@@ -280,7 +280,7 @@ pub(crate) fn run(a: Args) -> CliResult {
             .parse()
             .map_err(|e| CliError::input(format!("--path: {e}")))?,
         pass_through: match a.pass_through {
-            l if l == 0.0 => None,
+            0.0 => None,
             l if l > 0.0 && l.is_finite() => Some(l),
             l => {
                 return Err(CliError::input(format!(
