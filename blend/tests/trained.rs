@@ -127,6 +127,18 @@ fn blend_with(set: &Set, schedule: &str, conds: &[Observation], steps: usize) ->
 fn assert_within_demo_speed(set: &Set, r: &blend::Blend, conds: &[Observation], what: &str) {
     let tps: Vec<&[f64]> = conds.iter().map(|c| c.tp.as_slice()).collect();
     let limit = demo_step(&set.data, &tps, r.trajectory.len());
+    let worst = r
+        .metrics
+        .blend
+        .max_step
+        .iter()
+        .zip(&limit)
+        .map(|(s, l)| s / l)
+        .fold(0.0, f64::max);
+    eprintln!(
+        "{what}: fastest step {worst:.3}x the demos' (worst dimension), condition errors {:?}",
+        r.metrics.blend.condition_errors
+    );
     for (j, (step, lim)) in r.metrics.blend.max_step.iter().zip(&limit).enumerate() {
         assert!(
             *step <= 1.1 * lim,
