@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use cnmp_core::{Cnmp, Skill};
+use cnmp_core::{Cnmp, CnmpF32, Predictor, Skill};
 use concat_planner::{
     parse_pruner, Junction, Plan, PlanConfig, Planner, Sequence, StateGoal, Strategy, Trajectory,
 };
@@ -78,6 +78,11 @@ pub(crate) struct Args {
     /// Largest number of skills in a row (3 for the thesis's `max_depth=2`).
     #[arg(long)]
     depth: usize,
+    /// Arithmetic of the search's predictions: `f32` (the model's
+    /// single-precision copy, about twice as fast; states within about 1e-6
+    /// of the data's scale) or `f64` (the model as trained).
+    #[arg(long, default_value = "f32")]
+    precision: String,
     /// Search strategy: exhaustive, bfs, astar or beam:K.
     #[arg(long, default_value = "exhaustive")]
     strategy: String,
@@ -224,16 +229,26 @@ fn summary(plan: &Plan, seconds: f64) -> serde_json::Value {
 
 pub(crate) fn run(a: Args) -> CliResult {
     let model = Cnmp::load(&a.model)?;
-    let mut planner = if a.skills.is_empty() {
-        Planner::for_model(&model)?
+    let skills = if a.skills.is_empty() {
+        model.info().skills.clone()
     } else {
-        let skills = a
-            .skills
+        a.skills
             .iter()
             .map(|s| parse_skill(s))
-            .collect::<CliResult<Vec<_>>>()?;
-        Planner::new(&model, skills)?.with_names(model.info().value_names.clone())?
+            .collect::<CliResult<Vec<_>>>()?
     };
+    match a.precision.as_str() {
+        "f32" => search(&a, &model, Planner::new(model.to_f32(), skills)?),
+        "f64" => search(&a, &model, Planner::new(&model, skills)?),
+        other => Err(CliError::input(format!(
+            "--precision: `{other}` is not f32 or f64"
+        ))),
+    }
+}
+
+/// The search of `cnmp plan` with `planner`'s predictor.
+fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResult {
+    let mut planner = planner.with_names(model.info().value_names.clone())?;
     let names = planner.names().to_vec();
     let start = state_arg(&a.start, "--start", &names)?;
     let strategy: Strategy = a.strategy.parse()?;
@@ -336,7 +351,8 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
     std::fs::create_dir_all(out_dir).map_err(crate::error::io_err(out_dir))?;
     let start = vec![0.0; model.config().d_y];
     // The model's stored skills (`up` and `down` for a model trained on updown).
-    let base = || -> CliResult<Planner<&Cnmp>> { Ok(Planner::for_model(model)?.depth(DEPTH)) };
+    let base =
+        || -> CliResult<Planner<CnmpF32>> { Ok(Planner::for_model_f32(model)?.depth(DEPTH)) };
     let all_planner = base()?;
     let skills = all_planner.skills().to_vec();
     let names = all_planner.names().to_vec();
@@ -423,7 +439,7 @@ pub(crate) fn two_arms_demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_jso
     let mut runs = serde_json::Map::new();
     let mut drawn = None;
     for strategy in [Strategy::Bfs, Strategy::AStar] {
-        let planner = Planner::for_model(model)?
+        let planner = Planner::for_model_f32(model)?
             .prune(Junction::new(THETA)?)
             .prune(env_state::WorldJump::new(&world, THETA)?)
             .prune(env_state::Constraint::parse(

@@ -84,6 +84,38 @@ fn plans_every_sequence_and_writes_the_trajectory() {
     assert_eq!(lines.count(), 600);
     assert!(tree.metadata().unwrap().len() > 1000);
 
+    // The same search in the model's own precision: the same plan, the
+    // trajectory within f32's rounding of the data's scale.
+    let csv64 = dir.path().join("plan64.csv");
+    let out = cnmp(&[
+        "plan",
+        "--model",
+        m.to_str().unwrap(),
+        "--start",
+        "0.5",
+        "--depth",
+        "3",
+        "--precision",
+        "f64",
+        "--out",
+        csv64.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", err(&out));
+    assert_eq!(json(&out)["plan"], v["plan"]);
+    let column = |path: &Path| -> Vec<f64> {
+        std::fs::read_to_string(path)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+            .collect()
+    };
+    let (a, b) = (column(&csv), column(&csv64));
+    assert_eq!(a.len(), b.len());
+    let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    assert!(worst > 0.0 && worst < 1e-4, "{worst}");
+
     // A pruner that removes everything: the counts, then exit code 1.
     let out = cnmp(&[
         "plan",
@@ -195,6 +227,10 @@ fn bad_input_exits_with_code_2() {
         (
             &["--start", "0.5", "--depth", "2", "--prune", "wobble:1"],
             "unknown pruner",
+        ),
+        (
+            &["--start", "0.5", "--depth", "2", "--precision", "f16"],
+            "--precision: `f16` is not f32 or f64",
         ),
         (
             &["--start", "0.5", "--depth", "2", "--tol", "0.1"],

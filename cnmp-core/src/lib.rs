@@ -52,6 +52,6 @@ pub use config::{CnmpConfig, Variant};
 pub use error::{Error, Result};
 pub use io::{write_atomic, Container, FORMAT_VERSION};
 pub use meta::{ModelInfo, Normaliser, Skill};
-pub use net::{Cnmp, Workspace};
+pub use net::{Cnmp, CnmpF32, Workspace};
 pub use predict::{Prediction, Predictor};
 pub use via::PassThrough;

@@ -84,52 +84,128 @@ impl Layout {
 
 /// Buffers reused between calls so that prediction and training allocate
 /// nothing once warm. One per thread; `Default` makes an empty one.
-#[derive(Debug, Default, Clone)]
-pub struct Workspace {
-    enc_in: Vec<f64>,
-    enc: Vec<Vec<f64>>,
-    rep: Vec<f64>,
-    q_in: Vec<f64>,
-    rep_proj: Vec<f64>,
-    dec: Vec<Vec<f64>>,
+/// `T` is the precision: `f64` for [`Cnmp`], `f32` for [`CnmpF32`].
+#[derive(Debug, Clone)]
+pub struct Workspace<T = f64> {
+    enc_in: Vec<T>,
+    enc: Vec<Vec<T>>,
+    rep: Vec<T>,
+    q_in: Vec<T>,
+    rep_proj: Vec<T>,
+    dec: Vec<Vec<T>>,
     set_of_query: Vec<usize>,
-    d_a: Vec<f64>,
-    d_b: Vec<f64>,
-    d_rep: Vec<f64>,
+    d_a: Vec<T>,
+    d_b: Vec<T>,
+    d_rep: Vec<T>,
 }
 
-fn view(buf: &[f64], rows: usize, cols: usize) -> MatRef<'_, f64> {
-    MatRef::from_column_major_slice(&buf[..rows * cols], rows, cols)
-}
-
-fn view_mut(buf: &mut Vec<f64>, rows: usize, cols: usize) -> MatMut<'_, f64> {
-    if buf.len() < rows * cols {
-        buf.resize(rows * cols, 0.0);
-    }
-    MatMut::from_column_major_slice_mut(&mut buf[..rows * cols], rows, cols)
-}
-
-/// `out = x w + b` for `x` of `n` rows.
-fn linear_fwd(params: &[f64], l: &LinearShape, x: MatRef<'_, f64>, out: &mut Vec<f64>) {
-    let n = x.nrows();
-    let w = view(&params[l.w..], l.fan_in, l.fan_out);
-    let b = &params[l.b..l.b + l.fan_out];
-    let mut o = view_mut(out, n, l.fan_out);
-    matmul(o.as_mut(), Accum::Replace, x, w, 1.0, Par::Seq);
-    add_bias(o, b);
-}
-
-fn add_bias(mut o: MatMut<'_, f64>, b: &[f64]) {
-    for (j, bj) in b.iter().enumerate() {
-        for v in o.as_mut().col_mut(j).iter_mut() {
-            *v += bj;
+impl<T> Default for Workspace<T> {
+    fn default() -> Self {
+        Workspace {
+            enc_in: Vec::new(),
+            enc: Vec::new(),
+            rep: Vec::new(),
+            q_in: Vec::new(),
+            rep_proj: Vec::new(),
+            dec: Vec::new(),
+            set_of_query: Vec::new(),
+            d_a: Vec::new(),
+            d_b: Vec::new(),
+            d_rep: Vec::new(),
         }
     }
 }
 
-fn relu(buf: &mut [f64]) {
-    for v in buf {
-        *v = v.max(0.0);
+/// The floating-point types the forward pass runs in.
+pub(crate) trait Scalar:
+    faer::traits::ComplexField
+    + Copy
+    + PartialOrd
+    + std::ops::AddAssign
+    + std::ops::Add<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + Send
+    + Sync
+    + 'static
+{
+    const ZERO: Self;
+    fn of(x: f64) -> Self;
+    /// `max(self, 0)`, NaN to 0.
+    fn relu(self) -> Self;
+    fn get(self) -> f64;
+}
+
+impl Scalar for f64 {
+    const ZERO: f64 = 0.0;
+    fn of(x: f64) -> f64 {
+        x
+    }
+    fn relu(self) -> f64 {
+        self.max(0.0)
+    }
+    fn get(self) -> f64 {
+        self
+    }
+}
+
+impl Scalar for f32 {
+    const ZERO: f32 = 0.0;
+    fn of(x: f64) -> f32 {
+        x as f32
+    }
+    fn relu(self) -> f32 {
+        self.max(0.0)
+    }
+    fn get(self) -> f64 {
+        f64::from(self)
+    }
+}
+
+fn view<T>(buf: &[T], rows: usize, cols: usize) -> MatRef<'_, T> {
+    MatRef::from_column_major_slice(&buf[..rows * cols], rows, cols)
+}
+
+fn view_mut<T: Scalar>(buf: &mut Vec<T>, rows: usize, cols: usize) -> MatMut<'_, T> {
+    MatMut::from_column_major_slice_mut(at_least(buf, rows * cols), rows, cols)
+}
+
+/// The first `len` entries of `buf`, grown with zeros if shorter.
+fn at_least<T: Scalar>(buf: &mut Vec<T>, len: usize) -> &mut [T] {
+    if buf.len() < len {
+        buf.resize(len, T::ZERO);
+    }
+    &mut buf[..len]
+}
+
+/// `out = x w + b` for `x` of `n` rows, and the ReLU of it if `relu`.
+fn linear_fwd<T: Scalar>(
+    params: &[T],
+    l: &LinearShape,
+    x: MatRef<'_, T>,
+    out: &mut Vec<T>,
+    relu: bool,
+) {
+    let n = x.nrows();
+    let w = view(&params[l.w..], l.fan_in, l.fan_out);
+    let b = &params[l.b..l.b + l.fan_out];
+    let mut o = view_mut(out, n, l.fan_out);
+    matmul(o.as_mut(), Accum::Replace, x, w, T::of(1.0), Par::Seq);
+    add_bias(&mut out[..n * l.fan_out], n, b, relu);
+}
+
+/// Adds `b[j]` to column `j` of the column-major `rows x b.len()` matrix in
+/// `o`, and takes the ReLU in the same pass if `relu`.
+fn add_bias<T: Scalar>(o: &mut [T], rows: usize, b: &[T], relu: bool) {
+    for (col, &bj) in o.chunks_mut(rows.max(1)).zip(b) {
+        if relu {
+            for v in col {
+                *v = (*v + bj).relu();
+            }
+        } else {
+            for v in col {
+                *v += bj;
+            }
+        }
     }
 }
 
@@ -326,136 +402,16 @@ impl Cnmp {
     /// Runs encoder, mean and decoder; leaves every activation in `ws`.
     /// The decoder output (M x 2 d_y) is the last entry of `ws.dec`.
     fn forward(&self, batch: &Batch, ws: &mut Workspace) {
-        let c = &self.config;
-        let p = &self.params;
-        let (n, m, s) = (batch.n_observations(), batch.n_queries(), batch.n_sets());
-        let (d_tp, d_y) = (c.d_tp, c.d_y);
+        forward(&self.net(), batch, ws);
+    }
 
-        // Encoder input: t, [tp], normalised y.
-        let d_in = c.encoder_input();
-        {
-            let mut x = view_mut(&mut ws.enc_in, n, d_in);
-            for i in 0..n {
-                x[(i, 0)] = batch.obs_t[i];
-            }
-            let mut col = 1;
-            if c.variant.tp_in_encoder() {
-                for k in 0..d_tp {
-                    for i in 0..n {
-                        x[(i, col)] = batch.obs_tp[i * d_tp + k];
-                    }
-                    col += 1;
-                }
-            }
-            for k in 0..d_y {
-                let (sh, sc) = (self.norm.shift[k], self.norm.scale[k]);
-                for i in 0..n {
-                    x[(i, col)] = (batch.obs_y[i * d_y + k] - sh) / sc;
-                }
-                col += 1;
-            }
-        }
-        let n_enc = self.layout.encoder.len();
-        ws.enc.resize_with(n_enc, Vec::new);
-        for (li, l) in self.layout.encoder.iter().enumerate() {
-            let (prev, rest) = ws.enc.split_at_mut(li);
-            let x = if li == 0 {
-                view(&ws.enc_in, n, d_in)
-            } else {
-                view(&prev[li - 1], n, l.fan_in)
-            };
-            linear_fwd(p, l, x, &mut rest[0]);
-            if li + 1 < n_enc {
-                relu(&mut rest[0][..n * l.fan_out]);
-            }
-        }
-
-        // Mean over each set's observations.
-        let r = c.representation;
-        {
-            let e = view(&ws.enc[n_enc - 1], n, r);
-            let mut rep = view_mut(&mut ws.rep, s, r);
-            for si in 0..s {
-                let range = batch.observation_range(si);
-                let inv = 1.0 / range.len() as f64;
-                for j in 0..r {
-                    let col = e.col(j);
-                    let mut acc = 0.0;
-                    for i in range.clone() {
-                        acc += col[i];
-                    }
-                    rep[(si, j)] = acc * inv;
-                }
-            }
-        }
-
-        // Query input: t, [tp].
-        let d_q = c.query_input();
-        {
-            let mut q = view_mut(&mut ws.q_in, m, d_q);
-            for i in 0..m {
-                q[(i, 0)] = batch.q_t[i];
-            }
-            if c.variant.tp_in_query() {
-                for k in 0..d_tp {
-                    for i in 0..m {
-                        q[(i, 1 + k)] = batch.q_tp[i * d_tp + k];
-                    }
-                }
-            }
-        }
-        ws.set_of_query.clear();
-        for si in 0..s {
-            ws.set_of_query
-                .extend(std::iter::repeat_n(si, batch.query_range(si).len()));
-        }
-
-        // Decoder first layer, split: representation part once per set,
-        // query part per query.
-        let n_dec = self.layout.decoder.len();
-        ws.dec.resize_with(n_dec, Vec::new);
-        let l0 = self.layout.decoder[0];
-        let w0 = view(&p[l0.w..], l0.fan_in, l0.fan_out);
-        {
-            let mut proj = view_mut(&mut ws.rep_proj, s, l0.fan_out);
-            matmul(
-                proj.as_mut(),
-                Accum::Replace,
-                view(&ws.rep, s, r),
-                w0.subrows(0, r),
-                1.0,
-                Par::Seq,
-            );
-            add_bias(proj, &p[l0.b..l0.b + l0.fan_out]);
-        }
-        {
-            let mut z = view_mut(&mut ws.dec[0], m, l0.fan_out);
-            matmul(
-                z.as_mut(),
-                Accum::Replace,
-                view(&ws.q_in, m, d_q),
-                w0.subrows(r, d_q),
-                1.0,
-                Par::Seq,
-            );
-            let proj = view(&ws.rep_proj, s, l0.fan_out);
-            for j in 0..l0.fan_out {
-                let pc = proj.col(j);
-                for (i, v) in z.as_mut().col_mut(j).iter_mut().enumerate() {
-                    *v += pc[ws.set_of_query[i]];
-                }
-            }
-        }
-        if n_dec > 1 {
-            relu(&mut ws.dec[0][..m * l0.fan_out]);
-        }
-        for li in 1..n_dec {
-            let l = self.layout.decoder[li];
-            let (prev, rest) = ws.dec.split_at_mut(li);
-            linear_fwd(p, &l, view(&prev[li - 1], m, l.fan_in), &mut rest[0]);
-            if li + 1 < n_dec {
-                relu(&mut rest[0][..m * l.fan_out]);
-            }
+    /// The parts the forward pass needs, in double precision.
+    fn net(&self) -> Net<'_, f64> {
+        Net {
+            config: &self.config,
+            layout: &self.layout,
+            params: &self.params,
+            norm: &self.norm,
         }
     }
 
@@ -468,17 +424,7 @@ impl Cnmp {
         out: &mut Prediction,
     ) -> Result<()> {
         self.check_batch(batch)?;
-        self.forward(batch, ws);
-        let (m, d_y) = (batch.n_queries(), self.config.d_y);
-        let o = view(ws.dec.last().expect("decoder has a layer"), m, 2 * d_y);
-        out.reset(d_y, batch);
-        for k in 0..d_y {
-            let (sh, sc) = (self.norm.shift[k], self.norm.scale[k]);
-            for i in 0..m {
-                out.mean[i * d_y + k] = o[(i, k)] * sc + sh;
-                out.std[i * d_y + k] = (softplus(o[(i, d_y + k)]) + self.config.std_floor) * sc;
-            }
-        }
+        predict(&self.net(), batch, ws, out);
         Ok(())
     }
 
@@ -684,6 +630,270 @@ impl Cnmp {
             }
         }
         Ok(loss)
+    }
+}
+
+/// What the forward pass reads of a network, in precision `T`.
+struct Net<'a, T> {
+    config: &'a CnmpConfig,
+    layout: &'a Layout,
+    params: &'a [T],
+    norm: &'a Normaliser,
+}
+
+/// Runs encoder, mean and decoder; leaves every activation in `ws`.
+/// The decoder output (M x 2 d_y) is the last entry of `ws.dec`.
+fn forward<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mut Workspace<T>) {
+    let c = net.config;
+    let p = net.params;
+    let (n, m, s) = (batch.n_observations(), batch.n_queries(), batch.n_sets());
+    let (d_tp, d_y) = (c.d_tp, c.d_y);
+
+    // Encoder input: t, [tp], normalised y.
+    let d_in = c.encoder_input();
+    {
+        let mut x = view_mut(&mut ws.enc_in, n, d_in);
+        for i in 0..n {
+            x[(i, 0)] = T::of(batch.obs_t[i]);
+        }
+        let mut col = 1;
+        if c.variant.tp_in_encoder() {
+            for k in 0..d_tp {
+                for i in 0..n {
+                    x[(i, col)] = T::of(batch.obs_tp[i * d_tp + k]);
+                }
+                col += 1;
+            }
+        }
+        for k in 0..d_y {
+            let (sh, sc) = (net.norm.shift[k], net.norm.scale[k]);
+            for i in 0..n {
+                x[(i, col)] = T::of((batch.obs_y[i * d_y + k] - sh) / sc);
+            }
+            col += 1;
+        }
+    }
+    let n_enc = net.layout.encoder.len();
+    ws.enc.resize_with(n_enc, Vec::new);
+    for (li, l) in net.layout.encoder.iter().enumerate() {
+        let (prev, rest) = ws.enc.split_at_mut(li);
+        let x = if li == 0 {
+            view(&ws.enc_in, n, d_in)
+        } else {
+            view(&prev[li - 1], n, l.fan_in)
+        };
+        linear_fwd(p, l, x, &mut rest[0], li + 1 < n_enc);
+    }
+
+    // Mean over each set's observations.
+    let r = c.representation;
+    {
+        let e = &ws.enc[n_enc - 1][..n * r];
+        let rep = at_least(&mut ws.rep, s * r);
+        // Column by column over the raw column-major buffers (every set
+        // has an observation, so n > 0 where s > 0).
+        for (e_col, rep_col) in e.chunks(n.max(1)).zip(rep.chunks_mut(s.max(1))) {
+            for (si, out) in rep_col.iter_mut().enumerate() {
+                let range = batch.observation_range(si);
+                *out = match &e_col[range] {
+                    [one] => *one,
+                    many => {
+                        let mut acc = T::ZERO;
+                        for &v in many {
+                            acc += v;
+                        }
+                        acc * T::of(1.0 / many.len() as f64)
+                    }
+                };
+            }
+        }
+    }
+
+    // Query input: t, [tp].
+    let d_q = c.query_input();
+    {
+        let mut q = view_mut(&mut ws.q_in, m, d_q);
+        for i in 0..m {
+            q[(i, 0)] = T::of(batch.q_t[i]);
+        }
+        if c.variant.tp_in_query() {
+            for k in 0..d_tp {
+                for i in 0..m {
+                    q[(i, 1 + k)] = T::of(batch.q_tp[i * d_tp + k]);
+                }
+            }
+        }
+    }
+    ws.set_of_query.clear();
+    for si in 0..s {
+        ws.set_of_query
+            .extend(std::iter::repeat_n(si, batch.query_range(si).len()));
+    }
+
+    // Decoder first layer, split: representation part once per set,
+    // query part per query.
+    let n_dec = net.layout.decoder.len();
+    ws.dec.resize_with(n_dec, Vec::new);
+    let l0 = net.layout.decoder[0];
+    let w0 = view(&p[l0.w..], l0.fan_in, l0.fan_out);
+    {
+        let mut proj = view_mut(&mut ws.rep_proj, s, l0.fan_out);
+        matmul(
+            proj.as_mut(),
+            Accum::Replace,
+            view(&ws.rep, s, r),
+            w0.subrows(0, r),
+            T::of(1.0),
+            Par::Seq,
+        );
+    }
+    add_bias(
+        &mut ws.rep_proj[..s * l0.fan_out],
+        s,
+        &p[l0.b..l0.b + l0.fan_out],
+        false,
+    );
+    {
+        let mut z = view_mut(&mut ws.dec[0], m, l0.fan_out);
+        matmul(
+            z.as_mut(),
+            Accum::Replace,
+            view(&ws.q_in, m, d_q),
+            w0.subrows(r, d_q),
+            T::of(1.0),
+            Par::Seq,
+        );
+    }
+    {
+        // Each set's projection added to its queries' rows, column by
+        // column over the raw column-major buffers.
+        let proj = &ws.rep_proj[..s * l0.fan_out];
+        let z = &mut ws.dec[0][..m * l0.fan_out];
+        // The ReLU in the same pass, unless this is the output layer.
+        let hidden = n_dec > 1;
+        for (z_col, p_col) in z.chunks_mut(m.max(1)).zip(proj.chunks(s.max(1))) {
+            for (si, &p) in p_col.iter().enumerate() {
+                for v in &mut z_col[batch.query_range(si)] {
+                    *v = if hidden { (*v + p).relu() } else { *v + p };
+                }
+            }
+        }
+    }
+    for li in 1..n_dec {
+        let l = net.layout.decoder[li];
+        let (prev, rest) = ws.dec.split_at_mut(li);
+        linear_fwd(
+            p,
+            &l,
+            view(&prev[li - 1], m, l.fan_in),
+            &mut rest[0],
+            li + 1 < n_dec,
+        );
+    }
+}
+
+/// The forward pass and the decoding of its output into data units.
+fn predict<T: Scalar>(
+    net: &Net<'_, T>,
+    batch: &Batch,
+    ws: &mut Workspace<T>,
+    out: &mut Prediction,
+) {
+    forward(net, batch, ws);
+    let (m, d_y) = (batch.n_queries(), net.config.d_y);
+    let o = view(ws.dec.last().expect("decoder has a layer"), m, 2 * d_y);
+    out.reset(d_y, batch);
+    for k in 0..d_y {
+        let (sh, sc) = (net.norm.shift[k], net.norm.scale[k]);
+        for i in 0..m {
+            out.mean[i * d_y + k] = o[(i, k)].get() * sc + sh;
+            out.std[i * d_y + k] = (softplus(o[(i, d_y + k)].get()) + net.config.std_floor) * sc;
+        }
+    }
+}
+
+/// A single-precision, prediction-only copy of a [`Cnmp`]
+/// ([`Cnmp::to_f32`]): the same network with its weights rounded to `f32`,
+/// computed in `f32` (twice the SIMD width, half the memory traffic of the
+/// `f64` model), inputs and outputs in `f64` data units. Means differ from
+/// the `f64` model's by about `1e-6` of the data's scale; for searches
+/// that predict many sets, such as the planner's.
+///
+/// ```
+/// use cnmp_core::{Batch, Cnmp, CnmpConfig, Predictor};
+///
+/// let model = Cnmp::new(CnmpConfig { d_tp: 1, d_y: 1, ..Default::default() }, 3)?;
+/// let fast = model.to_f32();
+/// let mut batch = Batch::new(1, 1);
+/// batch.begin_set();
+/// batch.observe(0.0, &[1.0], &[0.2])?;
+/// batch.query(1.0, &[1.0])?;
+/// let (a, b) = (model.predict(&batch)?, fast.predict(&batch)?);
+/// assert!((a.mean(0)[0] - b.mean(0)[0]).abs() < 1e-5);
+/// # Ok::<(), cnmp_core::Error>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct CnmpF32 {
+    model: Cnmp,
+    params: Vec<f32>,
+}
+
+impl Cnmp {
+    /// The single-precision prediction-only copy of this model.
+    pub fn to_f32(&self) -> CnmpF32 {
+        CnmpF32 {
+            model: self.clone(),
+            params: self.params.iter().map(|&p| p as f32).collect(),
+        }
+    }
+}
+
+impl CnmpF32 {
+    /// The `f64` model this copy was made from (its names, skills and
+    /// settings).
+    pub fn model(&self) -> &Cnmp {
+        &self.model
+    }
+
+    /// Predicts with caller-owned buffers (see [`Cnmp::predict_with`]).
+    pub fn predict_with(
+        &self,
+        batch: &Batch,
+        ws: &mut Workspace<f32>,
+        out: &mut Prediction,
+    ) -> Result<()> {
+        self.model.check_batch(batch)?;
+        let m = &self.model;
+        let net = Net {
+            config: &m.config,
+            layout: &m.layout,
+            params: &self.params,
+            norm: &m.norm,
+        };
+        predict(&net, batch, ws, out);
+        Ok(())
+    }
+}
+
+thread_local! {
+    static WORKSPACE_F32: std::cell::RefCell<Workspace<f32>> =
+        std::cell::RefCell::new(Workspace::default());
+}
+
+impl Predictor for CnmpF32 {
+    fn d_tp(&self) -> usize {
+        self.model.config.d_tp
+    }
+
+    fn d_y(&self) -> usize {
+        self.model.config.d_y
+    }
+
+    fn predict_into(&self, batch: &Batch, out: &mut Prediction) -> Result<()> {
+        WORKSPACE_F32.with(|ws| match ws.try_borrow_mut() {
+            Ok(mut ws) => self.predict_with(batch, &mut ws, out),
+            Err(_) => self.predict_with(batch, &mut Workspace::default(), out),
+        })
     }
 }
 

@@ -62,6 +62,38 @@ proptest! {
         }
     }
 
+    /// The single-precision copy predicts what the model does, to f32's
+    /// precision, for every variant and any sets.
+    #[test]
+    fn f32_copy_matches_the_model(
+        sets in prop::collection::vec(
+            prop::collection::vec((0.0f64..1.0, -2.0f64..2.0, -4.0f64..4.0), 1..5),
+            1..6,
+        ),
+        variant in prop::sample::select(Variant::ALL.to_vec()),
+    ) {
+        let m = model(variant);
+        let fast = m.to_f32();
+        prop_assert_eq!(fast.model(), &m);
+        let mut batch = Batch::new(2, 2);
+        for (k, obs) in sets.iter().enumerate() {
+            let tp = [k as f64 * 0.3, 1.0 - k as f64 * 0.2];
+            let o: Vec<Observation> = obs.iter().map(|&(t, a, b)| Observation::new(t, tp, [a, b])).collect();
+            batch.push_set(&o, &queries(&tp)).unwrap();
+        }
+        let (a, b) = (m.predict(&batch).unwrap(), fast.predict(&batch).unwrap());
+        // Data scales 2 and 0.25 (the normaliser): errors relative to them.
+        for (i, (x, y)) in a.mean.iter().zip(&b.mean).chain(a.std.iter().zip(&b.std)).enumerate() {
+            let scale = if i % 2 == 0 { 2.0 } else { 0.25 };
+            prop_assert!((x - y).abs() < 1e-5 * scale * (1.0 + x.abs()), "{} vs {}", x, y);
+        }
+        // And it checks its input as the model does.
+        let mut bad = Batch::new(1, 2);
+        bad.begin_set();
+        bad.observe(0.0, &[0.0], &[0.0, 0.0]).unwrap();
+        prop_assert!(fast.predict(&bad).is_err());
+    }
+
     /// Many sets in one batch give exactly what each set gives alone.
     #[test]
     fn batched_sets_match_single_sets(seed in 0u64..1000) {

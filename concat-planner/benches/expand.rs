@@ -13,7 +13,7 @@
 // criterion's macros define undocumented functions.
 #![allow(missing_docs)]
 
-use cnmp_core::{Cnmp, CnmpConfig, ModelInfo, Skill};
+use cnmp_core::{Cnmp, CnmpConfig, ModelInfo, Predictor, Skill};
 use concat_planner::{Junction, PlanConfig, Planner, StateGoal, Strategy};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
@@ -35,6 +35,18 @@ fn model(n_a: usize) -> Cnmp {
     Cnmp::new(config, 3).unwrap().with_info(info).unwrap()
 }
 
+/// Exhaustive expansion of `n_a` skills to depth `d`, junction pruning that
+/// keeps everything.
+fn exhaustive_planner<P: Predictor>(planner: Planner<P>, d: usize) -> Planner<P> {
+    planner
+        .prune(Junction::new(1e9).unwrap())
+        .config(PlanConfig {
+            depth: d,
+            trajectory: false,
+            ..PlanConfig::default()
+        })
+}
+
 fn exhaustive(c: &mut Criterion) {
     let mut g = c.benchmark_group("planner");
     g.sample_size(10)
@@ -43,14 +55,8 @@ fn exhaustive(c: &mut Criterion) {
     for n_a in [2usize, 3, 4] {
         let m = model(n_a);
         for d in 2..=8usize {
-            let planner = Planner::for_model(&m)
-                .unwrap()
-                .prune(Junction::new(1e9).unwrap())
-                .config(PlanConfig {
-                    depth: d,
-                    trajectory: false,
-                    ..PlanConfig::default()
-                });
+            // Single precision, as `cnmp plan` runs by default.
+            let planner = exhaustive_planner(Planner::for_model_f32(&m).unwrap(), d);
             let expansions: usize = (1..=d as u32).map(|k| n_a.pow(k)).sum();
             eprintln!("planner/exhaustive_{n_a}x{d}: {expansions} expansions per iteration");
             g.bench_function(
@@ -59,6 +65,12 @@ fn exhaustive(c: &mut Criterion) {
             );
         }
     }
+    // The same search in double precision (`cnmp plan --precision f64`).
+    let m = model(3);
+    let planner = exhaustive_planner(Planner::for_model(&m).unwrap(), 8);
+    g.bench_function("exhaustive_3x8_f64", |b| {
+        b.iter(|| black_box(planner.plan(black_box(&[0.5])).unwrap().stats.expanded))
+    });
     g.finish();
 }
 

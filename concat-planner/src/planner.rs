@@ -4,7 +4,7 @@ use std::cmp::Ordering;
 use std::collections::{BTreeMap, BinaryHeap};
 use std::fmt;
 
-use cnmp_core::{Batch, Cnmp, Prediction, Predictor, Skill};
+use cnmp_core::{Batch, Cnmp, CnmpF32, Prediction, Predictor, Skill};
 use ordered_float::OrderedFloat;
 
 use crate::error::{Error, Result};
@@ -111,7 +111,7 @@ impl Default for PlanConfig {
             strategy: Strategy::Exhaustive,
             max_nodes: 10_000_000,
             steps: 200,
-            batch: 8192,
+            batch: 128,
             stop_at_goal: true,
             trajectory: true,
         }
@@ -248,6 +248,17 @@ impl<'m> Planner<&'m Cnmp> {
     /// names.
     pub fn for_model(model: &'m Cnmp) -> Result<Self> {
         Planner::new(model, model.info().skills.clone())?
+            .with_names(model.info().value_names.clone())
+    }
+}
+
+impl Planner<CnmpF32> {
+    /// A planner over the single-precision copy of a trained model
+    /// ([`Cnmp::to_f32`]), with its stored skills and dimension names: the
+    /// same search at about twice the speed of [`Planner::for_model`], its
+    /// states within about `1e-6` of the data's scale of the `f64` model's.
+    pub fn for_model_f32(model: &Cnmp) -> Result<Self> {
+        Planner::new(model.to_f32(), model.info().skills.clone())?
             .with_names(model.info().value_names.clone())
     }
 }
