@@ -113,7 +113,11 @@ fn plans_every_sequence_and_writes_the_trajectory() {
     };
     let (a, b) = (column(&csv), column(&csv64));
     assert_eq!(a.len(), b.len());
-    let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
     assert!(worst > 0.0 && worst < 1e-4, "{worst}");
 
     // A pruner that removes everything: the counts, then exit code 1.

@@ -88,6 +88,32 @@ impl Batch {
         self.targets_missing = None;
     }
 
+    /// Copies the sets `sets` into `out` (cleared first), their target
+    /// values with them where every query has one.
+    pub(crate) fn copy_sets(&self, sets: std::ops::Range<usize>, out: &mut Batch) {
+        out.clear();
+        out.d_tp = self.d_tp;
+        out.d_y = self.d_y;
+        let (o0, o1) = (self.obs_start[sets.start], self.obs_start[sets.end]);
+        let (q0, q1) = (self.q_start[sets.start], self.q_start[sets.end]);
+        out.obs_t.extend_from_slice(&self.obs_t[o0..o1]);
+        out.obs_tp
+            .extend_from_slice(&self.obs_tp[o0 * self.d_tp..o1 * self.d_tp]);
+        out.obs_y
+            .extend_from_slice(&self.obs_y[o0 * self.d_y..o1 * self.d_y]);
+        out.q_t.extend_from_slice(&self.q_t[q0..q1]);
+        out.q_tp
+            .extend_from_slice(&self.q_tp[q0 * self.d_tp..q1 * self.d_tp]);
+        if self.q_y.len() == self.q_t.len() * self.d_y {
+            out.q_y
+                .extend_from_slice(&self.q_y[q0 * self.d_y..q1 * self.d_y]);
+        }
+        for s in sets.start..sets.end {
+            out.obs_start.push(self.obs_start[s + 1] - o0);
+            out.q_start.push(self.q_start[s + 1] - q0);
+        }
+    }
+
     /// Number of task parameters.
     pub fn d_tp(&self) -> usize {
         self.d_tp

@@ -94,6 +94,47 @@ proptest! {
         prop_assert!(fast.predict(&bad).is_err());
     }
 
+    /// A batch large enough to be predicted in chunks of sets (more than
+    /// 256 queries), with a set larger than a chunk among them, gives what
+    /// each set gives alone, in both precisions.
+    #[test]
+    fn chunked_batches_match_single_sets(
+        sizes in prop::collection::vec((1usize..6, 1usize..40), 8..30),
+        big in 0usize..8,
+        variant in prop::sample::select(Variant::ALL.to_vec()),
+    ) {
+        let m = model(variant);
+        let fast = m.to_f32();
+        let mut batch = Batch::new(2, 2);
+        let mut sets = Vec::new();
+        for (s, &(n_obs, n_q)) in sizes.iter().enumerate() {
+            let n_q = if s == big { 300 } else { n_q };
+            let tp = [s as f64 * 0.1, 0.5];
+            let obs: Vec<Observation> = (0..n_obs)
+                .map(|k| Observation::new(k as f64 / 6.0, tp, [s as f64 * 0.01, -(k as f64)]))
+                .collect();
+            let q: Vec<Query> = (0..n_q).map(|i| Query::new(i as f64 / n_q as f64, tp.to_vec())).collect();
+            batch.push_set(&obs, &q).unwrap();
+            sets.push((obs, q));
+        }
+        prop_assert!(batch.n_queries() > 256);
+        // f32 sums in another order where the matrices' shapes differ.
+        for (p, tol) in [(&m as &dyn Predictor, 1e-12), (&fast, 1e-5)] {
+            let all = p.predict(&batch).unwrap();
+            for (s, (obs, q)) in sets.iter().enumerate() {
+                let one = p.predict_one(obs, q).unwrap();
+                for (k, i) in all.set_range(s).enumerate() {
+                    for d in 0..2 {
+                        let (a, b) = (all.mean(i)[d], one.mean(k)[d]);
+                        prop_assert!((a - b).abs() < tol * (1.0 + a.abs()), "{} vs {}", a, b);
+                        let (a, b) = (all.std(i)[d], one.std(k)[d]);
+                        prop_assert!((a - b).abs() < tol * (1.0 + a.abs()), "{} vs {}", a, b);
+                    }
+                }
+            }
+        }
+    }
+
     /// Many sets in one batch give exactly what each set gives alone.
     #[test]
     fn batched_sets_match_single_sets(seed in 0u64..1000) {

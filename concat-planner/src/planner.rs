@@ -111,7 +111,7 @@ impl Default for PlanConfig {
             strategy: Strategy::Exhaustive,
             max_nodes: 10_000_000,
             steps: 200,
-            batch: 128,
+            batch: 8192,
             stop_at_goal: true,
             trajectory: true,
         }

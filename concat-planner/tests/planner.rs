@@ -137,10 +137,8 @@ fn bfs_finds_the_shortest_plan_and_astar_matches_it_with_fewer_expansions() {
     assert!(bfs.found && astar.found);
     assert_eq!(bfs.skills.len(), 5);
     assert_eq!(astar.skills.len(), bfs.skills.len());
-    // Breadth-first search stops within the batch of parents (128 sets
-    // per call by default) where the goal turns up.
     assert!(
-        astar.stats.expanded * 2 < bfs.stats.expanded,
+        astar.stats.expanded * 5 < bfs.stats.expanded,
         "astar {} vs bfs {}",
         astar.stats.expanded,
         bfs.stats.expanded
