@@ -55,9 +55,10 @@ pub enum PathKind {
     /// plus the share of the gap left at the window's end that the schedule
     /// gives each instant (see the crate documentation). Where that would
     /// move faster than the fastest of the conditions' trajectories, the
-    /// dimension is held to that speed (the gap's share is reshaped, the path still
-    /// ends on the second trajectory), so a blend moves no faster than the
-    /// skills it blends wherever the window leaves the time to. The
+    /// dimension is held to that speed (the gap's share is reshaped, the
+    /// path still ends on the second trajectory), so a blend moves no
+    /// faster than the skills it blends wherever the window leaves the time
+    /// to. The
     /// thesis's path turns about the closest points instead, and picks up
     /// speed with the distance from them. The default.
     #[default]
@@ -388,30 +389,8 @@ impl<S: Schedule> Blender<S> {
             let (a, b) = (grid_of(k), grid_of(k + 1));
             let start = &rows(k)[p.i * d_y..(p.i + 1) * d_y];
             let end = &rows(k + 1)[p.j * d_y..(p.j + 1) * d_y];
-            let speed_limit = speed_limit.clone();
             let span = [conditions[from].t, conditions[to].t];
             let closest = [grid[p.i].min(grid[p.j]), grid[p.i].max(grid[p.j])];
-            let speed_in = |w: [f64; 2]| -> (Vec<f64>, Option<Follow>) {
-                if w[1] <= w[0] {
-                    let jump = start.iter().zip(end).map(
-                        |(x, y)| {
-                            if x == y {
-                                0.0
-                            } else {
-                                f64::INFINITY
-                            }
-                        },
-                    );
-                    return (jump.collect(), None);
-                }
-                match self.settings.path {
-                    PathKind::Follow => {
-                        let f = Follow::new(&a, &b, w, &self.schedule, &speed_limit);
-                        (f.speed().to_vec(), Some(f))
-                    }
-                    PathKind::Thesis => (lerp_speed(start, end, w, &self.schedule), None),
-                }
-            };
             let window = match self.settings.window {
                 Window::Span => span,
                 Window::Closest { width } => place(
@@ -420,7 +399,20 @@ impl<S: Schedule> Blender<S> {
                     span,
                 ),
             };
-            let (path_speed, follow) = speed_in(window);
+            let (path_speed, follow) = if window[1] <= window[0] {
+                // A switch at one instant: a jump wherever the points differ.
+                let jump = start.iter().zip(end);
+                let speed = jump.map(|(x, y)| if x == y { 0.0 } else { f64::INFINITY });
+                (speed.collect(), None)
+            } else {
+                match self.settings.path {
+                    PathKind::Follow => {
+                        let f = Follow::new(&a, &b, window, &self.schedule, &speed_limit);
+                        (f.speed().to_vec(), Some(f))
+                    }
+                    PathKind::Thesis => (lerp_speed(start, end, window, &self.schedule), None),
+                }
+            };
             legs.push(Leg { a, b, follow });
             out.push(Transition {
                 from,
@@ -429,7 +421,7 @@ impl<S: Schedule> Blender<S> {
                 end: Observation::new(grid[p.j], conditions[to].tp.clone(), end),
                 distance: p.distance,
                 window,
-                speed_limit,
+                speed_limit: speed_limit.clone(),
                 path_speed,
             });
         }

@@ -164,7 +164,9 @@ impl Follow {
                 let distance = gap[k * d + j] + ya[k * d + j] - ya[j];
                 // Where the limit cannot cover the distance in the window,
                 // the least speed that can, if slower than the plain path.
-                let mut l = limit[j];
+                // At least the mean speed the distance needs (the limit 0
+                // of a dimension that neither trajectory moves in, say).
+                let mut l = limit[j].max(distance.abs() / (t1 - t0) * (1.0 + 1e-6));
                 let column = loop {
                     match hold_to_limit(&v, &phi, l, h, distance) {
                         Some(c) => break Some(c),
@@ -368,9 +370,12 @@ mod tests {
             f.at(&a, &b, 0.8, 1.0, &mut y);
             assert!((y[0] - 0.15).abs() < 1e-12, "{y:?}");
         }
-        // A distance the limit cannot cover: the least speed that can.
+        // A distance the limit cannot cover: the least speed that can; a
+        // limit of 0 (neither trajectory moves) too.
         let (a, b) = (line(0.0, 0.0, 100), line(0.0, 1.0, 100));
-        let f = Follow::new(&a, &b, [0.2, 0.8], &Linear, &[0.5]);
-        assert!((f.speed()[0] - 1.0 / 0.6).abs() < 0.04, "{:?}", f.speed());
+        for limit in [0.5, 0.0] {
+            let f = Follow::new(&a, &b, [0.2, 0.8], &Linear, &[limit]);
+            assert!((f.speed()[0] - 1.0 / 0.6).abs() < 0.04, "{:?}", f.speed());
+        }
     }
 }
