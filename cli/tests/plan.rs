@@ -158,7 +158,8 @@ fn named_skills_and_goals() {
     assert_eq!(json(&out)["leaves"], 8);
 
     // The end of a known two-skill sequence as the goal: bfs and astar
-    // find a plan of at most two skills.
+    // find a plan of at most two skills. (The search runs in f32, whose
+    // sums differ with the batch's shape in the last digits: tol 1e-5.)
     let out = cnmp(&[
         "plan", "--model", m, "--start", "0.5", "--depth", "2", "--out", c,
     ]);
@@ -176,7 +177,7 @@ fn named_skills_and_goals() {
             "--goal",
             &goal,
             "--tol",
-            "1e-9",
+            "1e-5",
             "--depth",
             "3",
             "--strategy",
