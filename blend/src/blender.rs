@@ -5,7 +5,7 @@ use cnmp_core::{Batch, Observation, PassThrough, Prediction, Predictor};
 
 use crate::closest::{check_weights, Search};
 use crate::error::{finite, phase, same_len, Error, Result};
-use crate::follow::{lerp_speed, Follow, Grid};
+use crate::follow::{lerp_speed, Follow, Grid, Hold};
 use crate::schedule::{lerp, lerp_into, Schedule, ScheduleKind};
 use crate::trajectory::{max_step, Metrics, Quality, Trajectory};
 
@@ -35,6 +35,12 @@ pub struct BlendSettings {
     /// observation with task parameters between its skills' only roughly.
     /// The baseline stays the plain CNMP. `None`: the model as it is.
     pub pass_through: Option<f64>,
+    /// The fastest change per unit phase a [`PathKind::Follow`] path may
+    /// make in each dimension: the demonstrations' own speed, where known
+    /// ([`speed_limit_of`] reads what training recorded in a model).
+    /// `None`: the fastest of the conditions' predicted trajectories,
+    /// measured over 5 % of the phase, which is as good as the model.
+    pub speed_limit: Option<Vec<f64>>,
     /// Weight of the phase difference in the all-pairs search distance,
     /// `d² = sum_d w_d (a_d - b_d)² + time_weight (t_a - t_b)²`. 0 is the
     /// thesis's distance over the output dimensions only; the small default
@@ -118,6 +124,7 @@ impl Default for BlendSettings {
             window: Window::Span,
             path: PathKind::Follow,
             pass_through: Some(DEFAULT_PASS_THROUGH),
+            speed_limit: None,
             time_weight: 1e-3,
         }
     }
@@ -145,9 +152,9 @@ pub struct Transition {
     /// The query times over which the conditioning point moves (see
     /// [`Window`]); before it condition `from` holds, after it `to`.
     pub window: [f64; 2],
-    /// The fastest of all the conditions' predicted trajectories, per
-    /// dimension, in change per unit phase (the speed a
-    /// [`PathKind::Follow`] path is held to).
+    /// The speed a [`PathKind::Follow`] path is held to, per dimension, in
+    /// change per unit phase: [`BlendSettings::speed_limit`], or the
+    /// fastest of all the conditions' predicted trajectories.
     pub speed_limit: Vec<f64>,
     /// The conditioning point's fastest change per unit phase within the
     /// window, per dimension.
@@ -219,6 +226,14 @@ impl<S: Schedule> Blender<S> {
                 });
             }
         }
+        if let Some(l) = &settings.speed_limit {
+            if l.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+                return Err(Error::InvalidSetting {
+                    name: "speed_limit",
+                    reason: format!("speeds must be finite and >= 0, got {l:?}"),
+                });
+            }
+        }
         if let Window::Closest { width } = settings.window {
             if !(0.0..=1.0).contains(&width) {
                 return Err(Error::InvalidSetting {
@@ -263,6 +278,9 @@ impl<S: Schedule> Blender<S> {
         check_times(times)?;
         if let Some(w) = &self.settings.weights {
             same_len("distance weights", d_y, w.len())?;
+        }
+        if let Some(l) = &self.settings.speed_limit {
+            same_len("speed limits", d_y, l.len())?;
         }
         let order = time_order(conditions)?;
         let (transitions, legs) = self.transitions(model, conditions, &order)?;
@@ -327,9 +345,9 @@ impl<S: Schedule> Blender<S> {
         model: &P,
         conditions: &[Observation],
         order: &[usize],
-    ) -> Result<(Vec<Transition>, Vec<Leg>)> {
+    ) -> Result<(Vec<Transition>, Legs)> {
         if order.len() < 2 {
-            return Ok((Vec::new(), Vec::new()));
+            return Ok((Vec::new(), Legs::default()));
         }
         let n = self.settings.search_points;
         let grid: Vec<f64> = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
@@ -371,13 +389,20 @@ impl<S: Schedule> Blender<S> {
             n,
             d: d_y,
         };
-        // The fastest of all the conditions' trajectories, per dimension.
-        let mut speed_limit = vec![0.0f64; d_y];
-        for k in 0..order.len() {
-            for (l, s) in speed_limit.iter_mut().zip(grid_of(k).speed()) {
-                *l = l.max(s);
+        // The given limit, or the fastest of all the conditions'
+        // trajectories, per dimension.
+        let speed_limit = match &self.settings.speed_limit {
+            Some(l) => l.clone(),
+            None => {
+                let mut limit = vec![0.0f64; d_y];
+                for k in 0..order.len() {
+                    for (l, s) in limit.iter_mut().zip(grid_of(k).speed()) {
+                        *l = l.max(s);
+                    }
+                }
+                limit
             }
-        }
+        };
         let mut out = Vec::with_capacity(order.len() - 1);
         let mut legs = Vec::with_capacity(order.len() - 1);
         for k in 0..order.len() - 1 {
@@ -425,7 +450,30 @@ impl<S: Schedule> Blender<S> {
                 path_speed,
             });
         }
-        Ok((out, legs))
+        // Before the first condition and after the last, the follow path
+        // holds the skill's prediction to the same speed.
+        let (first, last) = (&conditions[order[0]], &conditions[order[order.len() - 1]]);
+        let (before, after) = match self.settings.path {
+            PathKind::Follow => (
+                Hold::new(&grid_of(0), [0.0, first.t], true, &first.y, &speed_limit),
+                Hold::new(
+                    &grid_of(order.len() - 1),
+                    [last.t, 1.0],
+                    false,
+                    &last.y,
+                    &speed_limit,
+                ),
+            ),
+            PathKind::Thesis => (None, None),
+        };
+        Ok((
+            out,
+            Legs {
+                legs,
+                before,
+                after,
+            },
+        ))
     }
 }
 
@@ -437,6 +485,15 @@ fn place(closest: [f64; 2], w: f64, span: [f64; 2]) -> [f64; 2] {
     let lo = ta + 0.5 * w;
     let centre = (0.5 * (closest[0] + closest[1])).clamp(lo, (tb - 0.5 * w).max(lo));
     [(centre - 0.5 * w).max(ta), (centre + 0.5 * w).min(tb)]
+}
+
+/// What the path needs besides the [`Transition`]s: one [`Leg`] each, and
+/// the held paths before the first condition and after the last, if any.
+#[derive(Default)]
+struct Legs {
+    legs: Vec<Leg>,
+    before: Option<Hold>,
+    after: Option<Hold>,
 }
 
 /// What the path needs of one transition besides its [`Transition`]: the
@@ -453,7 +510,7 @@ struct Path<'a, S> {
     conditions: &'a [Observation],
     order: &'a [usize],
     transitions: &'a [Transition],
-    legs: &'a [Leg],
+    legs: &'a Legs,
     schedule: &'a S,
 }
 
@@ -471,6 +528,15 @@ impl<S: Schedule> Path<'_, S> {
         };
         if let Some(c) = hold {
             obs.clone_from(c);
+            let held = if t < first.t {
+                &self.legs.before
+            } else {
+                &self.legs.after
+            };
+            if let (Some(h), false) = (held, self.transitions.is_empty()) {
+                obs.t = t;
+                h.at(t, &mut obs.y);
+            }
             return;
         }
         // The transition whose span holds t: the last one starting at or
@@ -504,7 +570,7 @@ impl<S: Schedule> Path<'_, S> {
         obs.tp.resize(tr.start.tp.len(), 0.0);
         lerp_into(&tr.start.tp, &tr.end.tp, m, &mut obs.tp);
         obs.y.resize(tr.start.y.len(), 0.0);
-        let leg = &self.legs[k];
+        let leg = &self.legs.legs[k];
         match &leg.follow {
             Some(f) => {
                 obs.t = t;
@@ -683,6 +749,25 @@ fn time_order(conditions: &[Observation]) -> Result<Vec<usize>> {
         }
     }
     Ok(order)
+}
+
+/// The speed limit of a blend through `conditions` from what training
+/// recorded in a model ([`ModelInfo::speeds`]): per dimension, the fastest
+/// of the skills the conditions' task parameters name. `None` where a
+/// condition names no skill with a recorded speed (a mix of skills, say, or
+/// a model from before speeds were recorded).
+///
+/// [`ModelInfo::speeds`]: cnmp_core::ModelInfo::speeds
+pub fn speed_limit_of(info: &cnmp_core::ModelInfo, conditions: &[Observation]) -> Option<Vec<f64>> {
+    let mut limit: Option<Vec<f64>> = None;
+    for c in conditions {
+        let s = info.speed_of(&c.tp)?;
+        match &mut limit {
+            Some(l) => l.iter_mut().zip(s).for_each(|(l, s)| *l = l.max(*s)),
+            None => limit = Some(s.to_vec()),
+        }
+    }
+    limit
 }
 
 /// Evenly spaced phases from 0 to 1 (`steps` of them, at least 2).

@@ -61,7 +61,7 @@ impl Grid {
 }
 
 /// The phase span over which [`Grid::speed`] measures a trajectory's speed.
-const SPEED_SPAN: f64 = 0.025;
+const SPEED_SPAN: f64 = 0.05;
 
 /// The path of one window, integrated on [`SUB_STEPS`] sub-steps.
 #[derive(Clone, Debug, PartialEq)]
@@ -287,6 +287,92 @@ fn hold_to_limit(v: &[f64], phi: &[f64], limit: f64, h: f64, distance: f64) -> O
     Some(y)
 }
 
+/// How much faster than the limit a [`Hold`] lets the skill's own
+/// prediction move before it clamps: the limit is measured over
+/// [`SPEED_SPAN`] of the phase, which rounds a curved skill's peak speed
+/// down a little (1 % for the `three-skills` sine), and a prediction that is
+/// the skill's own should not be bent for that.
+const HOLD_SLACK: f64 = 1.05;
+
+/// The path before the first condition or after the last: that condition's
+/// trajectory with each dimension's velocity clamped to the limit (with
+/// [`HOLD_SLACK`]),
+/// integrated from the condition, so the blend there is the skill's
+/// prediction except where the prediction moves faster than the skills
+/// (a trained model's local overshoot).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Hold {
+    t0: f64,
+    t1: f64,
+    /// The path at the sub-step points, `(SUB_STEPS + 1) x d`.
+    values: Vec<f64>,
+    d: usize,
+}
+
+impl Hold {
+    /// The held path of `a` over `span`, anchored at the condition's
+    /// `values` at the span's end (`anchor_at_end`, before the first
+    /// condition) or start (after the last); `None` where `a` never moves
+    /// faster than `limit` there, or the span is empty.
+    pub(crate) fn new(
+        a: &Grid,
+        span: [f64; 2],
+        anchor_at_end: bool,
+        values: &[f64],
+        limit: &[f64],
+    ) -> Option<Hold> {
+        let [t0, t1] = span;
+        if t1 <= t0 {
+            return None;
+        }
+        let (d, k) = (a.d, SUB_STEPS);
+        let h = (t1 - t0) / k as f64;
+        let mut ya = vec![0.0; (k + 1) * d];
+        for i in 0..=k {
+            a.sample(t0 + i as f64 * h, &mut ya[i * d..(i + 1) * d]);
+        }
+        let v = |i: usize, j: usize| (ya[(i + 1) * d + j] - ya[i * d + j]) / h;
+        let limit: Vec<f64> = limit.iter().map(|l| l * HOLD_SLACK).collect();
+        let too_fast = (0..k).any(|i| (0..d).any(|j| v(i, j).abs() > limit[j]));
+        if !too_fast {
+            return None;
+        }
+        let mut out = vec![0.0; (k + 1) * d];
+        if anchor_at_end {
+            out[k * d..].copy_from_slice(values);
+            for i in (0..k).rev() {
+                for j in 0..d {
+                    out[i * d + j] = out[(i + 1) * d + j] - h * v(i, j).clamp(-limit[j], limit[j]);
+                }
+            }
+        } else {
+            out[..d].copy_from_slice(values);
+            for i in 0..k {
+                for j in 0..d {
+                    out[(i + 1) * d + j] = out[i * d + j] + h * v(i, j).clamp(-limit[j], limit[j]);
+                }
+            }
+        }
+        Some(Hold {
+            t0,
+            t1,
+            values: out,
+            d,
+        })
+    }
+
+    /// The path's values at phase `t` (clamped to the span).
+    pub(crate) fn at(&self, t: f64, out: &mut [f64]) {
+        let d = self.d;
+        let x = ((t - self.t0) / (self.t1 - self.t0)).clamp(0.0, 1.0) * SUB_STEPS as f64;
+        let l = (x.floor() as usize).min(SUB_STEPS - 1);
+        let f = x - l as f64;
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = self.values[l * d + j] * (1.0 - f) + self.values[(l + 1) * d + j] * f;
+        }
+    }
+}
+
 /// The fastest change per unit phase of the thesis path's values over a
 /// window: they move from `start` to `end` with the mix.
 pub(crate) fn lerp_speed<S: Schedule + ?Sized>(
@@ -352,6 +438,28 @@ mod tests {
         // Crossing the gap of 1 in 0.6 adds 1 / 0.6 to the skills' 0.3.
         let s = f.speed()[0];
         assert!((s - (0.3 + 1.0 / 0.6)).abs() < 1e-6, "{s}");
+    }
+
+    #[test]
+    fn a_hold_clamps_only_where_the_trajectory_is_too_fast() {
+        let a = line(0.5, 0.0, 200);
+        assert!(Hold::new(&a, [0.0, 0.4], true, &[0.2], &[0.5]).is_none());
+        // Within the slack it is the skill's own prediction.
+        assert!(Hold::new(&a, [0.0, 0.4], true, &[0.2], &[0.49]).is_none());
+        assert!(Hold::new(&a, [0.0, 0.4], true, &[0.2], &[0.45]).is_some());
+        // Held to 0.25 before a condition at 0.4 (value 0.2): a line of
+        // slope 0.25 ending there; after it, one starting there.
+        let l = [0.25 / HOLD_SLACK];
+        let before = Hold::new(&a, [0.0, 0.4], true, &[0.2], &l).unwrap();
+        let after = Hold::new(&a, [0.4, 1.0], false, &[0.2], &l).unwrap();
+        let mut y = [0.0];
+        before.at(0.0, &mut y);
+        assert!((y[0] - 0.1).abs() < 1e-9, "{y:?}");
+        before.at(0.4, &mut y);
+        assert!((y[0] - 0.2).abs() < 1e-12, "{y:?}");
+        after.at(1.0, &mut y);
+        assert!((y[0] - 0.35).abs() < 1e-9, "{y:?}");
+        assert!(Hold::new(&a, [0.4, 0.4], false, &[0.2], &[0.25]).is_none());
     }
 
     #[test]

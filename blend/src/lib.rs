@@ -100,8 +100,8 @@ mod schedule;
 mod trajectory;
 
 pub use blender::{
-    phases, tp_surface, Blend, BlendSettings, Blender, PathKind, Surface, Transition, Window,
-    DEFAULT_PASS_THROUGH,
+    phases, speed_limit_of, tp_surface, Blend, BlendSettings, Blender, PathKind, Surface,
+    Transition, Window, DEFAULT_PASS_THROUGH,
 };
 pub use closest::{closest_all_pairs, closest_same_time, ClosestPair, Search};
 pub use error::{Error, Result};

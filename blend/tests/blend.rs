@@ -395,6 +395,7 @@ proptest! {
             path: if thesis { PathKind::Thesis } else { PathKind::Follow },
             time_weight: if same_time { 0.0 } else { 1e-3 },
             pass_through: if thesis { None } else { Some(0.1) },
+            speed_limit: None,
         };
         let r = Blender::new(make_schedule(kind, param), settings).unwrap()
             .blend(&model, &conds, &phases(steps).unwrap()).unwrap();
@@ -526,4 +527,60 @@ proptest! {
             prop_assert!(*e < 1e-9);
         }
     }
+}
+
+#[test]
+fn the_speed_limit_comes_from_the_recorded_skill_speeds() {
+    let mut info = cnmp_core::ModelInfo::unnamed(1, 2);
+    for (name, tp, speed) in [("up", 1.0, [0.5, 2.0]), ("down", 2.0, [0.7, 1.0])] {
+        info.skills.push(cnmp_core::Skill {
+            name: name.into(),
+            tp: vec![tp],
+        });
+        info.speeds.insert(name.into(), speed.to_vec());
+    }
+    let c = |tp: f64| Observation::new(0.0, [tp], [0.0, 0.0]);
+    assert_eq!(
+        blend::speed_limit_of(&info, &[c(1.0), c(2.0)]),
+        Some(vec![0.7, 2.0])
+    );
+    assert_eq!(
+        blend::speed_limit_of(&info, &[c(2.0)]),
+        Some(vec![0.7, 1.0])
+    );
+    // A mix of skills has no recorded speed.
+    assert_eq!(blend::speed_limit_of(&info, &[c(1.0), c(1.5)]), None);
+
+    // A given limit holds the follow path: a tenth of the skills' speed
+    // cannot cover updown's transition, so the path takes the least speed
+    // that can, and the limit is reported.
+    let model = fake::updown();
+    let conditions = [
+        Observation::new(0.0, [1.0], [-0.05]),
+        Observation::new(1.0, [2.0], [0.05]),
+    ];
+    let settings = BlendSettings {
+        speed_limit: Some(vec![0.05]),
+        ..Default::default()
+    };
+    let r = Blender::new(Linear, settings)
+        .unwrap()
+        .blend(&model, &conditions, &phases(200).unwrap())
+        .unwrap();
+    assert_eq!(r.transitions[0].speed_limit, [0.05]);
+    assert!(
+        (r.transitions[0].path_speed[0] - 0.1).abs() < 0.01,
+        "{:?}",
+        r.transitions[0]
+    );
+    // Bad limits are errors.
+    let bad = |l: Vec<f64>| BlendSettings {
+        speed_limit: Some(l),
+        ..Default::default()
+    };
+    assert!(Blender::new(Linear, bad(vec![-1.0])).is_err());
+    let wrong_len = Blender::new(Linear, bad(vec![0.5, 0.5])).unwrap();
+    assert!(wrong_len
+        .blend(&model, &conditions, &phases(20).unwrap())
+        .is_err());
 }

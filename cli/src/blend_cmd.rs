@@ -288,6 +288,9 @@ pub(crate) fn run(a: Args) -> CliResult {
                 )))
             }
         },
+        // The demonstrations' speed, where training recorded it for every
+        // condition's skill.
+        speed_limit: blend::speed_limit_of(model.info(), &conditions),
         ..Default::default()
     };
     let times = crate::predict::phases(a.steps)?;
@@ -363,11 +366,11 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
     let mut per_schedule = serde_json::Map::new();
     let mut results = Vec::new();
     for name in DEMO_SCHEDULES {
-        let r = Blender::new(parse_schedule(name)?, BlendSettings::default())?.blend(
-            model,
-            &conditions,
-            &times,
-        )?;
+        let settings = BlendSettings {
+            speed_limit: blend::speed_limit_of(model.info(), &conditions),
+            ..Default::default()
+        };
+        let r = Blender::new(parse_schedule(name)?, settings)?.blend(model, &conditions, &times)?;
         let file = format!("blend_updown_{}.csv", name.replace(':', "_"));
         blend_table(model, &r).write(&out_dir.join(&file))?;
         files.push(file);
@@ -385,6 +388,7 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
         let settings = BlendSettings {
             path: PathKind::Thesis,
             window: Window::Span,
+            speed_limit: blend::speed_limit_of(model.info(), &conditions),
             ..Default::default()
         };
         let r = Blender::new(parse_schedule(name)?, settings)?.blend(model, &conditions, &times)?;

@@ -27,6 +27,11 @@ pub struct ModelInfo {
     /// Discrete output dimensions and their levels, by name.
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub levels: std::collections::BTreeMap<String, Vec<f64>>,
+    /// The fastest change per unit phase of each skill's training
+    /// demonstrations, per output dimension, by skill name (training
+    /// records it; a blend holds its speed to it).
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub speeds: std::collections::BTreeMap<String, Vec<f64>>,
 }
 
 impl ModelInfo {
@@ -72,7 +77,29 @@ impl ModelInfo {
                 return bad(format!("`{name}` needs at least one finite level"));
             }
         }
+        for (name, v) in &self.speeds {
+            if self.skill(name).is_none() {
+                return Err(Error::InvalidConfig {
+                    name: "skill speeds",
+                    reason: format!("`{name}` is not one of the skills"),
+                });
+            }
+            eq("skill speeds", d_y, v.len())?;
+            if v.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+                return Err(Error::InvalidConfig {
+                    name: "skill speeds",
+                    reason: format!("`{name}`: speeds must be finite and >= 0"),
+                });
+            }
+        }
         Ok(())
+    }
+
+    /// The recorded [`ModelInfo::speeds`] of the skill with exactly these
+    /// task parameters, if any.
+    pub fn speed_of(&self, tp: &[f64]) -> Option<&[f64]> {
+        let skill = self.skills.iter().find(|s| s.tp == tp)?;
+        self.speeds.get(&skill.name).map(Vec::as_slice)
     }
 
     /// The skill of that name.

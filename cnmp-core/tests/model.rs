@@ -218,6 +218,19 @@ fn broken_files_are_errors() {
 
 #[test]
 fn bad_inputs_are_errors() {
+    // Recorded skill speeds must name a skill and give one finite speed
+    // per dimension.
+    let with_speeds = |name: &str, v: Vec<f64>| {
+        let mut info = model(Variant::Both).info().clone();
+        info.speeds.insert(name.into(), v);
+        model(Variant::Both).with_info(info)
+    };
+    assert!(with_speeds("up", vec![0.5, 1.0]).is_ok());
+    assert!(with_speeds("nope", vec![0.5, 1.0]).is_err());
+    assert!(with_speeds("up", vec![0.5]).is_err());
+    assert!(with_speeds("up", vec![0.5, f64::NAN]).is_err());
+    assert!(with_speeds("up", vec![-1.0, 0.0]).is_err());
+
     let m = model(Variant::Both);
     let mut b = Batch::new(2, 2);
     assert!(matches!(

@@ -157,7 +157,29 @@ impl Dataset {
             skills: self.skills(),
             world: self.world.clone(),
             levels: self.levels.clone(),
+            speeds: self.skill_speeds(),
         }
+    }
+
+    /// The fastest change per unit phase of each named skill's training
+    /// demos, per value dimension.
+    pub fn skill_speeds(&self) -> std::collections::BTreeMap<String, Vec<f64>> {
+        let mut out = std::collections::BTreeMap::new();
+        let d = self.d_y();
+        for demo in self.training() {
+            let Some(name) = &demo.skill else { continue };
+            let speed: &mut Vec<f64> = out.entry(name.clone()).or_insert_with(|| vec![0.0; d]);
+            for i in 1..demo.len() {
+                let dt = demo.phase[i] - demo.phase[i - 1];
+                if dt <= 0.0 {
+                    continue;
+                }
+                for (j, s) in speed.iter_mut().enumerate() {
+                    *s = s.max((demo.row(i)[j] - demo.row(i - 1)[j]).abs() / dt);
+                }
+            }
+        }
+        out
     }
 
     /// Per-dimension mean and standard deviation over the training demos.

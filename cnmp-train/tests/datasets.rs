@@ -700,3 +700,25 @@ const THREE_SKILLS_REF: Reference = &[
     (&[0.0, 1.0, 0.0], [(0.0, 0.2), (0.005025125628140704, 0.20701749955809198), (0.3869346733668342, 0.6369056336961187), (0.7537688442211056, 0.8575591525466528), (1.0, 0.8999999999999999)]),
     (&[0.0, 0.0, 1.0], [(0.0, 0.550939264430513), (0.005025125628140704, 0.5517511441918239), (0.3869346733668342, 0.7148700224029306), (0.7537688442211056, 0.6321830127630843), (1.0, 0.7256802495307928)]),
 ];
+
+#[test]
+fn a_model_records_each_skills_demo_speed() {
+    // updown: lines of slope 1/2 up and -1/2 down over phase.
+    let info = Dataset::builtin("updown").unwrap().model_info();
+    for skill in ["up", "down"] {
+        let v = &info.speeds[skill];
+        assert_eq!(v.len(), 1);
+        assert_close(v[0], 0.5, 1e-9, skill);
+    }
+    assert_eq!(
+        info.speed_of(&[2.0]).unwrap(),
+        info.speeds["down"].as_slice()
+    );
+    assert!(info.speed_of(&[1.5]).is_none());
+    // three-skills: the parabola -0.7 x^2 + 1.4 x is the fastest, 1.4 at
+    // x = 0; the sine 0.1 sin(10 (x - 1.4)) at most 1.0.
+    let info = Dataset::builtin("three-skills").unwrap().model_info();
+    assert_close(info.speeds["parabola"][0], 1.4, 0.01, "parabola");
+    assert_close(info.speeds["line"][0], 0.5, 1e-9, "line");
+    assert!(info.speeds["sine"][0] <= 1.0 && info.speeds["sine"][0] > 0.99);
+}
