@@ -42,10 +42,14 @@
 //!   `(1 - m) A' + m B'`, plus the share `m' G` of what that leaves between
 //!   it and `B` at the window's end (`G = integral of (B - A) dm`), so it
 //!   starts on `A` and ends on `B`. Where that would move faster than the
-//!   fastest of the conditions' trajectories, the share is reshaped so the
-//!   dimension moves at most that fast (velocities `clamp(v + lambda
-//!   m', -limit, limit)`), as long as the window leaves the time to: the
-//!   blend then moves no faster than the skills it blends.
+//!   speed limit ([`BlendSettings::speed_limit`]: the skills' demo speed
+//!   that training records in a model, see [`speed_limit_of`], else the
+//!   fastest of the conditions' predicted trajectories), the share is
+//!   reshaped so the dimension moves at most that fast (velocities
+//!   `clamp(v + lambda m', -limit, limit)`), as long as the window leaves
+//!   the time to; before the first condition and after the last, the
+//!   skill's own prediction is held to it too (5 % slack): the blend then
+//!   moves no faster than the skills it blends.
 //! - [`PathKind::Thesis`] moves it from the closest point on `a`'s
 //!   trajectory to the closest point on `b`'s, time, values and task
 //!   parameters `(1 - m) start + m end`; where the trajectories intersect
