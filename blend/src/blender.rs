@@ -384,19 +384,22 @@ impl<S: Schedule> Blender<S> {
                 rows(k).into()
             }
         };
-        let grid_of = |k: usize| Grid {
-            rows: rows(k).to_vec(),
-            n,
-            d: d_y,
-        };
+        // Each condition's trajectory on the search grid, in time order.
+        let grids: Vec<Grid> = (0..order.len())
+            .map(|k| Grid {
+                rows: rows(k).to_vec(),
+                n,
+                d: d_y,
+            })
+            .collect();
         // The given limit, or the fastest of all the conditions'
         // trajectories, per dimension.
         let speed_limit = match &self.settings.speed_limit {
             Some(l) => l.clone(),
             None => {
                 let mut limit = vec![0.0f64; d_y];
-                for k in 0..order.len() {
-                    for (l, s) in limit.iter_mut().zip(grid_of(k).speed()) {
+                for g in &grids {
+                    for (l, s) in limit.iter_mut().zip(g.speed()) {
                         *l = l.max(s);
                     }
                 }
@@ -411,7 +414,7 @@ impl<S: Schedule> Blender<S> {
                     .search
                     .find(&columns(k), &columns(k + 1), dim, weights.as_deref())?;
             let (from, to) = (order[k], order[k + 1]);
-            let (a, b) = (grid_of(k), grid_of(k + 1));
+            let (a, b) = (&grids[k], &grids[k + 1]);
             let start = &rows(k)[p.i * d_y..(p.i + 1) * d_y];
             let end = &rows(k + 1)[p.j * d_y..(p.j + 1) * d_y];
             let span = [conditions[from].t, conditions[to].t];
@@ -432,13 +435,13 @@ impl<S: Schedule> Blender<S> {
             } else {
                 match self.settings.path {
                     PathKind::Follow => {
-                        let f = Follow::new(&a, &b, window, &self.schedule, &speed_limit);
+                        let f = Follow::new(a, b, window, &self.schedule, &speed_limit);
                         (f.speed().to_vec(), Some(f))
                     }
                     PathKind::Thesis => (lerp_speed(start, end, window, &self.schedule), None),
                 }
             };
-            legs.push(Leg { a, b, follow });
+            legs.push(follow);
             out.push(Transition {
                 from,
                 to,
@@ -455,9 +458,9 @@ impl<S: Schedule> Blender<S> {
         let (first, last) = (&conditions[order[0]], &conditions[order[order.len() - 1]]);
         let (before, after) = match self.settings.path {
             PathKind::Follow => (
-                Hold::new(&grid_of(0), [0.0, first.t], true, &first.y, &speed_limit),
+                Hold::new(&grids[0], [0.0, first.t], true, &first.y, &speed_limit),
                 Hold::new(
-                    &grid_of(order.len() - 1),
+                    &grids[order.len() - 1],
                     [last.t, 1.0],
                     false,
                     &last.y,
@@ -469,7 +472,8 @@ impl<S: Schedule> Blender<S> {
         Ok((
             out,
             Legs {
-                legs,
+                grids,
+                follow: legs,
                 before,
                 after,
             },
@@ -487,22 +491,16 @@ fn place(closest: [f64; 2], w: f64, span: [f64; 2]) -> [f64; 2] {
     [(centre - 0.5 * w).max(ta), (centre + 0.5 * w).min(tb)]
 }
 
-/// What the path needs besides the [`Transition`]s: one [`Leg`] each, and
-/// the held paths before the first condition and after the last, if any.
+/// What the path needs besides the [`Transition`]s: the conditions'
+/// trajectories on the search grid (in time order), the integrated
+/// [`PathKind::Follow`] path of each transition, and the held paths before
+/// the first condition and after the last, if any.
 #[derive(Default)]
 struct Legs {
-    legs: Vec<Leg>,
+    grids: Vec<Grid>,
+    follow: Vec<Option<Follow>>,
     before: Option<Hold>,
     after: Option<Hold>,
-}
-
-/// What the path needs of one transition besides its [`Transition`]: the
-/// two trajectories on the search grid and, for [`PathKind::Follow`], the
-/// integrated path.
-struct Leg {
-    a: Grid,
-    b: Grid,
-    follow: Option<Follow>,
 }
 
 /// The conditioning path of many conditions.
@@ -570,11 +568,11 @@ impl<S: Schedule> Path<'_, S> {
         obs.tp.resize(tr.start.tp.len(), 0.0);
         lerp_into(&tr.start.tp, &tr.end.tp, m, &mut obs.tp);
         obs.y.resize(tr.start.y.len(), 0.0);
-        let leg = &self.legs.legs[k];
-        match &leg.follow {
+        match &self.legs.follow[k] {
             Some(f) => {
                 obs.t = t;
-                f.at(&leg.a, &leg.b, t, m, &mut obs.y);
+                let g = &self.legs.grids;
+                f.at(&g[k], &g[k + 1], t, m, &mut obs.y);
             }
             None => {
                 obs.t = lerp(tr.start.t, tr.end.t, m);

@@ -41,6 +41,20 @@ impl Grid {
         }
     }
 
+    /// The trajectory at the [`SUB_STEPS`] + 1 evenly spaced phases of
+    /// `window`, `(SUB_STEPS + 1) x d`.
+    fn sub_steps(&self, window: [f64; 2]) -> Vec<f64> {
+        let (d, k) = (self.d, SUB_STEPS);
+        let mut out = vec![0.0; (k + 1) * d];
+        for (i, row) in out.chunks_exact_mut(d.max(1)).enumerate() {
+            self.sample(
+                window[0] + (window[1] - window[0]) * i as f64 / k as f64,
+                row,
+            );
+        }
+        out
+    }
+
     /// The fastest change per unit phase, per dimension, measured over
     /// spans of [`SPEED_SPAN`] of the phase (at least one grid step), so
     /// that a trained model's wiggle from one grid step to the next does
@@ -106,15 +120,10 @@ impl Follow {
         let d = a.d;
         let k = SUB_STEPS;
         let h = (t1 - t0) / k as f64;
-        let mut m = Vec::with_capacity(k + 1);
-        let mut ya = vec![0.0; (k + 1) * d];
-        let mut yb = vec![0.0; (k + 1) * d];
-        for i in 0..=k {
-            let s = i as f64 / k as f64;
-            m.push(schedule.mix_clamped(s));
-            a.sample(t0 + s * (t1 - t0), &mut ya[i * d..(i + 1) * d]);
-            b.sample(t0 + s * (t1 - t0), &mut yb[i * d..(i + 1) * d]);
-        }
+        let m: Vec<f64> = (0..=k)
+            .map(|i| schedule.mix_clamped(i as f64 / k as f64))
+            .collect();
+        let (ya, yb) = (a.sub_steps(window), b.sub_steps(window));
         let gap: Vec<f64> = yb.iter().zip(&ya).map(|(b, a)| b - a).collect();
         let mut g = vec![0.0; (k + 1) * d];
         for i in 1..=k {
@@ -327,10 +336,7 @@ impl Hold {
         }
         let (d, k) = (a.d, SUB_STEPS);
         let h = (t1 - t0) / k as f64;
-        let mut ya = vec![0.0; (k + 1) * d];
-        for i in 0..=k {
-            a.sample(t0 + i as f64 * h, &mut ya[i * d..(i + 1) * d]);
-        }
+        let ya = a.sub_steps(span);
         let v = |i: usize, j: usize| (ya[(i + 1) * d + j] - ya[i * d + j]) / h;
         let limit: Vec<f64> = limit.iter().map(|l| l * HOLD_SLACK).collect();
         let too_fast = (0..k).any(|i| (0..d).any(|j| v(i, j).abs() > limit[j]));
