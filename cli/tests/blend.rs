@@ -141,6 +141,16 @@ fn bad_conditions_are_one_line_errors_with_exit_code_2() {
         (vec![ok], vec!["--search", "some"], "unknown search"),
         (vec![ok], vec!["--weights", "1,2"], "2 weights given"),
         (vec![ok], vec!["--window", "closest:3"], "--window"),
+        (
+            vec![ok],
+            vec!["--path", "straight"],
+            "--path: invalid setting `path`: `straight` is not follow or thesis",
+        ),
+        (
+            vec![ok],
+            vec!["--pass-through=-1"],
+            "--pass-through: -1 is not a kernel length >= 0",
+        ),
     ] {
         let (code, err) = run(&conds, &extra);
         assert_eq!(code, Some(2), "{conds:?} {extra:?}: {err}");
