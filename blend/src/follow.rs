@@ -32,13 +32,17 @@ pub(crate) struct Grid {
 impl Grid {
     /// Linear interpolation at phase `t` (clamped to [0, 1]) into `out`.
     pub(crate) fn sample(&self, t: f64, out: &mut [f64]) {
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = self.value(t, j);
+        }
+    }
+
+    /// Dimension `j` of [`Grid::sample`].
+    fn value(&self, t: f64, j: usize) -> f64 {
         let x = t.clamp(0.0, 1.0) * (self.n - 1) as f64;
         let i = (x.floor() as usize).min(self.n - 2);
         let f = x - i as f64;
-        let (lo, hi) = (&self.rows[i * self.d..], &self.rows[(i + 1) * self.d..]);
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = lo[k] * (1.0 - f) + hi[k] * f;
-        }
+        self.rows[i * self.d + j] * (1.0 - f) + self.rows[(i + 1) * self.d + j] * f
     }
 
     /// The trajectory at the [`SUB_STEPS`] + 1 evenly spaced phases of
@@ -208,25 +212,19 @@ impl Follow {
     /// `mix`, with `a` and `b` the two trajectories.
     pub(crate) fn at(&self, a: &Grid, b: &Grid, t: f64, mix: f64, out: &mut [f64]) {
         let d = self.d;
-        let x = ((t - self.t0) / (self.t1 - self.t0)).clamp(0.0, 1.0) * SUB_STEPS as f64;
-        let l = (x.floor() as usize).min(SUB_STEPS - 1);
         if let Some(path) = &self.held {
-            let f = x - l as f64;
-            for (j, o) in out.iter_mut().enumerate() {
-                *o = path[l * d + j] * (1.0 - f) + path[(l + 1) * d + j] * f;
-            }
+            interpolate(path, d, [self.t0, self.t1], t, out);
             return;
         }
-        let (mut ya, mut yb) = (vec![0.0; d], vec![0.0; d]);
-        a.sample(t, &mut ya);
-        b.sample(t, &mut yb);
+        let x = ((t - self.t0) / (self.t1 - self.t0)).clamp(0.0, 1.0) * SUB_STEPS as f64;
+        let l = (x.floor() as usize).min(SUB_STEPS - 1);
         let g_end = &self.g[SUB_STEPS * d..];
-        for j in 0..d {
-            let gap_t = yb[j] - ya[j];
+        for (j, o) in out.iter_mut().enumerate() {
+            let (ya, yb) = (a.value(t, j), b.value(t, j));
             // The trapezoid from the last sub-step point to t, with the
             // exact mix at t (a step schedule jumps inside one sub-step).
-            let g_t = self.g[l * d + j] + 0.5 * (self.gap[l * d + j] + gap_t) * (mix - self.m[l]);
-            out[j] = (1.0 - mix) * ya[j] + mix * yb[j] - g_t + mix * g_end[j];
+            let g_t = self.g[l * d + j] + 0.5 * (self.gap[l * d + j] + yb - ya) * (mix - self.m[l]);
+            *o = (1.0 - mix) * ya + mix * yb - g_t + mix * g_end[j];
         }
     }
 
@@ -369,13 +367,19 @@ impl Hold {
 
     /// The path's values at phase `t` (clamped to the span).
     pub(crate) fn at(&self, t: f64, out: &mut [f64]) {
-        let d = self.d;
-        let x = ((t - self.t0) / (self.t1 - self.t0)).clamp(0.0, 1.0) * SUB_STEPS as f64;
-        let l = (x.floor() as usize).min(SUB_STEPS - 1);
-        let f = x - l as f64;
-        for (j, o) in out.iter_mut().enumerate() {
-            *o = self.values[l * d + j] * (1.0 - f) + self.values[(l + 1) * d + j] * f;
-        }
+        interpolate(&self.values, self.d, [self.t0, self.t1], t, out);
+    }
+}
+
+/// Linear interpolation at phase `t` (clamped to `window`) of `values`,
+/// a row of `d` values at each of the [`SUB_STEPS`] + 1 sub-step points of
+/// `window`.
+fn interpolate(values: &[f64], d: usize, window: [f64; 2], t: f64, out: &mut [f64]) {
+    let x = ((t - window[0]) / (window[1] - window[0])).clamp(0.0, 1.0) * SUB_STEPS as f64;
+    let l = (x.floor() as usize).min(SUB_STEPS - 1);
+    let f = x - l as f64;
+    for (j, o) in out.iter_mut().enumerate() {
+        *o = values[l * d + j] * (1.0 - f) + values[(l + 1) * d + j] * f;
     }
 }
 

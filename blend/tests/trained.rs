@@ -31,22 +31,23 @@ struct Set {
     model: Cnmp,
 }
 
-fn updown() -> &'static Set {
-    static SET: OnceLock<Set> = OnceLock::new();
-    SET.get_or_init(|| {
-        let data = Dataset::builtin("updown").unwrap();
+/// A built-in set and a model trained on it once per test binary.
+fn builtin(cell: &'static OnceLock<Set>, name: &str) -> &'static Set {
+    cell.get_or_init(|| {
+        let data = Dataset::builtin(name).unwrap();
         let model = trained(&data, Variant::Both, STEPS);
         Set { data, model }
     })
 }
 
+fn updown() -> &'static Set {
+    static SET: OnceLock<Set> = OnceLock::new();
+    builtin(&SET, "updown")
+}
+
 fn three_skills() -> &'static Set {
     static SET: OnceLock<Set> = OnceLock::new();
-    SET.get_or_init(|| {
-        let data = Dataset::builtin("three-skills").unwrap();
-        let model = trained(&data, Variant::Both, STEPS);
-        Set { data, model }
-    })
+    builtin(&SET, "three-skills")
 }
 
 /// Two joint-space motions of a six-joint arm, 200 points each, three

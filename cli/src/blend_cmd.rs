@@ -362,15 +362,20 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
         .flat_map(|d| blend::max_step(&d.values, 1))
         .fold(0.0f64, f64::max);
 
+    // The defaults, held to the demos' speed the model recorded.
+    let settings = BlendSettings {
+        speed_limit: blend::speed_limit_of(model.info(), &conditions),
+        ..Default::default()
+    };
     let mut files = Vec::new();
     let mut per_schedule = serde_json::Map::new();
     let mut results = Vec::new();
     for name in DEMO_SCHEDULES {
-        let settings = BlendSettings {
-            speed_limit: blend::speed_limit_of(model.info(), &conditions),
-            ..Default::default()
-        };
-        let r = Blender::new(parse_schedule(name)?, settings)?.blend(model, &conditions, &times)?;
+        let r = Blender::new(parse_schedule(name)?, settings.clone())?.blend(
+            model,
+            &conditions,
+            &times,
+        )?;
         let file = format!("blend_updown_{}.csv", name.replace(':', "_"));
         blend_table(model, &r).write(&out_dir.join(&file))?;
         files.push(file);
@@ -385,13 +390,16 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
     // The thesis's blend for comparison: its path over the whole span.
     let mut thesis = serde_json::Map::new();
     for name in DEMO_SCHEDULES {
-        let settings = BlendSettings {
+        let thesis_settings = BlendSettings {
             path: PathKind::Thesis,
             window: Window::Span,
-            speed_limit: blend::speed_limit_of(model.info(), &conditions),
-            ..Default::default()
+            ..settings.clone()
         };
-        let r = Blender::new(parse_schedule(name)?, settings)?.blend(model, &conditions, &times)?;
+        let r = Blender::new(parse_schedule(name)?, thesis_settings)?.blend(
+            model,
+            &conditions,
+            &times,
+        )?;
         let mut m = metrics_json(&r);
         m["within_demo_speed"] = json!(r.metrics.blend.max_step[0] <= 1.1 * demo_step);
         thesis.insert(name.to_string(), m);
