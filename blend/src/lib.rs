@@ -100,6 +100,7 @@ mod blender;
 mod closest;
 mod error;
 mod follow;
+mod parse;
 mod schedule;
 mod trajectory;
 

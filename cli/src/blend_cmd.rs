@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use blend::{Blend, BlendSettings, Blender, PathKind, ScheduleKind, Search, Window};
+use blend::{Blend, BlendSettings, Blender, PathKind, ScheduleKind, Window};
 use cnmp_core::{Cnmp, Observation, Predictor};
 use serde_json::json;
 
@@ -160,35 +160,12 @@ pub(crate) fn parse_cond(s: &str, index: usize, model: &Cnmp) -> CliResult<Obser
     Ok(Observation::new(t, tp, y))
 }
 
-fn parse_search(s: &str) -> CliResult<Search> {
-    match s {
-        "all-pairs" => Ok(Search::AllPairs),
-        "same-time" => Ok(Search::SameTime),
-        _ => Err(CliError::input(format!(
-            "--search: unknown search `{s}` (expected all-pairs or same-time)"
-        ))),
-    }
-}
-
-fn parse_window(s: &str) -> CliResult<Window> {
-    let bad = || {
-        CliError::input(format!(
-            "--window: `{s}` is not span or closest[:W] with W in [0, 1]"
-        ))
-    };
-    match s.split_once(':') {
-        None if s == "span" => Ok(Window::Span),
-        None if s == "closest" => Ok(Window::Closest { width: 0.2 }),
-        Some(("closest", w)) => {
-            let width: f64 = w.trim().parse().map_err(|_| bad())?;
-            if (0.0..=1.0).contains(&width) {
-                Ok(Window::Closest { width })
-            } else {
-                Err(bad())
-            }
-        }
-        _ => Err(bad()),
-    }
+/// A blend flag's value parsed by its type, the error naming the flag.
+fn parse_flag<T: std::str::FromStr<Err = blend::Error>>(s: &str, flag: &str) -> CliResult<T> {
+    s.parse().map_err(|e| match e {
+        blend::Error::InvalidSetting { reason, .. } => CliError::input(format!("{flag}: {reason}")),
+        e => CliError::input(format!("{flag}: {e}")),
+    })
 }
 
 fn parse_schedule(s: &str) -> CliResult<ScheduleKind> {
@@ -272,9 +249,9 @@ pub(crate) fn run(a: Args) -> CliResult {
         }
     }
     let settings = BlendSettings {
-        search: parse_search(&a.search)?,
+        search: parse_flag(&a.search, "--search")?,
         weights,
-        window: parse_window(&a.window)?,
+        window: parse_flag(&a.window, "--window")?,
         path: a
             .path
             .parse()

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use cnmp_core::Cnmp;
-use cnmp_train::{evaluate, EvalReport, GroupMetrics};
-use serde_json::{json, Map, Value};
+use cnmp_train::{evaluate, EvalReport};
+use serde_json::Value;
 
 use crate::error::CliResult;
 use crate::train::DataSource;
@@ -22,20 +22,9 @@ pub(crate) struct Args {
     json: bool,
 }
 
-fn groups_json(groups: &[GroupMetrics]) -> Value {
-    let mut m = Map::new();
-    for g in groups {
-        m.insert(
-            g.tp.clone(),
-            json!({"mse": g.metrics.mse, "mae": g.metrics.mae, "rmse": g.metrics.rmse}),
-        );
-    }
-    Value::Object(m)
-}
-
 /// `{"demonstrated": {"<tp>": {...}}, "interpolated": {...}}`.
 pub(crate) fn report_json(r: &EvalReport) -> Value {
-    json!({"demonstrated": groups_json(&r.demonstrated), "interpolated": groups_json(&r.interpolated)})
+    r.to_json()
 }
 
 /// The table in text, on stdout.

@@ -113,20 +113,8 @@ pub(crate) struct Args {
 
 /// Parses `NAME=a,b,...`.
 fn parse_skill(s: &str) -> CliResult<Skill> {
-    let (name, tp) = s.split_once('=').ok_or_else(|| {
-        CliError::input(format!(
-            "--skill `{s}`: expected NAME=TP, for example up=1 or line=1,0,0"
-        ))
-    })?;
-    let name = name.trim();
-    if name.is_empty() {
-        return Err(CliError::input(format!("--skill `{s}`: the name is empty")));
-    }
-    let tp = parse_f64_list(tp, &format!("--skill {name}"))?;
-    Ok(Skill {
-        name: name.to_string(),
-        tp,
-    })
+    s.parse::<Skill>()
+        .map_err(|e| CliError::input(format!("--{e}")))
 }
 
 fn state_arg(s: &str, flag: &str, names: &[String]) -> CliResult<Vec<f64>> {

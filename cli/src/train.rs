@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use cnmp_train::{Augment, Dataset, LrSchedule, Progress, TrainConfig};
+use cnmp_train::{Augment, Dataset, LrSchedule, Progress, TrainConfig, TrainOptions};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
@@ -93,55 +93,40 @@ pub(crate) struct TrainFlags {
 impl TrainFlags {
     /// The defaults (or the thesis's settings) with the flags given applied.
     pub(crate) fn config(&self) -> CliResult<TrainConfig> {
-        let mut config = if self.thesis {
-            TrainConfig::thesis()
-        } else {
-            default_config()
+        let options = TrainOptions {
+            thesis: self.thesis,
+            variant: Some(self.variant.parse()?),
+            steps: self.steps,
+            width: self.width,
+            seed: Some(self.seed),
+            batch: self.batch,
+            targets: self.targets,
+            obs_max: self.obs_max,
+            lr: self.lr,
+            schedule: self
+                .schedule
+                .as_deref()
+                .map(str::parse::<LrSchedule>)
+                .transpose()
+                .map_err(|e| match e {
+                    cnmp_train::Error::InvalidSetting { reason, .. } => {
+                        CliError::input(format!("--schedule: {reason}"))
+                    }
+                    e => CliError::from(e),
+                })?,
+            normalise: self.normalise,
+            augment: self
+                .augment
+                .as_deref()
+                .map(str::parse::<Augment>)
+                .transpose()
+                .map_err(|e| CliError::input(format!("--augment: {e}")))?,
+            obs_noise: self.obs_noise,
+            validate_every: self.validate_every,
+            patience: self.patience,
+            ..TrainOptions::default()
         };
-        config.net.variant = self.variant.parse()?;
-        config.seed = self.seed;
-        if let Some(s) = self.steps {
-            config.steps = s;
-        }
-        if let Some(w) = self.width {
-            let net = &mut config.net;
-            net.encoder_hidden.iter_mut().for_each(|h| *h = w);
-            net.decoder_hidden.iter_mut().for_each(|h| *h = w);
-            net.representation = w;
-        }
-        if let Some(b) = self.batch {
-            config.batch_size = b;
-        }
-        if let Some(t) = self.targets {
-            config.targets = t;
-        }
-        if let Some(o) = self.obs_max {
-            config.obs_max = o;
-        }
-        if let Some(lr) = self.lr {
-            config.adam.lr = lr;
-        }
-        if let Some(s) = &self.schedule {
-            config.lr_schedule = parse_schedule(s)?;
-        }
-        if let Some(n) = self.normalise {
-            config.normalise = n;
-        }
-        if let Some(a) = &self.augment {
-            config.augment = a
-                .parse::<Augment>()
-                .map_err(|e| CliError::input(format!("--augment: {e}")))?;
-        }
-        if let Some(n) = self.obs_noise {
-            config.obs_noise = n;
-        }
-        if let Some(v) = self.validate_every {
-            config.validate_every = v;
-        }
-        if self.patience.is_some() {
-            config.patience = self.patience;
-        }
-        Ok(config)
+        Ok(options.config()?)
     }
 }
 
@@ -213,24 +198,6 @@ pub(crate) fn run(a: Args) -> CliResult {
     Ok(())
 }
 
-fn parse_schedule(s: &str) -> CliResult<LrSchedule> {
-    match s.split_once(':') {
-        None if s == "constant" => Ok(LrSchedule::Constant),
-        None if s == "cosine" => Ok(LrSchedule::Cosine {
-            final_fraction: 0.01,
-        }),
-        Some(("cosine", f)) => {
-            let final_fraction: f64 = f
-                .parse()
-                .map_err(|_| CliError::input(format!("--schedule: `{f}` is not a number")))?;
-            Ok(LrSchedule::Cosine { final_fraction })
-        }
-        _ => Err(CliError::input(format!(
-            "--schedule: `{s}` is not constant or cosine[:FINAL]"
-        ))),
-    }
-}
-
 fn ckpt_path(out: &Path) -> PathBuf {
     let mut s = out.as_os_str().to_owned();
     s.push(".ckpt");
@@ -256,13 +223,7 @@ pub(crate) fn train_with_progress(
     );
     let mut cb = |p: &Progress<'_>| {
         bar.set_position((p.fraction * 1000.0) as u64);
-        bar.set_message(format!(
-            "step {} loss {:.3} valid {:.2e} best {:.2e}",
-            p.step,
-            p.loss,
-            p.report.selection_mse(),
-            p.best_valid_mse
-        ));
+        bar.set_message(p.message());
     };
     let r = match resume {
         Some(path) => cnmp_train::resume(dataset, path, config, &mut cb),

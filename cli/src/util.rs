@@ -6,27 +6,7 @@ use crate::error::{CliError, CliResult};
 
 /// Parses `a,b,c` into numbers; `what` names the flag in errors.
 pub(crate) fn parse_f64_list(s: &str, what: &str) -> CliResult<Vec<f64>> {
-    let s = s.trim();
-    if s.is_empty() {
-        return Ok(Vec::new());
-    }
-    s.split(',')
-        .enumerate()
-        .map(|(i, x)| {
-            let x = x.trim();
-            let v: f64 = x.parse().map_err(|_| {
-                CliError::input(format!("{what}: entry {} `{x}` is not a number", i + 1))
-            })?;
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(CliError::input(format!(
-                    "{what}: entry {} `{x}` is not finite",
-                    i + 1
-                )))
-            }
-        })
-        .collect()
+    cnmp_core::parse_numbers(s, what).map_err(CliError::input)
 }
 
 /// A CSV table built in memory and written atomically.

@@ -58,6 +58,10 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
+    /// A text value (a number list, a skill) could not be read; the message
+    /// names the input and what is wrong.
+    #[error("{0}")]
+    Parse(String),
     /// A model file was written by an incompatible version.
     #[error("{path}: model format version {found} is not supported (this build reads version {supported})")]
     Version {

@@ -306,4 +306,18 @@ impl Cnmp {
         let mut c = Container::read(path)?;
         Self::from_container(&mut c, path)
     }
+
+    /// The bytes of the model file [`Cnmp::save`] writes, in memory (for
+    /// sending a model to another process).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        self.to_container().to_bytes()
+    }
+
+    /// A model from the bytes of a model file, checked as [`Cnmp::load`]
+    /// checks a file (errors name the input `model bytes`).
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
+        let path = Path::new("model bytes");
+        let mut c = Container::from_bytes(bytes, path)?;
+        Self::from_container(&mut c, path)
+    }
 }

@@ -44,6 +44,7 @@ mod error;
 mod io;
 mod meta;
 mod net;
+mod parse;
 mod predict;
 mod via;
 
@@ -53,5 +54,6 @@ pub use error::{Error, Result};
 pub use io::{write_atomic, Container, FORMAT_VERSION};
 pub use meta::{ModelInfo, Normaliser, Skill};
 pub use net::{Cnmp, CnmpF32, Workspace};
+pub use parse::parse_numbers;
 pub use predict::{Prediction, Predictor};
 pub use via::PassThrough;

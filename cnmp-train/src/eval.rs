@@ -51,6 +51,25 @@ impl EvalReport {
         groups.iter().map(|g| g.metrics.mse).sum::<f64>() / groups.len().max(1) as f64
     }
 
+    /// The table as `cnmp eval --json` prints it:
+    /// `{"demonstrated": {"<tp>": {"mse", "mae", "rmse"}}, "interpolated": {...}}`.
+    pub fn to_json(&self) -> serde_json::Value {
+        let groups = |groups: &[GroupMetrics]| {
+            let mut m = serde_json::Map::new();
+            for g in groups {
+                m.insert(
+                    g.tp.clone(),
+                    serde_json::json!({"mse": g.metrics.mse, "mae": g.metrics.mae, "rmse": g.metrics.rmse}),
+                );
+            }
+            serde_json::Value::Object(m)
+        };
+        serde_json::json!({
+            "demonstrated": groups(&self.demonstrated),
+            "interpolated": groups(&self.interpolated),
+        })
+    }
+
     /// Mean MSE over every group of both kinds.
     pub fn mean_mse(&self) -> f64 {
         let all: Vec<f64> = self

@@ -39,6 +39,7 @@ mod error;
 mod eval;
 pub mod lasa;
 mod load;
+mod options;
 mod sampler;
 mod trainer;
 
@@ -47,5 +48,9 @@ pub use builtin::{BUILTIN_DATASETS, TWO_ARMS_SKILLS};
 pub use dataset::{phase_of, Dataset, Demo};
 pub use error::{Error, Result};
 pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics};
+pub use options::TrainOptions;
 pub use sampler::{Augment, Sampler};
-pub use trainer::{resume, train, LrSchedule, Progress, StopReason, TrainConfig, TrainReport};
+pub use trainer::{
+    resume, train, train_with, LrSchedule, Progress, StopReason, TrainConfig, TrainReport,
+    INTERRUPT_CHECK_S,
+};

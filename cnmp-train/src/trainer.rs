@@ -126,7 +126,9 @@ impl TrainConfig {
         self
     }
 
-    fn validate(&self) -> Result<()> {
+    /// Checks every setting; [`train`] calls it before anything runs, so a
+    /// bad setting from any front end is the same error.
+    pub fn validate(&self) -> Result<()> {
         let bad = |name, reason: &str| {
             Err(Error::InvalidSetting {
                 name,
@@ -200,6 +202,20 @@ pub struct Progress<'a> {
     pub best_valid_mse: f64,
 }
 
+impl Progress<'_> {
+    /// The one-line summary front ends show beside their progress bar:
+    /// `step N loss L valid V best B`.
+    pub fn message(&self) -> String {
+        format!(
+            "step {} loss {:.3} valid {:.2e} best {:.2e}",
+            self.step,
+            self.loss,
+            self.report.selection_mse(),
+            self.best_valid_mse
+        )
+    }
+}
+
 /// Why training stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -210,6 +226,8 @@ pub enum StopReason {
     TimeBudget,
     /// Validation stopped improving for `patience` validations.
     EarlyStop,
+    /// The caller's interrupt check said stop (Ctrl-C in a front end).
+    Interrupted,
 }
 
 /// The outcome of training.
@@ -250,7 +268,7 @@ pub fn train(
     config: &TrainConfig,
     progress: &mut dyn FnMut(&Progress<'_>),
 ) -> Result<TrainReport> {
-    run(dataset, config, None, progress)
+    run(dataset, config, None, progress, &mut || false)
 }
 
 /// Resumes training from a checkpoint written by an earlier run with the
@@ -262,7 +280,25 @@ pub fn resume(
     config: &TrainConfig,
     progress: &mut dyn FnMut(&Progress<'_>),
 ) -> Result<TrainReport> {
-    run(dataset, config, Some(checkpoint), progress)
+    run(dataset, config, Some(checkpoint), progress, &mut || false)
+}
+
+/// Seconds between two calls of the interrupt check of [`train_with`].
+pub const INTERRUPT_CHECK_S: f64 = 0.05;
+
+/// [`train`] (or, with `resume_from`, [`resume`]) that also asks
+/// `interrupted` about every [`INTERRUPT_CHECK_S`] seconds whether to stop.
+/// When it says yes, the current model is validated (and checkpointed, with
+/// a checkpoint path) as at the end of a time budget, and the report, whose
+/// stop is [`StopReason::Interrupted`], holds the best model so far.
+pub fn train_with(
+    dataset: &Dataset,
+    config: &TrainConfig,
+    resume_from: Option<&Path>,
+    progress: &mut dyn FnMut(&Progress<'_>),
+    interrupted: &mut dyn FnMut() -> bool,
+) -> Result<TrainReport> {
+    run(dataset, config, resume_from, progress, interrupted)
 }
 
 fn run(
@@ -270,6 +306,7 @@ fn run(
     config: &TrainConfig,
     resume_from: Option<&Path>,
     progress: &mut dyn FnMut(&Progress<'_>),
+    interrupted: &mut dyn FnMut() -> bool,
 ) -> Result<TrainReport> {
     dataset.check()?;
     config.validate()?;
@@ -335,13 +372,19 @@ fn run(
     let mut loss_sum = 0.0;
     let mut loss_n = 0u64;
     let first_step = step;
+    let mut last_interrupt_check = 0.0;
+    let mut halted = false;
     let stop;
     loop {
         let elapsed = start.elapsed().as_secs_f64();
         let fraction = (step as f64 / config.steps.max(1) as f64)
             .max(config.time_budget.map_or(0.0, |b| elapsed / b));
+        if elapsed - last_interrupt_check >= INTERRUPT_CHECK_S {
+            last_interrupt_check = elapsed;
+            halted = interrupted();
+        }
         let done_steps = step >= config.steps;
-        let done_time = config.time_budget.is_some_and(|b| elapsed >= b);
+        let done_time = config.time_budget.is_some_and(|b| elapsed >= b) || halted;
         let validate_now = step % config.validate_every == 0 || done_steps || done_time;
         if validate_now && (step > first_step || resume_from.is_none()) {
             let report = evaluate(&model, dataset)?;
@@ -389,6 +432,10 @@ fn run(
                     have_ckpt = true;
                 }
             }
+            if halted {
+                stop = StopReason::Interrupted;
+                break;
+            }
             if done_steps {
                 stop = StopReason::Steps;
                 break;
@@ -402,7 +449,9 @@ fn run(
                 break;
             }
         } else if done_steps || done_time {
-            stop = if done_steps {
+            stop = if halted {
+                StopReason::Interrupted
+            } else if done_steps {
                 StopReason::Steps
             } else {
                 StopReason::TimeBudget

@@ -1,0 +1,91 @@
+//! Text forms of the core's values: number lists and skills (`NAME=a,b`),
+//! read the same way by every front end.
+
+use std::str::FromStr;
+
+use crate::error::{Error, Result};
+use crate::meta::Skill;
+
+/// Parses `a,b,c` into finite numbers (an empty string is an empty list);
+/// `what` names the input in errors, which say which entry is wrong.
+///
+/// ```
+/// assert_eq!(cnmp_core::parse_numbers("1, 2.5", "--tp").unwrap(), [1.0, 2.5]);
+/// let e = cnmp_core::parse_numbers("1,x", "--tp").unwrap_err();
+/// assert_eq!(e.to_string(), "--tp: entry 2 `x` is not a number");
+/// ```
+pub fn parse_numbers(s: &str, what: &str) -> Result<Vec<f64>> {
+    let s = s.trim();
+    if s.is_empty() {
+        return Ok(Vec::new());
+    }
+    s.split(',')
+        .enumerate()
+        .map(|(i, x)| {
+            let x = x.trim();
+            let v: f64 = x.parse().map_err(|_| {
+                Error::Parse(format!("{what}: entry {} `{x}` is not a number", i + 1))
+            })?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(Error::Parse(format!(
+                    "{what}: entry {} `{x}` is not finite",
+                    i + 1
+                )))
+            }
+        })
+        .collect()
+}
+
+impl FromStr for Skill {
+    type Err = Error;
+
+    /// `NAME=a,b,...`: a skill's name and its task parameters.
+    ///
+    /// ```
+    /// let s: cnmp_core::Skill = "line=1,0,0".parse().unwrap();
+    /// assert_eq!((s.name.as_str(), s.tp.as_slice()), ("line", &[1.0, 0.0, 0.0][..]));
+    /// ```
+    fn from_str(s: &str) -> Result<Self> {
+        let (name, tp) = s.split_once('=').ok_or_else(|| {
+            Error::Parse(format!(
+                "skill `{s}`: expected NAME=TP, for example up=1 or line=1,0,0"
+            ))
+        })?;
+        let name = name.trim();
+        if name.is_empty() {
+            return Err(Error::Parse(format!("skill `{s}`: the name is empty")));
+        }
+        let tp = parse_numbers(tp, &format!("skill {name}"))?;
+        Ok(Skill {
+            name: name.to_string(),
+            tp,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_name_the_bad_entry() {
+        assert_eq!(parse_numbers("", "x").unwrap(), Vec::<f64>::new());
+        assert_eq!(parse_numbers(" 1 ,-2e3", "x").unwrap(), [1.0, -2000.0]);
+        let e = parse_numbers("1,,2", "--obs").unwrap_err().to_string();
+        assert_eq!(e, "--obs: entry 2 `` is not a number");
+        let e = parse_numbers("1,inf", "--obs").unwrap_err().to_string();
+        assert_eq!(e, "--obs: entry 2 `inf` is not finite");
+    }
+
+    #[test]
+    fn skills_parse() {
+        let s: Skill = "line=1,0,0".parse().unwrap();
+        assert_eq!(s.name, "line");
+        assert_eq!(s.tp, [1.0, 0.0, 0.0]);
+        for bad in ["line", "=1", "a=x", "a=1,nan"] {
+            assert!(bad.parse::<Skill>().is_err(), "{bad}");
+        }
+    }
+}
