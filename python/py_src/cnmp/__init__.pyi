@@ -1,0 +1,175 @@
+"""Type stubs of the cnmp package (the compiled module cnmp._cnmp)."""
+
+from collections.abc import Callable, Mapping, Sequence
+from os import PathLike
+from typing import Any, Optional, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from . import robots as robots
+
+__version__: str
+
+ArrayLike = npt.ArrayLike
+F64Array = npt.NDArray[np.float64]
+TaskParameters = Union[None, str, float, Sequence[float], npt.ArrayLike]
+Phases = Union[int, npt.ArrayLike]
+
+class ModelError(ValueError):
+    """A model file (or model bytes) that is not a valid CNMP model."""
+
+class UnsafeTrajectory(ValueError):
+    """A joint trajectory the safety check refuses."""
+
+    point: int
+    joint: Optional[str]
+
+class TrainingError(RuntimeError):
+    """Training failed while running (the loss diverged)."""
+
+class Dataset:
+    """Demonstrations sharing their dimensions and names."""
+
+    @staticmethod
+    def builtin(name: str) -> Dataset:
+        """A built-in dataset: "updown", "three-skills" or "two-arms"."""
+    @staticmethod
+    def from_dir(path: Union[str, PathLike[str]], manifest: Optional[Union[str, PathLike[str]]] = None) -> Dataset:
+        """A folder of CSV demos, with DIR/dataset.toml or `manifest`."""
+    @staticmethod
+    def from_arrays(
+        demos: Sequence[ArrayLike],
+        times: Optional[Sequence[ArrayLike]] = None,
+        task_parameters: Optional[Sequence[Sequence[float]]] = None,
+        skills: Optional[Sequence[Optional[str]]] = None,
+        validation: Optional[Sequence[bool]] = None,
+        names: Optional[Sequence[str]] = None,
+        task_parameter_names: Optional[Sequence[str]] = None,
+    ) -> Dataset:
+        """Demonstrations from (T_i, d_y) arrays in data units."""
+    def __len__(self) -> int: ...
+    @property
+    def d_y(self) -> int:
+        """Number of value dimensions."""
+    @property
+    def d_tp(self) -> int:
+        """Number of task parameters."""
+    @property
+    def names(self) -> list[str]:
+        """Names of the value dimensions."""
+    @property
+    def task_parameter_names(self) -> list[str]:
+        """Names of the task parameters."""
+    @property
+    def skills(self) -> dict[str, list[float]]:
+        """The skills the data names: name -> task parameters."""
+    def demo(self, i: int) -> dict[str, Any]:
+        """Demo i: "name", "phase", "values", "tp", "skill", "validation"."""
+    def demos(self) -> list[dict[str, Any]]:
+        """Every demo, as `demo` gives them."""
+
+class Model:
+    """A trained CNMP."""
+
+    @staticmethod
+    def load(path: Union[str, PathLike[str]]) -> Model:
+        """Loads a model file written by `cnmp train` or `Model.save`."""
+    @staticmethod
+    def from_bytes(data: bytes) -> Model:
+        """A model from the bytes of a model file."""
+    def save(self, path: Union[str, PathLike[str]]) -> None:
+        """Saves the model atomically, in the CLI's format."""
+    def to_bytes(self) -> bytes:
+        """The bytes of the model file."""
+    def predict(
+        self,
+        obs: ArrayLike,
+        tp: TaskParameters = None,
+        phases: Optional[Phases] = 200,
+        pass_through: Optional[float] = None,
+    ) -> tuple[F64Array, F64Array]:
+        """(mean, std), each (P, d_y), from (n, 1 + d_y) observations."""
+    def predict_many(
+        self,
+        obs_sets: Sequence[ArrayLike],
+        tps: Optional[Sequence[TaskParameters]] = None,
+        phases: Optional[Phases] = 200,
+        pass_through: Optional[float] = None,
+    ) -> tuple[F64Array, F64Array]:
+        """(means, stds), each (B, P, d_y), in one batched call."""
+    def evaluate(self, dataset: Dataset) -> dict[str, dict[str, dict[str, float]]]:
+        """The thesis table, shaped as `cnmp eval --json`."""
+    @property
+    def variant(self) -> str: ...
+    @property
+    def d_y(self) -> int: ...
+    @property
+    def d_tp(self) -> int: ...
+    @property
+    def names(self) -> list[str]: ...
+    @property
+    def task_parameter_names(self) -> list[str]: ...
+    @property
+    def skills(self) -> dict[str, list[float]]: ...
+    @property
+    def n_params(self) -> int: ...
+
+def train(
+    dataset: Dataset,
+    variant: str = "both",
+    steps: Optional[int] = None,
+    time_budget: Optional[float] = None,
+    seed: int = 0,
+    progress: bool = True,
+    callback: Optional[Callable[[int, float, float], object]] = None,
+    *,
+    batch: Optional[int] = None,
+    targets: Optional[int] = None,
+    obs_max: Optional[int] = None,
+    lr: Optional[float] = None,
+    schedule: Optional[str] = None,
+    normalise: Optional[bool] = None,
+    augment: Optional[str] = None,
+    obs_noise: Optional[float] = None,
+    width: Optional[int] = None,
+    validate_every: Optional[int] = None,
+    patience: Optional[int] = None,
+    thesis: bool = False,
+    checkpoint: Optional[Union[str, PathLike[str]]] = None,
+    checkpoint_every: Optional[float] = None,
+    resume: Optional[Union[str, PathLike[str]]] = None,
+) -> Model:
+    """Trains a CNMP; the GIL is released and Ctrl-C raises KeyboardInterrupt."""
+
+def blend(
+    model: Model,
+    conditions: Sequence[Mapping[str, Any]],
+    schedule: str = "linear",
+    steps: int = 200,
+    search: str = "all-pairs",
+    window: str = "span",
+    path: str = "follow",
+    pass_through: float = 0.1,
+    weights: Optional[Sequence[float]] = None,
+) -> dict[str, Any]:
+    """A trajectory through conditions dict(t=, tp=, y=) of several skills."""
+
+def plan(
+    model: Model,
+    start: ArrayLike,
+    goal: Optional[ArrayLike] = None,
+    goal_dims: Optional[Union[str, Mapping[str, float]]] = None,
+    tol: float = 0.05,
+    depth: int = 4,
+    strategy: Optional[str] = None,
+    prune: Optional[Sequence[str]] = None,
+    constraints: Optional[Sequence[str]] = None,
+    levels: Optional[Mapping[str, Sequence[float]]] = None,
+    world_jump: Optional[float] = None,
+    skills: Optional[Mapping[str, Sequence[float]]] = None,
+    precision: str = "f32",
+    max_nodes: int = 10_000_000,
+    steps: int = 200,
+) -> dict[str, Any]:
+    """Chains the model's skills from `start` with a search tree."""

@@ -1,0 +1,45 @@
+//! # cnmp (Python)
+//!
+//! The Python package `cnmp` over the toolkit's Rust crates: datasets from
+//! NumPy arrays or CSV folders, training, prediction, blending, planning
+//! and the robots' kinematics and safety check. The binding converts
+//! arrays and errors and calls the library; no algorithm lives here.
+//! Built with maturin (`pip install ./python`); the Python-side tests are
+//! in `python/tests`.
+
+mod arms;
+mod blending;
+mod convert;
+mod dataset;
+mod errors;
+mod model;
+mod plan;
+mod train;
+
+use pyo3::prelude::*;
+
+/// The compiled part of the `cnmp` package (import `cnmp`, not this).
+#[pymodule]
+#[pyo3(name = "_cnmp")]
+fn cnmp_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add_class::<dataset::PyDataset>()?;
+    m.add_class::<model::PyModel>()?;
+    m.add_function(wrap_pyfunction!(train::train, m)?)?;
+    m.add_function(wrap_pyfunction!(blending::blend_skills, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add("ModelError", py.get_type::<errors::ModelError>())?;
+    m.add(
+        "UnsafeTrajectory",
+        py.get_type::<errors::UnsafeTrajectory>(),
+    )?;
+    m.add("TrainingError", py.get_type::<errors::TrainingError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    let r = PyModule::new(py, "robots")?;
+    r.add_function(wrap_pyfunction!(arms::fk, &r)?)?;
+    r.add_function(wrap_pyfunction!(arms::ik, &r)?)?;
+    r.add_function(wrap_pyfunction!(arms::check, &r)?)?;
+    r.add_function(wrap_pyfunction!(arms::joint_names, &r)?)?;
+    m.add_submodule(&r)?;
+    Ok(())
+}

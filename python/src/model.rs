@@ -1,0 +1,388 @@
+//! `cnmp.Model`: a trained CNMP, its predictions and its file.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use cnmp_core::{Batch, Cnmp, PassThrough, Prediction, Predictor};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyTuple};
+
+use crate::convert::{json, matrix, to_cube, to_matrix, vector};
+use crate::dataset::PyDataset;
+use crate::errors::{self, value_error};
+
+/// A trained CNMP: predicts a trajectory's mean and std per phase from a
+/// few observations, in data units. The same model files as the `cnmp`
+/// command, both ways.
+#[pyclass(name = "Model", module = "cnmp", frozen)]
+#[derive(Debug, Clone)]
+pub(crate) struct PyModel {
+    pub(crate) inner: Arc<Cnmp>,
+}
+
+impl PyModel {
+    pub(crate) fn new(model: Cnmp) -> Self {
+        PyModel {
+            inner: Arc::new(model),
+        }
+    }
+}
+
+/// Task parameters given as `None` (none), a skill name stored in the
+/// model, or a sequence of numbers; checked against the model.
+pub(crate) fn task_parameters(
+    model: &Cnmp,
+    tp: Option<&Bound<'_, PyAny>>,
+    what: &str,
+) -> PyResult<Vec<f64>> {
+    let info = model.info();
+    let tp = match tp.filter(|t| !t.is_none()) {
+        None => Vec::new(),
+        Some(t) => match t.extract::<String>() {
+            Ok(name) => match info.skill(&name) {
+                Some(s) => s.tp.clone(),
+                None => {
+                    let known: Vec<&str> = info.skills.iter().map(|s| s.name.as_str()).collect();
+                    return Err(value_error(format!(
+                        "{what}: unknown skill `{name}` (known: {})",
+                        if known.is_empty() {
+                            "none".to_string()
+                        } else {
+                            known.join(", ")
+                        }
+                    )));
+                }
+            },
+            Err(_) => {
+                if t.hasattr("__len__")? {
+                    vector(t, what)?
+                } else {
+                    vec![t.extract::<f64>().map_err(|_| {
+                        value_error(format!("{what}: expected numbers or a skill name"))
+                    })?]
+                }
+            }
+        },
+    };
+    let d = model.d_tp();
+    if tp.len() != d {
+        return Err(value_error(format!(
+            "{what}: {} task parameters given, the model has {d} ({})",
+            tp.len(),
+            info.tp_names.join(", ")
+        )));
+    }
+    if let Some(i) = tp.iter().position(|v| !v.is_finite()) {
+        return Err(value_error(format!("{what}: entry {i} is not finite")));
+    }
+    Ok(tp)
+}
+
+/// Observations `(n, 1 + d_y)` rows of (phase, values...), checked.
+pub(crate) fn observations(
+    model: &Cnmp,
+    obs: &Bound<'_, PyAny>,
+    what: &str,
+) -> PyResult<Vec<(f64, Vec<f64>)>> {
+    let d_y = model.d_y();
+    let (rows, cols, v) = matrix(obs, what)?;
+    if cols != d_y + 1 {
+        return Err(value_error(format!(
+            "{what}: {cols} columns, expected {} (phase and {d_y} values: {})",
+            d_y + 1,
+            model.info().value_names.join(", ")
+        )));
+    }
+    if rows == 0 {
+        return Err(value_error(format!(
+            "{what}: at least one observation is needed"
+        )));
+    }
+    let mut out = Vec::with_capacity(rows);
+    for r in 0..rows {
+        let row = &v[r * cols..(r + 1) * cols];
+        if let Some(c) = row.iter().position(|x| !x.is_finite()) {
+            return Err(value_error(format!(
+                "{what}: row {r}, column {c} is not finite"
+            )));
+        }
+        if !(0.0..=1.0).contains(&row[0]) {
+            return Err(value_error(format!(
+                "{what}: row {r}: phase t={} is outside [0, 1]",
+                row[0]
+            )));
+        }
+        out.push((row[0], row[1..].to_vec()));
+    }
+    Ok(out)
+}
+
+/// Query phases: a count (evenly spaced from 0 to 1) or a 1-D array.
+pub(crate) fn query_phases(phases: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    if let Ok(n) = phases.extract::<i64>() {
+        if !phases.hasattr("__len__")? {
+            if n < 2 {
+                return Err(value_error(format!(
+                    "phases: {n} phases; at least 2 are needed"
+                )));
+            }
+            let n = n as usize;
+            return Ok((0..n).map(|i| i as f64 / (n - 1) as f64).collect());
+        }
+    }
+    let v = vector(phases, "phases")?;
+    if v.is_empty() {
+        return Err(value_error("phases: at least one phase is needed"));
+    }
+    if let Some(i) = v.iter().position(|t| !(0.0..=1.0).contains(t)) {
+        return Err(value_error(format!(
+            "phases: entry {i} ({}) is outside [0, 1]",
+            v[i]
+        )));
+    }
+    Ok(v)
+}
+
+/// A pass-through kernel length: None or 0 for the model as it is.
+pub(crate) fn pass_through(length: Option<f64>) -> PyResult<Option<f64>> {
+    match length {
+        None => Ok(None),
+        Some(0.0) => Ok(None),
+        Some(l) if l > 0.0 && l.is_finite() => Ok(Some(l)),
+        Some(l) => Err(value_error(format!(
+            "pass_through: {l} is not a kernel length >= 0"
+        ))),
+    }
+}
+
+fn predict_batch(model: &Cnmp, batch: &Batch, pass: Option<f64>) -> cnmp_core::Result<Prediction> {
+    match pass {
+        Some(l) => PassThrough::new(model, l)?.predict(batch),
+        None => model.predict(batch),
+    }
+}
+
+/// Means and stds of a prediction, moved out as two flat row-major vectors.
+fn split(p: Prediction) -> (Vec<f64>, Vec<f64>) {
+    (p.mean, p.std)
+}
+
+/// A prediction's (mean, std) arrays.
+type MeanStd<'py, A> = (Bound<'py, A>, Bound<'py, A>);
+
+#[pymethods]
+impl PyModel {
+    /// Loads a model file written by `cnmp train` or `Model.save`.
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        Ok(PyModel::new(Cnmp::load(&path).map_err(errors::core)?))
+    }
+
+    /// A model from the bytes of a model file (`Model.to_bytes`).
+    #[staticmethod]
+    fn from_bytes(data: &[u8]) -> PyResult<Self> {
+        Ok(PyModel::new(Cnmp::from_bytes(data).map_err(errors::core)?))
+    }
+
+    /// Saves the model (atomically) in the format the `cnmp` command reads.
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        self.inner.save(&path).map_err(errors::core)
+    }
+
+    /// The bytes of the model file.
+    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
+        PyBytes::new(py, &self.inner.to_bytes())
+    }
+
+    /// Pickling goes through the model file's bytes.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let ctor = py.get_type::<PyModel>().getattr("from_bytes")?;
+        let args = PyTuple::new(py, [self.to_bytes(py)])?;
+        PyTuple::new(py, [ctor, args.into_any()])
+    }
+
+    /// Predicts the trajectory given observations.
+    ///
+    /// obs: (n, 1 + d_y) rows of (phase, values...), values in data units.
+    /// tp: the task parameters (a sequence of d_tp numbers, or the name of
+    ///     a skill stored in the model); None for a model without any.
+    /// phases: a count of evenly spaced phases from 0 to 1, or a 1-D array.
+    /// pass_through: a kernel length (phase) with which the mean is bent
+    ///     through every observation; None or 0 for the model as it is.
+    ///
+    /// Returns (mean, std), two (P, d_y) float64 arrays.
+    #[pyo3(signature = (obs, tp=None, phases=None, pass_through=None))]
+    fn predict<'py>(
+        &self,
+        py: Python<'py>,
+        obs: &Bound<'py, PyAny>,
+        tp: Option<&Bound<'py, PyAny>>,
+        phases: Option<&Bound<'py, PyAny>>,
+        pass_through: Option<f64>,
+    ) -> PyResult<MeanStd<'py, numpy::PyArray2<f64>>> {
+        let model = &self.inner;
+        let obs = observations(model, obs, "obs")?;
+        let tp = task_parameters(model, tp, "tp")?;
+        let ts = match phases {
+            Some(p) => query_phases(p)?,
+            None => query_phases(&200i64.into_pyobject(py)?.into_any())?,
+        };
+        let pass = self::pass_through(pass_through)?;
+        let mut batch = Batch::new(model.d_tp(), model.d_y());
+        batch.begin_set();
+        for (t, y) in &obs {
+            batch.observe(*t, &tp, y).map_err(errors::core)?;
+        }
+        for &t in &ts {
+            batch.query(t, &tp).map_err(errors::core)?;
+        }
+        let pred = predict_batch(model, &batch, pass).map_err(errors::core)?;
+        let (mean, std) = split(pred);
+        let d_y = model.d_y();
+        Ok((
+            to_matrix(py, ts.len(), d_y, mean)?,
+            to_matrix(py, ts.len(), d_y, std)?,
+        ))
+    }
+
+    /// Predicts many trajectories in one batched call (the GIL is released
+    /// while it runs).
+    ///
+    /// obs_sets: a list of (n_i, 1 + d_y) observation arrays.
+    /// tps: None, or one task-parameter entry per set (numbers or a skill
+    ///     name).
+    /// phases: a count or a 1-D array, the same for every set.
+    ///
+    /// Returns (means, stds), two (B, P, d_y) float64 arrays.
+    #[pyo3(signature = (obs_sets, tps=None, phases=None, pass_through=None))]
+    fn predict_many<'py>(
+        &self,
+        py: Python<'py>,
+        obs_sets: &Bound<'py, PyAny>,
+        tps: Option<&Bound<'py, PyAny>>,
+        phases: Option<&Bound<'py, PyAny>>,
+        pass_through: Option<f64>,
+    ) -> PyResult<MeanStd<'py, numpy::PyArray3<f64>>> {
+        let model = Arc::clone(&self.inner);
+        let sets: Vec<Bound<'py, PyAny>> = obs_sets
+            .try_iter()
+            .map_err(|_| value_error("obs_sets: expected a list of observation arrays"))?
+            .collect::<PyResult<_>>()?;
+        let tps: Option<Vec<Bound<'py, PyAny>>> = match tps.filter(|t| !t.is_none()) {
+            None => None,
+            Some(t) => Some(
+                t.try_iter()
+                    .map_err(|_| value_error("tps: expected one entry per observation set"))?
+                    .collect::<PyResult<_>>()?,
+            ),
+        };
+        if let Some(t) = &tps {
+            if t.len() != sets.len() {
+                return Err(value_error(format!(
+                    "tps: {} entries for {} observation sets",
+                    t.len(),
+                    sets.len()
+                )));
+            }
+        }
+        let ts = match phases {
+            Some(p) => query_phases(p)?,
+            None => query_phases(&200i64.into_pyobject(py)?.into_any())?,
+        };
+        let pass = self::pass_through(pass_through)?;
+        let mut batch = Batch::new(model.d_tp(), model.d_y());
+        for (i, set) in sets.iter().enumerate() {
+            let obs = observations(&model, set, &format!("obs_sets[{i}]"))?;
+            let tp = task_parameters(&model, tps.as_ref().map(|t| &t[i]), &format!("tps[{i}]"))?;
+            batch.begin_set();
+            for (t, y) in &obs {
+                batch.observe(*t, &tp, y).map_err(errors::core)?;
+            }
+            for &t in &ts {
+                batch.query(t, &tp).map_err(errors::core)?;
+            }
+        }
+        let n_sets = sets.len();
+        let (mean, std) = py
+            .detach(move || predict_batch(&model, &batch, pass).map(split))
+            .map_err(errors::core)?;
+        let shape = (n_sets, ts.len(), self.inner.d_y());
+        Ok((to_cube(py, shape, mean)?, to_cube(py, shape, std)?))
+    }
+
+    /// The thesis table of the model on `dataset`: a dict shaped as `cnmp
+    /// eval --json` prints it ({"demonstrated": {tp: {"mse", "mae",
+    /// "rmse"}}, "interpolated": {...}}).
+    fn evaluate<'py>(&self, py: Python<'py>, dataset: &PyDataset) -> PyResult<Bound<'py, PyAny>> {
+        let model = Arc::clone(&self.inner);
+        let data = &dataset.inner;
+        let report = py
+            .detach(|| cnmp_train::evaluate(&model, data))
+            .map_err(errors::train)?;
+        json(py, &report.to_json())
+    }
+
+    /// Task-parameter placement: "both", "condition-only" or "query-only".
+    #[getter]
+    fn variant(&self) -> &'static str {
+        self.inner.config().variant.name()
+    }
+
+    /// Number of value dimensions.
+    #[getter]
+    fn d_y(&self) -> usize {
+        self.inner.d_y()
+    }
+
+    /// Number of task parameters.
+    #[getter]
+    fn d_tp(&self) -> usize {
+        self.inner.d_tp()
+    }
+
+    /// Names of the value dimensions.
+    #[getter]
+    fn names(&self) -> Vec<String> {
+        self.inner.info().value_names.clone()
+    }
+
+    /// Names of the task parameters.
+    #[getter]
+    fn task_parameter_names(&self) -> Vec<String> {
+        self.inner.info().tp_names.clone()
+    }
+
+    /// The skills stored with the model: a dict name -> task parameters.
+    #[getter]
+    fn skills<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for s in &self.inner.info().skills {
+            d.set_item(&s.name, s.tp.clone())?;
+        }
+        Ok(d)
+    }
+
+    /// Number of trained parameters.
+    #[getter]
+    fn n_params(&self) -> usize {
+        self.inner.n_params()
+    }
+
+    fn __repr__(&self) -> String {
+        let m = &self.inner;
+        format!(
+            "Model(variant={:?}, d_y={} {:?}, d_tp={} {:?}, skills={:?}, params={})",
+            m.config().variant.name(),
+            m.d_y(),
+            m.info().value_names,
+            m.d_tp(),
+            m.info().tp_names,
+            m.info()
+                .skills
+                .iter()
+                .map(|s| s.name.as_str())
+                .collect::<Vec<_>>(),
+            m.n_params()
+        )
+    }
+}

@@ -1,0 +1,282 @@
+//! `cnmp.plan`: chain the model's skills from a start state to a goal.
+
+use cnmp_core::{Cnmp, Predictor, Skill};
+use concat_planner::{parse_pruner, PlanConfig, Planner, StateGoal, Strategy};
+use env_state::{Constraint, DimGoal, Kind, World, WorldJump};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{to_matrix, vector};
+use crate::errors::{self, value_error};
+use crate::model::PyModel;
+
+/// Everything a plan needs, as plain values (built with the GIL held,
+/// searched without it).
+struct Request {
+    skills: Option<Vec<Skill>>,
+    start: Vec<f64>,
+    goal: Option<Vec<f64>>,
+    goal_dims: Option<Vec<(String, f64)>>,
+    tol: f64,
+    config: PlanConfig,
+    prune: Vec<String>,
+    constraints: Vec<String>,
+    levels: Vec<(String, Vec<f64>)>,
+    world_jump: Option<f64>,
+    f32: bool,
+}
+
+enum Failure {
+    Planner(concat_planner::Error),
+    Env(env_state::Error),
+    Input(String),
+}
+
+impl From<concat_planner::Error> for Failure {
+    fn from(e: concat_planner::Error) -> Self {
+        Failure::Planner(e)
+    }
+}
+
+impl From<env_state::Error> for Failure {
+    fn from(e: env_state::Error) -> Self {
+        Failure::Env(e)
+    }
+}
+
+/// What Python gets back.
+struct Outcome {
+    found: bool,
+    plan: Vec<String>,
+    cost: f64,
+    expanded: u64,
+    pruned: u64,
+    leaves: u64,
+    sequences_kept: u64,
+    prune_counts: Vec<(String, u64)>,
+    t: Vec<f64>,
+    skill: Vec<String>,
+    mean: Vec<f64>,
+    std: Vec<f64>,
+    names: Vec<String>,
+}
+
+fn search<P: Predictor>(
+    model: &Cnmp,
+    planner: Planner<P>,
+    r: &Request,
+) -> Result<Outcome, Failure> {
+    let mut planner = planner.with_names(model.info().value_names.clone())?;
+    let names = planner.names().to_vec();
+    if r.start.len() != names.len() {
+        return Err(Failure::Input(format!(
+            "start: {} values given, the model has {} ({})",
+            r.start.len(),
+            names.len(),
+            names.join(", ")
+        )));
+    }
+    for spec in &r.prune {
+        planner = planner.prune(parse_pruner(spec)?);
+    }
+    let mut world = World::of_model(model.info())?;
+    for (name, levels) in &r.levels {
+        world = world.mark(name, Kind::Discrete(levels.clone()))?;
+    }
+    for c in &r.constraints {
+        planner = planner.prune(Constraint::parse(&world, c)?);
+    }
+    if let Some(theta) = r.world_jump {
+        planner = planner.prune(WorldJump::new(&world, theta)?);
+    }
+    if let Some(dims) = &r.goal_dims {
+        let dims: Vec<(&str, f64)> = dims.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+        planner = planner.goal(DimGoal::new(&world, &dims, r.tol)?);
+    } else if let Some(goal) = &r.goal {
+        if goal.len() != names.len() {
+            return Err(Failure::Input(format!(
+                "goal: {} values given, the model has {} ({})",
+                goal.len(),
+                names.len(),
+                names.join(", ")
+            )));
+        }
+        planner = planner.goal(StateGoal::euclidean(goal.clone(), r.tol)?);
+    }
+    let planner = planner.config(r.config.clone());
+    let plan = planner.plan(&r.start)?;
+    let skills = planner.skills();
+    let tr = &plan.trajectory;
+    Ok(Outcome {
+        found: plan.found,
+        plan: plan.skills.clone(),
+        cost: plan.cost,
+        expanded: plan.stats.expanded,
+        pruned: plan.stats.pruned,
+        leaves: plan.stats.leaves,
+        sequences_kept: plan.stats.sequences_kept,
+        prune_counts: plan
+            .stats
+            .prune_counts
+            .iter()
+            .map(|(k, v)| (k.clone(), *v))
+            .collect(),
+        t: tr.t.clone(),
+        skill: tr.skill.iter().map(|&i| skills[i].name.clone()).collect(),
+        mean: tr.mean.clone(),
+        std: tr.std.clone(),
+        names,
+    })
+}
+
+fn run(model: &Cnmp, r: &Request) -> Result<Outcome, Failure> {
+    let skills = r
+        .skills
+        .clone()
+        .unwrap_or_else(|| model.info().skills.clone());
+    if r.f32 {
+        search(model, Planner::new(model.to_f32(), skills)?, r)
+    } else {
+        search(model, Planner::new(model, skills)?, r)
+    }
+}
+
+fn parse_goal_dims(arg: &Bound<'_, PyAny>) -> PyResult<Vec<(String, f64)>> {
+    if let Ok(text) = arg.extract::<String>() {
+        return text
+            .split(',')
+            .map(|part| {
+                let (n, v) = part
+                    .split_once('=')
+                    .ok_or_else(|| value_error(format!("goal_dims: `{part}` is not NAME=VALUE")))?;
+                let v: f64 = v.trim().parse().map_err(|_| {
+                    value_error(format!("goal_dims: `{}` is not a number", v.trim()))
+                })?;
+                Ok((n.trim().to_string(), v))
+            })
+            .collect();
+    }
+    let d = arg
+        .cast::<PyDict>()
+        .map_err(|_| value_error("goal_dims: expected a dict NAME -> VALUE or `NAME=VALUE,...`"))?;
+    d.iter()
+        .map(|(k, v)| {
+            let name: String = k
+                .extract()
+                .map_err(|_| value_error("goal_dims: names must be strings"))?;
+            let value: f64 = v
+                .extract()
+                .map_err(|_| value_error(format!("goal_dims: {name}: expected a number")))?;
+            Ok((name, value))
+        })
+        .collect()
+}
+
+/// Chains the model's skills from `start` with a search tree.
+///
+/// start: the start state, one value per dimension (data units).
+/// goal: a goal state (Euclidean distance within `tol`), or None.
+/// goal_dims: a goal on some dimensions only, a dict NAME -> VALUE (or
+///     "NAME=VALUE,..."), each within `tol` (a discrete dimension read at
+///     its nearest level).
+/// depth: the largest number of skills in a row.
+/// strategy: "exhaustive", "bfs", "astar" or "beam:K"; default "bfs" with a
+///     goal, "exhaustive" without.
+/// prune: pruner specs "junction:THETA", "sequence:THETA", "std:S".
+/// constraints: forbidden states "NAME OP VALUE & ..." (OP =, !=, <, >).
+/// levels: a dict NAME -> levels marking discrete world dimensions.
+/// world_jump: prune a step whose start moves a world dimension by more.
+/// skills: a dict NAME -> task parameters (default: the model's skills).
+/// precision: "f32" (the model's single-precision copy) or "f64".
+///
+/// Returns a dict: "found", "plan" (skill names), "cost", "expanded",
+/// "pruned", "leaves", "sequences_kept", "prune_counts", "t" (P,),
+/// "skill" (P names), "trajectory" and "std" (P, d_y), "names".
+#[pyfunction]
+#[pyo3(signature = (model, start, goal=None, goal_dims=None, tol=0.05, depth=4, strategy=None, prune=None, constraints=None, levels=None, world_jump=None, skills=None, precision="f32", max_nodes=10_000_000, steps=200))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn plan<'py>(
+    py: Python<'py>,
+    model: &PyModel,
+    start: &Bound<'py, PyAny>,
+    goal: Option<&Bound<'py, PyAny>>,
+    goal_dims: Option<&Bound<'py, PyAny>>,
+    tol: f64,
+    depth: usize,
+    strategy: Option<&str>,
+    prune: Option<Vec<String>>,
+    constraints: Option<Vec<String>>,
+    levels: Option<Vec<(String, Vec<f64>)>>,
+    world_jump: Option<f64>,
+    skills: Option<Vec<(String, Vec<f64>)>>,
+    precision: &str,
+    max_nodes: u64,
+    steps: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let goal = goal
+        .filter(|g| !g.is_none())
+        .map(|g| vector(g, "goal"))
+        .transpose()?;
+    let goal_dims = goal_dims
+        .filter(|g| !g.is_none())
+        .map(parse_goal_dims)
+        .transpose()?;
+    if goal.is_some() && goal_dims.is_some() {
+        return Err(value_error("give goal or goal_dims, not both"));
+    }
+    let strategy: Strategy = match strategy {
+        Some(s) => s.parse().map_err(errors::planner)?,
+        None if goal.is_some() || goal_dims.is_some() => Strategy::Bfs,
+        None => Strategy::Exhaustive,
+    };
+    let f32 = match precision {
+        "f32" => true,
+        "f64" => false,
+        p => return Err(value_error(format!("precision: `{p}` is not f32 or f64"))),
+    };
+    let r = Request {
+        skills: skills.map(|s| s.into_iter().map(|(name, tp)| Skill { name, tp }).collect()),
+        start: vector(start, "start")?,
+        goal,
+        goal_dims,
+        tol,
+        config: PlanConfig {
+            depth,
+            strategy,
+            max_nodes,
+            steps,
+            ..PlanConfig::default()
+        },
+        prune: prune.unwrap_or_default(),
+        constraints: constraints.unwrap_or_default(),
+        levels: levels.unwrap_or_default(),
+        world_jump,
+        f32,
+    };
+    let m = std::sync::Arc::clone(&model.inner);
+    let o = py.detach(|| run(&m, &r)).map_err(|e| match e {
+        Failure::Planner(e) => errors::planner(e),
+        Failure::Env(e) => errors::env(e),
+        Failure::Input(s) => value_error(s),
+    })?;
+    let out = PyDict::new(py);
+    out.set_item("found", o.found)?;
+    out.set_item("plan", o.plan)?;
+    out.set_item("cost", o.cost)?;
+    out.set_item("expanded", o.expanded)?;
+    out.set_item("pruned", o.pruned)?;
+    out.set_item("leaves", o.leaves)?;
+    out.set_item("sequences_kept", o.sequences_kept)?;
+    let counts = PyDict::new(py);
+    for (k, v) in o.prune_counts {
+        counts.set_item(k, v)?;
+    }
+    out.set_item("prune_counts", counts)?;
+    let (p, d) = (o.t.len(), o.names.len());
+    out.set_item("t", numpy::PyArray1::from_vec(py, o.t))?;
+    out.set_item("skill", o.skill)?;
+    out.set_item("trajectory", to_matrix(py, p, d, o.mean)?)?;
+    out.set_item("std", to_matrix(py, p, d, o.std)?)?;
+    out.set_item("names", o.names)?;
+    Ok(out)
+}
