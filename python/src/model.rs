@@ -117,8 +117,16 @@ pub(crate) fn observations(
     Ok(out)
 }
 
-/// Query phases: a count (evenly spaced from 0 to 1) or a 1-D array.
-pub(crate) fn query_phases(phases: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+/// The number of phases a prediction has when none are given.
+const DEFAULT_PHASES: usize = 200;
+
+/// Query phases: a count (evenly spaced from 0 to 1) or a 1-D array;
+/// [`DEFAULT_PHASES`] when None.
+pub(crate) fn query_phases(phases: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
+    let Some(phases) = phases.filter(|p| !p.is_none()) else {
+        let n = DEFAULT_PHASES;
+        return Ok((0..n).map(|i| i as f64 / (n - 1) as f64).collect());
+    };
     if let Ok(n) = phases.extract::<i64>() {
         if !phases.hasattr("__len__")? {
             if n < 2 {
@@ -223,10 +231,7 @@ impl PyModel {
         let model = &self.inner;
         let obs = observations(model, obs, "obs")?;
         let tp = task_parameters(model, tp, "tp")?;
-        let ts = match phases {
-            Some(p) => query_phases(p)?,
-            None => query_phases(&200i64.into_pyobject(py)?.into_any())?,
-        };
+        let ts = query_phases(phases)?;
         let pass = self::pass_through(pass_through)?;
         let mut batch = Batch::new(model.d_tp(), model.d_y());
         batch.begin_set();
@@ -285,10 +290,7 @@ impl PyModel {
                 )));
             }
         }
-        let ts = match phases {
-            Some(p) => query_phases(p)?,
-            None => query_phases(&200i64.into_pyobject(py)?.into_any())?,
-        };
+        let ts = query_phases(phases)?;
         let pass = self::pass_through(pass_through)?;
         let mut batch = Batch::new(model.d_tp(), model.d_y());
         for (i, set) in sets.iter().enumerate() {

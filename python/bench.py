@@ -1,0 +1,94 @@
+"""Speed of the Python package against the Rust library and the PyTorch
+reference, measured in one run on one core (not a test: the numbers go to
+docs/RESULTS.md).
+
+    taskset -c 1 python python/bench.py [--torch-python PY] [--no-rust]
+
+- `model.predict` of 200 phases from one observation (the default
+  network, as the Rust bench `predict/trajectory_200`), median of repeats;
+- the Rust criterion bench `predict/trajectory_200`, run here by cargo;
+- `model.predict_many` of 1,000 sets of one observation and 200 phases;
+- the PyTorch reference's `predict_200_us`
+  (`../shared/reference/cnmp_torch.py bench --threads 1`) when a Python
+  with torch is given (`--torch-python`, or `TORCH_PYTHON`).
+"""
+
+import argparse
+import os
+import pathlib
+import re
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+import cnmp
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+REFERENCE = ROOT.parent / "shared" / "reference" / "cnmp_torch.py"
+
+
+def median_us(fn, inner, repeats=15):
+    fn()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(inner):
+            fn()
+        times.append((time.perf_counter() - t0) / inner * 1e6)
+    return statistics.median(times)
+
+
+def rust_bench():
+    out = subprocess.run(
+        ["cargo", "bench", "-p", "cnmp-benches", "--bench", "core", "--", "predict/trajectory_200$"],
+        cwd=ROOT, capture_output=True, text=True, check=True,
+    ).stdout
+    m = re.search(r"predict/trajectory_200\s+time:\s+\[\S+ \S+ (\S+) (\S+)", out)
+    if not m:
+        raise SystemExit(f"could not read the criterion output:\n{out}")
+    value, unit = float(m.group(1)), m.group(2)
+    return value * {"ns": 1e-3, "µs": 1.0, "us": 1.0, "ms": 1e3}[unit]
+
+
+def torch_bench(python):
+    env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    out = subprocess.run([python, str(REFERENCE), "bench", "--threads", "1"], capture_output=True,
+                         text=True, check=True, env=env).stdout
+    f64 = [line for line in out.splitlines() if "dtype=float64" in line][0]
+    return float(re.search(r"predict_200_us=([\d.]+)", f64).group(1))
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--torch-python", default=os.environ.get("TORCH_PYTHON"))
+    p.add_argument("--no-rust", action="store_true")
+    a = p.parse_args()
+
+    ds = cnmp.Dataset.builtin("updown")
+    model = cnmp.train(ds, steps=200, progress=False)  # the default network; speed does not depend on training
+    demo = ds.demo(0)
+    obs = np.array([[demo["phase"][0], demo["values"][0, 0]]])
+    phases = demo["phase"]
+    assert len(phases) == 200
+    single = median_us(lambda: model.predict(obs, tp=[1.0], phases=phases), inner=200)
+    sets = [obs] * 1000
+    tps = [[1.0]] * 1000
+    many = median_us(lambda: model.predict_many(sets, tps=tps, phases=phases), inner=1, repeats=7)
+    print(f"python predict (200 phases, 1 observation): {single:.1f} us")
+    print(f"python predict_many (1000 sets x 200 phases): {many:.0f} us ({many / 1000:.1f} us per set)")
+    if not a.no_rust:
+        rust = rust_bench()
+        print(f"rust criterion predict/trajectory_200: {rust:.1f} us; python / rust = {single / rust:.2f}x")
+    if a.torch_python:
+        ref = torch_bench(a.torch_python)
+        print(f"pytorch reference predict_200_us (f64): {ref:.1f} us; speed-up {ref / single:.2f}x")
+        print(f"1000 pytorch calls: {1000 * ref:.0f} us; predict_many speed-up {1000 * ref / many:.1f}x")
+    else:
+        print("pytorch reference: not run (give --torch-python PY with torch installed)")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
