@@ -43,8 +43,9 @@ def updown_model() -> cnmp.Model:
 
 @pytest.fixture(scope="session")
 def arms_model() -> cnmp.Model:
+    # As the CLI test of the same plan: the defaults, 12,000 seeded steps.
     ds = cnmp.Dataset.builtin("two-arms")
-    return cnmp.train(ds, steps=4000, seed=1, width=64, validate_every=1000, progress=False)
+    return cnmp.train(ds, steps=12000, progress=False)
 
 
 def obs(*rows):

@@ -59,12 +59,18 @@ def test_plan_of_updown(updown_model):
 def test_two_arm_plan_never_puts_both_arms_in_the_centre(arms_model):
     p = cnmp.plan(arms_model, start=[0.0, 0.0, 2.0], goal_dims={"object": 2}, tol=0.1, depth=6,
                   constraints=["left_arm=1 & right_arm=1"], prune=["junction:0.2"], world_jump=0.2)
-    if p["found"]:
-        names = p["names"]
-        tr = p["trajectory"]
-        left, obj, right = (tr[:, names.index(n)] for n in ["left_arm", "object", "right_arm"])
-        assert abs(obj[-1] - 2.0) <= 0.1 + 1e-9
-        assert not np.any((np.abs(left - 1) < 0.2) & (np.abs(right - 1) < 0.2))
+    assert p["found"]
+    assert p["plan"] == [
+        "left-pick-place-to-centre",
+        "left-move-to-side",
+        "right-move-to-centre",
+        "right-pick-place-to-side",
+    ]
+    names = p["names"]
+    tr = p["trajectory"]
+    left, obj, right = (tr[:, names.index(n)] for n in ["left_arm", "object", "right_arm"])
+    assert abs(obj[-1] - 2.0) <= 0.1 + 1e-6
+    assert not np.any((np.abs(left - 1) < 0.2) & (np.abs(right - 1) < 0.2))
     same = cnmp.plan(arms_model, start=[0.0, 0.0, 2.0], goal_dims="object=2", tol=0.1, depth=6,
                      constraints=["left_arm=1 & right_arm=1"], prune=["junction:0.2"], world_jump=0.2)
     assert same["plan"] == p["plan"]
