@@ -101,16 +101,20 @@ mod closest;
 mod error;
 mod follow;
 mod parse;
+mod path;
 mod schedule;
+mod settings;
+mod surface;
 mod trajectory;
 
-pub use blender::{
-    phases, speed_limit_of, tp_surface, Blend, BlendSettings, Blender, PathKind, Surface,
-    Transition, Window, DEFAULT_PASS_THROUGH,
-};
+pub use blender::{Blend, Blender, Transition};
 pub use closest::{closest_all_pairs, closest_same_time, ClosestPair, Search};
+/// Evenly spaced query phases (the one grid of the workspace, from the core).
+pub use cnmp_core::phases;
 pub use error::{Error, Result};
 pub use schedule::{
     mix_tp, Linear, Logarithmic, MinimumJerk, Schedule, ScheduleKind, Sigmoid, Step,
 };
+pub use settings::{speed_limit_of, BlendSettings, PathKind, Window, DEFAULT_PASS_THROUGH};
+pub use surface::{tp_surface, Surface};
 pub use trajectory::{max_step, Metrics, Quality, Trajectory};

@@ -3,9 +3,9 @@
 
 use std::str::FromStr;
 
-use crate::blender::Window;
 use crate::closest::Search;
 use crate::error::{Error, Result};
+use crate::settings::Window;
 
 impl FromStr for Search {
     type Err = Error;

@@ -1,7 +1,6 @@
 //! Blending through conditions, against an analytic stand-in for a trained
 //! CNMP and against untrained networks of every variant.
 
-#[path = "../src/fake.rs"]
 #[allow(dead_code)]
 mod fake;
 

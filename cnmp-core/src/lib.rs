@@ -45,6 +45,7 @@ mod io;
 mod meta;
 mod net;
 mod parse;
+mod phases;
 mod predict;
 mod via;
 
@@ -55,5 +56,6 @@ pub use io::{write_atomic, Container, FORMAT_VERSION};
 pub use meta::{ModelInfo, Normaliser, Skill};
 pub use net::{Cnmp, CnmpF32, Workspace};
 pub use parse::parse_numbers;
+pub use phases::phases;
 pub use predict::{Prediction, Predictor};
 pub use via::PassThrough;
