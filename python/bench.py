@@ -61,6 +61,34 @@ def torch_bench(python):
     return float(re.search(r"predict_200_us=([\d.]+)", f64).group(1))
 
 
+TORCH_FEW = """
+import sys, time, numpy as np, torch
+sys.path.insert(0, sys.argv[1])
+import cnmp_torch as R
+torch.set_num_threads(1)
+train, _ = R.updown()
+model = R.CNMP(2, 1).to(torch.float64)
+X, Y = train[0]
+obs = R.to_t(np.concatenate([X[:1], Y[:1]], 1)).to(torch.float64)
+for q_rows in (200, 2):
+    q = R.to_t(X[:q_rows]).to(torch.float64)
+    with torch.no_grad():
+        for _ in range(50): model(obs, q)
+        m = 2000; t0 = time.perf_counter()
+        for _ in range(m): model(obs, q)
+    print(q_rows, (time.perf_counter() - t0) / m * 1e6)
+"""
+
+
+def torch_calls(python):
+    """The reference network's forward time per single call (f64, one
+    thread) with 200 and with 2 queries."""
+    env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    out = subprocess.run([python, "-c", TORCH_FEW, str(REFERENCE.parent)], capture_output=True,
+                         text=True, check=True, env=env).stdout
+    return {int(a): float(b) for a, b in (line.split() for line in out.splitlines())}
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--torch-python", default=os.environ.get("TORCH_PYTHON"))
@@ -74,18 +102,32 @@ def main():
     phases = demo["phase"]
     assert len(phases) == 200
     single = median_us(lambda: model.predict(obs, tp=[1.0], phases=phases), inner=200)
+    single32 = median_us(lambda: model.predict(obs, tp=[1.0], phases=phases, precision="f32"), inner=200)
     sets = [obs] * 1000
     tps = [[1.0]] * 1000
-    many = median_us(lambda: model.predict_many(sets, tps=tps, phases=phases), inner=1, repeats=7)
-    print(f"python predict (200 phases, 1 observation): {single:.1f} us")
-    print(f"python predict_many (1000 sets x 200 phases): {many:.0f} us ({many / 1000:.1f} us per set)")
+    many = {}
+    for prec in ("f64", "f32"):
+        for q in (200, 2):
+            ts = phases[:q] if q == 2 else phases
+            many[prec, q] = median_us(
+                lambda: model.predict_many(sets, tps=tps, phases=ts, precision=prec), inner=1, repeats=7
+            )
+    print(f"python predict (200 phases, 1 observation): f64 {single:.1f} us, f32 {single32:.1f} us")
+    for (prec, q), us in many.items():
+        print(f"python predict_many (1000 sets x {q} phases, {prec}): {us:.0f} us ({us / 1000:.2f} us per set)")
+    flop = 2 * 200 * (130 * 128 + 128 * 128 + 128 * 2)  # the decoder's multiply-adds per 200 queries
+    print(f"  decoder arithmetic of 200 queries: {flop / 1e6:.1f} MFLOP -> {flop / single / 1e3:.1f} GFLOP/s in f64")
     if not a.no_rust:
         rust = rust_bench()
         print(f"rust criterion predict/trajectory_200: {rust:.1f} us; python / rust = {single / rust:.2f}x")
     if a.torch_python:
         ref = torch_bench(a.torch_python)
         print(f"pytorch reference predict_200_us (f64): {ref:.1f} us; speed-up {ref / single:.2f}x")
-        print(f"1000 pytorch calls: {1000 * ref:.0f} us; predict_many speed-up {1000 * ref / many:.1f}x")
+        calls = torch_calls(a.torch_python)
+        for q in (200, 2):
+            for prec in ("f64", "f32"):
+                print(f"1000 single pytorch calls of {q} queries: {1000 * calls[q]:.0f} us; "
+                      f"predict_many {prec} speed-up {1000 * calls[q] / many[prec, q]:.1f}x")
     else:
         print("pytorch reference: not run (give --torch-python PY with torch installed)")
 

@@ -148,7 +148,7 @@ pub(crate) fn blend_skills<'py>(
             "steps: {steps} is not in [2, 1000000]"
         )));
     }
-    let times = blend::phases(steps as usize).map_err(errors::blend)?;
+    let times = cnmp_core::phases(steps as usize).map_err(errors::core)?;
     let model = std::sync::Arc::clone(m);
     let r = py
         .detach(|| Blender::new(schedule, settings)?.blend(&*model, &conds, &times))

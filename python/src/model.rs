@@ -1,9 +1,9 @@
 //! `cnmp.Model`: a trained CNMP, its predictions and its file.
 
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
-use cnmp_core::{Batch, Cnmp, PassThrough, Prediction, Predictor};
+use cnmp_core::{Batch, Cnmp, CnmpF32, PassThrough, Prediction, Predictor};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyTuple};
 
@@ -15,15 +15,53 @@ use crate::errors::{self, value_error};
 /// few observations, in data units. The same model files as the `cnmp`
 /// command, both ways.
 #[pyclass(name = "Model", module = "cnmp", frozen)]
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub(crate) struct PyModel {
     pub(crate) inner: Arc<Cnmp>,
+    /// The single-precision copy, made on first use.
+    single: Arc<OnceLock<CnmpF32>>,
 }
 
 impl PyModel {
     pub(crate) fn new(model: Cnmp) -> Self {
         PyModel {
             inner: Arc::new(model),
+            single: Arc::new(OnceLock::new()),
+        }
+    }
+
+    /// The predictor for `precision`: the model, or its f32 copy.
+    fn predictor(&self, precision: &str) -> PyResult<Precision> {
+        match precision {
+            "f64" => Ok(Precision::F64(Arc::clone(&self.inner))),
+            "f32" => {
+                self.single.get_or_init(|| self.inner.to_f32());
+                Ok(Precision::F32(Arc::clone(&self.single)))
+            }
+            p => Err(value_error(format!("precision: `{p}` is not f64 or f32"))),
+        }
+    }
+}
+
+/// The arithmetic of a prediction: the model as trained, or its
+/// single-precision copy (about twice as fast, means within about 1e-6 of
+/// the data's scale).
+enum Precision {
+    F64(Arc<Cnmp>),
+    F32(Arc<OnceLock<CnmpF32>>),
+}
+
+impl Precision {
+    fn predict(&self, batch: &Batch, pass: Option<f64>) -> cnmp_core::Result<Prediction> {
+        match self {
+            Precision::F64(m) => predict_batch(&**m, batch, pass),
+            Precision::F32(m) => match m.get() {
+                Some(m) => predict_batch(m, batch, pass),
+                None => Err(cnmp_core::Error::InvalidConfig {
+                    name: "precision",
+                    reason: "the f32 copy is missing".into(),
+                }),
+            },
         }
     }
 }
@@ -163,7 +201,11 @@ pub(crate) fn pass_through(length: Option<f64>) -> PyResult<Option<f64>> {
     }
 }
 
-fn predict_batch(model: &Cnmp, batch: &Batch, pass: Option<f64>) -> cnmp_core::Result<Prediction> {
+fn predict_batch<P: Predictor>(
+    model: &P,
+    batch: &Batch,
+    pass: Option<f64>,
+) -> cnmp_core::Result<Prediction> {
     match pass {
         Some(l) => PassThrough::new(model, l)?.predict(batch),
         None => model.predict(batch),
@@ -217,9 +259,12 @@ impl PyModel {
     /// phases: a count of evenly spaced phases from 0 to 1, or a 1-D array.
     /// pass_through: a kernel length (phase) with which the mean is bent
     ///     through every observation; None or 0 for the model as it is.
+    /// precision: "f64" (the model as trained) or "f32" (its
+    ///     single-precision copy: about twice as fast, within about 1e-6 of
+    ///     the data's scale).
     ///
     /// Returns (mean, std), two (P, d_y) float64 arrays.
-    #[pyo3(signature = (obs, tp=None, phases=None, pass_through=None))]
+    #[pyo3(signature = (obs, tp=None, phases=None, pass_through=None, precision="f64"))]
     fn predict<'py>(
         &self,
         py: Python<'py>,
@@ -227,7 +272,9 @@ impl PyModel {
         tp: Option<&Bound<'py, PyAny>>,
         phases: Option<&Bound<'py, PyAny>>,
         pass_through: Option<f64>,
+        precision: &str,
     ) -> PyResult<MeanStd<'py, numpy::PyArray2<f64>>> {
+        let predictor = self.predictor(precision)?;
         let model = &self.inner;
         let obs = observations(model, obs, "obs")?;
         let tp = task_parameters(model, tp, "tp")?;
@@ -241,7 +288,7 @@ impl PyModel {
         for &t in &ts {
             batch.query(t, &tp).map_err(errors::core)?;
         }
-        let pred = predict_batch(model, &batch, pass).map_err(errors::core)?;
+        let pred = predictor.predict(&batch, pass).map_err(errors::core)?;
         let (mean, std) = split(pred);
         let d_y = model.d_y();
         Ok((
@@ -257,9 +304,10 @@ impl PyModel {
     /// tps: None, or one task-parameter entry per set (numbers or a skill
     ///     name).
     /// phases: a count or a 1-D array, the same for every set.
+    /// pass_through, precision: as for `predict`.
     ///
     /// Returns (means, stds), two (B, P, d_y) float64 arrays.
-    #[pyo3(signature = (obs_sets, tps=None, phases=None, pass_through=None))]
+    #[pyo3(signature = (obs_sets, tps=None, phases=None, pass_through=None, precision="f64"))]
     fn predict_many<'py>(
         &self,
         py: Python<'py>,
@@ -267,7 +315,9 @@ impl PyModel {
         tps: Option<&Bound<'py, PyAny>>,
         phases: Option<&Bound<'py, PyAny>>,
         pass_through: Option<f64>,
+        precision: &str,
     ) -> PyResult<MeanStd<'py, numpy::PyArray3<f64>>> {
+        let predictor = self.predictor(precision)?;
         let model = Arc::clone(&self.inner);
         let sets: Vec<Bound<'py, PyAny>> = obs_sets
             .try_iter()
@@ -306,7 +356,7 @@ impl PyModel {
         }
         let n_sets = sets.len();
         let (mean, std) = py
-            .detach(move || predict_batch(&model, &batch, pass).map(split))
+            .detach(move || predictor.predict(&batch, pass).map(split))
             .map_err(errors::core)?;
         let shape = (n_sets, ts.len(), self.inner.d_y());
         Ok((to_cube(py, shape, mean)?, to_cube(py, shape, std)?))

@@ -173,3 +173,16 @@ def test_python_model_predicts_the_same_in_the_cli(cli, updown_model, tmp_path):
     assert json.loads(ev.stdout.strip().splitlines()[-1]) == updown_model.evaluate(
         cnmp.Dataset.builtin("updown")
     )
+
+
+def test_single_precision_is_close(updown_model):
+    o = obs([0.0, 0.1], [0.5, 0.3])
+    m64, s64 = updown_model.predict(o, tp=[1.0])
+    m32, s32 = updown_model.predict(o, tp=[1.0], precision="f32")
+    assert m32.dtype == np.float64
+    np.testing.assert_allclose(m32, m64, atol=1e-5)
+    np.testing.assert_allclose(s32, s64, atol=1e-5)
+    many, _ = updown_model.predict_many([o, o], tps=[[1.0], [1.0]], precision="f32")
+    np.testing.assert_array_equal(many[0], m32)
+    with pytest.raises(ValueError, match="precision"):
+        updown_model.predict(o, tp=[1.0], precision="f16")

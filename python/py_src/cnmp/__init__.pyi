@@ -88,6 +88,7 @@ class Model:
         tp: TaskParameters = None,
         phases: Optional[Phases] = 200,
         pass_through: Optional[float] = None,
+        precision: str = "f64",
     ) -> tuple[F64Array, F64Array]:
         """(mean, std), each (P, d_y), from (n, 1 + d_y) observations."""
     def predict_many(
@@ -96,6 +97,7 @@ class Model:
         tps: Optional[Sequence[TaskParameters]] = None,
         phases: Optional[Phases] = 200,
         pass_through: Optional[float] = None,
+        precision: str = "f64",
     ) -> tuple[F64Array, F64Array]:
         """(means, stds), each (B, P, d_y), in one batched call."""
     def evaluate(self, dataset: Dataset) -> dict[str, dict[str, dict[str, float]]]:
