@@ -1,7 +1,7 @@
 //! A* heuristics and step costs.
 
+use crate::candidate::Candidate;
 use crate::goal::Goal;
-use crate::pruner::Candidate;
 
 /// Estimates the cost left from a state to the goal, for A*.
 ///

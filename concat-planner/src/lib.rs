@@ -54,23 +54,28 @@
 //!
 //! Example program: `cargo run -p concat-planner --example updown`.
 
+mod candidate;
+mod config;
 mod error;
 mod fake;
 mod goal;
 mod heuristic;
 mod planner;
 mod pruner;
+mod search;
 mod trajectory;
 mod tree;
 
+pub use candidate::Candidate;
+pub use config::{Plan, PlanConfig, Stats, Strategy};
 pub use error::{Error, Result};
 pub use fake::ShiftModel;
 pub use goal::{Goal, StateGoal, Tolerance};
 pub use heuristic::{Heuristic, NoHeuristic, StepCost, StepsToGoal, UnitCost};
-pub use planner::{Plan, PlanConfig, Planner, Stats, Strategy};
+pub use planner::Planner;
 pub use pruner::{
-    all_of, any_of, parse_pruner, AllOf, AnyOf, Bounds, Candidate, Decision, Junction, PruneReason,
-    Pruner, Sequence, StdLimit,
+    all_of, any_of, parse_pruner, AllOf, AnyOf, Bounds, Decision, Junction, Pruner, Sequence,
+    StdLimit,
 };
 pub use trajectory::Trajectory;
-pub use tree::{Edge, Node, NodeId, NodeStatus, SearchTree};
+pub use tree::{Edge, Node, NodeId, NodeStatus, PruneReason, SearchTree};

@@ -1,218 +1,19 @@
-//! The planner: settings, strategies and the batched expansion.
+//! The planner: a builder over a predictor, its skills, pruners, goal and
+//! heuristic, and the stitched trajectory of a plan.
 
-use std::cmp::Ordering;
-use std::collections::{BTreeMap, BinaryHeap};
 use std::fmt;
 
 use cnmp_core::{Batch, Cnmp, CnmpF32, Prediction, Predictor, Skill};
 use ordered_float::OrderedFloat;
 
+use crate::config::{Plan, PlanConfig, Strategy};
 use crate::error::{Error, Result};
-use crate::goal::{max_abs, Goal};
+use crate::goal::Goal;
 use crate::heuristic::{Heuristic, StepCost, StepsToGoal, UnitCost};
-use crate::pruner::{Candidate, Decision, Pruner};
+use crate::pruner::Pruner;
+use crate::search::{run, Setup};
 use crate::trajectory::Trajectory;
-use crate::tree::{Node, NodeId, NodeStatus, SearchTree};
-
-/// How the tree is searched.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Strategy {
-    /// Depth-first to the full depth (the thesis's `n_a^d` sequences), with
-    /// an early stop at the first goal reached.
-    #[default]
-    Exhaustive,
-    /// Breadth-first, stopping at the first depth where a goal is reached:
-    /// a plan with the fewest skills.
-    Bfs,
-    /// A* with a [`Heuristic`]; needs a goal.
-    AStar,
-    /// Breadth-first keeping the `k` best nodes of each depth (by cost plus
-    /// heuristic, then smoothness).
-    Beam(usize),
-}
-
-impl Strategy {
-    /// The name used on the command line (`beam` for any width).
-    pub fn name(&self) -> &'static str {
-        match self {
-            Strategy::Exhaustive => "exhaustive",
-            Strategy::Bfs => "bfs",
-            Strategy::AStar => "astar",
-            Strategy::Beam(_) => "beam",
-        }
-    }
-}
-
-impl fmt::Display for Strategy {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Strategy::Beam(k) => write!(f, "beam:{k}"),
-            s => f.write_str(s.name()),
-        }
-    }
-}
-
-impl std::str::FromStr for Strategy {
-    type Err = Error;
-
-    /// `exhaustive`, `bfs`, `astar` or `beam:K`.
-    fn from_str(s: &str) -> Result<Self> {
-        let bad = |reason: String| Error::InvalidSetting {
-            name: "strategy",
-            reason,
-        };
-        match s.trim() {
-            "exhaustive" | "dfs" => Ok(Strategy::Exhaustive),
-            "bfs" => Ok(Strategy::Bfs),
-            "astar" | "a*" => Ok(Strategy::AStar),
-            other => match other.strip_prefix("beam:") {
-                Some(k) => match k.trim().parse::<usize>() {
-                    Ok(k) if k >= 1 => Ok(Strategy::Beam(k)),
-                    _ => Err(bad(format!(
-                        "`{other}`: the beam width must be a whole number of at least 1"
-                    ))),
-                },
-                None => Err(bad(format!(
-                    "unknown strategy `{other}` (expected exhaustive, bfs, astar or beam:K)"
-                ))),
-            },
-        }
-    }
-}
-
-/// Settings of a search. `Default` gives the thesis example's values.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PlanConfig {
-    /// Largest number of skills in a sequence (thesis: 3, its `max_depth=2`
-    /// counting from 0).
-    pub depth: usize,
-    /// How the tree is searched.
-    pub strategy: Strategy,
-    /// Largest number of nodes a search may build; a search whose tree could
-    /// grow past it is refused before any work.
-    pub max_nodes: u64,
-    /// Points per skill of the whole trajectories (the plan's, and those of
-    /// pruners that ask for them).
-    pub steps: usize,
-    /// Largest number of condition sets in one prediction call; the children
-    /// of a frontier are predicted in as few calls as this allows.
-    pub batch: usize,
-    /// Whether the search ends at the first goal reached.
-    pub stop_at_goal: bool,
-    /// Whether to predict the plan's stitched trajectory ([`Plan::trajectory`]
-    /// stays empty without it; [`Planner::trajectory_of`] gives it later).
-    pub trajectory: bool,
-}
-
-impl Default for PlanConfig {
-    fn default() -> Self {
-        PlanConfig {
-            depth: 3,
-            strategy: Strategy::Exhaustive,
-            max_nodes: 10_000_000,
-            steps: 200,
-            batch: 8192,
-            stop_at_goal: true,
-            trajectory: true,
-        }
-    }
-}
-
-impl PlanConfig {
-    /// Checks every setting.
-    pub fn validate(&self) -> Result<()> {
-        let bad = |name, reason: &str| {
-            Err(Error::InvalidSetting {
-                name,
-                reason: reason.to_string(),
-            })
-        };
-        if self.depth == 0 {
-            return bad(
-                "depth",
-                "must be at least 1 (the number of skills in a row)",
-            );
-        }
-        if self.steps < 2 {
-            return bad("steps", "a trajectory needs at least 2 points per skill");
-        }
-        if self.batch == 0 {
-            return bad("batch", "must be at least 1");
-        }
-        if self.strategy == Strategy::Beam(0) {
-            return bad("strategy", "the beam width must be at least 1");
-        }
-        Ok(())
-    }
-
-    /// Upper bound of the number of nodes (root included) a search with
-    /// `n_skills` skills can build, saturating at `u64::MAX`.
-    pub fn node_bound(&self, n_skills: usize) -> u64 {
-        let n = n_skills as u64;
-        let mut total: u64 = 1;
-        let mut level: u64 = 1;
-        for _ in 0..self.depth {
-            let parents = match self.strategy {
-                Strategy::Beam(k) if level > 1 => level.min(k as u64),
-                _ => level,
-            };
-            level = parents.saturating_mul(n);
-            total = total.saturating_add(level);
-        }
-        total
-    }
-}
-
-/// Counts of a search.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Stats {
-    /// Skill applications predicted: children generated, pruned ones
-    /// included (3 skills to depth 8 unpruned: 9,840).
-    pub expanded: u64,
-    /// Children removed by a pruner.
-    pub pruned: u64,
-    /// Sequences ruled on: kept nodes at the full depth, goal nodes, and for
-    /// each pruned node the full-depth sequences it stands for. With no goal
-    /// and no stop this is `n_skills^depth`.
-    pub leaves: u64,
-    /// Sequences kept: goal nodes with a goal, unpruned full-depth nodes
-    /// without.
-    pub sequences_kept: u64,
-    /// Children kept by the pruners but cut by a beam.
-    pub out_of_beam: u64,
-    /// Prediction calls made.
-    pub batches: u64,
-    /// Whether a pruner stopped the search.
-    pub stopped: bool,
-    /// Number of prunes per pruner name.
-    pub prune_counts: BTreeMap<String, u64>,
-}
-
-/// The result of a search.
-#[derive(Clone, Debug)]
-pub struct Plan {
-    /// Whether a plan was found (a goal reached, or with no goal a kept
-    /// full-depth sequence).
-    pub found: bool,
-    /// The skills of the plan, in order (empty when none was found, or when
-    /// the start already reaches the goal).
-    pub skills: Vec<String>,
-    /// Their indices in [`Planner::skills`].
-    pub skill_indices: Vec<usize>,
-    /// The plan's cost.
-    pub cost: f64,
-    /// The plan's last node.
-    pub best: Option<NodeId>,
-    /// Every kept sequence's last node (goal nodes with a goal, kept
-    /// full-depth nodes without), in the order found.
-    pub kept: Vec<NodeId>,
-    /// The plan's stitched trajectory, `steps` rows per skill.
-    pub trajectory: Trajectory,
-    /// The tree built, pruned nodes included.
-    pub tree: SearchTree,
-    /// Counts.
-    pub stats: Stats,
-}
+use crate::tree::{NodeId, SearchTree};
 
 /// Chains skills of a model into plans.
 ///
@@ -221,14 +22,14 @@ pub struct Plan {
 /// t = 1. Built with [`Planner::new`] or [`Planner::for_model`], then set up
 /// with the builder methods, then run with [`Planner::plan`].
 pub struct Planner<P> {
-    predictor: P,
-    skills: Vec<Skill>,
-    names: Vec<String>,
-    pruners: Vec<Box<dyn Pruner>>,
-    goal: Option<Box<dyn Goal>>,
-    heuristic: Box<dyn Heuristic>,
-    cost: Box<dyn StepCost>,
-    config: PlanConfig,
+    pub(crate) predictor: P,
+    pub(crate) skills: Vec<Skill>,
+    pub(crate) names: Vec<String>,
+    pub(crate) pruners: Vec<Box<dyn Pruner>>,
+    pub(crate) goal: Option<Box<dyn Goal>>,
+    pub(crate) heuristic: Box<dyn Heuristic>,
+    pub(crate) cost: Box<dyn StepCost>,
+    pub(crate) config: PlanConfig,
 }
 
 impl<P> fmt::Debug for Planner<P> {
@@ -450,23 +251,7 @@ impl<P: Predictor> Planner<P> {
                 depth: self.config.depth,
             });
         }
-        let mut s = Search::new(self, start);
-        match self.config.strategy {
-            Strategy::AStar => s.astar()?,
-            strategy => {
-                if !s.root_reaches_goal() {
-                    match strategy {
-                        Strategy::Exhaustive => s.exhaustive()?,
-                        Strategy::Bfs => s.bfs()?,
-                        Strategy::Beam(k) => s.beam(k)?,
-                        Strategy::AStar => unreachable!("handled above"),
-                    }
-                }
-            }
-        }
-        let Search {
-            tree, stats, kept, ..
-        } = s;
+        let (tree, stats, kept) = run(self.setup(), start)?;
         let best = kept.iter().copied().min_by(|&a, &b| {
             let (na, nb) = (tree.node(a), tree.node(b));
             (
@@ -510,9 +295,23 @@ impl<P: Predictor> Planner<P> {
         })
     }
 
+    /// What the search reads of this planner.
+    fn setup(&self) -> Setup<'_, P> {
+        Setup {
+            predictor: &self.predictor,
+            skills: &self.skills,
+            names: &self.names,
+            pruners: &self.pruners,
+            goal: self.goal.as_deref(),
+            heuristic: &*self.heuristic,
+            cost: &*self.cost,
+            config: &self.config,
+        }
+    }
+
     fn phases(&self) -> Vec<f64> {
-        let n = self.config.steps.max(2);
-        (0..n).map(|i| i as f64 / (n - 1) as f64).collect()
+        // At least 2 steps, so the grid always exists.
+        cnmp_core::phases(self.config.steps.max(2)).unwrap_or_default()
     }
 
     /// The stitched trajectory of the path from the root of `tree` to `node`:
@@ -602,409 +401,5 @@ impl<P: Predictor> Planner<P> {
             state = pred.mean(phases.len() - 1).to_vec();
         }
         Ok(tr)
-    }
-}
-
-/// What a generated child turned out to be.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Class {
-    Goal,
-    Leaf,
-    Open,
-}
-
-struct Search<'p, P> {
-    planner: &'p Planner<P>,
-    tree: SearchTree,
-    stats: Stats,
-    kept: Vec<NodeId>,
-    batch: Batch,
-    pred: Prediction,
-    phases: Vec<f64>,
-    needs_traj: bool,
-    max_step: f64,
-    /// `n_skills^(depth - d)` for each depth `d`, saturating.
-    below: Vec<u64>,
-}
-
-impl<'p, P: Predictor> Search<'p, P> {
-    fn new(planner: &'p Planner<P>, start: &[f64]) -> Self {
-        let needs_traj = planner.pruners.iter().any(|p| p.needs_trajectory());
-        let phases = if needs_traj {
-            planner.phases()
-        } else {
-            vec![0.0, 1.0]
-        };
-        let depth = planner.config.depth;
-        let n = planner.skills.len() as u64;
-        let below = (0..=depth)
-            .map(|d| (0..depth - d).fold(1u64, |acc, _| acc.saturating_mul(n)))
-            .collect();
-        Search {
-            planner,
-            tree: SearchTree::new(start),
-            stats: Stats::default(),
-            kept: Vec::new(),
-            batch: Batch::new(planner.predictor.d_tp(), planner.predictor.d_y()),
-            pred: Prediction::default(),
-            phases,
-            needs_traj,
-            max_step: 0.0,
-            below,
-        }
-    }
-
-    fn goal(&self) -> Option<&dyn Goal> {
-        self.planner.goal.as_deref()
-    }
-
-    fn root_reaches_goal(&mut self) -> bool {
-        let root = self.tree.root();
-        if self
-            .goal()
-            .is_some_and(|g| g.reached(&self.tree.node(root).state))
-        {
-            self.mark(root, Class::Goal);
-            true
-        } else {
-            false
-        }
-    }
-
-    fn parents_per_call(&self) -> usize {
-        (self.planner.config.batch / self.planner.skills.len()).max(1)
-    }
-
-    /// Generates every child of `parents` in one prediction call; returns
-    /// those no pruner removed, in order (parent by parent, skill by skill).
-    fn expand(&mut self, parents: &[NodeId]) -> Result<Vec<NodeId>> {
-        let planner = self.planner;
-        let skills = &planner.skills;
-        let d = planner.predictor.d_y();
-        self.batch.clear();
-        for &p in parents {
-            for skill in skills {
-                self.batch.begin_set();
-                self.batch
-                    .observe(0.0, &skill.tp, &self.tree.node(p).state)?;
-                for &t in &self.phases {
-                    self.batch.query(t, &skill.tp)?;
-                }
-            }
-        }
-        planner
-            .predictor
-            .predict_into(&self.batch, &mut self.pred)?;
-        self.stats.batches += 1;
-        let mut kept = Vec::with_capacity(parents.len() * skills.len());
-        let mut set = 0;
-        for &p in parents {
-            self.tree.set_status(p, NodeStatus::Expanded);
-            for (si, skill) in skills.iter().enumerate() {
-                let r = self.pred.set_range(set);
-                set += 1;
-                let (q0, q1) = (r.start, r.end - 1);
-                let parent = self.tree.node(p);
-                let cand = Candidate {
-                    tree: &self.tree,
-                    parent: p,
-                    skill_index: si,
-                    skill,
-                    depth: parent.depth + 1,
-                    from: &parent.state,
-                    start_mean: self.pred.mean(q0),
-                    start_std: self.pred.std(q0),
-                    end_mean: self.pred.mean(q1),
-                    end_std: self.pred.std(q1),
-                    segment: self
-                        .needs_traj
-                        .then(|| &self.pred.mean[q0 * d..(q1 + 1) * d]),
-                    names: &planner.names,
-                };
-                self.stats.expanded += 1;
-                if let Some(g) = planner.goal.as_deref() {
-                    self.max_step = self.max_step.max(g.step_length(cand.from, cand.end_mean));
-                }
-                let decision = planner.pruners.decide(&cand);
-                let step_cost = match decision {
-                    Decision::Keep => {
-                        let c = planner.cost.cost(&cand);
-                        if !(c >= 0.0 && c.is_finite()) {
-                            return Err(Error::InvalidSetting {
-                                name: "cost",
-                                reason: format!(
-                                    "step cost {c} of skill `{}` is not finite and at least 0",
-                                    skill.name
-                                ),
-                            });
-                        }
-                        c
-                    }
-                    _ => 0.0,
-                };
-                let gap = max_abs(cand.start_mean, cand.from);
-                let node = Node {
-                    state: cand.end_mean.to_vec(),
-                    skill: Some(si),
-                    depth: cand.depth,
-                    cost: parent.cost + step_cost,
-                    start_mean: cand.start_mean.to_vec(),
-                    start_std: cand.start_std.to_vec(),
-                    end_std: cand.end_std.to_vec(),
-                    junction_gap: gap,
-                    worst_gap: parent.worst_gap.max(gap),
-                    status: NodeStatus::Open,
-                };
-                match decision {
-                    Decision::Keep => kept.push(self.tree.add_child(p, node)),
-                    Decision::Prune(reason) => {
-                        self.stats.pruned += 1;
-                        self.stats.leaves =
-                            self.stats.leaves.saturating_add(self.below[node.depth]);
-                        *self
-                            .stats
-                            .prune_counts
-                            .entry(reason.pruner.clone())
-                            .or_default() += 1;
-                        let id = self.tree.add_child(p, node);
-                        self.tree.set_status(id, NodeStatus::Pruned(reason));
-                    }
-                    Decision::Stop => {
-                        self.stats.stopped = true;
-                        return Ok(kept);
-                    }
-                }
-            }
-        }
-        Ok(kept)
-    }
-
-    fn classify(&mut self, id: NodeId) -> Class {
-        let node = self.tree.node(id);
-        let class = if self.goal().is_some_and(|g| g.reached(&node.state)) {
-            Class::Goal
-        } else if node.depth >= self.planner.config.depth {
-            Class::Leaf
-        } else {
-            Class::Open
-        };
-        self.mark(id, class);
-        class
-    }
-
-    fn mark(&mut self, id: NodeId, class: Class) {
-        match class {
-            Class::Goal => {
-                self.tree.set_status(id, NodeStatus::Goal);
-                self.stats.leaves = self.stats.leaves.saturating_add(1);
-                self.kept.push(id);
-                self.stats.sequences_kept += 1;
-            }
-            Class::Leaf => {
-                self.tree.set_status(id, NodeStatus::Leaf);
-                self.stats.leaves = self.stats.leaves.saturating_add(1);
-                if self.goal().is_none() {
-                    self.kept.push(id);
-                    self.stats.sequences_kept += 1;
-                }
-            }
-            Class::Open => {}
-        }
-    }
-
-    fn stop_now(&self, found: bool) -> bool {
-        self.stats.stopped || (found && self.planner.config.stop_at_goal)
-    }
-
-    fn exhaustive(&mut self) -> Result<()> {
-        let per_call = self.parents_per_call();
-        let mut stack = vec![self.tree.root()];
-        let mut next = Vec::new();
-        while !stack.is_empty() {
-            let take = per_call.min(stack.len());
-            let parents: Vec<NodeId> = (0..take).filter_map(|_| stack.pop()).collect();
-            let children = self.expand(&parents)?;
-            let mut found = false;
-            next.clear();
-            for c in children {
-                match self.classify(c) {
-                    Class::Goal => {
-                        found = true;
-                        if self.planner.config.stop_at_goal {
-                            break;
-                        }
-                    }
-                    Class::Leaf => {}
-                    Class::Open => next.push(c),
-                }
-            }
-            if self.stop_now(found) {
-                return Ok(());
-            }
-            // Deepest first, and the first skill of the first parent on top.
-            stack.extend(next.iter().rev());
-        }
-        Ok(())
-    }
-
-    /// Expands every node of `level` (in batched calls) and returns the
-    /// open children, or `None` when the search must stop.
-    fn expand_level(&mut self, level: &[NodeId]) -> Result<Option<Vec<NodeId>>> {
-        let per_call = self.parents_per_call();
-        let mut open = Vec::new();
-        for chunk in level.chunks(per_call) {
-            let children = self.expand(chunk)?;
-            let mut found = false;
-            for c in children {
-                match self.classify(c) {
-                    Class::Goal => found = true,
-                    Class::Leaf => {}
-                    Class::Open => open.push(c),
-                }
-            }
-            if self.stop_now(found) {
-                return Ok(None);
-            }
-        }
-        Ok(Some(open))
-    }
-
-    fn bfs(&mut self) -> Result<()> {
-        let mut level = vec![self.tree.root()];
-        while !level.is_empty() {
-            match self.expand_level(&level)? {
-                Some(next) => level = next,
-                None => return Ok(()),
-            }
-        }
-        Ok(())
-    }
-
-    fn f_value(&self, id: NodeId) -> f64 {
-        let node = self.tree.node(id);
-        let h = self.goal().map_or(0.0, |g| {
-            self.planner
-                .heuristic
-                .estimate(&node.state, g, self.max_step)
-        });
-        node.cost + h
-    }
-
-    fn beam(&mut self, k: usize) -> Result<()> {
-        let mut level = vec![self.tree.root()];
-        while !level.is_empty() {
-            let Some(open) = self.expand_level(&level)? else {
-                return Ok(());
-            };
-            let mut scored: Vec<(OrderedFloat<f64>, OrderedFloat<f64>, NodeId)> = open
-                .iter()
-                .map(|&c| {
-                    (
-                        OrderedFloat(self.f_value(c)),
-                        OrderedFloat(self.tree.node(c).worst_gap),
-                        c,
-                    )
-                })
-                .collect();
-            scored.sort_unstable();
-            for &(_, _, c) in scored.iter().skip(k) {
-                self.tree.set_status(c, NodeStatus::OutOfBeam);
-                self.stats.out_of_beam += 1;
-            }
-            level = scored.iter().take(k).map(|e| e.2).collect();
-        }
-        Ok(())
-    }
-
-    fn astar(&mut self) -> Result<()> {
-        let mut heap = BinaryHeap::new();
-        let mut counter = 0u64;
-        let root = self.tree.root();
-        heap.push(Entry {
-            f: self.f_value(root),
-            g: 0.0,
-            seq: counter,
-            id: root,
-            max_step: self.max_step,
-        });
-        while let Some(e) = heap.pop() {
-            if e.max_step != self.max_step {
-                // The heuristic knows a longer step now: re-rank if it grew.
-                let f = self.f_value(e.id);
-                if f > e.f + 1e-12 {
-                    counter += 1;
-                    heap.push(Entry {
-                        f,
-                        seq: counter,
-                        max_step: self.max_step,
-                        ..e
-                    });
-                    continue;
-                }
-            }
-            match self.classify(e.id) {
-                Class::Goal => {
-                    if self.stop_now(true) {
-                        return Ok(());
-                    }
-                    continue;
-                }
-                Class::Leaf => continue,
-                Class::Open => {}
-            }
-            let children = self.expand(&[e.id])?;
-            if self.stats.stopped {
-                return Ok(());
-            }
-            for c in children {
-                counter += 1;
-                heap.push(Entry {
-                    f: self.f_value(c),
-                    g: self.tree.node(c).cost,
-                    seq: counter,
-                    id: c,
-                    max_step: self.max_step,
-                });
-            }
-        }
-        Ok(())
-    }
-}
-
-/// A* queue entry: the smallest f first, then the largest g (deeper nodes
-/// finish sooner), then first in first out.
-#[derive(Clone, Copy, Debug)]
-struct Entry {
-    f: f64,
-    g: f64,
-    seq: u64,
-    id: NodeId,
-    max_step: f64,
-}
-
-impl Entry {
-    fn key(&self) -> (OrderedFloat<f64>, OrderedFloat<f64>, u64) {
-        (OrderedFloat(self.f), OrderedFloat(-self.g), self.seq)
-    }
-}
-
-impl PartialEq for Entry {
-    fn eq(&self, other: &Self) -> bool {
-        self.key() == other.key()
-    }
-}
-
-impl Eq for Entry {}
-
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for Entry {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // BinaryHeap is a max-heap: reverse.
-        other.key().cmp(&self.key())
     }
 }

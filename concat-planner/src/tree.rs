@@ -1,10 +1,29 @@
 //! The search tree: nodes are states reached by a sequence of skills, edges
 //! are skills, stored in a petgraph [`DiGraph`].
 
+use std::fmt;
+
 use petgraph::graph::{DiGraph, NodeIndex};
 use petgraph::Direction;
 
-use crate::pruner::PruneReason;
+/// Why a node was pruned: the pruner's name and what it measured.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PruneReason {
+    /// Name of the pruner (`junction`, `sequence`, `std`, `bounds`, ...).
+    pub pruner: String,
+    /// What it measured, for people.
+    pub detail: String,
+}
+
+impl fmt::Display for PruneReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.detail.is_empty() {
+            f.write_str(&self.pruner)
+        } else {
+            write!(f, "{}: {}", self.pruner, self.detail)
+        }
+    }
+}
 
 /// Index of a node in a [`SearchTree`].
 pub type NodeId = NodeIndex;
