@@ -38,24 +38,32 @@
 //!
 //! Example program: `cargo run -p cnmp-core --example fit_sine`.
 
+mod backward;
 mod batch;
 mod config;
 mod error;
+mod forward;
 mod io;
+mod layout;
 mod meta;
 mod net;
+mod ops;
 mod parse;
 mod phases;
 mod predict;
+mod single;
 mod via;
+mod workspace;
 
 pub use batch::{Batch, Observation, Query};
 pub use config::{CnmpConfig, Variant};
 pub use error::{Error, Result};
 pub use io::{write_atomic, Container, FORMAT_VERSION};
 pub use meta::{ModelInfo, Normaliser, Skill};
-pub use net::{Cnmp, CnmpF32, Workspace};
+pub use net::Cnmp;
 pub use parse::parse_numbers;
 pub use phases::phases;
 pub use predict::{Prediction, Predictor};
+pub use single::CnmpF32;
 pub use via::PassThrough;
+pub use workspace::Workspace;

@@ -1,0 +1,233 @@
+//! The forward pass in either precision: encoder, mean over each set's
+//! observations, decoder, and prediction in cache-sized chunks.
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Par};
+
+use crate::batch::Batch;
+use crate::config::CnmpConfig;
+use crate::layout::Layout;
+use crate::meta::Normaliser;
+use crate::ops::{add_bias, at_least, linear_fwd, softplus, view, view_mut, Scalar};
+use crate::predict::Prediction;
+use crate::workspace::Workspace;
+
+/// What the forward pass reads of a network, in precision `T`.
+pub(crate) struct Net<'a, T> {
+    pub(crate) config: &'a CnmpConfig,
+    pub(crate) layout: &'a Layout,
+    pub(crate) params: &'a [T],
+    pub(crate) norm: &'a Normaliser,
+}
+
+/// Runs encoder, mean and decoder; leaves every activation in `ws`.
+/// The decoder output (M x 2 d_y) is the last entry of `ws.dec`.
+pub(crate) fn forward<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mut Workspace<T>) {
+    let c = net.config;
+    let p = net.params;
+    let (n, m, s) = (batch.n_observations(), batch.n_queries(), batch.n_sets());
+    let (d_tp, d_y) = (c.d_tp, c.d_y);
+
+    // Encoder input: t, [tp], normalised y.
+    let d_in = c.encoder_input();
+    {
+        let mut x = view_mut(&mut ws.enc_in, n, d_in);
+        for i in 0..n {
+            x[(i, 0)] = T::of(batch.obs_t[i]);
+        }
+        let mut col = 1;
+        if c.variant.tp_in_encoder() {
+            for k in 0..d_tp {
+                for i in 0..n {
+                    x[(i, col)] = T::of(batch.obs_tp[i * d_tp + k]);
+                }
+                col += 1;
+            }
+        }
+        for k in 0..d_y {
+            let (sh, sc) = (net.norm.shift[k], net.norm.scale[k]);
+            for i in 0..n {
+                x[(i, col)] = T::of((batch.obs_y[i * d_y + k] - sh) / sc);
+            }
+            col += 1;
+        }
+    }
+    let n_enc = net.layout.encoder.len();
+    ws.enc.resize_with(n_enc, Vec::new);
+    for (li, l) in net.layout.encoder.iter().enumerate() {
+        let (prev, rest) = ws.enc.split_at_mut(li);
+        let x = if li == 0 {
+            view(&ws.enc_in, n, d_in)
+        } else {
+            view(&prev[li - 1], n, l.fan_in)
+        };
+        linear_fwd(p, l, x, &mut rest[0], li + 1 < n_enc);
+    }
+
+    // Mean over each set's observations.
+    let r = c.representation;
+    {
+        let e = &ws.enc[n_enc - 1][..n * r];
+        let rep = at_least(&mut ws.rep, s * r);
+        // Column by column over the raw column-major buffers (every set
+        // has an observation, so n > 0 where s > 0).
+        for (e_col, rep_col) in e.chunks(n.max(1)).zip(rep.chunks_mut(s.max(1))) {
+            for (si, out) in rep_col.iter_mut().enumerate() {
+                let range = batch.observation_range(si);
+                *out = match &e_col[range] {
+                    [one] => *one,
+                    many => {
+                        let mut acc = T::ZERO;
+                        for &v in many {
+                            acc += v;
+                        }
+                        acc * T::of(1.0 / many.len() as f64)
+                    }
+                };
+            }
+        }
+    }
+
+    // Query input: t, [tp].
+    let d_q = c.query_input();
+    {
+        let mut q = view_mut(&mut ws.q_in, m, d_q);
+        for i in 0..m {
+            q[(i, 0)] = T::of(batch.q_t[i]);
+        }
+        if c.variant.tp_in_query() {
+            for k in 0..d_tp {
+                for i in 0..m {
+                    q[(i, 1 + k)] = T::of(batch.q_tp[i * d_tp + k]);
+                }
+            }
+        }
+    }
+    ws.set_of_query.clear();
+    for si in 0..s {
+        ws.set_of_query
+            .extend(std::iter::repeat_n(si, batch.query_range(si).len()));
+    }
+
+    // Decoder first layer, split: representation part once per set,
+    // query part per query.
+    let n_dec = net.layout.decoder.len();
+    ws.dec.resize_with(n_dec, Vec::new);
+    let l0 = net.layout.decoder[0];
+    let w0 = view(&p[l0.w..], l0.fan_in, l0.fan_out);
+    {
+        let mut proj = view_mut(&mut ws.rep_proj, s, l0.fan_out);
+        matmul(
+            proj.as_mut(),
+            Accum::Replace,
+            view(&ws.rep, s, r),
+            w0.subrows(0, r),
+            T::of(1.0),
+            Par::Seq,
+        );
+    }
+    add_bias(
+        &mut ws.rep_proj[..s * l0.fan_out],
+        s,
+        &p[l0.b..l0.b + l0.fan_out],
+        false,
+    );
+    {
+        let mut z = view_mut(&mut ws.dec[0], m, l0.fan_out);
+        matmul(
+            z.as_mut(),
+            Accum::Replace,
+            view(&ws.q_in, m, d_q),
+            w0.subrows(r, d_q),
+            T::of(1.0),
+            Par::Seq,
+        );
+    }
+    {
+        // Each set's projection added to its queries' rows, column by
+        // column over the raw column-major buffers.
+        let proj = &ws.rep_proj[..s * l0.fan_out];
+        let z = &mut ws.dec[0][..m * l0.fan_out];
+        // The ReLU in the same pass, unless this is the output layer.
+        let hidden = n_dec > 1;
+        for (z_col, p_col) in z.chunks_mut(m.max(1)).zip(proj.chunks(s.max(1))) {
+            for (si, &p) in p_col.iter().enumerate() {
+                for v in &mut z_col[batch.query_range(si)] {
+                    *v = if hidden { (*v + p).relu() } else { *v + p };
+                }
+            }
+        }
+    }
+    for li in 1..n_dec {
+        let l = net.layout.decoder[li];
+        let (prev, rest) = ws.dec.split_at_mut(li);
+        linear_fwd(
+            p,
+            &l,
+            view(&prev[li - 1], m, l.fan_in),
+            &mut rest[0],
+            li + 1 < n_dec,
+        );
+    }
+}
+
+/// Rows (queries, and observations) above which a prediction runs in
+/// chunks of whole sets: the activations of a chunk (rows x 128 values per
+/// layer) then stay in the L2 cache, which on this project's machine makes
+/// large batches about 15 % faster per set.
+const CHUNK_ROWS: usize = 256;
+
+/// The forward pass and the decoding of its output into data units, in
+/// chunks of sets of at most [`CHUNK_ROWS`] queries and observations (one
+/// set at least).
+pub(crate) fn predict<T: Scalar>(
+    net: &Net<'_, T>,
+    batch: &Batch,
+    ws: &mut Workspace<T>,
+    out: &mut Prediction,
+) {
+    out.reset(net.config.d_y, batch);
+    let n_sets = batch.n_sets();
+    if batch.n_queries() <= CHUNK_ROWS && batch.n_observations() <= CHUNK_ROWS {
+        forward(net, batch, ws);
+        decode(net, ws, batch.n_queries(), 0, out);
+        return;
+    }
+    let mut chunk = Batch::new(batch.d_tp(), batch.d_y());
+    let mut s0 = 0;
+    while s0 < n_sets {
+        let (q0, o0) = (batch.q_start[s0], batch.obs_start[s0]);
+        let mut s1 = s0 + 1;
+        while s1 < n_sets
+            && batch.q_start[s1 + 1] - q0 <= CHUNK_ROWS
+            && batch.obs_start[s1 + 1] - o0 <= CHUNK_ROWS
+        {
+            s1 += 1;
+        }
+        batch.copy_sets(s0..s1, &mut chunk);
+        forward(net, &chunk, ws);
+        decode(net, ws, chunk.n_queries(), q0, out);
+        s0 = s1;
+    }
+}
+
+/// Writes the decoder output of `m` queries (in `ws`) into `out` as means
+/// and standard deviations in data units, from query `first` on.
+pub(crate) fn decode<T: Scalar>(
+    net: &Net<'_, T>,
+    ws: &Workspace<T>,
+    m: usize,
+    first: usize,
+    out: &mut Prediction,
+) {
+    let d_y = net.config.d_y;
+    let o = view(ws.dec.last().expect("decoder has a layer"), m, 2 * d_y);
+    for k in 0..d_y {
+        let (sh, sc) = (net.norm.shift[k], net.norm.scale[k]);
+        for i in 0..m {
+            let q = first + i;
+            out.mean[q * d_y + k] = o[(i, k)].get() * sc + sh;
+            out.std[q * d_y + k] = (softplus(o[(i, d_y + k)].get()) + net.config.std_floor) * sc;
+        }
+    }
+}

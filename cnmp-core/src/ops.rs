@@ -1,0 +1,131 @@
+//! The small numeric pieces of the passes: the scalar types, matrix views,
+//! a linear layer, biases, ReLU, softplus and the Gaussian NLL's constant.
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
+
+use crate::layout::LinearShape;
+
+pub(crate) const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
+
+/// The floating-point types the forward pass runs in.
+pub(crate) trait Scalar:
+    faer::traits::ComplexField
+    + Copy
+    + PartialOrd
+    + std::ops::AddAssign
+    + std::ops::Add<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + Send
+    + Sync
+    + 'static
+{
+    const ZERO: Self;
+    fn of(x: f64) -> Self;
+    /// `max(self, 0)`, NaN to 0.
+    fn relu(self) -> Self;
+    fn get(self) -> f64;
+}
+
+impl Scalar for f64 {
+    const ZERO: f64 = 0.0;
+    fn of(x: f64) -> f64 {
+        x
+    }
+    fn relu(self) -> f64 {
+        self.max(0.0)
+    }
+    fn get(self) -> f64 {
+        self
+    }
+}
+
+impl Scalar for f32 {
+    const ZERO: f32 = 0.0;
+    fn of(x: f64) -> f32 {
+        x as f32
+    }
+    fn relu(self) -> f32 {
+        self.max(0.0)
+    }
+    fn get(self) -> f64 {
+        f64::from(self)
+    }
+}
+
+pub(crate) fn view<T>(buf: &[T], rows: usize, cols: usize) -> MatRef<'_, T> {
+    MatRef::from_column_major_slice(&buf[..rows * cols], rows, cols)
+}
+
+pub(crate) fn view_mut<T: Scalar>(buf: &mut Vec<T>, rows: usize, cols: usize) -> MatMut<'_, T> {
+    MatMut::from_column_major_slice_mut(at_least(buf, rows * cols), rows, cols)
+}
+
+/// The first `len` entries of `buf`, grown with zeros if shorter.
+pub(crate) fn at_least<T: Scalar>(buf: &mut Vec<T>, len: usize) -> &mut [T] {
+    if buf.len() < len {
+        buf.resize(len, T::ZERO);
+    }
+    &mut buf[..len]
+}
+
+/// `out = x w + b` for `x` of `n` rows, and the ReLU of it if `relu`.
+pub(crate) fn linear_fwd<T: Scalar>(
+    params: &[T],
+    l: &LinearShape,
+    x: MatRef<'_, T>,
+    out: &mut Vec<T>,
+    relu: bool,
+) {
+    let n = x.nrows();
+    let w = view(&params[l.w..], l.fan_in, l.fan_out);
+    let b = &params[l.b..l.b + l.fan_out];
+    let mut o = view_mut(out, n, l.fan_out);
+    matmul(o.as_mut(), Accum::Replace, x, w, T::of(1.0), Par::Seq);
+    add_bias(&mut out[..n * l.fan_out], n, b, relu);
+}
+
+/// Adds `b[j]` to column `j` of the column-major `rows x b.len()` matrix in
+/// `o`, and takes the ReLU in the same pass if `relu`.
+pub(crate) fn add_bias<T: Scalar>(o: &mut [T], rows: usize, b: &[T], relu: bool) {
+    for (col, &bj) in o.chunks_mut(rows.max(1)).zip(b) {
+        if relu {
+            for v in col {
+                *v = (*v + bj).relu();
+            }
+        } else {
+            for v in col {
+                *v += bj;
+            }
+        }
+    }
+}
+
+/// Zeroes the gradient where the ReLU output was zero.
+pub(crate) fn relu_mask(d: &mut [f64], a: &[f64]) {
+    for (g, &a) in d.iter_mut().zip(a) {
+        if a <= 0.0 {
+            *g = 0.0;
+        }
+    }
+}
+
+/// Writes the column sums of `d` (the bias gradient) into `out`.
+pub(crate) fn col_sums(d: MatRef<'_, f64>, out: &mut [f64]) {
+    for (j, o) in out.iter_mut().enumerate() {
+        *o = d.col(j).iter().sum::<f64>();
+    }
+}
+
+pub(crate) fn softplus(x: f64) -> f64 {
+    x.max(0.0) + (-x.abs()).exp().ln_1p()
+}
+
+pub(crate) fn sigmoid(x: f64) -> f64 {
+    if x >= 0.0 {
+        1.0 / (1.0 + (-x).exp())
+    } else {
+        let e = x.exp();
+        e / (1.0 + e)
+    }
+}

@@ -1,0 +1,36 @@
+//! The buffers the forward and backward passes reuse between calls.
+
+/// Buffers reused between calls so that prediction and training allocate
+/// nothing once warm. One per thread; `Default` makes an empty one.
+/// `T` is the precision: `f64` for [`Cnmp`](crate::Cnmp), `f32` for
+/// [`CnmpF32`](crate::CnmpF32).
+#[derive(Debug, Clone)]
+pub struct Workspace<T = f64> {
+    pub(crate) enc_in: Vec<T>,
+    pub(crate) enc: Vec<Vec<T>>,
+    pub(crate) rep: Vec<T>,
+    pub(crate) q_in: Vec<T>,
+    pub(crate) rep_proj: Vec<T>,
+    pub(crate) dec: Vec<Vec<T>>,
+    pub(crate) set_of_query: Vec<usize>,
+    pub(crate) d_a: Vec<T>,
+    pub(crate) d_b: Vec<T>,
+    pub(crate) d_rep: Vec<T>,
+}
+
+impl<T> Default for Workspace<T> {
+    fn default() -> Self {
+        Workspace {
+            enc_in: Vec::new(),
+            enc: Vec::new(),
+            rep: Vec::new(),
+            q_in: Vec::new(),
+            rep_proj: Vec::new(),
+            dec: Vec::new(),
+            set_of_query: Vec::new(),
+            d_a: Vec::new(),
+            d_b: Vec::new(),
+            d_rep: Vec::new(),
+        }
+    }
+}
