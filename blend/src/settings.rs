@@ -109,8 +109,9 @@ pub enum Window {
     },
 }
 
-/// The default [`BlendSettings::pass_through`] kernel length, in phase.
-pub const DEFAULT_PASS_THROUGH: f64 = 0.1;
+/// The default [`BlendSettings::pass_through`] kernel length, in phase
+/// (the core's one default).
+pub use cnmp_core::DEFAULT_PASS_THROUGH;
 
 impl Default for BlendSettings {
     fn default() -> Self {

@@ -102,11 +102,7 @@ fn write_predictions(model: &Cnmp, data: &Dataset, path: &Path) -> CliResult {
 fn predict_demos(model: &Cnmp, data: &Dataset) -> CliResult<cnmp_core::Prediction> {
     let mut batch = Batch::new(data.d_tp(), data.d_y());
     for d in &data.demos {
-        batch.begin_set();
-        batch.observe(d.phase[0], &d.tp, d.row(0))?;
-        for &t in &d.phase {
-            batch.query(t, &d.tp)?;
-        }
+        batch.push_trajectory([(d.phase[0], d.row(0))], &d.tp, &d.phase)?;
     }
     Ok(model.predict(&batch)?)
 }

@@ -104,13 +104,7 @@ pub(crate) fn run(a: Args) -> CliResult {
     check_tp(&model, &tp, "--tp")?;
     let ts = phases(a.steps)?;
     let mut batch = Batch::new(tp.len(), d_y);
-    batch.begin_set();
-    for (t, y) in &obs {
-        batch.observe(*t, &tp, y)?;
-    }
-    for &t in &ts {
-        batch.query(t, &tp)?;
-    }
+    batch.push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)?;
     if !(a.pass_through >= 0.0 && a.pass_through.is_finite()) {
         return Err(CliError::input("--pass-through: must be a length >= 0"));
     }

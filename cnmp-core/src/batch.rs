@@ -226,6 +226,33 @@ impl Batch {
         Ok(())
     }
 
+    /// Adds one condition set of a trajectory: observations `(t, y)` that
+    /// all carry task parameters `tp`, queried with `tp` at every phase of
+    /// `phases` (the set "condition on these points, predict the whole
+    /// trajectory").
+    ///
+    /// ```
+    /// let mut batch = cnmp_core::Batch::new(1, 1);
+    /// batch.push_trajectory([(0.0, &[0.5][..])], &[1.0], &cnmp_core::phases(5)?)?;
+    /// assert_eq!((batch.n_sets(), batch.n_observations(), batch.n_queries()), (1, 1, 5));
+    /// # Ok::<(), cnmp_core::Error>(())
+    /// ```
+    pub fn push_trajectory<'y>(
+        &mut self,
+        obs: impl IntoIterator<Item = (f64, &'y [f64])>,
+        tp: &[f64],
+        phases: &[f64],
+    ) -> Result<()> {
+        self.begin_set();
+        for (t, y) in obs {
+            self.observe(t, tp, y)?;
+        }
+        for &t in phases {
+            self.query(t, tp)?;
+        }
+        Ok(())
+    }
+
     /// Index of the first query without targets, if any.
     pub fn first_missing_target(&self) -> Option<usize> {
         self.targets_missing

@@ -65,5 +65,5 @@ pub use parse::parse_numbers;
 pub use phases::phases;
 pub use predict::{Prediction, Predictor};
 pub use single::CnmpF32;
-pub use via::PassThrough;
+pub use via::{PassThrough, DEFAULT_PASS_THROUGH};
 pub use workspace::Workspace;

@@ -4,6 +4,12 @@ use crate::batch::Batch;
 use crate::error::{Error, Result};
 use crate::predict::{Prediction, Predictor};
 
+/// The pass-through kernel length (phase) the toolkit uses where a caller
+/// asks for a prediction that meets its observations without naming one: a
+/// tenth of the motion, short enough to leave the rest of the trajectory to
+/// the model. Front ends take 0 for "the model as it is".
+pub const DEFAULT_PASS_THROUGH: f64 = 0.1;
+
 /// A [`Predictor`] whose means pass through the observations of each
 /// condition set: a via-point given is a via-point honoured.
 ///

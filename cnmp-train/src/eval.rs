@@ -106,11 +106,7 @@ pub fn demo_metrics<'a>(
     let c = model.config();
     let mut batch = Batch::new(c.d_tp, c.d_y);
     for d in &demos {
-        batch.begin_set();
-        batch.observe(d.phase[0], &d.tp, d.row(0))?;
-        for &t in &d.phase {
-            batch.query(t, &d.tp)?;
-        }
+        batch.push_trajectory([(d.phase[0], d.row(0))], &d.tp, &d.phase)?;
     }
     let pred = model.predict(&batch)?;
     Ok(demos

@@ -218,10 +218,9 @@ pub fn score(model: &dyn Predictor, held: &[f64]) -> Result<Vec<(Conditioned, Pr
     Ok(out)
 }
 
-/// The pass-through length the benchmark uses unless told otherwise: a
-/// tenth of the motion, short enough to leave the rest of the prediction
-/// to the model.
-pub const DEFAULT_PASS_THROUGH: f64 = 0.1;
+/// The pass-through length the benchmark uses unless told otherwise (the
+/// core's one default).
+pub use cnmp_core::DEFAULT_PASS_THROUGH;
 
 /// Settings of a benchmark run.
 #[derive(Clone, Debug, PartialEq)]

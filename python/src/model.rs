@@ -281,13 +281,9 @@ impl PyModel {
         let ts = query_phases(phases)?;
         let pass = self::pass_through(pass_through)?;
         let mut batch = Batch::new(model.d_tp(), model.d_y());
-        batch.begin_set();
-        for (t, y) in &obs {
-            batch.observe(*t, &tp, y).map_err(errors::core)?;
-        }
-        for &t in &ts {
-            batch.query(t, &tp).map_err(errors::core)?;
-        }
+        batch
+            .push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)
+            .map_err(errors::core)?;
         let pred = predictor.predict(&batch, pass).map_err(errors::core)?;
         let (mean, std) = split(pred);
         let d_y = model.d_y();
@@ -346,13 +342,9 @@ impl PyModel {
         for (i, set) in sets.iter().enumerate() {
             let obs = observations(&model, set, &format!("obs_sets[{i}]"))?;
             let tp = task_parameters(&model, tps.as_ref().map(|t| &t[i]), &format!("tps[{i}]"))?;
-            batch.begin_set();
-            for (t, y) in &obs {
-                batch.observe(*t, &tp, y).map_err(errors::core)?;
-            }
-            for &t in &ts {
-                batch.query(t, &tp).map_err(errors::core)?;
-            }
+            batch
+                .push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)
+                .map_err(errors::core)?;
         }
         let n_sets = sets.len();
         let (mean, std) = py
