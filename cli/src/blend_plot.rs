@@ -40,112 +40,112 @@ pub(crate) fn surface(path: &Path, s: &Surface, blend: &Blend) -> CliResult {
     let vmax = if vmax > vmin { vmax } else { vmin + 1e-9 };
     let color = |v: f64| ViridisRGB.get_color_normalized(v as f32, vmin as f32, vmax as f32);
 
-    let root = BitMapBackend::new(path, (900, 560)).into_drawing_area();
-    root.fill(&WHITE).map_err(&err)?;
-    let (main, bar) = root.split_horizontally(780);
-    let mut chart = ChartBuilder::on(&main)
-        .caption(
-            "Task-parameter interpolation surface (mean)",
-            ("sans-serif", 20),
-        )
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(55)
-        .build_cartesian_2d(0.0..1.0, y0..y1)
-        .map_err(&err)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc("phase t")
-        .y_desc(if scalar { "task parameter" } else { "mix" })
-        .draw()
-        .map_err(&err)?;
-    let (nr, nc) = (s.tp.len(), s.t.len());
-    let half = |v: &[f64], i: usize| -> (f64, f64) {
-        let lo = if i == 0 {
-            v[0]
-        } else {
-            0.5 * (v[i - 1] + v[i])
+    crate::plot::figure(path, (900, 560), |root| {
+        root.fill(&WHITE).map_err(&err)?;
+        let (main, bar) = root.split_horizontally(780);
+        let mut chart = ChartBuilder::on(&main)
+            .caption(
+                "Task-parameter interpolation surface (mean)",
+                ("sans-serif", 20),
+            )
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(55)
+            .build_cartesian_2d(0.0..1.0, y0..y1)
+            .map_err(&err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("phase t")
+            .y_desc(if scalar { "task parameter" } else { "mix" })
+            .draw()
+            .map_err(&err)?;
+        let (nr, nc) = (s.tp.len(), s.t.len());
+        let half = |v: &[f64], i: usize| -> (f64, f64) {
+            let lo = if i == 0 {
+                v[0]
+            } else {
+                0.5 * (v[i - 1] + v[i])
+            };
+            let hi = if i + 1 == v.len() {
+                v[i]
+            } else {
+                0.5 * (v[i] + v[i + 1])
+            };
+            (lo, hi)
         };
-        let hi = if i + 1 == v.len() {
-            v[i]
-        } else {
-            0.5 * (v[i] + v[i + 1])
-        };
-        (lo, hi)
-    };
-    chart
-        .draw_series((0..nr).flat_map(|r| {
-            let (ya, yb) = half(&row_y, r);
-            let t = &s.t;
-            (0..nc).map(move |c| {
-                let (xa, xb) = half(t, c);
-                Rectangle::new([(xa, ya), (xb, yb)], color(s.mean_at(r, c)[0]).filled())
+        chart
+            .draw_series((0..nr).flat_map(|r| {
+                let (ya, yb) = half(&row_y, r);
+                let t = &s.t;
+                (0..nc).map(move |c| {
+                    let (xa, xb) = half(t, c);
+                    Rectangle::new([(xa, ya), (xb, yb)], color(s.mean_at(r, c)[0]).filled())
+                })
+            }))
+            .map_err(&err)?;
+        let tp_path: Vec<(f64, f64)> = blend
+            .trajectory
+            .t
+            .iter()
+            .zip(&blend.path)
+            .map(|(&t, o)| {
+                let y = if scalar {
+                    o.tp[0]
+                } else {
+                    // The mix of a vector tp: its distance from the first row's
+                    // tp over the rows' span.
+                    let (a, b) = (&s.tp[0], &s.tp[nr - 1]);
+                    let span: f64 = a.iter().zip(b).map(|(x, y)| (y - x) * (y - x)).sum();
+                    let along: f64 =
+                        o.tp.iter()
+                            .zip(a)
+                            .zip(b)
+                            .map(|((v, x), y)| (v - x) * (y - x))
+                            .sum();
+                    if span > 0.0 {
+                        along / span
+                    } else {
+                        0.0
+                    }
+                };
+                (t, y)
             })
+            .collect();
+        chart
+            .draw_series(LineSeries::new(tp_path, WHITE.stroke_width(3)))
+            .map_err(&err)?
+            .label("task parameters of the blend")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(&err)?;
+
+        let mut cb = ChartBuilder::on(&bar)
+            .margin_top(40)
+            .margin_bottom(45)
+            .margin_right(10)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..1.0, vmin..vmax)
+            .map_err(&err)?;
+        cb.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_desc("predicted value")
+            .draw()
+            .map_err(&err)?;
+        let steps = 100;
+        cb.draw_series((0..steps).map(|i| {
+            let a = vmin + (vmax - vmin) * i as f64 / steps as f64;
+            let b = vmin + (vmax - vmin) * (i + 1) as f64 / steps as f64;
+            Rectangle::new([(0.0, a), (1.0, b)], color(0.5 * (a + b)).filled())
         }))
         .map_err(&err)?;
-    let tp_path: Vec<(f64, f64)> = blend
-        .trajectory
-        .t
-        .iter()
-        .zip(&blend.path)
-        .map(|(&t, o)| {
-            let y = if scalar {
-                o.tp[0]
-            } else {
-                // The mix of a vector tp: its distance from the first row's
-                // tp over the rows' span.
-                let (a, b) = (&s.tp[0], &s.tp[nr - 1]);
-                let span: f64 = a.iter().zip(b).map(|(x, y)| (y - x) * (y - x)).sum();
-                let along: f64 =
-                    o.tp.iter()
-                        .zip(a)
-                        .zip(b)
-                        .map(|((v, x), y)| (v - x) * (y - x))
-                        .sum();
-                if span > 0.0 {
-                    along / span
-                } else {
-                    0.0
-                }
-            };
-            (t, y)
-        })
-        .collect();
-    chart
-        .draw_series(LineSeries::new(tp_path, WHITE.stroke_width(3)))
-        .map_err(&err)?
-        .label("task parameters of the blend")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(&err)?;
-
-    let mut cb = ChartBuilder::on(&bar)
-        .margin_top(40)
-        .margin_bottom(45)
-        .margin_right(10)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..1.0, vmin..vmax)
-        .map_err(&err)?;
-    cb.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_desc("predicted value")
-        .draw()
-        .map_err(&err)?;
-    let steps = 100;
-    cb.draw_series((0..steps).map(|i| {
-        let a = vmin + (vmax - vmin) * i as f64 / steps as f64;
-        let b = vmin + (vmax - vmin) * (i + 1) as f64 / steps as f64;
-        Rectangle::new([(0.0, a), (1.0, b)], color(0.5 * (a + b)).filled())
-    }))
-    .map_err(&err)?;
-    root.present().map_err(&err)?;
-    Ok(())
+        Ok(())
+    })
 }
 
 /// The blended trajectory with its std band over the training

@@ -30,7 +30,12 @@ impl CliError {
 
 impl From<cnmp_core::Error> for CliError {
     fn from(e: cnmp_core::Error) -> Self {
-        CliError::input(e)
+        match e {
+            // A write that failed while running (full disk, read-only file
+            // system) is a failure, not bad input.
+            cnmp_core::Error::Write { .. } => CliError::failure(e),
+            e => CliError::input(e),
+        }
     }
 }
 
@@ -38,6 +43,7 @@ impl From<cnmp_train::Error> for CliError {
     fn from(e: cnmp_train::Error) -> Self {
         match e {
             cnmp_train::Error::Diverged { .. } => CliError::failure(e),
+            cnmp_train::Error::Core(e) => CliError::from(e),
             e => CliError::input(e),
         }
     }

@@ -74,113 +74,113 @@ pub(crate) fn tree(
     let labels = leaves <= 300;
     let w = (200 * (depth as u32 + 1) + 240).min(4000);
     let h = (26 * leaves as u32 + 140).clamp(360, 8000);
-    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
-    root.fill(&WHITE).map_err(&err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(20)
-        .build_cartesian_2d(-0.3..depth as f64 + 0.9, -(leaves as f64)..0.6)
-        .map_err(&err)?;
-    let edges: Vec<_> = tree
-        .nodes()
-        .filter_map(|(id, n)| {
-            let p = tree.parent(id)?;
-            let c = if matches!(n.status, NodeStatus::Pruned(_)) {
-                PRUNED.mix(0.5)
-            } else {
-                BLACK.mix(0.6)
-            };
-            Some(PathElement::new(vec![pos[&p], pos[&id]], c.stroke_width(2)))
-        })
-        .collect();
-    chart.draw_series(edges).map_err(&err)?;
-    let count = |f: StatusTest| tree.nodes().filter(|(_, n)| f(&n.status)).count();
-    let groups: [(&str, StatusTest); 4] = [
-        ("expanded", |s| matches!(s, NodeStatus::Expanded)),
-        ("kept", |s| matches!(s, NodeStatus::Goal | NodeStatus::Leaf)),
-        ("pruned", |s| matches!(s, NodeStatus::Pruned(_))),
-        ("open / out of beam", |s| {
-            matches!(s, NodeStatus::Open | NodeStatus::OutOfBeam)
-        }),
-    ];
-    for (name, f) in groups {
-        let n = count(f);
-        if n == 0 {
-            continue;
-        }
-        let pts: Vec<(f64, f64)> = tree
+    crate::plot::figure(path, (w, h), |root| {
+        root.fill(&WHITE).map_err(&err)?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, ("sans-serif", 20))
+            .margin(20)
+            .build_cartesian_2d(-0.3..depth as f64 + 0.9, -(leaves as f64)..0.6)
+            .map_err(&err)?;
+        let edges: Vec<_> = tree
             .nodes()
-            .filter(|(_, node)| f(&node.status))
-            .map(|(id, _)| pos[&id])
-            .collect();
-        let label = if name == "pruned" {
-            let mut by: HashMap<&str, usize> = HashMap::new();
-            for (_, r) in tree.pruned() {
-                *by.entry(r.pruner.as_str()).or_default() += 1;
-            }
-            let mut by: Vec<_> = by.into_iter().collect();
-            by.sort();
-            let parts: Vec<String> = by.iter().map(|(k, v)| format!("{k} {v}")).collect();
-            format!("pruned ({})", parts.join(", "))
-        } else {
-            format!("{name} ({n})")
-        };
-        if name == "pruned" {
-            chart
-                .draw_series(
-                    pts.iter()
-                        .map(|&p| Cross::new(p, 7, PRUNED.stroke_width(3))),
-                )
-                .map_err(&err)?
-                .label(label)
-                .legend(|(x, y)| Cross::new((x + 10, y), 6, PRUNED.stroke_width(3)));
-        } else {
-            let c = colour(
-                &tree
-                    .nodes()
-                    .find(|(_, n)| f(&n.status))
-                    .map(|(_, n)| n.status.clone())
-                    .unwrap_or(NodeStatus::Open),
-            );
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 6, c.filled())))
-                .map_err(&err)?
-                .label(label)
-                .legend(move |(x, y)| Circle::new((x + 10, y), 6, c.filled()));
-        }
-    }
-    let r = tree.root();
-    chart
-        .draw_series(std::iter::once(Circle::new(pos[&r], 7, BLACK.filled())))
-        .map_err(&err)?;
-    if labels {
-        let style = ("sans-serif", 13).into_font().color(&BLACK);
-        let text: Vec<_> = tree
-            .nodes()
-            .map(|(id, n)| {
-                let value = if names.len() == 1 {
-                    format!(" {}={:+.2}", names[0], n.state[0])
+            .filter_map(|(id, n)| {
+                let p = tree.parent(id)?;
+                let c = if matches!(n.status, NodeStatus::Pruned(_)) {
+                    PRUNED.mix(0.5)
                 } else {
-                    String::new()
+                    BLACK.mix(0.6)
                 };
-                let s = match n.skill {
-                    Some(k) => format!("{}{value}", skills[k].name),
-                    None => format!("start{value}"),
-                };
-                EmptyElement::at(pos[&id]) + Text::new(s, (9, -7), style.clone())
+                Some(PathElement::new(vec![pos[&p], pos[&id]], c.stroke_width(2)))
             })
             .collect();
-        chart.draw_series(text).map_err(&err)?;
-    }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .draw()
-        .map_err(&err)?;
-    root.present().map_err(&err)?;
-    Ok(())
+        chart.draw_series(edges).map_err(&err)?;
+        let count = |f: StatusTest| tree.nodes().filter(|(_, n)| f(&n.status)).count();
+        let groups: [(&str, StatusTest); 4] = [
+            ("expanded", |s| matches!(s, NodeStatus::Expanded)),
+            ("kept", |s| matches!(s, NodeStatus::Goal | NodeStatus::Leaf)),
+            ("pruned", |s| matches!(s, NodeStatus::Pruned(_))),
+            ("open / out of beam", |s| {
+                matches!(s, NodeStatus::Open | NodeStatus::OutOfBeam)
+            }),
+        ];
+        for (name, f) in groups {
+            let n = count(f);
+            if n == 0 {
+                continue;
+            }
+            let pts: Vec<(f64, f64)> = tree
+                .nodes()
+                .filter(|(_, node)| f(&node.status))
+                .map(|(id, _)| pos[&id])
+                .collect();
+            let label = if name == "pruned" {
+                let mut by: HashMap<&str, usize> = HashMap::new();
+                for (_, r) in tree.pruned() {
+                    *by.entry(r.pruner.as_str()).or_default() += 1;
+                }
+                let mut by: Vec<_> = by.into_iter().collect();
+                by.sort();
+                let parts: Vec<String> = by.iter().map(|(k, v)| format!("{k} {v}")).collect();
+                format!("pruned ({})", parts.join(", "))
+            } else {
+                format!("{name} ({n})")
+            };
+            if name == "pruned" {
+                chart
+                    .draw_series(
+                        pts.iter()
+                            .map(|&p| Cross::new(p, 7, PRUNED.stroke_width(3))),
+                    )
+                    .map_err(&err)?
+                    .label(label)
+                    .legend(|(x, y)| Cross::new((x + 10, y), 6, PRUNED.stroke_width(3)));
+            } else {
+                let c = colour(
+                    &tree
+                        .nodes()
+                        .find(|(_, n)| f(&n.status))
+                        .map(|(_, n)| n.status.clone())
+                        .unwrap_or(NodeStatus::Open),
+                );
+                chart
+                    .draw_series(pts.iter().map(|&p| Circle::new(p, 6, c.filled())))
+                    .map_err(&err)?
+                    .label(label)
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 6, c.filled()));
+            }
+        }
+        let r = tree.root();
+        chart
+            .draw_series(std::iter::once(Circle::new(pos[&r], 7, BLACK.filled())))
+            .map_err(&err)?;
+        if labels {
+            let style = ("sans-serif", 13).into_font().color(&BLACK);
+            let text: Vec<_> = tree
+                .nodes()
+                .map(|(id, n)| {
+                    let value = if names.len() == 1 {
+                        format!(" {}={:+.2}", names[0], n.state[0])
+                    } else {
+                        String::new()
+                    };
+                    let s = match n.skill {
+                        Some(k) => format!("{}{value}", skills[k].name),
+                        None => format!("start{value}"),
+                    };
+                    EmptyElement::at(pos[&id]) + Text::new(s, (9, -7), style.clone())
+                })
+                .collect();
+            chart.draw_series(text).map_err(&err)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .draw()
+            .map_err(&err)?;
+        Ok(())
+    })
 }
 
 /// Draws stitched sequences over the whole plan time, one panel per

@@ -28,8 +28,47 @@ pub(crate) fn init_font() {
 }
 
 /// Turns a plotters error into a CLI failure naming the file.
-pub(crate) fn plot_err<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> CliError + '_ {
-    move |e| CliError::failure(format!("{}: cannot draw figure: {e:?}", path.display()))
+/// Draws a `size` figure with `draw` into memory and writes it as a PNG
+/// through [`cnmp_core::write_atomic`]; a path not ending in `.png` is bad
+/// input (exit 2), a drawing or encoding failure exit 1.
+pub(crate) fn figure(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> CliResult,
+) -> CliResult {
+    let png = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !png {
+        return Err(CliError::input(format!(
+            "{}: figures are PNG files: give a name ending in .png",
+            path.display()
+        )));
+    }
+    let (w, h) = size;
+    let mut buf = vec![0u8; w as usize * h as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+        draw(&root)?;
+        root.present().map_err(plot_err(path))?;
+    }
+    let mut bytes = Vec::new();
+    image::ImageEncoder::write_image(
+        image::codecs::png::PngEncoder::new(&mut bytes),
+        &buf,
+        w,
+        h,
+        image::ColorType::Rgb8,
+    )
+    .map_err(|e| CliError::failure(format!("{}: cannot encode figure: {e}", path.display())))?;
+    cnmp_core::write_atomic(path, &bytes)?;
+    Ok(())
+}
+
+/// Maps a plotting error on `path` to a one-line failure.
+pub(crate) fn plot_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> CliError + '_ {
+    move |e| CliError::failure(format!("{}: cannot draw figure: {e}", path.display()))
 }
 
 /// One line of a line chart, with an optional band (mean ± std).
@@ -106,64 +145,64 @@ pub(crate) fn line_panels(
 ) -> CliResult {
     init_font();
     let n = panels.len().max(1) as u32;
-    let root = BitMapBackend::new(path, (panel_size.0 * n, panel_size.1)).into_drawing_area();
-    let err = plot_err(path);
-    root.fill(&WHITE).map_err(&err)?;
-    let areas = root.split_evenly((1, n as usize));
-    for ((title, xl, yl, series), area) in panels.iter().zip(areas) {
-        let (x0, x1, y0, y1) = bounds(series);
-        let mut chart = ChartBuilder::on(&area)
-            .caption(title, ("sans-serif", 20))
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(55)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(&err)?;
-        chart
-            .configure_mesh()
-            .x_desc(xl.as_str())
-            .y_desc(yl.as_str())
-            .draw()
-            .map_err(&err)?;
-        for s in series {
-            let c = s.color;
-            if let Some(band) = &s.band {
-                let upper = s.points.iter().zip(band).map(|(&(x, y), w)| (x, y + w));
-                let lower = s
-                    .points
-                    .iter()
-                    .zip(band)
-                    .rev()
-                    .map(|(&(x, y), w)| (x, y - w));
-                let poly: Vec<(f64, f64)> = upper.chain(lower).collect();
-                chart
-                    .draw_series(std::iter::once(Polygon::new(poly, c.mix(0.2).filled())))
-                    .map_err(&err)?;
-            }
-            let style = c.stroke_width(2);
-            let drawn = if s.dashed {
-                chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 6, 4, style))
-            } else if s.markers {
-                chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 5, c.filled())))
-            } else {
-                chart.draw_series(LineSeries::new(s.points.iter().copied(), style))
-            }
-            .map_err(&err)?;
-            if !s.label.is_empty() {
-                drawn.label(s.label.clone()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
-            }
-        }
-        if series.iter().any(|s| !s.label.is_empty()) {
+    crate::plot::figure(path, (panel_size.0 * n, panel_size.1), |root| {
+        let err = plot_err(path);
+        root.fill(&WHITE).map_err(&err)?;
+        let areas = root.split_evenly((1, n as usize));
+        for ((title, xl, yl, series), area) in panels.iter().zip(areas) {
+            let (x0, x1, y0, y1) = bounds(series);
+            let mut chart = ChartBuilder::on(&area)
+                .caption(title, ("sans-serif", 20))
+                .margin(10)
+                .x_label_area_size(35)
+                .y_label_area_size(55)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(&err)?;
             chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
+                .configure_mesh()
+                .x_desc(xl.as_str())
+                .y_desc(yl.as_str())
                 .draw()
                 .map_err(&err)?;
+            for s in series {
+                let c = s.color;
+                if let Some(band) = &s.band {
+                    let upper = s.points.iter().zip(band).map(|(&(x, y), w)| (x, y + w));
+                    let lower = s
+                        .points
+                        .iter()
+                        .zip(band)
+                        .rev()
+                        .map(|(&(x, y), w)| (x, y - w));
+                    let poly: Vec<(f64, f64)> = upper.chain(lower).collect();
+                    chart
+                        .draw_series(std::iter::once(Polygon::new(poly, c.mix(0.2).filled())))
+                        .map_err(&err)?;
+                }
+                let style = c.stroke_width(2);
+                let drawn = if s.dashed {
+                    chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 6, 4, style))
+                } else if s.markers {
+                    chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 5, c.filled())))
+                } else {
+                    chart.draw_series(LineSeries::new(s.points.iter().copied(), style))
+                }
+                .map_err(&err)?;
+                if !s.label.is_empty() {
+                    drawn.label(s.label.clone()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                    });
+                }
+            }
+            if series.iter().any(|s| !s.label.is_empty()) {
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(&err)?;
+            }
         }
-    }
-    root.present().map_err(&err)?;
-    Ok(())
+        Ok(())
+    })
 }

@@ -190,119 +190,119 @@ fn draw(
 ) -> CliResult {
     init_font();
     let err = plot_err(out);
-    let root = BitMapBackend::new(out, (1500, 800)).into_drawing_area();
-    root.fill(&WHITE).map_err(&err)?;
-    let (left, right) = root.split_horizontally(700);
+    crate::plot::figure(out, (1500, 800), |root| {
+        root.fill(&WHITE).map_err(&err)?;
+        let (left, right) = root.split_horizontally(700);
 
-    // The 3D path, each segment coloured by the gripper aperture.
-    let (xr, yr, zr) = (
-        range(path.iter().map(|p| p.0)),
-        range(path.iter().map(|p| p.1)),
-        range(path.iter().map(|p| p.2)),
-    );
-    let name = file.file_name().map_or_else(
-        || file.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    );
-    let mut chart = ChartBuilder::on(&left)
-        .caption(format!("{name}: end effector (m)"), ("sans-serif", 20))
-        .margin(20)
-        .build_cartesian_3d(xr.0..xr.1, zr.0..zr.1, yr.0..yr.1)
-        .map_err(&err)?;
-    chart.with_projection(|mut p| {
-        p.pitch = 0.5;
-        p.yaw = 0.7;
-        p.scale = 0.85;
-        p.into_matrix()
-    });
-    chart
-        .configure_axes()
-        .x_labels(5)
-        .y_labels(5)
-        .z_labels(5)
-        .draw()
-        .map_err(&err)?;
-    let (g0, g1) = gripper.map_or((0.0, 1.0), |g| {
-        let (lo, hi) = g
-            .iter()
-            .filter(|v| v.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(*v), b.max(*v))
-            });
-        if lo.is_finite() && hi > lo {
-            (lo, hi)
-        } else {
-            (lo.min(0.0), lo.max(0.0) + 1.0)
-        }
-    });
-    let colour = |i: usize| -> RGBColor {
-        match gripper {
-            Some(g) if g[i].is_finite() => ViridisRGB::get_color_normalized(g[i], g0, g1),
-            _ => PALETTE[0],
-        }
-    };
-    // Plotters' 3D axes are (x, y-up, z): show base z as "up".
-    chart
-        .draw_series(path.windows(2).enumerate().map(|(i, w)| {
-            PathElement::new(
-                vec![(w[0].0, w[0].2, w[0].1), (w[1].0, w[1].2, w[1].1)],
-                colour(i).stroke_width(3),
-            )
-        }))
-        .map_err(&err)?;
-    chart
-        .draw_series([0, path.len() - 1].map(|i| {
-            let p = path[i];
-            Circle::new((p.0, p.2, p.1), 5, colour(i).filled())
-        }))
-        .map_err(&err)?;
-    let varies = gripper.is_some_and(|g| g.iter().any(|v| v.is_finite() && *v != g[0]));
-    let legend = match gripper {
-        Some(_) if varies => format!(
-            "colour: gripper aperture {g0:.3} (dark) .. {g1:.3} (yellow); axes x, z (up), y"
-        ),
-        Some(g) => format!("gripper constant at {:.3}; axes x, z (up), y", g[0]),
-        None => "no gripper column; axes x, z (up), y".to_string(),
-    };
-    left.draw(&Text::new(
-        legend,
-        (20, 770),
-        ("sans-serif", 15).into_font(),
-    ))
-    .map_err(&err)?;
-
-    // One subplot per dimension over time.
-    let n = dims.len().max(1);
-    let cols = if n > 4 { 2 } else { 1 };
-    let rows = n.div_ceil(cols);
-    let areas = right.split_evenly((rows, cols));
-    let tr = range(time.iter().copied());
-    for (k, ((label, values), area)) in dims.iter().zip(areas).enumerate() {
-        let vr = range(values.iter().copied());
-        let mut c = ChartBuilder::on(&area)
-            .caption(
-                format!("{label}{}", if joints { " (rad)" } else { "" }),
-                ("sans-serif", 14),
-            )
-            .margin(6)
-            .x_label_area_size(22)
-            .y_label_area_size(48)
-            .build_cartesian_2d(tr.0..tr.1, vr.0..vr.1)
+        // The 3D path, each segment coloured by the gripper aperture.
+        let (xr, yr, zr) = (
+            range(path.iter().map(|p| p.0)),
+            range(path.iter().map(|p| p.1)),
+            range(path.iter().map(|p| p.2)),
+        );
+        let name = file.file_name().map_or_else(
+            || file.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let mut chart = ChartBuilder::on(&left)
+            .caption(format!("{name}: end effector (m)"), ("sans-serif", 20))
+            .margin(20)
+            .build_cartesian_3d(xr.0..xr.1, zr.0..zr.1, yr.0..yr.1)
             .map_err(&err)?;
-        c.configure_mesh()
+        chart.with_projection(|mut p| {
+            p.pitch = 0.5;
+            p.yaw = 0.7;
+            p.scale = 0.85;
+            p.into_matrix()
+        });
+        chart
+            .configure_axes()
             .x_labels(5)
-            .y_labels(4)
-            .x_desc("s")
-            .label_style(("sans-serif", 11))
+            .y_labels(5)
+            .z_labels(5)
             .draw()
             .map_err(&err)?;
-        let colour = PALETTE[k % PALETTE.len()];
-        c.draw_series(LineSeries::new(
-            time.iter().copied().zip(values.iter().copied()),
-            colour.stroke_width(2),
+        let (g0, g1) = gripper.map_or((0.0, 1.0), |g| {
+            let (lo, hi) = g
+                .iter()
+                .filter(|v| v.is_finite())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(*v), b.max(*v))
+                });
+            if lo.is_finite() && hi > lo {
+                (lo, hi)
+            } else {
+                (lo.min(0.0), lo.max(0.0) + 1.0)
+            }
+        });
+        let colour = |i: usize| -> RGBColor {
+            match gripper {
+                Some(g) if g[i].is_finite() => ViridisRGB::get_color_normalized(g[i], g0, g1),
+                _ => PALETTE[0],
+            }
+        };
+        // Plotters' 3D axes are (x, y-up, z): show base z as "up".
+        chart
+            .draw_series(path.windows(2).enumerate().map(|(i, w)| {
+                PathElement::new(
+                    vec![(w[0].0, w[0].2, w[0].1), (w[1].0, w[1].2, w[1].1)],
+                    colour(i).stroke_width(3),
+                )
+            }))
+            .map_err(&err)?;
+        chart
+            .draw_series([0, path.len() - 1].map(|i| {
+                let p = path[i];
+                Circle::new((p.0, p.2, p.1), 5, colour(i).filled())
+            }))
+            .map_err(&err)?;
+        let varies = gripper.is_some_and(|g| g.iter().any(|v| v.is_finite() && *v != g[0]));
+        let legend = match gripper {
+            Some(_) if varies => format!(
+                "colour: gripper aperture {g0:.3} (dark) .. {g1:.3} (yellow); axes x, z (up), y"
+            ),
+            Some(g) => format!("gripper constant at {:.3}; axes x, z (up), y", g[0]),
+            None => "no gripper column; axes x, z (up), y".to_string(),
+        };
+        left.draw(&Text::new(
+            legend,
+            (20, 770),
+            ("sans-serif", 15).into_font(),
         ))
         .map_err(&err)?;
-    }
-    root.present().map_err(&err)?;
-    Ok(())
+
+        // One subplot per dimension over time.
+        let n = dims.len().max(1);
+        let cols = if n > 4 { 2 } else { 1 };
+        let rows = n.div_ceil(cols);
+        let areas = right.split_evenly((rows, cols));
+        let tr = range(time.iter().copied());
+        for (k, ((label, values), area)) in dims.iter().zip(areas).enumerate() {
+            let vr = range(values.iter().copied());
+            let mut c = ChartBuilder::on(&area)
+                .caption(
+                    format!("{label}{}", if joints { " (rad)" } else { "" }),
+                    ("sans-serif", 14),
+                )
+                .margin(6)
+                .x_label_area_size(22)
+                .y_label_area_size(48)
+                .build_cartesian_2d(tr.0..tr.1, vr.0..vr.1)
+                .map_err(&err)?;
+            c.configure_mesh()
+                .x_labels(5)
+                .y_labels(4)
+                .x_desc("s")
+                .label_style(("sans-serif", 11))
+                .draw()
+                .map_err(&err)?;
+            let colour = PALETTE[k % PALETTE.len()];
+            c.draw_series(LineSeries::new(
+                time.iter().copied().zip(values.iter().copied()),
+                colour.stroke_width(2),
+            ))
+            .map_err(&err)?;
+        }
+        Ok(())
+    })
 }

@@ -182,7 +182,15 @@ pub(crate) fn run(a: Args) -> CliResult {
     let mut config = a.flags.config()?;
     let variant = config.net.variant;
     config.time_budget = a.time_budget;
-    config.checkpoint = Some(a.checkpoint.clone().unwrap_or_else(|| ckpt_path(&a.out)));
+    // Every output is checked before the training budget is spent.
+    cnmp_core::check_writable(&a.out)?;
+    config.checkpoint = match &a.checkpoint {
+        Some(p) => Some(p.clone()),
+        None => ckpt_path(&a.out),
+    };
+    if let Some(p) = &config.checkpoint {
+        cnmp_core::check_writable(p)?;
+    }
     let report = train_with_progress(&dataset, &config, a.resume.as_deref(), a.quiet)?;
     report.model.save(&a.out)?;
     let summary = json!({
@@ -231,10 +239,16 @@ fn parse_schedule(s: &str) -> CliResult<LrSchedule> {
     }
 }
 
-fn ckpt_path(out: &Path) -> PathBuf {
-    let mut s = out.as_os_str().to_owned();
-    s.push(".ckpt");
-    PathBuf::from(s)
+/// The default checkpoint: `NAME.ckpt` in the folder of `out` (after
+/// `check_writable`, `out` has a file name). An output that is not a regular
+/// file (a device, a FIFO, a socket) gets no default checkpoint.
+fn ckpt_path(out: &Path) -> Option<PathBuf> {
+    if std::fs::metadata(out).is_ok_and(|m| !m.is_file()) {
+        return None;
+    }
+    let mut name = out.file_name()?.to_owned();
+    name.push(".ckpt");
+    Some(out.with_file_name(name))
 }
 
 /// Trains with a progress bar on stderr (hidden when `quiet` or not a terminal).

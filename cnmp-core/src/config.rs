@@ -60,6 +60,16 @@ impl std::str::FromStr for Variant {
     }
 }
 
+/// Largest width of a hidden layer or of the representation.
+pub const MAX_WIDTH: usize = 16_384;
+/// Largest number of hidden layers in the encoder or in the decoder.
+pub const MAX_LAYERS: usize = 64;
+/// Largest number of task parameters or of output dimensions.
+pub const MAX_DIMS: usize = 4096;
+/// Largest number of weights of a network (2^27, 1 GiB of f64): training
+/// holds about five copies (weights, gradient, two Adam moments, the best).
+pub const MAX_PARAMS: usize = 1 << 27;
+
 /// Settings of a CNMP network. `Default` gives the thesis architecture.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CnmpConfig {
@@ -126,7 +136,86 @@ impl CnmpConfig {
         if !(self.std_floor >= 0.0 && self.std_floor.is_finite()) {
             return bad("std_floor", "must be finite and at least 0");
         }
+        if self.d_y > MAX_DIMS || self.d_tp > MAX_DIMS {
+            return Err(Error::InvalidConfig {
+                name: "dimensions",
+                reason: format!(
+                    "{} task parameters and {} values: at most {MAX_DIMS} each",
+                    self.d_tp, self.d_y
+                ),
+            });
+        }
+        if self.encoder_hidden.len() > MAX_LAYERS || self.decoder_hidden.len() > MAX_LAYERS {
+            return Err(Error::InvalidConfig {
+                name: "hidden",
+                reason: format!("at most {MAX_LAYERS} hidden layers in the encoder and decoder"),
+            });
+        }
+        if let Some(&w) = self
+            .encoder_hidden
+            .iter()
+            .chain(&self.decoder_hidden)
+            .chain(std::iter::once(&self.representation))
+            .find(|&&w| w > MAX_WIDTH)
+        {
+            return Err(Error::InvalidConfig {
+                name: "width",
+                reason: format!(
+                    "a layer of {w} units: widths are 1..={MAX_WIDTH} (larger networks do not fit in memory)"
+                ),
+            });
+        }
+        let n = self.n_params();
+        if n > MAX_PARAMS as u128 {
+            return Err(Error::InvalidConfig {
+                name: "width",
+                reason: format!(
+                    "the network would have {n} weights, more than the {MAX_PARAMS} that fit (1 GiB)"
+                ),
+            });
+        }
         Ok(())
+    }
+
+    /// The number of weights and biases, without overflow for any setting.
+    pub fn n_params(&self) -> u128 {
+        let layers = |sizes: Vec<usize>| -> u128 {
+            sizes
+                .windows(2)
+                .map(|w| w[0] as u128 * w[1] as u128 + w[1] as u128)
+                .sum()
+        };
+        let enc = [
+            vec![self.encoder_input_u128() as usize],
+            self.encoder_hidden.clone(),
+            vec![self.representation],
+        ]
+        .concat();
+        let dec = [
+            vec![self
+                .representation
+                .saturating_add(self.query_input_u128() as usize)],
+            self.decoder_hidden.clone(),
+            vec![self.d_y.saturating_mul(2)],
+        ]
+        .concat();
+        layers(enc) + layers(dec)
+    }
+
+    fn encoder_input_u128(&self) -> u128 {
+        1 + if self.variant.tp_in_encoder() {
+            self.d_tp as u128
+        } else {
+            0
+        } + self.d_y as u128
+    }
+
+    fn query_input_u128(&self) -> u128 {
+        1 + if self.variant.tp_in_query() {
+            self.d_tp as u128
+        } else {
+            0
+        }
     }
 
     /// Width of one encoder input row: t, then the task parameters when the

@@ -50,6 +50,24 @@ pub enum Error {
         /// What the system said.
         source: std::io::Error,
     },
+    /// An output path cannot be written as a file (a folder, a missing
+    /// folder, a path with no file name): bad input.
+    #[error("{path}: cannot write here: {reason}")]
+    NotWritable {
+        /// The output path as given.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// Writing an output failed while running (full disk, read-only file
+    /// system, permission).
+    #[error("{path}: write failed: {source}")]
+    Write {
+        /// The output path as given.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
     /// A model file is malformed.
     #[error("{path}: not a valid CNMP model file: {reason}")]
     Format {

@@ -18,8 +18,36 @@ use crate::meta::{ModelInfo, Normaliser};
 use crate::net::Cnmp;
 
 /// The model-file format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+///
+/// Version 2: the `crc32` metadata entry covers the whole file (see
+/// [`Container::to_bytes`]); version 1 covered the data section only.
+pub const FORMAT_VERSION: u32 = 2;
 const MAX_HEADER: u64 = 100 << 20;
+/// What the checksum's 8 hex digits read as while it is computed.
+const CRC_BLANK: &str = "00000000";
+const CRC_KEY: &[u8] = b"\"crc32\":\"";
+
+/// The offset in `header` of the 8 hex digits of the one `"crc32":"..."`
+/// entry. Inside a JSON string a quote is always escaped, so the pattern
+/// can only be the metadata key itself.
+fn crc_field(header: &[u8]) -> std::result::Result<usize, &'static str> {
+    let mut found = None;
+    for i in 0..header.len().saturating_sub(CRC_KEY.len() - 1) {
+        if header[i..].starts_with(CRC_KEY) {
+            if found.is_some() {
+                return Err("header holds more than one crc32 entry");
+            }
+            found = Some(i + CRC_KEY.len());
+        }
+    }
+    match found {
+        Some(at) if at + 9 <= header.len() && header[at + 8] == b'"' => Ok(at),
+        Some(_) => Err("the crc32 metadata entry is malformed"),
+        None => Err(
+            "no crc32 checksum in the metadata: the file is damaged or not written by this toolkit",
+        ),
+    }
+}
 
 /// A set of named f64 tensors with string metadata: the file container
 /// shared by models and training checkpoints.
@@ -32,7 +60,13 @@ pub struct Container {
 }
 
 impl Container {
-    /// Serialises to the safetensors layout.
+    /// Serialises to the safetensors layout: an 8-byte little-endian header
+    /// length, the JSON header (padded with spaces to a multiple of 8) and
+    /// the little-endian f64 data. The metadata entry `crc32` holds 8
+    /// lowercase hex digits: the CRC-32 (IEEE) of the whole file as written
+    /// with those 8 digits read as ASCII `0`s. To check a file by hand, find
+    /// the one `"crc32":"` in the header, replace the 8 digits after it with
+    /// `00000000` and hash all the bytes.
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut header = Map::new();
         let mut data: Vec<u8> = Vec::new();
@@ -47,7 +81,7 @@ impl Container {
             );
         }
         let mut meta = self.metadata.clone();
-        meta.insert("crc32".into(), format!("{:08x}", crc32fast::hash(&data)));
+        meta.insert("crc32".into(), CRC_BLANK.into());
         header.insert(
             "__metadata__".into(),
             serde_json::to_value(meta).expect("strings serialise"),
@@ -60,6 +94,9 @@ impl Container {
         out.extend_from_slice(&(h.len() as u64).to_le_bytes());
         out.extend_from_slice(&h);
         out.extend_from_slice(&data);
+        let at = crc_field(&out[8..8 + h.len()]).expect("one crc32 field") + 8;
+        let crc = format!("{:08x}", crc32fast::hash(&out));
+        out[at..at + 8].copy_from_slice(crc.as_bytes());
         out
     }
 
@@ -83,14 +120,34 @@ impl Container {
             )));
         }
         let n = n as usize;
-        let header: Value = serde_json::from_slice(&bytes[8..8 + n])
-            .map_err(|e| bad(format!("header is not JSON: {e}")))?;
+        let raw = &bytes[8..8 + n];
+        // The checksum first: nothing in the header is believed before it.
+        let at = crc_field(raw).map_err(|reason| bad(reason.into()))? + 8;
+        let stored = std::str::from_utf8(&bytes[at..at + 8]).unwrap_or("");
+        let mut hasher = crc32fast::Hasher::new();
+        hasher.update(&bytes[..at]);
+        hasher.update(CRC_BLANK.as_bytes());
+        hasher.update(&bytes[at + 8..]);
+        let found = format!("{:08x}", hasher.finalize());
+        if found != stored {
+            if stored == format!("{:08x}", crc32fast::hash(&bytes[8 + n..])) {
+                return Err(bad(format!(
+                    "written in format version 1 (checksum over the data only); this build reads version {FORMAT_VERSION}: train or save the model again"
+                )));
+            }
+            return Err(bad(format!(
+                "checksum mismatch (stored `{}`, computed {found}): the file is corrupt",
+                stored.escape_default()
+            )));
+        }
+        let header: Value =
+            serde_json::from_slice(raw).map_err(|e| bad(format!("header is not JSON: {e}")))?;
         let Value::Object(header) = header else {
             return Err(bad("header is not a JSON object".into()));
         };
         let data = &bytes[8 + n..];
         let mut out = Container::default();
-        let mut end = 0usize;
+        let mut spans: Vec<(usize, usize, String, Vec<usize>)> = Vec::new();
         for (name, v) in header {
             if name == "__metadata__" {
                 out.metadata = serde_json::from_value(v)
@@ -106,20 +163,34 @@ impl Container {
                 )));
             }
             let [a, b] = t.data_offsets;
-            let count: usize = t.shape.iter().product();
-            if a > b || b > data.len() || b - a != 8 * count {
+            let bytes_needed = t
+                .shape
+                .iter()
+                .try_fold(8usize, |acc, &d| acc.checked_mul(d));
+            if a > b || b > data.len() || bytes_needed != Some(b - a) {
                 return Err(bad(format!(
                     "tensor `{name}` spans bytes {a}..{b} of a {}-byte data section for shape {:?} (truncated?)",
                     data.len(),
                     t.shape
                 )));
             }
-            end = end.max(b);
+            spans.push((a, b, name, t.shape));
+        }
+        // The tensors tile the data section exactly, in order, without overlap.
+        spans.sort_by_key(|s| (s.0, s.1));
+        let mut end = 0usize;
+        for (a, b, name, shape) in spans {
+            if a != end {
+                return Err(bad(format!(
+                    "tensor `{name}` starts at byte {a} of the data section, expected {end} (overlapping or gapped tensors)"
+                )));
+            }
+            end = b;
             let values = data[a..b]
                 .chunks_exact(8)
                 .map(|c| f64::from_le_bytes(c.try_into().expect("8")))
                 .collect();
-            out.tensors.insert(name, (t.shape, values));
+            out.tensors.insert(name, (shape, values));
         }
         if end != data.len() {
             return Err(bad(format!(
@@ -127,13 +198,8 @@ impl Container {
                 data.len()
             )));
         }
-        if let Some(crc) = out.metadata.remove("crc32") {
-            let found = format!("{:08x}", crc32fast::hash(data));
-            if found != crc {
-                return Err(bad(format!(
-                    "checksum mismatch (stored {crc}, computed {found}): the file is corrupt"
-                )));
-            }
+        if out.metadata.remove("crc32").as_deref() != Some(stored) {
+            return Err(bad("the crc32 metadata entry is malformed".into()));
         }
         Ok(out)
     }
@@ -175,32 +241,262 @@ struct TensorHeader {
     data_offsets: [usize; 2],
 }
 
-/// Writes `bytes` to a temporary file beside `path`, syncs it and renames it
-/// over `path`, so that a crash or kill never leaves a half-written file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io = |source| Error::Io {
+/// How an output path is written, decided from what it names now.
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum Output {
+    /// A regular file or nothing yet (possibly reached through symlinks):
+    /// replaced atomically by renaming a temporary file over it.
+    Replace(PathBuf),
+    /// A character or block device or a FIFO: written through as a stream.
+    Stream(PathBuf),
+    /// A Unix socket: connected to and written through as a stream.
+    Socket(PathBuf),
+}
+
+const MAX_SYMLINKS: usize = 40;
+
+fn not_writable(path: &Path, reason: impl Into<String>) -> Error {
+    Error::NotWritable {
+        path: path.to_path_buf(),
+        reason: reason.into(),
+    }
+}
+
+fn write_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |source| Error::Write {
         path: path.to_path_buf(),
         source,
-    };
-    let dir = match path.parent() {
+    }
+}
+
+/// Follows `path` through symlinks and says how it is written.
+fn classify(path: &Path) -> Result<Output> {
+    let mut p = path.to_path_buf();
+    for _ in 0..=MAX_SYMLINKS {
+        if p.file_name().is_none() {
+            return Err(not_writable(
+                path,
+                "names a folder (`/`, `.` or `..`), not a file",
+            ));
+        }
+        let meta = match std::fs::symlink_metadata(&p) {
+            Ok(m) => m,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                let dir = parent_dir(&p);
+                return match std::fs::metadata(&dir) {
+                    Ok(m) if m.is_dir() => Ok(Output::Replace(p)),
+                    Ok(_) => Err(not_writable(
+                        path,
+                        format!("{} is not a folder", dir.display()),
+                    )),
+                    Err(_) => Err(not_writable(
+                        path,
+                        format!("folder {} does not exist", dir.display()),
+                    )),
+                };
+            }
+            Err(e) => return Err(not_writable(path, e.to_string())),
+        };
+        let ft = meta.file_type();
+        if ft.is_symlink() {
+            let target = std::fs::read_link(&p).map_err(|e| not_writable(path, e.to_string()))?;
+            p = if target.is_absolute() {
+                target
+            } else {
+                parent_dir(&p).join(target)
+            };
+            continue;
+        }
+        if ft.is_file() {
+            return Ok(Output::Replace(p));
+        }
+        if ft.is_dir() {
+            return Err(not_writable(path, "is a folder, not a file"));
+        }
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::FileTypeExt;
+            if ft.is_socket() {
+                return Ok(Output::Socket(p));
+            }
+        }
+        return Ok(Output::Stream(p));
+    }
+    Err(not_writable(
+        path,
+        format!("more than {MAX_SYMLINKS} symlinks to follow"),
+    ))
+}
+
+fn parent_dir(p: &Path) -> PathBuf {
+    match p.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
-    };
-    let name = path
+    }
+}
+
+fn tmp_prefix(target: &Path) -> String {
+    let name = target
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    format!(".{name}.tmp")
+}
+
+/// Checks, before any long work, that [`write_atomic`] can write `path`: it
+/// names a regular file, a missing file in an existing folder, a device, a
+/// FIFO or a socket (through any symlinks), and for a file its folder
+/// accepts a new file. Nothing is left behind.
+///
+/// A path that cannot be a file (a folder, a missing folder, `/`) is
+/// [`Error::NotWritable`]; a folder that refuses the probe file (read-only,
+/// full) is [`Error::Write`].
+pub fn check_writable(path: &Path) -> Result<()> {
+    match classify(path)? {
+        Output::Replace(target) => {
+            let dir = parent_dir(&target);
+            let probe = dir.join(format!(
+                "{}{}.probe",
+                tmp_prefix(&target),
+                std::process::id()
+            ));
+            let _ = std::fs::remove_file(&probe);
+            let r = std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&probe);
+            match r {
+                Ok(_) => {
+                    let _ = std::fs::remove_file(&probe);
+                    Ok(())
+                }
+                Err(e) => Err(write_err(path)(e)),
+            }
+        }
+        Output::Stream(p) => std::fs::OpenOptions::new()
+            .write(true)
+            .open(&p)
+            .map(drop)
+            .map_err(write_err(path)),
+        Output::Socket(_) => Ok(()),
     }
-    result.map_err(io)
+}
+
+/// Writes `bytes` to `path` without ever leaving a half-written file there.
+///
+/// - A regular file, or a missing one, is replaced atomically: the bytes go
+///   to a temporary file `.NAME.tmpPID` beside it, which is synced and
+///   renamed over it (keeping the old file's permissions). A symlink is
+///   followed (however many) and its final target is replaced that way; the
+///   link itself stays.
+/// - A character or block device or a FIFO is written through as a stream,
+///   and a Unix socket is connected to and written to: neither is ever
+///   replaced.
+/// - A folder (or `/`, `.`, `..`) is refused with [`Error::NotWritable`].
+///
+/// The temporary file is removed on every error path, and after a
+/// successful write any `.NAME.tmpPID` left beside the target by a process
+/// that no longer runs (a killed earlier run) is removed too. Failures while
+/// writing are [`Error::Write`].
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    match classify(path)? {
+        Output::Replace(target) => replace_atomic(path, &target, bytes),
+        Output::Stream(p) => {
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(&p)
+                .map_err(write_err(path))?;
+            f.write_all(bytes).map_err(write_err(path))?;
+            f.flush().map_err(write_err(path))
+        }
+        Output::Socket(p) => {
+            #[cfg(unix)]
+            {
+                let mut s = std::os::unix::net::UnixStream::connect(&p).map_err(write_err(path))?;
+                s.write_all(bytes).map_err(write_err(path))
+            }
+            #[cfg(not(unix))]
+            {
+                let _ = p;
+                Err(not_writable(path, "is a socket"))
+            }
+        }
+    }
+}
+
+fn replace_atomic(path: &Path, target: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = parent_dir(target);
+    let prefix = tmp_prefix(target);
+    let tmp = dir.join(format!("{prefix}{}", std::process::id()));
+    let mode = std::fs::metadata(target).ok().map(|m| m.permissions());
+    let open = || {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+    };
+    let f = match open() {
+        Ok(f) => f,
+        // A leftover of an earlier process with our PID (never followed:
+        // create_new does not open through a symlink).
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+            let _ = std::fs::remove_file(&tmp);
+            open().map_err(write_err(path))?
+        }
+        Err(e) => return Err(write_err(path)(e)),
+    };
+    let result = (|| {
+        let mut f = f;
+        f.write_all(bytes)?;
+        if let Some(mode) = mode {
+            f.set_permissions(mode)?;
+        }
+        f.sync_all()?;
+        drop(f);
+        std::fs::rename(&tmp, target)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(write_err(path)(e));
+    }
+    if let Ok(d) = std::fs::File::open(&dir) {
+        let _ = d.sync_all();
+    }
+    remove_stale(&dir, &prefix);
+    Ok(())
+}
+
+/// Removes `PREFIXPID` files in `dir` whose process no longer runs (only
+/// where that can be known, from `/proc`).
+fn remove_stale(dir: &Path, prefix: &str) {
+    let proc_ok = Path::new("/proc/self").exists();
+    if !proc_ok {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let Some(pid) = name.strip_prefix(prefix) else {
+            continue;
+        };
+        let pid = pid.strip_suffix(".probe").unwrap_or(pid);
+        if pid.is_empty() || !pid.bytes().all(|b| b.is_ascii_digit()) {
+            continue;
+        }
+        if pid == std::process::id().to_string() {
+            continue;
+        }
+        if !Path::new("/proc").join(pid).exists() {
+            if let Ok(ft) = e.file_type() {
+                if ft.is_file() {
+                    let _ = std::fs::remove_file(e.path());
+                }
+            }
+        }
+    }
 }
 
 #[derive(Serialize, Deserialize)]
@@ -272,16 +568,36 @@ impl Cnmp {
         )
         .map_err(|e| bad(format!("`cnmp` metadata is malformed: {e}")))?;
         header.config.validate().map_err(|e| bad(e.to_string()))?;
+        // Sizes first: a header asking for more weights than the file holds
+        // is refused before anything of that size is allocated.
+        let needed = crate::net::Layout::total_for(&header.config);
+        let held: usize = c.tensors.values().map(|(_, v)| v.len()).sum();
+        // (A smaller shortfall is a missing or short tensor, named below.)
+        if needed > held.saturating_mul(2).max(4096) {
+            return Err(bad(format!(
+                "the settings need {needed} weights but the file holds {held} values"
+            )));
+        }
         let probe = Cnmp::from_parts(
             header.config.clone(),
-            vec![0.0; crate::net::Layout::total_for(&header.config)],
+            vec![0.0; needed],
             ModelInfo::unnamed(header.config.d_tp, header.config.d_y),
             Normaliser::identity(header.config.d_y),
         )?;
         let mut params = vec![0.0; probe.params.len()];
-        for (name, _, range) in probe.tensors() {
+        for (name, shape, range) in probe.tensors() {
+            let found = c.tensors.get(&name).map(|t| t.0.clone());
+            if found.as_ref().is_some_and(|s| *s != shape) {
+                return Err(bad(format!(
+                    "tensor `{name}` has shape {:?}, the settings give {shape:?}",
+                    found.unwrap_or_default()
+                )));
+            }
             let v = c.take(&name, range.len(), path)?;
             params[range].copy_from_slice(&v);
+        }
+        if let Some(i) = params.iter().position(|w| !w.is_finite()) {
+            return Err(bad(format!("weight {i} is not finite")));
         }
         let d_y = header.config.d_y;
         let shift = c.take("normaliser.shift", d_y, path)?;

@@ -48,9 +48,9 @@ mod predict;
 mod via;
 
 pub use batch::{Batch, Observation, Query};
-pub use config::{CnmpConfig, Variant};
+pub use config::{CnmpConfig, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_WIDTH};
 pub use error::{Error, Result};
-pub use io::{write_atomic, Container, FORMAT_VERSION};
+pub use io::{check_writable, write_atomic, Container, FORMAT_VERSION};
 pub use meta::{ModelInfo, Normaliser, Skill};
 pub use net::{Cnmp, CnmpF32, Workspace};
 pub use predict::{Prediction, Predictor};

@@ -396,10 +396,9 @@ impl Recording {
             path: path.to_path_buf(),
             source,
         };
-        let f = std::fs::File::create(path).map_err(io)?;
-        let mut b = std::io::BufWriter::new(f);
-        self.to_writer(&mut b).map_err(io)?;
-        b.flush().map_err(io)
+        let mut bytes = Vec::new();
+        self.to_writer(&mut bytes).map_err(io)?;
+        cnmp_core::write_atomic(path, &bytes).map_err(|e| Error::Train(cnmp_train::Error::Core(e)))
     }
 
     fn arm_columns(&self, arm: usize) -> Result<&ArmColumns> {
