@@ -43,13 +43,13 @@ impl DataSource {
 /// The training settings, shared by `cnmp train` and `cnmp bench`.
 #[derive(clap::Args, Debug, Clone)]
 pub(crate) struct TrainFlags {
-    /// Task-parameter placement: both, condition-only or query-only.
-    #[arg(long, default_value = "both")]
-    pub(crate) variant: String,
+    /// Task-parameter placement: both (default), condition-only or query-only.
+    #[arg(long)]
+    pub(crate) variant: Option<String>,
     /// Largest number of optimisation steps.
     #[arg(long)]
     steps: Option<u64>,
-    /// Width of every hidden layer and of the representation (default 128).
+    /// Width of every hidden layer and of the representation (default 128; 1 to 16384, at most 2^27 weights in all).
     #[arg(long)]
     width: Option<usize>,
     /// Seed of initialisation and sampling.
@@ -58,13 +58,13 @@ pub(crate) struct TrainFlags {
     /// Use the thesis's training settings (1 task, 1 target, constant lr 1e-4, no normalisation, no augmentation).
     #[arg(long)]
     thesis: bool,
-    /// Tasks per step.
+    /// Tasks per step (1 to 1024).
     #[arg(long)]
     batch: Option<usize>,
-    /// Target points per task.
+    /// Target points per task (1 to 1024).
     #[arg(long)]
     targets: Option<usize>,
-    /// Largest number of observations per task.
+    /// Largest number of observations per task (1 to 1024).
     #[arg(long)]
     obs_max: Option<usize>,
     /// Base learning rate.
@@ -98,7 +98,9 @@ impl TrainFlags {
         } else {
             default_config()
         };
-        config.net.variant = self.variant.parse()?;
+        if let Some(v) = &self.variant {
+            config.net.variant = v.parse()?;
+        }
         config.seed = self.seed;
         if let Some(s) = self.steps {
             config.steps = s;
@@ -143,6 +145,24 @@ impl TrainFlags {
         }
         Ok(config)
     }
+
+    /// For `--resume`: the network the checkpoint was trained with, unless
+    /// `--variant` or `--width` ask for one (a contradiction is refused by
+    /// the library, naming both).
+    fn resume_net(&self, config: &mut TrainConfig, checkpoint: &Path) -> CliResult {
+        let ck = cnmp_train::Checkpoint::read(checkpoint)?;
+        let saved = &ck.config().net;
+        if self.variant.is_none() {
+            config.net.variant = saved.variant;
+        }
+        if self.width.is_none() {
+            config.net.encoder_hidden.clone_from(&saved.encoder_hidden);
+            config.net.decoder_hidden.clone_from(&saved.decoder_hidden);
+            config.net.representation = saved.representation;
+        }
+        config.net.std_floor = saved.std_floor;
+        Ok(())
+    }
 }
 
 /// Train a CNMP model.
@@ -158,7 +178,12 @@ pub(crate) struct Args {
     /// Checkpoint file (default: OUT.ckpt), written atomically while training.
     #[arg(long)]
     checkpoint: Option<PathBuf>,
-    /// Resume from a checkpoint.
+    /// Seconds between checkpoints (one is also written when training ends).
+    #[arg(long, default_value_t = 10.0)]
+    checkpoint_every: f64,
+    /// Resume from a checkpoint: its network and training settings are kept;
+    /// --steps, --time-budget, --checkpoint and --checkpoint-every apply, and
+    /// a --variant, --width or dataset that contradicts it is refused.
     #[arg(long)]
     resume: Option<PathBuf>,
     /// Model file to write (atomically).
@@ -180,8 +205,12 @@ pub(crate) fn default_config() -> TrainConfig {
 pub(crate) fn run(a: Args) -> CliResult {
     let dataset = a.data.load()?;
     let mut config = a.flags.config()?;
-    let variant = config.net.variant;
     config.time_budget = a.time_budget;
+    config.checkpoint_every = a.checkpoint_every;
+    if let Some(r) = &a.resume {
+        a.flags.resume_net(&mut config, r)?;
+    }
+    let variant = config.net.variant;
     // Every output is checked before the training budget is spent.
     cnmp_core::check_writable(&a.out)?;
     config.checkpoint = match &a.checkpoint {
@@ -192,7 +221,9 @@ pub(crate) fn run(a: Args) -> CliResult {
         cnmp_core::check_writable(p)?;
     }
     let report = train_with_progress(&dataset, &config, a.resume.as_deref(), a.quiet)?;
-    report.model.save(&a.out)?;
+    if let Err(e) = report.model.save(&a.out) {
+        return Err(rescue(&report.model, &a.out, e));
+    }
     let summary = json!({
         "steps": report.steps,
         "seconds": report.seconds,
@@ -219,6 +250,34 @@ pub(crate) fn run(a: Args) -> CliResult {
         crate::eval::print_table(&report.report);
     }
     Ok(())
+}
+
+/// After the model could not be written to `out`: writes it beside `out`
+/// (else in the temporary folder) and says where, as a failure (exit 1).
+fn rescue(model: &cnmp_core::Cnmp, out: &Path, e: cnmp_core::Error) -> CliError {
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "model.cnmp".into());
+    let spare = format!("{name}.rescued-{}.cnmp", std::process::id());
+    // Beside a regular output; a device's folder (/dev) is no place for it.
+    let beside = std::fs::metadata(out)
+        .map_or(true, |m| m.is_file())
+        .then(|| out.with_file_name(&spare));
+    for p in beside
+        .into_iter()
+        .chain([std::env::temp_dir().join(&spare)])
+    {
+        if model.save(&p).is_ok() {
+            return CliError::failure(format!(
+                "{e}; the trained model was written to {} instead",
+                p.display()
+            ));
+        }
+    }
+    CliError::failure(format!(
+        "{e}; the trained model could not be written anywhere"
+    ))
 }
 
 fn parse_schedule(s: &str) -> CliResult<LrSchedule> {

@@ -130,3 +130,96 @@ fn figures_need_a_png_name_and_csv_outputs_go_through_devices() {
     assert_eq!(&png[..4], b"\x89PNG");
     assert_eq!(names(d), ["fig.png", "t.csv"]);
 }
+
+#[test]
+fn a_late_write_failure_rescues_the_model_and_exits_1() {
+    if !Path::new("/dev/full").exists() {
+        eprintln!("skipping: no /dev/full on this machine");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = train(d, "/dev/full", &["--checkpoint", "m.ckpt"]);
+    let err = stderr(&o);
+    assert_code_one_line(&o, 1, "the trained model was written to ");
+    let rescued = err
+        .trim_end()
+        .rsplit("written to ")
+        .next()
+        .unwrap()
+        .trim_end_matches(" instead")
+        .to_string();
+    let model = cnmp_core::Cnmp::load(&rescued).unwrap();
+    assert_eq!(model.info().skills.len(), 2);
+    std::fs::remove_file(&rescued).unwrap();
+}
+
+#[test]
+fn resume_takes_the_checkpoint_network_and_refuses_contradictions() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = train(d, "m.cnmp", &["--variant", "condition-only"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // No --variant, --width: the checkpoint's network is kept.
+    let o = cnmp_in(
+        d,
+        &[
+            "train",
+            "--dataset",
+            "updown",
+            "--steps",
+            "80",
+            "--resume",
+            "m.cnmp.ckpt",
+            "--out",
+            "m2.cnmp",
+            "-q",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let m = cnmp_core::Cnmp::load(d.join("m2.cnmp")).unwrap();
+    assert_eq!(m.config().variant, cnmp_core::Variant::ConditionOnly);
+    assert_eq!(m.config().representation, 8);
+    for (flag, value, needles) in [
+        ("--variant", "both", ["condition-only", "both"]),
+        ("--width", "16", ["[8, 8]", "[16, 16]"]),
+    ] {
+        let o = cnmp_in(
+            d,
+            &[
+                "train",
+                "--dataset",
+                "updown",
+                "--steps",
+                "80",
+                "--resume",
+                "m.cnmp.ckpt",
+                "--out",
+                "m3.cnmp",
+                "-q",
+                flag,
+                value,
+            ],
+        );
+        for n in needles {
+            assert_code_one_line(&o, 2, n);
+        }
+    }
+    let o = cnmp_in(
+        d,
+        &[
+            "train",
+            "--dataset",
+            "three-skills",
+            "--steps",
+            "80",
+            "--resume",
+            "m.cnmp.ckpt",
+            "--out",
+            "m3.cnmp",
+            "-q",
+        ],
+    );
+    assert_code_one_line(&o, 2, "cannot resume");
+    assert!(!d.join("m3.cnmp").exists());
+}

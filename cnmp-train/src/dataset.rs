@@ -182,6 +182,33 @@ impl Dataset {
         out
     }
 
+    /// A short fingerprint of the whole dataset (names, demos, values, task
+    /// parameters, skills): a checkpoint records it so that a resumed run
+    /// can tell whether it is given the same data.
+    pub fn fingerprint(&self) -> String {
+        // FNV-1a, 64 bits.
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |bytes: &[u8]| {
+            for &b in bytes {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x0100_0000_01b3);
+            }
+        };
+        for n in self.value_names.iter().chain(&self.tp_names) {
+            eat(n.as_bytes());
+            eat(&[0]);
+        }
+        for d in &self.demos {
+            eat(&(d.len() as u64).to_le_bytes());
+            for v in d.phase.iter().chain(&d.values).chain(&d.tp) {
+                eat(&v.to_le_bytes());
+            }
+            eat(d.skill.as_deref().unwrap_or("").as_bytes());
+            eat(&[d.validation as u8]);
+        }
+        format!("{} demos, {h:016x}", self.demos.len())
+    }
+
     /// Per-dimension mean and standard deviation over the training demos.
     pub fn fit_normaliser(&self) -> Normaliser {
         Normaliser::fit(

@@ -48,4 +48,7 @@ pub use dataset::{phase_of, Dataset, Demo};
 pub use error::{Error, Result};
 pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics};
 pub use sampler::{Augment, Sampler};
-pub use trainer::{resume, train, LrSchedule, Progress, StopReason, TrainConfig, TrainReport};
+pub use trainer::{
+    resume, train, Checkpoint, LrSchedule, Progress, StopReason, TrainConfig, TrainReport,
+    MAX_ACTIVATIONS, MAX_BATCH, MAX_SET,
+};

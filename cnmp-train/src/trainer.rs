@@ -29,6 +29,13 @@ pub enum LrSchedule {
     },
 }
 
+/// Largest number of tasks (condition sets) per step.
+pub const MAX_BATCH: usize = 1024;
+/// Largest number of observations or of targets per task.
+pub const MAX_SET: usize = 1024;
+/// Largest number of activations of one layer in one step (2^28, 2 GiB).
+pub const MAX_ACTIVATIONS: usize = 1 << 28;
+
 /// Training settings. `Default` gives this toolkit's measured defaults;
 /// [`TrainConfig::thesis`] the thesis's.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -67,7 +74,8 @@ pub struct TrainConfig {
     pub patience: Option<u32>,
     /// Where to write checkpoints (atomically), if anywhere.
     pub checkpoint: Option<PathBuf>,
-    /// Seconds between checkpoints.
+    /// Seconds between checkpoints, checked at every step (0: every step);
+    /// a checkpoint is also written when training ends.
     pub checkpoint_every: f64,
 }
 
@@ -97,7 +105,7 @@ impl Default for TrainConfig {
             validate_every: 5000,
             patience: None,
             checkpoint: None,
-            checkpoint_every: 30.0,
+            checkpoint_every: 10.0,
         }
     }
 }
@@ -126,24 +134,63 @@ impl TrainConfig {
         self
     }
 
-    fn validate(&self) -> Result<()> {
+    /// Checks every setting; the command line and a checkpoint's stored
+    /// settings go through this same check, with the same messages.
+    pub fn validate(&self) -> Result<()> {
         let bad = |name, reason: &str| {
             Err(Error::InvalidSetting {
                 name,
                 reason: reason.into(),
             })
         };
-        if self.batch_size == 0 {
-            return bad("batch_size", "must be at least 1");
-        }
-        if self.obs_max == 0 {
-            return bad("obs_max", "must be at least 1");
-        }
-        if self.targets == 0 {
-            return bad("targets", "must be at least 1");
+        let range = |name, v: usize, max: usize| {
+            if (1..=max).contains(&v) {
+                Ok(())
+            } else {
+                Err(Error::InvalidSetting {
+                    name,
+                    reason: format!("{v} is outside 1..={max}"),
+                })
+            }
+        };
+        range("batch_size", self.batch_size, MAX_BATCH)?;
+        range("obs_max", self.obs_max, MAX_SET)?;
+        range("targets", self.targets, MAX_SET)?;
+        self.net.validate()?;
+        let widest = self
+            .net
+            .encoder_hidden
+            .iter()
+            .chain(&self.net.decoder_hidden)
+            .chain(std::iter::once(&self.net.representation))
+            .copied()
+            .max()
+            .unwrap_or(1) as u128;
+        let rows = self.batch_size as u128 * (self.obs_max + self.targets) as u128;
+        if rows * widest > MAX_ACTIVATIONS as u128 {
+            return Err(Error::InvalidSetting {
+                name: "batch_size",
+                reason: format!(
+                    "{} tasks x ({} observations + {} targets) x {widest} units is more than the {MAX_ACTIVATIONS} activations per layer that fit (2 GiB): lower the batch, targets, obs_max or width",
+                    self.batch_size, self.obs_max, self.targets
+                ),
+            });
         }
         if !(self.adam.lr > 0.0 && self.adam.lr.is_finite()) {
             return bad("lr", "must be positive and finite");
+        }
+        let a = &self.adam;
+        if !((0.0..1.0).contains(&a.beta1) && (0.0..1.0).contains(&a.beta2)) {
+            return bad("adam", "beta1 and beta2 must be in [0, 1)");
+        }
+        if !(a.eps > 0.0 && a.eps.is_finite()) {
+            return bad("adam", "eps must be positive and finite");
+        }
+        if !(self.checkpoint_every >= 0.0 && self.checkpoint_every.is_finite()) {
+            return bad(
+                "checkpoint_every",
+                "must be finite seconds >= 0 (0: every step)",
+            );
         }
         if let Some(b) = self.time_budget {
             if !(b > 0.0 && b.is_finite()) {
@@ -233,7 +280,7 @@ pub struct TrainReport {
     pub report: EvalReport,
 }
 
-#[derive(Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 struct TrainState {
     step: u64,
     adam_t: u64,
@@ -242,6 +289,165 @@ struct TrainState {
     best_valid_mse: f64,
     best_step: u64,
     config: TrainConfig,
+    /// Validations since the best one (for `patience`).
+    #[serde(default)]
+    stale: u32,
+    /// [`Dataset::fingerprint`] of the data trained on.
+    #[serde(default)]
+    dataset: Option<String>,
+}
+
+/// A training checkpoint, read and checked: the model being trained, the
+/// best model so far, the optimiser state and the training settings.
+///
+/// A checkpoint is a model file with more in it: [`Cnmp::load`] reads the
+/// current model from it. Besides the model's tensors it holds `adam.m`,
+/// `adam.v`, the best model's weights as `best.params` (one flat vector in
+/// the model's parameter order) and the `train_state` metadata.
+#[derive(Clone, Debug)]
+pub struct Checkpoint {
+    model: Cnmp,
+    best: Cnmp,
+    adam: Adam,
+    rng: ChaCha8Rng,
+    state: TrainState,
+}
+
+impl Checkpoint {
+    /// Reads and checks a checkpoint file.
+    pub fn read(path: &Path) -> Result<Self> {
+        let bytes = std::fs::read(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_bytes(&bytes, path)
+    }
+
+    /// Parses and checks a checkpoint; `path` only names it in errors. Every
+    /// stored setting is checked as [`TrainConfig::validate`] checks flags.
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self> {
+        let fail = |reason: String| Error::Resume {
+            path: path.to_path_buf(),
+            reason,
+        };
+        let mut c = Container::from_bytes(bytes, path)?;
+        let state: TrainState = serde_json::from_str(
+            c.metadata
+                .get("train_state")
+                .ok_or_else(|| fail("not a training checkpoint (no train_state)".into()))?,
+        )
+        .map_err(|e| fail(format!("train_state is malformed: {e}")))?;
+        let model = Cnmp::from_container(&mut c, path)?;
+        let mut config = state.config.clone();
+        config.net.d_tp = model.config().d_tp;
+        config.net.d_y = model.config().d_y;
+        config
+            .validate()
+            .map_err(|e| fail(format!("stored settings: {e}")))?;
+        if config.net != *model.config() {
+            return Err(fail(
+                "the stored training settings do not match the stored network".into(),
+            ));
+        }
+        if state.best_step > state.step {
+            return Err(fail(format!(
+                "best step {} is after the last step {}",
+                state.best_step, state.step
+            )));
+        }
+        if state.best_valid_mse.is_nan() || state.best_valid_mse < 0.0 {
+            return Err(fail(format!(
+                "best validation error {} is not a number >= 0",
+                state.best_valid_mse
+            )));
+        }
+        let n = model.n_params();
+        let m = c.take("adam.m", n, path)?;
+        let v = c.take("adam.v", n, path)?;
+        if m.iter().any(|x| !x.is_finite()) || v.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+            return Err(fail(
+                "optimiser moments are not finite (or negative)".into(),
+            ));
+        }
+        let best_params = c.take("best.params", n, path)?;
+        if best_params.iter().any(|x| !x.is_finite()) {
+            return Err(fail("best model's weights are not finite".into()));
+        }
+        let mut best = model.clone();
+        best.params_mut().copy_from_slice(&best_params);
+        let adam = Adam {
+            config: config.adam,
+            m,
+            v,
+            t: state.adam_t,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(state.seed ^ 0x5eed_cafe);
+        let pos: u128 = state
+            .word_pos
+            .parse()
+            .map_err(|_| fail("bad RNG position".into()))?;
+        rng.set_word_pos(pos);
+        Ok(Checkpoint {
+            model,
+            best,
+            adam,
+            rng,
+            state,
+        })
+    }
+
+    /// The training settings stored (network included).
+    pub fn config(&self) -> &TrainConfig {
+        &self.state.config
+    }
+
+    /// The model as it was being trained.
+    pub fn model(&self) -> &Cnmp {
+        &self.model
+    }
+
+    /// The best model so far, its validation error and its step.
+    pub fn best(&self) -> (&Cnmp, f64, u64) {
+        (&self.best, self.state.best_valid_mse, self.state.best_step)
+    }
+
+    /// Steps done.
+    pub fn step(&self) -> u64 {
+        self.state.step
+    }
+
+    /// Whether `dataset` fits: its dimensions, and its fingerprint when the
+    /// checkpoint recorded one.
+    fn check_dataset(&self, dataset: &Dataset, path: &Path) -> Result<()> {
+        let fail = |reason: String| Error::Resume {
+            path: path.to_path_buf(),
+            reason,
+        };
+        let (d_tp, d_y) = (self.model.config().d_tp, self.model.config().d_y);
+        if d_tp != dataset.d_tp() || d_y != dataset.d_y() {
+            return Err(fail(format!(
+                "checkpoint has {d_tp} task parameters and {d_y} values, the dataset {} and {}",
+                dataset.d_tp(),
+                dataset.d_y()
+            )));
+        }
+        if let Some(fp) = &self.state.dataset {
+            let here = dataset.fingerprint();
+            if *fp != here {
+                return Err(fail(format!(
+                    "the checkpoint was trained on another dataset ({fp}), this one is ({here})"
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn widths(c: &CnmpConfig) -> String {
+    format!(
+        "encoder {:?}, representation {}, decoder {:?}",
+        c.encoder_hidden, c.representation, c.decoder_hidden
+    )
 }
 
 /// Trains a CNMP on `dataset`, calling `progress` after each validation.
@@ -253,9 +459,12 @@ pub fn train(
     run(dataset, config, None, progress)
 }
 
-/// Resumes training from a checkpoint written by an earlier run with the
-/// same dataset dimensions; the checkpoint's settings are used except the
-/// step count, time budget and checkpoint path of `config`.
+/// Resumes training from a checkpoint written by an earlier run on the
+/// same dataset; the checkpoint's settings are used except the step count,
+/// time budget, checkpoint path and interval of `config`. A network in
+/// `config` (variant, widths, std floor) or a dataset that contradicts the
+/// checkpoint is an error naming both. The run starts from the stored best
+/// model and error, so the model returned is the best of both runs.
 pub fn resume(
     dataset: &Dataset,
     checkpoint: &Path,
@@ -278,6 +487,7 @@ fn run(
     config.net.d_tp = dataset.d_tp();
     config.net.d_y = dataset.d_y();
 
+    let mut resumed_best = None;
     let (mut model, mut adam, mut rng, mut step, mut best_mse, mut best_step) = match resume_from {
         None => {
             let norm = if config.normalise {
@@ -300,24 +510,62 @@ fn run(
             )
         }
         Some(path) => {
-            let (model, adam, rng, state) = read_checkpoint(path, dataset)?;
+            let ck = Checkpoint::read(path)?;
+            ck.check_dataset(dataset, path)?;
+            let saved = ck.model.config();
+            let fail = |reason: String| Error::Resume {
+                path: path.to_path_buf(),
+                reason,
+            };
+            if saved.variant != config.net.variant {
+                return Err(fail(format!(
+                    "the checkpoint was trained with variant {}, this run asks for {}",
+                    saved.variant, config.net.variant
+                )));
+            }
+            if widths(saved) != widths(&config.net) {
+                return Err(fail(format!(
+                    "the checkpoint's network is ({}), this run asks for ({})",
+                    widths(saved),
+                    widths(&config.net)
+                )));
+            }
+            if saved.std_floor != config.net.std_floor {
+                return Err(fail(format!(
+                    "the checkpoint's std floor is {}, this run asks for {}",
+                    saved.std_floor, config.net.std_floor
+                )));
+            }
+            let Checkpoint {
+                model,
+                best: best_model,
+                adam,
+                rng,
+                state,
+            } = ck;
             let TrainState {
                 step,
                 best_valid_mse,
                 best_step,
                 config: saved,
+                stale,
                 ..
             } = state;
             config = TrainConfig {
                 steps: config.steps,
                 time_budget: config.time_budget,
                 checkpoint: config.checkpoint.clone(),
+                checkpoint_every: config.checkpoint_every,
                 ..saved
             };
+            config.net.d_tp = dataset.d_tp();
+            config.net.d_y = dataset.d_y();
+            resumed_best = Some((best_model, stale));
             (model, adam, rng, step, best_valid_mse, best_step)
         }
     };
-    let mut best = model.clone();
+    let (mut best, mut stale) = resumed_best.unwrap_or_else(|| (model.clone(), 0));
+    let fingerprint = dataset.fingerprint();
     let mut sampler = Sampler::new(dataset, config.batch_size, config.obs_max, config.targets)
         .with_augment(config.augment)
         .with_obs_noise(if config.obs_noise > 0.0 {
@@ -331,7 +579,6 @@ fn run(
     let mut grad = vec![0.0; model.n_params()];
     let mut last_ckpt = Instant::now();
     let mut have_ckpt = false;
-    let mut stale = 0u32;
     let mut loss_sum = 0.0;
     let mut loss_n = 0u64;
     let first_step = step;
@@ -343,7 +590,8 @@ fn run(
         let done_steps = step >= config.steps;
         let done_time = config.time_budget.is_some_and(|b| elapsed >= b);
         let validate_now = step % config.validate_every == 0 || done_steps || done_time;
-        if validate_now && (step > first_step || resume_from.is_none()) {
+        let validated = validate_now && (step > first_step || resume_from.is_none());
+        if validated {
             let report = evaluate(&model, dataset)?;
             let mse = report.selection_mse();
             if mse < best_mse || step == 0 {
@@ -370,43 +618,38 @@ fn run(
                 report: &report,
                 best_valid_mse: best_mse,
             });
-            if let Some(path) = &config.checkpoint {
-                if last_ckpt.elapsed().as_secs_f64() >= config.checkpoint_every
-                    || done_steps
-                    || done_time
-                {
-                    let state = TrainState {
-                        step,
-                        adam_t: adam.t,
-                        seed: config.seed,
-                        word_pos: rng.get_word_pos().to_string(),
-                        best_valid_mse: best_mse,
-                        best_step,
-                        config: config.clone(),
-                    };
-                    write_checkpoint(path, &model, &adam, &state)?;
-                    last_ckpt = Instant::now();
-                    have_ckpt = true;
-                }
+        }
+        let stop_now = if done_steps {
+            Some(StopReason::Steps)
+        } else if done_time {
+            Some(StopReason::TimeBudget)
+        } else if validated && config.patience.is_some_and(|p| stale >= p) {
+            Some(StopReason::EarlyStop)
+        } else {
+            None
+        };
+        // A checkpoint every `checkpoint_every` seconds of training, checked
+        // at every step, and one when training ends.
+        if let Some(path) = &config.checkpoint {
+            if stop_now.is_some() || last_ckpt.elapsed().as_secs_f64() >= config.checkpoint_every {
+                let state = TrainState {
+                    step,
+                    adam_t: adam.t,
+                    seed: config.seed,
+                    word_pos: rng.get_word_pos().to_string(),
+                    best_valid_mse: best_mse,
+                    best_step,
+                    config: config.clone(),
+                    stale,
+                    dataset: Some(fingerprint.clone()),
+                };
+                write_checkpoint(path, &model, &best, &adam, &state)?;
+                last_ckpt = Instant::now();
+                have_ckpt = true;
             }
-            if done_steps {
-                stop = StopReason::Steps;
-                break;
-            }
-            if done_time {
-                stop = StopReason::TimeBudget;
-                break;
-            }
-            if config.patience.is_some_and(|p| stale >= p) {
-                stop = StopReason::EarlyStop;
-                break;
-            }
-        } else if done_steps || done_time {
-            stop = if done_steps {
-                StopReason::Steps
-            } else {
-                StopReason::TimeBudget
-            };
+        }
+        if let Some(reason) = stop_now {
+            stop = reason;
             break;
         }
         sampler.sample(&mut rng, &mut batch)?;
@@ -440,54 +683,23 @@ fn run(
     })
 }
 
-fn write_checkpoint(path: &Path, model: &Cnmp, adam: &Adam, state: &TrainState) -> Result<()> {
+fn write_checkpoint(
+    path: &Path,
+    model: &Cnmp,
+    best: &Cnmp,
+    adam: &Adam,
+    state: &TrainState,
+) -> Result<()> {
     let mut c = model.to_container();
     let n = adam.m.len();
     c.tensors.insert("adam.m".into(), (vec![n], adam.m.clone()));
     c.tensors.insert("adam.v".into(), (vec![n], adam.v.clone()));
+    c.tensors
+        .insert("best.params".into(), (vec![n], best.params().to_vec()));
     c.metadata.insert(
         "train_state".into(),
         serde_json::to_string(state).expect("serialises"),
     );
     c.write(path)?;
     Ok(())
-}
-
-fn read_checkpoint(path: &Path, dataset: &Dataset) -> Result<(Cnmp, Adam, ChaCha8Rng, TrainState)> {
-    let fail = |reason: String| Error::Resume {
-        path: path.to_path_buf(),
-        reason,
-    };
-    let mut c = Container::read(path)?;
-    let state: TrainState = serde_json::from_str(
-        c.metadata
-            .get("train_state")
-            .ok_or_else(|| fail("not a training checkpoint (no train_state)".into()))?,
-    )
-    .map_err(|e| fail(format!("train_state is malformed: {e}")))?;
-    let model = Cnmp::from_container(&mut c, path)?;
-    let (d_tp, d_y) = (model.config().d_tp, model.config().d_y);
-    if d_tp != dataset.d_tp() || d_y != dataset.d_y() {
-        return Err(fail(format!(
-            "checkpoint has {d_tp} task parameters and {d_y} values, the dataset {} and {}",
-            dataset.d_tp(),
-            dataset.d_y()
-        )));
-    }
-    let n = model.n_params();
-    let m = c.take("adam.m", n, path)?;
-    let v = c.take("adam.v", n, path)?;
-    let adam = Adam {
-        config: state.config.adam,
-        m,
-        v,
-        t: state.adam_t,
-    };
-    let mut rng = ChaCha8Rng::seed_from_u64(state.seed ^ 0x5eed_cafe);
-    let pos: u128 = state
-        .word_pos
-        .parse()
-        .map_err(|_| fail("bad RNG position".into()))?;
-    rng.set_word_pos(pos);
-    Ok((model, adam, rng, state))
 }

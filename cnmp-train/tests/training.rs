@@ -62,7 +62,6 @@ fn resuming_continues_exactly() {
     let dir = tempfile::tempdir().unwrap();
     let base = TrainConfig {
         lr_schedule: LrSchedule::Constant,
-        checkpoint_every: 0.0,
         ..quick(400)
     };
     let straight = dir.path().join("straight.ckpt");
