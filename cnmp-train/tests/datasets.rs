@@ -73,10 +73,10 @@ fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
 
 // ---------------------------------------------------------------- LASA
 
-#[test]
-fn loads_a_lasa_shape_as_it_is() {
-    let dir = data_dir("../../shared/data/lasa/Angle");
-    let data = Dataset::from_dir(&dir, None).unwrap();
+/// Checks a LASA shape folder: seven demos of 1000 rows of `t,x,y`, and the
+/// first row of `demo_0.csv`.
+fn check_lasa_shape(dir: &Path, first_row: [f64; 2]) {
+    let data = Dataset::from_dir(dir, None).unwrap();
     assert_eq!(data.value_names, ["x", "y"]);
     assert!(data.tp_names.is_empty());
     assert_eq!(data.demos.len(), 7);
@@ -93,9 +93,30 @@ fn loads_a_lasa_shape_as_it_is() {
         assert_eq!(d.phase[999], 1.0);
         assert!(d.phase.windows(2).all(|w| w[0] < w[1]));
     }
-    // The first row of demo_0.csv: 0.000000,-43.793103,-3.103448.
-    assert_eq!(data.demos[0].row(0), [-43.793103, -3.103448]);
+    assert_eq!(data.demos[0].row(0), first_row);
     assert_eq!(data.training().count(), 7);
+}
+
+#[test]
+fn loads_a_lasa_shape_as_it_is() {
+    // The shape the repository ships: 0.000000,-9.689086,0.605568 first.
+    check_lasa_shape(&data_dir("../data/lasa/Leaf_1"), [-9.689086, 0.605568]);
+}
+
+/// Needs `../shared` beside the repository (CI has it; a fresh clone does
+/// not, and then this test says so and passes).
+#[test]
+fn shared_loads_the_lasa_angle_shape() {
+    let dir = data_dir("../../shared/data/lasa/Angle");
+    if !dir.is_dir() {
+        eprintln!(
+            "skipping shared_loads_the_lasa_angle_shape: {} is absent (needs ../shared beside the repository)",
+            dir.display()
+        );
+        return;
+    }
+    // The first row of demo_0.csv: 0.000000,-43.793103,-3.103448.
+    check_lasa_shape(&dir, [-43.793103, -3.103448]);
 }
 
 // ---------------------------------------------------------------- recorder layout
