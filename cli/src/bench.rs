@@ -33,7 +33,7 @@ struct LasaArgs {
     /// Largest training time of each fold, in seconds.
     #[arg(long, default_value_t = 10.0)]
     time_budget_per_fold: f64,
-    /// Folds trained at once, one thread each.
+    /// Folds trained at once, one thread each (1 to 1024).
     #[arg(long, default_value_t = 1)]
     jobs: usize,
     /// Bend the conditioned mean through the via-points with a Gaussian kernel of this length (phase units); 0: the model alone.
@@ -75,8 +75,10 @@ fn run_lasa(a: LasaArgs) -> CliResult {
             "--time-budget-per-fold: must be positive seconds",
         ));
     }
-    if a.jobs == 0 {
-        return Err(CliError::input("--jobs: must be at least 1"));
+    if !(1..=1024).contains(&a.jobs) {
+        return Err(CliError::input(
+            "--jobs: must be 1..=1024 (one thread each)",
+        ));
     }
     let mut train = a.flags.config()?;
     train.time_budget = Some(a.time_budget_per_fold);

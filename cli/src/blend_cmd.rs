@@ -26,7 +26,7 @@ pub(crate) struct Args {
     /// sigmoid:K, step:S, log or minjerk.
     #[arg(long, default_value = "linear")]
     schedule: String,
-    /// Number of evenly spaced phases to predict, from 0 to 1.
+    /// Number of evenly spaced phases to predict, from 0 to 1 (2 to 1000000).
     #[arg(long, default_value_t = 200)]
     steps: usize,
     /// Closest-point search between consecutive conditions' trajectories:

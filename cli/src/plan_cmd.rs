@@ -75,7 +75,7 @@ pub(crate) struct Args {
     /// than THETA from the state (the action expects another world).
     #[arg(long, value_name = "THETA")]
     world_jump: Option<f64>,
-    /// Largest number of skills in a row (3 for the thesis's `max_depth=2`).
+    /// Largest number of skills in a row (3 for the thesis's `max_depth=2`; 1 to 1024).
     #[arg(long)]
     depth: usize,
     /// Arithmetic of the search's predictions: `f32` (the model's
@@ -93,7 +93,7 @@ pub(crate) struct Args {
     /// Node budget: a search whose tree could grow past it is refused.
     #[arg(long, default_value_t = 10_000_000)]
     max_nodes: u64,
-    /// Points per skill in the output trajectory.
+    /// Points per skill in the output trajectory (2 to 100000).
     #[arg(long, default_value_t = 200)]
     steps: usize,
     /// Output CSV: `t` over the whole plan, `skill`, then `<dim>_mean`,

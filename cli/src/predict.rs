@@ -21,7 +21,7 @@ pub(crate) struct Args {
     /// model's variant takes them).
     #[arg(long, default_value = "")]
     tp: String,
-    /// Number of evenly spaced phases to predict, from 0 to 1.
+    /// Number of evenly spaced phases to predict, from 0 to 1 (2 to 1000000).
     #[arg(long, default_value_t = 200)]
     steps: usize,
     /// Output CSV: `t`, then `<dim>_mean`, `<dim>_std` per dimension.
@@ -63,9 +63,14 @@ pub(crate) fn parse_obs(s: &str, d_y: usize) -> CliResult<Vec<(f64, Vec<f64>)>> 
 }
 
 /// Evenly spaced phases from 0 to 1.
+/// Largest `--steps` of predict and blend (rows of the output).
+pub(crate) const MAX_STEPS: usize = 1_000_000;
+
 pub(crate) fn phases(steps: usize) -> CliResult<Vec<f64>> {
-    if steps < 2 {
-        return Err(CliError::input("--steps must be at least 2"));
+    if !(2..=MAX_STEPS).contains(&steps) {
+        return Err(CliError::input(format!(
+            "--steps {steps}: must be 2..={MAX_STEPS} (rows of the output, each held in memory)"
+        )));
     }
     Ok((0..steps).map(|i| i as f64 / (steps - 1) as f64).collect())
 }

@@ -109,7 +109,7 @@ struct PlayArgs {
     /// Where the motion goes.
     #[arg(long, value_enum, default_value_t = Backend::Sim)]
     backend: Backend,
-    /// Controller rate (Hz); default the robot's (UR10 125, Baxter 100).
+    /// Controller rate (Hz, at most 10000); default the robot's (UR10 125, Baxter 100).
     #[arg(long)]
     rate: Option<f64>,
     /// Bring the arm to the first point first, at this fraction of its
@@ -135,7 +135,7 @@ struct RecordArgs {
     /// Recorder CSV to write.
     #[arg(long)]
     out: PathBuf,
-    /// Sampling rate (Hz).
+    /// Sampling rate (Hz, at most 10000).
     #[arg(long, default_value_t = 100.0)]
     rate: f64,
     /// How long to record (s).
@@ -322,6 +322,9 @@ fn ik(a: IkArgs) -> CliResult {
 }
 
 fn play(a: PlayArgs) -> CliResult {
+    if let Some(r) = a.rate {
+        robots::check_rate(r).map_err(|e| CliError::input(format!("--rate: {e}")))?;
+    }
     let (arm, rec, index) = load(&a.robot, &a.traj)?;
     let traj = trajectory(&rec, index, &arm, &a.traj)?;
     let check = SafetyCheck::new(&arm);
@@ -409,6 +412,7 @@ fn record(a: RecordArgs) -> CliResult {
     if a.backend != Backend::Ros {
         return Err(CliError::input("record: only --backend ros records"));
     }
+    robots::check_rate(a.rate).map_err(|e| CliError::input(format!("--rate: {e}")))?;
     ros::init("cnmp_robot_record").map_err(robot_err(&a.out))?;
     let mut bridge = ros::RosArm::connect(kind, std::time::Duration::from_secs(10))
         .map_err(robot_err(&a.out))?;

@@ -67,7 +67,7 @@ pub use error::{Error, Result};
 pub use fake::ShiftModel;
 pub use goal::{Goal, StateGoal, Tolerance};
 pub use heuristic::{Heuristic, NoHeuristic, StepCost, StepsToGoal, UnitCost};
-pub use planner::{Plan, PlanConfig, Planner, Stats, Strategy};
+pub use planner::{Plan, PlanConfig, Planner, Stats, Strategy, MAX_DEPTH, MAX_STEPS};
 pub use pruner::{
     all_of, any_of, parse_pruner, AllOf, AnyOf, Bounds, Candidate, Decision, Junction, PruneReason,
     Pruner, Sequence, StdLimit,

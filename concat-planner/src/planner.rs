@@ -118,6 +118,11 @@ impl Default for PlanConfig {
     }
 }
 
+/// Largest search depth (skills in a row).
+pub const MAX_DEPTH: usize = 1024;
+/// Largest number of trajectory points per skill.
+pub const MAX_STEPS: usize = 100_000;
+
 impl PlanConfig {
     /// Checks every setting.
     pub fn validate(&self) -> Result<()> {
@@ -133,8 +138,23 @@ impl PlanConfig {
                 "must be at least 1 (the number of skills in a row)",
             );
         }
-        if self.steps < 2 {
-            return bad("steps", "a trajectory needs at least 2 points per skill");
+        if self.depth > MAX_DEPTH {
+            return Err(Error::InvalidSetting {
+                name: "depth",
+                reason: format!(
+                    "{} is outside 1..={MAX_DEPTH} (the number of skills in a row)",
+                    self.depth
+                ),
+            });
+        }
+        if !(2..=MAX_STEPS).contains(&self.steps) {
+            return Err(Error::InvalidSetting {
+                name: "steps",
+                reason: format!(
+                    "{} is outside 2..={MAX_STEPS} (points per skill in the trajectory)",
+                    self.steps
+                ),
+            });
         }
         if self.batch == 0 {
             return bad("batch", "must be at least 1");
@@ -151,12 +171,20 @@ impl PlanConfig {
         let n = n_skills as u64;
         let mut total: u64 = 1;
         let mut level: u64 = 1;
-        for _ in 0..self.depth {
+        for d in 0..self.depth {
             let parents = match self.strategy {
                 Strategy::Beam(k) if level > 1 => level.min(k as u64),
                 _ => level,
             };
-            level = parents.saturating_mul(n);
+            let next = parents.saturating_mul(n);
+            if next == level || total == u64::MAX {
+                // Every remaining level has `level` nodes (a beam, one
+                // skill, none) or the count is saturated: no need to loop
+                // through a depth of up to usize::MAX.
+                let rest = (self.depth - d) as u64;
+                return total.saturating_add(next.saturating_mul(rest));
+            }
+            level = next;
             total = total.saturating_add(level);
         }
         total

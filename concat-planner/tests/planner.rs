@@ -468,3 +468,36 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn node_bound_is_immediate_for_any_depth() {
+    use concat_planner::{PlanConfig, Strategy};
+    let t = std::time::Instant::now();
+    for (strategy, skills, expected) in [
+        (Strategy::Exhaustive, 3, u64::MAX),
+        (Strategy::Exhaustive, 1, u64::MAX),
+        (Strategy::Exhaustive, 0, 1),
+        (Strategy::Beam(2), 3, u64::MAX),
+    ] {
+        let c = PlanConfig {
+            depth: usize::MAX,
+            strategy,
+            ..PlanConfig::default()
+        };
+        assert_eq!(c.node_bound(skills), expected);
+        assert!(c.validate().is_err());
+    }
+    // Small depths keep their exact counts.
+    let c = PlanConfig {
+        depth: 8,
+        ..PlanConfig::default()
+    };
+    assert_eq!(c.node_bound(3), 9841);
+    let c = PlanConfig {
+        depth: 5,
+        strategy: Strategy::Beam(2),
+        ..PlanConfig::default()
+    };
+    assert_eq!(c.node_bound(3), 1 + 3 + 6 + 6 + 6 + 6);
+    assert!(t.elapsed().as_secs() < 1);
+}

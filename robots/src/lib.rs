@@ -88,6 +88,6 @@ pub use recorder::{
     ArmColumns, ArmSample, DemoSpec, Recording, Sample, Space, Table, GRIPPER_FORCE_COLUMN,
     GRIPPER_POSITION_COLUMN, POSE_COLUMNS, ROS_NSECS_COLUMN, ROS_SECS_COLUMN, TIME_COLUMN,
 };
-pub use robot::{JointState, Limited, Robot, SimArm};
+pub use robot::{check_rate, JointState, Limited, Robot, SimArm, MAX_RATE_HZ};
 pub use safety::SafetyCheck;
 pub use trajectory::{JointTrajectory, TrajPoint};

@@ -90,12 +90,7 @@ impl SimArm {
     /// A simulated `arm` at its home pose, at rest, with the controller
     /// running at `rate_hz`.
     pub fn new(arm: Arm, rate_hz: f64) -> Result<SimArm> {
-        if !(rate_hz > 0.0 && rate_hz.is_finite()) {
-            return Err(Error::InvalidSetting {
-                name: "rate",
-                reason: format!("controller rate must be positive, got {rate_hz}"),
-            });
-        }
+        check_rate(rate_hz)?;
         let check = SafetyCheck::new(&arm);
         let q = arm.home().to_vec();
         let n = arm.dof();
@@ -308,5 +303,23 @@ impl<R: Robot> Robot for Limited<R> {
 
     fn stop(&mut self) -> Result<()> {
         self.inner.stop()
+    }
+}
+
+/// The fastest controller or recording rate accepted (Hz): ten times the
+/// fastest arm controllers (1 kHz); a rate sets how many points are held.
+pub const MAX_RATE_HZ: f64 = 10_000.0;
+
+/// Checks a controller or recording rate: in (0, [`MAX_RATE_HZ`]] Hz.
+pub fn check_rate(rate_hz: f64) -> Result<()> {
+    if rate_hz > 0.0 && rate_hz <= MAX_RATE_HZ {
+        Ok(())
+    } else {
+        Err(Error::InvalidSetting {
+            name: "rate",
+            reason: format!(
+                "{rate_hz} Hz is outside (0, {MAX_RATE_HZ}] Hz (each tick is a point held in memory)"
+            ),
+        })
     }
 }

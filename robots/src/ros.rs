@@ -236,12 +236,7 @@ impl RosArm {
     /// The same bridge streaming Baxter joint commands at `rate_hz`
     /// (default 100 Hz; the UR10 takes whole trajectories).
     pub fn with_rate(mut self, rate_hz: f64) -> Result<RosArm> {
-        if !(rate_hz > 0.0 && rate_hz.is_finite()) {
-            return Err(Error::InvalidSetting {
-                name: "rate",
-                reason: format!("must be positive, got {rate_hz}"),
-            });
-        }
+        crate::robot::check_rate(rate_hz)?;
         self.baxter_rate_hz = rate_hz;
         Ok(self)
     }
@@ -267,11 +262,12 @@ impl RosArm {
     /// Records the joint states at `rate_hz` for `duration_s` seconds, in
     /// the recorder layout (poses by FK, ROS time from the messages).
     pub fn record(&mut self, rate_hz: f64, duration_s: f64) -> Result<Recording> {
-        if !(rate_hz > 0.0 && duration_s > 0.0) {
+        crate::robot::check_rate(rate_hz)?;
+        if !(duration_s > 0.0 && rate_hz * duration_s <= 1e7) {
             return Err(Error::InvalidSetting {
                 name: "rate",
                 reason: format!(
-                    "rate and duration must be positive, got {rate_hz} Hz, {duration_s} s"
+                    "duration must be positive and rate x duration at most 1e7 samples, got {rate_hz} Hz, {duration_s} s"
                 ),
             });
         }
