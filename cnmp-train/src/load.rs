@@ -297,9 +297,16 @@ fn load_with_manifest(dir: &Path, manifest_path: &Path) -> Result<Dataset> {
             reason: format!("line {line}, column {column}: {reason}"),
         }
     };
-    let manifest: Manifest = toml::from_str(&text).map_err(|e| Error::Manifest {
-        path: manifest_path.to_path_buf(),
-        reason: e.to_string().trim_end().to_string(),
+    // One line: where, and toml's message without its source excerpt.
+    let manifest: Manifest = toml::from_str(&text).map_err(|e| {
+        let reason = e.message().trim().replace('\n', "; ");
+        match e.span() {
+            Some(span) => fail(span, reason),
+            None => Error::Manifest {
+                path: manifest_path.to_path_buf(),
+                reason,
+            },
+        }
     })?;
     if manifest.demo.is_empty() {
         return Err(Error::Manifest {

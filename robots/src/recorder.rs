@@ -412,9 +412,16 @@ impl Recording {
     }
 
     /// The joint trajectory of arm `arm` (time in s from the first row,
-    /// gripper from `gripper_position` when present).
+    /// gripper from `gripper_position` when present). A file with
+    /// `gripper_force` but no `gripper_position` (every position NaN) has no
+    /// gripper trajectory, rather than a NaN one.
     pub fn joint_trajectory(&self, arm: usize) -> Result<JointTrajectory> {
         let cols = self.arm_columns(arm)?;
+        let has_position = cols.has_gripper
+            && self
+                .samples
+                .iter()
+                .any(|s| !s.arms[arm].gripper_position.is_nan());
         let t0 = self.samples.first().map_or(0.0, |s| s.time_ms);
         let points = self
             .samples
@@ -422,7 +429,7 @@ impl Recording {
             .map(|s| TrajPoint {
                 time: (s.time_ms - t0) / 1000.0,
                 positions: s.arms[arm].joints.clone(),
-                gripper: cols.has_gripper.then_some(s.arms[arm].gripper_position),
+                gripper: has_position.then_some(s.arms[arm].gripper_position),
             })
             .collect();
         Ok(JointTrajectory {
