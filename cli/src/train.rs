@@ -28,13 +28,23 @@ pub(crate) struct DataSource {
     /// A manifest to use instead of DIR/dataset.toml (with --data).
     #[arg(long, requires = "data")]
     pub(crate) manifest: Option<PathBuf>,
+    /// Let the manifest name demo files outside its folder (and its `root`)
+    /// and the data folder.
+    #[arg(long, requires = "data")]
+    pub(crate) allow_outside: bool,
 }
 
 impl DataSource {
     pub(crate) fn load(&self) -> CliResult<Dataset> {
         match (&self.source.dataset, &self.source.data) {
             (Some(name), _) => Ok(Dataset::builtin(name)?),
-            (None, Some(dir)) => Ok(Dataset::from_dir(dir, self.manifest.as_deref())?),
+            (None, Some(dir)) => Ok(Dataset::from_dir_with(
+                dir,
+                self.manifest.as_deref(),
+                cnmp_train::LoadOptions {
+                    allow_outside: self.allow_outside,
+                },
+            )?),
             (None, None) => Err(CliError::input("give --dataset NAME or --data DIR")),
         }
     }

@@ -147,3 +147,24 @@ fn gripper_force_without_position_is_checked_safe() {
         assert!(String::from_utf8_lossy(&o.stdout).contains("safe"));
     }
 }
+
+#[test]
+fn manifest_files_outside_the_folder_need_allow_outside() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir(d.join("data")).unwrap();
+    std::fs::write(d.join("up.csv"), "t,y\n0,0\n0.5,0.5\n1,1\n").unwrap();
+    std::fs::write(
+        d.join("data/dataset.toml"),
+        "[[demo]]\nfile = \"../up.csv\"\n",
+    )
+    .unwrap();
+    let args = [
+        "train", "--data", "data", "--steps", "10", "--width", "8", "--out", "m.cnmp", "-q",
+    ];
+    one_line(&cnmp(d, &args), 2, "--allow-outside");
+    let mut ok = args.to_vec();
+    ok.push("--allow-outside");
+    let o = cnmp(d, &ok);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

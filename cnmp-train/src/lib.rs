@@ -47,6 +47,7 @@ pub use builtin::{BUILTIN_DATASETS, TWO_ARMS_SKILLS};
 pub use dataset::{phase_of, Dataset, Demo};
 pub use error::{Error, Result};
 pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics};
+pub use load::LoadOptions;
 pub use sampler::{Augment, Sampler};
 pub use trainer::{
     resume, train, Checkpoint, LrSchedule, Progress, StopReason, TrainConfig, TrainReport,

@@ -29,8 +29,19 @@ struct Manifest {
     world: Option<Spanned<Vec<String>>>,
     /// Levels of discrete value columns.
     levels: Option<Spanned<BTreeMap<String, Vec<f64>>>>,
+    /// The folder demo files must lie in, relative to the manifest's
+    /// folder (default: the manifest's folder itself).
+    root: Option<Spanned<String>>,
     #[serde(default)]
     demo: Vec<ManifestDemo>,
+}
+
+/// How [`Dataset::from_dir_with`] loads a folder.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Let a manifest name demo files outside its folder (its `root`) and
+    /// the data folder: `../x.csv`, absolute paths, symlinks leading out.
+    pub allow_outside: bool,
 }
 
 #[derive(Debug, Deserialize)]
@@ -130,6 +141,18 @@ impl Dataset {
     /// # Ok::<(), cnmp_train::Error>(())
     /// ```
     pub fn from_dir(dir: &Path, manifest: Option<&Path>) -> Result<Dataset> {
+        Self::from_dir_with(dir, manifest, LoadOptions::default())
+    }
+
+    /// [`Dataset::from_dir`] with options. A manifest's demo files must
+    /// resolve (symlinks followed) inside the manifest's folder, or its
+    /// `root = "..."` (relative to the manifest), or the data folder `dir`,
+    /// unless `options.allow_outside`.
+    pub fn from_dir_with(
+        dir: &Path,
+        manifest: Option<&Path>,
+        options: LoadOptions,
+    ) -> Result<Dataset> {
         let default_manifest = dir.join(MANIFEST_NAME);
         let manifest = match manifest {
             Some(m) => Some(m.to_path_buf()),
@@ -137,7 +160,7 @@ impl Dataset {
             None => None,
         };
         let data = match manifest {
-            Some(m) => load_with_manifest(dir, &m)?,
+            Some(m) => load_with_manifest(dir, &m, options)?,
             None => load_plain(dir)?,
         };
         data.check()?;
@@ -272,12 +295,37 @@ fn check_same_columns(
     Err(csv_error(path, header_line, column, reason))
 }
 
+/// Names for an error message: at most 12, each a short escaped fragment,
+/// so that a file that is not CSV is never echoed at length.
 fn list<S: AsRef<str>>(names: &[S]) -> String {
-    names
+    let mut out = names
         .iter()
-        .map(|n| format!("`{}`", n.as_ref()))
+        .take(12)
+        .map(|n| format!("`{}`", fragment(n.as_ref())))
         .collect::<Vec<_>>()
-        .join(", ")
+        .join(", ");
+    if names.len() > 12 {
+        out.push_str(&format!(" and {} more", names.len() - 12));
+    }
+    out
+}
+
+/// A short, escaped fragment of text read from a file: at most 32
+/// characters, control and non-ASCII characters escaped.
+pub(crate) fn fragment(s: &str) -> String {
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if i == 32 {
+            out.push_str("...");
+            break;
+        }
+        if c.is_ascii_graphic() || c == ' ' {
+            out.push(c);
+        } else {
+            out.extend(c.escape_default());
+        }
+    }
+    out
 }
 
 /// 1-based line and column of a byte offset in `text`.
@@ -288,7 +336,7 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
-fn load_with_manifest(dir: &Path, manifest_path: &Path) -> Result<Dataset> {
+fn load_with_manifest(dir: &Path, manifest_path: &Path, options: LoadOptions) -> Result<Dataset> {
     let text = fs::read_to_string(manifest_path).map_err(io_error(manifest_path))?;
     let fail = |span: std::ops::Range<usize>, reason: String| {
         let (line, column) = line_col(&text, span.start);
@@ -339,6 +387,31 @@ fn load_with_manifest(dir: &Path, manifest_path: &Path) -> Result<Dataset> {
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
+    // Where demo files may lie: the manifest's folder (or its `root`) and
+    // the data folder, both with symlinks resolved.
+    let mut allowed: Vec<PathBuf> = Vec::new();
+    let root = match &manifest.root {
+        Some(r) => base.join(r.get_ref()),
+        None => base.to_path_buf(),
+    };
+    match std::fs::canonicalize(&root) {
+        Ok(r) => allowed.push(r),
+        Err(e) => {
+            let span = manifest.root.as_ref().map_or(0..0, |r| r.span());
+            return Err(fail(
+                span,
+                format!(
+                    "root `{}`: {e}",
+                    fragment(manifest.root.as_ref().map_or(".", |r| r.get_ref().as_str()))
+                ),
+            ));
+        }
+    }
+    if let Ok(d) = std::fs::canonicalize(dir) {
+        if !allowed.contains(&d) {
+            allowed.push(d);
+        }
+    }
     let d_tp = manifest.task_parameters.len();
     let mut data = Dataset {
         value_names: manifest
@@ -414,6 +487,23 @@ fn load_with_manifest(dir: &Path, manifest_path: &Path) -> Result<Dataset> {
             ));
         };
 
+        if !options.allow_outside {
+            let real = std::fs::canonicalize(path).map_err(io_error(path))?;
+            if !allowed.iter().any(|a| real.starts_with(a)) {
+                return Err(fail(
+                    entry.file.span(),
+                    format!(
+                        "demo file `{}` lies outside {} (set `root` in the manifest or pass --allow-outside)",
+                        fragment(entry.file.get_ref()),
+                        allowed
+                            .iter()
+                            .map(|a| a.display().to_string())
+                            .collect::<Vec<_>>()
+                            .join(" and ")
+                    ),
+                ));
+            }
+        }
         let values_given = manifest.values.is_some();
         if !values_given {
             if let Some(first) = &first {
@@ -586,7 +676,11 @@ fn header_of(
                 path,
                 line,
                 j + 1,
-                format!("column `{n}` appears twice (also column {})", i + 1),
+                format!(
+                    "column `{}` appears twice (also column {})",
+                    fragment(n),
+                    i + 1
+                ),
             ));
         }
     }
@@ -724,7 +818,7 @@ fn read_table(path: &Path, sel: &Selection<'_>) -> Result<Table> {
                     path,
                     line,
                     j + 1,
-                    format!("empty cell in column `{}`", header[j]),
+                    format!("empty cell in column `{}`", fragment(&header[j])),
                 ));
             }
             match text.parse::<f64>() {
@@ -733,13 +827,21 @@ fn read_table(path: &Path, sel: &Selection<'_>) -> Result<Table> {
                     path,
                     line,
                     j + 1,
-                    format!("`{text}` in column `{}` is not a finite number", header[j]),
+                    format!(
+                        "`{}` in column `{}` is not a finite number",
+                        fragment(text),
+                        fragment(&header[j])
+                    ),
                 )),
                 Err(_) => Err(csv_error(
                     path,
                     line,
                     j + 1,
-                    format!("`{text}` in column `{}` is not a number", header[j]),
+                    format!(
+                        "`{}` in column `{}` is not a number",
+                        fragment(text),
+                        fragment(&header[j])
+                    ),
                 )),
             }
         };

@@ -743,3 +743,84 @@ fn a_model_records_each_skills_demo_speed() {
     assert_close(info.speeds["line"][0], 0.5, 1e-9, "line");
     assert!(info.speeds["sine"][0] <= 1.0 && info.speeds["sine"][0] > 0.99);
 }
+
+// ---------------------------------------------------------------- containment
+
+#[test]
+fn manifest_demo_files_stay_inside_the_manifest_folder() {
+    use cnmp_train::LoadOptions;
+    let top = case("containment", &[("outside.csv", "t,y\n0,0\n1,1\n")]);
+    let inner = top.join("data");
+    fs::create_dir_all(&inner).unwrap();
+    fs::write(inner.join("a.csv"), "t,y\n0,0\n1,1\n").unwrap();
+    std::os::unix::fs::symlink(top.join("outside.csv"), inner.join("link.csv")).unwrap();
+    let abs = top.join("outside.csv").display().to_string();
+    let manifest = |file: &str, root: &str| {
+        format!("{root}[[demo]]\nfile = \"a.csv\"\n[[demo]]\nfile = \"{file}\"\n")
+    };
+    for file in [
+        "../outside.csv",
+        abs.as_str(),
+        "link.csv",
+        "./../data/../outside.csv",
+    ] {
+        fs::write(inner.join("dataset.toml"), manifest(file, "")).unwrap();
+        let err = fails(&inner, None);
+        manifest_err(&err, &["outside", "--allow-outside", "line 4"]);
+        let opts = LoadOptions {
+            allow_outside: true,
+        };
+        let data = Dataset::from_dir_with(&inner, None, opts).unwrap();
+        assert_eq!(data.demos.len(), 2, "{file}");
+        // The manifest's own root lets it reach the folder above.
+        fs::write(
+            inner.join("dataset.toml"),
+            manifest(file, "root = \"..\"\n"),
+        )
+        .unwrap();
+        assert_eq!(Dataset::from_dir(&inner, None).unwrap().demos.len(), 2);
+    }
+    // Inside is fine, also through a subfolder and back.
+    fs::write(inner.join("dataset.toml"), manifest("./a.csv", "")).unwrap();
+    assert_eq!(Dataset::from_dir(&inner, None).unwrap().demos.len(), 2);
+    // A root that does not exist is named.
+    fs::write(
+        inner.join("dataset.toml"),
+        manifest("a.csv", "root = \"nope\"\n"),
+    )
+    .unwrap();
+    manifest_err(&fails(&inner, None), &["root", "nope"]);
+}
+
+#[test]
+fn a_file_that_is_not_csv_is_never_echoed_at_length() {
+    let long = format!("root:x:0:0:root:/root:/bin/bash{}\n", "A".repeat(400));
+    let binary = "\u{1}\u{2}\u{7f}ELF\u{0}\u{0}garbage\u{1b}[31m\n1,2\n";
+    for (name, text) in [
+        (
+            "passwd",
+            format!("{long}daemon:x:1:1::/usr/sbin:/usr/sbin/nologin\n"),
+        ),
+        ("binary", binary.to_string()),
+        (
+            "wide",
+            format!(
+                "{}\n",
+                (0..200)
+                    .map(|i| format!("c{i}"))
+                    .collect::<Vec<_>>()
+                    .join(",")
+            ),
+        ),
+    ] {
+        let dir = case(&format!("not-csv-{name}"), &[("x.csv", &text)]);
+        let (_, msg) = fails(&dir, None);
+        assert!(msg.len() < 600, "{name}: {} chars: {msg}", msg.len());
+        assert!(
+            !msg.contains("AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA"),
+            "{msg}"
+        );
+        assert!(!msg.contains('\u{1b}') && !msg.contains('\u{0}'), "{msg:?}");
+        assert_eq!(msg.lines().count(), 1, "{msg}");
+    }
+}
