@@ -87,7 +87,11 @@ pub(crate) struct Args {
     #[arg(long, default_value = "exhaustive")]
     strategy: String,
     /// Pruner `junction:THETA`, `sequence:THETA` or `std:S`; repeat to
-    /// combine (a step is pruned when any of them prunes it).
+    /// combine (a step is pruned when any of them prunes it). Without a
+    /// `junction:` one, a step whose start is more than 0.1 of a
+    /// dimension's spread in the training demos (recorded in the model)
+    /// from where the last one ended is pruned; `--prune none` turns every
+    /// pruner off, that default included.
     #[arg(long = "prune", value_name = "KIND:VALUE")]
     prune: Vec<String>,
     /// Node budget: a search whose tree could grow past it is refused.
@@ -252,9 +256,44 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
     let names = planner.names().to_vec();
     let start = state_arg(&a.start, "--start", &names)?;
     let strategy: Strategy = a.strategy.parse()?;
-    for spec in &a.prune {
+    let mut warning = None;
+    let none = a.prune.iter().any(|s| s.trim() == "none");
+    if none && a.prune.len() > 1 {
+        return Err(CliError::input(
+            "--prune none turns every pruner off; give it alone",
+        ));
+    }
+    let explicit_junction = a.prune.iter().any(|s| s.trim().starts_with("junction"));
+    for spec in a.prune.iter().filter(|_| !none) {
         planner = planner.prune(parse_pruner(spec)?);
     }
+    let ranges = &model.info().ranges;
+    let junction = if none {
+        json!({"source": "none"})
+    } else if explicit_junction {
+        json!({"source": "flag"})
+    } else if ranges.is_empty() {
+        warning = Some(format!(
+            "warning: {} records no value ranges (trained by an older build): no default junction pruning; pass --prune junction:THETA",
+            a.model.display()
+        ));
+        json!({"source": "none", "reason": "the model records no value ranges"})
+    } else {
+        let j = Junction::from_ranges(ranges, concat_planner::DEFAULT_JUNCTION_FRACTION)?;
+        let tol = match j.tolerance() {
+            concat_planner::Tolerance::PerDim(v) => v
+                .iter()
+                .map(|x| if x.is_finite() { json!(x) } else { json!(null) })
+                .collect::<Vec<_>>(),
+            _ => Vec::new(),
+        };
+        planner = planner.prune(j);
+        json!({
+            "source": "default",
+            "fraction": concat_planner::DEFAULT_JUNCTION_FRACTION,
+            "tolerance": tol,
+        })
+    };
     let world = world_of(model.info(), &names, &a.levels)?;
     for c in &a.constraints {
         planner = planner.prune(env_state::Constraint::parse(&world, c)?);
@@ -288,6 +327,9 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
     let clock = Instant::now();
     let plan = planner.plan(&start)?;
     let seconds = clock.elapsed().as_secs_f64();
+    if let Some(w) = warning {
+        eprintln!("{w}");
+    }
     if plan.found {
         if a.format.is_recorder() {
             a.format
@@ -305,7 +347,9 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
         plan_plot::tree(png, &title, &plan.tree, planner.skills(), &names)?;
     }
     if a.json {
-        println!("{}", summary(&plan, seconds));
+        let mut v = summary(&plan, seconds);
+        v["junction"] = junction;
+        println!("{v}");
     } else {
         println!(
             "plan: {}",

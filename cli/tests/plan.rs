@@ -416,6 +416,48 @@ fn two_arms_trained_with_the_defaults_gives_the_thesis_plan() {
             );
         }
     }
+    // No pruning flags at all: the default junction check (0.1 of each
+    // dimension's spread, from the model) finds the same plan; with
+    // `--prune none` the object teleports in one skill.
+    let bare = |prune: &[&str]| {
+        let mut args = vec![
+            "plan",
+            "--model",
+            m.to_str().unwrap(),
+            "--start",
+            "0,0,2",
+            "--goal-dims",
+            "object=2",
+            "--tol",
+            "0.1",
+            "--depth",
+            "6",
+            "--strategy",
+            "bfs",
+            "--out",
+            csv.to_str().unwrap(),
+            "--json",
+        ];
+        args.extend_from_slice(prune);
+        json(&cnmp(&args))
+    };
+    let v = bare(&[]);
+    assert_eq!(v["plan"].as_array().unwrap().len(), 4, "{v}");
+    assert_eq!(v["plan"][3], "right-pick-place-to-side", "{v}");
+    assert_eq!(v["junction"]["source"], "default", "{v}");
+    assert_eq!(v["junction"]["fraction"], 0.1, "{v}");
+    assert_eq!(
+        v["junction"]["tolerance"].as_array().unwrap().len(),
+        3,
+        "{v}"
+    );
+    let v = bare(&["--prune", "none"]);
+    assert_eq!(
+        v["plan"],
+        serde_json::json!(["right-pick-place-to-side"]),
+        "{v}"
+    );
+    assert_eq!(v["junction"]["source"], "none", "{v}");
     let short = plan("bfs", "3");
     assert!(
         !short.status.success(),

@@ -32,6 +32,12 @@ pub struct ModelInfo {
     /// records it; a blend holds its speed to it).
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub speeds: std::collections::BTreeMap<String, Vec<f64>>,
+    /// The spread (largest minus smallest value) of each output dimension
+    /// over the training demonstrations; empty when not recorded (training
+    /// records it; the planner derives its default junction tolerance from
+    /// it).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ranges: Vec<f64>,
 }
 
 impl ModelInfo {
@@ -75,6 +81,15 @@ impl ModelInfo {
         for (name, l) in &self.levels {
             if l.is_empty() || l.iter().any(|v| !v.is_finite()) {
                 return bad(format!("`{name}` needs at least one finite level"));
+            }
+        }
+        if !self.ranges.is_empty() {
+            eq("value ranges", d_y, self.ranges.len())?;
+            if self.ranges.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+                return Err(Error::InvalidConfig {
+                    name: "value ranges",
+                    reason: "ranges must be finite and >= 0".into(),
+                });
             }
         }
         for (name, v) in &self.speeds {

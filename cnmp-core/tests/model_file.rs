@@ -173,6 +173,14 @@ fn header_values_are_validated() {
             Box::new(|h| h["info"]["speeds"] = serde_json::json!({"up": [1.0, -2.0]})),
         ),
         (
+            "value ranges",
+            Box::new(|h| h["info"]["ranges"] = serde_json::json!([1.0, -1.0])),
+        ),
+        (
+            "value ranges length",
+            Box::new(|h| h["info"]["ranges"] = serde_json::json!([1.0])),
+        ),
+        (
             "levels",
             Box::new(|h| h["info"]["levels"] = serde_json::json!({"x": []})),
         ),

@@ -158,7 +158,28 @@ impl Dataset {
             world: self.world.clone(),
             levels: self.levels.clone(),
             speeds: self.skill_speeds(),
+            ranges: self.value_ranges(),
         }
+    }
+
+    /// The spread (largest minus smallest value) of each value dimension
+    /// over the training demos.
+    pub fn value_ranges(&self) -> Vec<f64> {
+        let d = self.d_y();
+        let mut lo = vec![f64::INFINITY; d];
+        let mut hi = vec![f64::NEG_INFINITY; d];
+        for demo in self.training() {
+            for i in 0..demo.len() {
+                for (j, v) in demo.row(i).iter().enumerate() {
+                    lo[j] = lo[j].min(*v);
+                    hi[j] = hi[j].max(*v);
+                }
+            }
+        }
+        lo.iter()
+            .zip(&hi)
+            .map(|(a, b)| if b >= a { b - a } else { 0.0 })
+            .collect()
     }
 
     /// The fastest change per unit phase of each named skill's training

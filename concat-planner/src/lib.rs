@@ -70,7 +70,7 @@ pub use heuristic::{Heuristic, NoHeuristic, StepCost, StepsToGoal, UnitCost};
 pub use planner::{Plan, PlanConfig, Planner, Stats, Strategy, MAX_DEPTH, MAX_STEPS};
 pub use pruner::{
     all_of, any_of, parse_pruner, AllOf, AnyOf, Bounds, Candidate, Decision, Junction, PruneReason,
-    Pruner, Sequence, StdLimit,
+    Pruner, Sequence, StdLimit, DEFAULT_JUNCTION_FRACTION,
 };
 pub use trajectory::Trajectory;
 pub use tree::{Edge, Node, NodeId, NodeStatus, SearchTree};

@@ -301,7 +301,30 @@ impl Junction {
     pub fn tolerance(&self) -> &Tolerance {
         &self.tol
     }
+
+    /// The default junction check: dimension `d` within `fraction` of its
+    /// spread `ranges[d]` over the training demonstrations (as a model
+    /// records it in [`cnmp_core::ModelInfo::ranges`]); a dimension that
+    /// never varied is not checked.
+    pub fn from_ranges(ranges: &[f64], fraction: f64) -> Result<Self> {
+        let fraction = check_threshold("junction", fraction)?;
+        let tol = ranges
+            .iter()
+            .map(|r| {
+                if *r > 0.0 {
+                    r * fraction
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect();
+        Self::with_tolerance(Tolerance::PerDim(tol), ranges.len())
+    }
 }
+
+/// The fraction of each dimension's spread in the training demos that a
+/// junction may jump by before `cnmp plan` prunes it by default.
+pub const DEFAULT_JUNCTION_FRACTION: f64 = 0.1;
 
 impl Pruner for Junction {
     fn decide(&self, c: &Candidate<'_>) -> Decision {

@@ -501,3 +501,17 @@ fn node_bound_is_immediate_for_any_depth() {
     assert_eq!(c.node_bound(3), 1 + 3 + 6 + 6 + 6 + 6);
     assert!(t.elapsed().as_secs() < 1);
 }
+
+#[test]
+fn the_default_junction_tolerance_comes_from_the_ranges() {
+    use concat_planner::{Junction, Tolerance, DEFAULT_JUNCTION_FRACTION};
+    let j = Junction::from_ranges(&[2.0, 0.0, 10.0], DEFAULT_JUNCTION_FRACTION).unwrap();
+    match j.tolerance() {
+        Tolerance::PerDim(v) => {
+            assert!((v[0] - 0.2).abs() < 1e-12 && v[1].is_infinite() && (v[2] - 1.0).abs() < 1e-12)
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(Junction::from_ranges(&[1.0], -0.1).is_err());
+    assert!(Junction::from_ranges(&[1.0], f64::NAN).is_err());
+}
