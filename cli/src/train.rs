@@ -28,13 +28,23 @@ pub(crate) struct DataSource {
     /// A manifest to use instead of DIR/dataset.toml (with --data).
     #[arg(long, requires = "data")]
     pub(crate) manifest: Option<PathBuf>,
+    /// Let the manifest name demo files outside its folder (and its `root`)
+    /// and the data folder.
+    #[arg(long, requires = "data")]
+    pub(crate) allow_outside: bool,
 }
 
 impl DataSource {
     pub(crate) fn load(&self) -> CliResult<Dataset> {
         match (&self.source.dataset, &self.source.data) {
             (Some(name), _) => Ok(Dataset::builtin(name)?),
-            (None, Some(dir)) => Ok(Dataset::from_dir(dir, self.manifest.as_deref())?),
+            (None, Some(dir)) => Ok(Dataset::from_dir_with(
+                dir,
+                self.manifest.as_deref(),
+                cnmp_train::LoadOptions {
+                    allow_outside: self.allow_outside,
+                },
+            )?),
             (None, None) => Err(CliError::input("give --dataset NAME or --data DIR")),
         }
     }
@@ -43,13 +53,13 @@ impl DataSource {
 /// The training settings, shared by `cnmp train` and `cnmp bench`.
 #[derive(clap::Args, Debug, Clone)]
 pub(crate) struct TrainFlags {
-    /// Task-parameter placement: both, condition-only or query-only.
-    #[arg(long, default_value = "both")]
-    pub(crate) variant: String,
+    /// Task-parameter placement: both (default), condition-only or query-only.
+    #[arg(long)]
+    pub(crate) variant: Option<String>,
     /// Largest number of optimisation steps.
     #[arg(long)]
     steps: Option<u64>,
-    /// Width of every hidden layer and of the representation (default 128).
+    /// Width of every hidden layer and of the representation (default 128; 1 to 16384, at most 2^27 weights in all).
     #[arg(long)]
     width: Option<usize>,
     /// Seed of initialisation and sampling.
@@ -58,13 +68,13 @@ pub(crate) struct TrainFlags {
     /// Use the thesis's training settings (1 task, 1 target, constant lr 1e-4, no normalisation, no augmentation).
     #[arg(long)]
     thesis: bool,
-    /// Tasks per step.
+    /// Tasks per step (1 to 1024).
     #[arg(long)]
     batch: Option<usize>,
-    /// Target points per task.
+    /// Target points per task (1 to 1024).
     #[arg(long)]
     targets: Option<usize>,
-    /// Largest number of observations per task.
+    /// Largest number of observations per task (1 to 1024).
     #[arg(long)]
     obs_max: Option<usize>,
     /// Base learning rate.
@@ -95,7 +105,7 @@ impl TrainFlags {
     pub(crate) fn config(&self) -> CliResult<TrainConfig> {
         let options = TrainOptions {
             thesis: self.thesis,
-            variant: Some(self.variant.parse()?),
+            variant: self.variant.as_deref().map(str::parse).transpose()?,
             steps: self.steps,
             width: self.width,
             seed: Some(self.seed),
@@ -128,6 +138,24 @@ impl TrainFlags {
         };
         Ok(options.config()?)
     }
+
+    /// For `--resume`: the network the checkpoint was trained with, unless
+    /// `--variant` or `--width` ask for one (a contradiction is refused by
+    /// the library, naming both).
+    fn resume_net(&self, config: &mut TrainConfig, checkpoint: &Path) -> CliResult {
+        let ck = cnmp_train::Checkpoint::read(checkpoint)?;
+        let saved = &ck.config().net;
+        if self.variant.is_none() {
+            config.net.variant = saved.variant;
+        }
+        if self.width.is_none() {
+            config.net.encoder_hidden.clone_from(&saved.encoder_hidden);
+            config.net.decoder_hidden.clone_from(&saved.decoder_hidden);
+            config.net.representation = saved.representation;
+        }
+        config.net.std_floor = saved.std_floor;
+        Ok(())
+    }
 }
 
 /// Train a CNMP model.
@@ -143,7 +171,12 @@ pub(crate) struct Args {
     /// Checkpoint file (default: OUT.ckpt), written atomically while training.
     #[arg(long)]
     checkpoint: Option<PathBuf>,
-    /// Resume from a checkpoint.
+    /// Seconds between checkpoints (one is also written when training ends).
+    #[arg(long, default_value_t = 10.0)]
+    checkpoint_every: f64,
+    /// Resume from a checkpoint: its network and training settings are kept;
+    /// --steps, --time-budget, --checkpoint and --checkpoint-every apply, and
+    /// a --variant, --width or dataset that contradicts it is refused.
     #[arg(long)]
     resume: Option<PathBuf>,
     /// Model file to write (atomically).
@@ -165,11 +198,25 @@ pub(crate) fn default_config() -> TrainConfig {
 pub(crate) fn run(a: Args) -> CliResult {
     let dataset = a.data.load()?;
     let mut config = a.flags.config()?;
-    let variant = config.net.variant;
     config.time_budget = a.time_budget;
-    config.checkpoint = Some(a.checkpoint.clone().unwrap_or_else(|| ckpt_path(&a.out)));
+    config.checkpoint_every = a.checkpoint_every;
+    if let Some(r) = &a.resume {
+        a.flags.resume_net(&mut config, r)?;
+    }
+    let variant = config.net.variant;
+    // Every output is checked before the training budget is spent.
+    cnmp_core::check_writable(&a.out)?;
+    config.checkpoint = match &a.checkpoint {
+        Some(p) => Some(p.clone()),
+        None => ckpt_path(&a.out),
+    };
+    if let Some(p) = &config.checkpoint {
+        cnmp_core::check_writable(p)?;
+    }
     let report = train_with_progress(&dataset, &config, a.resume.as_deref(), a.quiet)?;
-    report.model.save(&a.out)?;
+    if let Err(e) = report.model.save(&a.out) {
+        return Err(rescue(&report.model, &a.out, e));
+    }
     let summary = json!({
         "steps": report.steps,
         "seconds": report.seconds,
@@ -198,10 +245,44 @@ pub(crate) fn run(a: Args) -> CliResult {
     Ok(())
 }
 
-fn ckpt_path(out: &Path) -> PathBuf {
-    let mut s = out.as_os_str().to_owned();
-    s.push(".ckpt");
-    PathBuf::from(s)
+/// After the model could not be written to `out`: writes it beside `out`
+/// (else in the temporary folder) and says where, as a failure (exit 1).
+fn rescue(model: &cnmp_core::Cnmp, out: &Path, e: cnmp_core::Error) -> CliError {
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "model.cnmp".into());
+    let spare = format!("{name}.rescued-{}.cnmp", std::process::id());
+    // Beside a regular output; a device's folder (/dev) is no place for it.
+    let beside = std::fs::metadata(out)
+        .map_or(true, |m| m.is_file())
+        .then(|| out.with_file_name(&spare));
+    for p in beside
+        .into_iter()
+        .chain([std::env::temp_dir().join(&spare)])
+    {
+        if model.save(&p).is_ok() {
+            return CliError::failure(format!(
+                "{e}; the trained model was written to {} instead",
+                p.display()
+            ));
+        }
+    }
+    CliError::failure(format!(
+        "{e}; the trained model could not be written anywhere"
+    ))
+}
+
+/// The default checkpoint: `NAME.ckpt` in the folder of `out` (after
+/// `check_writable`, `out` has a file name). An output that is not a regular
+/// file (a device, a FIFO, a socket) gets no default checkpoint.
+fn ckpt_path(out: &Path) -> Option<PathBuf> {
+    if std::fs::metadata(out).is_ok_and(|m| !m.is_file()) {
+        return None;
+    }
+    let mut name = out.file_name()?.to_owned();
+    name.push(".ckpt");
+    Some(out.with_file_name(name))
 }
 
 /// Trains with a progress bar on stderr (hidden when `quiet` or not a terminal).

@@ -56,9 +56,9 @@ mod via;
 mod workspace;
 
 pub use batch::{Batch, Observation, Query};
-pub use config::{CnmpConfig, Variant};
+pub use config::{CnmpConfig, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_WIDTH};
 pub use error::{Error, Result};
-pub use io::{write_atomic, Container, FORMAT_VERSION};
+pub use io::{check_writable, write_atomic, Container, FORMAT_VERSION};
 pub use meta::{ModelInfo, Normaliser, Skill};
 pub use net::Cnmp;
 pub use parse::parse_numbers;

@@ -158,7 +158,28 @@ impl Dataset {
             world: self.world.clone(),
             levels: self.levels.clone(),
             speeds: self.skill_speeds(),
+            ranges: self.value_ranges(),
         }
+    }
+
+    /// The spread (largest minus smallest value) of each value dimension
+    /// over the training demos.
+    pub fn value_ranges(&self) -> Vec<f64> {
+        let d = self.d_y();
+        let mut lo = vec![f64::INFINITY; d];
+        let mut hi = vec![f64::NEG_INFINITY; d];
+        for demo in self.training() {
+            for i in 0..demo.len() {
+                for (j, v) in demo.row(i).iter().enumerate() {
+                    lo[j] = lo[j].min(*v);
+                    hi[j] = hi[j].max(*v);
+                }
+            }
+        }
+        lo.iter()
+            .zip(&hi)
+            .map(|(a, b)| if b >= a { b - a } else { 0.0 })
+            .collect()
     }
 
     /// The fastest change per unit phase of each named skill's training
@@ -180,6 +201,33 @@ impl Dataset {
             }
         }
         out
+    }
+
+    /// A short fingerprint of the whole dataset (names, demos, values, task
+    /// parameters, skills): a checkpoint records it so that a resumed run
+    /// can tell whether it is given the same data.
+    pub fn fingerprint(&self) -> String {
+        // FNV-1a, 64 bits.
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |bytes: &[u8]| {
+            for &b in bytes {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x0100_0000_01b3);
+            }
+        };
+        for n in self.value_names.iter().chain(&self.tp_names) {
+            eat(n.as_bytes());
+            eat(&[0]);
+        }
+        for d in &self.demos {
+            eat(&(d.len() as u64).to_le_bytes());
+            for v in d.phase.iter().chain(&d.values).chain(&d.tp) {
+                eat(&v.to_le_bytes());
+            }
+            eat(d.skill.as_deref().unwrap_or("").as_bytes());
+            eat(&[d.validation as u8]);
+        }
+        format!("{} demos, {h:016x}", self.demos.len())
     }
 
     /// Per-dimension mean and standard deviation over the training demos.

@@ -48,9 +48,10 @@ pub use builtin::{BUILTIN_DATASETS, TWO_ARMS_SKILLS};
 pub use dataset::{phase_of, Dataset, Demo};
 pub use error::{Error, Result};
 pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics};
+pub use load::LoadOptions;
 pub use options::TrainOptions;
 pub use sampler::{Augment, Sampler};
 pub use trainer::{
-    resume, train, train_with, LrSchedule, Progress, StopReason, TrainConfig, TrainReport,
-    INTERRUPT_CHECK_S,
+    resume, train, train_with, Checkpoint, LrSchedule, Progress, StopReason, TrainConfig,
+    TrainReport, INTERRUPT_CHECK_S, MAX_ACTIVATIONS, MAX_BATCH, MAX_SET,
 };

@@ -67,7 +67,7 @@ mod trajectory;
 mod tree;
 
 pub use candidate::Candidate;
-pub use config::{Plan, PlanConfig, Stats, Strategy};
+pub use config::{Plan, PlanConfig, Stats, Strategy, MAX_DEPTH, MAX_STEPS};
 pub use error::{Error, Result};
 pub use fake::ShiftModel;
 pub use goal::{Goal, StateGoal, Tolerance};
@@ -75,7 +75,7 @@ pub use heuristic::{Heuristic, NoHeuristic, StepCost, StepsToGoal, UnitCost};
 pub use planner::Planner;
 pub use pruner::{
     all_of, any_of, parse_pruner, AllOf, AnyOf, Bounds, Decision, Junction, Pruner, Sequence,
-    StdLimit,
+    StdLimit, DEFAULT_JUNCTION_FRACTION,
 };
 pub use trajectory::Trajectory;
 pub use tree::{Edge, Node, NodeId, NodeStatus, PruneReason, SearchTree};
