@@ -100,6 +100,7 @@ mod blender;
 mod closest;
 mod error;
 mod follow;
+mod outcome;
 mod parse;
 mod path;
 mod schedule;
@@ -107,11 +108,12 @@ mod settings;
 mod surface;
 mod trajectory;
 
-pub use blender::{Blend, Blender, Transition};
+pub use blender::Blender;
 pub use closest::{closest_all_pairs, closest_same_time, ClosestPair, Search};
 /// Evenly spaced query phases (the one grid of the workspace, from the core).
 pub use cnmp_core::phases;
 pub use error::{Error, Result};
+pub use outcome::{Blend, Transition};
 pub use schedule::{
     mix_tp, Linear, Logarithmic, MinimumJerk, Schedule, ScheduleKind, Sigmoid, Step,
 };

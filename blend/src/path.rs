@@ -3,9 +3,9 @@
 
 use cnmp_core::{Batch, Observation, PassThrough, Prediction, Predictor};
 
-use crate::blender::{Blend, Transition};
 use crate::error::Result;
 use crate::follow::{Follow, Grid, Hold};
+use crate::outcome::{Blend, Transition};
 use crate::schedule::{lerp, lerp_into, Schedule};
 use crate::trajectory::{max_step, Metrics, Quality, Trajectory};
 

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use cnmp_train::lasa::{self, BenchConfig, FoldResult, Summary, PROTOCOLS};
 use serde_json::{json, Map, Value};
 
+use crate::args::TrainFlags;
 use crate::error::{CliError, CliResult};
-use crate::train::TrainFlags;
 
 /// Benchmarks on real data.
 #[derive(clap::Args, Debug)]

@@ -1,14 +1,14 @@
 //! `cnmp blend`: move from one skill to another through conditions, and
 //! the blend part of `cnmp demo`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use blend::{Blend, BlendSettings, Blender, PathKind, ScheduleKind, Window};
+use blend::{BlendSettings, Blender, ScheduleKind};
 use cnmp_core::{Cnmp, Observation, Predictor};
-use serde_json::json;
 
 use crate::error::{CliError, CliResult};
-use crate::util::{num, parse_f64_list, Table};
+use crate::report::{blend_table, metrics_json, path_table};
+use crate::util::parse_f64_list;
 
 /// Blend skills through conditions: the task parameters shift in time so
 /// that the trajectory passes every condition.
@@ -67,12 +67,6 @@ pub(crate) struct Args {
     /// Print the metrics as one JSON line (the last line of stdout).
     #[arg(long)]
     json: bool,
-}
-
-impl From<blend::Error> for CliError {
-    fn from(e: blend::Error) -> Self {
-        CliError::input(e)
-    }
 }
 
 /// Parses one `--cond` value `t=..;tp=..;y=..` for `model`.
@@ -168,55 +162,9 @@ fn parse_flag<T: std::str::FromStr<Err = blend::Error>>(s: &str, flag: &str) -> 
     })
 }
 
-fn parse_schedule(s: &str) -> CliResult<ScheduleKind> {
+pub(crate) fn parse_schedule(s: &str) -> CliResult<ScheduleKind> {
     s.parse()
         .map_err(|e: blend::Error| CliError::input(format!("--schedule: {e}")))
-}
-
-/// The blend as CSV: `t`, the task parameters used, `<dim>_mean`, `<dim>_std`.
-pub(crate) fn blend_table(model: &Cnmp, r: &Blend) -> Table {
-    let info = model.info();
-    let mut header = vec!["t".to_string()];
-    header.extend(info.tp_names.iter().cloned());
-    header.extend(crate::predict::value_header(model));
-    let mut table = Table::new(header);
-    let d_y = r.trajectory.d_y;
-    for (i, &t) in r.trajectory.t.iter().enumerate() {
-        let mut row = vec![num(t)];
-        row.extend(r.path[i].tp.iter().map(|v| num(*v)));
-        for k in 0..d_y {
-            row.push(num(r.trajectory.mean_at(i)[k]));
-            row.push(num(r.trajectory.std_at(i)[k]));
-        }
-        table.push(row);
-    }
-    table
-}
-
-/// The conditioning path as CSV: `t, obs_t, obs_<tp>..., obs_<dim>...`.
-pub(crate) fn path_table(model: &Cnmp, r: &Blend) -> Table {
-    let info = model.info();
-    let mut header = vec!["t".to_string(), "obs_t".to_string()];
-    header.extend(info.tp_names.iter().map(|n| format!("obs_{n}")));
-    header.extend(info.value_names.iter().map(|n| format!("obs_{n}")));
-    let mut table = Table::new(header);
-    for (t, o) in r.trajectory.t.iter().zip(&r.path) {
-        let mut row = vec![num(*t), num(o.t)];
-        row.extend(o.tp.iter().chain(&o.y).map(|v| num(*v)));
-        table.push(row);
-    }
-    table
-}
-
-/// The `--json` line's object.
-pub(crate) fn metrics_json(r: &Blend) -> serde_json::Value {
-    let m = &r.metrics;
-    json!({
-        "condition_errors": m.blend.condition_errors,
-        "max_step": m.blend.max_step,
-        "baseline_condition_errors": m.baseline.condition_errors,
-        "baseline_max_step": m.baseline.max_step,
-    })
 }
 
 fn fmt_list(v: &[f64]) -> String {
@@ -270,7 +218,7 @@ pub(crate) fn run(a: Args) -> CliResult {
         speed_limit: blend::speed_limit_of(model.info(), &conditions),
         ..Default::default()
     };
-    let times = crate::predict::phases(a.steps)?;
+    let times = crate::args::phases(a.steps)?;
     let r = Blender::new(schedule, settings)?.blend(&model, &conditions, &times)?;
     if a.format.is_recorder() {
         let names = &model.info().value_names;
@@ -299,200 +247,4 @@ pub(crate) fn run(a: Args) -> CliResult {
         println!("wrote {}", a.out.display());
     }
     Ok(())
-}
-
-/// The schedules the demo compares.
-const DEMO_SCHEDULES: [&str; 5] = ["linear", "sigmoid:10", "step:0.5", "log", "minjerk"];
-
-/// The blend part of `cnmp demo`, for a model trained on `updown`: from an
-/// ascending demo at t = 0 (tp 1, y = -0.05) to a descending one at t = 1
-/// (tp 2, y = 0.05), with every schedule, with the default settings and (in
-/// the summary only) with the thesis's path over the whole span. Writes `blend_updown.csv` and
-/// `blend_updown_path.csv` (linear schedule), `blend_updown_<schedule>.csv`,
-/// and the figures `blend_surface.png`, `blend_trajectory.png` and
-/// `blend_path.png` into `out_dir`; returns a JSON summary.
-pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value> {
-    if model.d_tp() != 1 || model.d_y() != 1 {
-        return Err(CliError::input(format!(
-            "the blend demo needs a model of `updown` (1 task parameter, 1 value), this one has {} and {}",
-            model.d_tp(),
-            model.d_y()
-        )));
-    }
-    std::fs::create_dir_all(out_dir)
-        .map_err(|e| CliError::failure(format!("{}: {e}", out_dir.display())))?;
-    let skill_tp = |name: &str, default: f64| {
-        model
-            .info()
-            .skill(name)
-            .map_or(vec![default], |s| s.tp.clone())
-    };
-    let (tp_up, tp_down) = (skill_tp("up", 1.0), skill_tp("down", 2.0));
-    let conditions = [
-        Observation::new(0.0, tp_up.clone(), [-0.05]),
-        Observation::new(1.0, tp_down.clone(), [0.05]),
-    ];
-    let times = crate::predict::phases(200)?;
-    let data = cnmp_train::Dataset::builtin("updown")?;
-    let demo_step = data
-        .training()
-        .flat_map(|d| blend::max_step(&d.values, 1))
-        .fold(0.0f64, f64::max);
-
-    // The defaults, held to the demos' speed the model recorded.
-    let settings = BlendSettings {
-        speed_limit: blend::speed_limit_of(model.info(), &conditions),
-        ..Default::default()
-    };
-    let mut files = Vec::new();
-    let mut per_schedule = serde_json::Map::new();
-    let mut results = Vec::new();
-    for name in DEMO_SCHEDULES {
-        let r = Blender::new(parse_schedule(name)?, settings.clone())?.blend(
-            model,
-            &conditions,
-            &times,
-        )?;
-        let file = format!("blend_updown_{}.csv", name.replace(':', "_"));
-        blend_table(model, &r).write(&out_dir.join(&file))?;
-        files.push(file);
-        let mut m = metrics_json(&r);
-        let fastest = r.metrics.blend.max_step[0];
-        m["within_demo_speed"] = json!(fastest <= 1.1 * demo_step);
-        m["path_start"] = json!({"t": r.transitions[0].start.t, "y": r.transitions[0].start.y});
-        m["path_end"] = json!({"t": r.transitions[0].end.t, "y": r.transitions[0].end.y});
-        per_schedule.insert(name.to_string(), m);
-        results.push((name, r));
-    }
-    // The thesis's blend for comparison: its path over the whole span.
-    let mut thesis = serde_json::Map::new();
-    for name in DEMO_SCHEDULES {
-        let thesis_settings = BlendSettings {
-            path: PathKind::Thesis,
-            window: Window::Span,
-            ..settings.clone()
-        };
-        let r = Blender::new(parse_schedule(name)?, thesis_settings)?.blend(
-            model,
-            &conditions,
-            &times,
-        )?;
-        let mut m = metrics_json(&r);
-        m["within_demo_speed"] = json!(r.metrics.blend.max_step[0] <= 1.1 * demo_step);
-        thesis.insert(name.to_string(), m);
-    }
-    let linear = &results[0].1;
-    blend_table(model, linear).write(&out_dir.join("blend_updown.csv"))?;
-    path_table(model, linear).write(&out_dir.join("blend_updown_path.csv"))?;
-    files.push("blend_updown.csv".into());
-    files.push("blend_updown_path.csv".into());
-
-    // The figures.
-    let start = &linear.transitions[0].start;
-    let surface = blend::tp_surface(model, start, &tp_up, &tp_down, 41, &times)?;
-    let cond_traj = |c: &Observation| -> CliResult<Vec<(f64, f64)>> {
-        let q: Vec<cnmp_core::Query> = times
-            .iter()
-            .map(|&t| cnmp_core::Query::new(t, c.tp.clone()))
-            .collect();
-        let p = model.predict_one(std::slice::from_ref(c), &q)?;
-        Ok(times
-            .iter()
-            .enumerate()
-            .map(|(i, &t)| (t, p.mean(i)[0]))
-            .collect())
-    };
-    let traj_up = cond_traj(&conditions[0])?;
-    let traj_down = cond_traj(&conditions[1])?;
-    crate::blend_plot::surface(&out_dir.join("blend_surface.png"), &surface, linear)?;
-    crate::blend_plot::trajectory(
-        &out_dir.join("blend_trajectory.png"),
-        &data,
-        &conditions,
-        linear,
-        &results
-            .iter()
-            .map(|(n, r)| (n.to_string(), r))
-            .collect::<Vec<_>>(),
-    )?;
-    crate::blend_plot::path(
-        &out_dir.join("blend_path.png"),
-        linear,
-        &traj_up,
-        &traj_down,
-        &results
-            .iter()
-            .map(|(n, r)| (n.to_string(), r))
-            .collect::<Vec<_>>(),
-    )?;
-    files.extend(
-        [
-            "blend_surface.png",
-            "blend_trajectory.png",
-            "blend_path.png",
-        ]
-        .iter()
-        .map(|s| s.to_string()),
-    );
-    Ok(json!({
-        "conditions": conditions.iter().map(|c| json!({"t": c.t, "tp": c.tp, "y": c.y})).collect::<Vec<_>>(),
-        "demo_max_step": demo_step,
-        "schedules": per_schedule,
-        "thesis_path_span": thesis,
-        "files": files,
-    }))
-}
-
-#[cfg(test)]
-mod tests {
-    use cnmp_core::{CnmpConfig, ModelInfo, Skill, Variant};
-
-    use super::*;
-
-    /// The demo's files from an untrained `updown`-shaped network; with
-    /// `CNMP_BLEND_DEMO_MODEL` (and optionally `CNMP_BLEND_DEMO_OUT`) set,
-    /// from that model into that folder, to look at the figures.
-    #[test]
-    fn demo_writes_its_files() {
-        let model = match std::env::var_os("CNMP_BLEND_DEMO_MODEL") {
-            Some(p) => Cnmp::load(p).unwrap(),
-            None => {
-                let config = CnmpConfig {
-                    variant: Variant::Both,
-                    d_tp: 1,
-                    d_y: 1,
-                    encoder_hidden: vec![16],
-                    representation: 16,
-                    decoder_hidden: vec![16],
-                    ..Default::default()
-                };
-                let info = ModelInfo {
-                    value_names: vec!["y".into()],
-                    tp_names: vec!["tp".into()],
-                    skills: vec![
-                        Skill {
-                            name: "up".into(),
-                            tp: vec![1.0],
-                        },
-                        Skill {
-                            name: "down".into(),
-                            tp: vec![2.0],
-                        },
-                    ],
-                    ..Default::default()
-                };
-                Cnmp::new(config, 2).unwrap().with_info(info).unwrap()
-            }
-        };
-        let tmp = tempfile::tempdir().unwrap();
-        let out = std::env::var_os("CNMP_BLEND_DEMO_OUT")
-            .map_or_else(|| tmp.path().to_path_buf(), PathBuf::from);
-        let summary = demo(&model, &out).unwrap();
-        for f in summary["files"].as_array().unwrap() {
-            let p = out.join(f.as_str().unwrap());
-            assert!(std::fs::metadata(&p).unwrap().len() > 0, "{}", p.display());
-        }
-        assert_eq!(summary["schedules"].as_object().unwrap().len(), 5);
-        assert!(summary["schedules"]["linear"]["condition_errors"].is_array());
-    }
 }

@@ -56,3 +56,28 @@ pub(crate) type CliResult<T = ()> = Result<T, CliError>;
 pub(crate) fn io_err(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> CliError + '_ {
     move |e| CliError::input(format!("{}: {e}", path.display()))
 }
+
+impl From<blend::Error> for CliError {
+    fn from(e: blend::Error) -> Self {
+        CliError::input(e)
+    }
+}
+
+impl From<concat_planner::Error> for CliError {
+    fn from(e: concat_planner::Error) -> Self {
+        match e {
+            concat_planner::Error::Core(e) => CliError::from(e),
+            // Every other planner error is a setting or an input to fix.
+            e => CliError::input(e),
+        }
+    }
+}
+
+impl From<env_state::Error> for CliError {
+    fn from(e: env_state::Error) -> Self {
+        match e {
+            env_state::Error::Planner(e) => CliError::from(e),
+            e => CliError::input(e),
+        }
+    }
+}

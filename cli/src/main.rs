@@ -9,20 +9,18 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod args;
 mod bench;
 mod blend_cmd;
-mod blend_plot;
 mod demo;
 mod error;
 mod eval;
-mod lasa_demo;
 mod plan_cmd;
-mod plan_plot;
 mod plot;
 mod predict;
 mod recorder_out;
+mod report;
 mod robot_cmd;
-mod robot_plot;
 mod train;
 mod util;
 
@@ -51,7 +49,7 @@ enum Command {
     /// Check, convert (FK/IK), play and record robot trajectories.
     Robot(robot_cmd::Args),
     /// Draw figures of trajectories.
-    Plot(robot_plot::Args),
+    Plot(plot::robot::Args),
     /// Benchmarks on real demonstrations (LASA via-point generalisation).
     Bench(bench::Args),
 }
@@ -69,7 +67,7 @@ fn main() -> ExitCode {
         Command::Plan(a) => plan_cmd::run(a),
         Command::Blend(a) => blend_cmd::run(a),
         Command::Robot(a) => robot_cmd::run(a),
-        Command::Plot(a) => robot_plot::run(a),
+        Command::Plot(a) => plot::robot::run(a),
         Command::Bench(a) => bench::run(a),
     };
     match result {

@@ -1,37 +1,17 @@
 //! `cnmp plan`: chain a model's skills from a start state, and the planning
 //! part of `cnmp demo` (thesis figs. 4.20 and 4.21).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
-use cnmp_core::{Cnmp, CnmpF32, Predictor, Skill};
-use concat_planner::{
-    parse_pruner, Junction, Plan, PlanConfig, Planner, Sequence, StateGoal, Strategy, Trajectory,
-};
+use cnmp_core::{Cnmp, Predictor, Skill};
+use concat_planner::{parse_pruner, Junction, PlanConfig, Planner, StateGoal, Strategy};
 use serde_json::json;
 
 use crate::error::{CliError, CliResult};
-use crate::plan_plot;
-use crate::util::{num, parse_f64_list, Table};
-
-impl From<concat_planner::Error> for CliError {
-    fn from(e: concat_planner::Error) -> Self {
-        match e {
-            concat_planner::Error::Core(e) => CliError::from(e),
-            // Every other planner error is a setting or an input to fix.
-            e => CliError::input(e),
-        }
-    }
-}
-
-impl From<env_state::Error> for CliError {
-    fn from(e: env_state::Error) -> Self {
-        match e {
-            env_state::Error::Planner(e) => CliError::from(e),
-            e => CliError::input(e),
-        }
-    }
-}
+use crate::plot::plan as plan_plot;
+use crate::report::{summary, trajectory_table};
+use crate::util::parse_f64_list;
 
 /// Chain skills from a start state: a search tree with pruning.
 #[derive(clap::Args, Debug)]
@@ -164,59 +144,6 @@ fn world_of(
         world = world.mark(name.trim(), env_state::Kind::Discrete(ls))?;
     }
     Ok(world)
-}
-
-/// The CSV of a stitched trajectory: `t`, `skill`, then mean and std per
-/// dimension.
-fn trajectory_table(
-    tr: &Trajectory,
-    skills: &[Skill],
-    names: &[String],
-    prefix: Option<(&str, &str)>,
-) -> Table {
-    let mut header = Vec::new();
-    if prefix.is_some() {
-        header.extend(["sequence".to_string(), "skills".to_string()]);
-    }
-    header.extend(["t".to_string(), "skill".to_string()]);
-    header.extend(
-        names
-            .iter()
-            .flat_map(|n| [format!("{n}_mean"), format!("{n}_std")]),
-    );
-    let mut table = Table::new(header);
-    fill_trajectory(&mut table, tr, skills, prefix);
-    table
-}
-
-fn fill_trajectory(
-    table: &mut Table,
-    tr: &Trajectory,
-    skills: &[Skill],
-    prefix: Option<(&str, &str)>,
-) {
-    for i in 0..tr.len() {
-        let mut row = Vec::new();
-        if let Some((id, seq)) = prefix {
-            row.extend([id.to_string(), seq.to_string()]);
-        }
-        row.extend([num(tr.t[i]), skills[tr.skill[i]].name.clone()]);
-        for (m, s) in tr.mean(i).iter().zip(tr.std(i)) {
-            row.extend([num(*m), num(*s)]);
-        }
-        table.push(row);
-    }
-}
-
-fn summary(plan: &Plan, seconds: f64) -> serde_json::Value {
-    json!({
-        "plan": plan.skills,
-        "expanded": plan.stats.expanded,
-        "pruned": plan.stats.pruned,
-        "leaves": plan.stats.leaves,
-        "sequences_kept": plan.stats.sequences_kept,
-        "seconds": seconds,
-    })
 }
 
 pub(crate) fn run(a: Args) -> CliResult {
@@ -373,195 +300,9 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
     Ok(())
 }
 
-/// The thesis's concatenation example on a model trained on `updown`: every
-/// sequence of `up` and `down` from y = 0 to depth 4 (fig. 4.20), and those
-/// a junction pruner keeps (fig. 4.21). Writes CSVs and PNGs into `out_dir`
-/// and returns a summary.
-pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value> {
-    const DEPTH: usize = 4;
-    const THETA: f64 = 0.1;
-    std::fs::create_dir_all(out_dir).map_err(crate::error::io_err(out_dir))?;
-    let start = vec![0.0; model.config().d_y];
-    // The model's stored skills (`up` and `down` for a model trained on updown).
-    let base =
-        || -> CliResult<Planner<CnmpF32>> { Ok(Planner::for_model_f32(model)?.depth(DEPTH)) };
-    let all_planner = base()?;
-    let skills = all_planner.skills().to_vec();
-    let names = all_planner.names().to_vec();
-    let all = all_planner.plan(&start)?;
-    let kept_planner = base()?.prune(Junction::new(THETA)?);
-    let kept = kept_planner.plan(&start)?;
-    let seq = base()?.prune(Sequence::new(THETA)?).plan(&start)?;
-
-    let label = |plan: &Plan, id| {
-        plan.tree
-            .skills_to(id)
-            .iter()
-            .map(|&i| skills[i].name.as_str())
-            .collect::<Vec<_>>()
-            .join(",")
-    };
-    let mut files = Vec::new();
-    for (stem, planner, plan, title) in [
-        (
-            "plan_all",
-            &all_planner,
-            &all,
-            format!(
-                "All {} sequences of depth {DEPTH} (fig. 4.20)",
-                all.kept.len()
-            ),
-        ),
-        (
-            "plan_kept",
-            &kept_planner,
-            &kept,
-            format!(
-                "Kept by junction:{THETA}: {} of {} (fig. 4.21)",
-                kept.stats.sequences_kept, kept.stats.leaves
-            ),
-        ),
-    ] {
-        let trs = planner.trajectories_of(&plan.tree, &plan.kept)?;
-        let labels: Vec<String> = plan.kept.iter().map(|&id| label(plan, id)).collect();
-        let mut table = trajectory_table(&Trajectory::default(), &skills, &names, Some(("", "")));
-        for (i, (tr, l)) in trs.iter().zip(&labels).enumerate() {
-            fill_trajectory(&mut table, tr, &skills, Some((&i.to_string(), l)));
-        }
-        let csv = out_dir.join(format!("{stem}_sequences.csv"));
-        table.write(&csv)?;
-        let png = out_dir.join(format!("{stem}_sequences.png"));
-        plan_plot::sequences(&png, &title, &trs, &labels, &names)?;
-        let tree_png = out_dir.join(format!("{stem}_tree.png"));
-        plan_plot::tree(&tree_png, &title, &plan.tree, &skills, &names)?;
-        files.extend([csv, png, tree_png]);
-    }
-    let tree_csv = out_dir.join("plan_tree.csv");
-    plan_plot::tree_table(&kept.tree, &skills, &names).write(&tree_csv)?;
-    files.push(tree_csv);
-    Ok(json!({
-        "start": start,
-        "depth": DEPTH,
-        "skills": skills.iter().map(|s| s.name.clone()).collect::<Vec<_>>(),
-        "sequences": all.stats.leaves,
-        "pruner": format!("junction:{THETA}"),
-        "expanded": kept.stats.expanded,
-        "pruned": kept.stats.pruned,
-        "sequences_kept": kept.stats.sequences_kept,
-        "kept": kept.kept.iter().map(|&id| label(&kept, id)).collect::<Vec<_>>(),
-        "plan": kept.skills,
-        "sequence_filter": {
-            "pruner": format!("sequence:{THETA}"),
-            "sequences_kept": seq.stats.sequences_kept,
-            "pruned": seq.stats.pruned,
-        },
-        "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
-    }))
-}
-
-/// The thesis's two-arm example (table 4.4) on a model trained on
-/// `two-arms`: from [0, 0, 2] to the object at 2, with both arms in the
-/// centre forbidden, by BFS and A*. Writes the plan's CSV and a PNG of the
-/// world state over time along it into `out_dir`, and returns a summary.
-pub(crate) fn two_arms_demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value> {
-    const THETA: f64 = 0.2;
-    std::fs::create_dir_all(out_dir).map_err(crate::error::io_err(out_dir))?;
-    let world = env_state::World::two_arms();
-    let start = [0.0, 0.0, 2.0];
-    let mut runs = serde_json::Map::new();
-    let mut drawn = None;
-    for strategy in [Strategy::Bfs, Strategy::AStar] {
-        let planner = Planner::for_model_f32(model)?
-            .prune(Junction::new(THETA)?)
-            .prune(env_state::WorldJump::new(&world, THETA)?)
-            .prune(env_state::Constraint::parse(
-                &world,
-                "left_arm=1 & right_arm=1",
-            )?)
-            .goal(env_state::DimGoal::parse(&world, "object=2", 0.1)?)
-            .strategy(strategy)
-            .depth(6);
-        let plan = planner.plan(&start)?;
-        println!(
-            "two-arms {strategy}: {} (expanded {}, pruned {})",
-            if plan.found {
-                plan.skills.join(" -> ")
-            } else {
-                "(none)".into()
-            },
-            plan.stats.expanded,
-            plan.stats.pruned
-        );
-        runs.insert(strategy.to_string(), summary(&plan, 0.0));
-        if plan.found && drawn.is_none() {
-            drawn = Some((plan, planner.skills().to_vec()));
-        }
-    }
-    if let Some((plan, skills)) = drawn {
-        let names = world.names();
-        trajectory_table(&plan.trajectory, &skills, &names, None)
-            .write(&out_dir.join("two_arms_plan.csv"))?;
-        let tr = &plan.trajectory;
-        let series = (0..names.len())
-            .map(|k| {
-                crate::plot::Series::line(
-                    names[k].clone(),
-                    (0..tr.len()).map(|i| (tr.t[i], tr.mean(i)[k])).collect(),
-                    crate::plot::PALETTE[k],
-                )
-            })
-            .collect();
-        let title = format!("two-arms plan: {}", plan.skills.join(", "));
-        crate::plot::line_panels(
-            &out_dir.join("two_arms_world.png"),
-            &[(
-                title,
-                "t (one unit per skill)".into(),
-                "position (0 left, 1 centre, 2 right)".into(),
-                series,
-            )],
-            (1100, 500),
-        )?;
-    }
-    Ok(serde_json::Value::Object(runs))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use cnmp_core::{CnmpConfig, ModelInfo};
-
-    #[test]
-    fn demo_writes_its_figures() {
-        let mut info = ModelInfo::unnamed(1, 1);
-        info.value_names = vec!["y".into()];
-        info.skills = vec![
-            Skill {
-                name: "up".into(),
-                tp: vec![1.0],
-            },
-            Skill {
-                name: "down".into(),
-                tp: vec![2.0],
-            },
-        ];
-        let config = CnmpConfig {
-            encoder_hidden: vec![16],
-            representation: 16,
-            decoder_hidden: vec![16],
-            ..Default::default()
-        };
-        let model = Cnmp::new(config, 1).unwrap().with_info(info).unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        let v = demo(&model, dir.path()).unwrap();
-        assert_eq!(v["sequences"], 16);
-        for f in v["files"].as_array().unwrap() {
-            let p = Path::new(f.as_str().unwrap());
-            assert!(p.metadata().unwrap().len() > 0, "{}", p.display());
-        }
-        assert!(dir.path().join("plan_all_tree.png").exists());
-        assert!(dir.path().join("plan_kept_sequences.png").exists());
-    }
 
     #[test]
     fn skills_parse() {

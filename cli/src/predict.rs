@@ -62,19 +62,6 @@ pub(crate) fn parse_obs(s: &str, d_y: usize) -> CliResult<Vec<(f64, Vec<f64>)>> 
         .collect()
 }
 
-/// Evenly spaced phases from 0 to 1.
-/// Largest `--steps` of predict and blend (rows of the output).
-pub(crate) const MAX_STEPS: usize = 1_000_000;
-
-pub(crate) fn phases(steps: usize) -> CliResult<Vec<f64>> {
-    if !(2..=MAX_STEPS).contains(&steps) {
-        return Err(CliError::input(format!(
-            "--steps {steps}: must be 2..={MAX_STEPS} (rows of the output, each held in memory)"
-        )));
-    }
-    Ok((0..steps).map(|i| i as f64 / (steps - 1) as f64).collect())
-}
-
 /// Checks a task-parameter vector against the model.
 pub(crate) fn check_tp(model: &Cnmp, tp: &[f64], flag: &str) -> CliResult {
     let d = model.config().d_tp;
@@ -88,16 +75,6 @@ pub(crate) fn check_tp(model: &Cnmp, tp: &[f64], flag: &str) -> CliResult {
     Ok(())
 }
 
-/// Header `t, <dim>_mean, <dim>_std ...`.
-pub(crate) fn value_header(model: &Cnmp) -> Vec<String> {
-    model
-        .info()
-        .value_names
-        .iter()
-        .flat_map(|n| [format!("{n}_mean"), format!("{n}_std")])
-        .collect()
-}
-
 pub(crate) fn run(a: Args) -> CliResult {
     let model = Cnmp::load(&a.model)?;
     let d_y = model.config().d_y;
@@ -107,7 +84,7 @@ pub(crate) fn run(a: Args) -> CliResult {
     }
     let tp = parse_f64_list(&a.tp, "--tp")?;
     check_tp(&model, &tp, "--tp")?;
-    let ts = phases(a.steps)?;
+    let ts = crate::args::phases(a.steps)?;
     let mut batch = Batch::new(tp.len(), d_y);
     batch.push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)?;
     if !(a.pass_through >= 0.0 && a.pass_through.is_finite()) {
@@ -123,7 +100,8 @@ pub(crate) fn run(a: Args) -> CliResult {
             .format
             .write_recorder(&a.out, &ts, &model.info().value_names, &pred.mean);
     }
-    let mut table = Table::new([vec!["t".to_string()], value_header(&model)].concat());
+    let mut table =
+        Table::new([vec!["t".to_string()], crate::report::value_header(&model)].concat());
     for (i, &t) in ts.iter().enumerate() {
         let mut row = vec![num(t)];
         for k in 0..d_y {

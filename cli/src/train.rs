@@ -2,161 +2,12 @@
 
 use std::path::{Path, PathBuf};
 
-use cnmp_train::{Augment, Dataset, LrSchedule, Progress, TrainConfig, TrainOptions};
+use cnmp_train::{Dataset, Progress, TrainConfig};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
+use crate::args::{DataSource, TrainFlags};
 use crate::error::{CliError, CliResult};
-
-/// Where the training data comes from.
-#[derive(clap::Args, Debug, Clone)]
-#[group(required = true, multiple = false)]
-pub(crate) struct DataArgs {
-    /// A built-in dataset: updown, three-skills, two-arms.
-    #[arg(long)]
-    pub(crate) dataset: Option<String>,
-    /// A folder of CSV demos (one per file), optionally with a dataset.toml.
-    #[arg(long)]
-    pub(crate) data: Option<PathBuf>,
-}
-
-/// Manifest and data source together.
-#[derive(clap::Args, Debug, Clone)]
-pub(crate) struct DataSource {
-    #[command(flatten)]
-    pub(crate) source: DataArgs,
-    /// A manifest to use instead of DIR/dataset.toml (with --data).
-    #[arg(long, requires = "data")]
-    pub(crate) manifest: Option<PathBuf>,
-    /// Let the manifest name demo files outside its folder (and its `root`)
-    /// and the data folder.
-    #[arg(long, requires = "data")]
-    pub(crate) allow_outside: bool,
-}
-
-impl DataSource {
-    pub(crate) fn load(&self) -> CliResult<Dataset> {
-        match (&self.source.dataset, &self.source.data) {
-            (Some(name), _) => Ok(Dataset::builtin(name)?),
-            (None, Some(dir)) => Ok(Dataset::from_dir_with(
-                dir,
-                self.manifest.as_deref(),
-                cnmp_train::LoadOptions {
-                    allow_outside: self.allow_outside,
-                },
-            )?),
-            (None, None) => Err(CliError::input("give --dataset NAME or --data DIR")),
-        }
-    }
-}
-
-/// The training settings, shared by `cnmp train` and `cnmp bench`.
-#[derive(clap::Args, Debug, Clone)]
-pub(crate) struct TrainFlags {
-    /// Task-parameter placement: both (default), condition-only or query-only.
-    #[arg(long)]
-    pub(crate) variant: Option<String>,
-    /// Largest number of optimisation steps.
-    #[arg(long)]
-    steps: Option<u64>,
-    /// Width of every hidden layer and of the representation (default 128; 1 to 16384, at most 2^27 weights in all).
-    #[arg(long)]
-    width: Option<usize>,
-    /// Seed of initialisation and sampling.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Use the thesis's training settings (1 task, 1 target, constant lr 1e-4, no normalisation, no augmentation).
-    #[arg(long)]
-    thesis: bool,
-    /// Tasks per step (1 to 1024).
-    #[arg(long)]
-    batch: Option<usize>,
-    /// Target points per task (1 to 1024).
-    #[arg(long)]
-    targets: Option<usize>,
-    /// Largest number of observations per task (1 to 1024).
-    #[arg(long)]
-    obs_max: Option<usize>,
-    /// Base learning rate.
-    #[arg(long)]
-    lr: Option<f64>,
-    /// Learning-rate schedule: `constant` or `cosine[:FINAL]` (decay to FINAL x lr).
-    #[arg(long)]
-    schedule: Option<String>,
-    /// Normalise each value dimension to zero mean and unit variance (`true` or `false`).
-    #[arg(long)]
-    normalise: Option<bool>,
-    /// Synthetic demos mixed from each skill's demos: `none`, `convex[:FRACTION]` or `gaussian[:FRACTION[:SCALE]]`.
-    #[arg(long)]
-    augment: Option<String>,
-    /// Noise added to the observations while training, as a fraction of each dimension's std.
-    #[arg(long)]
-    obs_noise: Option<f64>,
-    /// Validate (and keep the best model) every this many steps.
-    #[arg(long)]
-    validate_every: Option<u64>,
-    /// Stop after this many validations without improvement.
-    #[arg(long)]
-    patience: Option<u32>,
-}
-
-impl TrainFlags {
-    /// The defaults (or the thesis's settings) with the flags given applied.
-    pub(crate) fn config(&self) -> CliResult<TrainConfig> {
-        let options = TrainOptions {
-            thesis: self.thesis,
-            variant: self.variant.as_deref().map(str::parse).transpose()?,
-            steps: self.steps,
-            width: self.width,
-            seed: Some(self.seed),
-            batch: self.batch,
-            targets: self.targets,
-            obs_max: self.obs_max,
-            lr: self.lr,
-            schedule: self
-                .schedule
-                .as_deref()
-                .map(str::parse::<LrSchedule>)
-                .transpose()
-                .map_err(|e| match e {
-                    cnmp_train::Error::InvalidSetting { reason, .. } => {
-                        CliError::input(format!("--schedule: {reason}"))
-                    }
-                    e => CliError::from(e),
-                })?,
-            normalise: self.normalise,
-            augment: self
-                .augment
-                .as_deref()
-                .map(str::parse::<Augment>)
-                .transpose()
-                .map_err(|e| CliError::input(format!("--augment: {e}")))?,
-            obs_noise: self.obs_noise,
-            validate_every: self.validate_every,
-            patience: self.patience,
-            ..TrainOptions::default()
-        };
-        Ok(options.config()?)
-    }
-
-    /// For `--resume`: the network the checkpoint was trained with, unless
-    /// `--variant` or `--width` ask for one (a contradiction is refused by
-    /// the library, naming both).
-    fn resume_net(&self, config: &mut TrainConfig, checkpoint: &Path) -> CliResult {
-        let ck = cnmp_train::Checkpoint::read(checkpoint)?;
-        let saved = &ck.config().net;
-        if self.variant.is_none() {
-            config.net.variant = saved.variant;
-        }
-        if self.width.is_none() {
-            config.net.encoder_hidden.clone_from(&saved.encoder_hidden);
-            config.net.decoder_hidden.clone_from(&saved.decoder_hidden);
-            config.net.representation = saved.representation;
-        }
-        config.net.std_floor = saved.std_floor;
-        Ok(())
-    }
-}
 
 /// Train a CNMP model.
 #[derive(clap::Args, Debug)]
@@ -226,7 +77,7 @@ pub(crate) fn run(a: Args) -> CliResult {
         "stop": report.stop,
         "variant": variant.name(),
         "model": a.out.display().to_string(),
-        "eval": crate::eval::report_json(&report.report),
+        "eval": report.report.to_json(),
     });
     if a.json {
         println!("{summary}");
@@ -240,7 +91,7 @@ pub(crate) fn run(a: Args) -> CliResult {
             report.best_step,
             a.out.display()
         );
-        crate::eval::print_table(&report.report);
+        crate::report::print_table(&report.report);
     }
     Ok(())
 }

@@ -1,6 +1,10 @@
 //! Shared figure helpers: the embedded font and a few chart shapes, so that
 //! every PNG the toolkit writes renders text on a machine without fonts.
 
+pub(crate) mod blend;
+pub(crate) mod plan;
+pub(crate) mod robot;
+
 use std::path::Path;
 use std::sync::Once;
 
@@ -8,7 +12,7 @@ use plotters::prelude::*;
 
 use crate::error::{CliError, CliResult};
 
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
 /// Registers the embedded DejaVu Sans as the `sans-serif` family. Call

@@ -1,41 +1,19 @@
-//! `cnmp demo`: the main job on built-in data. Trains on `updown` and
-//! `three-skills`, writes predictions, the thesis tables and figures.
+//! The training part of `cnmp demo`: each built-in set trained with the
+//! defaults, its predictions, table and figure.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use cnmp_core::{Batch, Cnmp, Predictor};
 use cnmp_train::{evaluate, Dataset, EvalReport, TrainConfig};
 use serde_json::{json, Value};
 
-use crate::error::{io_err, CliResult};
+use super::Args;
+use crate::error::CliResult;
 use crate::plot::{line_panels, Series, PALETTE};
 use crate::util::{num, Table};
 
-/// Run the main job on built-in data: train, predict, evaluate, draw.
-#[derive(clap::Args, Debug)]
-pub(crate) struct Args {
-    /// Folder for every file the demo writes.
-    #[arg(long, default_value = "demo-out")]
-    out: PathBuf,
-    /// Training seconds per built-in dataset.
-    #[arg(long, default_value_t = 40.0)]
-    time_budget: f64,
-    /// Seed of every training run.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// A folder of LASA-style shape folders: the first shape is drawn with demo 0 held out (skipped when the folder does not exist).
-    #[arg(long, default_value = "data/lasa")]
-    lasa: PathBuf,
-    /// Training seconds of the LASA fold.
-    #[arg(long, default_value_t = 10.0)]
-    lasa_time_budget: f64,
-    /// No progress bars.
-    #[arg(long, short)]
-    quiet: bool,
-}
-
 /// Trains one built-in set with the default settings and writes its files.
-fn one_dataset(name: &str, a: &Args) -> CliResult<(Cnmp, Dataset, Value)> {
+pub(super) fn one_dataset(name: &str, a: &Args) -> CliResult<(Cnmp, Dataset, Value)> {
     eprintln!("demo: training on `{name}` for {} s", a.time_budget);
     let data = Dataset::builtin(name)?;
     let config = TrainConfig {
@@ -65,13 +43,13 @@ fn one_dataset(name: &str, a: &Args) -> CliResult<(Cnmp, Dataset, Value)> {
         "seconds": report.seconds,
         "steps_per_s": report.steps_per_s,
         "best_valid_mse": report.best_valid_mse,
-        "eval": crate::eval::report_json(&eval),
+        "eval": eval.to_json(),
     });
     println!(
         "== {name}: {} steps in {:.1} s",
         report.steps, report.seconds
     );
-    crate::eval::print_table(&eval);
+    crate::report::print_table(&eval);
     Ok((model, data, summary))
 }
 
@@ -159,62 +137,8 @@ fn plot_predictions(model: &Cnmp, data: &Dataset, path: &Path, name: &str) -> Cl
     line_panels(path, &panels, (640, 480))
 }
 
-fn write_eval(eval: &EvalReport, path: &Path) -> CliResult {
-    let text = serde_json::to_string_pretty(&crate::eval::report_json(eval)).expect("json");
+pub(super) fn write_eval(eval: &EvalReport, path: &Path) -> CliResult {
+    let text = serde_json::to_string_pretty(&eval.to_json()).expect("json");
     cnmp_core::write_atomic(path, text.as_bytes())?;
-    Ok(())
-}
-
-pub(crate) fn run(a: Args) -> CliResult {
-    std::fs::create_dir_all(&a.out).map_err(io_err(&a.out))?;
-    let (updown_model, _, updown) = one_dataset("updown", &a)?;
-    let (_, _, three) = one_dataset("three-skills", &a)?;
-    let (arms_model, _, arms) = one_dataset("two-arms", &a)?;
-    eprintln!("demo: blending up and down");
-    let blend = crate::blend_cmd::demo(&updown_model, &a.out)?;
-    eprintln!("demo: concatenating up and down");
-    let plan = crate::plan_cmd::demo(&updown_model, &a.out)?;
-    eprintln!("demo: planning the two-arm example");
-    let arms_plan = crate::plan_cmd::two_arms_demo(&arms_model, &a.out)?;
-    let lasa = if a.lasa.is_dir() {
-        eprintln!(
-            "demo: LASA from {} ({} s of training)",
-            a.lasa.display(),
-            a.lasa_time_budget
-        );
-        let config = cnmp_train::lasa::BenchConfig {
-            train: TrainConfig {
-                time_budget: Some(a.lasa_time_budget),
-                seed: a.seed,
-                checkpoint: None,
-                ..crate::train::default_config()
-            },
-            pass_through: Some(cnmp_train::lasa::DEFAULT_PASS_THROUGH),
-        };
-        crate::lasa_demo::demo(&a.lasa, 0, &config, &a.out)?
-    } else {
-        eprintln!(
-            "demo: no LASA figure ({} is not a folder; give --lasa DIR)",
-            a.lasa.display()
-        );
-        Value::Null
-    };
-    let summary = json!({
-        "lasa": lasa,
-        "updown": updown,
-        "three-skills": three,
-        "two-arms": arms,
-        "blend": blend,
-        "plan": plan,
-        "two-arms-plan": arms_plan,
-    });
-    let path = a.out.join("summary.json");
-    cnmp_core::write_atomic(
-        &path,
-        serde_json::to_string_pretty(&summary)
-            .expect("json")
-            .as_bytes(),
-    )?;
-    println!("demo: wrote {}", a.out.display());
     Ok(())
 }

@@ -1,0 +1,92 @@
+//! `cnmp demo`: the main job on built-in data. Trains on `updown` and
+//! `three-skills`, writes predictions, the thesis tables and figures.
+
+mod blend;
+mod lasa;
+mod plan;
+mod training;
+mod two_arms;
+
+use std::path::PathBuf;
+
+use cnmp_train::TrainConfig;
+use serde_json::{json, Value};
+
+use crate::error::{io_err, CliResult};
+
+/// Run the main job on built-in data: train, predict, evaluate, draw.
+#[derive(clap::Args, Debug)]
+pub(crate) struct Args {
+    /// Folder for every file the demo writes.
+    #[arg(long, default_value = "demo-out")]
+    out: PathBuf,
+    /// Training seconds per built-in dataset.
+    #[arg(long, default_value_t = 40.0)]
+    time_budget: f64,
+    /// Seed of every training run.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// A folder of LASA-style shape folders: the first shape is drawn with demo 0 held out (skipped when the folder does not exist).
+    #[arg(long, default_value = "data/lasa")]
+    lasa: PathBuf,
+    /// Training seconds of the LASA fold.
+    #[arg(long, default_value_t = 10.0)]
+    lasa_time_budget: f64,
+    /// No progress bars.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+pub(crate) fn run(a: Args) -> CliResult {
+    std::fs::create_dir_all(&a.out).map_err(io_err(&a.out))?;
+    let (updown_model, _, updown) = training::one_dataset("updown", &a)?;
+    let (_, _, three) = training::one_dataset("three-skills", &a)?;
+    let (arms_model, _, arms) = training::one_dataset("two-arms", &a)?;
+    eprintln!("demo: blending up and down");
+    let blend = blend::demo(&updown_model, &a.out)?;
+    eprintln!("demo: concatenating up and down");
+    let plan = plan::demo(&updown_model, &a.out)?;
+    eprintln!("demo: planning the two-arm example");
+    let arms_plan = two_arms::two_arms_demo(&arms_model, &a.out)?;
+    let lasa = if a.lasa.is_dir() {
+        eprintln!(
+            "demo: LASA from {} ({} s of training)",
+            a.lasa.display(),
+            a.lasa_time_budget
+        );
+        let config = cnmp_train::lasa::BenchConfig {
+            train: TrainConfig {
+                time_budget: Some(a.lasa_time_budget),
+                seed: a.seed,
+                checkpoint: None,
+                ..crate::train::default_config()
+            },
+            pass_through: Some(cnmp_train::lasa::DEFAULT_PASS_THROUGH),
+        };
+        lasa::demo(&a.lasa, 0, &config, &a.out)?
+    } else {
+        eprintln!(
+            "demo: no LASA figure ({} is not a folder; give --lasa DIR)",
+            a.lasa.display()
+        );
+        Value::Null
+    };
+    let summary = json!({
+        "lasa": lasa,
+        "updown": updown,
+        "three-skills": three,
+        "two-arms": arms,
+        "blend": blend,
+        "plan": plan,
+        "two-arms-plan": arms_plan,
+    });
+    let path = a.out.join("summary.json");
+    cnmp_core::write_atomic(
+        &path,
+        serde_json::to_string_pretty(&summary)
+            .expect("json")
+            .as_bytes(),
+    )?;
+    println!("demo: wrote {}", a.out.display());
+    Ok(())
+}

@@ -1,0 +1,138 @@
+//! The CSV tables and JSON summaries of results, shared by the commands
+//! and the demo: predictions, blends and plans.
+
+use blend::Blend;
+use cnmp_core::{Cnmp, Skill};
+use cnmp_train::EvalReport;
+use concat_planner::{Plan, Trajectory};
+use serde_json::json;
+
+use crate::util::{num, Table};
+
+/// Header `t, <dim>_mean, <dim>_std ...`.
+pub(crate) fn value_header(model: &Cnmp) -> Vec<String> {
+    model
+        .info()
+        .value_names
+        .iter()
+        .flat_map(|n| [format!("{n}_mean"), format!("{n}_std")])
+        .collect()
+}
+
+/// The blend as CSV: `t`, the task parameters used, `<dim>_mean`, `<dim>_std`.
+pub(crate) fn blend_table(model: &Cnmp, r: &Blend) -> Table {
+    let info = model.info();
+    let mut header = vec!["t".to_string()];
+    header.extend(info.tp_names.iter().cloned());
+    header.extend(value_header(model));
+    let mut table = Table::new(header);
+    let d_y = r.trajectory.d_y;
+    for (i, &t) in r.trajectory.t.iter().enumerate() {
+        let mut row = vec![num(t)];
+        row.extend(r.path[i].tp.iter().map(|v| num(*v)));
+        for k in 0..d_y {
+            row.push(num(r.trajectory.mean_at(i)[k]));
+            row.push(num(r.trajectory.std_at(i)[k]));
+        }
+        table.push(row);
+    }
+    table
+}
+
+/// The conditioning path as CSV: `t, obs_t, obs_<tp>..., obs_<dim>...`.
+pub(crate) fn path_table(model: &Cnmp, r: &Blend) -> Table {
+    let info = model.info();
+    let mut header = vec!["t".to_string(), "obs_t".to_string()];
+    header.extend(info.tp_names.iter().map(|n| format!("obs_{n}")));
+    header.extend(info.value_names.iter().map(|n| format!("obs_{n}")));
+    let mut table = Table::new(header);
+    for (t, o) in r.trajectory.t.iter().zip(&r.path) {
+        let mut row = vec![num(*t), num(o.t)];
+        row.extend(o.tp.iter().chain(&o.y).map(|v| num(*v)));
+        table.push(row);
+    }
+    table
+}
+
+/// The `--json` line's object.
+pub(crate) fn metrics_json(r: &Blend) -> serde_json::Value {
+    let m = &r.metrics;
+    json!({
+        "condition_errors": m.blend.condition_errors,
+        "max_step": m.blend.max_step,
+        "baseline_condition_errors": m.baseline.condition_errors,
+        "baseline_max_step": m.baseline.max_step,
+    })
+}
+
+/// The CSV of a stitched trajectory: `t`, `skill`, then mean and std per
+/// dimension.
+pub(crate) fn trajectory_table(
+    tr: &Trajectory,
+    skills: &[Skill],
+    names: &[String],
+    prefix: Option<(&str, &str)>,
+) -> Table {
+    let mut header = Vec::new();
+    if prefix.is_some() {
+        header.extend(["sequence".to_string(), "skills".to_string()]);
+    }
+    header.extend(["t".to_string(), "skill".to_string()]);
+    header.extend(
+        names
+            .iter()
+            .flat_map(|n| [format!("{n}_mean"), format!("{n}_std")]),
+    );
+    let mut table = Table::new(header);
+    fill_trajectory(&mut table, tr, skills, prefix);
+    table
+}
+
+pub(crate) fn fill_trajectory(
+    table: &mut Table,
+    tr: &Trajectory,
+    skills: &[Skill],
+    prefix: Option<(&str, &str)>,
+) {
+    for i in 0..tr.len() {
+        let mut row = Vec::new();
+        if let Some((id, seq)) = prefix {
+            row.extend([id.to_string(), seq.to_string()]);
+        }
+        row.extend([num(tr.t[i]), skills[tr.skill[i]].name.clone()]);
+        for (m, s) in tr.mean(i).iter().zip(tr.std(i)) {
+            row.extend([num(*m), num(*s)]);
+        }
+        table.push(row);
+    }
+}
+
+pub(crate) fn summary(plan: &Plan, seconds: f64) -> serde_json::Value {
+    json!({
+        "plan": plan.skills,
+        "expanded": plan.stats.expanded,
+        "pruned": plan.stats.pruned,
+        "leaves": plan.stats.leaves,
+        "sequences_kept": plan.stats.sequences_kept,
+        "seconds": seconds,
+    })
+}
+
+/// The table in text, on stdout.
+pub(crate) fn print_table(r: &EvalReport) {
+    println!(
+        "{:<14} {:<12} {:>6} {:>11} {:>11} {:>11}",
+        "kind", "tp", "demos", "MSE", "MAE", "RMSE"
+    );
+    for (kind, groups) in [
+        ("demonstrated", &r.demonstrated),
+        ("interpolated", &r.interpolated),
+    ] {
+        for g in groups {
+            println!(
+                "{:<14} {:<12} {:>6} {:>11.3e} {:>11.3e} {:>11.3e}",
+                kind, g.tp, g.demos, g.metrics.mse, g.metrics.mae, g.metrics.rmse
+            );
+        }
+    }
+}
