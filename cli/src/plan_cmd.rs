@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use cnmp_core::{Cnmp, Predictor, Skill};
-use concat_planner::{parse_pruner, Junction, PlanConfig, Planner, StateGoal, Strategy};
+use concat_planner::{
+    pruners_from_specs, JunctionSource, PlanConfig, Planner, StateGoal, Strategy,
+};
 use serde_json::json;
 
 use crate::error::{CliError, CliResult};
@@ -172,42 +174,32 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
     let start = state_arg(&a.start, "--start", &names)?;
     let strategy: Strategy = a.strategy.parse()?;
     let mut warning = None;
-    let none = a.prune.iter().any(|s| s.trim() == "none");
-    if none && a.prune.len() > 1 {
-        return Err(CliError::input(
-            "--prune none turns every pruner off; give it alone",
-        ));
+    let (pruners, source) = pruners_from_specs(&a.prune, &model.info().ranges)?;
+    for p in pruners {
+        planner = planner.prune(p);
     }
-    let explicit_junction = a.prune.iter().any(|s| s.trim().starts_with("junction"));
-    for spec in a.prune.iter().filter(|_| !none) {
-        planner = planner.prune(parse_pruner(spec)?);
-    }
-    let ranges = &model.info().ranges;
-    let junction = if none {
-        json!({"source": "none"})
-    } else if explicit_junction {
-        json!({"source": "flag"})
-    } else if ranges.is_empty() {
-        warning = Some(format!(
-            "warning: {} records no value ranges (trained by an older build): no default junction pruning; pass --prune junction:THETA",
-            a.model.display()
-        ));
-        json!({"source": "none", "reason": "the model records no value ranges"})
-    } else {
-        let j = Junction::from_ranges(ranges, concat_planner::DEFAULT_JUNCTION_FRACTION)?;
-        let tol = match j.tolerance() {
-            concat_planner::Tolerance::PerDim(v) => v
+    let junction = match source {
+        JunctionSource::Off => json!({"source": "none"}),
+        JunctionSource::Given => json!({"source": "flag"}),
+        JunctionSource::NoRanges => {
+            warning = Some(format!(
+                "warning: {} records no value ranges (trained by an older build): no default junction pruning; pass --prune junction:THETA",
+                a.model.display()
+            ));
+            json!({"source": "none", "reason": "the model records no value ranges"})
+        }
+        JunctionSource::Default {
+            fraction,
+            tolerance,
+        } => json!({
+            "source": "default",
+            "fraction": fraction,
+            "tolerance": tolerance
                 .iter()
                 .map(|x| if x.is_finite() { json!(x) } else { json!(null) })
                 .collect::<Vec<_>>(),
-            _ => Vec::new(),
-        };
-        planner = planner.prune(j);
-        json!({
-            "source": "default",
-            "fraction": concat_planner::DEFAULT_JUNCTION_FRACTION,
-            "tolerance": tol,
-        })
+        }),
+        _ => json!({"source": "unknown"}),
     };
     let world = world_of(model.info(), &names, &a.levels)?;
     for c in &a.constraints {

@@ -63,6 +63,7 @@ mod heuristic;
 mod planner;
 mod pruner;
 mod search;
+mod specs;
 mod trajectory;
 mod tree;
 
@@ -77,5 +78,6 @@ pub use pruner::{
     all_of, any_of, parse_pruner, AllOf, AnyOf, Bounds, Decision, Junction, Pruner, Sequence,
     StdLimit, DEFAULT_JUNCTION_FRACTION,
 };
+pub use specs::{pruners_from_specs, JunctionSource};
 pub use trajectory::Trajectory;
 pub use tree::{Edge, Node, NodeId, NodeStatus, PruneReason, SearchTree};

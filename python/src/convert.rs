@@ -13,6 +13,15 @@ use crate::errors::value_error;
 /// names the argument in errors.
 pub(crate) fn array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
     let py = obj.py();
+    // A contiguous float64 array needs no conversion.
+    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
+        if a.is_c_contiguous() {
+            let ro = a.readonly();
+            if let Ok(values) = ro.as_slice() {
+                return Ok((ro.shape().to_vec(), values.to_vec()));
+            }
+        }
+    }
     if obj.is_instance_of::<PyString>() {
         return Err(value_error(format!(
             "{what}: expected an array of numbers, got a string"

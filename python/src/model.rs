@@ -76,8 +76,11 @@ pub(crate) fn task_parameters(
     let info = model.info();
     let tp = match tp.filter(|t| !t.is_none()) {
         None => Vec::new(),
-        Some(t) => match t.extract::<String>() {
-            Ok(name) => match info.skill(&name) {
+        Some(t) => match t
+            .is_instance_of::<pyo3::types::PyString>()
+            .then(|| t.extract::<String>())
+        {
+            Some(Ok(name)) => match info.skill(&name) {
                 Some(s) => s.tp.clone(),
                 None => {
                     let known: Vec<&str> = info.skills.iter().map(|s| s.name.as_str()).collect();
@@ -91,13 +94,15 @@ pub(crate) fn task_parameters(
                     )));
                 }
             },
-            Err(_) => {
-                if t.hasattr("__len__")? {
-                    vector(t, what)?
-                } else {
-                    vec![t.extract::<f64>().map_err(|_| {
+            _ => {
+                let sequence = t.is_instance_of::<pyo3::types::PyList>()
+                    || t.is_instance_of::<pyo3::types::PyTuple>();
+                match sequence.then(|| t.extract::<Vec<f64>>()) {
+                    Some(Ok(v)) => v,
+                    _ if t.hasattr("__len__")? => vector(t, what)?,
+                    _ => vec![t.extract::<f64>().map_err(|_| {
                         value_error(format!("{what}: expected numbers or a skill name"))
-                    })?]
+                    })?],
                 }
             }
         },

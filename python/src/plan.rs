@@ -1,7 +1,9 @@
 //! `cnmp.plan`: chain the model's skills from a start state to a goal.
 
 use cnmp_core::{Cnmp, Predictor, Skill};
-use concat_planner::{parse_pruner, PlanConfig, Planner, StateGoal, Strategy};
+use concat_planner::{
+    pruners_from_specs, JunctionSource, PlanConfig, Planner, StateGoal, Strategy,
+};
 use env_state::{Constraint, DimGoal, Kind, World, WorldJump};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -59,6 +61,7 @@ struct Outcome {
     mean: Vec<f64>,
     std: Vec<f64>,
     names: Vec<String>,
+    junction: JunctionSource,
 }
 
 fn search<P: Predictor>(
@@ -76,8 +79,9 @@ fn search<P: Predictor>(
             names.join(", ")
         )));
     }
-    for spec in &r.prune {
-        planner = planner.prune(parse_pruner(spec)?);
+    let (pruners, junction) = pruners_from_specs(&r.prune, &model.info().ranges)?;
+    for p in pruners {
+        planner = planner.prune(p);
     }
     let mut world = World::of_model(model.info())?;
     for (name, levels) in &r.levels {
@@ -126,6 +130,7 @@ fn search<P: Predictor>(
         mean: tr.mean.clone(),
         std: tr.std.clone(),
         names,
+        junction,
     })
 }
 
@@ -182,7 +187,10 @@ fn parse_goal_dims(arg: &Bound<'_, PyAny>) -> PyResult<Vec<(String, f64)>> {
 /// depth: the largest number of skills in a row.
 /// strategy: "exhaustive", "bfs", "astar" or "beam:K"; default "bfs" with a
 ///     goal, "exhaustive" without.
-/// prune: pruner specs "junction:THETA", "sequence:THETA", "std:S".
+/// prune: pruner specs "junction:THETA", "sequence:THETA", "std:S"; without
+///     a junction spec, junctions are pruned by default at 0.1 of each
+///     dimension's spread in the training demos; ["none"] turns every
+///     pruner off.
 /// constraints: forbidden states "NAME OP VALUE & ..." (OP =, !=, <, >).
 /// levels: a dict NAME -> levels marking discrete world dimensions.
 /// world_jump: prune a step whose start moves a world dimension by more.
@@ -190,7 +198,8 @@ fn parse_goal_dims(arg: &Bound<'_, PyAny>) -> PyResult<Vec<(String, f64)>> {
 /// precision: "f32" (the model's single-precision copy) or "f64".
 ///
 /// Returns a dict: "found", "plan" (skill names), "cost", "expanded",
-/// "pruned", "leaves", "sequences_kept", "prune_counts", "t" (P,),
+/// "pruned", "leaves", "sequences_kept", "prune_counts", "junction" (where
+/// the junction pruning came from), "t" (P,),
 /// "skill" (P names), "trajectory" and "std" (P, d_y), "names".
 #[pyfunction]
 #[pyo3(signature = (model, start, goal=None, goal_dims=None, tol=0.05, depth=4, strategy=None, prune=None, constraints=None, levels=None, world_jump=None, skills=None, precision="f32", max_nodes=10_000_000, steps=200))]
@@ -278,5 +287,24 @@ pub(crate) fn plan<'py>(
     out.set_item("trajectory", to_matrix(py, p, d, o.mean)?)?;
     out.set_item("std", to_matrix(py, p, d, o.std)?)?;
     out.set_item("names", o.names)?;
+    let junction = PyDict::new(py);
+    match o.junction {
+        JunctionSource::Off => junction.set_item("source", "none")?,
+        JunctionSource::Given => junction.set_item("source", "given")?,
+        JunctionSource::NoRanges => {
+            junction.set_item("source", "none")?;
+            junction.set_item("reason", "the model records no value ranges")?;
+        }
+        JunctionSource::Default {
+            fraction,
+            tolerance,
+        } => {
+            junction.set_item("source", "default")?;
+            junction.set_item("fraction", fraction)?;
+            junction.set_item("tolerance", tolerance)?;
+        }
+        _ => junction.set_item("source", "unknown")?,
+    }
+    out.set_item("junction", junction)?;
     Ok(out)
 }

@@ -105,3 +105,20 @@ def test_safety_check_names_point_and_joint():
         cnmp.robots.check("ur10", np.zeros((50, 6)), t, current=np.full(6, 0.5))
     with pytest.raises(ValueError, match="times: 3 entries"):
         cnmp.robots.check("ur10", q, t[:3])
+
+
+def test_plan_prunes_junction_jumps_by_default(arms_model):
+    p = cnmp.plan(arms_model, start=[0.0, 0.0, 2.0], goal_dims={"object": 2}, tol=0.1, depth=6)
+    assert p["junction"]["source"] == "default" and p["junction"]["fraction"] == 0.1
+    assert len(p["junction"]["tolerance"]) == 3
+    assert p["plan"] == [
+        "left-pick-place-to-centre",
+        "left-move-to-side",
+        "right-move-to-centre",
+        "right-pick-place-to-side",
+    ]
+    off = cnmp.plan(arms_model, start=[0.0, 0.0, 2.0], goal_dims={"object": 2}, tol=0.1, depth=6,
+                    prune=["none"])
+    assert off["junction"]["source"] == "none" and off["pruned"] == 0
+    with pytest.raises(ValueError, match="give it alone"):
+        cnmp.plan(arms_model, start=[0.0, 0.0, 2.0], depth=2, prune=["none", "std:1"])
