@@ -9,7 +9,7 @@
 
 use std::hint::black_box;
 
-use blend::{closest_all_pairs, closest_same_time, phases, BlendSettings, Blender, ScheduleKind};
+use blend::{closest_all_pairs, closest_same_time, phases, BlendConfig, Blender, ScheduleKind};
 use cnmp_core::{Cnmp, CnmpConfig, Observation, Variant};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use rand::{Rng, SeedableRng};
@@ -58,7 +58,7 @@ fn trajectory_three_conditions(c: &mut Criterion) {
         Observation::new(0.5, [0.0, 1.0, 0.0], [0.6]),
         Observation::new(1.0, [0.0, 0.0, 1.0], [0.35]),
     ];
-    let blender = Blender::new(ScheduleKind::default(), BlendSettings::default()).unwrap();
+    let blender = Blender::new(ScheduleKind::default(), BlendConfig::default()).unwrap();
     let times = phases(200).unwrap();
     let mut g = c.benchmark_group("blend");
     println!(

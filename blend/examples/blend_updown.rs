@@ -7,7 +7,7 @@
 //! without an argument an untrained network stands in, so the numbers only
 //! show the shape of the output.
 
-use blend::{phases, BlendSettings, Blender, ScheduleKind};
+use blend::{phases, BlendConfig, Blender, ScheduleKind};
 use cnmp_core::{Cnmp, CnmpConfig, Observation, Variant};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -32,7 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for name in ["linear", "sigmoid:10", "step:0.5", "log", "minjerk"] {
         let schedule: ScheduleKind = name.parse()?;
         let r =
-            Blender::new(schedule, BlendSettings::default())?.blend(&model, &conditions, &times)?;
+            Blender::new(schedule, BlendConfig::default())?.blend(&model, &conditions, &times)?;
         let tr = &r.transitions[0];
         println!(
             "{name:>10}: condition errors {:.4?} (baseline {:.4?}), max step {:.4?} (baseline {:.4?}); \

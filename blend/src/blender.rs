@@ -3,13 +3,13 @@
 
 use cnmp_core::{Batch, Observation, Predictor};
 
-use crate::closest::{check_weights, Search};
+use crate::closest::Search;
 use crate::error::{finite, phase, same_len, Error, Result};
 use crate::follow::{lerp_speed, Follow, Grid, Hold};
 use crate::outcome::{Blend, Transition};
 use crate::path::{predict_path, predict_through, Legs, Path};
 use crate::schedule::{lerp_into, Schedule, ScheduleKind};
-use crate::settings::{BlendSettings, PathKind, Window};
+use crate::settings::{BlendConfig, PathKind, Window};
 
 /// Blends skills through conditions with a [`Schedule`].
 ///
@@ -18,7 +18,7 @@ use crate::settings::{BlendSettings, PathKind, Window};
 /// single-conditioning-point blend of thesis fig. 4.11.
 pub struct Blender<S = ScheduleKind> {
     schedule: S,
-    settings: BlendSettings,
+    settings: BlendConfig,
 }
 
 impl<S> std::fmt::Debug for Blender<S> {
@@ -32,48 +32,8 @@ impl<S> std::fmt::Debug for Blender<S> {
 
 impl<S: Schedule> Blender<S> {
     /// A blender with these settings; bad settings are an error here.
-    pub fn new(schedule: S, settings: BlendSettings) -> Result<Self> {
-        if settings.search_points < 2 {
-            return Err(Error::InvalidSetting {
-                name: "search_points",
-                reason: format!("must be at least 2, got {}", settings.search_points),
-            });
-        }
-        if let Some(w) = &settings.weights {
-            check_weights(Some(w), w.len())?;
-        }
-        if !(settings.time_weight.is_finite() && settings.time_weight >= 0.0) {
-            return Err(Error::InvalidSetting {
-                name: "time_weight",
-                reason: format!("must be finite and >= 0, got {}", settings.time_weight),
-            });
-        }
-        if let Some(l) = settings.pass_through {
-            if !(l > 0.0 && l.is_finite()) {
-                return Err(Error::InvalidSetting {
-                    name: "pass_through",
-                    reason: format!("the kernel length must be positive and finite, got {l}"),
-                });
-            }
-        }
-        if let Some(l) = &settings.speed_limit {
-            if l.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
-                return Err(Error::InvalidSetting {
-                    name: "speed_limit",
-                    reason: format!("speeds must be finite and >= 0, got {l:?}"),
-                });
-            }
-        }
-        if let Window::Closest { width } = settings.window {
-            if !(0.0..=1.0).contains(&width) {
-                return Err(Error::InvalidSetting {
-                    name: "window",
-                    reason: format!(
-                        "the closest-point window's width must be in [0, 1], got {width}"
-                    ),
-                });
-            }
-        }
+    pub fn new(schedule: S, settings: BlendConfig) -> Result<Self> {
+        settings.validate()?;
         Ok(Blender { schedule, settings })
     }
 
@@ -83,7 +43,7 @@ impl<S: Schedule> Blender<S> {
     }
 
     /// The settings.
-    pub fn settings(&self) -> &BlendSettings {
+    pub fn settings(&self) -> &BlendConfig {
         &self.settings
     }
 

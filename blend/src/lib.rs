@@ -42,7 +42,7 @@
 //!   `(1 - m) A' + m B'`, plus the share `m' G` of what that leaves between
 //!   it and `B` at the window's end (`G = integral of (B - A) dm`), so it
 //!   starts on `A` and ends on `B`. Where that would move faster than the
-//!   speed limit ([`BlendSettings::speed_limit`]: the skills' demo speed
+//!   speed limit ([`BlendConfig::speed_limit`]: the skills' demo speed
 //!   that training records in a model, see [`speed_limit_of`], else the
 //!   fastest of the conditions' predicted trajectories), the share is
 //!   reshaped so the dimension moves at most that fast (velocities
@@ -60,7 +60,7 @@
 //!   fastest step.
 //!
 //! By default the blend's own predictions pass through their observations
-//! ([`BlendSettings::pass_through`], [`cnmp_core::PassThrough`]): the
+//! ([`BlendConfig::pass_through`], [`cnmp_core::PassThrough`]): the
 //! conditions' trajectories start exactly on their conditions, and a path
 //! point at its own query time is met exactly (a trained CNMP conditioned
 //! on task parameters between its skills' meets its observation only
@@ -72,13 +72,13 @@
 //! surface.
 //!
 //! ```
-//! use blend::{BlendSettings, Blender, ScheduleKind};
+//! use blend::{BlendConfig, Blender, ScheduleKind};
 //! use cnmp_core::{Cnmp, CnmpConfig, Observation, Variant};
 //!
 //! // An untrained network stands in for a model trained on `updown`.
 //! let config = CnmpConfig { variant: Variant::ConditionOnly, d_tp: 1, d_y: 1, ..Default::default() };
 //! let model = Cnmp::new(config, 1)?;
-//! let blender = Blender::new("sigmoid:10".parse::<ScheduleKind>()?, BlendSettings::default())?;
+//! let blender = Blender::new("sigmoid:10".parse::<ScheduleKind>()?, BlendConfig::default())?;
 //! let conditions = [
 //!     Observation::new(0.0, [1.0], [-0.05]), // on an ascending demo
 //!     Observation::new(1.0, [2.0], [0.05]),  // on a descending demo
@@ -117,6 +117,6 @@ pub use outcome::{Blend, Transition};
 pub use schedule::{
     mix_tp, Linear, Logarithmic, MinimumJerk, Schedule, ScheduleKind, Sigmoid, Step,
 };
-pub use settings::{speed_limit_of, BlendSettings, PathKind, Window, DEFAULT_PASS_THROUGH};
+pub use settings::{speed_limit_of, BlendConfig, PathKind, Window, DEFAULT_PASS_THROUGH};
 pub use surface::{tp_surface, Surface};
 pub use trajectory::{max_step, Metrics, Quality, Trajectory};

@@ -5,7 +5,7 @@ use cnmp_core::Observation;
 
 use crate::trajectory::{Metrics, Trajectory};
 #[cfg(doc)]
-use crate::{BlendSettings, PathKind, Window};
+use crate::{BlendConfig, PathKind, Window};
 
 /// One transition between two consecutive conditions (in time): the
 /// conditioning point moves from `start`, the point of the first
@@ -30,7 +30,7 @@ pub struct Transition {
     /// [`Window`]); before it condition `from` holds, after it `to`.
     pub window: [f64; 2],
     /// The speed a [`PathKind::Follow`] path is held to, per dimension, in
-    /// change per unit phase: [`BlendSettings::speed_limit`], or the
+    /// change per unit phase: [`BlendConfig::speed_limit`], or the
     /// fastest of all the conditions' predicted trajectories.
     pub speed_limit: Vec<f64>,
     /// The conditioning point's fastest change per unit phase within the

@@ -3,7 +3,7 @@
 
 use cnmp_core::Observation;
 
-use crate::closest::Search;
+use crate::closest::{check_weights, Search};
 use crate::error::{Error, Result};
 
 /// Settings of a [`Blender`](crate::Blender). `Default`: the thesis's all-pairs search over
@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 /// ([`PathKind::Follow`]) over the whole span. `path: Thesis` is the
 /// thesis's blend.
 #[derive(Clone, Debug, PartialEq)]
-pub struct BlendSettings {
+pub struct BlendConfig {
     /// Which pairs of points the closest-point search compares.
     pub search: Search,
     /// Number of evenly spaced phases in [0, 1] at which each condition's
@@ -109,13 +109,62 @@ pub enum Window {
     },
 }
 
-/// The default [`BlendSettings::pass_through`] kernel length, in phase
+/// The default [`BlendConfig::pass_through`] kernel length, in phase
 /// (the core's one default).
 pub use cnmp_core::DEFAULT_PASS_THROUGH;
 
-impl Default for BlendSettings {
+impl BlendConfig {
+    /// Checks every setting; [`Blender::new`](crate::Blender::new) calls it,
+    /// so a bad setting is an error before any blend.
+    pub fn validate(&self) -> Result<()> {
+        if self.search_points < 2 {
+            return Err(Error::InvalidSetting {
+                name: "search_points",
+                reason: format!("must be at least 2, got {}", self.search_points),
+            });
+        }
+        if let Some(w) = &self.weights {
+            check_weights(Some(w), w.len())?;
+        }
+        if !(self.time_weight.is_finite() && self.time_weight >= 0.0) {
+            return Err(Error::InvalidSetting {
+                name: "time_weight",
+                reason: format!("must be finite and >= 0, got {}", self.time_weight),
+            });
+        }
+        if let Some(l) = self.pass_through {
+            if !(l > 0.0 && l.is_finite()) {
+                return Err(Error::InvalidSetting {
+                    name: "pass_through",
+                    reason: format!("the kernel length must be positive and finite, got {l}"),
+                });
+            }
+        }
+        if let Some(l) = &self.speed_limit {
+            if l.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+                return Err(Error::InvalidSetting {
+                    name: "speed_limit",
+                    reason: format!("speeds must be finite and >= 0, got {l:?}"),
+                });
+            }
+        }
+        if let Window::Closest { width } = self.window {
+            if !(0.0..=1.0).contains(&width) {
+                return Err(Error::InvalidSetting {
+                    name: "window",
+                    reason: format!(
+                        "the closest-point window's width must be in [0, 1], got {width}"
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Default for BlendConfig {
     fn default() -> Self {
-        BlendSettings {
+        BlendConfig {
             search: Search::AllPairs,
             search_points: 200,
             weights: None,

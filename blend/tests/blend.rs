@@ -7,7 +7,7 @@ mod fake;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use blend::{
-    phases, tp_surface, BlendSettings, Blender, Error, Linear, Logarithmic, MinimumJerk, PathKind,
+    phases, tp_surface, BlendConfig, Blender, Error, Linear, Logarithmic, MinimumJerk, PathKind,
     Schedule, ScheduleKind, Search, Sigmoid, Step, Window,
 };
 use cnmp_core::{Batch, Cnmp, CnmpConfig, Observation, Prediction, Predictor, Variant};
@@ -61,7 +61,7 @@ fn updown_blend_passes_both_conditions_and_the_baseline_does_not() {
         Observation::new(1.0, [2.0], [0.05]),
     ];
     for schedule in schedules() {
-        let blender = Blender::new(schedule, BlendSettings::default()).unwrap();
+        let blender = Blender::new(schedule, BlendConfig::default()).unwrap();
         let r = blender
             .blend(&model, &conditions, &phases(200).unwrap())
             .unwrap();
@@ -94,7 +94,7 @@ fn the_closest_window_switches_where_the_skills_cross() {
     ];
     let times = phases(200).unwrap();
     for width in [0.0, 0.2] {
-        let settings = BlendSettings {
+        let settings = BlendConfig {
             window: Window::Closest { width },
             ..Default::default()
         };
@@ -116,7 +116,7 @@ fn the_closest_window_switches_where_the_skills_cross() {
         }
     }
     // Widths outside [0, 1] are refused.
-    let bad = BlendSettings {
+    let bad = BlendConfig {
         window: Window::Closest { width: 1.5 },
         ..Default::default()
     };
@@ -134,7 +134,7 @@ fn a_blend_is_three_predictor_calls() {
         Observation::new(0.5, [0.0, 1.0], [0.3, 0.1]),
         Observation::new(0.9, [1.0, 1.0], [0.2, -0.4]),
     ];
-    let blender = Blender::new(Linear, BlendSettings::default()).unwrap();
+    let blender = Blender::new(Linear, BlendConfig::default()).unwrap();
     let r = blender
         .blend(&model, &conditions, &phases(300).unwrap())
         .unwrap();
@@ -149,7 +149,7 @@ fn conditions_may_come_in_any_order() {
     let model = two_d();
     let a = Observation::new(0.2, [1.0, 0.0], [0.1, 0.2]);
     let b = Observation::new(0.7, [0.0, 1.0], [-0.3, 0.1]);
-    let blender = Blender::new(MinimumJerk, BlendSettings::default()).unwrap();
+    let blender = Blender::new(MinimumJerk, BlendConfig::default()).unwrap();
     let times = phases(101).unwrap();
     let r1 = blender
         .blend(&model, &[a.clone(), b.clone()], &times)
@@ -168,7 +168,7 @@ fn holds_before_the_first_and_after_the_last_condition() {
     let model = two_d();
     let a = Observation::new(0.3, [1.0, 0.0], [0.1, 0.2]);
     let b = Observation::new(0.6, [0.0, 1.0], [-0.3, 0.1]);
-    let blender = Blender::new(Linear, BlendSettings::default()).unwrap();
+    let blender = Blender::new(Linear, BlendConfig::default()).unwrap();
     let times = phases(11).unwrap();
     let r = blender
         .blend(&model, &[a.clone(), b.clone()], &times)
@@ -186,7 +186,7 @@ fn holds_before_the_first_and_after_the_last_condition() {
 fn one_condition_is_the_plain_cnmp() {
     let model = two_d();
     let c = Observation::new(0.4, [0.5, 0.5], [0.1, 0.2]);
-    let blender = Blender::new(Linear, BlendSettings::default()).unwrap();
+    let blender = Blender::new(Linear, BlendConfig::default()).unwrap();
     let r = blender.blend(&model, &[c], &phases(20).unwrap()).unwrap();
     assert!(r.transitions.is_empty());
     // The analytic model meets its observation, so the pass-through adds
@@ -201,7 +201,7 @@ fn one_condition_is_the_plain_cnmp() {
 fn single_point_blend_moves_the_task_parameter_only() {
     let model = fake::updown();
     let obs = Observation::new(0.3, [1.0], [0.1]);
-    let blender = Blender::new(Sigmoid::new(8.0).unwrap(), BlendSettings::default()).unwrap();
+    let blender = Blender::new(Sigmoid::new(8.0).unwrap(), BlendConfig::default()).unwrap();
     let r = blender
         .single_point(&model, &obs, &[2.0], &phases(50).unwrap())
         .unwrap();
@@ -244,7 +244,7 @@ fn every_variant_blends() {
             Observation::new(1.0, [0.0, 0.0, 1.0], [0.6, 0.3]),
         ];
         for search in [Search::AllPairs, Search::SameTime] {
-            let settings = BlendSettings {
+            let settings = BlendConfig {
                 search,
                 search_points: 50,
                 weights: Some(vec![1.0, 0.5]),
@@ -269,7 +269,7 @@ fn every_variant_blends() {
 #[test]
 fn bad_input_is_a_clear_error() {
     let model = fake::updown();
-    let blender = Blender::new(Linear, BlendSettings::default()).unwrap();
+    let blender = Blender::new(Linear, BlendConfig::default()).unwrap();
     let times = phases(10).unwrap();
     let good = Observation::new(0.0, [1.0], [0.0]);
     let run = |c: &[Observation]| blender.blend(&model, c, &times).unwrap_err();
@@ -314,12 +314,12 @@ fn bad_input_is_a_clear_error() {
             .is_err());
     }
     // Settings.
-    let bad_settings = BlendSettings {
+    let bad_settings = BlendConfig {
         search_points: 1,
         ..Default::default()
     };
     assert!(Blender::new(Linear, bad_settings).is_err());
-    let weights = BlendSettings {
+    let weights = BlendConfig {
         weights: Some(vec![1.0, 1.0]),
         ..Default::default()
     };
@@ -383,7 +383,7 @@ proptest! {
         thesis in any::<bool>(),
     ) {
         let model = two_d();
-        let settings = BlendSettings {
+        let settings = BlendConfig {
             search: if same_time { Search::SameTime } else { Search::AllPairs },
             search_points: 64,
             weights: None,
@@ -518,7 +518,7 @@ proptest! {
         }).fold(0.0, f64::max);
         prop_assume!(asked <= limit);
         let schedule = smooth_schedule(kind, p);
-        let r = Blender::new(schedule, BlendSettings::default()).unwrap()
+        let r = Blender::new(schedule, BlendConfig::default()).unwrap()
             .blend(&*model, &conds, &times).unwrap();
         let step = r.metrics.blend.max_step[0];
         prop_assert!(step <= 1.1 * limit, "{schedule}: {step} vs {limit} ({:?})", r.transitions);
@@ -558,7 +558,7 @@ fn the_speed_limit_comes_from_the_recorded_skill_speeds() {
         Observation::new(0.0, [1.0], [-0.05]),
         Observation::new(1.0, [2.0], [0.05]),
     ];
-    let settings = BlendSettings {
+    let settings = BlendConfig {
         speed_limit: Some(vec![0.05]),
         ..Default::default()
     };
@@ -573,7 +573,7 @@ fn the_speed_limit_comes_from_the_recorded_skill_speeds() {
         r.transitions[0]
     );
     // Bad limits are errors.
-    let bad = |l: Vec<f64>| BlendSettings {
+    let bad = |l: Vec<f64>| BlendConfig {
         speed_limit: Some(l),
         ..Default::default()
     };

@@ -6,7 +6,7 @@
 
 use std::sync::OnceLock;
 
-use blend::{phases, speed_limit_of, BlendSettings, Blender, ScheduleKind};
+use blend::{phases, speed_limit_of, BlendConfig, Blender, ScheduleKind};
 use cnmp_core::{Cnmp, Observation, Variant};
 use cnmp_train::{train, Dataset, Demo, TrainConfig};
 use proptest::prelude::*;
@@ -123,7 +123,7 @@ fn demo_step(data: &Dataset, tps: &[&[f64]], steps: usize) -> Vec<f64> {
 fn blend_with(set: &Set, schedule: &str, conds: &[Observation], steps: usize) -> blend::Blend {
     let schedule: ScheduleKind = schedule.parse().unwrap();
     // The demonstrations' speed, as training recorded it in the model.
-    let settings = BlendSettings {
+    let settings = BlendConfig {
         speed_limit: speed_limit_of(set.model.info(), conds),
         ..Default::default()
     };

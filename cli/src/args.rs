@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use cnmp_train::{Augment, Dataset, LrSchedule, TrainConfig, TrainOptions};
+use cnmp_train::{Augment, Dataset, LrSchedule, TrainConfig, TrainOverrides};
 
 use crate::error::{CliError, CliResult};
 
@@ -40,7 +40,7 @@ impl DataSource {
             (None, Some(dir)) => Ok(Dataset::from_dir_with(
                 dir,
                 self.manifest.as_deref(),
-                cnmp_train::LoadOptions {
+                cnmp_train::LoadConfig {
                     allow_outside: self.allow_outside,
                 },
             )?),
@@ -102,7 +102,7 @@ pub(crate) struct TrainFlags {
 impl TrainFlags {
     /// The defaults (or the thesis's settings) with the flags given applied.
     pub(crate) fn config(&self) -> CliResult<TrainConfig> {
-        let options = TrainOptions {
+        let options = TrainOverrides {
             thesis: self.thesis,
             variant: self.variant.as_deref().map(str::parse).transpose()?,
             steps: self.steps,
@@ -133,7 +133,7 @@ impl TrainFlags {
             obs_noise: self.obs_noise,
             validate_every: self.validate_every,
             patience: self.patience,
-            ..TrainOptions::default()
+            ..TrainOverrides::default()
         };
         Ok(options.config()?)
     }

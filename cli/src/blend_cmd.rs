@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use blend::{BlendSettings, Blender, ScheduleKind};
+use blend::{BlendConfig, Blender, ScheduleKind};
 use cnmp_core::{Cnmp, Observation, Predictor};
 
 use crate::error::{CliError, CliResult};
@@ -196,7 +196,7 @@ pub(crate) fn run(a: Args) -> CliResult {
             )));
         }
     }
-    let settings = BlendSettings {
+    let settings = BlendConfig {
         search: parse_flag(&a.search, "--search")?,
         weights,
         window: parse_flag(&a.window, "--window")?,

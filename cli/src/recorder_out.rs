@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use robots::{IkSettings, Recording, RobotKind};
+use robots::{IkConfig, Recording, RobotKind};
 
 use crate::error::{CliError, CliResult};
 
@@ -51,7 +51,7 @@ impl OutputFormat {
         let rows: Vec<Vec<f64>> = mean.chunks(d.max(1)).map(<[f64]>::to_vec).collect();
         let times: Vec<f64> = t.iter().map(|t| t * self.seconds_per_phase).collect();
         let rec =
-            Recording::from_named_rows(&kind.arm(), &times, names, &rows, &IkSettings::default())
+            Recording::from_named_rows(&kind.arm(), &times, names, &rows, &IkConfig::default())
                 .map_err(CliError::input)?;
         rec.write(path).map_err(CliError::failure)
     }

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Subcommand, ValueEnum};
-use robots::{Arm, IkSettings, Recording, Robot, RobotKind, SafetyCheck, SimArm};
+use robots::{Arm, IkConfig, Recording, Robot, RobotKind, SafetyCheck, SimArm};
 
 use crate::error::{CliError, CliResult};
 use crate::util::parse_f64_list;
@@ -310,7 +310,7 @@ fn ik(a: IkArgs) -> CliResult {
         Some(s) => joints_of(s, &arm, "--seed")?,
         None => arm.home().to_vec(),
     };
-    rec.compute_arm_joints(index, &arm, &seed, &IkSettings::default())
+    rec.compute_arm_joints(index, &arm, &seed, &IkConfig::default())
         .map_err(robot_err(&c.traj))?;
     rec.write(&c.out).map_err(robot_err(&c.out))?;
     eprintln!(

@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Error, Result};
+
 /// Adam settings (PyTorch defaults except the learning rate, thesis 1e-4).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AdamConfig {
@@ -13,6 +15,29 @@ pub struct AdamConfig {
     pub beta2: f64,
     /// Added to the denominator.
     pub eps: f64,
+}
+
+impl AdamConfig {
+    /// Checks every setting: a positive, finite rate, decays in [0, 1) and a
+    /// positive, finite eps.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name, reason: &str| {
+            Err(Error::InvalidSetting {
+                name,
+                reason: reason.into(),
+            })
+        };
+        if !(self.lr > 0.0 && self.lr.is_finite()) {
+            return bad("lr", "must be positive and finite");
+        }
+        if !((0.0..1.0).contains(&self.beta1) && (0.0..1.0).contains(&self.beta2)) {
+            return bad("adam", "beta1 and beta2 must be in [0, 1)");
+        }
+        if !(self.eps > 0.0 && self.eps.is_finite()) {
+            return bad("adam", "eps must be positive and finite");
+        }
+        Ok(())
+    }
 }
 
 impl Default for AdamConfig {

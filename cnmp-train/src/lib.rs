@@ -48,8 +48,8 @@ pub use builtin::{BUILTIN_DATASETS, TWO_ARMS_SKILLS};
 pub use dataset::{phase_of, Dataset, Demo};
 pub use error::{Error, Result};
 pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics};
-pub use load::LoadOptions;
-pub use options::TrainOptions;
+pub use load::LoadConfig;
+pub use options::TrainOverrides;
 pub use sampler::{Augment, Sampler};
 pub use trainer::{
     resume, train, train_with, Checkpoint, LrSchedule, Progress, StopReason, TrainConfig,

@@ -38,7 +38,7 @@ struct Manifest {
 
 /// How [`Dataset::from_dir_with`] loads a folder.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct LoadOptions {
+pub struct LoadConfig {
     /// Let a manifest name demo files outside its folder (its `root`) and
     /// the data folder: `../x.csv`, absolute paths, symlinks leading out.
     pub allow_outside: bool,
@@ -141,7 +141,7 @@ impl Dataset {
     /// # Ok::<(), cnmp_train::Error>(())
     /// ```
     pub fn from_dir(dir: &Path, manifest: Option<&Path>) -> Result<Dataset> {
-        Self::from_dir_with(dir, manifest, LoadOptions::default())
+        Self::from_dir_with(dir, manifest, LoadConfig::default())
     }
 
     /// [`Dataset::from_dir`] with options. A manifest's demo files must
@@ -151,7 +151,7 @@ impl Dataset {
     pub fn from_dir_with(
         dir: &Path,
         manifest: Option<&Path>,
-        options: LoadOptions,
+        options: LoadConfig,
     ) -> Result<Dataset> {
         let default_manifest = dir.join(MANIFEST_NAME);
         let manifest = match manifest {
@@ -336,7 +336,7 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
-fn load_with_manifest(dir: &Path, manifest_path: &Path, options: LoadOptions) -> Result<Dataset> {
+fn load_with_manifest(dir: &Path, manifest_path: &Path, options: LoadConfig) -> Result<Dataset> {
     let text = fs::read_to_string(manifest_path).map_err(io_error(manifest_path))?;
     let fail = |span: std::ops::Range<usize>, reason: String| {
         let (line, column) = line_col(&text, span.start);

@@ -49,13 +49,13 @@ impl FromStr for LrSchedule {
 /// [`TrainConfig::thesis`].
 ///
 /// ```
-/// use cnmp_train::TrainOptions;
-/// let config = TrainOptions { width: Some(32), steps: Some(100), ..Default::default() }.config()?;
+/// use cnmp_train::TrainOverrides;
+/// let config = TrainOverrides { width: Some(32), steps: Some(100), ..Default::default() }.config()?;
 /// assert_eq!((config.net.representation, config.steps), (32, 100));
 /// # Ok::<(), cnmp_train::Error>(())
 /// ```
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct TrainOptions {
+pub struct TrainOverrides {
     /// Start from the thesis's settings instead of the defaults.
     pub thesis: bool,
     /// Task-parameter placement.
@@ -94,7 +94,7 @@ pub struct TrainOptions {
     pub checkpoint_every: Option<f64>,
 }
 
-impl TrainOptions {
+impl TrainOverrides {
     /// The base settings with every option given applied, validated.
     pub fn config(&self) -> Result<TrainConfig> {
         let mut c = if self.thesis {
@@ -173,15 +173,15 @@ mod tests {
     #[test]
     fn options_apply_on_their_base() {
         assert_eq!(
-            TrainOptions::default().config().unwrap(),
+            TrainOverrides::default().config().unwrap(),
             TrainConfig::default()
         );
-        let t = TrainOptions {
+        let t = TrainOverrides {
             thesis: true,
             ..Default::default()
         };
         assert_eq!(t.config().unwrap(), TrainConfig::thesis());
-        let o = TrainOptions {
+        let o = TrainOverrides {
             variant: Some(Variant::QueryOnly),
             width: Some(16),
             lr: Some(0.01),
@@ -193,7 +193,7 @@ mod tests {
         assert_eq!(o.net.variant, Variant::QueryOnly);
         assert_eq!(o.net.encoder_hidden, [16, 16]);
         assert_eq!((o.adam.lr, o.patience), (0.01, Some(3)));
-        let bad = TrainOptions {
+        let bad = TrainOverrides {
             batch: Some(0),
             ..Default::default()
         };

@@ -177,16 +177,7 @@ impl TrainConfig {
                 ),
             });
         }
-        if !(self.adam.lr > 0.0 && self.adam.lr.is_finite()) {
-            return bad("lr", "must be positive and finite");
-        }
-        let a = &self.adam;
-        if !((0.0..1.0).contains(&a.beta1) && (0.0..1.0).contains(&a.beta2)) {
-            return bad("adam", "beta1 and beta2 must be in [0, 1)");
-        }
-        if !(a.eps > 0.0 && a.eps.is_finite()) {
-            return bad("adam", "eps must be positive and finite");
-        }
+        self.adam.validate()?;
         if !(self.checkpoint_every >= 0.0 && self.checkpoint_every.is_finite()) {
             return bad(
                 "checkpoint_every",

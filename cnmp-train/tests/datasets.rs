@@ -748,7 +748,7 @@ fn a_model_records_each_skills_demo_speed() {
 
 #[test]
 fn manifest_demo_files_stay_inside_the_manifest_folder() {
-    use cnmp_train::LoadOptions;
+    use cnmp_train::LoadConfig;
     let top = case("containment", &[("outside.csv", "t,y\n0,0\n1,1\n")]);
     let inner = top.join("data");
     fs::create_dir_all(&inner).unwrap();
@@ -767,7 +767,7 @@ fn manifest_demo_files_stay_inside_the_manifest_folder() {
         fs::write(inner.join("dataset.toml"), manifest(file, "")).unwrap();
         let err = fails(&inner, None);
         manifest_err(&err, &["outside", "--allow-outside", "line 4"]);
-        let opts = LoadOptions {
+        let opts = LoadConfig {
             allow_outside: true,
         };
         let data = Dataset::from_dir_with(&inner, None, opts).unwrap();

@@ -2,7 +2,7 @@
 //! the UR10 and the Baxter's arms, on NumPy arrays.
 
 use pyo3::prelude::*;
-use robots::{Arm, IkSettings, JointTrajectory, Pose, RobotKind, SafetyCheck};
+use robots::{Arm, IkConfig, JointTrajectory, Pose, RobotKind, SafetyCheck};
 
 use crate::convert::{matrix, to_matrix, vector};
 use crate::errors::{self, value_error};
@@ -79,7 +79,7 @@ pub(crate) fn ik<'py>(
         })
         .collect();
     let q = py
-        .detach(|| arm.ik_path(&poses, &seed, &IkSettings::default()))
+        .detach(|| arm.ik_path(&poses, &seed, &IkConfig::default()))
         .map_err(|e| errors::robot(py, e))?;
     let dof = arm.dof();
     to_matrix(py, rows, dof, q.into_iter().flatten().collect())

@@ -1,6 +1,6 @@
 //! `cnmp.blend`: a trajectory through conditions of several skills.
 
-use blend::{BlendSettings, Blender, PathKind, ScheduleKind, Search, Window};
+use blend::{BlendConfig, Blender, PathKind, ScheduleKind, Search, Window};
 use cnmp_core::{Observation, Predictor};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -134,7 +134,7 @@ pub(crate) fn blend_skills<'py>(
         }
     }
     let schedule: ScheduleKind = setting(schedule, "schedule")?;
-    let settings = BlendSettings {
+    let settings = BlendConfig {
         search: setting::<Search>(search, "search")?,
         window: setting::<Window>(window, "window")?,
         path: setting::<PathKind>(path, "path")?,

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use cnmp_train::{Augment, LrSchedule, StopReason, TrainOptions};
+use cnmp_train::{Augment, LrSchedule, StopReason, TrainOverrides};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -47,7 +47,7 @@ fn repr(v: &Bound<'_, PyAny>) -> String {
 }
 
 /// `options` applied to `o`; the resume checkpoint, if one is named.
-fn apply(o: &mut TrainOptions, options: &Bound<'_, PyDict>) -> PyResult<Option<PathBuf>> {
+fn apply(o: &mut TrainOverrides, options: &Bound<'_, PyDict>) -> PyResult<Option<PathBuf>> {
     let mut resume = None;
     for (k, v) in options.iter() {
         let key: String = k.extract()?;
@@ -128,12 +128,12 @@ pub(crate) fn train(
     callback: Option<Py<PyAny>>,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyModel> {
-    let mut o = TrainOptions {
+    let mut o = TrainOverrides {
         variant: Some(variant.parse().map_err(errors::core)?),
         steps,
         time_budget,
         seed: Some(seed),
-        ..TrainOptions::default()
+        ..TrainOverrides::default()
     };
     let resume = match options {
         Some(opts) => apply(&mut o, opts)?,

@@ -3,7 +3,7 @@
 //!
 //! Run with `cargo run -p robots --example sim_play [OUT.csv]`.
 
-use robots::{Arm, IkSettings, JointTrajectory, Pose, Robot, SafetyCheck, SimArm};
+use robots::{Arm, IkConfig, JointTrajectory, Pose, Robot, SafetyCheck, SimArm};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let arm = Arm::ur10();
@@ -23,7 +23,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             p
         })
         .collect();
-    let qs = arm.ik_path(&poses, &q0, &IkSettings::default())?;
+    let qs = arm.ik_path(&poses, &q0, &IkConfig::default())?;
     let worst = qs
         .iter()
         .zip(&poses)

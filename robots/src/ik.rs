@@ -10,7 +10,7 @@ use crate::math::{self, Iso};
 
 /// Settings of the IK solver. `Default` reaches 1e-7 m and 1e-7 rad.
 #[derive(Clone, Debug, PartialEq)]
-pub struct IkSettings {
+pub struct IkConfig {
     /// Iterations per attempt.
     pub max_iterations: usize,
     /// Largest accepted position error (m).
@@ -28,9 +28,9 @@ pub struct IkSettings {
     pub seed: u64,
 }
 
-impl Default for IkSettings {
+impl Default for IkConfig {
     fn default() -> Self {
-        IkSettings {
+        IkConfig {
             max_iterations: 300,
             position_tolerance: 1e-7,
             orientation_tolerance: 1e-7,
@@ -42,8 +42,9 @@ impl Default for IkSettings {
     }
 }
 
-impl IkSettings {
-    fn validate(&self) -> Result<()> {
+impl IkConfig {
+    /// Checks every setting; [`Arm::ik`](crate::Arm::ik) calls it first.
+    pub fn validate(&self) -> Result<()> {
         let bad = |name: &'static str, reason: &str| {
             Err(Error::InvalidSetting {
                 name,
@@ -92,7 +93,7 @@ impl Attempt {
     }
 }
 
-fn attempt(arm: &Arm, target: &Iso, seed: &[f64], s: &IkSettings) -> Attempt {
+fn attempt(arm: &Arm, target: &Iso, seed: &[f64], s: &IkConfig) -> Attempt {
     let n = arm.dof();
     let limits = arm.limits();
     let mut q: Vec<f64> = seed.iter().zip(limits).map(|(v, l)| l.clamp(*v)).collect();
@@ -169,7 +170,7 @@ impl Arm {
     /// joint limits. When the seed does not converge, tries
     /// `settings.restarts` random configurations (seeded) and returns the
     /// first that converges.
-    pub fn ik(&self, target: &Pose, seed: &[f64], settings: &IkSettings) -> Result<Vec<f64>> {
+    pub fn ik(&self, target: &Pose, seed: &[f64], settings: &IkConfig) -> Result<Vec<f64>> {
         self.ik_at(target, seed, settings, None)
     }
 
@@ -177,7 +178,7 @@ impl Arm {
         &self,
         target: &Pose,
         seed: &[f64],
-        settings: &IkSettings,
+        settings: &IkConfig,
         point: Option<usize>,
     ) -> Result<Vec<f64>> {
         settings.validate()?;
@@ -234,7 +235,7 @@ impl Arm {
         &self,
         poses: &[Pose],
         seed: &[f64],
-        settings: &IkSettings,
+        settings: &IkConfig,
     ) -> Result<Vec<Vec<f64>>> {
         let mut prev = seed.to_vec();
         let mut out = Vec::with_capacity(poses.len());

@@ -38,14 +38,14 @@
 //! chains need neither URDF parsing nor a general linear-algebra library.
 //!
 //! ```
-//! use robots::{Arm, IkSettings, JointTrajectory, Robot, SafetyCheck, SimArm};
+//! use robots::{Arm, IkConfig, JointTrajectory, Robot, SafetyCheck, SimArm};
 //!
 //! let arm = Arm::ur10();
 //! // FK of the upright home pose, then IK back from a nearby seed.
 //! let pose = arm.fk(arm.home())?;
 //! assert!((pose.position[2] - 1.4273).abs() < 1e-9);
 //! let seed: Vec<f64> = arm.home().iter().map(|q| q + 0.05).collect();
-//! let q = arm.ik(&pose, &seed, &IkSettings::default())?;
+//! let q = arm.ik(&pose, &seed, &IkConfig::default())?;
 //! assert!(arm.fk(&q)?.position_distance(&pose) < 1e-6);
 //!
 //! // A slow move of the first joint, checked and played on the simulator.
@@ -83,7 +83,7 @@ mod trajectory;
 
 pub use arm::{Arm, JointLimit, Pose, RobotKind, Side, BAXTER_JOINTS, UR10_JOINTS};
 pub use error::{Error, Fault, Result};
-pub use ik::IkSettings;
+pub use ik::IkConfig;
 pub use recorder::{
     ArmColumns, ArmSample, DemoSpec, Recording, Sample, Space, Table, GRIPPER_FORCE_COLUMN,
     GRIPPER_POSITION_COLUMN, POSE_COLUMNS, ROS_NSECS_COLUMN, ROS_SECS_COLUMN, TIME_COLUMN,

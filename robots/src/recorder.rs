@@ -13,7 +13,7 @@ use cnmp_train::{phase_of, Dataset, Demo};
 
 use crate::arm::{Arm, Pose};
 use crate::error::{Error, Result};
-use crate::ik::IkSettings;
+use crate::ik::IkConfig;
 use crate::trajectory::{JointTrajectory, TrajPoint};
 
 /// The seven pose columns, underscore-padded as the recorder writes them.
@@ -559,7 +559,7 @@ impl Recording {
         index: usize,
         arm: &Arm,
         seed: &[f64],
-        settings: &IkSettings,
+        settings: &IkConfig,
     ) -> Result<()> {
         let poses = self.poses(index)?;
         let qs = arm.ik_path(&poses, seed, settings)?;
@@ -587,7 +587,7 @@ impl Recording {
 
     /// Fills the joint columns of every arm from its pose columns by IK,
     /// each row seeded from the previous one (the first from the arm's home).
-    pub fn compute_joints(&mut self, arms: &[&Arm], settings: &IkSettings) -> Result<()> {
+    pub fn compute_joints(&mut self, arms: &[&Arm], settings: &IkConfig) -> Result<()> {
         if arms.len() != self.arms.len() {
             return Err(Error::DimensionMismatch {
                 expected: self.arms.len(),
@@ -733,7 +733,7 @@ impl Recording {
         times_s: &[f64],
         names: &[String],
         rows: &[Vec<f64>],
-        ik: &IkSettings,
+        ik: &IkConfig,
     ) -> Result<Recording> {
         if times_s.len() != rows.len() {
             return Err(Error::DimensionMismatch {
@@ -771,7 +771,7 @@ impl Recording {
         demo: &Demo,
         value_names: &[String],
         duration_s: f64,
-        ik: &IkSettings,
+        ik: &IkConfig,
     ) -> Result<Recording> {
         if !(duration_s > 0.0 && duration_s.is_finite()) {
             return Err(Error::InvalidSetting {

@@ -4,7 +4,7 @@ use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
-use robots::{Arm, IkSettings, Pose, Side};
+use robots::{Arm, IkConfig, Pose, Side};
 
 fn pos_err(p: &Pose, want: [f64; 3]) -> f64 {
     let d: Vec<f64> = p.position.iter().zip(want).map(|(a, b)| a - b).collect();
@@ -165,7 +165,7 @@ fn ik_round_trip(arm: &Arm, cases: u32, seed_offset: f64) {
                 .zip(arm.limits())
                 .map(|((v, e), l)| l.clamp(v + seed_offset * e))
                 .collect();
-            let sol = arm.ik(&target, &seed, &IkSettings::default()).unwrap();
+            let sol = arm.ik(&target, &seed, &IkConfig::default()).unwrap();
             prop_assert!(arm.within_limits(&sol));
             let got = arm.fk(&sol).unwrap();
             let (pe, re) = (
@@ -212,7 +212,7 @@ fn ur10_ik_from_home_with_restarts() {
     runner
         .run(&proptest::collection::vec(-PI..PI, 6), |q| {
             let target = arm.fk(&q).unwrap();
-            let sol = arm.ik(&target, arm.home(), &IkSettings::default()).unwrap();
+            let sol = arm.ik(&target, arm.home(), &IkConfig::default()).unwrap();
             let got = arm.fk(&sol).unwrap();
             prop_assert!(got.position_distance(&target) < 1e-4);
             prop_assert!(got.orientation_distance(&target) < 1e-3);
@@ -235,7 +235,7 @@ fn baxter_ik_from_home_with_restarts() {
     runner
         .run(&strategy, |q| {
             let target = arm.fk(&q).unwrap();
-            let sol = arm.ik(&target, arm.home(), &IkSettings::default()).unwrap();
+            let sol = arm.ik(&target, arm.home(), &IkConfig::default()).unwrap();
             let got = arm.fk(&sol).unwrap();
             prop_assert!(arm.within_limits(&sol));
             prop_assert!(got.position_distance(&target) < 1e-4);
@@ -260,7 +260,7 @@ fn ik_path_follows_a_line_seeded_from_the_previous_solution() {
         .ik_path(
             &poses,
             &[0.3, -1.2, 1.4, -1.8, -1.57, 0.2],
-            &IkSettings::default(),
+            &IkConfig::default(),
         )
         .unwrap();
     for (q, p) in qs.iter().zip(&poses) {
@@ -281,9 +281,9 @@ fn ik_path_follows_a_line_seeded_from_the_previous_solution() {
 fn ik_refuses_unreachable() {
     let arm = Arm::ur10();
     let far = Pose::new([5.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]);
-    let s = IkSettings {
+    let s = IkConfig {
         restarts: 2,
-        ..IkSettings::default()
+        ..IkConfig::default()
     };
     let e = arm.ik(&far, arm.home(), &s).unwrap_err();
     assert!(matches!(e, robots::Error::IkFailed { .. }), "{e}");

@@ -1,6 +1,6 @@
 //! The recorder CSV layout: read, write, convert to and from demos.
 
-use robots::{Arm, DemoSpec, IkSettings, JointTrajectory, Recording, Side, Space, POSE_COLUMNS};
+use robots::{Arm, DemoSpec, IkConfig, JointTrajectory, Recording, Side, Space, POSE_COLUMNS};
 
 const UR10_FILE: &str = "Time,ROS secs,ROS nsecs,________p_x________,________p_y________,________p_z________,________q_x________,________q_y________,________q_z________,________q_w________,gripper_position,gripper_force,shoulder_pan_joint,shoulder_lift_joint,elbow_joint,wrist_1_joint,wrist_2_joint,wrist_3_joint
 0,1600000000,500000000,0.1,0.2,0.3,0,0,0,1,0.08,1.5,0,-1.57,0,-1.57,0,0
@@ -104,7 +104,7 @@ fn demo_back_to_a_recording_by_fk_and_by_ik() {
     };
     let demo = rec.to_demo(&spec, "x").unwrap();
     let names = rec.value_names(&spec).unwrap();
-    let back = Recording::from_demo(&arm, &demo, &names, 0.95, &IkSettings::default()).unwrap();
+    let back = Recording::from_demo(&arm, &demo, &names, 0.95, &IkConfig::default()).unwrap();
     for (a, b) in back.samples.iter().zip(&rec.samples) {
         assert!((a.time_ms - b.time_ms).abs() < 1e-9);
         assert_eq!(a.arms[0].joints, b.arms[0].joints);
@@ -119,7 +119,7 @@ fn demo_back_to_a_recording_by_fk_and_by_ik() {
     };
     let demo = rec.to_demo(&cart, "x").unwrap();
     let names = rec.value_names(&cart).unwrap();
-    let back = Recording::from_demo(&arm, &demo, &names, 0.95, &IkSettings::default()).unwrap();
+    let back = Recording::from_demo(&arm, &demo, &names, 0.95, &IkConfig::default()).unwrap();
     for (a, b) in back.samples.iter().zip(&rec.samples) {
         let pa = robots::Pose::from_array(a.arms[0].pose);
         let pb = robots::Pose::from_array(b.arms[0].pose);
@@ -128,7 +128,7 @@ fn demo_back_to_a_recording_by_fk_and_by_ik() {
     }
     // And compute_joints / compute_poses on a recording.
     let mut r2 = rec.clone();
-    r2.compute_joints(&[&arm], &IkSettings::default()).unwrap();
+    r2.compute_joints(&[&arm], &IkConfig::default()).unwrap();
     r2.compute_poses(&[&arm]).unwrap();
     for (a, b) in r2.samples.iter().zip(&rec.samples) {
         let pa = robots::Pose::from_array(a.arms[0].pose);
@@ -178,12 +178,12 @@ fn named_rows_of_a_prediction_become_a_recording() {
         })
         .collect();
     let rec =
-        Recording::from_named_rows(&arm, &times, &names, &rows, &IkSettings::default()).unwrap();
+        Recording::from_named_rows(&arm, &times, &names, &rows, &IkConfig::default()).unwrap();
     assert_eq!(rec.samples.len(), 10);
     assert_eq!(rec.arms[0].joint_names, arm.joint_names());
     assert!((rec.samples[9].arms[0].joints[1] - (arm.home()[1] + 0.1 * 0.9)).abs() < 1e-12);
     assert!((rec.samples[9].time_ms - 900.0).abs() < 1e-9);
     let bad = vec!["y".to_string()];
     let one: Vec<Vec<f64>> = times.iter().map(|t| vec![*t]).collect();
-    assert!(Recording::from_named_rows(&arm, &times, &bad, &one, &IkSettings::default()).is_err());
+    assert!(Recording::from_named_rows(&arm, &times, &bad, &one, &IkConfig::default()).is_err());
 }

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use blend::{BlendSettings, Blender, PathKind, Window};
+use blend::{BlendConfig, Blender, PathKind, Window};
 use cnmp_core::{Cnmp, Observation, Predictor};
 use serde_json::json;
 
@@ -50,7 +50,7 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
         .fold(0.0f64, f64::max);
 
     // The defaults, held to the demos' speed the model recorded.
-    let settings = BlendSettings {
+    let settings = BlendConfig {
         speed_limit: blend::speed_limit_of(model.info(), &conditions),
         ..Default::default()
     };
@@ -77,7 +77,7 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
     // The thesis's blend for comparison: its path over the whole span.
     let mut thesis = serde_json::Map::new();
     for name in DEMO_SCHEDULES {
-        let thesis_settings = BlendSettings {
+        let thesis_settings = BlendConfig {
             path: PathKind::Thesis,
             window: Window::Span,
             ..settings.clone()
