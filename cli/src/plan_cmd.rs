@@ -130,20 +130,10 @@ fn world_of(
         env_state::World::new(names.iter().cloned())?
     };
     for spec in levels {
-        let (name, ls) = spec.split_once('=').ok_or_else(|| {
-            CliError::input(format!(
-                "--levels `{spec}`: expected NAME=L1:L2:..., for example object=0:1:2"
-            ))
-        })?;
-        let ls = ls
-            .split(':')
-            .map(|l| {
-                l.trim().parse::<f64>().map_err(|_| {
-                    CliError::input(format!("--levels `{spec}`: `{l}` is not a number"))
-                })
-            })
-            .collect::<CliResult<Vec<_>>>()?;
-        world = world.mark(name.trim(), env_state::Kind::Discrete(ls))?;
+        let l: env_state::Levels = spec
+            .parse()
+            .map_err(|e| CliError::input(format!("--levels: {e}")))?;
+        world = world.with_levels(&l)?;
     }
     Ok(world)
 }

@@ -55,11 +55,13 @@
 mod error;
 mod fake;
 mod goal;
+mod levels;
 mod pruner;
 mod world;
 
 pub use error::{Error, Result};
 pub use fake::TransitionModel;
 pub use goal::DimGoal;
+pub use levels::Levels;
 pub use pruner::{Constraint, WorldJump};
 pub use world::{Dimension, Kind, World};

@@ -4,7 +4,7 @@ use cnmp_core::{Cnmp, Predictor, Skill};
 use concat_planner::{
     pruners_from_specs, JunctionSource, PlanConfig, Planner, StateGoal, Strategy,
 };
-use env_state::{Constraint, DimGoal, Kind, World, WorldJump};
+use env_state::{Constraint, DimGoal, World, WorldJump};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -85,7 +85,10 @@ fn search<P: Predictor>(
     }
     let mut world = World::of_model(model.info())?;
     for (name, levels) in &r.levels {
-        world = world.mark(name, Kind::Discrete(levels.clone()))?;
+        world = world.with_levels(&env_state::Levels {
+            name: name.clone(),
+            levels: levels.clone(),
+        })?;
     }
     for c in &r.constraints {
         planner = planner.prune(Constraint::parse(&world, c)?);
