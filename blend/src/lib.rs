@@ -56,8 +56,8 @@
 //!   only the task parameters change (thesis figs. 4.13-4.15). The
 //!   trajectory then turns about the closest points and picks up speed with
 //!   the distance from them, `m' (t - t_x)` times the skills' difference in
-//!   slope: on `updown` 1.7x (linear) to 4.5x (log) the demonstrations'
-//!   fastest step.
+//!   slope, well above the demonstrations' fastest step (measured per
+//!   schedule in docs/RESULTS.md).
 //!
 //! By default the blend's own predictions pass through their observations
 //! ([`BlendConfig::pass_through`], [`cnmp_core::PassThrough`]): the

@@ -56,14 +56,16 @@ pub enum PathKind {
     /// The point stays at the query time and follows the blend: its values
     /// integrate the two trajectories' velocities mixed by the schedule,
     /// plus the share of the gap left at the window's end that the schedule
-    /// gives each instant (see the crate documentation). Where that would
-    /// move faster than the fastest of the conditions' trajectories, the
-    /// dimension is held to that speed (the gap's share is reshaped, the
-    /// path still ends on the second trajectory), so a blend moves no
-    /// faster than the skills it blends wherever the window leaves the time
-    /// to. The
-    /// thesis's path turns about the closest points instead, and picks up
-    /// speed with the distance from them. The default.
+    /// gives each instant (see the crate documentation). Each dimension is
+    /// held to [`BlendConfig::speed_limit`]: the demonstrations' recorded
+    /// speed where the model has it, else the fastest of the conditions'
+    /// predicted trajectories (the gap's share is reshaped, the path still
+    /// ends on the second trajectory), so a blend moves no faster than the
+    /// skills it blends wherever the window leaves the time to. Before the
+    /// first condition and after the last, the path holds the skill's own
+    /// prediction to the same limit. The thesis's path turns about the
+    /// closest points instead, and picks up speed with the distance from
+    /// them. The default.
     #[default]
     Follow,
     /// The thesis's (figs. 4.13-4.15): time, values and task parameters

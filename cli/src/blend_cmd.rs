@@ -39,9 +39,10 @@ pub(crate) struct Args {
     #[arg(long, default_value = "span")]
     window: String,
     /// How the conditioning point moves in a transition: `follow` (along
-    /// the blend, the two skills' velocities mixed, held to the faster
-    /// skill's speed) or `thesis` (from the closest point on one
-    /// trajectory to the closest on the next).
+    /// the blend, the two skills' velocities mixed, held to the
+    /// demonstrations' recorded speed, or without a record to the fastest
+    /// condition's predicted speed) or `thesis` (from the closest point on
+    /// one trajectory to the closest on the next).
     #[arg(long, default_value = "follow")]
     path: String,
     /// Kernel length (phase) with which the blend's predictions are made to

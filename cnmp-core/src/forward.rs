@@ -173,8 +173,7 @@ pub(crate) fn forward<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mut Works
 
 /// Rows (queries, and observations) above which a prediction runs in
 /// chunks of whole sets: the activations of a chunk (rows x 128 values per
-/// layer) then stay in the L2 cache, which on this project's machine makes
-/// large batches about 15 % faster per set.
+/// layer) then stay in the L2 cache (measured in docs/RESULTS.md).
 const CHUNK_ROWS: usize = 256;
 
 /// The forward pass and the decoding of its output into data units, in

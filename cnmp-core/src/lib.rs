@@ -5,7 +5,8 @@
 //! representation, the representations of a condition set are averaged, and
 //! a decoder MLP maps (representation, query) to a mean and a softplus
 //! standard deviation per output dimension. Forward and backward passes are
-//! written by hand on [`faer`], in f64.
+//! written by hand on [`faer`]: training in f64, prediction in f64 or, with
+//! the copy [`CnmpF32`], in f32.
 //!
 //! Main types:
 //! - [`Cnmp`]: the network, with its [`Variant`] (where the task parameters

@@ -140,8 +140,9 @@ fn bounds(series: &[Series]) -> (f64, f64, f64, f64) {
     (x0, x1, y0, y1)
 }
 
-/// Draws line charts, one panel per entry of `panels` (title, series),
-/// side by side, into a PNG.
+/// Draws line charts side by side into a PNG, one panel per entry of
+/// `panels`: (title, x-axis label, y-axis label, series); each panel is
+/// `panel_size` pixels.
 pub(crate) fn line_panels(
     path: &Path,
     panels: &[(String, String, String, Vec<Series>)],
