@@ -1,0 +1,147 @@
+//! The recorder CSV layout used on the UR10 and Baxter, and conversion of
+//! recordings to and from training demos.
+//!
+//! Columns: `Time` (ms from the start), `ROS secs`, `ROS nsecs`, then per
+//! arm the pose `________p_x________` ... `________q_w________`,
+//! `gripper_position`, `gripper_force` and the joint columns by name. With
+//! both Baxter arms the second arm's columns follow the first's.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::arm::{Arm, Pose};
+use crate::error::{Error, Result};
+use crate::ik::IkConfig;
+use crate::trajectory::{JointTrajectory, TrajPoint};
+
+/// The seven pose columns, underscore-padded as the recorder writes them.
+pub const POSE_COLUMNS: [&str; 7] = [
+    "________p_x________",
+    "________p_y________",
+    "________p_z________",
+    "________q_x________",
+    "________q_y________",
+    "________q_z________",
+    "________q_w________",
+];
+/// The time column (ms).
+pub const TIME_COLUMN: &str = "Time";
+/// ROS time, whole seconds.
+pub const ROS_SECS_COLUMN: &str = "ROS secs";
+/// ROS time, nanoseconds within the second.
+pub const ROS_NSECS_COLUMN: &str = "ROS nsecs";
+/// Gripper aperture.
+pub const GRIPPER_POSITION_COLUMN: &str = "gripper_position";
+/// Gripper force.
+pub const GRIPPER_FORCE_COLUMN: &str = "gripper_force";
+
+/// The columns of one arm in a recording.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct ArmColumns {
+    /// Joint names, in column order.
+    pub joint_names: Vec<String>,
+    /// Whether the pose columns are present.
+    pub has_pose: bool,
+    /// Whether the gripper columns are present.
+    pub has_gripper: bool,
+}
+
+/// One arm's values in one row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmSample {
+    /// `p_x, p_y, p_z, q_x, q_y, q_z, q_w` (NaN when the file has no pose).
+    pub pose: [f64; 7],
+    /// Gripper aperture (NaN when absent).
+    pub gripper_position: f64,
+    /// Gripper force (NaN when absent).
+    pub gripper_force: f64,
+    /// Joint positions (rad), in [`ArmColumns::joint_names`] order.
+    pub joints: Vec<f64>,
+}
+
+/// One row of a recording.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    /// Time from the start (ms).
+    pub time_ms: f64,
+    /// ROS time, whole seconds.
+    pub ros_secs: i64,
+    /// ROS time, nanoseconds.
+    pub ros_nsecs: i64,
+    /// One entry per arm.
+    pub arms: Vec<ArmSample>,
+}
+
+/// Rows of named columns, ready for a CSV writer or a plot.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Table {
+    /// Column names.
+    pub names: Vec<String>,
+    /// Rows, each with one value per name.
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Table {
+    /// The values of the column called `name`.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let k = self.names.iter().position(|n| n == name)?;
+        Some(self.rows.iter().map(|r| r[k]).collect())
+    }
+
+    /// Writes the table as CSV (header row, then the rows; numbers in
+    /// shortest round-trip form).
+    pub fn write_csv<W: Write>(&self, w: W) -> std::io::Result<()> {
+        let mut wr = csv::Writer::from_writer(w);
+        wr.write_record(&self.names)?;
+        for r in &self.rows {
+            wr.write_record(r.iter().map(|v| format!("{v}")))?;
+        }
+        wr.flush()
+    }
+}
+
+/// A recording: the columns of each arm and the rows.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Recording {
+    /// Columns of each arm, in file order.
+    pub arms: Vec<ArmColumns>,
+    /// The rows.
+    pub samples: Vec<Sample>,
+}
+
+fn strip(name: &str) -> &str {
+    name.trim().trim_matches('_')
+}
+
+fn csv_err(path: &Path, line: usize, column: usize, reason: impl Into<String>) -> Error {
+    Error::Csv {
+        path: path.to_path_buf(),
+        line,
+        column,
+        reason: reason.into(),
+    }
+}
+
+#[derive(Default)]
+struct ArmIdx {
+    pose: Option<[usize; 7]>,
+    gripper_position: Option<usize>,
+    gripper_force: Option<usize>,
+    joints: Vec<(String, usize)>,
+}
+
+impl ArmIdx {
+    fn is_empty(&self) -> bool {
+        self.pose.is_none()
+            && self.gripper_position.is_none()
+            && self.gripper_force.is_none()
+            && self.joints.is_empty()
+    }
+}
+
+mod demo;
+mod motion;
+mod read;
+mod write;
+
+pub use demo::{DemoSpec, Space};
