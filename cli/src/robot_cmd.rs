@@ -38,6 +38,10 @@ enum Backend {
     Sim,
     /// ROS 1 topics (needs a cnmp built with `--features ros`).
     Ros,
+    /// ROS 2 over DDS (needs a cnmp built with `--features ros2`); the
+    /// domain comes from ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY=1 keeps it on
+    /// this machine.
+    Ros2,
 }
 
 /// Where the simulated arm starts.
@@ -122,6 +126,19 @@ struct PlayArgs {
     /// Write what the simulated arm executed here (recorder CSV).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// ROS 2: publish one trajectory_msgs/JointTrajectory on this topic
+    /// (default /scaled_joint_trajectory_controller/joint_trajectory).
+    #[arg(long, conflicts_with = "action")]
+    topic: Option<String>,
+    /// ROS 2: send a control_msgs/action/FollowJointTrajectory goal to this
+    /// action instead (the UR driver's is
+    /// /scaled_joint_trajectory_controller/follow_joint_trajectory) and wait
+    /// for its result; Ctrl-C cancels it.
+    #[arg(long)]
+    action: Option<String>,
+    /// ROS 2: the joint-state topic read before moving.
+    #[arg(long, default_value = "/joint_states")]
+    state_topic: String,
 }
 
 #[derive(clap::Args, Debug)]
@@ -129,13 +146,16 @@ struct RecordArgs {
     /// The robot: ur10, baxter-left or baxter-right.
     #[arg(long)]
     robot: String,
-    /// Where the joint states come from (only `ros`).
+    /// Where the joint states come from (`ros` or `ros2`).
     #[arg(long, value_enum, default_value_t = Backend::Ros)]
     backend: Backend,
+    /// ROS 2: the sensor_msgs/JointState topic.
+    #[arg(long, default_value = "/joint_states")]
+    topic: String,
     /// Recorder CSV to write.
     #[arg(long)]
     out: PathBuf,
-    /// Sampling rate (Hz).
+    /// Sampling rate (Hz) of `ros`; `ros2` records every message.
     #[arg(long, default_value_t = 100.0)]
     rate: f64,
     /// How long to record (s).
@@ -357,7 +377,133 @@ fn play(a: PlayArgs) -> CliResult {
             Ok(())
         }
         Backend::Ros => play_ros(&a, &arm, &check, &traj),
+        Backend::Ros2 => play_ros2(&a, &arm, &check, &traj),
     }
+}
+
+/// ROS 2 settings from the environment (ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY).
+#[cfg(feature = "ros2")]
+fn ros2_settings(
+    node: &str,
+    state_topic: &str,
+    target: Option<robots::ros2::Ros2Target>,
+) -> CliResult<robots::ros2::Ros2Settings> {
+    let domain_id = match std::env::var("ROS_DOMAIN_ID") {
+        Ok(s) if !s.trim().is_empty() => s.trim().parse::<u16>().map_err(|_| {
+            CliError::input(format!("ROS_DOMAIN_ID: `{s}` is not a domain id (0..=232)"))
+        })?,
+        _ => 0,
+    };
+    let s = robots::ros2::Ros2Settings {
+        domain_id,
+        localhost_only: std::env::var("ROS_LOCALHOST_ONLY").is_ok_and(|v| v.trim() == "1"),
+        node_name: node.into(),
+        state_topic: state_topic.into(),
+        target,
+        ..Default::default()
+    };
+    s.validate()
+        .map_err(|e| CliError::input(format!("ROS 2: {e}")))?;
+    Ok(s)
+}
+
+#[cfg(feature = "ros2")]
+fn play_ros2(
+    a: &PlayArgs,
+    arm: &Arm,
+    check: &SafetyCheck,
+    traj: &robots::JointTrajectory,
+) -> CliResult {
+    use robots::ros2::{Ros2Arm, Ros2Target, UR_TRAJECTORY_TOPIC};
+    let target = match (&a.topic, &a.action) {
+        (_, Some(action)) => Ros2Target::Action(action.clone()),
+        (Some(t), None) => Ros2Target::Topic(t.clone()),
+        (None, None) => Ros2Target::Topic(UR_TRAJECTORY_TOPIC.into()),
+    };
+    let settings = ros2_settings("cnmp_robot_play", &a.state_topic, Some(target.clone()))?;
+    let mut last: Option<std::time::Instant> = None;
+    let mut bridge = Ros2Arm::new(arm.kind(), settings)
+        .and_then(|b| b.with_check(check.clone()))
+        .map_err(robot_err(&a.traj))?
+        .on_feedback(move |f| {
+            // At most two lines a second.
+            if last.is_none_or(|t| t.elapsed().as_secs_f64() >= 0.5) {
+                eprintln!(
+                    "feedback: {:.2} of {:.2} s, largest joint error {:.4} rad",
+                    f.time_from_start, f.duration, f.max_error
+                );
+                last = Some(std::time::Instant::now());
+            }
+        });
+    let flag = bridge.cancel_flag();
+    // Ctrl-C cancels a running goal; the result then ends the command.
+    let _ = ctrlc::set_handler(move || {
+        eprintln!("cancelling the goal (Ctrl-C)");
+        flag.store(true, std::sync::atomic::Ordering::SeqCst);
+    });
+    match a.approach {
+        Some(f) => bridge.execute_from_here(check, traj, f),
+        None => bridge.execute(traj),
+    }
+    .map_err(robot_err(&a.traj))?;
+    match &target {
+        Ros2Target::Topic(t) => println!(
+            "sent {} points ({:.3} s) to {} on {t} over ROS 2 (domain {})",
+            traj.len(),
+            traj.duration(),
+            arm.kind(),
+            bridge.settings().domain_id
+        ),
+        Ros2Target::Action(act) => println!(
+            "goal of {} points ({:.3} s) succeeded on {act} (error_code 0)",
+            traj.len(),
+            traj.duration()
+        ),
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "ros2"))]
+fn play_ros2(a: &PlayArgs, _: &Arm, _: &SafetyCheck, _: &robots::JointTrajectory) -> CliResult {
+    Err(no_ros2(&a.traj))
+}
+
+#[cfg(not(feature = "ros2"))]
+fn no_ros2(path: &Path) -> CliError {
+    CliError::input(format!(
+        "{}: this cnmp was built without ROS 2; rebuild with `cargo build -p cnmp-cli --features ros2`",
+        path.display()
+    ))
+}
+
+#[cfg(feature = "ros2")]
+fn record_ros2(a: &RecordArgs) -> CliResult {
+    let kind = kind_of(&a.robot)?;
+    if !(a.duration > 0.0 && a.duration.is_finite()) {
+        return Err(CliError::input(format!(
+            "--duration: must be positive, got {}",
+            a.duration
+        )));
+    }
+    let settings = ros2_settings("cnmp_robot_record", &a.topic, None)?;
+    let mut bridge = robots::ros2::Ros2Arm::new(kind, settings).map_err(robot_err(&a.out))?;
+    let rec = bridge
+        .record(std::time::Duration::from_secs_f64(a.duration))
+        .map_err(robot_err(&a.out))?;
+    rec.write(&a.out).map_err(robot_err(&a.out))?;
+    eprintln!(
+        "recorded {} joint states from {} to {}",
+        rec.samples.len(),
+        a.topic,
+        a.out.display()
+    );
+    Ok(())
+}
+
+#[cfg(not(feature = "ros2"))]
+fn record_ros2(a: &RecordArgs) -> CliResult {
+    kind_of(&a.robot)?;
+    Err(no_ros2(&a.out))
 }
 
 #[cfg(feature = "ros")]
@@ -405,8 +551,14 @@ fn no_ros(path: &Path) -> CliError {
 fn record(a: RecordArgs) -> CliResult {
     use robots::ros;
     let kind = kind_of(&a.robot)?;
-    if a.backend != Backend::Ros {
-        return Err(CliError::input("record: only --backend ros records"));
+    match a.backend {
+        Backend::Ros2 => return record_ros2(&a),
+        Backend::Sim => {
+            return Err(CliError::input(
+                "record: only --backend ros or ros2 records",
+            ))
+        }
+        Backend::Ros => {}
     }
     ros::init("cnmp_robot_record").map_err(robot_err(&a.out))?;
     let mut bridge = ros::RosArm::connect(kind, std::time::Duration::from_secs(10))
@@ -422,8 +574,11 @@ fn record(a: RecordArgs) -> CliResult {
 #[cfg(not(feature = "ros"))]
 fn record(a: RecordArgs) -> CliResult {
     kind_of(&a.robot)?;
-    if a.backend != Backend::Ros {
-        return Err(CliError::input("record: only --backend ros records"));
+    match a.backend {
+        Backend::Ros2 => record_ros2(&a),
+        Backend::Sim => Err(CliError::input(
+            "record: only --backend ros or ros2 records",
+        )),
+        Backend::Ros => Err(no_ros(&a.out)),
     }
-    Err(no_ros(&a.out))
 }

@@ -33,6 +33,14 @@
 //! `/usr/share`); `robots/ci/ros-test.sh` installs them, starts a master
 //! and runs its tests.
 //!
+//! With the cargo feature `ros2`, the module `ros2` is a ROS 2 node in pure
+//! Rust (ros2-client on RustDDS, no ROS 2 install): `ros2::Ros2Arm` is a
+//! [`Robot`] that publishes a `trajectory_msgs/JointTrajectory` or sends a
+//! `control_msgs/action/FollowJointTrajectory` goal (the UR ROS 2 driver's
+//! `/scaled_joint_trajectory_controller/...`), reads `sensor_msgs/JointState`
+//! before moving and records it; `robots/ci/ros2-test.sh` tests it against
+//! Cyclone DDS in a private network namespace.
+//!
 //! Kinematics are a small module of this crate (3x3 rotations, rigid
 //! transforms, a 6x6 Cholesky solve) rather than a dependency: two fixed
 //! chains need neither URDF parsing nor a general linear-algebra library.
@@ -78,6 +86,8 @@ mod recorder;
 mod robot;
 #[cfg(feature = "ros")]
 pub mod ros;
+#[cfg(feature = "ros2")]
+pub mod ros2;
 mod safety;
 mod trajectory;
 

@@ -1,0 +1,381 @@
+#!/usr/bin/env python3
+"""The toolkit's ROS 2 bridge against Eclipse Cyclone DDS (the Python
+`cyclonedds` package), an independent DDS implementation and the middleware
+of ROS 2's rmw_cyclonedds_cpp.
+
+The ROS 2 message types are declared here in Cyclone's IDL-dataclass form,
+with the names ROS 2 gives them on the wire (`rt/<topic>`,
+`<pkg>::msg::dds_::<Type>_`), XCDR1 encoding and the ROS 2 default QoS
+(reliable, volatile, keep last 10). So what Cyclone reads here is what a
+ROS 2 node reads.
+
+    ros2_cyclone_test.py --cnmp PATH [--domain N] [--measure]
+
+Checks (exit 0 when all pass):
+  play    `cnmp robot play --backend ros2` sends a 200-point trajectory; a
+          Cyclone subscriber checks every joint name, position, velocity
+          and time_from_start against the file (velocities: central
+          differences, zero at both ends, as the bridge documents).
+  refuse  with the arm's state far from the first point, play exits 1 and
+          nothing reaches the subscriber.
+  record  a Cyclone JointState publisher at 100 Hz is recorded by
+          `cnmp robot record --backend ros2`; the CSV has every message
+          sent, with its stamp and joints.
+With --measure it also times play (process start to receipt, and write to
+receipt) and finds the largest JointState rate recorded without loss.
+"""
+
+import argparse
+import csv
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from dataclasses import dataclass, field
+
+from cyclonedds.core import Policy, Qos
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.idl import IdlStruct
+from cyclonedds.idl import types as t
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+from cyclonedds.util import duration
+
+
+# --- ROS 2 message types (IDL as rosidl generates it) ------------------------
+
+@dataclass
+class Time_(IdlStruct, typename="builtin_interfaces::msg::dds_::Time_"):
+    sec: t.int32 = 0
+    nanosec: t.uint32 = 0
+
+
+@dataclass
+class Duration_(IdlStruct, typename="builtin_interfaces::msg::dds_::Duration_"):
+    sec: t.int32 = 0
+    nanosec: t.uint32 = 0
+
+
+@dataclass
+class Header_(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
+    stamp: Time_ = field(default_factory=Time_)
+    frame_id: str = ""
+
+
+@dataclass
+class JointTrajectoryPoint_(IdlStruct, typename="trajectory_msgs::msg::dds_::JointTrajectoryPoint_"):
+    positions: t.sequence[t.float64] = field(default_factory=list)
+    velocities: t.sequence[t.float64] = field(default_factory=list)
+    accelerations: t.sequence[t.float64] = field(default_factory=list)
+    effort: t.sequence[t.float64] = field(default_factory=list)
+    time_from_start: Duration_ = field(default_factory=Duration_)
+
+
+@dataclass
+class JointTrajectory_(IdlStruct, typename="trajectory_msgs::msg::dds_::JointTrajectory_"):
+    header: Header_ = field(default_factory=Header_)
+    joint_names: t.sequence[str] = field(default_factory=list)
+    points: t.sequence[JointTrajectoryPoint_] = field(default_factory=list)
+
+
+@dataclass
+class JointState_(IdlStruct, typename="sensor_msgs::msg::dds_::JointState_"):
+    header: Header_ = field(default_factory=Header_)
+    name: t.sequence[str] = field(default_factory=list)
+    position: t.sequence[t.float64] = field(default_factory=list)
+    velocity: t.sequence[t.float64] = field(default_factory=list)
+    effort: t.sequence[t.float64] = field(default_factory=list)
+
+
+# ROS 2 default QoS (rmw_qos_profile_default); XCDR1 as ROS 2 writes it.
+def ros_qos(depth=10):
+    return Qos(
+        Policy.Reliability.Reliable(duration(milliseconds=100)),
+        Policy.Durability.Volatile,
+        Policy.History.KeepLast(depth),
+        Policy.DataRepresentation(use_cdrv0_representation=True),
+    )
+
+
+UR10 = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
+        "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"]
+HOME = [0.0, -math.pi / 2, 0.0, -math.pi / 2, 0.0, 0.0]
+TRAJ_TOPIC = "rt/scaled_joint_trajectory_controller/joint_trajectory"
+STATE_TOPIC = "rt/joint_states"
+
+failures = []
+
+
+def check(ok, what):
+    print(("ok   " if ok else "FAIL ") + what, flush=True)
+    if not ok:
+        failures.append(what)
+
+
+def write_traj(path, n=200, secs=4.0):
+    """A smooth n-point UR10 move from home, in the recorder CSV layout."""
+    rows = []
+    for i in range(n):
+        s = i / (n - 1)
+        ms = 1000.0 * secs * s
+        blend = 0.5 - 0.5 * math.cos(math.pi * s)
+        q = [h + d * blend for h, d in zip(HOME, [0.3, -0.2, 0.25, 0.1, -0.15, 0.2])]
+        rows.append([ms] + q)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["Time"] + UR10)
+        for r in rows:
+            w.writerow([repr(x) for x in r])
+    return read_traj(path)
+
+
+def read_traj(path):
+    with open(path) as f:
+        rd = csv.reader(f)
+        header = next(rd)
+        rows = [[float(x) for x in r] for r in rd]
+    return header[1:], [r[0] / 1000.0 for r in rows], [r[1:] for r in rows]
+
+
+def expected_velocities(times, pos):
+    n = len(times)
+    out = []
+    for i in range(n):
+        if i == 0 or i == n - 1:
+            out.append([0.0] * len(pos[i]))
+        else:
+            dt = times[i + 1] - times[i - 1]
+            out.append([(b - a) / dt for a, b in zip(pos[i - 1], pos[i + 1])])
+    return out
+
+
+class StatePublisher:
+    """JointState at `rate` Hz holding `q` (the arm the bridge reads)."""
+
+    def __init__(self, dp, q, rate=100.0):
+        self.w = DataWriter(dp, Topic(dp, STATE_TOPIC, JointState_, qos=ros_qos()), qos=ros_qos())
+        self.q, self.rate, self.stop = q, rate, False
+        self.th = threading.Thread(target=self.run, daemon=True)
+        self.th.start()
+
+    def run(self):
+        while not self.stop:
+            now = time.time_ns()
+            self.w.write(JointState_(
+                header=Header_(stamp=Time_(sec=now // 10**9, nanosec=now % 10**9)),
+                name=list(UR10), position=list(self.q), velocity=[0.0] * 6))
+            time.sleep(1.0 / self.rate)
+
+    def close(self):
+        self.stop = True
+        self.th.join()
+
+
+def run_cnmp(cnmp, args, domain, timeout=60):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+    return subprocess.run([cnmp, "robot"] + args, env=env, capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def play_once(cnmp, dp, reader, path, domain):
+    """Runs play; returns (process result, received messages, t_start_ns,
+    [(receipt ns, source timestamp ns)])."""
+    t_start = time.time_ns()
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+    proc = subprocess.Popen([cnmp, "robot", "play", "--backend", "ros2", "--robot", "ur10",
+                             "--traj", path], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    got, stamps = [], []
+    deadline = time.time() + 30
+    while time.time() < deadline:
+        for s in reader.take(N=10):
+            got.append(s)
+            stamps.append((time.time_ns(), s.sample_info.source_timestamp))
+        if proc.poll() is not None and (got or time.time() > deadline - 25):
+            # Drain what arrived with the exit.
+            time.sleep(0.2)
+            for s in reader.take(N=10):
+                got.append(s)
+                stamps.append((time.time_ns(), s.sample_info.source_timestamp))
+            break
+        time.sleep(0.0005)
+    out, err = proc.communicate(timeout=30)
+    return proc.returncode, out, err, got, t_start, stamps
+
+
+def test_play(cnmp, dp, workdir, domain):
+    path = os.path.join(workdir, "traj200.csv")
+    names, times, pos = write_traj(path)
+    topic = Topic(dp, TRAJ_TOPIC, JointTrajectory_, qos=ros_qos())
+    reader = DataReader(dp, topic, qos=ros_qos())
+    state = StatePublisher(dp, pos[0])
+    try:
+        rc, out, err, got, _, _ = play_once(cnmp, dp, reader, path, domain)
+        check(rc == 0, f"play exits 0 (rc {rc}: {err.strip()})")
+        check(len(got) == 1, f"subscriber got one JointTrajectory ({len(got)})")
+        if got:
+            m = got[0]
+            check(list(m.joint_names) == UR10, f"joint names {list(m.joint_names)}")
+            check(len(m.points) == len(times), f"{len(m.points)} points of {len(times)}")
+            vel = expected_velocities(times, pos)
+            bad_pos = bad_vel = bad_t = 0
+            for i, p in enumerate(m.points):
+                if list(p.positions) != pos[i]:
+                    bad_pos += 1
+                if any(abs(a - b) > 1e-9 for a, b in zip(p.velocities, vel[i])) or len(p.velocities) != 6:
+                    bad_vel += 1
+                want_ns = round((times[i] - times[0]) * 1e9)
+                got_ns = p.time_from_start.sec * 10**9 + p.time_from_start.nanosec
+                if abs(got_ns - want_ns) > 1:
+                    bad_t += 1
+            check(bad_pos == 0, f"every position equals the file's ({bad_pos} differ)")
+            check(bad_vel == 0, f"every velocity is the central difference ({bad_vel} differ)")
+            check(bad_t == 0, f"every time_from_start is the file's time ({bad_t} differ)")
+            check(m.header.stamp.sec == 0 and m.header.stamp.nanosec == 0,
+                  "header stamp zero (start now)")
+        # Refusal: the arm is 0.3 rad away from the first point.
+        state.q = [q + (0.3 if j == 0 else 0.0) for j, q in enumerate(pos[0])]
+        time.sleep(0.2)
+        rc, out, err, got, _, _ = play_once(cnmp, dp, reader, path, domain)
+        check(rc == 1, f"far first point: play exits 1 (rc {rc})")
+        check("unsafe" in err and err.strip().count("\n") == 0,
+              f"one-line refusal: {err.strip()}")
+        check(not got, "nothing sent when refused")
+    finally:
+        state.close()
+
+
+def wait_matched(writer, timeout=15.0):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if writer.get_matched_subscriptions():
+            return True
+        time.sleep(0.01)
+    return False
+
+
+def record_at(cnmp, dp, workdir, domain, rate, count, name):
+    """Publishes `count` JointStates at `rate` Hz while `cnmp robot record`
+    runs; returns (sent [(stamp_ns, q)], rows of the CSV, process)."""
+    out = os.path.join(workdir, name)
+    secs = count / rate + 1.5
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+    proc = subprocess.Popen([cnmp, "robot", "record", "--backend", "ros2", "--robot", "ur10",
+                             "--out", out, "--duration", f"{secs:.3f}"], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    w = DataWriter(dp, Topic(dp, STATE_TOPIC, JointState_, qos=ros_qos()), qos=ros_qos())
+    sent = []
+    try:
+        if not wait_matched(w):
+            proc.kill()
+            return [], [], proc, "no match"
+        time.sleep(0.3)
+        t0 = time.perf_counter()
+        base = time.time_ns()
+        for i in range(count):
+            target = t0 + i / rate
+            while True:
+                d = target - time.perf_counter()
+                if d <= 0:
+                    break
+                if d > 0.002:
+                    time.sleep(d - 0.001)
+            stamp = base + round(i * 1e9 / rate)
+            q = [h + 0.001 * i * (j + 1) for j, h in enumerate(HOME)]
+            w.write(JointState_(header=Header_(stamp=Time_(sec=stamp // 10**9, nanosec=stamp % 10**9)),
+                                name=list(UR10), position=q, velocity=[0.0] * 6))
+            sent.append((stamp, q))
+        out_s, err_s = proc.communicate(timeout=secs + 30)
+    finally:
+        w.__del__() if hasattr(w, "__del__") else None
+    if proc.returncode != 0:
+        return sent, [], proc, err_s.strip()
+    with open(out) as f:
+        rd = csv.DictReader(f)
+        rows = list(rd)
+    return sent, rows, proc, err_s.strip()
+
+
+def compare_record(sent, rows):
+    """(all there, mismatches)."""
+    if len(rows) != len(sent):
+        return False, abs(len(rows) - len(sent))
+    bad = 0
+    for (stamp, q), r in zip(sent, rows):
+        if int(float(r["ROS secs"])) != stamp // 10**9 or int(float(r["ROS nsecs"])) != stamp % 10**9:
+            bad += 1
+            continue
+        if [float(r[n]) for n in UR10] != q:
+            bad += 1
+            continue
+        if abs(float(r["Time"]) - (stamp - sent[0][0]) / 1e6) > 1e-6:
+            bad += 1
+    return bad == 0, bad
+
+
+def test_record(cnmp, dp, workdir, domain):
+    sent, rows, proc, err = record_at(cnmp, dp, workdir, domain, 100.0, 300, "rec100.csv")
+    check(proc.returncode == 0, f"record exits 0 ({err})")
+    check(len(rows) == len(sent) == 300, f"CSV has every message: {len(rows)} rows of {len(sent)} sent")
+    ok, bad = compare_record(sent, rows)
+    check(ok, f"every row's stamp, time and joints match what was sent ({bad} differ)")
+
+
+def measure(cnmp, dp, workdir, domain):
+    path = os.path.join(workdir, "traj200.csv")
+    names, times, pos = write_traj(path)
+    topic = Topic(dp, TRAJ_TOPIC, JointTrajectory_, qos=ros_qos())
+    reader = DataReader(dp, topic, qos=ros_qos())
+    state = StatePublisher(dp, pos[0])
+    e2e, wire = [], []
+    try:
+        for _ in range(10):
+            rc, out, err, got, t_start, stamps = play_once(cnmp, dp, reader, path, domain)
+            if rc == 0 and stamps:
+                e2e.append((stamps[0][0] - t_start) / 1e6)
+                wire.append((stamps[0][0] - stamps[0][1]) / 1e6)
+    finally:
+        state.close()
+    e2e.sort()
+    wire.sort()
+    print(f"MEASURE play 200 points: process start -> receipt median {e2e[len(e2e)//2]:.1f} ms "
+          f"(min {e2e[0]:.1f}, max {e2e[-1]:.1f}, n={len(e2e)})")
+    print(f"MEASURE play 200 points: DDS write -> receipt median {wire[len(wire)//2]:.2f} ms "
+          f"(min {wire[0]:.2f}, max {wire[-1]:.2f})")
+    best = None
+    for rate in [100, 250, 500, 1000, 2000, 4000, 8000]:
+        count = int(rate * 3)
+        sent, rows, proc, err = record_at(cnmp, dp, workdir, domain, float(rate), count, f"rec{rate}.csv")
+        ok, bad = compare_record(sent, rows)
+        print(f"MEASURE record {rate} Hz: sent {len(sent)}, recorded {len(rows)}, lossless={ok}")
+        if ok:
+            best = rate
+        else:
+            break
+    print(f"MEASURE largest lossless JointState rate: {best} Hz")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--cnmp", required=True)
+    ap.add_argument("--domain", type=int, default=int(os.environ.get("ROS_DOMAIN_ID", "42")))
+    ap.add_argument("--measure", action="store_true")
+    a = ap.parse_args()
+    dp = DomainParticipant(a.domain)
+    with tempfile.TemporaryDirectory() as workdir:
+        test_play(a.cnmp, dp, workdir, a.domain)
+        test_record(a.cnmp, dp, workdir, a.domain)
+        if a.measure:
+            measure(a.cnmp, dp, workdir, a.domain)
+    if failures:
+        print(f"{len(failures)} check(s) failed", file=sys.stderr)
+        sys.exit(1)
+    print("all Cyclone DDS checks passed")
+
+
+if __name__ == "__main__":
+    main()

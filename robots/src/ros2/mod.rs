@@ -1,0 +1,878 @@
+//! The ROS 2 bridge (feature `ros2`): a pure-Rust ROS 2 node over DDS
+//! (ros2-client on RustDDS), no ROS 2 installation needed.
+//!
+//! [`Ros2Arm`] is a [`Robot`] that a ROS 2 system sees as an ordinary node
+//! (`/cnmp` unless [`Ros2Settings::node_name`] says otherwise):
+//!
+//! - it reads `sensor_msgs/JointState` on [`Ros2Settings::state_topic`]
+//!   (default `/joint_states`) and records it ([`Ros2Arm::record`]);
+//! - it sends a trajectory either as one `trajectory_msgs/JointTrajectory`
+//!   on a topic ([`Ros2Target::Topic`], default
+//!   `/scaled_joint_trajectory_controller/joint_trajectory`) or as a
+//!   `control_msgs/action/FollowJointTrajectory` goal ([`Ros2Target::Action`],
+//!   what the UR ROS 2 driver expects at
+//!   `/scaled_joint_trajectory_controller/follow_joint_trajectory`), waiting
+//!   for the result, reporting feedback to a callback and cancelling the goal
+//!   when its cancel flag is raised.
+//!
+//! Before any motion it reads the current joint state and runs the
+//! [`SafetyCheck`] from there, so a first point farther than the start
+//! tolerance is refused ([`Error::Unsafe`]) and nothing is sent. Every wait
+//! (for a peer, a state, an answer, a result) has a timeout in
+//! [`Ros2Settings`] and ends in a one-line [`Error::Backend`].
+//!
+//! On the wire it follows the ROS 2 conventions: DDS topics `rt/<name>`,
+//! types `<pkg>::msg::dds_::<Type>_` in CDR (little endian, XCDR1), the ROS 2
+//! default QoS (reliable, volatile, keep last 10) for topics and services,
+//! transient-local for the action status, the "enhanced" request/reply
+//! mapping of rmw_fastrtps (ROS 2's default middleware) for the action's
+//! services, and the domain id of [`Ros2Settings::domain_id`]
+//! (`ROS_DOMAIN_ID`).
+
+pub mod msg;
+
+/// The ROS 2 client library the bridge is built on (for peers written
+/// over the same stack, such as the tests' fake controller).
+pub use ros2_client;
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use ros2_client::action::ActionClientQosPolicies;
+use ros2_client::action_msgs::GoalStatusEnum;
+use ros2_client::rustdds::no_key::DataWriter;
+use ros2_client::rustdds::policy::{Durability, History, Reliability};
+use ros2_client::rustdds::serialization::CDRSerializerAdapter;
+use ros2_client::rustdds::{
+    DataWriterStatus, DomainParticipantBuilder, QosPolicies, QosPolicyBuilder, StatusEvented,
+};
+use ros2_client::{
+    ActionTypeName, Context, MessageTypeName, Name, Node, NodeName, NodeOptions, ServiceMapping,
+};
+
+use crate::arm::{Arm, RobotKind};
+use crate::error::{Error, Result};
+use crate::recorder::{ArmColumns, ArmSample, Recording, Sample};
+use crate::robot::{JointState, Robot};
+use crate::safety::SafetyCheck;
+use crate::trajectory::JointTrajectory;
+
+use msg::FollowJointTrajectory;
+
+/// The UR ROS 2 driver's trajectory topic.
+pub const UR_TRAJECTORY_TOPIC: &str = "/scaled_joint_trajectory_controller/joint_trajectory";
+/// The UR ROS 2 driver's FollowJointTrajectory action.
+pub const UR_TRAJECTORY_ACTION: &str =
+    "/scaled_joint_trajectory_controller/follow_joint_trajectory";
+/// The joint-state topic of ROS 2 robots (joint_state_broadcaster).
+pub const JOINT_STATES_TOPIC: &str = "/joint_states";
+
+fn backend(reason: impl std::fmt::Display) -> Error {
+    Error::Backend {
+        reason: reason.to_string(),
+    }
+}
+
+/// The ROS 2 default QoS of topics and services (rmw_qos_profile_default):
+/// reliable, volatile, keep last `depth` (10 by default).
+pub fn default_qos(depth: i32) -> QosPolicies {
+    QosPolicyBuilder::new()
+        .reliability(Reliability::Reliable {
+            max_blocking_time: ros2_client::rustdds::Duration::from_millis(100),
+        })
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth })
+        .build()
+}
+
+/// The QoS of an action's status topic (rcl_action_qos_profile_status_default):
+/// reliable, transient local, keep last 1.
+pub fn action_status_qos() -> QosPolicies {
+    QosPolicyBuilder::new()
+        .reliability(Reliability::Reliable {
+            max_blocking_time: ros2_client::rustdds::Duration::from_millis(100),
+        })
+        .durability(Durability::TransientLocal)
+        .history(History::KeepLast { depth: 1 })
+        .build()
+}
+
+/// Where [`Ros2Arm`] sends trajectories.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Ros2Target {
+    /// One trajectory_msgs/JointTrajectory on this topic.
+    Topic(String),
+    /// A control_msgs/action/FollowJointTrajectory goal to this action.
+    Action(String),
+}
+
+impl Default for Ros2Target {
+    fn default() -> Self {
+        Ros2Target::Topic(UR_TRAJECTORY_TOPIC.to_string())
+    }
+}
+
+/// Settings of a [`Ros2Arm`]. `Default` is the UR ROS 2 driver's topics on
+/// domain 0.
+#[derive(Clone, Debug)]
+pub struct Ros2Settings {
+    /// DDS domain (`ROS_DOMAIN_ID`), 0..=232.
+    pub domain_id: u16,
+    /// Use only the loopback interface (`ROS_LOCALHOST_ONLY=1`).
+    pub localhost_only: bool,
+    /// The node's name (what `ros2 node list` shows, under `namespace`).
+    pub node_name: String,
+    /// The node's namespace (`/` for none).
+    pub namespace: String,
+    /// Where the joint states come from.
+    pub state_topic: String,
+    /// Where trajectories go; `None` for a node that only reads and records.
+    pub target: Option<Ros2Target>,
+    /// How long to wait for a peer (subscriber, action server).
+    pub discovery_timeout: Duration,
+    /// How long to wait for a joint state.
+    pub state_timeout: Duration,
+    /// How long to wait for an answer (goal accepted or rejected, cancel,
+    /// the subscriber's acknowledgment of a trajectory).
+    pub answer_timeout: Duration,
+    /// How long after the trajectory's duration to wait for a goal's result.
+    pub result_margin: Duration,
+}
+
+impl Default for Ros2Settings {
+    fn default() -> Self {
+        Ros2Settings {
+            domain_id: 0,
+            localhost_only: false,
+            node_name: "cnmp".into(),
+            namespace: "/".into(),
+            state_topic: JOINT_STATES_TOPIC.into(),
+            target: Some(Ros2Target::default()),
+            discovery_timeout: Duration::from_secs(10),
+            state_timeout: Duration::from_secs(5),
+            answer_timeout: Duration::from_secs(5),
+            result_margin: Duration::from_secs(10),
+        }
+    }
+}
+
+impl Ros2Settings {
+    /// Checks the settings: domain id and names.
+    pub fn validate(&self) -> Result<()> {
+        if self.domain_id > 232 {
+            return Err(Error::InvalidSetting {
+                name: "domain_id",
+                reason: format!("must be in 0..=232, got {}", self.domain_id),
+            });
+        }
+        NodeName::new(&self.namespace, &self.node_name).map_err(|e| Error::InvalidSetting {
+            name: "node_name",
+            reason: format!("`{}` in `{}`: {e}", self.node_name, self.namespace),
+        })?;
+        topic_name(&self.state_topic)?;
+        match &self.target {
+            Some(Ros2Target::Topic(t)) | Some(Ros2Target::Action(t)) => {
+                topic_name(t)?;
+            }
+            None => {}
+        }
+        Ok(())
+    }
+}
+
+fn topic_name(s: &str) -> Result<Name> {
+    Name::parse(s).map_err(|e| Error::InvalidSetting {
+        name: "topic",
+        reason: format!("`{s}` is not a ROS 2 name: {e}"),
+    })
+}
+
+/// Velocities for the points of `traj` (rad/s): central differences of
+/// the neighbours, one-sided differences never; zero at the first and the
+/// last point, where the arm starts and ends at rest.
+pub fn point_velocities(traj: &JointTrajectory) -> Vec<Vec<f64>> {
+    let n = traj.points.len();
+    let dof = traj.joint_names.len();
+    (0..n)
+        .map(|i| {
+            if i == 0 || i + 1 == n {
+                return vec![0.0; dof];
+            }
+            let (a, b) = (&traj.points[i - 1], &traj.points[i + 1]);
+            let dt = b.time - a.time;
+            (0..dof)
+                .map(|j| (b.positions[j] - a.positions[j]) / dt)
+                .collect()
+        })
+        .collect()
+}
+
+/// A trajectory as a trajectory_msgs/JointTrajectory: joint names,
+/// positions, velocities ([`point_velocities`]) and `time_from_start` of
+/// every point (from its first point, to the nanosecond). The header stamp
+/// is zero: "start when received".
+pub fn to_trajectory_msg(traj: &JointTrajectory) -> msg::JointTrajectory {
+    let t0 = traj.points.first().map_or(0.0, |p| p.time);
+    let vel = point_velocities(traj);
+    msg::JointTrajectory {
+        header: msg::Header::default(),
+        joint_names: traj.joint_names.clone(),
+        points: traj
+            .points
+            .iter()
+            .zip(vel)
+            .map(|(p, v)| msg::JointTrajectoryPoint {
+                positions: p.positions.clone(),
+                velocities: v,
+                time_from_start: msg::Duration::from_secs_f64(p.time - t0),
+                ..Default::default()
+            })
+            .collect(),
+    }
+}
+
+/// The positions and velocities of `names` in a joint-state message (which
+/// may hold more joints, in any order); `None` when one is missing.
+fn pick(m: &msg::JointState, names: &[String]) -> Option<(Vec<f64>, Vec<f64>)> {
+    let mut pos = Vec::with_capacity(names.len());
+    let mut vel = Vec::with_capacity(names.len());
+    for n in names {
+        let k = m.name.iter().position(|x| x == n)?;
+        pos.push(*m.position.get(k)?);
+        vel.push(m.velocity.get(k).copied().unwrap_or(0.0));
+    }
+    Some((pos, vel))
+}
+
+/// One joint state as received: its stamp and the arm's joints.
+#[derive(Clone, Debug)]
+struct Received {
+    stamp: msg::Time,
+    positions: Vec<f64>,
+    velocities: Vec<f64>,
+}
+
+#[derive(Debug, Default)]
+struct StateBuf {
+    latest: Option<Received>,
+    /// Messages kept while recording.
+    recording: Option<Vec<Received>>,
+    /// Messages without all of the arm's joints.
+    skipped: usize,
+}
+
+/// Progress of a FollowJointTrajectory goal, from the server's feedback.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GoalFeedback {
+    /// The desired point's time from the start (s).
+    pub time_from_start: f64,
+    /// The trajectory's duration (s).
+    pub duration: f64,
+    /// Largest joint position error the server reports (rad).
+    pub max_error: f64,
+}
+
+type FeedbackFn = Box<dyn FnMut(&GoalFeedback) + Send>;
+
+type TrajectoryWriter =
+    DataWriter<msg::JointTrajectory, CDRSerializerAdapter<msg::JointTrajectory>>;
+
+enum Sender {
+    Topic(Box<TrajectoryWriter>),
+    Action(Box<ros2_client::action::ActionClient<FollowJointTrajectory>>),
+}
+
+/// A ROS 2 context (one DDS participant) on `domain_id`; with
+/// `localhost_only` it uses the loopback interface alone and finds peers by
+/// unicast on 127.0.0.1 (as `ROS_LOCALHOST_ONLY=1` does in ROS 2).
+pub fn context(domain_id: u16, localhost_only: bool) -> Result<Context> {
+    let mut builder = DomainParticipantBuilder::new(domain_id);
+    if localhost_only {
+        builder = builder.with_only_networks([std::net::Ipv4Addr::LOCALHOST]);
+    }
+    let participant = builder
+        .build()
+        .map_err(|e| backend(format!("cannot start DDS on domain {domain_id}: {e:?}")))?;
+    Context::from_domain_participant(participant)
+        .map_err(|e| backend(format!("cannot start ROS 2 context: {e:?}")))
+}
+
+/// Runs `node`'s spinner (ROS graph discovery, parameter services) on a
+/// thread of its own until [`Node::stop_spinner`]; peers' matching (waiting
+/// for a subscriber or a server) needs it.
+pub fn spin_in_background(node: &mut Node) -> Result<()> {
+    let spinner = node
+        .spinner()
+        .map_err(|e| backend(format!("cannot start ROS 2 node: {e:?}")))?;
+    std::thread::Builder::new()
+        .name("ros2-spinner".into())
+        .spawn(move || {
+            let _ = futures::executor::block_on(spinner.spin());
+        })
+        .map_err(|e| backend(format!("cannot start ROS 2 spinner: {e}")))?;
+    Ok(())
+}
+
+/// Runs `f` to completion or until `timeout`, on this thread.
+fn block_on_timeout<F: std::future::Future>(f: F, timeout: Duration) -> Option<F::Output> {
+    let (tx, rx) = futures::channel::oneshot::channel::<()>();
+    std::thread::spawn(move || {
+        std::thread::sleep(timeout);
+        let _ = tx.send(());
+    });
+    futures::executor::block_on(async move {
+        futures::pin_mut!(f);
+        match futures::future::select(f, rx).await {
+            futures::future::Either::Left((v, _)) => Some(v),
+            futures::future::Either::Right(_) => None,
+        }
+    })
+}
+
+/// An arm behind ROS 2 topics or a FollowJointTrajectory action. Every
+/// trajectory passes the [`SafetyCheck`] against a joint state read just
+/// before, and nothing is sent when it fails.
+pub struct Ros2Arm {
+    arm: Arm,
+    check: SafetyCheck,
+    settings: Ros2Settings,
+    state: Arc<Mutex<StateBuf>>,
+    sender: Option<Sender>,
+    feedback: Option<FeedbackFn>,
+    cancel: Arc<AtomicBool>,
+    stop_reader: Arc<AtomicBool>,
+    reader: Option<std::thread::JoinHandle<()>>,
+    // Dropped last: the node and its context.
+    node: Node,
+    _context: Context,
+}
+
+impl std::fmt::Debug for Ros2Arm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Ros2Arm")
+            .field("kind", &self.arm.kind())
+            .field("settings", &self.settings)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Ros2Arm {
+    /// Starts a node for a robot of `kind`: subscribes to its joint states
+    /// and creates the trajectory publisher or action client of
+    /// `settings.target`. Does not wait for peers (the first
+    /// [`Robot::execute`] or [`Ros2Arm::joint_state`] does).
+    pub fn new(kind: RobotKind, settings: Ros2Settings) -> Result<Ros2Arm> {
+        settings.validate()?;
+        let arm = kind.arm();
+        let context = context(settings.domain_id, settings.localhost_only)?;
+        let node_name = NodeName::new(&settings.namespace, &settings.node_name).map_err(|e| {
+            Error::InvalidSetting {
+                name: "node_name",
+                reason: e.to_string(),
+            }
+        })?;
+        let mut node = context
+            .new_node(node_name, NodeOptions::new().enable_rosout(false))
+            .map_err(|e| backend(format!("cannot start ROS 2 node: {e:?}")))?;
+        spin_in_background(&mut node)?;
+
+        // Joint states: ROS 2 default QoS; a deep reader queue so that a
+        // recording loses nothing while this process is busy.
+        let state_topic = node
+            .create_topic(
+                &topic_name(&settings.state_topic)?,
+                MessageTypeName::new("sensor_msgs", "JointState"),
+                &default_qos(10),
+            )
+            .map_err(|e| {
+                backend(format!(
+                    "cannot create topic {}: {e:?}",
+                    settings.state_topic
+                ))
+            })?;
+        let sub = node
+            .create_subscription::<msg::JointState>(&state_topic, Some(default_qos(10_000)))
+            .map_err(|e| {
+                backend(format!(
+                    "cannot subscribe to {}: {e:?}",
+                    settings.state_topic
+                ))
+            })?;
+        let state = Arc::new(Mutex::new(StateBuf::default()));
+        let stop_reader = Arc::new(AtomicBool::new(false));
+        let (sink, stop, names) = (
+            state.clone(),
+            stop_reader.clone(),
+            arm.joint_names().to_vec(),
+        );
+        let reader = std::thread::Builder::new()
+            .name("ros2-joint-states".into())
+            .spawn(move || {
+                while !stop.load(Ordering::Relaxed) {
+                    let mut got = false;
+                    while let Ok(Some((m, _info))) = sub.take() {
+                        got = true;
+                        let stamp = if m.header.stamp == msg::Time::default() {
+                            msg::Time::now()
+                        } else {
+                            m.header.stamp
+                        };
+                        let Ok(mut s) = sink.lock() else { return };
+                        match pick(&m, &names) {
+                            Some((positions, velocities)) => {
+                                let r = Received {
+                                    stamp,
+                                    positions,
+                                    velocities,
+                                };
+                                if let Some(rec) = s.recording.as_mut() {
+                                    rec.push(r.clone());
+                                }
+                                s.latest = Some(r);
+                            }
+                            None => s.skipped += 1,
+                        }
+                    }
+                    if !got {
+                        std::thread::sleep(Duration::from_micros(500));
+                    }
+                }
+            })
+            .map_err(|e| backend(format!("cannot start joint-state reader: {e}")))?;
+
+        let sender = match &settings.target {
+            None => None,
+            Some(Ros2Target::Topic(t)) => {
+                let qos = default_qos(10);
+                let topic = node
+                    .create_topic(
+                        &topic_name(t)?,
+                        MessageTypeName::new("trajectory_msgs", "JointTrajectory"),
+                        &qos,
+                    )
+                    .map_err(|e| backend(format!("cannot create topic {t}: {e:?}")))?;
+                // A plain DDS writer (same topic, type and QoS as a ROS 2
+                // publisher) because it can wait for the subscribers'
+                // acknowledgments before this process exits.
+                let w = context
+                    .domain_participant()
+                    .create_publisher(&qos)
+                    .and_then(|p| p.create_datawriter_no_key_cdr(&topic, Some(qos)))
+                    .map_err(|e| backend(format!("cannot publish {t}: {e:?}")))?;
+                Some(Sender::Topic(Box::new(w)))
+            }
+            Some(Ros2Target::Action(a)) => {
+                let q = default_qos(10);
+                let qos = ActionClientQosPolicies {
+                    goal_service: q.clone(),
+                    result_service: q.clone(),
+                    cancel_service: q.clone(),
+                    feedback_subscription: q,
+                    status_subscription: action_status_qos(),
+                };
+                let c = node
+                    .create_action_client::<FollowJointTrajectory>(
+                        ServiceMapping::Enhanced,
+                        &topic_name(a)?,
+                        &ActionTypeName::new("control_msgs", "FollowJointTrajectory"),
+                        qos,
+                    )
+                    .map_err(|e| backend(format!("cannot create action client {a}: {e:?}")))?;
+                Some(Sender::Action(Box::new(c)))
+            }
+        };
+        Ok(Ros2Arm {
+            check: SafetyCheck::new(&arm),
+            arm,
+            settings,
+            state,
+            sender,
+            feedback: None,
+            cancel: Arc::new(AtomicBool::new(false)),
+            stop_reader,
+            reader: Some(reader),
+            node,
+            _context: context,
+        })
+    }
+
+    /// The same bridge with another safety check.
+    pub fn with_check(mut self, check: SafetyCheck) -> Result<Ros2Arm> {
+        if check.joint_names() != self.arm.joint_names() {
+            return Err(Error::InvalidSetting {
+                name: "check",
+                reason: "safety check is for another arm".into(),
+            });
+        }
+        self.check = check;
+        Ok(self)
+    }
+
+    /// Calls `f` with each feedback of a FollowJointTrajectory goal.
+    pub fn on_feedback(mut self, f: impl FnMut(&GoalFeedback) + Send + 'static) -> Ros2Arm {
+        self.feedback = Some(Box::new(f));
+        self
+    }
+
+    /// A flag that cancels the running goal when raised (say from a Ctrl-C
+    /// handler); [`Robot::execute`] then ends with an error once the server
+    /// confirms. It is lowered when a new goal starts.
+    pub fn cancel_flag(&self) -> Arc<AtomicBool> {
+        self.cancel.clone()
+    }
+
+    /// The arm model.
+    pub fn arm(&self) -> &Arm {
+        &self.arm
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &Ros2Settings {
+        &self.settings
+    }
+
+    /// The node's fully qualified name (as `ros2 node list` shows it).
+    pub fn node_name(&self) -> String {
+        self.node.fully_qualified_name()
+    }
+
+    /// Waits up to the state timeout for a joint state.
+    fn wait_state(&self) -> Result<Received> {
+        let deadline = Instant::now() + self.settings.state_timeout;
+        loop {
+            {
+                let s = self
+                    .state
+                    .lock()
+                    .map_err(|_| backend("joint state lock poisoned"))?;
+                if let Some(r) = &s.latest {
+                    return Ok(r.clone());
+                }
+                if Instant::now() > deadline {
+                    return Err(self.no_state(s.skipped));
+                }
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+
+    fn no_state(&self, skipped: usize) -> Error {
+        if skipped > 0 {
+            backend(format!(
+                "{} joint states on {}, none with all joints of {} ({})",
+                skipped,
+                self.settings.state_topic,
+                self.arm.kind(),
+                self.arm.joint_names().join(", ")
+            ))
+        } else {
+            backend(format!(
+                "no joint state on {} within {:.1} s (domain {})",
+                self.settings.state_topic,
+                self.settings.state_timeout.as_secs_f64(),
+                self.settings.domain_id
+            ))
+        }
+    }
+
+    /// Records every joint state received for `duration` from the first
+    /// one (waiting up to the state timeout for it), in the recorder
+    /// layout: `Time` in ms from the first message, `ROS secs` / `ROS
+    /// nsecs` from the header stamps, poses by FK, the arm's joints.
+    pub fn record(&mut self, duration: Duration) -> Result<Recording> {
+        if duration.is_zero() {
+            return Err(Error::InvalidSetting {
+                name: "duration",
+                reason: "must be positive".into(),
+            });
+        }
+        self.state
+            .lock()
+            .map_err(|_| backend("joint state lock poisoned"))?
+            .recording = Some(Vec::new());
+        let deadline = Instant::now() + self.settings.state_timeout;
+        let started = loop {
+            let (n, skipped) = {
+                let s = self
+                    .state
+                    .lock()
+                    .map_err(|_| backend("joint state lock poisoned"))?;
+                (s.recording.as_ref().map_or(0, Vec::len), s.skipped)
+            };
+            if n > 0 {
+                break Instant::now();
+            }
+            if Instant::now() > deadline {
+                return Err(self.no_state(skipped));
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        };
+        std::thread::sleep(duration.saturating_sub(started.elapsed()));
+        let got = self
+            .state
+            .lock()
+            .map_err(|_| backend("joint state lock poisoned"))?
+            .recording
+            .take()
+            .unwrap_or_default();
+        let t0 = got.first().map_or(0, |r| r.stamp.nanos());
+        let samples = got
+            .into_iter()
+            .map(|r| {
+                Ok(Sample {
+                    time_ms: (r.stamp.nanos() - t0) as f64 / 1e6,
+                    ros_secs: i64::from(r.stamp.sec),
+                    ros_nsecs: i64::from(r.stamp.nanosec),
+                    arms: vec![ArmSample {
+                        pose: self.arm.fk(&r.positions)?.to_array(),
+                        gripper_position: 0.0,
+                        gripper_force: 0.0,
+                        joints: r.positions,
+                    }],
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Recording {
+            arms: vec![ArmColumns {
+                joint_names: self.arm.joint_names().to_vec(),
+                has_pose: true,
+                has_gripper: true,
+            }],
+            samples,
+        })
+    }
+
+    fn target_name(&self) -> &str {
+        match &self.settings.target {
+            Some(Ros2Target::Topic(t)) | Some(Ros2Target::Action(t)) => t,
+            None => "",
+        }
+    }
+
+    fn publish(&self, w: &TrajectoryWriter, m: msg::JointTrajectory) -> Result<()> {
+        let topic = self.target_name();
+        let deadline = Instant::now() + self.settings.discovery_timeout;
+        let mut matched = 0i32;
+        while matched <= 0 {
+            while let Some(st) = w.try_recv_status() {
+                if let DataWriterStatus::PublicationMatched { current, .. } = st {
+                    matched = current.count();
+                }
+            }
+            if matched > 0 {
+                break;
+            }
+            if Instant::now() > deadline {
+                return Err(backend(format!(
+                    "no subscriber on {topic} within {:.1} s (domain {})",
+                    self.settings.discovery_timeout.as_secs_f64(),
+                    self.settings.domain_id
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        w.write(m, None)
+            .map_err(|e| backend(format!("cannot send trajectory on {topic}: {e:?}")))?;
+        match w.wait_for_acknowledgments(self.settings.answer_timeout) {
+            Ok(true) => Ok(()),
+            Ok(false) => Err(backend(format!(
+                "the subscriber on {topic} did not acknowledge the trajectory within {:.1} s",
+                self.settings.answer_timeout.as_secs_f64()
+            ))),
+            Err(e) => Err(backend(format!("cannot send trajectory on {topic}: {e:?}"))),
+        }
+    }
+
+    fn send_goal(
+        &mut self,
+        c: &ros2_client::action::ActionClient<FollowJointTrajectory>,
+        trajectory: msg::JointTrajectory,
+        duration: f64,
+    ) -> Result<()> {
+        let action = self.target_name().to_string();
+        let s = self.settings.clone();
+        let found = block_on_timeout(
+            async {
+                c.goal_client().wait_for_service(&self.node).await;
+                c.result_client().wait_for_service(&self.node).await;
+                c.cancel_client().wait_for_service(&self.node).await;
+            },
+            s.discovery_timeout,
+        );
+        if found.is_none() {
+            return Err(backend(format!(
+                "no action server at {action} within {:.1} s (domain {})",
+                s.discovery_timeout.as_secs_f64(),
+                s.domain_id
+            )));
+        }
+        self.cancel.store(false, Ordering::SeqCst);
+        let goal = msg::FollowJointTrajectoryGoal {
+            trajectory,
+            ..Default::default()
+        };
+        let (req, goal_id) = c
+            .send_goal(goal)
+            .map_err(|e| backend(format!("cannot send goal to {action}: {e:?}")))?;
+        let deadline = Instant::now() + s.answer_timeout;
+        let answer = loop {
+            match c.receive_goal_response(req) {
+                Ok(Some(a)) => break a,
+                Ok(None) => {}
+                Err(e) => return Err(backend(format!("goal answer from {action}: {e:?}"))),
+            }
+            if Instant::now() > deadline {
+                return Err(backend(format!(
+                    "no answer to the goal from {action} within {:.1} s",
+                    s.answer_timeout.as_secs_f64()
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        };
+        if !answer.accepted {
+            return Err(backend(format!(
+                "goal rejected by {action} (a rejection carries no reason; see the driver's log)"
+            )));
+        }
+        let req = c
+            .request_result(goal_id)
+            .map_err(|e| backend(format!("cannot ask {action} for the result: {e:?}")))?;
+        let mut deadline = Instant::now() + Duration::from_secs_f64(duration) + s.result_margin;
+        let mut cancelling = false;
+        let mut timed_out = false;
+        loop {
+            while let Ok(Some(fb)) = c.receive_feedback(goal_id) {
+                if let Some(f) = self.feedback.as_mut() {
+                    let max_error = fb
+                        .error
+                        .positions
+                        .iter()
+                        .fold(0.0f64, |m, e| m.max(e.abs()));
+                    f(&GoalFeedback {
+                        time_from_start: fb.desired.time_from_start.secs_f64(),
+                        duration,
+                        max_error,
+                    });
+                }
+            }
+            match c.receive_result(req) {
+                Ok(Some((status, result))) => {
+                    return match status {
+                        GoalStatusEnum::Succeeded
+                            if result.error_code == msg::FollowJointTrajectoryResult::SUCCESSFUL =>
+                        {
+                            Ok(())
+                        }
+                        GoalStatusEnum::Canceled if timed_out => Err(backend(format!(
+                            "no result from {action} within {:.1} s of the trajectory's end; goal cancelled",
+                            s.result_margin.as_secs_f64()
+                        ))),
+                        GoalStatusEnum::Canceled => {
+                            Err(backend(format!("goal cancelled on {action}")))
+                        }
+                        st => Err(backend(format!(
+                            "goal {} by {action}: error_code {} ({}){}",
+                            match st {
+                                GoalStatusEnum::Aborted => "aborted",
+                                GoalStatusEnum::Succeeded => "failed",
+                                _ => "ended",
+                            },
+                            result.error_code,
+                            msg::FollowJointTrajectoryResult::code_name(result.error_code),
+                            if result.error_string.is_empty() {
+                                String::new()
+                            } else {
+                                format!(": {}", result.error_string)
+                            }
+                        ))),
+                    };
+                }
+                Ok(None) => {}
+                Err(e) => return Err(backend(format!("result from {action}: {e:?}"))),
+            }
+            let now = Instant::now();
+            if !cancelling && (self.cancel.load(Ordering::SeqCst) || now > deadline) {
+                timed_out = now > deadline;
+                cancelling = true;
+                c.cancel_goal(goal_id)
+                    .map_err(|e| backend(format!("cannot cancel the goal on {action}: {e:?}")))?;
+                deadline = now + s.answer_timeout;
+            } else if cancelling && now > deadline {
+                return Err(backend(if timed_out {
+                    format!(
+                        "no result from {action} within {:.1} s of the trajectory's end, nor an answer to the cancel",
+                        s.result_margin.as_secs_f64()
+                    )
+                } else {
+                    format!(
+                        "goal cancel sent to {action}, no result within {:.1} s",
+                        s.answer_timeout.as_secs_f64()
+                    )
+                }));
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+}
+
+impl Robot for Ros2Arm {
+    fn execute(&mut self, traj: &JointTrajectory) -> Result<()> {
+        if self.sender.is_none() {
+            return Err(backend("this ROS 2 node has no trajectory topic or action"));
+        }
+        let now = self.wait_state()?;
+        self.check.check(traj, Some(&now.positions))?;
+        let mut m = to_trajectory_msg(traj);
+        m.joint_names = self.arm.joint_names().to_vec();
+        let sender = self.sender.take();
+        let r = match &sender {
+            Some(Sender::Topic(w)) => self.publish(w, m),
+            Some(Sender::Action(c)) => self.send_goal(c, m, traj.duration()),
+            None => Ok(()),
+        };
+        self.sender = sender;
+        r
+    }
+
+    fn joint_state(&mut self) -> Result<JointState> {
+        let r = self.wait_state()?;
+        Ok(JointState {
+            time: r.stamp.secs_f64(),
+            names: self.arm.joint_names().to_vec(),
+            positions: r.positions,
+            velocities: r.velocities,
+            gripper: None,
+        })
+    }
+
+    fn stop(&mut self) -> Result<()> {
+        match &self.sender {
+            // An empty trajectory stops a joint_trajectory_controller.
+            Some(Sender::Topic(w)) => w
+                .write(
+                    msg::JointTrajectory {
+                        joint_names: self.arm.joint_names().to_vec(),
+                        ..Default::default()
+                    },
+                    None,
+                )
+                .map_err(|e| backend(format!("cannot send stop: {e:?}"))),
+            Some(Sender::Action(c)) => c
+                .cancel_all_goals()
+                .map(|_| ())
+                .map_err(|e| backend(format!("cannot cancel goals: {e:?}"))),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for Ros2Arm {
+    fn drop(&mut self) {
+        self.stop_reader.store(true, Ordering::Relaxed);
+        if let Some(h) = self.reader.take() {
+            let _ = h.join();
+        }
+        self.node.stop_spinner();
+    }
+}
