@@ -173,6 +173,8 @@ class StatePublisher:
     def close(self):
         self.stop = True
         self.th.join()
+        # Delete the writer: a live one would still match later readers.
+        del self.w
 
 
 def run_cnmp(cnmp, args, domain, timeout=60):
@@ -191,17 +193,17 @@ def play_once(cnmp, dp, reader, path, domain):
                             stderr=subprocess.PIPE, text=True)
     got, stamps = [], []
     deadline = time.time() + 30
+    exited = None
     while time.time() < deadline:
         for s in reader.take(N=10):
             got.append(s)
             stamps.append((time.time_ns(), s.sample_info.source_timestamp))
-        if proc.poll() is not None and (got or time.time() > deadline - 25):
-            # Drain what arrived with the exit.
-            time.sleep(0.2)
-            for s in reader.take(N=10):
-                got.append(s)
-                stamps.append((time.time_ns(), s.sample_info.source_timestamp))
-            break
+        if proc.poll() is not None:
+            # A zero exit means the subscriber acknowledged the trajectory;
+            # give what is in flight a moment either way.
+            exited = exited or time.time()
+            if got or time.time() - exited > 1.0:
+                break
         time.sleep(0.0005)
     out, err = proc.communicate(timeout=30)
     return proc.returncode, out, err, got, t_start, stamps
@@ -272,7 +274,7 @@ def record_at(cnmp, dp, workdir, domain, rate, count, name):
     try:
         if not wait_matched(w):
             proc.kill()
-            return [], [], proc, "no match"
+            return [], [], proc, "no match", 0.0
         time.sleep(0.3)
         t0 = time.perf_counter()
         base = time.time_ns()
@@ -289,15 +291,16 @@ def record_at(cnmp, dp, workdir, domain, rate, count, name):
             w.write(JointState_(header=Header_(stamp=Time_(sec=stamp // 10**9, nanosec=stamp % 10**9)),
                                 name=list(UR10), position=q, velocity=[0.0] * 6))
             sent.append((stamp, q))
+        achieved = count / (time.perf_counter() - t0) if count else 0.0
         out_s, err_s = proc.communicate(timeout=secs + 30)
     finally:
-        w.__del__() if hasattr(w, "__del__") else None
+        del w
     if proc.returncode != 0:
-        return sent, [], proc, err_s.strip()
+        return sent, [], proc, err_s.strip(), achieved
     with open(out) as f:
         rd = csv.DictReader(f)
         rows = list(rd)
-    return sent, rows, proc, err_s.strip()
+    return sent, rows, proc, err_s.strip(), achieved
 
 
 def compare_record(sent, rows):
@@ -318,7 +321,7 @@ def compare_record(sent, rows):
 
 
 def test_record(cnmp, dp, workdir, domain):
-    sent, rows, proc, err = record_at(cnmp, dp, workdir, domain, 100.0, 300, "rec100.csv")
+    sent, rows, proc, err, _ = record_at(cnmp, dp, workdir, domain, 100.0, 300, "rec100.csv")
     check(proc.returncode == 0, f"record exits 0 ({err})")
     check(len(rows) == len(sent) == 300, f"CSV has every message: {len(rows)} rows of {len(sent)} sent")
     ok, bad = compare_record(sent, rows)
@@ -338,25 +341,32 @@ def measure(cnmp, dp, workdir, domain):
             if rc == 0 and stamps:
                 e2e.append((stamps[0][0] - t_start) / 1e6)
                 wire.append((stamps[0][0] - stamps[0][1]) / 1e6)
+            else:
+                print(f"MEASURE play failed: rc {rc}, {len(got)} received: {err.strip()}")
     finally:
         state.close()
     e2e.sort()
     wire.sort()
+    if not e2e:
+        check(False, "measure: no play reached the subscriber")
+        return
     print(f"MEASURE play 200 points: process start -> receipt median {e2e[len(e2e)//2]:.1f} ms "
           f"(min {e2e[0]:.1f}, max {e2e[-1]:.1f}, n={len(e2e)})")
     print(f"MEASURE play 200 points: DDS write -> receipt median {wire[len(wire)//2]:.2f} ms "
           f"(min {wire[0]:.2f}, max {wire[-1]:.2f})")
     best = None
-    for rate in [100, 250, 500, 1000, 2000, 4000, 8000]:
+    for rate in [100, 250, 500, 1000, 2000, 4000, 8000, 16000, 32000]:
         count = int(rate * 3)
-        sent, rows, proc, err = record_at(cnmp, dp, workdir, domain, float(rate), count, f"rec{rate}.csv")
+        sent, rows, proc, err, achieved = record_at(cnmp, dp, workdir, domain, float(rate),
+                                                    count, f"rec{rate}.csv")
         ok, bad = compare_record(sent, rows)
-        print(f"MEASURE record {rate} Hz: sent {len(sent)}, recorded {len(rows)}, lossless={ok}")
+        print(f"MEASURE record {rate} Hz asked, {achieved:.0f} Hz sent: {len(sent)} sent, "
+              f"{len(rows)} recorded, lossless={ok}")
         if ok:
-            best = rate
+            best = f"{achieved:.0f} Hz (asked {rate} Hz)"
         else:
             break
-    print(f"MEASURE largest lossless JointState rate: {best} Hz")
+    print(f"MEASURE largest lossless JointState rate: {best}")
 
 
 def main():

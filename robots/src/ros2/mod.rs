@@ -67,6 +67,10 @@ pub const UR_TRAJECTORY_ACTION: &str =
     "/scaled_joint_trajectory_controller/follow_joint_trajectory";
 /// The joint-state topic of ROS 2 robots (joint_state_broadcaster).
 pub const JOINT_STATES_TOPIC: &str = "/joint_states";
+/// How long after the first joint state [`Ros2Arm`] waits before taking the
+/// latest as the arm's current state (so that history a publisher replays
+/// to a new subscriber has passed).
+pub const STATE_SETTLE: Duration = Duration::from_millis(100);
 
 fn backend(reason: impl std::fmt::Display) -> Error {
     Error::Backend {
@@ -256,6 +260,8 @@ struct Received {
 #[derive(Debug, Default)]
 struct StateBuf {
     latest: Option<Received>,
+    /// When the first joint state arrived.
+    first_at: Option<Instant>,
     /// Messages kept while recording.
     recording: Option<Vec<Received>>,
     /// Messages without all of the arm's joints.
@@ -430,6 +436,7 @@ impl Ros2Arm {
                                     rec.push(r.clone());
                                 }
                                 s.latest = Some(r);
+                                s.first_at.get_or_insert_with(Instant::now);
                             }
                             None => s.skipped += 1,
                         }
@@ -537,7 +544,10 @@ impl Ros2Arm {
         self.node.fully_qualified_name()
     }
 
-    /// Waits up to the state timeout for a joint state.
+    /// Waits up to the state timeout for a joint state. The first messages
+    /// after the subscription matched may be the publisher's history (up to
+    /// its depth, written before this node joined), so the state is taken
+    /// [`STATE_SETTLE`] after the first one arrived.
     fn wait_state(&self) -> Result<Received> {
         let deadline = Instant::now() + self.settings.state_timeout;
         loop {
@@ -546,8 +556,10 @@ impl Ros2Arm {
                     .state
                     .lock()
                     .map_err(|_| backend("joint state lock poisoned"))?;
-                if let Some(r) = &s.latest {
-                    return Ok(r.clone());
+                if let (Some(r), Some(t)) = (&s.latest, s.first_at) {
+                    if t.elapsed() >= STATE_SETTLE {
+                        return Ok(r.clone());
+                    }
                 }
                 if Instant::now() > deadline {
                     return Err(self.no_state(s.skipped));
@@ -672,7 +684,20 @@ impl Ros2Arm {
             }
             std::thread::sleep(Duration::from_millis(5));
         }
-        w.write(m, None)
+        // The subscriber must have matched this writer too (not only this
+        // writer the subscriber), or it drops what is written before and
+        // acknowledges it all the same, as a volatile reader does. A reader
+        // proxy starts with nothing acknowledged; its first ACKNACK, sent
+        // once it knows the writer, moves that on: wait for it.
+        std::thread::sleep(Duration::from_millis(20));
+        let left = deadline.saturating_duration_since(Instant::now());
+        if !matches!(w.wait_for_acknowledgments(left), Ok(true)) {
+            return Err(backend(format!(
+                "the subscriber on {topic} never acknowledged this writer within {:.1} s",
+                self.settings.discovery_timeout.as_secs_f64()
+            )));
+        }
+        w.write(m, Some(ros2_client::rustdds::Timestamp::now()))
             .map_err(|e| backend(format!("cannot send trajectory on {topic}: {e:?}")))?;
         match w.wait_for_acknowledgments(self.settings.answer_timeout) {
             Ok(true) => Ok(()),
