@@ -12,6 +12,10 @@
 # namespace cannot be made (not root, no CAP_NET_ADMIN) the script says so
 # and falls back to unicast discovery on 127.0.0.1 for both peers
 # (ROS_LOCALHOST_ONLY=1 for the bridge, a peer list of 127.0.0.1 for Cyclone).
+# Known limit of that fallback (rustdds 0.14.3, Cyclone 11.0.1): with Cyclone
+# on unicast only, the trajectory from RustDDS to Cyclone is not delivered
+# (discovery, acknowledgments and Cyclone -> RustDDS joint states are), so
+# the Cyclone play check fails there; the namespace path is the tested one.
 # Pass --measure to also time play and the lossless recording rate (for
 # docs/RESULTS.md). Run from anywhere.
 set -euo pipefail
@@ -60,6 +64,7 @@ run cargo clippy --offline -p robots --features ros2 --all-targets -- -D warning
 echo "== cargo test -p robots --features ros2"
 run cargo test --offline -p robots --features ros2
 echo "== cnmp --features ros2 against Cyclone DDS"
-run cargo build --offline -p cnmp-cli --features ros2
+# The test profile builds into target/debug too and reuses what cargo test built.
+run cargo build --offline --profile test -p cnmp-cli --features ros2
 run "$venv/bin/python" robots/ci/ros2_cyclone_test.py --cnmp "$target/debug/cnmp" --domain 42 "${measure[@]}"
 echo "== ros2-test: passed in $(( $(date +%s) - start )) s"
