@@ -28,6 +28,24 @@
 //! mapping of rmw_fastrtps (ROS 2's default middleware) for the action's
 //! services, and the domain id of [`Ros2Settings::domain_id`]
 //! (`ROS_DOMAIN_ID`).
+//!
+//! ```no_run
+//! use robots::ros2::{Ros2Arm, Ros2Settings, Ros2Target, UR_TRAJECTORY_ACTION};
+//! use robots::{JointTrajectory, Robot, RobotKind};
+//!
+//! let settings = Ros2Settings {
+//!     target: Some(Ros2Target::Action(UR_TRAJECTORY_ACTION.into())),
+//!     ..Ros2Settings::default()
+//! };
+//! let mut arm = Ros2Arm::new(RobotKind::Ur10, settings)?
+//!     .on_feedback(|f| eprintln!("{:.1} of {:.1} s", f.time_from_start, f.duration));
+//! // Hold the current pose for two seconds, as a FollowJointTrajectory goal.
+//! let now = arm.joint_state()?.positions;
+//! let names = arm.arm().joint_names().to_vec();
+//! let hold = JointTrajectory::new(names, &[0.0, 2.0], vec![now.clone(), now])?;
+//! arm.execute(&hold)?;
+//! # Ok::<(), robots::Error>(())
+//! ```
 
 pub mod msg;
 
@@ -591,7 +609,11 @@ impl Ros2Arm {
     /// Records every joint state received for `duration` from the first
     /// one (waiting up to the state timeout for it), in the recorder
     /// layout: `Time` in ms from the first message, `ROS secs` / `ROS
-    /// nsecs` from the header stamps, poses by FK, the arm's joints.
+    /// nsecs` from the header stamps (the time of reception where a
+    /// publisher leaves them zero), poses by FK, the arm's joints. The
+    /// first rows may be samples the publisher still held when this node
+    /// joined (at most its history depth, 10 for the ROS 2 default), with
+    /// their own stamps.
     pub fn record(&mut self, duration: Duration) -> Result<Recording> {
         if duration.is_zero() {
             return Err(Error::InvalidSetting {
