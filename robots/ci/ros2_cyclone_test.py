@@ -196,6 +196,9 @@ def play_once(cnmp, dp, reader, path, domain):
     exited = None
     while time.time() < deadline:
         for s in reader.take(N=10):
+            # Skip the "no writers" notification when play's writer goes.
+            if not s.sample_info.valid_data:
+                continue
             got.append(s)
             stamps.append((time.time_ns(), s.sample_info.source_timestamp))
         if proc.poll() is not None:
