@@ -256,3 +256,60 @@ fn plot_traj_writes_a_png() {
         );
     }
 }
+
+/// Without the `ros2` feature, `--backend ros2` is a one-line input error
+/// that says how to rebuild; `--topic` and `--action` exclude each other.
+#[cfg(not(feature = "ros2"))]
+#[test]
+fn ros2_backend_without_the_feature_says_how_to_rebuild() {
+    let dir = tempfile::tempdir().unwrap();
+    let arm = Arm::ur10();
+    let traj = write(
+        dir.path(),
+        "t.csv",
+        &Recording::from_trajectory(&arm, &smooth(&arm)).unwrap(),
+    );
+    let t = traj.to_str().unwrap();
+    let o = cnmp(&[
+        "robot",
+        "play",
+        "--backend",
+        "ros2",
+        "--robot",
+        "ur10",
+        "--traj",
+        t,
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--features ros2"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    let out = dir.path().join("rec.csv");
+    let o = cnmp(&[
+        "robot",
+        "record",
+        "--backend",
+        "ros2",
+        "--robot",
+        "ur10",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--features ros2"));
+    let o = cnmp(&[
+        "robot",
+        "play",
+        "--backend",
+        "ros2",
+        "--robot",
+        "ur10",
+        "--traj",
+        t,
+        "--topic",
+        "/a",
+        "--action",
+        "/b",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+}
