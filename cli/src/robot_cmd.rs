@@ -139,6 +139,9 @@ struct PlayArgs {
     /// ROS 2: the joint-state topic read before moving.
     #[arg(long, default_value = "/joint_states")]
     state_topic: String,
+    /// ROS 2: how long to wait for the subscriber or action server (s).
+    #[arg(long, default_value_t = 10.0)]
+    discovery_timeout: f64,
 }
 
 #[derive(clap::Args, Debug)]
@@ -420,7 +423,14 @@ fn play_ros2(
         (Some(t), None) => Ros2Target::Topic(t.clone()),
         (None, None) => Ros2Target::Topic(UR_TRAJECTORY_TOPIC.into()),
     };
-    let settings = ros2_settings("cnmp_robot_play", &a.state_topic, Some(target.clone()))?;
+    let mut settings = ros2_settings("cnmp_robot_play", &a.state_topic, Some(target.clone()))?;
+    if !(a.discovery_timeout > 0.0 && a.discovery_timeout.is_finite()) {
+        return Err(CliError::input(format!(
+            "--discovery-timeout: must be positive, got {}",
+            a.discovery_timeout
+        )));
+    }
+    settings.discovery_timeout = std::time::Duration::from_secs_f64(a.discovery_timeout);
     let mut last: Option<std::time::Instant> = None;
     let mut bridge = Ros2Arm::new(arm.kind(), settings)
         .and_then(|b| b.with_check(check.clone()))

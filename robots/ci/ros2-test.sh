@@ -6,7 +6,9 @@
 #     over the same ros2-client stack in a child process: not independent);
 #   - runs robots/ci/ros2_cyclone_test.py, which checks the bridge's bytes
 #     against Eclipse Cyclone DDS (Python `cyclonedds`, installed into a venv
-#     under the target dir), an independent DDS implementation.
+#     under the target dir), an independent DDS implementation, and the CLI's
+#     --action path (feedback, rejected, aborted, Ctrl-C) against the fake
+#     controller of the robots tests.
 # All DDS traffic stays on this machine: everything runs inside a network
 # namespace made here (loopback only, multicast routed on `lo`). Where the
 # namespace cannot be made (not root, no CAP_NET_ADMIN) the script says so
@@ -66,5 +68,14 @@ run cargo test --offline -p robots --features ros2
 echo "== cnmp --features ros2 against Cyclone DDS"
 # The test profile builds into target/debug too and reuses what cargo test built.
 run cargo build --offline --profile test -p cnmp-cli --features ros2
-run "$venv/bin/python" robots/ci/ros2_cyclone_test.py --cnmp "$target/debug/cnmp" --domain 42 "${measure[@]}"
+# The robots test binary doubles as the fake FollowJointTrajectory controller
+# for the CLI's action path (same ros2-client stack: not independent).
+fake=$(cargo test --offline -p robots --features ros2 --test ros2 --no-run --message-format=json 2>/dev/null \
+    | python3 -c 'import json, sys
+for line in sys.stdin:
+    m = json.loads(line)
+    if m.get("reason") == "compiler-artifact" and m["target"]["name"] == "ros2" and m.get("executable"):
+        print(m["executable"])' | tail -n 1)
+run "$venv/bin/python" robots/ci/ros2_cyclone_test.py --cnmp "$target/debug/cnmp" --domain 42 \
+    --fake-controller "$fake" "${measure[@]}"
 echo "== ros2-test: passed in $(( $(date +%s) - start )) s"

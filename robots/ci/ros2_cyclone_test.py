@@ -21,6 +21,11 @@ Checks (exit 0 when all pass):
   record  a Cyclone JointState publisher at 100 Hz is recorded by
           `cnmp robot record --backend ros2`; the CSV has every message
           sent, with its stamp and joints.
+  action  with --fake-controller EXE (the robots crate's ros2 test binary,
+          whose fake FollowJointTrajectory controller is not independent:
+          same ros2-client stack), `cnmp robot play --action` end to end:
+          success with feedback on stderr, a rejected and an aborted goal
+          (exit 1, the controller's error string), Ctrl-C cancelling a goal.
 With --measure it also times play (process start to receipt, and write to
 receipt) and finds the largest JointState rate recorded without loss.
 """
@@ -29,6 +34,7 @@ import argparse
 import csv
 import math
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -331,6 +337,84 @@ def test_record(cnmp, dp, workdir, domain):
     check(ok, f"every row's stamp, time and joints match what was sent ({bad} differ)")
 
 
+ACTION = "/scaled_joint_trajectory_controller/follow_joint_trajectory"
+# Discovery of the fake action server took over 10 s in 1 of ~24 runs on a
+# loaded two-core machine (never with 40 s in 32 runs): allow 30 s here.
+EXTRA = os.environ.get("CNMP_PLAY_EXTRA", "--discovery-timeout 30").split()
+
+
+def test_action(cnmp, fake, workdir, domain):
+    """`cnmp robot play --action` against the fake controller (a child
+    process over the same ros2-client stack as the bridge: not independent)."""
+    short = os.path.join(workdir, "short.csv")
+    write_traj(short, n=50, secs=1.0)
+    long = os.path.join(workdir, "long.csv")
+    write_traj(long, n=200, secs=10.0)
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+
+    def controller(mode):
+        return subprocess.Popen([fake, "--exact", "fake_controller_child", "--nocapture"],
+                                env=dict(env, CNMP_ROS2_FAKE_CONTROLLER=f"{mode}:{domain}"),
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+    def play(path, interrupt_after=None):
+        p = subprocess.Popen([cnmp, "robot", "play", "--backend", "ros2", "--robot", "ur10",
+                              "--traj", path, "--action", ACTION] + EXTRA, env=env,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        if interrupt_after is not None:
+            # Interrupt once the goal runs (the first feedback line).
+            t0 = time.time()
+            line, seen = "", ""
+            while time.time() - t0 < 20 and "feedback" not in line:
+                line = p.stderr.readline()
+                seen += line
+                if not line and p.poll() is not None:
+                    break
+            time.sleep(interrupt_after)
+            p.send_signal(signal.SIGINT)
+            out, err = p.communicate(timeout=60)
+            return p.returncode, out, seen + err
+        out, err = p.communicate(timeout=60)
+        return p.returncode, out, err
+
+    for mode, path, want_rc, want in [
+        ("succeed", short, 0, "succeeded"),
+        ("reject", short, 1, "goal rejected"),
+        ("abort", short, 1, "shoulder_lift_joint off the path by 0.2 rad"),
+    ]:
+        c = controller(mode)
+        try:
+            t0 = time.time()
+            rc, out, err = play(path)
+            took = time.time() - t0
+        finally:
+            c.kill()
+            c.wait()
+        text = out + err
+        check(rc == want_rc and want in text, f"action {mode}: exit {rc} after {took:.1f} s, "
+                                             f"{want!r} in output "
+                                             f"({(err.strip().splitlines() or [''])[-1]})")
+        if mode == "succeed":
+            check(err.count("feedback:") >= 1, f"action succeed: feedback on stderr "
+                                               f"({err.count('feedback:')} lines)")
+            check(out.strip() != "" and "feedback" not in out, "action succeed: stdout clean")
+        else:
+            last = err.strip().splitlines()[-1] if err.strip() else ""
+            check(last.startswith("error:") and "feedback" not in last,
+                  f"action {mode}: one-line error last on stderr")
+    c = controller("succeed")
+    try:
+        t0 = time.time()
+        rc, out, err = play(long, interrupt_after=0.5)
+        took = time.time() - t0
+    finally:
+        c.kill()
+        c.wait()
+    check(rc == 1 and "goal cancelled" in err and took < 8,
+          f"action Ctrl-C: exit {rc} after {took:.1f} s of a 10 s goal, "
+          f"'goal cancelled' ({(err.strip().splitlines() or [''])[-1]})")
+
+
 def measure(cnmp, dp, workdir, domain):
     path = os.path.join(workdir, "traj200.csv")
     names, times, pos = write_traj(path)
@@ -377,11 +461,14 @@ def main():
     ap.add_argument("--cnmp", required=True)
     ap.add_argument("--domain", type=int, default=int(os.environ.get("ROS_DOMAIN_ID", "42")))
     ap.add_argument("--measure", action="store_true")
+    ap.add_argument("--fake-controller", help="the robots ros2 test binary (fake action server)")
     a = ap.parse_args()
     dp = DomainParticipant(a.domain)
     with tempfile.TemporaryDirectory() as workdir:
         test_play(a.cnmp, dp, workdir, a.domain)
         test_record(a.cnmp, dp, workdir, a.domain)
+        if a.fake_controller:
+            test_action(a.cnmp, a.fake_controller, workdir, a.domain + 1)
         if a.measure:
             measure(a.cnmp, dp, workdir, a.domain)
     if failures:

@@ -739,20 +739,29 @@ impl Ros2Arm {
     ) -> Result<()> {
         let action = self.target_name().to_string();
         let s = self.settings.clone();
-        let found = block_on_timeout(
-            async {
-                c.goal_client().wait_for_service(&self.node).await;
-                c.result_client().wait_for_service(&self.node).await;
-                c.cancel_client().wait_for_service(&self.node).await;
-            },
-            s.discovery_timeout,
-        );
-        if found.is_none() {
-            return Err(backend(format!(
-                "no action server at {action} within {:.1} s (domain {})",
-                s.discovery_timeout.as_secs_f64(),
-                s.domain_id
-            )));
+        // ros2-client's waits look at the node's table of matched peers
+        // once and then at its events, which a burst of discovery can
+        // overflow; so look again every 100 ms.
+        let deadline = Instant::now() + s.discovery_timeout;
+        loop {
+            let found = block_on_timeout(
+                async {
+                    c.goal_client().wait_for_service(&self.node).await;
+                    c.result_client().wait_for_service(&self.node).await;
+                    c.cancel_client().wait_for_service(&self.node).await;
+                },
+                Duration::from_millis(100),
+            );
+            if found.is_some() {
+                break;
+            }
+            if Instant::now() > deadline {
+                return Err(backend(format!(
+                    "no action server at {action} within {:.1} s (domain {})",
+                    s.discovery_timeout.as_secs_f64(),
+                    s.domain_id
+                )));
+            }
         }
         self.cancel.store(false, Ordering::SeqCst);
         let goal = msg::FollowJointTrajectoryGoal {
