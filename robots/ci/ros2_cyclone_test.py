@@ -20,7 +20,9 @@ Checks (exit 0 when all pass):
           nothing reaches the subscriber.
   record  a Cyclone JointState publisher at 100 Hz is recorded by
           `cnmp robot record --backend ros2`; the CSV has every message
-          sent, with its stamp and joints.
+          sent, with its stamp and joints; the node announces itself as
+          /cnmp_robot_record on ros_discovery_info (what `ros2 node list`
+          reads).
   action  with --fake-controller EXE (the robots crate's ros2 test binary,
           whose fake FollowJointTrajectory controller is not independent:
           same ros2-client stack), `cnmp robot play --action` end to end:
@@ -95,6 +97,37 @@ class JointState_(IdlStruct, typename="sensor_msgs::msg::dds_::JointState_"):
     position: t.sequence[t.float64] = field(default_factory=list)
     velocity: t.sequence[t.float64] = field(default_factory=list)
     effort: t.sequence[t.float64] = field(default_factory=list)
+
+
+# ROS 2's graph: every node announces itself here (what `ros2 node list`
+# reads); Iron/Jazzy layout (16-byte gids, as the bridge's ros2-client sends).
+@dataclass
+class Gid_(IdlStruct, typename="rmw_dds_common::msg::dds_::Gid_"):
+    data: t.array[t.uint8, 16] = field(default_factory=lambda: [0] * 16)
+
+
+@dataclass
+class NodeEntitiesInfo_(IdlStruct, typename="rmw_dds_common::msg::dds_::NodeEntitiesInfo_"):
+    node_namespace: str = ""
+    node_name: str = ""
+    reader_gid_seq: t.sequence[Gid_] = field(default_factory=list)
+    writer_gid_seq: t.sequence[Gid_] = field(default_factory=list)
+
+
+@dataclass
+class ParticipantEntitiesInfo_(IdlStruct,
+                               typename="rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_"):
+    gid: Gid_ = field(default_factory=Gid_)
+    node_entities_info_seq: t.sequence[NodeEntitiesInfo_] = field(default_factory=list)
+
+
+def graph_qos():
+    return Qos(
+        Policy.Reliability.Reliable(duration(milliseconds=100)),
+        Policy.Durability.TransientLocal,
+        Policy.History.KeepLast(1),
+        Policy.DataRepresentation(use_cdrv0_representation=True),
+    )
 
 
 # ROS 2 default QoS (rmw_qos_profile_default); XCDR1 as ROS 2 writes it.
@@ -330,7 +363,16 @@ def compare_record(sent, rows):
 
 
 def test_record(cnmp, dp, workdir, domain):
+    graph = DataReader(dp, Topic(dp, "ros_discovery_info", ParticipantEntitiesInfo_,
+                                 qos=graph_qos()), qos=graph_qos())
     sent, rows, proc, err, _ = record_at(cnmp, dp, workdir, domain, 100.0, 300, "rec100.csv")
+    nodes = set()
+    for smp in graph.take(N=100):
+        if smp.sample_info.valid_data:
+            for n in smp.node_entities_info_seq:
+                nodes.add((n.node_namespace, n.node_name, len(n.reader_gid_seq) > 0))
+    check(("/", "cnmp_robot_record", True) in nodes,
+          f"ros_discovery_info announces node /cnmp_robot_record with its readers ({sorted(nodes)})")
     check(proc.returncode == 0, f"record exits 0 ({err})")
     check(len(rows) == len(sent) == 300, f"CSV has every message: {len(rows)} rows of {len(sent)} sent")
     ok, bad = compare_record(sent, rows)
