@@ -73,10 +73,10 @@ fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
 
 // ---------------------------------------------------------------- LASA
 
-#[test]
-fn loads_a_lasa_shape_as_it_is() {
-    let dir = data_dir("../../shared/data/lasa/Angle");
-    let data = Dataset::from_dir(&dir, None).unwrap();
+/// Checks a LASA shape folder: seven demos of 1000 rows of `t,x,y`, and the
+/// first row of `demo_0.csv`.
+fn check_lasa_shape(dir: &Path, first_row: [f64; 2]) {
+    let data = Dataset::from_dir(dir, None).unwrap();
     assert_eq!(data.value_names, ["x", "y"]);
     assert!(data.tp_names.is_empty());
     assert_eq!(data.demos.len(), 7);
@@ -93,9 +93,30 @@ fn loads_a_lasa_shape_as_it_is() {
         assert_eq!(d.phase[999], 1.0);
         assert!(d.phase.windows(2).all(|w| w[0] < w[1]));
     }
-    // The first row of demo_0.csv: 0.000000,-43.793103,-3.103448.
-    assert_eq!(data.demos[0].row(0), [-43.793103, -3.103448]);
+    assert_eq!(data.demos[0].row(0), first_row);
     assert_eq!(data.training().count(), 7);
+}
+
+#[test]
+fn loads_a_lasa_shape_as_it_is() {
+    // The shape the repository ships: 0.000000,-9.689086,0.605568 first.
+    check_lasa_shape(&data_dir("../data/lasa/Leaf_1"), [-9.689086, 0.605568]);
+}
+
+/// Needs `../shared` beside the repository (CI has it; a fresh clone does
+/// not, and then this test says so and passes).
+#[test]
+fn shared_loads_the_lasa_angle_shape() {
+    let dir = data_dir("../../shared/data/lasa/Angle");
+    if !dir.is_dir() {
+        eprintln!(
+            "skipping shared_loads_the_lasa_angle_shape: {} is absent (needs ../shared beside the repository)",
+            dir.display()
+        );
+        return;
+    }
+    // The first row of demo_0.csv: 0.000000,-43.793103,-3.103448.
+    check_lasa_shape(&dir, [-43.793103, -3.103448]);
 }
 
 // ---------------------------------------------------------------- recorder layout
@@ -721,4 +742,85 @@ fn a_model_records_each_skills_demo_speed() {
     assert_close(info.speeds["parabola"][0], 1.4, 0.01, "parabola");
     assert_close(info.speeds["line"][0], 0.5, 1e-9, "line");
     assert!(info.speeds["sine"][0] <= 1.0 && info.speeds["sine"][0] > 0.99);
+}
+
+// ---------------------------------------------------------------- containment
+
+#[test]
+fn manifest_demo_files_stay_inside_the_manifest_folder() {
+    use cnmp_train::LoadOptions;
+    let top = case("containment", &[("outside.csv", "t,y\n0,0\n1,1\n")]);
+    let inner = top.join("data");
+    fs::create_dir_all(&inner).unwrap();
+    fs::write(inner.join("a.csv"), "t,y\n0,0\n1,1\n").unwrap();
+    std::os::unix::fs::symlink(top.join("outside.csv"), inner.join("link.csv")).unwrap();
+    let abs = top.join("outside.csv").display().to_string();
+    let manifest = |file: &str, root: &str| {
+        format!("{root}[[demo]]\nfile = \"a.csv\"\n[[demo]]\nfile = \"{file}\"\n")
+    };
+    for file in [
+        "../outside.csv",
+        abs.as_str(),
+        "link.csv",
+        "./../data/../outside.csv",
+    ] {
+        fs::write(inner.join("dataset.toml"), manifest(file, "")).unwrap();
+        let err = fails(&inner, None);
+        manifest_err(&err, &["outside", "--allow-outside", "line 4"]);
+        let opts = LoadOptions {
+            allow_outside: true,
+        };
+        let data = Dataset::from_dir_with(&inner, None, opts).unwrap();
+        assert_eq!(data.demos.len(), 2, "{file}");
+        // The manifest's own root lets it reach the folder above.
+        fs::write(
+            inner.join("dataset.toml"),
+            manifest(file, "root = \"..\"\n"),
+        )
+        .unwrap();
+        assert_eq!(Dataset::from_dir(&inner, None).unwrap().demos.len(), 2);
+    }
+    // Inside is fine, also through a subfolder and back.
+    fs::write(inner.join("dataset.toml"), manifest("./a.csv", "")).unwrap();
+    assert_eq!(Dataset::from_dir(&inner, None).unwrap().demos.len(), 2);
+    // A root that does not exist is named.
+    fs::write(
+        inner.join("dataset.toml"),
+        manifest("a.csv", "root = \"nope\"\n"),
+    )
+    .unwrap();
+    manifest_err(&fails(&inner, None), &["root", "nope"]);
+}
+
+#[test]
+fn a_file_that_is_not_csv_is_never_echoed_at_length() {
+    let long = format!("root:x:0:0:root:/root:/bin/bash{}\n", "A".repeat(400));
+    let binary = "\u{1}\u{2}\u{7f}ELF\u{0}\u{0}garbage\u{1b}[31m\n1,2\n";
+    for (name, text) in [
+        (
+            "passwd",
+            format!("{long}daemon:x:1:1::/usr/sbin:/usr/sbin/nologin\n"),
+        ),
+        ("binary", binary.to_string()),
+        (
+            "wide",
+            format!(
+                "{}\n",
+                (0..200)
+                    .map(|i| format!("c{i}"))
+                    .collect::<Vec<_>>()
+                    .join(",")
+            ),
+        ),
+    ] {
+        let dir = case(&format!("not-csv-{name}"), &[("x.csv", &text)]);
+        let (_, msg) = fails(&dir, None);
+        assert!(msg.len() < 600, "{name}: {} chars: {msg}", msg.len());
+        assert!(
+            !msg.contains("AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA"),
+            "{msg}"
+        );
+        assert!(!msg.contains('\u{1b}') && !msg.contains('\u{0}'), "{msg:?}");
+        assert_eq!(msg.lines().count(), 1, "{msg}");
+    }
 }

@@ -468,3 +468,50 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn node_bound_is_immediate_for_any_depth() {
+    use concat_planner::{PlanConfig, Strategy};
+    let t = std::time::Instant::now();
+    for (strategy, skills, expected) in [
+        (Strategy::Exhaustive, 3, u64::MAX),
+        (Strategy::Exhaustive, 1, u64::MAX),
+        (Strategy::Exhaustive, 0, 1),
+        (Strategy::Beam(2), 3, u64::MAX),
+    ] {
+        let c = PlanConfig {
+            depth: usize::MAX,
+            strategy,
+            ..PlanConfig::default()
+        };
+        assert_eq!(c.node_bound(skills), expected);
+        assert!(c.validate().is_err());
+    }
+    // Small depths keep their exact counts.
+    let c = PlanConfig {
+        depth: 8,
+        ..PlanConfig::default()
+    };
+    assert_eq!(c.node_bound(3), 9841);
+    let c = PlanConfig {
+        depth: 5,
+        strategy: Strategy::Beam(2),
+        ..PlanConfig::default()
+    };
+    assert_eq!(c.node_bound(3), 1 + 3 + 6 + 6 + 6 + 6);
+    assert!(t.elapsed().as_secs() < 1);
+}
+
+#[test]
+fn the_default_junction_tolerance_comes_from_the_ranges() {
+    use concat_planner::{Junction, Tolerance, DEFAULT_JUNCTION_FRACTION};
+    let j = Junction::from_ranges(&[2.0, 0.0, 10.0], DEFAULT_JUNCTION_FRACTION).unwrap();
+    match j.tolerance() {
+        Tolerance::PerDim(v) => {
+            assert!((v[0] - 0.2).abs() < 1e-12 && v[1].is_infinite() && (v[2] - 1.0).abs() < 1e-12)
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(Junction::from_ranges(&[1.0], -0.1).is_err());
+    assert!(Junction::from_ranges(&[1.0], f64::NAN).is_err());
+}

@@ -396,10 +396,9 @@ impl Recording {
             path: path.to_path_buf(),
             source,
         };
-        let f = std::fs::File::create(path).map_err(io)?;
-        let mut b = std::io::BufWriter::new(f);
-        self.to_writer(&mut b).map_err(io)?;
-        b.flush().map_err(io)
+        let mut bytes = Vec::new();
+        self.to_writer(&mut bytes).map_err(io)?;
+        cnmp_core::write_atomic(path, &bytes).map_err(|e| Error::Train(cnmp_train::Error::Core(e)))
     }
 
     fn arm_columns(&self, arm: usize) -> Result<&ArmColumns> {
@@ -413,9 +412,16 @@ impl Recording {
     }
 
     /// The joint trajectory of arm `arm` (time in s from the first row,
-    /// gripper from `gripper_position` when present).
+    /// gripper from `gripper_position` when present). A file with
+    /// `gripper_force` but no `gripper_position` (every position NaN) has no
+    /// gripper trajectory, rather than a NaN one.
     pub fn joint_trajectory(&self, arm: usize) -> Result<JointTrajectory> {
         let cols = self.arm_columns(arm)?;
+        let has_position = cols.has_gripper
+            && self
+                .samples
+                .iter()
+                .any(|s| !s.arms[arm].gripper_position.is_nan());
         let t0 = self.samples.first().map_or(0.0, |s| s.time_ms);
         let points = self
             .samples
@@ -423,7 +429,7 @@ impl Recording {
             .map(|s| TrajPoint {
                 time: (s.time_ms - t0) / 1000.0,
                 positions: s.arms[arm].joints.clone(),
-                gripper: cols.has_gripper.then_some(s.arms[arm].gripper_position),
+                gripper: has_position.then_some(s.arms[arm].gripper_position),
             })
             .collect();
         Ok(JointTrajectory {
