@@ -20,7 +20,7 @@ mod plot;
 mod predict;
 mod recorder_out;
 mod report;
-mod robot_cmd;
+mod robot;
 mod train;
 mod util;
 
@@ -47,7 +47,7 @@ enum Command {
     /// Blend skills through conditions by shifting the task parameters in time.
     Blend(blend_cmd::Args),
     /// Check, convert (FK/IK), play and record robot trajectories.
-    Robot(robot_cmd::Args),
+    Robot(robot::Args),
     /// Draw figures of trajectories.
     Plot(plot::robot::Args),
     /// Benchmarks on real demonstrations (LASA via-point generalisation).
@@ -66,7 +66,7 @@ fn main() -> ExitCode {
         Command::Demo(a) => demo::run(a),
         Command::Plan(a) => plan_cmd::run(a),
         Command::Blend(a) => blend_cmd::run(a),
-        Command::Robot(a) => robot_cmd::run(a),
+        Command::Robot(a) => robot::run(a),
         Command::Plot(a) => plot::robot::run(a),
         Command::Bench(a) => bench::run(a),
     };

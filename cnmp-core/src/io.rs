@@ -59,6 +59,14 @@ pub struct Container {
     pub tensors: BTreeMap<String, (Vec<usize>, Vec<f64>)>,
 }
 
+/// The bytes of the file at `path`, an I/O error naming it.
+pub fn read_file(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 impl Container {
     /// Serialises to the safetensors layout: an 8-byte little-endian header
     /// length, the JSON header (padded with spaces to a multiple of 8) and
@@ -206,10 +214,7 @@ impl Container {
 
     /// Reads a container file.
     pub fn read(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let bytes = read_file(path)?;
         Self::from_bytes(&bytes, path)
     }
 

@@ -59,7 +59,7 @@ mod workspace;
 pub use batch::{Batch, Observation, Query};
 pub use config::{CnmpConfig, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_WIDTH};
 pub use error::{Error, Result};
-pub use io::{check_writable, write_atomic, Container, FORMAT_VERSION};
+pub use io::{check_writable, read_file, write_atomic, Container, FORMAT_VERSION};
 pub use meta::{ModelInfo, Normaliser, Skill};
 pub use net::Cnmp;
 pub use parse::parse_numbers;

@@ -45,13 +45,7 @@ impl Cnmp {
         }
         let info = ModelInfo::unnamed(config.d_tp, config.d_y);
         let norm = Normaliser::identity(config.d_y);
-        Ok(Cnmp {
-            config,
-            layout,
-            params,
-            info,
-            norm,
-        })
+        Self::from_parts(config, params, info, norm)
     }
 
     pub(crate) fn from_parts(

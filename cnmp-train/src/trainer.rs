@@ -324,10 +324,7 @@ pub struct Checkpoint {
 impl Checkpoint {
     /// Reads and checks a checkpoint file.
     pub fn read(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let bytes = cnmp_core::read_file(path)?;
         Self::from_bytes(&bytes, path)
     }
 
@@ -464,7 +461,7 @@ pub fn train(
     config: &TrainConfig,
     progress: &mut dyn FnMut(&Progress<'_>),
 ) -> Result<TrainReport> {
-    run(dataset, config, None, progress, &mut || false)
+    train_with(dataset, config, None, progress, &mut || false)
 }
 
 /// Resumes training from a checkpoint written by an earlier run on the
@@ -479,7 +476,7 @@ pub fn resume(
     config: &TrainConfig,
     progress: &mut dyn FnMut(&Progress<'_>),
 ) -> Result<TrainReport> {
-    run(dataset, config, Some(checkpoint), progress, &mut || false)
+    train_with(dataset, config, Some(checkpoint), progress, &mut || false)
 }
 
 /// Seconds between two calls of the interrupt check of [`train_with`].
@@ -491,16 +488,6 @@ pub const INTERRUPT_CHECK_S: f64 = 0.05;
 /// a checkpoint path) as at the end of a time budget, and the report, whose
 /// stop is [`StopReason::Interrupted`], holds the best model so far.
 pub fn train_with(
-    dataset: &Dataset,
-    config: &TrainConfig,
-    resume_from: Option<&Path>,
-    progress: &mut dyn FnMut(&Progress<'_>),
-    interrupted: &mut dyn FnMut() -> bool,
-) -> Result<TrainReport> {
-    run(dataset, config, resume_from, progress, interrupted)
-}
-
-fn run(
     dataset: &Dataset,
     config: &TrainConfig,
     resume_from: Option<&Path>,

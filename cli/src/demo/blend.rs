@@ -155,7 +155,6 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
 
 #[cfg(test)]
 mod tests {
-    use cnmp_core::{CnmpConfig, ModelInfo, Skill, Variant};
 
     use std::path::PathBuf;
 
@@ -168,33 +167,7 @@ mod tests {
     fn demo_writes_its_files() {
         let model = match std::env::var_os("CNMP_BLEND_DEMO_MODEL") {
             Some(p) => Cnmp::load(p).unwrap(),
-            None => {
-                let config = CnmpConfig {
-                    variant: Variant::Both,
-                    d_tp: 1,
-                    d_y: 1,
-                    encoder_hidden: vec![16],
-                    representation: 16,
-                    decoder_hidden: vec![16],
-                    ..Default::default()
-                };
-                let info = ModelInfo {
-                    value_names: vec!["y".into()],
-                    tp_names: vec!["tp".into()],
-                    skills: vec![
-                        Skill {
-                            name: "up".into(),
-                            tp: vec![1.0],
-                        },
-                        Skill {
-                            name: "down".into(),
-                            tp: vec![2.0],
-                        },
-                    ],
-                    ..Default::default()
-                };
-                Cnmp::new(config, 2).unwrap().with_info(info).unwrap()
-            }
+            None => super::super::untrained_updown(2),
         };
         let tmp = tempfile::tempdir().unwrap();
         let out = std::env::var_os("CNMP_BLEND_DEMO_OUT")

@@ -90,3 +90,31 @@ pub(crate) fn run(a: Args) -> CliResult {
     println!("demo: wrote {}", a.out.display());
     Ok(())
 }
+
+/// An untrained network shaped like a model of `updown` (skills `up`, tp 1,
+/// and `down`, tp 2), for the demo parts' tests.
+#[cfg(test)]
+pub(crate) fn untrained_updown(seed: u64) -> cnmp_core::Cnmp {
+    use cnmp_core::{CnmpConfig, ModelInfo, Skill};
+    let config = CnmpConfig {
+        d_tp: 1,
+        d_y: 1,
+        encoder_hidden: vec![16],
+        representation: 16,
+        decoder_hidden: vec![16],
+        ..Default::default()
+    };
+    let skill = |name: &str, tp: f64| Skill {
+        name: name.into(),
+        tp: vec![tp],
+    };
+    let info = ModelInfo {
+        value_names: vec!["y".into()],
+        tp_names: vec!["tp".into()],
+        skills: vec![skill("up", 1.0), skill("down", 2.0)],
+        ..Default::default()
+    };
+    cnmp_core::Cnmp::new(config, seed)
+        .and_then(|m| m.with_info(info))
+        .expect("a valid network")
+}

@@ -100,29 +100,10 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use cnmp_core::{CnmpConfig, ModelInfo, Skill};
 
     #[test]
     fn demo_writes_its_figures() {
-        let mut info = ModelInfo::unnamed(1, 1);
-        info.value_names = vec!["y".into()];
-        info.skills = vec![
-            Skill {
-                name: "up".into(),
-                tp: vec![1.0],
-            },
-            Skill {
-                name: "down".into(),
-                tp: vec![2.0],
-            },
-        ];
-        let config = CnmpConfig {
-            encoder_hidden: vec![16],
-            representation: 16,
-            decoder_hidden: vec![16],
-            ..Default::default()
-        };
-        let model = Cnmp::new(config, 1).unwrap().with_info(info).unwrap();
+        let model = super::super::untrained_updown(1);
         let dir = tempfile::tempdir().unwrap();
         let v = demo(&model, dir.path()).unwrap();
         assert_eq!(v["sequences"], 16);

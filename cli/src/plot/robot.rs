@@ -10,7 +10,7 @@ use robots::{Recording, RobotKind, POSE_COLUMNS};
 
 use crate::error::{CliError, CliResult};
 use crate::plot::{init_font, plot_err, PALETTE};
-use crate::robot_cmd::robot_err;
+use crate::robot::robot_err;
 
 /// Draw figures.
 #[derive(clap::Args, Debug)]

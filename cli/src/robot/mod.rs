@@ -1,0 +1,174 @@
+//! `cnmp robot check|fk|ik|play|record`: trajectories on the UR10 and
+//! Baxter, in the recorder CSV layout.
+
+use std::path::Path;
+
+use clap::{Subcommand, ValueEnum};
+use robots::{Arm, Recording, RobotKind};
+
+use crate::error::{CliError, CliResult};
+use crate::util::parse_f64_list;
+
+mod check;
+mod play;
+mod record;
+mod ros1;
+mod ros2;
+
+use check::{CheckArgs, ConvertArgs, IkArgs};
+use play::PlayArgs;
+use record::RecordArgs;
+
+/// Check, convert, play and record robot trajectories.
+#[derive(clap::Args, Debug)]
+pub(crate) struct Args {
+    #[command(subcommand)]
+    command: RobotCommand,
+}
+
+#[derive(Subcommand, Debug)]
+enum RobotCommand {
+    /// Run the safety check on a trajectory: exit 0 if safe, else 1 naming
+    /// the first offending point and joint.
+    Check(CheckArgs),
+    /// Compute the pose columns of a recorder file from its joints.
+    Fk(ConvertArgs),
+    /// Compute the joint columns of a recorder file from its pose columns.
+    Ik(IkArgs),
+    /// Play a trajectory on the simulated arm or through ROS.
+    Play(PlayArgs),
+    /// Record the joint states of a robot through ROS.
+    Record(RecordArgs),
+}
+
+/// Where motion goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Backend {
+    /// The simulated arm of the robots crate.
+    Sim,
+    /// ROS 1 topics (needs a cnmp built with `--features ros`).
+    Ros,
+    /// ROS 2 over DDS (needs a cnmp built with `--features ros2`); the
+    /// domain comes from ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY=1 keeps it on
+    /// this machine.
+    Ros2,
+}
+
+/// Where the simulated arm starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum SimStart {
+    /// At the trajectory's first point.
+    First,
+    /// At the robot's home pose (use --approach to get to the first point).
+    Home,
+}
+
+#[derive(clap::Args, Debug)]
+struct RobotArg {
+    /// The robot: ur10, baxter-left or baxter-right.
+    #[arg(long)]
+    robot: String,
+    /// Which arm of the file (0-based) when its joint names do not say.
+    #[arg(long)]
+    arm: Option<usize>,
+}
+
+/// A robots error as a CLI error: an unsafe trajectory or a backend failure
+/// is a failure (exit 1), anything else bad input (exit 2).
+pub(crate) fn robot_err(context: &Path) -> impl Fn(robots::Error) -> CliError + '_ {
+    move |e| match e {
+        robots::Error::Unsafe { point, .. } => CliError::failure(format!(
+            "{}: {e} (CSV line {})",
+            context.display(),
+            point + 2
+        )),
+        robots::Error::Backend { .. } | robots::Error::IkFailed { .. } => {
+            CliError::failure(format!("{}: {e}", context.display()))
+        }
+        robots::Error::Csv { .. } | robots::Error::Io { .. } => CliError::input(e),
+        robots::Error::Train(e) => CliError::from(e),
+        e => CliError::input(format!("{}: {e}", context.display())),
+    }
+}
+
+fn kind_of(name: &str) -> CliResult<RobotKind> {
+    name.parse::<RobotKind>()
+        .map_err(|e| CliError::input(format!("--robot: {e}")))
+}
+
+/// The index of `arm`'s columns in `rec`: by joint names, else `--arm`,
+/// else the only arm.
+fn arm_index(rec: &Recording, arm: &Arm, explicit: Option<usize>, path: &Path) -> CliResult<usize> {
+    if let Some(i) = explicit {
+        if i >= rec.arms.len() {
+            return Err(CliError::input(format!(
+                "{}: --arm {i}, but the file has {} arm(s)",
+                path.display(),
+                rec.arms.len()
+            )));
+        }
+        return Ok(i);
+    }
+    if let Some(i) = rec.find_arm(arm) {
+        return Ok(i);
+    }
+    if rec.arms.len() == 1 {
+        return Ok(0);
+    }
+    Err(CliError::input(format!(
+        "{}: no arm with the joints of {} ({}); pick one with --arm",
+        path.display(),
+        arm.kind(),
+        arm.joint_names().join(", ")
+    )))
+}
+
+fn joints_of(s: &str, arm: &Arm, what: &str) -> CliResult<Vec<f64>> {
+    let v = parse_f64_list(s, what)?;
+    if v.len() != arm.dof() {
+        return Err(CliError::input(format!(
+            "{what}: {} values, {} has {} joints",
+            v.len(),
+            arm.kind(),
+            arm.dof()
+        )));
+    }
+    Ok(v)
+}
+
+/// Runs `cnmp robot ...`.
+pub(crate) fn run(args: Args) -> CliResult {
+    match args.command {
+        RobotCommand::Check(a) => check::check(a),
+        RobotCommand::Fk(a) => check::fk(a),
+        RobotCommand::Ik(a) => check::ik(a),
+        RobotCommand::Play(a) => play::play(a),
+        RobotCommand::Record(a) => record::record(a),
+    }
+}
+
+fn load(robot: &RobotArg, path: &Path) -> CliResult<(Arm, Recording, usize)> {
+    let arm = kind_of(&robot.robot)?.arm();
+    let rec = Recording::read(path).map_err(robot_err(path))?;
+    let index = arm_index(&rec, &arm, robot.arm, path)?;
+    Ok((arm, rec, index))
+}
+
+fn trajectory(
+    rec: &Recording,
+    index: usize,
+    arm: &Arm,
+    path: &Path,
+) -> CliResult<robots::JointTrajectory> {
+    let traj = rec.joint_trajectory(index).map_err(robot_err(path))?;
+    if traj.joint_names != arm.joint_names() {
+        return Err(CliError::input(format!(
+            "{}: joints [{}] are not those of {} [{}]",
+            path.display(),
+            traj.joint_names.join(", "),
+            arm.kind(),
+            arm.joint_names().join(", ")
+        )));
+    }
+    Ok(traj)
+}

@@ -1,0 +1,93 @@
+//! `cnmp robot play`: a checked trajectory to the simulated arm or a ROS bridge.
+
+use std::path::PathBuf;
+
+use robots::{Robot, RobotKind, SafetyCheck, SimArm};
+
+use super::*;
+use crate::error::{CliError, CliResult};
+
+#[derive(clap::Args, Debug)]
+pub(super) struct PlayArgs {
+    #[command(flatten)]
+    pub(super) robot: RobotArg,
+    /// Recorder CSV with the joint trajectory.
+    #[arg(long)]
+    pub(super) traj: PathBuf,
+    /// Where the motion goes.
+    #[arg(long, value_enum, default_value_t = Backend::Sim)]
+    pub(super) backend: Backend,
+    /// Controller rate (Hz, at most 10000); default the robot's (UR10 125, Baxter 100).
+    #[arg(long)]
+    pub(super) rate: Option<f64>,
+    /// Bring the arm to the first point first, at this fraction of its
+    /// velocity and acceleration limits (else a far first point is refused).
+    #[arg(long)]
+    pub(super) approach: Option<f64>,
+    /// Where the simulated arm starts.
+    #[arg(long, value_enum, default_value_t = SimStart::First)]
+    pub(super) start: SimStart,
+    /// Write what the simulated arm executed here (recorder CSV).
+    #[arg(long)]
+    pub(super) out: Option<PathBuf>,
+    /// ROS 2: publish one trajectory_msgs/JointTrajectory on this topic
+    /// (default /scaled_joint_trajectory_controller/joint_trajectory).
+    #[arg(long, conflicts_with = "action")]
+    pub(super) topic: Option<String>,
+    /// ROS 2: send a control_msgs/action/FollowJointTrajectory goal to this
+    /// action instead (the UR driver's is
+    /// /scaled_joint_trajectory_controller/follow_joint_trajectory) and wait
+    /// for its result; Ctrl-C cancels it.
+    #[arg(long)]
+    pub(super) action: Option<String>,
+    /// ROS 2: the joint-state topic read before moving.
+    #[arg(long, default_value = "/joint_states")]
+    pub(super) state_topic: String,
+    /// ROS 2: how long to wait for the subscriber or action server (s).
+    #[arg(long, default_value_t = 10.0)]
+    pub(super) discovery_timeout: f64,
+}
+
+pub(super) fn play(a: PlayArgs) -> CliResult {
+    if let Some(r) = a.rate {
+        robots::check_rate(r).map_err(|e| CliError::input(format!("--rate: {e}")))?;
+    }
+    let (arm, rec, index) = load(&a.robot, &a.traj)?;
+    let traj = trajectory(&rec, index, &arm, &a.traj)?;
+    let check = SafetyCheck::new(&arm);
+    // Refuse before anything starts, whatever the backend.
+    check.check(&traj, None).map_err(robot_err(&a.traj))?;
+    match a.backend {
+        Backend::Sim => {
+            let rate = a.rate.unwrap_or(match arm.kind() {
+                RobotKind::Ur10 => SimArm::UR10_RATE_HZ,
+                _ => SimArm::BAXTER_RATE_HZ,
+            });
+            let mut sim = SimArm::new(arm.clone(), rate).map_err(robot_err(&a.traj))?;
+            if a.start == SimStart::First {
+                sim.set_positions(&traj.points[0].positions)
+                    .map_err(robot_err(&a.traj))?;
+            }
+            match a.approach {
+                Some(f) => sim.execute_from_here(&check, &traj, f),
+                None => sim.execute(&traj),
+            }
+            .map_err(robot_err(&a.traj))?;
+            println!(
+                "played {} points ({:.3} s) on the simulated {} at {rate} Hz: {} controller ticks",
+                traj.len(),
+                traj.duration(),
+                arm.kind(),
+                sim.executed().len()
+            );
+            if let Some(out) = &a.out {
+                let r = sim.recording().map_err(robot_err(out))?;
+                r.write(out).map_err(robot_err(out))?;
+                eprintln!("wrote what was executed to {}", out.display());
+            }
+            Ok(())
+        }
+        Backend::Ros => super::ros1::play_ros(&a, &arm, &check, &traj),
+        Backend::Ros2 => super::ros2::play_ros2(&a, &arm, &check, &traj),
+    }
+}

@@ -1,0 +1,66 @@
+//! `cnmp robot record`: joint states from a ROS bridge to a recorder CSV.
+
+use std::path::PathBuf;
+
+use super::*;
+use crate::error::{CliError, CliResult};
+
+#[derive(clap::Args, Debug)]
+pub(super) struct RecordArgs {
+    /// The robot: ur10, baxter-left or baxter-right.
+    #[arg(long)]
+    pub(super) robot: String,
+    /// Where the joint states come from (`ros` or `ros2`).
+    #[arg(long, value_enum, default_value_t = Backend::Ros)]
+    pub(super) backend: Backend,
+    /// ROS 2: the sensor_msgs/JointState topic.
+    #[arg(long, default_value = "/joint_states")]
+    pub(super) topic: String,
+    /// Recorder CSV to write.
+    #[arg(long)]
+    pub(super) out: PathBuf,
+    /// Sampling rate (Hz, at most 10000) of `ros`; `ros2` records every
+    /// message.
+    #[arg(long, default_value_t = 100.0)]
+    pub(super) rate: f64,
+    /// How long to record (s).
+    #[arg(long, default_value_t = 10.0)]
+    pub(super) duration: f64,
+}
+
+#[cfg(feature = "ros")]
+pub(super) fn record(a: RecordArgs) -> CliResult {
+    use robots::ros;
+    let kind = kind_of(&a.robot)?;
+    match a.backend {
+        Backend::Ros2 => return super::ros2::record_ros2(&a),
+        Backend::Sim => {
+            return Err(CliError::input(
+                "record: only --backend ros or ros2 records",
+            ))
+        }
+        Backend::Ros => {}
+    }
+    robots::check_rate(a.rate).map_err(|e| CliError::input(format!("--rate: {e}")))?;
+    ros::init("cnmp_robot_record").map_err(robot_err(&a.out))?;
+    let mut bridge = ros::RosArm::connect(kind, std::time::Duration::from_secs(10))
+        .map_err(robot_err(&a.out))?;
+    let rec = bridge
+        .record(a.rate, a.duration)
+        .map_err(robot_err(&a.out))?;
+    rec.write(&a.out).map_err(robot_err(&a.out))?;
+    eprintln!("recorded {} rows to {}", rec.samples.len(), a.out.display());
+    Ok(())
+}
+
+#[cfg(not(feature = "ros"))]
+pub(super) fn record(a: RecordArgs) -> CliResult {
+    kind_of(&a.robot)?;
+    match a.backend {
+        Backend::Ros2 => super::ros2::record_ros2(&a),
+        Backend::Sim => Err(CliError::input(
+            "record: only --backend ros or ros2 records",
+        )),
+        Backend::Ros => Err(super::ros1::no_ros(&a.out)),
+    }
+}

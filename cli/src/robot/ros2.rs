@@ -1,0 +1,148 @@
+//! The ROS 2 backend of `cnmp robot play` and `record` (feature `ros2`).
+
+#[cfg(not(feature = "ros2"))]
+use std::path::Path;
+
+#[cfg(feature = "ros2")]
+use robots::Robot;
+use robots::{Arm, SafetyCheck};
+
+use super::*;
+use crate::error::{CliError, CliResult};
+
+/// ROS 2 settings from the environment (ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY).
+#[cfg(feature = "ros2")]
+pub(super) fn ros2_settings(
+    node: &str,
+    state_topic: &str,
+    target: Option<robots::ros2::Ros2Target>,
+) -> CliResult<robots::ros2::Ros2Settings> {
+    let domain_id = match std::env::var("ROS_DOMAIN_ID") {
+        Ok(s) if !s.trim().is_empty() => s.trim().parse::<u16>().map_err(|_| {
+            CliError::input(format!("ROS_DOMAIN_ID: `{s}` is not a domain id (0..=232)"))
+        })?,
+        _ => 0,
+    };
+    let s = robots::ros2::Ros2Settings {
+        domain_id,
+        localhost_only: std::env::var("ROS_LOCALHOST_ONLY").is_ok_and(|v| v.trim() == "1"),
+        node_name: node.into(),
+        state_topic: state_topic.into(),
+        target,
+        ..Default::default()
+    };
+    s.validate()
+        .map_err(|e| CliError::input(format!("ROS 2: {e}")))?;
+    Ok(s)
+}
+
+#[cfg(feature = "ros2")]
+pub(super) fn play_ros2(
+    a: &PlayArgs,
+    arm: &Arm,
+    check: &SafetyCheck,
+    traj: &robots::JointTrajectory,
+) -> CliResult {
+    use robots::ros2::{Ros2Arm, Ros2Target, UR_TRAJECTORY_TOPIC};
+    let target = match (&a.topic, &a.action) {
+        (_, Some(action)) => Ros2Target::Action(action.clone()),
+        (Some(t), None) => Ros2Target::Topic(t.clone()),
+        (None, None) => Ros2Target::Topic(UR_TRAJECTORY_TOPIC.into()),
+    };
+    let mut settings = ros2_settings("cnmp_robot_play", &a.state_topic, Some(target.clone()))?;
+    if !(a.discovery_timeout > 0.0 && a.discovery_timeout.is_finite()) {
+        return Err(CliError::input(format!(
+            "--discovery-timeout: must be positive, got {}",
+            a.discovery_timeout
+        )));
+    }
+    settings.discovery_timeout = std::time::Duration::from_secs_f64(a.discovery_timeout);
+    let mut last: Option<std::time::Instant> = None;
+    let mut bridge = Ros2Arm::new(arm.kind(), settings)
+        .and_then(|b| b.with_check(check.clone()))
+        .map_err(robot_err(&a.traj))?
+        .on_feedback(move |f| {
+            // At most two lines a second.
+            if last.is_none_or(|t| t.elapsed().as_secs_f64() >= 0.5) {
+                eprintln!(
+                    "feedback: {:.2} of {:.2} s, largest joint error {:.4} rad",
+                    f.time_from_start, f.duration, f.max_error
+                );
+                last = Some(std::time::Instant::now());
+            }
+        });
+    let flag = bridge.cancel_flag();
+    // Ctrl-C cancels a running goal; the result then ends the command.
+    let _ = ctrlc::set_handler(move || {
+        eprintln!("cancelling the goal (Ctrl-C)");
+        flag.store(true, std::sync::atomic::Ordering::SeqCst);
+    });
+    match a.approach {
+        Some(f) => bridge.execute_from_here(check, traj, f),
+        None => bridge.execute(traj),
+    }
+    .map_err(robot_err(&a.traj))?;
+    match &target {
+        Ros2Target::Topic(t) => println!(
+            "sent {} points ({:.3} s) to {} on {t} over ROS 2 (domain {})",
+            traj.len(),
+            traj.duration(),
+            arm.kind(),
+            bridge.settings().domain_id
+        ),
+        Ros2Target::Action(act) => println!(
+            "goal of {} points ({:.3} s) succeeded on {act} (error_code 0)",
+            traj.len(),
+            traj.duration()
+        ),
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "ros2"))]
+pub(super) fn play_ros2(
+    a: &PlayArgs,
+    _: &Arm,
+    _: &SafetyCheck,
+    _: &robots::JointTrajectory,
+) -> CliResult {
+    Err(no_ros2(&a.traj))
+}
+
+#[cfg(not(feature = "ros2"))]
+pub(super) fn no_ros2(path: &Path) -> CliError {
+    CliError::input(format!(
+        "{}: this cnmp was built without ROS 2; rebuild with `cargo build -p cnmp-cli --features ros2`",
+        path.display()
+    ))
+}
+
+#[cfg(feature = "ros2")]
+pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
+    let kind = kind_of(&a.robot)?;
+    if !(a.duration > 0.0 && a.duration.is_finite()) {
+        return Err(CliError::input(format!(
+            "--duration: must be positive, got {}",
+            a.duration
+        )));
+    }
+    let settings = ros2_settings("cnmp_robot_record", &a.topic, None)?;
+    let mut bridge = robots::ros2::Ros2Arm::new(kind, settings).map_err(robot_err(&a.out))?;
+    let rec = bridge
+        .record(std::time::Duration::from_secs_f64(a.duration))
+        .map_err(robot_err(&a.out))?;
+    rec.write(&a.out).map_err(robot_err(&a.out))?;
+    eprintln!(
+        "recorded {} joint states from {} to {}",
+        rec.samples.len(),
+        a.topic,
+        a.out.display()
+    );
+    Ok(())
+}
+
+#[cfg(not(feature = "ros2"))]
+pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
+    kind_of(&a.robot)?;
+    Err(no_ros2(&a.out))
+}
