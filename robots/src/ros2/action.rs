@@ -1,0 +1,146 @@
+//! The FollowJointTrajectory action path: send a goal, report feedback,
+//! wait for the result, cancel on request.
+
+use super::*;
+
+impl Ros2Arm {
+    pub(super) fn send_goal(
+        &mut self,
+        c: &ros2_client::action::ActionClient<FollowJointTrajectory>,
+        trajectory: msg::JointTrajectory,
+        duration: f64,
+    ) -> Result<()> {
+        let action = self.target_name().to_string();
+        let s = self.settings.clone();
+        // ros2-client's waits look at the node's table of matched peers
+        // once and then at its events, which a burst of discovery can
+        // overflow; so look again every 100 ms.
+        let deadline = Instant::now() + s.discovery_timeout;
+        loop {
+            let found = block_on_timeout(
+                async {
+                    c.goal_client().wait_for_service(&self.node).await;
+                    c.result_client().wait_for_service(&self.node).await;
+                    c.cancel_client().wait_for_service(&self.node).await;
+                },
+                Duration::from_millis(100),
+            );
+            if found.is_some() {
+                break;
+            }
+            if Instant::now() > deadline {
+                return Err(backend(format!(
+                    "no action server at {action} within {:.1} s (domain {})",
+                    s.discovery_timeout.as_secs_f64(),
+                    s.domain_id
+                )));
+            }
+        }
+        self.cancel.store(false, Ordering::SeqCst);
+        let goal = msg::FollowJointTrajectoryGoal {
+            trajectory,
+            ..Default::default()
+        };
+        let (req, goal_id) = c
+            .send_goal(goal)
+            .map_err(|e| backend(format!("cannot send goal to {action}: {e:?}")))?;
+        let deadline = Instant::now() + s.answer_timeout;
+        let answer = loop {
+            match c.receive_goal_response(req) {
+                Ok(Some(a)) => break a,
+                Ok(None) => {}
+                Err(e) => return Err(backend(format!("goal answer from {action}: {e:?}"))),
+            }
+            if Instant::now() > deadline {
+                return Err(backend(format!(
+                    "no answer to the goal from {action} within {:.1} s",
+                    s.answer_timeout.as_secs_f64()
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        };
+        if !answer.accepted {
+            return Err(backend(format!(
+                "goal rejected by {action} (a rejection carries no reason; see the driver's log)"
+            )));
+        }
+        let req = c
+            .request_result(goal_id)
+            .map_err(|e| backend(format!("cannot ask {action} for the result: {e:?}")))?;
+        let mut deadline = Instant::now() + Duration::from_secs_f64(duration) + s.result_margin;
+        let mut cancelling = false;
+        let mut timed_out = false;
+        loop {
+            while let Ok(Some(fb)) = c.receive_feedback(goal_id) {
+                if let Some(f) = self.feedback.as_mut() {
+                    let max_error = fb
+                        .error
+                        .positions
+                        .iter()
+                        .fold(0.0f64, |m, e| m.max(e.abs()));
+                    f(&GoalFeedback {
+                        time_from_start: fb.desired.time_from_start.secs_f64(),
+                        duration,
+                        max_error,
+                    });
+                }
+            }
+            match c.receive_result(req) {
+                Ok(Some((status, result))) => {
+                    return match status {
+                        GoalStatusEnum::Succeeded
+                            if result.error_code == msg::FollowJointTrajectoryResult::SUCCESSFUL =>
+                        {
+                            Ok(())
+                        }
+                        GoalStatusEnum::Canceled if timed_out => Err(backend(format!(
+                            "no result from {action} within {:.1} s of the trajectory's end; goal cancelled",
+                            s.result_margin.as_secs_f64()
+                        ))),
+                        GoalStatusEnum::Canceled => {
+                            Err(backend(format!("goal cancelled on {action}")))
+                        }
+                        st => Err(backend(format!(
+                            "goal {} by {action}: error_code {} ({}){}",
+                            match st {
+                                GoalStatusEnum::Aborted => "aborted",
+                                GoalStatusEnum::Succeeded => "failed",
+                                _ => "ended",
+                            },
+                            result.error_code,
+                            msg::FollowJointTrajectoryResult::code_name(result.error_code),
+                            if result.error_string.is_empty() {
+                                String::new()
+                            } else {
+                                format!(": {}", result.error_string)
+                            }
+                        ))),
+                    };
+                }
+                Ok(None) => {}
+                Err(e) => return Err(backend(format!("result from {action}: {e:?}"))),
+            }
+            let now = Instant::now();
+            if !cancelling && (self.cancel.load(Ordering::SeqCst) || now > deadline) {
+                timed_out = now > deadline;
+                cancelling = true;
+                c.cancel_goal(goal_id)
+                    .map_err(|e| backend(format!("cannot cancel the goal on {action}: {e:?}")))?;
+                deadline = now + s.answer_timeout;
+            } else if cancelling && now > deadline {
+                return Err(backend(if timed_out {
+                    format!(
+                        "no result from {action} within {:.1} s of the trajectory's end, nor an answer to the cancel",
+                        s.result_margin.as_secs_f64()
+                    )
+                } else {
+                    format!(
+                        "goal cancel sent to {action}, no result within {:.1} s",
+                        s.answer_timeout.as_secs_f64()
+                    )
+                }));
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+}

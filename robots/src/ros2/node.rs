@@ -1,0 +1,53 @@
+//! The DDS participant, its background spinner, and waiting with a timeout.
+
+use super::*;
+
+/// A ROS 2 context (one DDS participant) on `domain_id`; with
+/// `localhost_only` it uses the loopback interface alone and finds peers by
+/// unicast on 127.0.0.1 (as `ROS_LOCALHOST_ONLY=1` does in ROS 2).
+pub fn context(domain_id: u16, localhost_only: bool) -> Result<Context> {
+    let mut builder = DomainParticipantBuilder::new(domain_id);
+    if localhost_only {
+        builder = builder.with_only_networks([std::net::Ipv4Addr::LOCALHOST]);
+    }
+    let participant = builder
+        .build()
+        .map_err(|e| backend(format!("cannot start DDS on domain {domain_id}: {e:?}")))?;
+    Context::from_domain_participant(participant)
+        .map_err(|e| backend(format!("cannot start ROS 2 context: {e:?}")))
+}
+
+/// Runs `node`'s spinner (ROS graph discovery, parameter services) on a
+/// thread of its own until [`Node::stop_spinner`]; peers' matching (waiting
+/// for a subscriber or a server) needs it.
+pub fn spin_in_background(node: &mut Node) -> Result<()> {
+    let spinner = node
+        .spinner()
+        .map_err(|e| backend(format!("cannot start ROS 2 node: {e:?}")))?;
+    std::thread::Builder::new()
+        .name("ros2-spinner".into())
+        .spawn(move || {
+            let _ = futures::executor::block_on(spinner.spin());
+        })
+        .map_err(|e| backend(format!("cannot start ROS 2 spinner: {e}")))?;
+    Ok(())
+}
+
+/// Runs `f` to completion or until `timeout`, on this thread.
+pub(super) fn block_on_timeout<F: std::future::Future>(
+    f: F,
+    timeout: Duration,
+) -> Option<F::Output> {
+    let (tx, rx) = futures::channel::oneshot::channel::<()>();
+    std::thread::spawn(move || {
+        std::thread::sleep(timeout);
+        let _ = tx.send(());
+    });
+    futures::executor::block_on(async move {
+        futures::pin_mut!(f);
+        match futures::future::select(f, rx).await {
+            futures::future::Either::Left((v, _)) => Some(v),
+            futures::future::Either::Right(_) => None,
+        }
+    })
+}
