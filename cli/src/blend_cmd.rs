@@ -248,6 +248,12 @@ fn fmt_list(v: &[f64]) -> String {
 }
 
 pub(crate) fn run(a: Args) -> CliResult {
+    if a.conds.len() < 2 {
+        return Err(CliError::input(format!(
+            "--cond: {} condition given; a blend needs two or more",
+            a.conds.len()
+        )));
+    }
     let model = Cnmp::load(&a.model)?;
     let conditions = a
         .conds

@@ -36,6 +36,11 @@ pub(crate) struct DataSource {
 
 impl DataSource {
     pub(crate) fn load(&self) -> CliResult<Dataset> {
+        if self.source.dataset.is_some() && (self.manifest.is_some() || self.allow_outside) {
+            return Err(CliError::input(
+                "--manifest and --allow-outside go with --data DIR, not with --dataset",
+            ));
+        }
         match (&self.source.dataset, &self.source.data) {
             (Some(name), _) => Ok(Dataset::builtin(name)?),
             (None, Some(dir)) => Ok(Dataset::from_dir_with(
@@ -214,6 +219,9 @@ pub(crate) fn default_config() -> TrainConfig {
 
 pub(crate) fn run(a: Args) -> CliResult {
     let dataset = a.data.load()?;
+    for w in dataset.warnings() {
+        eprintln!("warning: {w}");
+    }
     let mut config = a.flags.config()?;
     config.time_budget = a.time_budget;
     config.checkpoint_every = a.checkpoint_every;

@@ -17,7 +17,12 @@ pub(crate) fn parse_f64_list(s: &str, what: &str) -> CliResult<Vec<f64>> {
             let v: f64 = x.parse().map_err(|_| {
                 CliError::input(format!("{what}: entry {} `{x}` is not a number", i + 1))
             })?;
-            if v.is_finite() {
+            if v.is_finite() && v.abs() > cnmp_train::MAX_MAGNITUDE {
+                Err(CliError::input(format!(
+                    "{what}: entry {} `{x}` is beyond +-1e100 (the network's arithmetic overflows)",
+                    i + 1
+                )))
+            } else if v.is_finite() {
                 Ok(v)
             } else {
                 Err(CliError::input(format!(

@@ -119,7 +119,9 @@ fn bad_conditions_are_one_line_errors_with_exit_code_2() {
         (o.status.code(), err)
     };
     let ok = "t=0;tp=1;y=0";
+    let end = "t=1;tp=2;y=1";
     for (conds, extra, needle) in [
+        (vec![ok], vec![], "a blend needs two or more"),
         (
             vec![ok, "t=1;tp=2;y=0,1"],
             vec![],
@@ -133,21 +135,21 @@ fn bad_conditions_are_one_line_errors_with_exit_code_2() {
         (vec![ok, "t=1;tp=sideways;y=0"], vec![], "skill: up, down"),
         (vec![ok, "t=0;tp=2;y=1"], vec![], "both at t=0"),
         (
-            vec![ok],
+            vec![ok, end],
             vec!["--schedule", "cubic"],
             "unknown schedule `cubic`",
         ),
-        (vec![ok], vec!["--schedule", "step:2"], "step position"),
-        (vec![ok], vec!["--search", "some"], "unknown search"),
-        (vec![ok], vec!["--weights", "1,2"], "2 weights given"),
-        (vec![ok], vec!["--window", "closest:3"], "--window"),
+        (vec![ok, end], vec!["--schedule", "step:2"], "step position"),
+        (vec![ok, end], vec!["--search", "some"], "unknown search"),
+        (vec![ok, end], vec!["--weights", "1,2"], "2 weights given"),
+        (vec![ok, end], vec!["--window", "closest:3"], "--window"),
         (
-            vec![ok],
+            vec![ok, end],
             vec!["--path", "straight"],
             "--path: invalid setting `path`: `straight` is not follow or thesis",
         ),
         (
-            vec![ok],
+            vec![ok, end],
             vec!["--pass-through=-1"],
             "--pass-through: -1 is not a kernel length >= 0",
         ),

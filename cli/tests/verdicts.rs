@@ -168,3 +168,106 @@ fn manifest_files_outside_the_folder_need_allow_outside() {
     let o = cnmp(d, &ok);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+#[test]
+fn silent_garbage_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (sub, header) in [("xy", "t,x,y"), ("yx", "t,y,x")] {
+        std::fs::create_dir(d.join(sub)).unwrap();
+        std::fs::write(
+            d.join(sub).join("a.csv"),
+            format!("{header}\n0,0,1\n0.5,0.5,0.5\n1,1,0\n"),
+        )
+        .unwrap();
+    }
+    let o = cnmp(
+        d,
+        &[
+            "train", "--data", "xy", "--steps", "10", "--width", "8", "--out", "m.cnmp", "-q",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // eval matches dimensions by name
+    let o = cnmp(d, &["eval", "--model", "m.cnmp", "--data", "xy"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    one_line(
+        &cnmp(d, &["eval", "--model", "m.cnmp", "--data", "yx"]),
+        2,
+        "[x, y]",
+    );
+    // --manifest does not go with --dataset
+    std::fs::write(d.join("m.toml"), "[[demo]]\nfile = \"a.csv\"\n").unwrap();
+    one_line(
+        &cnmp(
+            d,
+            &[
+                "train",
+                "--dataset",
+                "updown",
+                "--manifest",
+                "m.toml",
+                "--out",
+                "u.cnmp",
+            ],
+        ),
+        2,
+        "--data",
+    );
+    // a blend needs two conditions
+    let o = cnmp(
+        d,
+        &[
+            "train",
+            "--dataset",
+            "updown",
+            "--steps",
+            "10",
+            "--width",
+            "8",
+            "--out",
+            "u.cnmp",
+            "-q",
+        ],
+    );
+    assert!(o.status.success());
+    one_line(
+        &cnmp(
+            d,
+            &[
+                "blend",
+                "--model",
+                "u.cnmp",
+                "--cond",
+                "t=0;tp=1;y=0",
+                "--out",
+                "b.csv",
+            ],
+        ),
+        2,
+        "two or more",
+    );
+    // values near 1e300 on the command line
+    for obs in ["0,1e300", "0.5,-1e200"] {
+        one_line(
+            &cnmp(
+                d,
+                &[
+                    "predict", "--model", "u.cnmp", "--obs", obs, "--tp", "1", "--out", "p.csv",
+                ],
+            ),
+            2,
+            "beyond",
+        );
+    }
+    one_line(
+        &cnmp(
+            d,
+            &[
+                "predict", "--model", "u.cnmp", "--obs", "0,0", "--tp", "1e300", "--out", "p.csv",
+            ],
+        ),
+        2,
+        "beyond",
+    );
+}

@@ -40,6 +40,9 @@ impl Demo {
     }
 }
 
+/// The largest magnitude of a value or task parameter a dataset may hold.
+pub const MAX_MAGNITUDE: f64 = 1e100;
+
 /// A set of demonstrations sharing their dimensions and names.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Dataset {
@@ -128,8 +131,64 @@ impl Dataset {
             {
                 return fail(format!("non-finite number (entry {i})"));
             }
+            if let Some(v) = d
+                .values
+                .iter()
+                .chain(&d.tp)
+                .find(|v| v.abs() > MAX_MAGNITUDE)
+            {
+                return fail(format!(
+                    "value {v:e} is beyond +-{MAX_MAGNITUDE:e} (squared in training and normalisation, it overflows)"
+                ));
+            }
+        }
+        // One task-parameter vector names at most one skill.
+        let mut seen: Vec<(&str, &[f64], &str)> = Vec::new();
+        for d in &self.demos {
+            let Some(name) = d.skill.as_deref() else {
+                continue;
+            };
+            for &(n, tp, demo) in &seen {
+                if n != name && tp == d.tp.as_slice() {
+                    return Err(Error::Dataset(format!(
+                        "skills `{n}` (demo `{demo}`) and `{name}` (demo `{}`) have the same task parameters {tp:?}",
+                        d.name
+                    )));
+                }
+            }
+            seen.push((name, d.tp.as_slice(), d.name.as_str()));
         }
         Ok(())
+    }
+
+    /// What a front end should tell the user about this data without
+    /// refusing it: a skill shown with several task-parameter vectors is
+    /// stored with the model under the first one.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for s in self.skills() {
+            let others: Vec<&Demo> = self
+                .demos
+                .iter()
+                .filter(|d| d.skill.as_deref() == Some(s.name.as_str()) && d.tp != s.tp)
+                .collect();
+            if let Some(d) = others.first() {
+                out.push(format!(
+                    "skill `{}` is shown with task parameters {:?} and {:?} (demo `{}`){}; the model stores it with {:?}",
+                    s.name,
+                    s.tp,
+                    d.tp,
+                    d.name,
+                    if others.len() > 1 {
+                        format!(" and {} more", others.len() - 1)
+                    } else {
+                        String::new()
+                    },
+                    s.tp
+                ));
+            }
+        }
+        out
     }
 
     /// The skills the data names, in order of first appearance, each with

@@ -146,6 +146,15 @@ fn grouped(model: &Cnmp, demos: Vec<&Demo>) -> Result<Vec<GroupMetrics>> {
 
 /// The thesis table for `model` on `dataset`.
 pub fn evaluate(model: &Cnmp, dataset: &Dataset) -> Result<EvalReport> {
+    // Dimensions are matched by name: a model of (x, y) is not scored on (y, x).
+    let names = &model.info().value_names;
+    if *names != dataset.value_names {
+        return Err(crate::Error::Dataset(format!(
+            "the model's values are [{}], the data's [{}]: they must match by name and order",
+            names.join(", "),
+            dataset.value_names.join(", ")
+        )));
+    }
     Ok(EvalReport {
         demonstrated: grouped(model, dataset.training().collect())?,
         interpolated: grouped(model, dataset.validation().collect())?,

@@ -44,7 +44,7 @@ mod trainer;
 
 pub use adam::{Adam, AdamConfig};
 pub use builtin::{BUILTIN_DATASETS, TWO_ARMS_SKILLS};
-pub use dataset::{phase_of, Dataset, Demo};
+pub use dataset::{phase_of, Dataset, Demo, MAX_MAGNITUDE};
 pub use error::{Error, Result};
 pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics};
 pub use load::LoadOptions;

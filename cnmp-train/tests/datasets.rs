@@ -824,3 +824,60 @@ fn a_file_that_is_not_csv_is_never_echoed_at_length() {
         assert_eq!(msg.lines().count(), 1, "{msg}");
     }
 }
+
+// ---------------------------------------------------------------- silent garbage
+
+#[test]
+fn skills_and_task_parameters_must_not_be_ambiguous() {
+    let csv = "t,y\n0,0\n1,1\n";
+    let demo = |file: &str, tp: f64, skill: &str| {
+        format!("[[demo]]\nfile = \"{file}\"\ntp = [{tp}]\nskill = \"{skill}\"\n")
+    };
+    let files = [("a.csv", csv), ("b.csv", csv), ("c.csv", csv)];
+    // Two skills on one task parameter: an error naming both.
+    let m = format!(
+        "task_parameters = [\"h\"]\n{}{}",
+        demo("a.csv", 1.0, "up"),
+        demo("b.csv", 1.0, "down")
+    );
+    let mut with_m: Vec<(&str, &str)> = files.to_vec();
+    with_m.push(("dataset.toml", &m));
+    let dir = case("two-skills-one-tp", &with_m);
+    let (_, msg) = fails(&dir, None);
+    assert!(
+        msg.contains("`up`") && msg.contains("`down`") && msg.contains("same task parameters"),
+        "{msg}"
+    );
+    // One skill on two task parameters: loaded, with a warning naming both.
+    let m = format!(
+        "task_parameters = [\"h\"]\n{}{}{}",
+        demo("a.csv", 1.0, "reach"),
+        demo("b.csv", 2.0, "reach"),
+        demo("c.csv", 3.0, "reach")
+    );
+    let mut with_m: Vec<(&str, &str)> = files.to_vec();
+    with_m.push(("dataset.toml", &m));
+    let dir = case("one-skill-two-tp", &with_m);
+    let data = Dataset::from_dir(&dir, None).unwrap();
+    let w = data.warnings();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("`reach`") && w[0].contains("[2.0]") && w[0].contains("1 more"),
+        "{w:?}"
+    );
+    assert!(Dataset::builtin("two-arms").unwrap().warnings().is_empty());
+}
+
+#[test]
+fn values_too_large_for_the_arithmetic_are_refused() {
+    for v in ["1e300", "-1e101", "1.7e308"] {
+        let dir = case(
+            &format!("huge-{v}"),
+            &[("a.csv", &format!("t,y\n0,0\n0.5,{v}\n1,1\n"))],
+        );
+        let (_, msg) = fails(&dir, None);
+        assert!(msg.contains("beyond"), "{v}: {msg}");
+    }
+    let dir = case("large-but-fine", &[("a.csv", "t,y\n0,0\n0.5,1e99\n1,1\n")]);
+    assert!(Dataset::from_dir(&dir, None).is_ok());
+}

@@ -46,10 +46,15 @@ impl DimGoal {
             reason,
         };
         let mut g = DimGoal::new(world, &[], tol)?;
+        let mut named: Vec<&str> = Vec::new();
         for part in text.split(',') {
             let (name, value) = part
                 .split_once('=')
                 .ok_or_else(|| bad(format!("`{part}` is not NAME=VALUE")))?;
+            if named.contains(&name.trim()) {
+                return Err(bad(format!("`{}` is named twice", name.trim())));
+            }
+            named.push(name.trim());
             let value: f64 = value
                 .trim()
                 .parse()

@@ -166,3 +166,17 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_goal_naming_a_dimension_twice_is_an_error() {
+    let world = env_state::World::two_arms();
+    for text in [
+        "object=2,object=0",
+        "object=2, object =2",
+        "left_arm=0,object=1,left_arm=1",
+    ] {
+        let e = DimGoal::parse(&world, text, 0.1).unwrap_err().to_string();
+        assert!(e.contains("named twice"), "{text}: {e}");
+    }
+    assert!(DimGoal::parse(&world, "object=2,left_arm=0", 0.1).is_ok());
+}
