@@ -85,26 +85,60 @@ pub fn demo_metrics<'a>(
 ) -> Result<Vec<Metrics>> {
     let demos: Vec<&Demo> = demos.into_iter().collect();
     let c = model.config();
+    // Predictions go in chunks of at most EVAL_CHUNK queries, so memory
+    // does not grow with the data (a chunk is one or more whole demos, or a
+    // piece of a long one conditioned on the same first point; data that
+    // fits in one chunk is predicted in one batch, as before).
+    let mut sums: Vec<(f64, f64)> = vec![(0.0, 0.0); demos.len()];
     let mut batch = Batch::new(c.d_tp, c.d_y);
-    for d in &demos {
-        batch.begin_set();
-        batch.observe(d.phase[0], &d.tp, d.row(0))?;
-        for &t in &d.phase {
-            batch.query(t, &d.tp)?;
+    // (demo, first row) of each set in the batch
+    let mut sets: Vec<(usize, usize)> = Vec::new();
+    let mut queries = 0usize;
+    let flush = |batch: &mut Batch,
+                 sets: &mut Vec<(usize, usize)>,
+                 sums: &mut Vec<(f64, f64)>|
+     -> Result<()> {
+        if sets.is_empty() {
+            return Ok(());
         }
-    }
-    let pred = model.predict(&batch)?;
-    Ok(demos
-        .iter()
-        .enumerate()
-        .map(|(s, d)| {
-            let (mut sq, mut ab) = (0.0, 0.0);
+        let pred = model.predict(batch)?;
+        for (s, &(k, first)) in sets.iter().enumerate() {
+            let d = demos[k];
+            let (sq, ab) = &mut sums[k];
             for (i, q) in pred.set_range(s).enumerate() {
-                for (p, y) in pred.mean(q).iter().zip(d.row(i)) {
-                    sq += (p - y) * (p - y);
-                    ab += (p - y).abs();
+                for (p, y) in pred.mean(q).iter().zip(d.row(first + i)) {
+                    *sq += (p - y) * (p - y);
+                    *ab += (p - y).abs();
                 }
             }
+        }
+        *batch = Batch::new(c.d_tp, c.d_y);
+        sets.clear();
+        Ok(())
+    };
+    for (k, d) in demos.iter().enumerate() {
+        let mut first = 0;
+        while first < d.len() {
+            if queries >= EVAL_CHUNK {
+                flush(&mut batch, &mut sets, &mut sums)?;
+                queries = 0;
+            }
+            let n = (d.len() - first).min(EVAL_CHUNK - queries);
+            batch.begin_set();
+            batch.observe(d.phase[0], &d.tp, d.row(0))?;
+            for &t in &d.phase[first..first + n] {
+                batch.query(t, &d.tp)?;
+            }
+            sets.push((k, first));
+            first += n;
+            queries += n;
+        }
+    }
+    flush(&mut batch, &mut sets, &mut sums)?;
+    Ok(demos
+        .iter()
+        .zip(sums)
+        .map(|(d, (sq, ab))| {
             let n = (d.len() * c.d_y) as f64;
             Metrics {
                 mse: sq / n,
@@ -114,6 +148,9 @@ pub fn demo_metrics<'a>(
         })
         .collect())
 }
+
+/// Largest number of queries predicted at once by [`demo_metrics`].
+pub const EVAL_CHUNK: usize = 16_384;
 
 fn grouped(model: &Cnmp, demos: Vec<&Demo>) -> Result<Vec<GroupMetrics>> {
     let per_demo = demo_metrics(model, demos.iter().copied())?;
@@ -146,9 +183,12 @@ fn grouped(model: &Cnmp, demos: Vec<&Demo>) -> Result<Vec<GroupMetrics>> {
 
 /// The thesis table for `model` on `dataset`.
 pub fn evaluate(model: &Cnmp, dataset: &Dataset) -> Result<EvalReport> {
-    // Dimensions are matched by name: a model of (x, y) is not scored on (y, x).
+    // Dimensions are matched by name: a model of (x, y) is not scored on
+    // (y, x). A model with the default names `y0, y1, ...` is unnamed and
+    // matched by position.
     let names = &model.info().value_names;
-    if *names != dataset.value_names {
+    let unnamed = cnmp_core::ModelInfo::unnamed(0, names.len()).value_names;
+    if *names != dataset.value_names && *names != unnamed {
         return Err(crate::Error::Dataset(format!(
             "the model's values are [{}], the data's [{}]: they must match by name and order",
             names.join(", "),

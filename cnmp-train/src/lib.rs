@@ -46,7 +46,7 @@ pub use adam::{Adam, AdamConfig};
 pub use builtin::{BUILTIN_DATASETS, TWO_ARMS_SKILLS};
 pub use dataset::{phase_of, Dataset, Demo, MAX_MAGNITUDE};
 pub use error::{Error, Result};
-pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics};
+pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics, EVAL_CHUNK};
 pub use load::LoadOptions;
 pub use sampler::{Augment, Sampler};
 pub use trainer::{

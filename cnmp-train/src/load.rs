@@ -588,6 +588,15 @@ fn check_names(names: &[String], what: &str) -> std::result::Result<(), String> 
 ///
 /// The csv crate's own line numbers drift after blank lines and CRLF line
 /// ends, so lines are counted here from the records' byte offsets.
+/// Bytes of memory available, where the system says (`MemAvailable` of
+/// `/proc/meminfo`).
+fn available_memory() -> Option<u64> {
+    let text = fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
 struct Source {
     bytes: Vec<u8>,
     /// Byte offset of the start of each line after the first.
@@ -596,6 +605,20 @@ struct Source {
 
 impl Source {
     fn read(path: &Path) -> Result<Source> {
+        // A file whose parse cannot fit in memory is refused before it is
+        // read: loading holds the text, its line index and the numbers
+        // (about 3x the file), training a few times the numbers.
+        let len = fs::metadata(path).map_err(io_error(path))?.len();
+        if let Some(avail) = available_memory() {
+            if len.saturating_mul(6) > avail {
+                return Err(Error::Dataset(format!(
+                    "{}: {} MB is too large for this machine ({} MB of memory available; loading and training need about 6x the file)",
+                    path.display(),
+                    len >> 20,
+                    avail >> 20
+                )));
+            }
+        }
         let bytes = fs::read(path).map_err(io_error(path))?;
         let mut line_starts = Vec::new();
         for (i, &b) in bytes.iter().enumerate() {
