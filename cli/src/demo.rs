@@ -171,6 +171,8 @@ fn write_eval(eval: &EvalReport, path: &Path) -> CliResult {
 
 pub(crate) fn run(a: Args) -> CliResult {
     std::fs::create_dir_all(&a.out).map_err(io_err(&a.out))?;
+    // The folder must take files before minutes of training go into it.
+    cnmp_core::check_writable(&a.out.join("summary.json"))?;
     let (updown_model, _, updown) = one_dataset("updown", &a)?;
     let (_, _, three) = one_dataset("three-skills", &a)?;
     let (arms_model, _, arms) = one_dataset("two-arms", &a)?;
