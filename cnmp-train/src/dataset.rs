@@ -41,7 +41,7 @@ impl Demo {
 }
 
 /// The largest magnitude of a value or task parameter a dataset may hold.
-pub const MAX_MAGNITUDE: f64 = 1e100;
+pub const MAX_MAGNITUDE: f64 = cnmp_core::MAX_MAGNITUDE;
 
 /// A set of demonstrations sharing their dimensions and names.
 #[derive(Clone, Debug, PartialEq, Default)]

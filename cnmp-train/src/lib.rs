@@ -39,6 +39,7 @@ mod error;
 mod eval;
 pub mod lasa;
 mod load;
+mod options;
 mod sampler;
 mod trainer;
 
@@ -47,9 +48,10 @@ pub use builtin::{BUILTIN_DATASETS, TWO_ARMS_SKILLS};
 pub use dataset::{phase_of, Dataset, Demo, MAX_MAGNITUDE};
 pub use error::{Error, Result};
 pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics, EVAL_CHUNK};
-pub use load::LoadOptions;
+pub use load::LoadConfig;
+pub use options::TrainOverrides;
 pub use sampler::{Augment, Sampler};
 pub use trainer::{
-    resume, train, Checkpoint, LrSchedule, Progress, StopReason, TrainConfig, TrainReport,
-    MAX_ACTIVATIONS, MAX_BATCH, MAX_SET,
+    resume, train, train_with, Checkpoint, LrSchedule, Progress, StopReason, TrainConfig,
+    TrainReport, INTERRUPT_CHECK_S, MAX_ACTIVATIONS, MAX_BATCH, MAX_SET,
 };

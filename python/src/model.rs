@@ -1,0 +1,437 @@
+//! `cnmp.Model`: a trained CNMP, its predictions and its file.
+
+use std::path::PathBuf;
+use std::sync::{Arc, OnceLock};
+
+use cnmp_core::{Batch, Cnmp, CnmpF32, PassThrough, Prediction, Predictor};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyTuple};
+
+use crate::convert::{json, matrix, to_cube, to_matrix, vector};
+use crate::dataset::PyDataset;
+use crate::errors::{self, value_error};
+
+/// A trained CNMP: predicts a trajectory's mean and std per phase from a
+/// few observations, in data units. The same model files as the `cnmp`
+/// command, both ways.
+#[pyclass(name = "Model", module = "cnmp", frozen)]
+#[derive(Debug)]
+pub(crate) struct PyModel {
+    pub(crate) inner: Arc<Cnmp>,
+    /// The single-precision copy, made on first use.
+    single: Arc<OnceLock<CnmpF32>>,
+}
+
+impl PyModel {
+    pub(crate) fn new(model: Cnmp) -> Self {
+        PyModel {
+            inner: Arc::new(model),
+            single: Arc::new(OnceLock::new()),
+        }
+    }
+
+    /// The predictor for `precision`: the model, or its f32 copy.
+    fn predictor(&self, precision: &str) -> PyResult<Precision> {
+        match precision {
+            "f64" => Ok(Precision::F64(Arc::clone(&self.inner))),
+            "f32" => {
+                self.single.get_or_init(|| self.inner.to_f32());
+                Ok(Precision::F32(Arc::clone(&self.single)))
+            }
+            p => Err(value_error(format!("precision: `{p}` is not f64 or f32"))),
+        }
+    }
+}
+
+/// The arithmetic of a prediction: the model as trained, or its
+/// single-precision copy (about twice as fast, means within about 1e-6 of
+/// the data's scale).
+enum Precision {
+    F64(Arc<Cnmp>),
+    F32(Arc<OnceLock<CnmpF32>>),
+}
+
+impl Precision {
+    fn predict(&self, batch: &Batch, pass: Option<f64>) -> cnmp_core::Result<Prediction> {
+        match self {
+            Precision::F64(m) => predict_batch(&**m, batch, pass),
+            Precision::F32(m) => match m.get() {
+                Some(m) => predict_batch(m, batch, pass),
+                None => Err(cnmp_core::Error::InvalidConfig {
+                    name: "precision",
+                    reason: "the f32 copy is missing".into(),
+                }),
+            },
+        }
+    }
+}
+
+/// Task parameters given as `None` (none), a skill name stored in the
+/// model, or a sequence of numbers; checked against the model.
+pub(crate) fn task_parameters(
+    model: &Cnmp,
+    tp: Option<&Bound<'_, PyAny>>,
+    what: &str,
+) -> PyResult<Vec<f64>> {
+    let info = model.info();
+    let tp = match tp.filter(|t| !t.is_none()) {
+        None => Vec::new(),
+        Some(t) => match t
+            .is_instance_of::<pyo3::types::PyString>()
+            .then(|| t.extract::<String>())
+        {
+            Some(Ok(name)) => match info.skill(&name) {
+                Some(s) => s.tp.clone(),
+                None => {
+                    let known: Vec<&str> = info.skills.iter().map(|s| s.name.as_str()).collect();
+                    return Err(value_error(format!(
+                        "{what}: unknown skill `{name}` (known: {})",
+                        if known.is_empty() {
+                            "none".to_string()
+                        } else {
+                            known.join(", ")
+                        }
+                    )));
+                }
+            },
+            _ => {
+                let sequence = t.is_instance_of::<pyo3::types::PyList>()
+                    || t.is_instance_of::<pyo3::types::PyTuple>();
+                match sequence.then(|| t.extract::<Vec<f64>>()) {
+                    Some(Ok(v)) => v,
+                    _ if t.hasattr("__len__")? => vector(t, what)?,
+                    _ => vec![t.extract::<f64>().map_err(|_| {
+                        value_error(format!("{what}: expected numbers or a skill name"))
+                    })?],
+                }
+            }
+        },
+    };
+    let d = model.d_tp();
+    if tp.len() != d {
+        return Err(value_error(format!(
+            "{what}: {} task parameters given, the model has {d} ({})",
+            tp.len(),
+            info.tp_names.join(", ")
+        )));
+    }
+    if let Some(i) = tp.iter().position(|v| !v.is_finite()) {
+        return Err(value_error(format!("{what}: entry {i} is not finite")));
+    }
+    Ok(tp)
+}
+
+/// Observations `(n, 1 + d_y)` rows of (phase, values...), checked.
+pub(crate) fn observations(
+    model: &Cnmp,
+    obs: &Bound<'_, PyAny>,
+    what: &str,
+) -> PyResult<Vec<(f64, Vec<f64>)>> {
+    let d_y = model.d_y();
+    let (rows, cols, v) = matrix(obs, what)?;
+    if cols != d_y + 1 {
+        return Err(value_error(format!(
+            "{what}: {cols} columns, expected {} (phase and {d_y} values: {})",
+            d_y + 1,
+            model.info().value_names.join(", ")
+        )));
+    }
+    if rows == 0 {
+        return Err(value_error(format!(
+            "{what}: at least one observation is needed"
+        )));
+    }
+    let mut out = Vec::with_capacity(rows);
+    for r in 0..rows {
+        let row = &v[r * cols..(r + 1) * cols];
+        if let Some(c) = row.iter().position(|x| !x.is_finite()) {
+            return Err(value_error(format!(
+                "{what}: row {r}, column {c} is not finite"
+            )));
+        }
+        if !(0.0..=1.0).contains(&row[0]) {
+            return Err(value_error(format!(
+                "{what}: row {r}: phase t={} is outside [0, 1]",
+                row[0]
+            )));
+        }
+        out.push((row[0], row[1..].to_vec()));
+    }
+    Ok(out)
+}
+
+/// The number of phases a prediction has when none are given.
+const DEFAULT_PHASES: usize = 200;
+
+/// Query phases: a count (evenly spaced from 0 to 1) or a 1-D array;
+/// [`DEFAULT_PHASES`] when None.
+pub(crate) fn query_phases(phases: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
+    let Some(phases) = phases.filter(|p| !p.is_none()) else {
+        let n = DEFAULT_PHASES;
+        return Ok((0..n).map(|i| i as f64 / (n - 1) as f64).collect());
+    };
+    if let Ok(n) = phases.extract::<i64>() {
+        if !phases.hasattr("__len__")? {
+            if n < 2 {
+                return Err(value_error(format!(
+                    "phases: {n} phases; at least 2 are needed"
+                )));
+            }
+            let n = n as usize;
+            return Ok((0..n).map(|i| i as f64 / (n - 1) as f64).collect());
+        }
+    }
+    let v = vector(phases, "phases")?;
+    if v.is_empty() {
+        return Err(value_error("phases: at least one phase is needed"));
+    }
+    if let Some(i) = v.iter().position(|t| !(0.0..=1.0).contains(t)) {
+        return Err(value_error(format!(
+            "phases: entry {i} ({}) is outside [0, 1]",
+            v[i]
+        )));
+    }
+    Ok(v)
+}
+
+/// A pass-through kernel length: None or 0 for the model as it is.
+pub(crate) fn pass_through(length: Option<f64>) -> PyResult<Option<f64>> {
+    match length {
+        None => Ok(None),
+        Some(0.0) => Ok(None),
+        Some(l) if l > 0.0 && l.is_finite() => Ok(Some(l)),
+        Some(l) => Err(value_error(format!(
+            "pass_through: {l} is not a kernel length >= 0"
+        ))),
+    }
+}
+
+fn predict_batch<P: Predictor>(
+    model: &P,
+    batch: &Batch,
+    pass: Option<f64>,
+) -> cnmp_core::Result<Prediction> {
+    match pass {
+        Some(l) => PassThrough::new(model, l)?.predict(batch),
+        None => model.predict(batch),
+    }
+}
+
+/// Means and stds of a prediction, moved out as two flat row-major vectors.
+fn split(p: Prediction) -> (Vec<f64>, Vec<f64>) {
+    (p.mean, p.std)
+}
+
+/// A prediction's (mean, std) arrays.
+type MeanStd<'py, A> = (Bound<'py, A>, Bound<'py, A>);
+
+#[pymethods]
+impl PyModel {
+    /// Loads a model file written by `cnmp train` or `Model.save`.
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        Ok(PyModel::new(Cnmp::load(&path).map_err(errors::core)?))
+    }
+
+    /// A model from the bytes of a model file (`Model.to_bytes`).
+    #[staticmethod]
+    fn from_bytes(data: &[u8]) -> PyResult<Self> {
+        Ok(PyModel::new(Cnmp::from_bytes(data).map_err(errors::core)?))
+    }
+
+    /// Saves the model (atomically) in the format the `cnmp` command reads.
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        self.inner.save(&path).map_err(errors::core)
+    }
+
+    /// The bytes of the model file.
+    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
+        PyBytes::new(py, &self.inner.to_bytes())
+    }
+
+    /// Pickling goes through the model file's bytes.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let ctor = py.get_type::<PyModel>().getattr("from_bytes")?;
+        let args = PyTuple::new(py, [self.to_bytes(py)])?;
+        PyTuple::new(py, [ctor, args.into_any()])
+    }
+
+    /// Predicts the trajectory given observations.
+    ///
+    /// obs: (n, 1 + d_y) rows of (phase, values...), values in data units.
+    /// tp: the task parameters (a sequence of d_tp numbers, or the name of
+    ///     a skill stored in the model); None for a model without any.
+    /// phases: a count of evenly spaced phases from 0 to 1, or a 1-D array.
+    /// pass_through: a kernel length (phase) with which the mean is bent
+    ///     through every observation; None or 0 for the model as it is.
+    /// precision: "f64" (the model as trained) or "f32" (its
+    ///     single-precision copy: about twice as fast, within about 1e-6 of
+    ///     the data's scale).
+    ///
+    /// Returns (mean, std), two (P, d_y) float64 arrays.
+    #[pyo3(signature = (obs, tp=None, phases=None, pass_through=None, precision="f64"))]
+    fn predict<'py>(
+        &self,
+        py: Python<'py>,
+        obs: &Bound<'py, PyAny>,
+        tp: Option<&Bound<'py, PyAny>>,
+        phases: Option<&Bound<'py, PyAny>>,
+        pass_through: Option<f64>,
+        precision: &str,
+    ) -> PyResult<MeanStd<'py, numpy::PyArray2<f64>>> {
+        let predictor = self.predictor(precision)?;
+        let model = &self.inner;
+        let obs = observations(model, obs, "obs")?;
+        let tp = task_parameters(model, tp, "tp")?;
+        let ts = query_phases(phases)?;
+        let pass = self::pass_through(pass_through)?;
+        let mut batch = Batch::new(model.d_tp(), model.d_y());
+        batch
+            .push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)
+            .map_err(errors::core)?;
+        let pred = predictor.predict(&batch, pass).map_err(errors::core)?;
+        let (mean, std) = split(pred);
+        let d_y = model.d_y();
+        Ok((
+            to_matrix(py, ts.len(), d_y, mean)?,
+            to_matrix(py, ts.len(), d_y, std)?,
+        ))
+    }
+
+    /// Predicts many trajectories in one batched call (the GIL is released
+    /// while it runs).
+    ///
+    /// obs_sets: a list of (n_i, 1 + d_y) observation arrays.
+    /// tps: None, or one task-parameter entry per set (numbers or a skill
+    ///     name).
+    /// phases: a count or a 1-D array, the same for every set.
+    /// pass_through, precision: as for `predict`.
+    ///
+    /// Returns (means, stds), two (B, P, d_y) float64 arrays.
+    #[pyo3(signature = (obs_sets, tps=None, phases=None, pass_through=None, precision="f64"))]
+    fn predict_many<'py>(
+        &self,
+        py: Python<'py>,
+        obs_sets: &Bound<'py, PyAny>,
+        tps: Option<&Bound<'py, PyAny>>,
+        phases: Option<&Bound<'py, PyAny>>,
+        pass_through: Option<f64>,
+        precision: &str,
+    ) -> PyResult<MeanStd<'py, numpy::PyArray3<f64>>> {
+        let predictor = self.predictor(precision)?;
+        let model = Arc::clone(&self.inner);
+        let sets: Vec<Bound<'py, PyAny>> = obs_sets
+            .try_iter()
+            .map_err(|_| value_error("obs_sets: expected a list of observation arrays"))?
+            .collect::<PyResult<_>>()?;
+        let tps: Option<Vec<Bound<'py, PyAny>>> = match tps.filter(|t| !t.is_none()) {
+            None => None,
+            Some(t) => Some(
+                t.try_iter()
+                    .map_err(|_| value_error("tps: expected one entry per observation set"))?
+                    .collect::<PyResult<_>>()?,
+            ),
+        };
+        if let Some(t) = &tps {
+            if t.len() != sets.len() {
+                return Err(value_error(format!(
+                    "tps: {} entries for {} observation sets",
+                    t.len(),
+                    sets.len()
+                )));
+            }
+        }
+        let ts = query_phases(phases)?;
+        let pass = self::pass_through(pass_through)?;
+        let mut batch = Batch::new(model.d_tp(), model.d_y());
+        for (i, set) in sets.iter().enumerate() {
+            let obs = observations(&model, set, &format!("obs_sets[{i}]"))?;
+            let tp = task_parameters(&model, tps.as_ref().map(|t| &t[i]), &format!("tps[{i}]"))?;
+            batch
+                .push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)
+                .map_err(errors::core)?;
+        }
+        let n_sets = sets.len();
+        let (mean, std) = py
+            .detach(move || predictor.predict(&batch, pass).map(split))
+            .map_err(errors::core)?;
+        let shape = (n_sets, ts.len(), self.inner.d_y());
+        Ok((to_cube(py, shape, mean)?, to_cube(py, shape, std)?))
+    }
+
+    /// The thesis table of the model on `dataset`: a dict shaped as `cnmp
+    /// eval --json` prints it ({"demonstrated": {tp: {"mse", "mae",
+    /// "rmse"}}, "interpolated": {...}}).
+    fn evaluate<'py>(&self, py: Python<'py>, dataset: &PyDataset) -> PyResult<Bound<'py, PyAny>> {
+        let model = Arc::clone(&self.inner);
+        let data = &dataset.inner;
+        let report = py
+            .detach(|| cnmp_train::evaluate(&model, data))
+            .map_err(errors::train)?;
+        json(py, &report.to_json())
+    }
+
+    /// Task-parameter placement: "both", "condition-only" or "query-only".
+    #[getter]
+    fn variant(&self) -> &'static str {
+        self.inner.config().variant.name()
+    }
+
+    /// Number of value dimensions.
+    #[getter]
+    fn d_y(&self) -> usize {
+        self.inner.d_y()
+    }
+
+    /// Number of task parameters.
+    #[getter]
+    fn d_tp(&self) -> usize {
+        self.inner.d_tp()
+    }
+
+    /// Names of the value dimensions.
+    #[getter]
+    fn names(&self) -> Vec<String> {
+        self.inner.info().value_names.clone()
+    }
+
+    /// Names of the task parameters.
+    #[getter]
+    fn task_parameter_names(&self) -> Vec<String> {
+        self.inner.info().tp_names.clone()
+    }
+
+    /// The skills stored with the model: a dict name -> task parameters.
+    #[getter]
+    fn skills<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for s in &self.inner.info().skills {
+            d.set_item(&s.name, s.tp.clone())?;
+        }
+        Ok(d)
+    }
+
+    /// Number of trained parameters.
+    #[getter]
+    fn n_params(&self) -> usize {
+        self.inner.n_params()
+    }
+
+    fn __repr__(&self) -> String {
+        let m = &self.inner;
+        format!(
+            "Model(variant={:?}, d_y={} {:?}, d_tp={} {:?}, skills={:?}, params={})",
+            m.config().variant.name(),
+            m.d_y(),
+            m.info().value_names,
+            m.d_tp(),
+            m.info().tp_names,
+            m.info()
+                .skills
+                .iter()
+                .map(|s| s.name.as_str())
+                .collect::<Vec<_>>(),
+            m.n_params()
+        )
+    }
+}
