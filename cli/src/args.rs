@@ -35,6 +35,11 @@ pub(crate) struct DataSource {
 
 impl DataSource {
     pub(crate) fn load(&self) -> CliResult<Dataset> {
+        if self.source.dataset.is_some() && (self.manifest.is_some() || self.allow_outside) {
+            return Err(CliError::input(
+                "--manifest and --allow-outside go with --data DIR, not with --dataset",
+            ));
+        }
         match (&self.source.dataset, &self.source.data) {
             (Some(name), _) => Ok(Dataset::builtin(name)?),
             (None, Some(dir)) => Ok(Dataset::from_dir_with(

@@ -48,6 +48,9 @@ pub(crate) fn default_config() -> TrainConfig {
 
 pub(crate) fn run(a: Args) -> CliResult {
     let dataset = a.data.load()?;
+    for w in dataset.warnings() {
+        eprintln!("warning: {w}");
+    }
     let mut config = a.flags.config()?;
     config.time_budget = a.time_budget;
     config.checkpoint_every = a.checkpoint_every;

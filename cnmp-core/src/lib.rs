@@ -62,7 +62,7 @@ pub use error::{Error, Result};
 pub use io::{check_writable, read_file, write_atomic, Container, FORMAT_VERSION};
 pub use meta::{ModelInfo, Normaliser, Skill};
 pub use net::Cnmp;
-pub use parse::parse_numbers;
+pub use parse::{parse_numbers, MAX_MAGNITUDE};
 pub use phases::phases;
 pub use predict::{Prediction, Predictor};
 pub use single::CnmpF32;

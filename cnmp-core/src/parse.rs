@@ -6,6 +6,10 @@ use std::str::FromStr;
 use crate::error::{Error, Result};
 use crate::meta::Skill;
 
+/// The largest magnitude a number on the command line (or any list these
+/// parsers read) may have: beyond it the network's arithmetic overflows.
+pub const MAX_MAGNITUDE: f64 = 1e100;
+
 /// Parses `a,b,c` into finite numbers (an empty string is an empty list);
 /// `what` names the input in errors, which say which entry is wrong.
 ///
@@ -26,7 +30,12 @@ pub fn parse_numbers(s: &str, what: &str) -> Result<Vec<f64>> {
             let v: f64 = x.parse().map_err(|_| {
                 Error::Parse(format!("{what}: entry {} `{x}` is not a number", i + 1))
             })?;
-            if v.is_finite() {
+            if v.is_finite() && v.abs() > MAX_MAGNITUDE {
+                Err(Error::Parse(format!(
+                    "{what}: entry {} `{x}` is beyond +-1e100 (the network's arithmetic overflows)",
+                    i + 1
+                )))
+            } else if v.is_finite() {
                 Ok(v)
             } else {
                 Err(Error::Parse(format!(

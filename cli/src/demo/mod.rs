@@ -39,6 +39,8 @@ pub(crate) struct Args {
 
 pub(crate) fn run(a: Args) -> CliResult {
     std::fs::create_dir_all(&a.out).map_err(io_err(&a.out))?;
+    // The folder must take files before minutes of training go into it.
+    cnmp_core::check_writable(&a.out.join("summary.json"))?;
     let (updown_model, _, updown) = training::one_dataset("updown", &a)?;
     let (_, _, three) = training::one_dataset("three-skills", &a)?;
     let (arms_model, _, arms) = training::one_dataset("two-arms", &a)?;
