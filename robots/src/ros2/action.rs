@@ -22,6 +22,13 @@ impl Ros2Arm {
                     c.goal_client().wait_for_service(&self.node).await;
                     c.result_client().wait_for_service(&self.node).await;
                     c.cancel_client().wait_for_service(&self.node).await;
+                    // Feedback is volatile: a reader that matches the
+                    // server's feedback writer after the goal starts
+                    // misses what came before, so match it first.
+                    c.feedback_subscription()
+                        .wait_for_publisher(&self.node)
+                        .await;
+                    c.status_subscription().wait_for_publisher(&self.node).await;
                 },
                 Duration::from_millis(100),
             );
