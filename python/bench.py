@@ -115,8 +115,10 @@ def main():
     print(f"python predict (200 phases, 1 observation): f64 {single:.1f} us, f32 {single32:.1f} us")
     for (prec, q), us in many.items():
         print(f"python predict_many (1000 sets x {q} phases, {prec}): {us:.0f} us ({us / 1000:.2f} us per set)")
-    flop = 2 * 200 * (130 * 128 + 128 * 128 + 128 * 2)  # the decoder's multiply-adds per 200 queries
-    print(f"  decoder arithmetic of 200 queries: {flop / 1e6:.1f} MFLOP -> {flop / single / 1e3:.1f} GFLOP/s in f64")
+    # The decoder per query: (t, tp) into the first layer (the set's
+    # representation is projected once per set), 128 x 128, 128 x 2.
+    flop = 2 * 200 * (2 * 128 + 128 * 128 + 128 * 2)
+    print(f"  decoder arithmetic of 200 queries: {flop / 1e6:.2f} MFLOP -> {flop / single / 1e3:.1f} GFLOP/s in f64")
     if not a.no_rust:
         rust = rust_bench()
         print(f"rust criterion predict/trajectory_200: {rust:.1f} us; python / rust = {single / rust:.2f}x")
