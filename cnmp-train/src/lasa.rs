@@ -15,10 +15,11 @@ use std::sync::Mutex;
 
 use cnmp_core::{Batch, Cnmp, PassThrough, Predictor};
 
+use crate::config::TrainConfig;
 use crate::dataset::{Dataset, Demo};
 use crate::error::{Error, Result};
 use crate::sampler::interpolate;
-use crate::trainer::{train, TrainConfig};
+use crate::trainer::train;
 
 /// Phases predicted and scored per held-out demo.
 pub const PHASES: usize = 200;

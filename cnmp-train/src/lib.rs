@@ -34,6 +34,8 @@
 
 mod adam;
 mod builtin;
+mod checkpoint;
+mod config;
 mod dataset;
 mod error;
 mod eval;
@@ -45,6 +47,8 @@ mod trainer;
 
 pub use adam::{Adam, AdamConfig};
 pub use builtin::{BUILTIN_DATASETS, TWO_ARMS_SKILLS};
+pub use checkpoint::Checkpoint;
+pub use config::{LrSchedule, TrainConfig, MAX_ACTIVATIONS, MAX_BATCH, MAX_SET};
 pub use dataset::{phase_of, Dataset, Demo, MAX_MAGNITUDE};
 pub use error::{Error, Result};
 pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics, EVAL_CHUNK};
@@ -52,6 +56,5 @@ pub use load::LoadConfig;
 pub use options::TrainOverrides;
 pub use sampler::{Augment, Sampler};
 pub use trainer::{
-    resume, train, train_with, Checkpoint, LrSchedule, Progress, StopReason, TrainConfig,
-    TrainReport, INTERRUPT_CHECK_S, MAX_ACTIVATIONS, MAX_BATCH, MAX_SET,
+    resume, train, train_with, Progress, StopReason, TrainReport, INTERRUPT_CHECK_S,
 };

@@ -7,9 +7,9 @@ use std::str::FromStr;
 
 use cnmp_core::Variant;
 
+use crate::config::{LrSchedule, TrainConfig};
 use crate::error::{Error, Result};
 use crate::sampler::Augment;
-use crate::trainer::{LrSchedule, TrainConfig};
 
 impl FromStr for LrSchedule {
     type Err = Error;

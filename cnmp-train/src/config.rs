@@ -1,0 +1,215 @@
+//! Training settings: the learning-rate schedule, the sizes that fit, and
+//! `TrainConfig` with its defaults and checks.
+
+use crate::adam::AdamConfig;
+use crate::error::{Error, Result};
+use crate::sampler::Augment;
+use cnmp_core::{CnmpConfig, Variant};
+
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// How the learning rate changes over training.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LrSchedule {
+    /// The base rate throughout (the thesis).
+    Constant,
+    /// Cosine decay from the base rate to `final_fraction` of it, over the
+    /// step count or the time budget, whichever ends first.
+    Cosine {
+        /// Rate at the end, as a fraction of the base rate.
+        final_fraction: f64,
+    },
+}
+
+/// Largest number of tasks (condition sets) per step.
+pub const MAX_BATCH: usize = 1024;
+/// Largest number of observations or of targets per task.
+pub const MAX_SET: usize = 1024;
+/// Largest number of activations of one layer in one step (2^28, 2 GiB).
+pub const MAX_ACTIVATIONS: usize = 1 << 28;
+
+/// Training settings. `Default` gives this toolkit's measured defaults;
+/// [`TrainConfig::thesis`] the thesis's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainConfig {
+    /// Network settings; `d_tp` and `d_y` are taken from the data.
+    pub net: CnmpConfig,
+    /// Largest number of optimisation steps.
+    pub steps: u64,
+    /// Largest training time in seconds, if any.
+    pub time_budget: Option<f64>,
+    /// Seed of the initialisation and of the sampling.
+    pub seed: u64,
+    /// Optimiser settings (the base learning rate is `adam.lr`).
+    pub adam: AdamConfig,
+    /// Learning-rate schedule.
+    pub lr_schedule: LrSchedule,
+    /// Tasks (condition sets) per step.
+    pub batch_size: usize,
+    /// Each task takes n ~ U{1..obs_max} observations.
+    pub obs_max: usize,
+    /// Target points per task.
+    pub targets: usize,
+    /// Normalise each value dimension to zero mean and unit variance.
+    pub normalise: bool,
+    /// Synthetic demos mixed from the demos of each skill.
+    #[serde(default)]
+    pub augment: Augment,
+    /// Standard deviation of the Gaussian noise added to every observation
+    /// value while training (never to targets), as a fraction of each value
+    /// dimension's standard deviation over the training demos; 0: none.
+    #[serde(default)]
+    pub obs_noise: f64,
+    /// Validate every this many steps.
+    pub validate_every: u64,
+    /// Stop after this many validations without improvement (None: never).
+    pub patience: Option<u32>,
+    /// Where to write checkpoints (atomically), if anywhere.
+    pub checkpoint: Option<PathBuf>,
+    /// Seconds between checkpoints, checked at every step (0: every step);
+    /// a checkpoint is also written when training ends.
+    pub checkpoint_every: f64,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            net: CnmpConfig::default(),
+            steps: 1_000_000,
+            time_budget: None,
+            seed: 0,
+            adam: AdamConfig {
+                lr: 1e-3,
+                ..AdamConfig::default()
+            },
+            lr_schedule: LrSchedule::Cosine {
+                final_fraction: 0.01,
+            },
+            batch_size: 4,
+            obs_max: 5,
+            targets: 16,
+            normalise: true,
+            augment: Augment::Gaussian {
+                fraction: 0.8,
+                scale: 1.5,
+            },
+            obs_noise: 0.0,
+            validate_every: 5000,
+            patience: None,
+            checkpoint: None,
+            checkpoint_every: 10.0,
+        }
+    }
+}
+
+impl TrainConfig {
+    /// The thesis's settings: one task of up to 5 observations and one
+    /// target per step, Adam at 1e-4, 1e6 steps, no normalisation.
+    pub fn thesis() -> Self {
+        TrainConfig {
+            steps: 1_000_000,
+            adam: AdamConfig::default(),
+            lr_schedule: LrSchedule::Constant,
+            batch_size: 1,
+            obs_max: 5,
+            targets: 1,
+            normalise: false,
+            augment: Augment::None,
+            obs_noise: 0.0,
+            ..Default::default()
+        }
+    }
+
+    /// Sets the variant.
+    pub fn with_variant(mut self, v: Variant) -> Self {
+        self.net.variant = v;
+        self
+    }
+
+    /// Checks every setting; [`train`](crate::train) calls it before anything runs, and
+    /// the command line and a checkpoint's stored settings go through this
+    /// same check, with the same messages.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name, reason: &str| {
+            Err(Error::InvalidSetting {
+                name,
+                reason: reason.into(),
+            })
+        };
+        let range = |name, v: usize, max: usize| {
+            if (1..=max).contains(&v) {
+                Ok(())
+            } else {
+                Err(Error::InvalidSetting {
+                    name,
+                    reason: format!("{v} is outside 1..={max}"),
+                })
+            }
+        };
+        range("batch_size", self.batch_size, MAX_BATCH)?;
+        range("obs_max", self.obs_max, MAX_SET)?;
+        range("targets", self.targets, MAX_SET)?;
+        self.net.validate()?;
+        let widest = self
+            .net
+            .encoder_hidden
+            .iter()
+            .chain(&self.net.decoder_hidden)
+            .chain(std::iter::once(&self.net.representation))
+            .copied()
+            .max()
+            .unwrap_or(1) as u128;
+        let rows = self.batch_size as u128 * (self.obs_max + self.targets) as u128;
+        if rows * widest > MAX_ACTIVATIONS as u128 {
+            return Err(Error::InvalidSetting {
+                name: "batch_size",
+                reason: format!(
+                    "{} tasks x ({} observations + {} targets) x {widest} units is more than the {MAX_ACTIVATIONS} activations per layer that fit (2 GiB): lower the batch, targets, obs_max or width",
+                    self.batch_size, self.obs_max, self.targets
+                ),
+            });
+        }
+        self.adam.validate()?;
+        if !(self.checkpoint_every >= 0.0 && self.checkpoint_every.is_finite()) {
+            return bad(
+                "checkpoint_every",
+                "must be finite seconds >= 0 (0: every step)",
+            );
+        }
+        if let Some(b) = self.time_budget {
+            if !(b > 0.0 && b.is_finite()) {
+                return bad("time_budget", "must be positive seconds");
+            }
+        }
+        if let Err(reason) = self.augment.check() {
+            return Err(Error::InvalidSetting {
+                name: "augment",
+                reason,
+            });
+        }
+        if !(self.obs_noise >= 0.0 && self.obs_noise.is_finite()) {
+            return bad("obs_noise", "must be a finite fraction >= 0");
+        }
+        if self.validate_every == 0 {
+            return bad("validate_every", "must be at least 1");
+        }
+        if let LrSchedule::Cosine { final_fraction } = self.lr_schedule {
+            if !(0.0..=1.0).contains(&final_fraction) {
+                return bad("lr_schedule", "final fraction must be in [0, 1]");
+            }
+        }
+        Ok(())
+    }
+
+    pub(crate) fn lr_at(&self, progress: f64) -> f64 {
+        match self.lr_schedule {
+            LrSchedule::Constant => self.adam.lr,
+            LrSchedule::Cosine { final_fraction } => {
+                let c = 0.5 * (1.0 + (std::f64::consts::PI * progress.clamp(0.0, 1.0)).cos());
+                self.adam.lr * (final_fraction + (1.0 - final_fraction) * c)
+            }
+        }
+    }
+}
