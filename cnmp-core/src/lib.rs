@@ -39,6 +39,7 @@
 //!
 //! Example program: `cargo run -p cnmp-core --example fit_sine`.
 
+mod atomic;
 mod backward;
 mod batch;
 mod config;
@@ -56,10 +57,11 @@ mod single;
 mod via;
 mod workspace;
 
+pub use atomic::{check_writable, write_atomic};
 pub use batch::{Batch, Observation, Query};
 pub use config::{CnmpConfig, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_WIDTH};
 pub use error::{Error, Result};
-pub use io::{check_writable, read_file, write_atomic, Container, FORMAT_VERSION};
+pub use io::{read_file, Container, FORMAT_VERSION};
 pub use meta::{ModelInfo, Normaliser, Skill};
 pub use net::Cnmp;
 pub use parse::{parse_numbers, MAX_MAGNITUDE};
