@@ -19,14 +19,14 @@ use crate::errors::{self, value_error};
 pub(crate) struct PyModel {
     pub(crate) inner: Arc<Cnmp>,
     /// The single-precision copy, made on first use.
-    single: Arc<OnceLock<CnmpF32>>,
+    single: OnceLock<Arc<CnmpF32>>,
 }
 
 impl PyModel {
     pub(crate) fn new(model: Cnmp) -> Self {
         PyModel {
             inner: Arc::new(model),
-            single: Arc::new(OnceLock::new()),
+            single: OnceLock::new(),
         }
     }
 
@@ -34,10 +34,9 @@ impl PyModel {
     fn predictor(&self, precision: &str) -> PyResult<Precision> {
         match precision {
             "f64" => Ok(Precision::F64(Arc::clone(&self.inner))),
-            "f32" => {
-                self.single.get_or_init(|| self.inner.to_f32());
-                Ok(Precision::F32(Arc::clone(&self.single)))
-            }
+            "f32" => Ok(Precision::F32(Arc::clone(
+                self.single.get_or_init(|| Arc::new(self.inner.to_f32())),
+            ))),
             p => Err(value_error(format!("precision: `{p}` is not f64 or f32"))),
         }
     }
@@ -48,20 +47,14 @@ impl PyModel {
 /// the data's scale).
 enum Precision {
     F64(Arc<Cnmp>),
-    F32(Arc<OnceLock<CnmpF32>>),
+    F32(Arc<CnmpF32>),
 }
 
 impl Precision {
     fn predict(&self, batch: &Batch, pass: Option<f64>) -> cnmp_core::Result<Prediction> {
         match self {
             Precision::F64(m) => predict_batch(&**m, batch, pass),
-            Precision::F32(m) => match m.get() {
-                Some(m) => predict_batch(m, batch, pass),
-                None => Err(cnmp_core::Error::InvalidConfig {
-                    name: "precision",
-                    reason: "the f32 copy is missing".into(),
-                }),
-            },
+            Precision::F32(m) => predict_batch(&**m, batch, pass),
         }
     }
 }
@@ -217,11 +210,6 @@ fn predict_batch<P: Predictor>(
     }
 }
 
-/// Means and stds of a prediction, moved out as two flat row-major vectors.
-fn split(p: Prediction) -> (Vec<f64>, Vec<f64>) {
-    (p.mean, p.std)
-}
-
 /// A prediction's (mean, std) arrays.
 type MeanStd<'py, A> = (Bound<'py, A>, Bound<'py, A>);
 
@@ -290,7 +278,7 @@ impl PyModel {
             .push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)
             .map_err(errors::core)?;
         let pred = predictor.predict(&batch, pass).map_err(errors::core)?;
-        let (mean, std) = split(pred);
+        let (mean, std) = (pred.mean, pred.std);
         let d_y = model.d_y();
         Ok((
             to_matrix(py, ts.len(), d_y, mean)?,
@@ -353,7 +341,7 @@ impl PyModel {
         }
         let n_sets = sets.len();
         let (mean, std) = py
-            .detach(move || predictor.predict(&batch, pass).map(split))
+            .detach(move || predictor.predict(&batch, pass).map(|p| (p.mean, p.std)))
             .map_err(errors::core)?;
         let shape = (n_sets, ts.len(), self.inner.d_y());
         Ok((to_cube(py, shape, mean)?, to_cube(py, shape, std)?))
