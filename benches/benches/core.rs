@@ -30,16 +30,16 @@ fn train_step(c: &mut Criterion) {
             })
             .collect();
         let mut ws = Workspace::default();
-        let mut grad = vec![0.0; model.n_params()];
         let mut adam = Adam::new(AdamConfig::default(), model.n_params());
         let mut i = 0;
         g.bench_function(id, |b| {
             b.iter(|| {
                 let batch = &batches[i % batches.len()];
                 i += 1;
-                let loss = model.loss_grad(batch, &mut ws, &mut grad).expect("loss");
-                adam.step(model.params_mut(), &grad, 1e-4);
-                loss
+                // The trainer's step: gradient and update in one pass.
+                model
+                    .train_step(batch, &mut ws, &mut adam.begin_step(1e-4))
+                    .expect("step")
             })
         });
     }

@@ -10,6 +10,7 @@ use crate::layout::Layout;
 use crate::meta::Normaliser;
 use crate::ops::{add_bias, at_least, linear_fwd, softplus, view, view_mut, Scalar};
 use crate::predict::Prediction;
+use crate::small::{mul, simd, transpose, Cols, Job, SMALL_ROWS};
 use crate::workspace::Workspace;
 
 /// What the forward pass reads of a network, in precision `T`.
@@ -23,6 +24,26 @@ pub(crate) struct Net<'a, T> {
 /// Runs encoder, mean and decoder; leaves every activation in `ws`.
 /// The decoder output (M x 2 d_y) is the last entry of `ws.dec`.
 pub(crate) fn forward<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mut Workspace<T>) {
+    simd(Forward { net, batch, ws })
+}
+
+struct Forward<'a, 'n, T> {
+    net: &'a Net<'n, T>,
+    batch: &'a Batch,
+    ws: &'a mut Workspace<T>,
+}
+
+impl<T: Scalar> Job for Forward<'_, '_, T> {
+    type Out = ();
+    #[inline(always)]
+    fn run(self) {
+        forward_inline(self.net, self.batch, self.ws)
+    }
+}
+
+/// [`forward`], to be inlined into a caller compiled for wider vectors.
+#[inline(always)]
+pub(crate) fn forward_inline<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mut Workspace<T>) {
     let c = net.config;
     let p = net.params;
     let (n, m, s) = (batch.n_observations(), batch.n_queries(), batch.n_sets());
@@ -57,11 +78,11 @@ pub(crate) fn forward<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mut Works
     for (li, l) in net.layout.encoder.iter().enumerate() {
         let (prev, rest) = ws.enc.split_at_mut(li);
         let x = if li == 0 {
-            view(&ws.enc_in, n, d_in)
+            &ws.enc_in[..n * d_in]
         } else {
-            view(&prev[li - 1], n, l.fan_in)
+            &prev[li - 1][..n * l.fan_in]
         };
-        linear_fwd(p, l, x, &mut rest[0], li + 1 < n_enc);
+        linear_fwd(p, l, x, n, &mut rest[0], li + 1 < n_enc, &mut ws.xt);
     }
 
     // Mean over each set's observations.
@@ -114,8 +135,19 @@ pub(crate) fn forward<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mut Works
     let n_dec = net.layout.decoder.len();
     ws.dec.resize_with(n_dec, Vec::new);
     let l0 = net.layout.decoder[0];
-    let w0 = view(&p[l0.w..], l0.fan_in, l0.fan_out);
-    {
+    let b0 = &p[l0.b..l0.b + l0.fan_out];
+    let part = |off: usize, k: usize| Cols {
+        w: p,
+        off: l0.w + off,
+        ld: l0.fan_in,
+        k,
+    };
+    if s <= SMALL_ROWS {
+        transpose(&ws.rep, s, r, &mut ws.xt);
+        let proj = at_least(&mut ws.rep_proj, s * l0.fan_out);
+        mul(&ws.xt, s, part(0, r), l0.fan_out, Some(b0), false, proj);
+    } else {
+        let w0 = view(&p[l0.w..], l0.fan_in, l0.fan_out);
         let mut proj = view_mut(&mut ws.rep_proj, s, l0.fan_out);
         matmul(
             proj.as_mut(),
@@ -125,14 +157,14 @@ pub(crate) fn forward<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mut Works
             T::of(1.0),
             Par::Seq,
         );
+        add_bias(&mut ws.rep_proj[..s * l0.fan_out], s, b0, false);
     }
-    add_bias(
-        &mut ws.rep_proj[..s * l0.fan_out],
-        s,
-        &p[l0.b..l0.b + l0.fan_out],
-        false,
-    );
-    {
+    if m <= SMALL_ROWS {
+        transpose(&ws.q_in, m, d_q, &mut ws.xt);
+        let z = at_least(&mut ws.dec[0], m * l0.fan_out);
+        mul(&ws.xt, m, part(r, d_q), l0.fan_out, None, false, z);
+    } else {
+        let w0 = view(&p[l0.w..], l0.fan_in, l0.fan_out);
         let mut z = view_mut(&mut ws.dec[0], m, l0.fan_out);
         matmul(
             z.as_mut(),
@@ -164,9 +196,11 @@ pub(crate) fn forward<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mut Works
         linear_fwd(
             p,
             &l,
-            view(&prev[li - 1], m, l.fan_in),
+            &prev[li - 1][..m * l.fan_in],
+            m,
             &mut rest[0],
             li + 1 < n_dec,
+            &mut ws.xt,
         );
     }
 }

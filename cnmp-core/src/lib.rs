@@ -54,6 +54,8 @@ mod parse;
 mod phases;
 mod predict;
 mod single;
+mod small;
+mod update;
 mod via;
 mod workspace;
 
@@ -68,5 +70,6 @@ pub use parse::{parse_numbers, MAX_MAGNITUDE};
 pub use phases::phases;
 pub use predict::{Prediction, Predictor};
 pub use single::CnmpF32;
+pub use update::BlockUpdate;
 pub use via::{PassThrough, DEFAULT_PASS_THROUGH};
 pub use workspace::Workspace;

@@ -7,12 +7,13 @@ use crate::net::Cnmp;
 use crate::predict::{Prediction, Predictor};
 use crate::workspace::Workspace;
 
-/// A single-precision, prediction-only copy of a [`Cnmp`]
-/// ([`Cnmp::to_f32`]): the same network with its weights rounded to `f32`,
-/// computed in `f32` (twice the SIMD width, half the memory traffic of the
-/// `f64` model), inputs and outputs in `f64` data units. Means differ from
-/// the `f64` model's by about `1e-6` of the data's scale; for searches
-/// that predict many sets, such as the planner's.
+/// A single-precision copy of a [`Cnmp`] ([`Cnmp::to_f32`]): the same
+/// network with its weights rounded to `f32`, computed in `f32` (twice the
+/// SIMD width, half the memory traffic of the `f64` model), inputs and
+/// outputs in `f64` data units. Means differ from the `f64` model's by
+/// about `1e-6` of the data's scale; for searches that predict many sets,
+/// such as the planner's, and for training in single precision
+/// ([`CnmpF32::train_step`], then [`CnmpF32::to_f64`]).
 ///
 /// ```
 /// use cnmp_core::{Batch, Cnmp, CnmpConfig, Predictor};
@@ -45,9 +46,29 @@ impl Cnmp {
 
 impl CnmpF32 {
     /// The `f64` model this copy was made from (its names, skills and
-    /// settings).
+    /// settings; its weights are those before any
+    /// [`CnmpF32::train_step`]).
     pub fn model(&self) -> &Cnmp {
         &self.model
+    }
+
+    /// The `f32` weights, in the order of [`Cnmp::params`].
+    pub fn params(&self) -> &[f32] {
+        &self.params
+    }
+
+    /// The `f64` model with this copy's weights (exactly, widened).
+    pub fn to_f64(&self) -> Cnmp {
+        let mut model = self.model.clone();
+        for (p, &q) in model.params.iter_mut().zip(&self.params) {
+            *p = f64::from(q);
+        }
+        model
+    }
+
+    /// The settings and the `f32` weights, apart.
+    pub(crate) fn parts_mut(&mut self) -> (&Cnmp, &mut [f32]) {
+        (&self.model, &mut self.params)
     }
 
     /// Predicts with caller-owned buffers (see [`Cnmp::predict_with`]).

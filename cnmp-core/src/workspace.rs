@@ -16,6 +16,14 @@ pub struct Workspace<T = f64> {
     pub(crate) d_a: Vec<T>,
     pub(crate) d_b: Vec<T>,
     pub(crate) d_rep: Vec<T>,
+    /// Row-major copies of a layer's input (the few-row kernels').
+    pub(crate) xt: Vec<T>,
+    /// A row-major input gradient (the few-row kernels').
+    pub(crate) dxt: Vec<T>,
+    /// One layer's weight gradient, or one column of it.
+    pub(crate) gw: Vec<T>,
+    /// One layer's bias gradient.
+    pub(crate) gb: Vec<T>,
 }
 
 impl<T> Default for Workspace<T> {
@@ -31,6 +39,10 @@ impl<T> Default for Workspace<T> {
             d_a: Vec::new(),
             d_b: Vec::new(),
             d_rep: Vec::new(),
+            xt: Vec::new(),
+            dxt: Vec::new(),
+            gw: Vec::new(),
+            gb: Vec::new(),
         }
     }
 }

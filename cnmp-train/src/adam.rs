@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use cnmp_core::BlockUpdate;
+
 use crate::error::{Error, Result};
 
 /// Adam settings (PyTorch defaults except the learning rate, thesis 1e-4).
@@ -51,50 +53,150 @@ impl Default for AdamConfig {
     }
 }
 
-/// Adam state: moment estimates and step count.
+/// The floating-point types [`Adam`] runs in (`f64`, `f32`).
+pub trait AdamFloat:
+    Copy
+    + PartialOrd
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Div<Output = Self>
+    + std::ops::SubAssign
+    + Default
+    + Send
+    + Sync
+    + 'static
+    + private::Sealed
+{
+    /// Gradients smaller than this (in magnitude) count as 0: their square
+    /// would be subnormal.
+    const TINY_GRAD: Self;
+    /// Moments smaller than this count as 0, so that a moment decaying
+    /// where the gradient stays 0 (a dead ReLU unit) never becomes
+    /// subnormal: subnormal arithmetic takes a slow path on many cores
+    /// (measured in docs/RESULTS.md, issue 14), and a moment this small
+    /// moves its parameter by less than the parameter's rounding.
+    const TINY_MOMENT: Self;
+    /// Converts a setting.
+    fn of(x: f64) -> Self;
+    /// The square root.
+    fn sqrt(self) -> Self;
+    /// The absolute value.
+    fn abs(self) -> Self;
+}
+
+mod private {
+    pub trait Sealed {}
+    impl Sealed for f64 {}
+    impl Sealed for f32 {}
+}
+
+impl AdamFloat for f64 {
+    const TINY_GRAD: f64 = 1e-150;
+    const TINY_MOMENT: f64 = 1e-200;
+    fn of(x: f64) -> f64 {
+        x
+    }
+    fn sqrt(self) -> f64 {
+        f64::sqrt(self)
+    }
+    fn abs(self) -> f64 {
+        f64::abs(self)
+    }
+}
+
+impl AdamFloat for f32 {
+    const TINY_GRAD: f32 = 1e-17;
+    const TINY_MOMENT: f32 = 1e-30;
+    fn of(x: f64) -> f32 {
+        x as f32
+    }
+    fn sqrt(self) -> f32 {
+        f32::sqrt(self)
+    }
+    fn abs(self) -> f32 {
+        f32::abs(self)
+    }
+}
+
+/// Adam state: moment estimates and step count, in precision `T`.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Adam {
+pub struct Adam<T = f64> {
     /// Settings.
     pub config: AdamConfig,
     /// First moments.
-    pub m: Vec<f64>,
+    pub m: Vec<T>,
     /// Second moments.
-    pub v: Vec<f64>,
+    pub v: Vec<T>,
     /// Steps taken.
     pub t: u64,
 }
 
-impl Adam {
+impl<T: AdamFloat> Adam<T> {
     /// Fresh state for `n` parameters.
     pub fn new(config: AdamConfig, n: usize) -> Self {
         Adam {
             config,
-            m: vec![0.0; n],
-            v: vec![0.0; n],
+            m: vec![T::default(); n],
+            v: vec![T::default(); n],
             t: 0,
         }
     }
 
     /// One update of `params` with `grad`, at learning rate `lr`.
-    pub fn step(&mut self, params: &mut [f64], grad: &[f64], lr: f64) {
+    pub fn step(&mut self, params: &mut [T], grad: &[T], lr: f64) {
         assert_eq!(params.len(), grad.len(), "one gradient entry per parameter");
         assert_eq!(
             params.len(),
             self.m.len(),
             "optimiser state sized for the parameters"
         );
+        self.begin_step(lr).update(0, params, grad);
+    }
+
+    /// Starts a step at learning rate `lr`: the step count goes up and the
+    /// returned update takes the gradient block by block
+    /// ([`cnmp_core::Cnmp::train_step`]). Every parameter must be updated
+    /// once before the next step.
+    pub fn begin_step(&mut self, lr: f64) -> AdamStep<'_, T> {
         self.t += 1;
         let AdamConfig {
             beta1, beta2, eps, ..
         } = self.config;
         let t = self.t as i32;
-        let k = Coefficients {
-            beta1,
-            beta2,
-            step: lr / (1.0 - beta1.powi(t)),
-            inv_sqrt_bc2: 1.0 / (1.0 - beta2.powi(t)).sqrt(),
-            eps,
-        };
+        AdamStep {
+            m: &mut self.m,
+            v: &mut self.v,
+            k: Coefficients {
+                beta1: T::of(beta1),
+                beta2: T::of(beta2),
+                b1c: T::of(1.0 - beta1),
+                b2c: T::of(1.0 - beta2),
+                step: T::of(lr / (1.0 - beta1.powi(t))),
+                inv_sqrt_bc2: T::of(1.0 / (1.0 - beta2.powi(t)).sqrt()),
+                eps: T::of(eps),
+            },
+        }
+    }
+}
+
+/// One step of [`Adam`] in progress, updating blocks of parameters as the
+/// backward pass hands them over.
+#[derive(Debug)]
+pub struct AdamStep<'a, T> {
+    m: &'a mut [T],
+    v: &'a mut [T],
+    k: Coefficients<T>,
+}
+
+impl<T: AdamFloat> cnmp_core::BlockUpdate<T> for AdamStep<'_, T> {
+    #[inline]
+    fn update(&mut self, offset: usize, params: &mut [T], grad: &[T]) {
+        let n = params.len();
+        let (m, v) = (
+            &mut self.m[offset..offset + n],
+            &mut self.v[offset..offset + n],
+        );
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2")
@@ -103,34 +205,45 @@ impl Adam {
                 // SAFETY: the CPU has the features `update_avx2` is compiled for.
                 #[allow(unsafe_code)]
                 unsafe {
-                    update_avx2(params, grad, &mut self.m, &mut self.v, k)
+                    update_avx2(params, grad, m, v, self.k)
                 };
                 return;
             }
         }
-        update(params, grad, &mut self.m, &mut self.v, k);
+        update(params, grad, m, v, self.k);
     }
 }
 
-#[derive(Clone, Copy)]
-struct Coefficients {
-    beta1: f64,
-    beta2: f64,
-    step: f64,
-    inv_sqrt_bc2: f64,
-    eps: f64,
+#[derive(Clone, Copy, Debug)]
+struct Coefficients<T> {
+    beta1: T,
+    beta2: T,
+    b1c: T,
+    b2c: T,
+    step: T,
+    inv_sqrt_bc2: T,
+    eps: T,
+}
+
+/// Zero where `|x|` is below `tiny`; a select, so the loop vectorises.
+#[inline(always)]
+fn flush<T: AdamFloat>(x: T, tiny: T) -> T {
+    if x.abs() < tiny {
+        T::default()
+    } else {
+        x
+    }
 }
 
 /// The update over equal-length slices, written so that it vectorises.
 #[inline(always)]
-fn update(p: &mut [f64], g: &[f64], m: &mut [f64], v: &mut [f64], k: Coefficients) {
+fn update<T: AdamFloat>(p: &mut [T], g: &[T], m: &mut [T], v: &mut [T], k: Coefficients<T>) {
     let n = p.len();
     let (g, m, v) = (&g[..n], &mut m[..n], &mut v[..n]);
-    let (b1c, b2c) = (1.0 - k.beta1, 1.0 - k.beta2);
     for i in 0..n {
-        let gi = g[i];
-        let mi = k.beta1 * m[i] + b1c * gi;
-        let vi = k.beta2 * v[i] + b2c * gi * gi;
+        let gi = flush(g[i], T::TINY_GRAD);
+        let mi = flush(k.beta1 * m[i] + k.b1c * gi, T::TINY_MOMENT);
+        let vi = flush(k.beta2 * v[i] + k.b2c * gi * gi, T::TINY_MOMENT);
         m[i] = mi;
         v[i] = vi;
         p[i] -= k.step * mi / (vi.sqrt() * k.inv_sqrt_bc2 + k.eps);
@@ -141,7 +254,13 @@ fn update(p: &mut [f64], g: &[f64], m: &mut [f64], v: &mut [f64], k: Coefficient
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[allow(unsafe_code)]
-unsafe fn update_avx2(p: &mut [f64], g: &[f64], m: &mut [f64], v: &mut [f64], k: Coefficients) {
+unsafe fn update_avx2<T: AdamFloat>(
+    p: &mut [T],
+    g: &[T],
+    m: &mut [T],
+    v: &mut [T],
+    k: Coefficients<T>,
+) {
     update(p, g, m, v, k)
 }
 
@@ -184,5 +303,45 @@ mod tests {
             (p[0] - 1.0).abs() < 1e-3 && (p[1] + 0.5).abs() < 1e-3,
             "{p:?}"
         );
+    }
+
+    #[test]
+    fn moments_never_become_subnormal() {
+        // A gradient that stops: the moments decay to exactly 0 without
+        // passing through the subnormal range, in both precisions.
+        let mut a = Adam::<f64>::new(AdamConfig::default(), 2);
+        let mut p = vec![1.0, 1.0];
+        a.step(&mut p, &[1e-3, 1e-160], 1e-4);
+        for _ in 0..20_000 {
+            a.step(&mut p, &[0.0, 0.0], 1e-4);
+            assert!(a.m.iter().chain(&a.v).all(|x| x.is_normal() || *x == 0.0));
+        }
+        assert_eq!(a.m, vec![0.0, 0.0]);
+        let mut a = Adam::<f32>::new(AdamConfig::default(), 1);
+        let mut p = vec![1.0f32];
+        a.step(&mut p, &[1e-3], 1e-4);
+        for _ in 0..20_000 {
+            a.step(&mut p, &[0.0], 1e-4);
+            assert!(a.m.iter().chain(&a.v).all(|x| x.is_normal() || *x == 0.0));
+        }
+    }
+
+    #[test]
+    fn block_updates_equal_one_update() {
+        let n = 37;
+        let g: Vec<f64> = (0..n).map(|i| (i as f64 - 18.0) * 0.01).collect();
+        let mut whole = Adam::new(AdamConfig::default(), n);
+        let mut blocks = whole.clone();
+        let (mut p, mut q) = (vec![0.5; n], vec![0.5; n]);
+        for _ in 0..3 {
+            whole.step(&mut p, &g, 1e-3);
+            let mut step = blocks.begin_step(1e-3);
+            // Out of order, uneven blocks.
+            for r in [20..37, 0..5, 5..20] {
+                step.update(r.start, &mut q[r.clone()], &g[r]);
+            }
+        }
+        assert_eq!(p, q);
+        assert_eq!(whole, blocks);
     }
 }

@@ -45,7 +45,7 @@ mod options;
 mod sampler;
 mod trainer;
 
-pub use adam::{Adam, AdamConfig};
+pub use adam::{Adam, AdamConfig, AdamFloat, AdamStep};
 pub use builtin::{BUILTIN_DATASETS, TWO_ARMS_SKILLS};
 pub use checkpoint::Checkpoint;
 pub use config::{LrSchedule, TrainConfig, MAX_ACTIVATIONS, MAX_BATCH, MAX_SET};

@@ -220,7 +220,6 @@ pub fn train_with(
         });
     let mut batch = Batch::new(dataset.d_tp(), dataset.d_y());
     let mut ws = Workspace::default();
-    let mut grad = vec![0.0; model.n_params()];
     let mut last_ckpt = Instant::now();
     let mut have_ckpt = false;
     let mut loss_sum = 0.0;
@@ -305,9 +304,11 @@ pub fn train_with(
             break;
         }
         sampler.sample(&mut rng, &mut batch)?;
-        let loss = model.loss_grad(&batch, &mut ws, &mut grad)?;
-        // A non-finite gradient makes the parameters non-finite and so the
-        // next loss: checking the loss alone catches it one step later.
+        let lr = config.lr_at(fraction);
+        // The gradient and Adam's update in one backward pass.
+        let loss = model.train_step(&batch, &mut ws, &mut adam.begin_step(lr))?;
+        // A non-finite loss makes the parameters non-finite: the run stops
+        // here with the last checkpoint (written before this step).
         if !loss.is_finite() {
             return Err(Error::Diverged {
                 step: step + 1,
@@ -317,8 +318,6 @@ pub fn train_with(
         }
         loss_sum += loss;
         loss_n += 1;
-        let lr = config.lr_at(fraction);
-        adam.step(model.params_mut(), &grad, lr);
         step += 1;
     }
     let seconds = start.elapsed().as_secs_f64();
