@@ -102,6 +102,9 @@ pub(crate) struct TrainFlags {
     /// Stop after this many validations without improvement.
     #[arg(long)]
     patience: Option<u32>,
+    /// Precision of the training steps: f64 or f32 (the model file holds f64 weights either way).
+    #[arg(long)]
+    precision: Option<String>,
 }
 
 impl TrainFlags {
@@ -138,6 +141,7 @@ impl TrainFlags {
             obs_noise: self.obs_noise,
             validate_every: self.validate_every,
             patience: self.patience,
+            precision: self.precision.as_deref().map(str::parse).transpose()?,
             ..TrainOverrides::default()
         };
         Ok(options.config()?)

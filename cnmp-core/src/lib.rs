@@ -61,7 +61,7 @@ mod workspace;
 
 pub use atomic::{check_writable, write_atomic};
 pub use batch::{Batch, Observation, Query};
-pub use config::{CnmpConfig, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_WIDTH};
+pub use config::{CnmpConfig, Precision, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_WIDTH};
 pub use error::{Error, Result};
 pub use io::{read_file, Container, FORMAT_VERSION};
 pub use meta::{ModelInfo, Normaliser, Skill};

@@ -79,6 +79,8 @@ pub trait AdamFloat:
     const TINY_MOMENT: Self;
     /// Converts a setting.
     fn of(x: f64) -> Self;
+    /// The value in `f64` (exact).
+    fn get(self) -> f64;
     /// The square root.
     fn sqrt(self) -> Self;
     /// The absolute value.
@@ -97,6 +99,9 @@ impl AdamFloat for f64 {
     fn of(x: f64) -> f64 {
         x
     }
+    fn get(self) -> f64 {
+        self
+    }
     fn sqrt(self) -> f64 {
         f64::sqrt(self)
     }
@@ -110,6 +115,9 @@ impl AdamFloat for f32 {
     const TINY_MOMENT: f32 = 1e-30;
     fn of(x: f64) -> f32 {
         x as f32
+    }
+    fn get(self) -> f64 {
+        f64::from(self)
     }
     fn sqrt(self) -> f32 {
         f32::sqrt(self)
@@ -140,6 +148,17 @@ impl<T: AdamFloat> Adam<T> {
             m: vec![T::default(); n],
             v: vec![T::default(); n],
             t: 0,
+        }
+    }
+
+    /// The same state in precision `U` (moments rounded to it).
+    pub fn convert<U: AdamFloat>(&self) -> Adam<U> {
+        let to = |x: &[T]| x.iter().map(|&x| U::of(x.get())).collect();
+        Adam {
+            config: self.config,
+            m: to(&self.m),
+            v: to(&self.v),
+            t: self.t,
         }
     }
 

@@ -4,7 +4,7 @@
 use crate::adam::AdamConfig;
 use crate::error::{Error, Result};
 use crate::sampler::Augment;
-use cnmp_core::{CnmpConfig, Variant};
+use cnmp_core::{CnmpConfig, Precision, Variant};
 
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -71,6 +71,10 @@ pub struct TrainConfig {
     /// Seconds between checkpoints, checked at every step (0: every step);
     /// a checkpoint is also written when training ends.
     pub checkpoint_every: f64,
+    /// The precision of the training steps (the model file stores `f64`
+    /// weights either way; an `f32` run's are exactly its `f32` values).
+    #[serde(default)]
+    pub precision: Precision,
 }
 
 impl Default for TrainConfig {
@@ -100,6 +104,7 @@ impl Default for TrainConfig {
             patience: None,
             checkpoint: None,
             checkpoint_every: 10.0,
+            precision: Precision::F64,
         }
     }
 }

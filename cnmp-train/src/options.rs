@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 use std::str::FromStr;
 
-use cnmp_core::Variant;
+use cnmp_core::{Precision, Variant};
 
 use crate::config::{LrSchedule, TrainConfig};
 use crate::error::{Error, Result};
@@ -90,6 +90,8 @@ pub struct TrainOverrides {
     pub patience: Option<u32>,
     /// Checkpoint file.
     pub checkpoint: Option<PathBuf>,
+    /// Precision of the training steps.
+    pub precision: Option<Precision>,
     /// Seconds between checkpoints.
     pub checkpoint_every: Option<f64>,
 }
@@ -122,6 +124,7 @@ impl TrainOverrides {
         if let Some(s) = self.schedule {
             c.lr_schedule = s;
         }
+        set(&mut c.precision, self.precision);
         if let Some(n) = self.normalise {
             c.normalise = n;
         }

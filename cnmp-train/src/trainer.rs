@@ -4,12 +4,14 @@
 use std::path::Path;
 use std::time::Instant;
 
-use cnmp_core::{Batch, Cnmp, Workspace};
+use std::borrow::Cow;
+
+use cnmp_core::{Batch, Cnmp, CnmpF32, Precision, Workspace};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use crate::adam::Adam;
+use crate::adam::{Adam, AdamFloat};
 use crate::checkpoint::{widths, write_checkpoint, Checkpoint, TrainState};
 use crate::config::TrainConfig;
 use crate::dataset::Dataset;
@@ -132,7 +134,7 @@ pub fn train_with(
     config.net.d_y = dataset.d_y();
 
     let mut resumed_best = None;
-    let (mut model, mut adam, mut rng, mut step, mut best_mse, mut best_step) = match resume_from {
+    let (model, adam, rng, step, best_mse, best_step) = match resume_from {
         None => {
             let norm = if config.normalise {
                 dataset.fit_normaliser()
@@ -208,7 +210,107 @@ pub fn train_with(
             (model, adam, rng, step, best_valid_mse, best_step)
         }
     };
-    let (mut best, mut stale) = resumed_best.unwrap_or_else(|| (model.clone(), 0));
+    let (best, stale) = resumed_best.unwrap_or_else(|| (model.clone(), 0));
+    let state = LoopState {
+        start,
+        resumed: resume_from.is_some(),
+        rng,
+        step,
+        best_mse,
+        best_step,
+        best,
+        stale,
+    };
+    match config.precision {
+        Precision::F64 => run_loop(dataset, &config, model, adam, state, progress, interrupted),
+        Precision::F32 => {
+            let adam = adam.convert::<f32>();
+            run_loop(
+                dataset,
+                &config,
+                model.to_f32(),
+                adam,
+                state,
+                progress,
+                interrupted,
+            )
+        }
+    }
+}
+
+/// Where the loop starts: fresh, or from a checkpoint.
+struct LoopState {
+    start: Instant,
+    resumed: bool,
+    rng: ChaCha8Rng,
+    step: u64,
+    best_mse: f64,
+    best_step: u64,
+    best: Cnmp,
+    stale: u32,
+}
+
+/// The network being trained, in the precision of its steps.
+trait Trainee {
+    type T: AdamFloat;
+    /// One step: the gradient of `batch` and Adam's update at rate `lr`.
+    fn step(
+        &mut self,
+        batch: &Batch,
+        ws: &mut Workspace<Self::T>,
+        adam: &mut Adam<Self::T>,
+        lr: f64,
+    ) -> Result<f64>;
+    /// The model as it is now, in `f64` (validation and checkpoints).
+    fn current(&self) -> Cow<'_, Cnmp>;
+}
+
+impl Trainee for Cnmp {
+    type T = f64;
+    fn step(&mut self, batch: &Batch, ws: &mut Workspace, adam: &mut Adam, lr: f64) -> Result<f64> {
+        Ok(self.train_step(batch, ws, &mut adam.begin_step(lr))?)
+    }
+    fn current(&self) -> Cow<'_, Cnmp> {
+        Cow::Borrowed(self)
+    }
+}
+
+impl Trainee for CnmpF32 {
+    type T = f32;
+    fn step(
+        &mut self,
+        batch: &Batch,
+        ws: &mut Workspace<f32>,
+        adam: &mut Adam<f32>,
+        lr: f64,
+    ) -> Result<f64> {
+        Ok(self.train_step(batch, ws, &mut adam.begin_step(lr))?)
+    }
+    fn current(&self) -> Cow<'_, Cnmp> {
+        Cow::Owned(self.to_f64())
+    }
+}
+
+/// The training loop proper, in the precision of `net`.
+fn run_loop<N: Trainee>(
+    dataset: &Dataset,
+    config: &TrainConfig,
+    mut net: N,
+    mut adam: Adam<N::T>,
+    state: LoopState,
+    progress: &mut dyn FnMut(&Progress<'_>),
+    interrupted: &mut dyn FnMut() -> bool,
+) -> Result<TrainReport> {
+    let LoopState {
+        start,
+        resumed,
+        mut rng,
+        mut step,
+        mut best_mse,
+        mut best_step,
+        mut best,
+        mut stale,
+    } = state;
     let fingerprint = dataset.fingerprint();
     let mut sampler = Sampler::new(dataset, config.batch_size, config.obs_max, config.targets)
         .with_augment(config.augment)
@@ -219,7 +321,7 @@ pub fn train_with(
             Vec::new()
         });
     let mut batch = Batch::new(dataset.d_tp(), dataset.d_y());
-    let mut ws = Workspace::default();
+    let mut ws = Workspace::<N::T>::default();
     let mut last_ckpt = Instant::now();
     let mut have_ckpt = false;
     let mut loss_sum = 0.0;
@@ -239,8 +341,9 @@ pub fn train_with(
         let done_steps = step >= config.steps;
         let done_time = config.time_budget.is_some_and(|b| elapsed >= b) || halted;
         let validate_now = step % config.validate_every == 0 || done_steps || done_time;
-        let validated = validate_now && (step > first_step || resume_from.is_none());
+        let validated = validate_now && (step > first_step || !resumed);
         if validated {
+            let model = net.current();
             let report = evaluate(&model, dataset)?;
             let mse = report.selection_mse();
             if mse < best_mse || step == 0 {
@@ -294,7 +397,8 @@ pub fn train_with(
                     stale,
                     dataset: Some(fingerprint.clone()),
                 };
-                write_checkpoint(path, &model, &best, &adam, &state)?;
+                let adam = adam.convert::<f64>();
+                write_checkpoint(path, &net.current(), &best, &adam, &state)?;
                 last_ckpt = Instant::now();
                 have_ckpt = true;
             }
@@ -306,7 +410,7 @@ pub fn train_with(
         sampler.sample(&mut rng, &mut batch)?;
         let lr = config.lr_at(fraction);
         // The gradient and Adam's update in one backward pass.
-        let loss = model.train_step(&batch, &mut ws, &mut adam.begin_step(lr))?;
+        let loss = net.step(&batch, &mut ws, &mut adam, lr)?;
         // A non-finite loss makes the parameters non-finite: the run stops
         // here with the last checkpoint (written before this step).
         if !loss.is_finite() {

@@ -15,7 +15,8 @@ use crate::errors::{self, value_error};
 use crate::model::PyModel;
 
 /// The keywords of `train(**options)`, as `cnmp train`'s flags in snake case.
-const OPTIONS: [&str; 15] = [
+const OPTIONS: [&str; 16] = [
+    "precision",
     "batch",
     "targets",
     "obs_max",
@@ -83,6 +84,15 @@ fn apply(o: &mut TrainOverrides, options: &Bound<'_, PyDict>) -> PyResult<Option
                 );
             }
             "checkpoint" => o.checkpoint = Some(get(&v, &key, "a path")?),
+            "precision" => {
+                let s: String = get(&v, &key, "\"f64\" or \"f32\"")?;
+                o.precision = Some(s.parse().map_err(|e| match e {
+                    cnmp_core::Error::InvalidConfig { reason, .. } => {
+                        value_error(format!("precision: {reason}"))
+                    }
+                    e => errors::core(e),
+                })?);
+            }
             "resume" => resume = Some(get::<PathBuf>(&v, &key, "a path")?),
             _ => {
                 return Err(PyTypeError::new_err(format!(
@@ -108,8 +118,8 @@ fn apply(o: &mut TrainOverrides, options: &Bound<'_, PyDict>) -> PyResult<Option
 /// callback: called as callback(step, loss, valid_mse) at each validation.
 /// options: every other `cnmp train` flag in snake case: batch, targets,
 ///     obs_max, lr, schedule, normalise, augment, obs_noise, width,
-///     validate_every, patience, thesis, checkpoint, checkpoint_every,
-///     resume.
+///     validate_every, patience, thesis, precision ("f64" or "f32"),
+///     checkpoint, checkpoint_every, resume.
 ///
 /// The GIL is released while training runs. Ctrl-C stops it within about
 /// 0.1 s and raises KeyboardInterrupt; with `checkpoint`, the checkpoint

@@ -138,6 +138,7 @@ def train(
     validate_every: Optional[int] = None,
     patience: Optional[int] = None,
     thesis: bool = False,
+    precision: Optional[str] = None,
     checkpoint: Optional[Union[str, PathLike[str]]] = None,
     checkpoint_every: Optional[float] = None,
     resume: Optional[Union[str, PathLike[str]]] = None,
