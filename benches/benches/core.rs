@@ -42,6 +42,22 @@ fn train_step(c: &mut Criterion) {
                     .expect("step")
             })
         });
+        if batch_size == 16 {
+            continue;
+        }
+        // The same step in single precision (`--precision f32`).
+        let mut single = model.to_f32();
+        let mut ws = Workspace::<f32>::default();
+        let mut adam = Adam::<f32>::new(AdamConfig::default(), model.n_params());
+        g.bench_function(format!("{id}_f32"), |b| {
+            b.iter(|| {
+                let batch = &batches[i % batches.len()];
+                i += 1;
+                single
+                    .train_step(batch, &mut ws, &mut adam.begin_step(1e-4))
+                    .expect("step")
+            })
+        });
     }
     g.finish();
 }

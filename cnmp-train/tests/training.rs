@@ -1,7 +1,7 @@
 //! The training loop: it learns, it is reproducible, it resumes exactly, and
 //! it stops with a clear error when the loss diverges.
 
-use cnmp_core::Cnmp;
+use cnmp_core::{Cnmp, Precision};
 use cnmp_train::{evaluate, train, Dataset, Error, LrSchedule, TrainConfig};
 
 fn quick(steps: u64) -> TrainConfig {
@@ -58,10 +58,39 @@ fn same_seed_same_model() {
 
 #[test]
 fn resuming_continues_exactly() {
+    resumes_exactly(Precision::F64);
+}
+
+#[test]
+fn resuming_continues_exactly_in_single_precision() {
+    resumes_exactly(Precision::F32);
+}
+
+#[test]
+fn single_precision_training_learns_as_double_does() {
+    let data = Dataset::builtin("updown").unwrap();
+    let config = |precision| TrainConfig {
+        precision,
+        ..quick(1500)
+    };
+    let single = train(&data, &config(Precision::F32), &mut |_| {}).unwrap();
+    let double = train(&data, &config(Precision::F64), &mut |_| {}).unwrap();
+    assert!(single.best_valid_mse < 2e-3, "{}", single.best_valid_mse);
+    assert!(single.best_valid_mse < 3.0 * double.best_valid_mse);
+    // The model's f64 weights are exactly f32 values.
+    assert!(single
+        .model
+        .params()
+        .iter()
+        .all(|&p| f64::from(p as f32) == p));
+}
+
+fn resumes_exactly(precision: Precision) {
     let data = Dataset::builtin("updown").unwrap();
     let dir = tempfile::tempdir().unwrap();
     let base = TrainConfig {
         lr_schedule: LrSchedule::Constant,
+        precision,
         ..quick(400)
     };
     let straight = dir.path().join("straight.ckpt");
