@@ -126,6 +126,15 @@ fn adam_step(c: &mut Criterion) {
     g.bench_function("step_default_net", |b| {
         b.iter(|| adam.step(model.params_mut(), &grad, 1e-4))
     });
+    // The same update on 4,096 parameters (all in the L1 and L2 caches):
+    // the cost per parameter without the memory traffic.
+    let small = 4096;
+    let mut adam = Adam::new(AdamConfig::default(), small);
+    let mut params = vec![0.1; small];
+    g.throughput(Throughput::Elements(small as u64));
+    g.bench_function("step_4096_cached", |b| {
+        b.iter(|| adam.step(&mut params, &grad[..small], 1e-4))
+    });
     g.finish();
 }
 

@@ -66,7 +66,7 @@ pub trait AdamFloat:
     + Send
     + Sync
     + 'static
-    + private::Sealed
+    + kernel::Kernel
 {
     /// Gradients smaller than this (in magnitude) count as 0: their square
     /// would be subnormal.
@@ -87,11 +87,8 @@ pub trait AdamFloat:
     fn abs(self) -> Self;
 }
 
-mod private {
-    pub trait Sealed {}
-    impl Sealed for f64 {}
-    impl Sealed for f32 {}
-}
+mod kernel;
+use kernel::Coefficients;
 
 impl AdamFloat for f64 {
     const TINY_GRAD: f64 = 1e-150;
@@ -216,71 +213,8 @@ impl<T: AdamFloat> cnmp_core::BlockUpdate<T> for AdamStep<'_, T> {
             &mut self.m[offset..offset + n],
             &mut self.v[offset..offset + n],
         );
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
-                // SAFETY: the CPU has the features `update_avx2` is compiled for.
-                #[allow(unsafe_code)]
-                unsafe {
-                    update_avx2(params, grad, m, v, self.k)
-                };
-                return;
-            }
-        }
-        update(params, grad, m, v, self.k);
+        T::update(params, grad, m, v, self.k);
     }
-}
-
-#[derive(Clone, Copy, Debug)]
-struct Coefficients<T> {
-    beta1: T,
-    beta2: T,
-    b1c: T,
-    b2c: T,
-    step: T,
-    inv_sqrt_bc2: T,
-    eps: T,
-}
-
-/// Zero where `|x|` is below `tiny`; a select, so the loop vectorises.
-#[inline(always)]
-fn flush<T: AdamFloat>(x: T, tiny: T) -> T {
-    if x.abs() < tiny {
-        T::default()
-    } else {
-        x
-    }
-}
-
-/// The update over equal-length slices, written so that it vectorises.
-#[inline(always)]
-fn update<T: AdamFloat>(p: &mut [T], g: &[T], m: &mut [T], v: &mut [T], k: Coefficients<T>) {
-    let n = p.len();
-    let (g, m, v) = (&g[..n], &mut m[..n], &mut v[..n]);
-    for i in 0..n {
-        let gi = flush(g[i], T::TINY_GRAD);
-        let mi = flush(k.beta1 * m[i] + k.b1c * gi, T::TINY_MOMENT);
-        let vi = flush(k.beta2 * v[i] + k.b2c * gi * gi, T::TINY_MOMENT);
-        m[i] = mi;
-        v[i] = vi;
-        p[i] -= k.step * mi / (vi.sqrt() * k.inv_sqrt_bc2 + k.eps);
-    }
-}
-
-/// [`update`] compiled for AVX2 and FMA (chosen at run time).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-#[allow(unsafe_code)]
-unsafe fn update_avx2<T: AdamFloat>(
-    p: &mut [T],
-    g: &[T],
-    m: &mut [T],
-    v: &mut [T],
-    k: Coefficients<T>,
-) {
-    update(p, g, m, v, k)
 }
 
 #[cfg(test)]
