@@ -95,7 +95,7 @@ impl Container {
             serde_json::to_value(meta).expect("strings serialise"),
         );
         let mut h = serde_json::to_vec(&Value::Object(header)).expect("json serialises");
-        while h.len() % 8 != 0 {
+        while !h.len().is_multiple_of(8) {
             h.push(b' ');
         }
         let mut out = Vec::with_capacity(8 + h.len() + data.len());

@@ -204,7 +204,7 @@ fn tensor_entries_are_validated() {
         edit(&mut h);
         h["__metadata__"]["crc32"] = "00000000".into();
         let mut hb = serde_json::to_vec(&h).unwrap();
-        while hb.len() % 8 != 0 {
+        while !hb.len().is_multiple_of(8) {
             hb.push(b' ');
         }
         let mut out = (hb.len() as u64).to_le_bytes().to_vec();

@@ -339,9 +339,9 @@ mod tests {
         let mut scaled = |i: usize| {
             let e = -30.0 * rnd();
             let x = (rnd() - 0.5) * 10f64.powf(e);
-            if i % 17 == 0 {
+            if i.is_multiple_of(17) {
                 0.0
-            } else if i % 29 == 0 {
+            } else if i.is_multiple_of(29) {
                 1e-170
             } else {
                 x
