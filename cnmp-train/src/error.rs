@@ -7,6 +7,9 @@ pub enum Error {
     /// An error of the network or of a model file.
     #[error(transparent)]
     Core(#[from] cnmp_core::Error),
+    /// An error of the ProMP baseline.
+    #[error("ProMP: {0}")]
+    Promp(#[from] promp::Error),
     /// A file or folder could not be read.
     #[error("{path}: {source}")]
     Io {

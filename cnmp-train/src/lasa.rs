@@ -7,13 +7,24 @@
 //! RMSE (Euclidean over the value dimensions, in data units) of the
 //! predicted mean against the held-out demo resampled to the same phases.
 //! The mean of the training demos is scored too, as the baseline that
-//! knows nothing of the via-points.
+//! knows nothing of the via-points, and a ProMP ([`promp::ProMp`], the
+//! settings of `../shared/reference/lasa_promp.py`: [`PROMP_WEIGHTS`]
+//! basis functions per dimension, via-point variance [`PROMP_Y_COV`]) fitted
+//! to the same training demos and conditioned on the same via-points, as
+//! the linear-Gaussian baseline ([`promp_fold`]).
+//!
+//! Besides the RMSE each prediction reports its 2-std coverage: the
+//! fraction of the held-out demo's values (every dimension at every one of
+//! the [`PHASES`] phases, via-points included) with `|y - mean| <= 2 std`,
+//! `std` being the one the scored prediction reports. A calibrated model
+//! covers about 95 %.
 
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use cnmp_core::{Batch, Cnmp, PassThrough, Predictor};
+use promp::{ProMp, ProMpConfig, Trajectory};
 
 use crate::config::TrainConfig;
 use crate::dataset::{Dataset, Demo};
@@ -140,6 +151,23 @@ pub fn phase_index(p: f64) -> usize {
     (p * (PHASES - 1) as f64).round() as usize
 }
 
+/// The phase of row `i` of the grid of [`PHASES`] points.
+fn grid_phase(i: usize) -> f64 {
+    i as f64 * (1.0 / (PHASES - 1) as f64)
+}
+
+/// Fraction of the entries of `held` with `|held - mean| <= 2 std`
+/// (all three the same length: values of every dimension at every phase).
+pub fn coverage_2std(mean: &[f64], std: &[f64], held: &[f64]) -> f64 {
+    let inside = held
+        .iter()
+        .zip(mean)
+        .zip(std)
+        .filter(|((y, m), s)| (*y - *m).abs() <= 2.0 * *s)
+        .count();
+    inside as f64 / held.len().max(1) as f64
+}
+
 /// How one protocol went on one held-out demo.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ProtocolScore {
@@ -148,6 +176,102 @@ pub struct ProtocolScore {
     /// Largest distance between the conditioned mean and a via-point, at
     /// the via-point's phase.
     pub via_error: f64,
+    /// Fraction of the held-out demo's values inside the prediction's
+    /// 2-std band ([`coverage_2std`]).
+    pub coverage_2std: f64,
+}
+
+/// Basis functions per value dimension of the ProMP baseline (the
+/// reference script's `--weights` default).
+pub const PROMP_WEIGHTS: usize = 20;
+
+/// Via-point variance of the ProMP baseline, in squared data units (the
+/// reference script's `--ycov` default: 1 mm^2 on LASA).
+pub const PROMP_Y_COV: f64 = 1.0;
+
+/// Scores the ProMP baseline on one held-out demo: a [`ProMp`] of
+/// [`PROMP_WEIGHTS`] basis functions per dimension (EM with the
+/// package's defaults) fitted to `training` (each `PHASES x d_y` on the
+/// evenly spaced grid, as [`resample`] gives), conditioned for each
+/// protocol on the held-out demo's rows at the via-point phases (one
+/// after another, variance [`PROMP_Y_COV`] per dimension), its mean and
+/// variance read at the [`PHASES`] phases (its coverage uses the std of
+/// the trajectory distribution, without observation noise). The RMSEs are
+/// what `../shared/reference/lasa_promp.py` computes with
+/// `movement_primitives` (`cnmp-train/ci/promp-vs-python.sh` checks it
+/// fold by fold).
+pub fn score_promp(training: &[Vec<f64>], held: &[f64], d_y: usize) -> Result<Vec<ProtocolScore>> {
+    let grid: Vec<f64> = (0..PHASES).map(grid_phase).collect();
+    let demos: Vec<Trajectory> = training.iter().map(|y| Trajectory::new(&grid, y)).collect();
+    let config = ProMpConfig {
+        weights_per_dim: PROMP_WEIGHTS,
+        ..ProMpConfig::default()
+    };
+    let fitted = ProMp::fit(d_y, &demos, &config)?;
+    let mut y_cov = vec![0.0; d_y * d_y];
+    for k in 0..d_y {
+        y_cov[k * d_y + k] = PROMP_Y_COV;
+    }
+    let mut out = Vec::with_capacity(PROTOCOLS.len());
+    for p in &PROTOCOLS {
+        let mut q = fitted.clone();
+        for &ph in p.phases {
+            let i = phase_index(ph);
+            q = q.condition_position(&held[i * d_y..(i + 1) * d_y], &y_cov, grid[i], 1.0)?;
+        }
+        let mean = q.mean_trajectory(&grid)?;
+        let std: Vec<f64> = q.var_trajectory(&grid)?.iter().map(|v| v.sqrt()).collect();
+        out.push(protocol_score(p, &mean, &std, held, d_y));
+    }
+    Ok(out)
+}
+
+/// The ProMP baseline ([`score_promp`]) on the fold of `shape` that holds
+/// out demo `held_out`; no network is trained.
+pub fn promp_fold(shape: &Shape, held_out: usize) -> Result<Vec<ProtocolScore>> {
+    let (training, held) = split(shape, held_out)?;
+    score_promp(&training, &held, shape.data.d_y())
+}
+
+/// The training demos and the held-out one of a fold, resampled to the
+/// [`PHASES`] grid.
+fn split(shape: &Shape, held_out: usize) -> Result<(Vec<Vec<f64>>, Vec<f64>)> {
+    let n = shape.data.demos.len();
+    if held_out >= n {
+        return Err(Error::Dataset(format!(
+            "shape `{}` has {n} demos; there is no demo {held_out} to hold out",
+            shape.name
+        )));
+    }
+    let d_y = shape.data.d_y();
+    let training = (0..n)
+        .filter(|&k| k != held_out)
+        .map(|k| resample(&shape.data.demos[k], PHASES, d_y))
+        .collect();
+    Ok((training, resample(&shape.data.demos[held_out], PHASES, d_y)))
+}
+
+fn protocol_score(
+    p: &Protocol,
+    mean: &[f64],
+    std: &[f64],
+    held: &[f64],
+    d_y: usize,
+) -> ProtocolScore {
+    let via_error = p
+        .phases
+        .iter()
+        .map(|&ph| {
+            let i = phase_index(ph);
+            let row = i * d_y..(i + 1) * d_y;
+            rmse(&mean[row.clone()], &held[row], d_y)
+        })
+        .fold(0.0, f64::max);
+    ProtocolScore {
+        rmse: rmse(mean, held, d_y),
+        via_error,
+        coverage_2std: coverage_2std(mean, std, held),
+    }
 }
 
 /// The outcome of one fold.
@@ -162,6 +286,8 @@ pub struct FoldResult {
     pub scores: Vec<ProtocolScore>,
     /// The same for the trained model alone.
     pub raw: Vec<ProtocolScore>,
+    /// The same for the ProMP baseline ([`score_promp`]).
+    pub promp: Vec<ProtocolScore>,
     /// RMSE of the mean training demo.
     pub mean_demo: f64,
     /// Training steps done.
@@ -204,17 +330,8 @@ pub fn score(model: &dyn Predictor, held: &[f64]) -> Result<Vec<(Conditioned, Pr
             mean: pred.mean[r.start * d_y..r.end * d_y].to_vec(),
             std: pred.std[r.start * d_y..r.end * d_y].to_vec(),
         };
-        let via_error = p
-            .phases
-            .iter()
-            .map(|&ph| {
-                let i = phase_index(ph);
-                let row = i * d_y..(i + 1) * d_y;
-                rmse(&one.mean[row.clone()], &held[row], d_y)
-            })
-            .fold(0.0, f64::max);
-        let rmse = rmse(&one.mean, held, d_y);
-        out.push((one, ProtocolScore { rmse, via_error }));
+        let s = protocol_score(p, &one.mean, &one.std, held, d_y);
+        out.push((one, s));
     }
     Ok(out)
 }
@@ -240,27 +357,21 @@ pub fn run_fold(
     held_out: usize,
     config: &BenchConfig,
 ) -> Result<(FoldResult, Cnmp)> {
-    let n = shape.data.demos.len();
-    if held_out >= n {
-        return Err(Error::Dataset(format!(
-            "shape `{}` has {n} demos; there is no demo {held_out} to hold out",
-            shape.name
-        )));
-    }
+    let (training, held) = split(shape, held_out)?;
     let d_y = shape.data.d_y();
     let mut data = shape.data.clone();
-    let held_demo = data.demos.remove(held_out);
+    data.demos.remove(held_out);
     // Every remaining demo is trained on: none is the held-out one.
     for d in &mut data.demos {
         d.validation = false;
     }
-    let held = resample(&held_demo, PHASES, d_y);
     let mut mean = vec![0.0; PHASES * d_y];
-    for d in &data.demos {
-        for (m, v) in mean.iter_mut().zip(resample(d, PHASES, d_y)) {
-            *m += v / data.demos.len() as f64;
+    for d in &training {
+        for (m, v) in mean.iter_mut().zip(d) {
+            *m += v / training.len() as f64;
         }
     }
+    let promp = score_promp(&training, &held, d_y)?;
     let report = train(&data, &config.train, &mut |_| {})?;
     let only = |v: Vec<(Conditioned, ProtocolScore)>| v.into_iter().map(|(_, s)| s).collect();
     let raw: Vec<ProtocolScore> = only(score(&report.model, &held)?);
@@ -274,6 +385,7 @@ pub fn run_fold(
             held_out,
             scores,
             raw,
+            promp,
             mean_demo: rmse(&mean, &held, d_y),
             steps: report.steps,
             seconds: report.seconds,
@@ -339,6 +451,15 @@ pub struct Summary {
     pub raw_rmse: Vec<f64>,
     /// Largest via-point error of the trained model alone.
     pub raw_via_error_max: f64,
+    /// Mean RMSE of the ProMP baseline per protocol ([`score_promp`]).
+    pub promp: Vec<f64>,
+    /// Mean over the folds of the 2-std coverage of the scored prediction
+    /// per protocol ([`coverage_2std`]; the pooled fraction when every
+    /// shape has the same number of value dimensions).
+    pub coverage_2std: Vec<f64>,
+    /// [`Summary::rmse`] divided by [`Summary::promp`], per protocol (the
+    /// ratio of the means; below 1: better than ProMP).
+    pub ratio_to_promp: Vec<f64>,
     /// Mean RMSE of the mean training demo.
     pub mean_demo: f64,
     /// Largest via-point error of any fold and protocol.
@@ -354,6 +475,8 @@ pub struct Summary {
 pub fn summarise<'a>(folds: impl IntoIterator<Item = &'a FoldResult>) -> Summary {
     let mut rmse = vec![0.0; PROTOCOLS.len()];
     let mut raw_rmse = vec![0.0; PROTOCOLS.len()];
+    let mut promp = vec![0.0; PROTOCOLS.len()];
+    let mut coverage = vec![0.0; PROTOCOLS.len()];
     let (mut mean_demo, mut via_max, mut via_sum, mut n) = (0.0, 0.0f64, 0.0, 0usize);
     let mut raw_via_max = 0.0f64;
     for f in folds {
@@ -361,17 +484,26 @@ pub fn summarise<'a>(folds: impl IntoIterator<Item = &'a FoldResult>) -> Summary
             *r += s.rmse;
             raw_via_max = raw_via_max.max(s.via_error);
         }
-        for (r, s) in rmse.iter_mut().zip(&f.scores) {
+        for ((r, c), s) in rmse.iter_mut().zip(&mut coverage).zip(&f.scores) {
             *r += s.rmse;
+            *c += s.coverage_2std;
             via_max = via_max.max(s.via_error);
             via_sum += s.via_error;
+        }
+        for (r, s) in promp.iter_mut().zip(&f.promp) {
+            *r += s.rmse;
         }
         mean_demo += f.mean_demo;
         n += 1;
     }
     let d = n.max(1) as f64;
+    let rmse: Vec<f64> = rmse.into_iter().map(|r| r / d).collect();
+    let promp: Vec<f64> = promp.into_iter().map(|r| r / d).collect();
     Summary {
-        rmse: rmse.into_iter().map(|r| r / d).collect(),
+        ratio_to_promp: rmse.iter().zip(&promp).map(|(r, p)| r / p).collect(),
+        rmse,
+        promp,
+        coverage_2std: coverage.into_iter().map(|c| c / d).collect(),
         raw_rmse: raw_rmse.into_iter().map(|r| r / d).collect(),
         raw_via_error_max: raw_via_max,
         mean_demo: mean_demo / d,

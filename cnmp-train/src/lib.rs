@@ -16,7 +16,8 @@
 //! - [`evaluate`]: the thesis table (MSE, MAE, RMSE by demonstrated /
 //!   interpolated demos and task parameter).
 //! - [`lasa`]: the leave-one-demo-out via-point benchmark on real
-//!   demonstrations (the LASA handwriting set), against the mean demo.
+//!   demonstrations (the LASA handwriting set), against the mean demo and a
+//!   ProMP (crate `promp`), with the 2-std coverage of each prediction.
 //!
 //! ```
 //! use cnmp_train::{evaluate, train, Dataset, TrainConfig};
@@ -30,7 +31,9 @@
 //! # Ok::<(), cnmp_train::Error>(())
 //! ```
 //!
-//! Example program: `cargo run --release -p cnmp-train --example train_updown`.
+//! Example programs: `cargo run --release -p cnmp-train --example
+//! train_updown`; `cargo run -p cnmp-train --example lasa_promp --
+//! ../shared/data/lasa` (the benchmark's ProMP baseline fold by fold).
 
 mod adam;
 mod builtin;

@@ -67,6 +67,16 @@ fn a_held_out_demo_is_predicted_from_its_via_points() {
             fold.mean_demo
         );
     }
+    for s in fold.scores.iter().chain(&fold.raw).chain(&fold.promp) {
+        assert!((0.0..=1.0).contains(&s.coverage_2std), "{s:?}");
+    }
+    assert_eq!(fold.promp, lasa::promp_fold(&shapes[0], 1).unwrap());
+    let sum = lasa::summarise([&fold]);
+    for p in 0..PROTOCOLS.len() {
+        assert_eq!(sum.promp[p], fold.promp[p].rmse);
+        assert_eq!(sum.coverage_2std[p], fold.scores[p].coverage_2std);
+        assert_eq!(sum.ratio_to_promp[p], sum.rmse[p] / sum.promp[p]);
+    }
     // The mean demo of this family misses demo 2 by exactly nothing at the
     // end and by the spread of the starts elsewhere: a few millimetres.
     assert!(
@@ -74,6 +84,35 @@ fn a_held_out_demo_is_predicted_from_its_via_points() {
         "{}",
         fold.mean_demo
     );
+}
+
+#[test]
+fn the_promp_baseline_follows_the_family_from_its_start() {
+    let tmp = tempfile::tempdir().unwrap();
+    write_shape(&tmp.path().join("Bent"), 5);
+    let shapes = lasa::load_shapes(tmp.path()).unwrap();
+    // The family is linear in the demo index: a start point says where the
+    // rest goes, and a linear-Gaussian model sees that from four demos.
+    let promp = lasa::promp_fold(&shapes[0], 1).unwrap();
+    assert_eq!(promp.len(), PROTOCOLS.len());
+    for (p, s) in PROTOCOLS.iter().zip(&promp) {
+        assert!(s.rmse.is_finite() && s.rmse > 0.0, "{}: {s:?}", p.name);
+        assert!(s.rmse < 0.5, "{}: {s:?}", p.name);
+        // Conditioning with variance 1 leaves the via-points nearly met.
+        assert!(s.via_error < 1.0, "{}: {s:?}", p.name);
+        assert!((0.0..=1.0).contains(&s.coverage_2std), "{}: {s:?}", p.name);
+    }
+    let e = lasa::promp_fold(&shapes[0], 5).unwrap_err().to_string();
+    assert!(e.contains("no demo 5"), "{e}");
+}
+
+#[test]
+fn coverage_counts_values_inside_two_std() {
+    let mean = [0.0, 0.0, 0.0, 0.0];
+    let std = [1.0, 1.0, 0.5, 0.0];
+    let held = [2.0, -1.0, 1.5, 0.0];
+    // 2 <= 2 and 1 <= 2 inside, 1.5 > 1 outside, 0 <= 0 inside.
+    assert_eq!(lasa::coverage_2std(&mean, &std, &held), 0.75);
 }
 
 #[test]
