@@ -112,13 +112,15 @@ fn run_lasa(a: LasaArgs) -> CliResult {
         let via = f.scores.iter().map(|s| s.via_error).fold(0.0, f64::max);
         let raw: Vec<String> = f.raw.iter().map(|s| format!("{:.3}", s.rmse)).collect();
         let raw_via = f.raw.iter().map(|s| s.via_error).fold(0.0, f64::max);
+        let promp: Vec<String> = f.promp.iter().map(|s| format!("{:.3}", s.rmse)).collect();
         eprintln!(
-            "[{k}/{n}] {} demo {}: {} (model alone {}, via max {:.3}), mean demo {:.3}, via max {:.3}, {} steps",
+            "[{k}/{n}] {} demo {}: {} (model alone {}, via max {:.3}), ProMP {}, mean demo {:.3}, via max {:.3}, {} steps",
             f.shape,
             f.held_out,
             s.join(" / "),
             raw.join(" / "),
             raw_via,
+            promp.join(" / "),
             f.mean_demo,
             via,
             f.steps
@@ -178,8 +180,48 @@ fn run_lasa(a: LasaArgs) -> CliResult {
                 s.raw_via_error_max
             );
         }
+        println!();
+        println!(
+            "{:<20} {:>8} {:>9} {:>8} | CNMP / ProMP: {:>6} {:>9} {:>6} | 2-std coverage: {:>6} {:>9} {:>6}",
+            "ProMP (20, ycov 1)",
+            "start",
+            "start_mid",
+            "three",
+            "start",
+            "start_mid",
+            "three",
+            "start",
+            "start_mid",
+            "three"
+        );
+        for (name, s) in &rows {
+            println!(
+                "{:<20} {:>8.3} {:>9.3} {:>8.3} | {:>20.3} {:>9.3} {:>6.3} | {:>22.3} {:>9.3} {:>6.3}",
+                name,
+                s.promp[0],
+                s.promp[1],
+                s.promp[2],
+                s.ratio_to_promp[0],
+                s.ratio_to_promp[1],
+                s.ratio_to_promp[2],
+                s.coverage_2std[0],
+                s.coverage_2std[1],
+                s.coverage_2std[2]
+            );
+        }
     }
     Ok(())
+}
+
+/// `{"start": .., "start_mid": .., "three": ..}` of one value per protocol.
+fn per_protocol(values: &[f64]) -> Value {
+    Value::Object(
+        PROTOCOLS
+            .iter()
+            .zip(values)
+            .map(|(p, v)| (p.name.to_string(), json!(v)))
+            .collect(),
+    )
 }
 
 fn summary_json(s: &Summary, overall: bool) -> Value {
@@ -195,6 +237,9 @@ fn summary_json(s: &Summary, overall: bool) -> Value {
     }
     raw.insert("via_error_max".into(), json!(s.raw_via_error_max));
     o.insert("model_alone".into(), Value::Object(raw));
+    o.insert("promp".into(), per_protocol(&s.promp));
+    o.insert("coverage_2std".into(), per_protocol(&s.coverage_2std));
+    o.insert("ratio_to_promp".into(), per_protocol(&s.ratio_to_promp));
     if overall {
         o.insert("via_error_mean".into(), json!(s.via_error_mean));
         o.insert("folds".into(), json!(s.folds));

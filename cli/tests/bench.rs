@@ -1,5 +1,6 @@
 //! `cnmp bench lasa` end to end on the real Leaf_1 shape shipped in
-//! `data/lasa`: the --json line, the via-points met, and one-line errors.
+//! `data/lasa`: the --json line (with the ProMP baseline, the coverage and
+//! the ratio to ProMP), the via-points met, the table, and one-line errors.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -49,12 +50,79 @@ fn bench_lasa_reports_every_protocol_and_meets_the_via_points() {
         );
         assert_eq!(v["per_shape"]["Leaf_1"][p].as_f64().unwrap(), r);
         assert!(v["model_alone"][p].as_f64().unwrap() > 0.0);
+        // The ProMP baseline, the CNMP's 2-std coverage and their ratio,
+        // overall and per shape (one shape here: the same numbers).
+        for o in [&v, &v["per_shape"]["Leaf_1"]] {
+            let promp = o["promp"][p].as_f64().unwrap();
+            assert!(promp.is_finite() && promp > 0.0, "{p}: ProMP {promp}");
+            assert!(
+                promp < mean_demo,
+                "{p}: ProMP {promp} vs mean demo {mean_demo}"
+            );
+            let cov = o["coverage_2std"][p].as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&cov), "{p}: coverage {cov}");
+            let ratio = o["ratio_to_promp"][p].as_f64().unwrap();
+            let rmse = o[p].as_f64().unwrap();
+            assert!(
+                (ratio - rmse / promp).abs() <= 1e-12 * ratio,
+                "{p}: ratio {ratio} vs {rmse} / {promp}"
+            );
+        }
+    }
+    // The bench's own ProMP scores what ../shared/reference/lasa_promp.py
+    // (movement_primitives 0.9.1) scores on these two folds.
+    for (p, python) in [
+        ("start", 3.2204660720641147),
+        ("start_mid", 2.9782095883412283),
+        ("three", 1.8718526721549495),
+    ] {
+        let rust = v["promp"][p].as_f64().unwrap();
+        assert!((rust - python).abs() < 1e-9, "{p}: {rust} vs {python}");
     }
     assert_eq!(v["folds"], 2);
     assert!(v["via_error_max"].as_f64().unwrap() < 1e-3, "{v}");
     // Progress went to stderr, one line per fold.
     let err = stderr(&o);
     assert!(err.contains("[2/2] Leaf_1 demo"), "{err}");
+}
+
+#[test]
+fn bench_lasa_table_shows_promp_ratio_and_coverage() {
+    let data = shapes();
+    let o = cnmp(&[
+        "bench",
+        "lasa",
+        "--data",
+        data.to_str().unwrap(),
+        "--folds",
+        "0",
+        "--time-budget-per-fold",
+        "5",
+        "--steps",
+        "100",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let header = out
+        .lines()
+        .find(|l| l.starts_with("ProMP"))
+        .unwrap_or_else(|| panic!("no ProMP table in {out}"));
+    assert!(
+        header.contains("CNMP / ProMP") && header.contains("2-std coverage"),
+        "{header}"
+    );
+    // Each table has a Leaf_1 row and an `all` row.
+    assert_eq!(
+        out.lines().filter(|l| l.starts_with("Leaf_1")).count(),
+        2,
+        "{out}"
+    );
+    assert_eq!(
+        out.lines().filter(|l| l.starts_with("all ")).count(),
+        2,
+        "{out}"
+    );
+    assert!(stderr(&o).contains("ProMP "), "{}", stderr(&o));
 }
 
 #[test]
