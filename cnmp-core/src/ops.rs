@@ -156,12 +156,23 @@ pub(crate) fn relu_mask<T: Scalar>(d: &mut [T], a: &[T]) {
 }
 
 /// Writes the column sums of the column-major `rows x out.len()` matrix
-/// `d` (the bias gradient) into `out`.
+/// `d` (the bias gradient) into `out`, each in eight partial sums so that
+/// the additions vectorise instead of waiting on one another.
 #[inline(always)]
 pub(crate) fn col_sums<T: Scalar>(d: &[T], rows: usize, out: &mut [T]) {
     for (j, o) in out.iter_mut().enumerate() {
-        let mut s = T::ZERO;
-        for &v in &d[j * rows..(j + 1) * rows] {
+        let col = &d[j * rows..(j + 1) * rows];
+        let chunks = col.chunks_exact(8);
+        let tail = chunks.remainder();
+        let mut acc = [T::ZERO; 8];
+        for c in chunks {
+            for l in 0..8 {
+                acc[l] += c[l];
+            }
+        }
+        let mut s =
+            ((acc[0] + acc[4]) + (acc[2] + acc[6])) + ((acc[1] + acc[5]) + (acc[3] + acc[7]));
+        for &v in tail {
             s += v;
         }
         *o = s;
