@@ -95,7 +95,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .map(|(x, y)| (x - y).abs() / y.abs().max(1e-3))
             .fold(0.0f64, f64::max)
     };
-    println!("step  library-vs-plain  reassociated-vs-plain (largest relative parameter difference)");
+    println!(
+        "step  library-vs-plain  reassociated-vs-plain (largest relative parameter difference)"
+    );
     let mut report_at = 1;
     for step in 1..=steps {
         sampler.sample(&mut rng, &mut batch)?;
@@ -103,12 +105,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         plain.train_step(&batch, &mut ws, p_plain.begin(lr))?;
         other.train_step(&batch, &mut ws, p_other.begin(lr))?;
         if step == report_at || step == steps {
-            println!("{step:>6}  {:.3e}  {:.3e}", rel(&lib, &plain), rel(&other, &plain));
+            println!(
+                "{step:>6}  {:.3e}  {:.3e}",
+                rel(&lib, &plain),
+                rel(&other, &plain)
+            );
             report_at *= 10;
         }
     }
     println!("updown table (MSE per group and task parameter):");
-    for (name, m) in [("library", &lib), ("plain", &plain), ("reassociated", &other)] {
+    for (name, m) in [
+        ("library", &lib),
+        ("plain", &plain),
+        ("reassociated", &other),
+    ] {
         let r = evaluate(m, &data)?;
         let cells: Vec<String> = r
             .demonstrated
