@@ -18,7 +18,10 @@
 //! - [`Cnmp::loss_grad`]: the Gaussian negative log-likelihood and its
 //!   gradient over the flat parameter vector, for optimisers.
 //! - [`PassThrough`]: wraps any [`Predictor`] so that its means pass
-//!   through the observations (via-points honoured exactly).
+//!   through the observations (via-points honoured exactly);
+//!   [`Cnmp::predict_through`] with a [`PassThroughSetting`] is the
+//!   prediction the front ends make, through the observations by default
+//!   with the kernel length the model recorded at training.
 //!
 //! ```
 //! use cnmp_core::{Batch, Cnmp, CnmpConfig, Predictor, Variant};
@@ -71,5 +74,5 @@ pub use phases::phases;
 pub use predict::{Prediction, Predictor};
 pub use single::CnmpF32;
 pub use update::BlockUpdate;
-pub use via::{PassThrough, DEFAULT_PASS_THROUGH};
+pub use via::{predict_through, PassThrough, PassThroughSetting, DEFAULT_PASS_THROUGH};
 pub use workspace::Workspace;

@@ -1,6 +1,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::via::DEFAULT_PASS_THROUGH;
 
 /// A named skill: a task-parameter vector stored with the model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -38,6 +39,14 @@ pub struct ModelInfo {
     /// it).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub ranges: Vec<f64>,
+    /// The pass-through kernel length (phase units) chosen from the
+    /// training demonstrations when the model was trained (training records
+    /// it; see `cnmp_train::Dataset::pass_through_length`); `None` in files
+    /// of older builds and for data that cannot tell (no two demos of one
+    /// task), where predictions use [`DEFAULT_PASS_THROUGH`] instead
+    /// ([`ModelInfo::pass_through_length`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pass_through: Option<f64>,
 }
 
 impl ModelInfo {
@@ -92,6 +101,14 @@ impl ModelInfo {
                 });
             }
         }
+        if let Some(l) = self.pass_through {
+            if !(l > 0.0 && l.is_finite()) {
+                return Err(Error::InvalidConfig {
+                    name: "pass-through length",
+                    reason: format!("the recorded length {l} is not a positive finite phase span"),
+                });
+            }
+        }
         for (name, v) in &self.speeds {
             if self.skill(name).is_none() {
                 return Err(Error::InvalidConfig {
@@ -108,6 +125,13 @@ impl ModelInfo {
             }
         }
         Ok(())
+    }
+
+    /// The kernel length a prediction passes through its observations with
+    /// unless told otherwise: the recorded [`ModelInfo::pass_through`], or
+    /// [`DEFAULT_PASS_THROUGH`] when the model records none.
+    pub fn pass_through_length(&self) -> f64 {
+        self.pass_through.unwrap_or(DEFAULT_PASS_THROUGH)
     }
 
     /// The recorded [`ModelInfo::speeds`] of the skill with exactly these

@@ -1,14 +1,159 @@
 //! Making a prediction pass through its observations.
 
+use std::fmt;
+use std::str::FromStr;
+
 use crate::batch::Batch;
 use crate::error::{Error, Result};
+use crate::meta::ModelInfo;
+use crate::net::Cnmp;
 use crate::predict::{Prediction, Predictor};
+use crate::single::CnmpF32;
 
-/// The pass-through kernel length (phase) the toolkit uses where a caller
-/// asks for a prediction that meets its observations without naming one: a
-/// tenth of the motion, short enough to leave the rest of the trajectory to
-/// the model. Front ends take 0 for "the model as it is".
+/// The fallback pass-through kernel length (phase): a tenth of the motion,
+/// short enough to leave the rest of the trajectory to the model. A model
+/// trained by this build records a length chosen from its training demos
+/// ([`ModelInfo::pass_through`]); this one serves models that record none
+/// (files of older builds, data with no two demos of one task) and the
+/// benchmarks and blends whose settings were measured with it.
 pub const DEFAULT_PASS_THROUGH: f64 = 0.1;
+
+/// How a prediction meets its observations: the value of `cnmp predict
+/// --pass-through` and of `pass_through=` in Python, the same words in
+/// both.
+///
+/// The text forms ([`FromStr`]) are `auto` (the default: the model's own
+/// length, [`ModelInfo::pass_through_length`]), `off` or `0` (the model as
+/// it is), and a kernel length in phase units (`0.3`).
+///
+/// ```
+/// use cnmp_core::{ModelInfo, PassThroughSetting};
+///
+/// let info = ModelInfo { pass_through: Some(0.35), ..ModelInfo::unnamed(0, 1) };
+/// let auto: PassThroughSetting = "auto".parse()?;
+/// assert_eq!(auto, PassThroughSetting::default());
+/// assert_eq!(auto.length(&info), Some(0.35));
+/// assert_eq!("0".parse::<PassThroughSetting>()?.length(&info), None);
+/// assert_eq!("0.2".parse::<PassThroughSetting>()?.length(&info), Some(0.2));
+/// assert!("-1".parse::<PassThroughSetting>().is_err());
+/// # Ok::<(), cnmp_core::Error>(())
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum PassThroughSetting {
+    /// The model's own length: the one training chose from the demos, or
+    /// [`DEFAULT_PASS_THROUGH`] for a model that records none.
+    #[default]
+    Auto,
+    /// No pass-through: the model's prediction as it is.
+    Off,
+    /// This kernel length (positive, finite).
+    Length(f64),
+}
+
+impl PassThroughSetting {
+    /// A setting from a number: 0 is [`PassThroughSetting::Off`], a positive
+    /// finite length is that length; anything else is an error.
+    pub fn from_length(length: f64) -> Result<Self> {
+        if length == 0.0 {
+            Ok(PassThroughSetting::Off)
+        } else if length > 0.0 && length.is_finite() {
+            Ok(PassThroughSetting::Length(length))
+        } else {
+            Err(Error::InvalidConfig {
+                name: "pass-through",
+                reason: format!("{length} is not a kernel length >= 0 (0: off)"),
+            })
+        }
+    }
+
+    /// The kernel length this setting asks for with a model of `info`;
+    /// `None` for no pass-through.
+    pub fn length(&self, info: &ModelInfo) -> Option<f64> {
+        match *self {
+            PassThroughSetting::Auto => Some(info.pass_through_length()),
+            PassThroughSetting::Off => None,
+            PassThroughSetting::Length(l) => Some(l),
+        }
+    }
+}
+
+impl FromStr for PassThroughSetting {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        match s.trim() {
+            "auto" => Ok(PassThroughSetting::Auto),
+            "off" => Ok(PassThroughSetting::Off),
+            t => match t.parse::<f64>() {
+                Ok(l) => Self::from_length(l),
+                Err(_) => Err(Error::InvalidConfig {
+                    name: "pass-through",
+                    reason: format!("`{t}` is not auto, off or a kernel length >= 0"),
+                }),
+            },
+        }
+    }
+}
+
+impl fmt::Display for PassThroughSetting {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PassThroughSetting::Auto => f.write_str("auto"),
+            PassThroughSetting::Off => f.write_str("off"),
+            PassThroughSetting::Length(l) => write!(f, "{l}"),
+        }
+    }
+}
+
+/// `model`'s prediction of `batch`, through a [`PassThrough`] of `length`
+/// when there is one (the model as it is for `None`).
+pub fn predict_through<P: Predictor>(
+    model: P,
+    length: Option<f64>,
+    batch: &Batch,
+) -> Result<Prediction> {
+    match length {
+        Some(l) => PassThrough::new(model, l)?.predict(batch),
+        None => model.predict(batch),
+    }
+}
+
+impl Cnmp {
+    /// The prediction front ends make: `batch` predicted and, unless
+    /// `setting` is [`PassThroughSetting::Off`], bent through every
+    /// observation with the kernel length it names (by default the
+    /// model's own, [`ModelInfo::pass_through_length`]).
+    ///
+    /// ```
+    /// use cnmp_core::{Batch, Cnmp, CnmpConfig, PassThroughSetting};
+    ///
+    /// let model = Cnmp::new(CnmpConfig { d_tp: 0, d_y: 1, ..Default::default() }, 3)?;
+    /// let mut batch = Batch::new(0, 1);
+    /// batch.push_trajectory([(0.0, &[2.0][..])], &[], &[0.0, 0.5, 1.0])?;
+    /// let pred = model.predict_through(&batch, PassThroughSetting::default())?;
+    /// assert!((pred.mean(0)[0] - 2.0).abs() < 1e-6);
+    /// # Ok::<(), cnmp_core::Error>(())
+    /// ```
+    pub fn predict_through(
+        &self,
+        batch: &Batch,
+        setting: PassThroughSetting,
+    ) -> Result<Prediction> {
+        predict_through(self, setting.length(&self.info), batch)
+    }
+}
+
+impl CnmpF32 {
+    /// [`Cnmp::predict_through`] in single precision (the length from the
+    /// model this copy was made from).
+    pub fn predict_through(
+        &self,
+        batch: &Batch,
+        setting: PassThroughSetting,
+    ) -> Result<Prediction> {
+        predict_through(self, setting.length(self.model().info()), batch)
+    }
+}
 
 /// A [`Predictor`] whose means pass through the observations of each
 /// condition set: a via-point given is a via-point honoured.

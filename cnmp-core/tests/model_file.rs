@@ -184,12 +184,39 @@ fn header_values_are_validated() {
             "levels",
             Box::new(|h| h["info"]["levels"] = serde_json::json!({"x": []})),
         ),
+        (
+            "pass-through length",
+            Box::new(|h| h["info"]["pass_through"] = serde_json::json!(-0.1)),
+        ),
+        (
+            "pass-through length zero",
+            Box::new(|h| h["info"]["pass_through"] = serde_json::json!(0.0)),
+        ),
     ];
     for (what, edit) in cases {
         let b = with_header(edit);
         let e = load(&b).expect_err(what);
         assert!(matches!(e, Error::Format { .. }), "{what}: {e}");
     }
+}
+
+#[test]
+fn the_pass_through_length_travels_with_the_file_and_old_files_fall_back() {
+    // A file of an older build has no `pass_through`: it loads, and
+    // predictions use the default length.
+    let old = load(&small().to_bytes()).unwrap();
+    assert_eq!(old.info().pass_through, None);
+    assert_eq!(
+        old.info().pass_through_length(),
+        cnmp_core::DEFAULT_PASS_THROUGH
+    );
+    assert!(!small().to_container().metadata["cnmp"].contains("pass_through"));
+    // A recorded one is kept bit for bit.
+    let b = with_header(|h| h["info"]["pass_through"] = serde_json::json!(0.3561));
+    let m = load(&b).unwrap();
+    assert_eq!(m.info().pass_through, Some(0.3561));
+    assert_eq!(m.info().pass_through_length(), 0.3561);
+    assert_eq!(load(&m.to_bytes()).unwrap(), m);
 }
 
 #[test]

@@ -107,3 +107,83 @@ fn bad_length_is_an_error() {
         assert!(e.contains("pass-through length"), "{e}");
     }
 }
+
+#[test]
+fn predictions_pass_through_by_default_with_the_recorded_length() {
+    use cnmp_core::{ModelInfo, PassThroughSetting, DEFAULT_PASS_THROUGH};
+    let plain = model(Variant::Both, 4);
+    let mut batch = Batch::new(1, 3);
+    batch
+        .push_trajectory(
+            [(0.0, &[2.0, -1.0, 0.5][..]), (0.7, &[0.0, 0.0, 1.0][..])],
+            &[0.5],
+            &[0.0, 0.3, 0.7, 1.0],
+        )
+        .unwrap();
+    let by_length = |m: &Cnmp, l: f64| PassThrough::new(m, l).unwrap().predict(&batch).unwrap();
+    // A model that records no length (an older file) falls back to the
+    // default.
+    assert_eq!(plain.info().pass_through, None);
+    let auto = plain
+        .predict_through(&batch, PassThroughSetting::default())
+        .unwrap();
+    assert_eq!(auto, by_length(&plain, DEFAULT_PASS_THROUGH));
+    // One that records a length uses it, in f64 and in f32.
+    let info = ModelInfo {
+        pass_through: Some(0.35),
+        ..plain.info().clone()
+    };
+    let m = plain.clone().with_info(info).unwrap();
+    let auto = m.predict_through(&batch, PassThroughSetting::Auto).unwrap();
+    assert_eq!(auto, by_length(&m, 0.35));
+    for (q, y) in [(0, [2.0, -1.0, 0.5]), (2, [0.0, 0.0, 1.0])] {
+        for k in 0..3 {
+            assert!((auto.mean(q)[k] - y[k]).abs() < 1e-6, "{q} {k}");
+        }
+    }
+    let single = m.to_f32();
+    assert_eq!(
+        single
+            .predict_through(&batch, PassThroughSetting::Auto)
+            .unwrap(),
+        PassThrough::new(&single, 0.35)
+            .unwrap()
+            .predict(&batch)
+            .unwrap()
+    );
+    // A length given wins; off is the model as it is.
+    assert_eq!(
+        m.predict_through(&batch, PassThroughSetting::Length(0.2))
+            .unwrap(),
+        by_length(&m, 0.2)
+    );
+    assert_eq!(
+        m.predict_through(&batch, PassThroughSetting::Off).unwrap(),
+        m.predict(&batch).unwrap()
+    );
+}
+
+#[test]
+fn pass_through_settings_parse_and_print_the_same_words() {
+    use cnmp_core::PassThroughSetting as S;
+    for (text, want) in [
+        ("auto", S::Auto),
+        (" auto ", S::Auto),
+        ("off", S::Off),
+        ("0", S::Off),
+        ("0.0", S::Off),
+        ("0.25", S::Length(0.25)),
+        ("1e-2", S::Length(0.01)),
+    ] {
+        let got: S = text.parse().unwrap();
+        assert_eq!(got, want, "{text}");
+        assert_eq!(got.to_string().parse::<S>().unwrap(), got);
+    }
+    for bad in ["-0.1", "nan", "inf", "-inf", "sideways", "", "0.1.2"] {
+        let e = bad.parse::<S>().unwrap_err().to_string();
+        assert!(e.contains("pass-through"), "{bad}: {e}");
+    }
+    assert_eq!(S::from_length(0.0).unwrap(), S::Off);
+    assert!(S::from_length(-1.0).is_err());
+    assert!(S::from_length(f64::NAN).is_err());
+}
