@@ -208,7 +208,9 @@ impl Dataset {
         out
     }
 
-    /// Names and skills for a model trained on this dataset.
+    /// Names, skills, speeds, ranges and the pass-through length
+    /// ([`Dataset::pass_through_length`]) for a model trained on this
+    /// dataset.
     pub fn model_info(&self) -> ModelInfo {
         ModelInfo {
             value_names: self.value_names.clone(),
@@ -218,6 +220,7 @@ impl Dataset {
             levels: self.levels.clone(),
             speeds: self.skill_speeds(),
             ranges: self.value_ranges(),
+            pass_through: self.pass_through_length(),
         }
     }
 

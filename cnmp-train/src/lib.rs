@@ -18,6 +18,9 @@
 //! - [`lasa`]: the leave-one-demo-out via-point benchmark on real
 //!   demonstrations (the LASA handwriting set), against the mean demo and a
 //!   ProMP (crate `promp`), with the 2-std coverage of each prediction.
+//! - [`Dataset::pass_through_length`]: the kernel length with which a
+//!   model's predictions pass through their observations, chosen from the
+//!   training demos by leave-one-demo-out and recorded in the model.
 //!
 //! ```
 //! use cnmp_train::{evaluate, train, Dataset, TrainConfig};
@@ -45,6 +48,7 @@ mod eval;
 pub mod lasa;
 mod load;
 mod options;
+mod pass_length;
 mod sampler;
 mod trainer;
 
@@ -57,6 +61,10 @@ pub use error::{Error, Result};
 pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics, EVAL_CHUNK};
 pub use load::LoadConfig;
 pub use options::TrainOverrides;
+pub use pass_length::{
+    pass_through_candidates, LOO_PHASES, PASS_THROUGH_CANDIDATES, PASS_THROUGH_MAX,
+    PASS_THROUGH_MIN,
+};
 pub use sampler::{Augment, Sampler};
 pub use trainer::{
     resume, train, train_with, Progress, StopReason, TrainReport, INTERRUPT_CHECK_S,
