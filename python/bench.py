@@ -5,7 +5,8 @@ docs/RESULTS.md).
     taskset -c 1 python python/bench.py [--torch-python PY] [--no-rust]
 
 - `model.predict` of 200 phases from one observation (the default
-  network, as the Rust bench `predict/trajectory_200`), median of repeats;
+  network, as the Rust bench `predict/trajectory_200`; the model alone,
+  `pass_through="off"`, as that bench), median of repeats;
 - the Rust criterion bench `predict/trajectory_200`, run here by cargo;
 - `model.predict_many` of 1,000 sets of one observation and 200 phases;
 - the PyTorch reference's `predict_200_us`
@@ -101,8 +102,8 @@ def main():
     obs = np.array([[demo["phase"][0], demo["values"][0, 0]]])
     phases = demo["phase"]
     assert len(phases) == 200
-    single = median_us(lambda: model.predict(obs, tp=[1.0], phases=phases), inner=200)
-    single32 = median_us(lambda: model.predict(obs, tp=[1.0], phases=phases, precision="f32"), inner=200)
+    single = median_us(lambda: model.predict(obs, tp=[1.0], phases=phases, pass_through="off"), inner=200)
+    single32 = median_us(lambda: model.predict(obs, tp=[1.0], phases=phases, precision="f32", pass_through="off"), inner=200)
     sets = [obs] * 1000
     tps = [[1.0]] * 1000
     many = {}
@@ -110,7 +111,9 @@ def main():
         for q in (200, 2):
             ts = phases[:q] if q == 2 else phases
             many[prec, q] = median_us(
-                lambda: model.predict_many(sets, tps=tps, phases=ts, precision=prec), inner=1, repeats=7
+                lambda: model.predict_many(sets, tps=tps, phases=ts, precision=prec, pass_through="off"),
+                inner=1,
+                repeats=7,
             )
     print(f"python predict (200 phases, 1 observation): f64 {single:.1f} us, f32 {single32:.1f} us")
     for (prec, q), us in many.items():

@@ -166,10 +166,21 @@ impl TrainFlags {
     }
 }
 
-/// Evenly spaced phases from 0 to 1.
+/// Parses a `--pass-through` value (`auto`, `off`, `0` or a kernel
+/// length); the error names the flag.
+pub(crate) fn pass_through(s: &str) -> CliResult<cnmp_core::PassThroughSetting> {
+    s.parse().map_err(|e| match e {
+        cnmp_core::Error::InvalidConfig { reason, .. } => {
+            CliError::input(format!("--pass-through: {reason}"))
+        }
+        e => CliError::from(e),
+    })
+}
+
 /// Largest `--steps` of predict and blend (rows of the output).
 pub(crate) const MAX_STEPS: usize = 1_000_000;
 
+/// Evenly spaced phases from 0 to 1.
 pub(crate) fn phases(steps: usize) -> CliResult<Vec<f64>> {
     if !(2..=MAX_STEPS).contains(&steps) {
         return Err(CliError::input(format!(

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use cnmp_core::{Batch, Cnmp, PassThrough, Predictor};
+use cnmp_core::{Batch, Cnmp};
 
 use crate::error::{CliError, CliResult};
 use crate::util::{num, parse_f64_list, Table};
@@ -27,10 +27,13 @@ pub(crate) struct Args {
     /// Output CSV: `t`, then `<dim>_mean`, `<dim>_std` per dimension.
     #[arg(long)]
     out: PathBuf,
-    /// Bend the mean through every observation with a Gaussian kernel of
-    /// this length (phase units, for example 0.1); 0: the model as it is.
-    #[arg(long, default_value_t = 0.0)]
-    pass_through: f64,
+    /// How the mean meets the observations: `auto` bends it through every
+    /// observation with a Gaussian kernel of the length training chose from
+    /// the demos (recorded in the model; 0.1 for models that record none),
+    /// a number (phase units, for example 0.3) uses that length, `off` or 0
+    /// gives the model as it is.
+    #[arg(long, default_value = "auto")]
+    pass_through: String,
     #[command(flatten)]
     format: crate::recorder_out::OutputFormat,
 }
@@ -87,14 +90,7 @@ pub(crate) fn run(a: Args) -> CliResult {
     let ts = crate::args::phases(a.steps)?;
     let mut batch = Batch::new(tp.len(), d_y);
     batch.push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)?;
-    if !(a.pass_through >= 0.0 && a.pass_through.is_finite()) {
-        return Err(CliError::input("--pass-through: must be a length >= 0"));
-    }
-    let pred = if a.pass_through > 0.0 {
-        PassThrough::new(&model, a.pass_through)?.predict(&batch)?
-    } else {
-        model.predict(&batch)?
-    };
+    let pred = model.predict_through(&batch, crate::args::pass_through(&a.pass_through)?)?;
     if a.format.is_recorder() {
         return a
             .format

@@ -79,6 +79,7 @@ pub(crate) fn run(a: Args) -> CliResult {
         "best_step": report.best_step,
         "stop": report.stop,
         "variant": variant.name(),
+        "pass_through": report.model.info().pass_through,
         "model": a.out.display().to_string(),
         "eval": report.report.to_json(),
     });
@@ -94,6 +95,15 @@ pub(crate) fn run(a: Args) -> CliResult {
             report.best_step,
             a.out.display()
         );
+        match report.model.info().pass_through {
+            Some(l) => println!(
+                "predictions pass through their observations with a kernel length of {l:.3} (chosen from the demos)"
+            ),
+            None => println!(
+                "predictions pass through their observations with a kernel length of {} (the demos cannot tell: no two of one task start apart)",
+                cnmp_core::DEFAULT_PASS_THROUGH
+            ),
+        }
         crate::report::print_table(&report.report);
     }
     Ok(())

@@ -50,6 +50,7 @@ fn train_updown(dir: &Path) -> std::path::PathBuf {
     let last = stdout(&o).lines().last().unwrap().to_string();
     let v: serde_json::Value = serde_json::from_str(&last).unwrap();
     assert_eq!(v["steps"], 300);
+    assert_eq!(v["pass_through"], 2.0, "{last}");
     for k in ["seconds", "steps_per_s", "best_valid_mse"] {
         assert!(v[k].as_f64().unwrap() >= 0.0, "{k} in {last}");
     }
@@ -111,6 +112,51 @@ fn train_predict_eval_round_trip() {
         .collect();
     assert!((rows[0][1] + 0.15).abs() < 1e-6, "{text}");
     assert!((rows[1][1] - 0.4).abs() < 1e-6, "{text}");
+
+    // Without the flag the mean meets them too (the model's own length,
+    // recorded at training and reported by --json); `off` and 0 give the
+    // model as it is, which does not.
+    let predict = |extra: &[&str]| {
+        let mut args = vec![
+            "predict",
+            "--model",
+            model.to_str().unwrap(),
+            "--obs",
+            "0,-0.15;0.5,0.4",
+            "--tp",
+            "1",
+            "--steps",
+            "3",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = cnmp(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read_to_string(&out).unwrap()
+    };
+    let means = |text: &str| -> Vec<f64> {
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+            .collect()
+    };
+    let default = predict(&[]);
+    let m = means(&default);
+    assert!(
+        (m[0] + 0.15).abs() < 1e-6 && (m[1] - 0.4).abs() < 1e-6,
+        "{default}"
+    );
+    assert_eq!(predict(&["--pass-through", "auto"]), default);
+    // updown's demos of a skill differ by a constant: the longest candidate.
+    assert_eq!(predict(&["--pass-through", "2"]), default);
+    let off = predict(&["--pass-through", "off"]);
+    assert_eq!(predict(&["--pass-through", "0"]), off);
+    let m = means(&off);
+    assert!(
+        (m[0] + 0.15).abs() > 1e-6 || (m[1] - 0.4).abs() > 1e-6,
+        "{off}"
+    );
 
     let o = cnmp(&[
         "eval",
@@ -177,6 +223,21 @@ fn bad_input_is_one_line_and_exit_2() {
     assert_input_error(&predict("0,abc", "1"), "`abc`");
     assert_input_error(&predict("0,0.1", "1,2"), "task parameters");
     assert_input_error(&predict("1.5,0.1", "1"), "outside [0, 1]");
+    for bad in ["-1", "sideways", "inf", "nan"] {
+        let o = cnmp(&[
+            "predict",
+            "--model",
+            m,
+            "--obs",
+            "0,0.1",
+            "--tp",
+            "1",
+            "--out",
+            out,
+            &format!("--pass-through={bad}"),
+        ]);
+        assert_input_error(&o, "--pass-through: ");
+    }
     assert_input_error(
         &cnmp(&["train", "--dataset", "nope", "--out", out]),
         "unknown built-in dataset",

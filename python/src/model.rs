@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
-use cnmp_core::{Batch, Cnmp, CnmpF32, PassThrough, Prediction, Predictor};
+use cnmp_core::{Batch, Cnmp, CnmpF32, PassThroughSetting, Prediction, Predictor};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyTuple};
 
@@ -51,10 +51,10 @@ enum Precision {
 }
 
 impl Precision {
-    fn predict(&self, batch: &Batch, pass: Option<f64>) -> cnmp_core::Result<Prediction> {
+    fn predict(&self, batch: &Batch, pass: PassThroughSetting) -> cnmp_core::Result<Prediction> {
         match self {
-            Precision::F64(m) => predict_batch(&**m, batch, pass),
-            Precision::F32(m) => predict_batch(&**m, batch, pass),
+            Precision::F64(m) => m.predict_through(batch, pass),
+            Precision::F32(m) => m.predict_through(batch, pass),
         }
     }
 }
@@ -142,6 +142,11 @@ pub(crate) fn observations(
                 "{what}: row {r}, column {c} is not finite"
             )));
         }
+        if let Some(c) = row.iter().position(|x| x.abs() > cnmp_core::MAX_MAGNITUDE) {
+            return Err(value_error(format!(
+                "{what}: row {r}, column {c} is beyond +-1e100 (the network's arithmetic overflows)"
+            )));
+        }
         if !(0.0..=1.0).contains(&row[0]) {
             return Err(value_error(format!(
                 "{what}: row {r}: phase t={} is outside [0, 1]",
@@ -199,14 +204,32 @@ pub(crate) fn pass_through(length: Option<f64>) -> PyResult<Option<f64>> {
     }
 }
 
-fn predict_batch<P: Predictor>(
-    model: &P,
-    batch: &Batch,
-    pass: Option<f64>,
-) -> cnmp_core::Result<Prediction> {
-    match pass {
-        Some(l) => PassThrough::new(model, l)?.predict(batch),
-        None => model.predict(batch),
+/// The `pass_through=` of a prediction: None or "auto" (the model's own
+/// length), "off" or 0 (the model as it is), or a kernel length; parsed
+/// and checked by the library, as `cnmp predict --pass-through`.
+fn pass_through_setting(v: Option<&Bound<'_, PyAny>>) -> PyResult<PassThroughSetting> {
+    let bad = |e: cnmp_core::Error| match e {
+        cnmp_core::Error::InvalidConfig { reason, .. } => {
+            value_error(format!("pass_through: {reason}"))
+        }
+        e => errors::core(e),
+    };
+    let Some(v) = v.filter(|v| !v.is_none()) else {
+        return Ok(PassThroughSetting::Auto);
+    };
+    if let Ok(s) = v.extract::<String>() {
+        return s.parse().map_err(bad);
+    }
+    if v.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(value_error(
+            "pass_through: expected \"auto\", \"off\" or a kernel length, not a bool",
+        ));
+    }
+    match v.extract::<f64>() {
+        Ok(l) => PassThroughSetting::from_length(l).map_err(bad),
+        Err(_) => Err(value_error(
+            "pass_through: expected \"auto\", \"off\" or a kernel length",
+        )),
     }
 }
 
@@ -250,8 +273,11 @@ impl PyModel {
     /// tp: the task parameters (a sequence of d_tp numbers, or the name of
     ///     a skill stored in the model); None for a model without any.
     /// phases: a count of evenly spaced phases from 0 to 1, or a 1-D array.
-    /// pass_through: a kernel length (phase) with which the mean is bent
-    ///     through every observation; None or 0 for the model as it is.
+    /// pass_through: how the mean meets the observations. None or "auto"
+    ///     (the default): bent through every observation with a Gaussian
+    ///     kernel of the length training chose from the demos
+    ///     (`Model.pass_through`); a number: that kernel length (phase);
+    ///     "off" or 0: the model as it is.
     /// precision: "f64" (the model as trained) or "f32" (its
     ///     single-precision copy: about twice as fast, within about 1e-6 of
     ///     the data's scale).
@@ -264,7 +290,7 @@ impl PyModel {
         obs: &Bound<'py, PyAny>,
         tp: Option<&Bound<'py, PyAny>>,
         phases: Option<&Bound<'py, PyAny>>,
-        pass_through: Option<f64>,
+        pass_through: Option<&Bound<'py, PyAny>>,
         precision: &str,
     ) -> PyResult<MeanStd<'py, numpy::PyArray2<f64>>> {
         let predictor = self.predictor(precision)?;
@@ -272,7 +298,7 @@ impl PyModel {
         let obs = observations(model, obs, "obs")?;
         let tp = task_parameters(model, tp, "tp")?;
         let ts = query_phases(phases)?;
-        let pass = self::pass_through(pass_through)?;
+        let pass = pass_through_setting(pass_through)?;
         let mut batch = Batch::new(model.d_tp(), model.d_y());
         batch
             .push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)
@@ -303,7 +329,7 @@ impl PyModel {
         obs_sets: &Bound<'py, PyAny>,
         tps: Option<&Bound<'py, PyAny>>,
         phases: Option<&Bound<'py, PyAny>>,
-        pass_through: Option<f64>,
+        pass_through: Option<&Bound<'py, PyAny>>,
         precision: &str,
     ) -> PyResult<MeanStd<'py, numpy::PyArray3<f64>>> {
         let predictor = self.predictor(precision)?;
@@ -330,7 +356,7 @@ impl PyModel {
             }
         }
         let ts = query_phases(phases)?;
-        let pass = self::pass_through(pass_through)?;
+        let pass = pass_through_setting(pass_through)?;
         let mut batch = Batch::new(model.d_tp(), model.d_y());
         for (i, set) in sets.iter().enumerate() {
             let obs = observations(&model, set, &format!("obs_sets[{i}]"))?;
@@ -399,6 +425,15 @@ impl PyModel {
         Ok(d)
     }
 
+    /// The kernel length (phase) with which predictions pass through
+    /// their observations by default (`pass_through="auto"`): the one
+    /// training chose from the demos, or 0.1 for a model file that
+    /// records none.
+    #[getter]
+    fn pass_through(&self) -> f64 {
+        self.inner.info().pass_through_length()
+    }
+
     /// Number of trained parameters.
     #[getter]
     fn n_params(&self) -> usize {
@@ -408,7 +443,7 @@ impl PyModel {
     fn __repr__(&self) -> String {
         let m = &self.inner;
         format!(
-            "Model(variant={:?}, d_y={} {:?}, d_tp={} {:?}, skills={:?}, params={})",
+            "Model(variant={:?}, d_y={} {:?}, d_tp={} {:?}, skills={:?}, params={}, pass_through={})",
             m.config().variant.name(),
             m.d_y(),
             m.info().value_names,
@@ -419,7 +454,8 @@ impl PyModel {
                 .iter()
                 .map(|s| s.name.as_str())
                 .collect::<Vec<_>>(),
-            m.n_params()
+            m.n_params(),
+            m.info().pass_through_length()
         )
     }
 }

@@ -81,6 +81,30 @@ def test_pass_through_meets_observations(updown_model):
     np.testing.assert_allclose(mean[:, 0], [0.02, 0.3], atol=1e-9)
 
 
+def test_predictions_pass_through_by_default_with_the_models_length(updown_model):
+    m = updown_model
+    # updown's demos of a skill differ by a constant offset: training
+    # records the longest candidate length.
+    assert m.pass_through == 2.0
+    assert "pass_through=2" in repr(m)
+    o = obs([0.0, 0.02], [0.5, 0.3])
+    ts = np.array([0.0, 0.5, 1.0])
+    mean, std = m.predict(o, tp=[1.0], phases=ts)
+    np.testing.assert_allclose(mean[:2, 0], [0.02, 0.3], atol=1e-9)
+    for same in ("auto", None, m.pass_through):
+        np.testing.assert_array_equal(m.predict(o, tp=[1.0], phases=ts, pass_through=same)[0], mean)
+    off, off_std = m.predict(o, tp=[1.0], phases=ts, pass_through="off")
+    np.testing.assert_array_equal(m.predict(o, tp=[1.0], phases=ts, pass_through=0)[0], off)
+    assert not np.allclose(off, mean, rtol=0, atol=1e-9)
+    # The pass-through moves the means only.
+    np.testing.assert_allclose(std, off_std, rtol=1e-12)
+    # predict_many takes the same words.
+    means, _ = m.predict_many([o, o], tps=[[1.0], [1.0]], phases=ts)
+    np.testing.assert_allclose(means[0], mean, rtol=0, atol=1e-12)
+    offs, _ = m.predict_many([o], tps=[[1.0]], phases=ts, pass_through="off")
+    np.testing.assert_allclose(offs[0], off, rtol=0, atol=1e-12)
+
+
 @pytest.mark.parametrize(
     "call, exc, words",
     [
@@ -95,6 +119,11 @@ def test_pass_through_meets_observations(updown_model):
         (lambda m: m.predict(obs([0.0, 0.0]), tp=[1.0], phases=1), ValueError, "phases"),
         (lambda m: m.predict(obs([0.0, 0.0]), tp=[1.0], phases=[0.0, 2.0]), ValueError, "phases: entry 1"),
         (lambda m: m.predict(obs([0.0, 0.0]), tp=[1.0], pass_through=-1.0), ValueError, "pass_through"),
+        (lambda m: m.predict(obs([0.0, 0.0]), tp=[1.0], pass_through="sideways"), ValueError, "pass_through: `sideways`"),
+        (lambda m: m.predict(obs([0.0, 0.0]), tp=[1.0], pass_through=True), ValueError, "pass_through"),
+        (lambda m: m.predict(obs([0.0, 0.0]), tp=[1.0], pass_through=[0.1]), ValueError, "pass_through"),
+        (lambda m: m.predict_many([obs([0.0, 0.0])], tps=[[1.0]], pass_through=float("nan")), ValueError, "pass_through"),
+        (lambda m: m.predict(obs([0.0, 1e200]), tp=[1.0]), ValueError, "beyond"),
         (lambda m: m.predict("0,0", tp=[1.0]), ValueError, "obs: expected an array of numbers"),
         (lambda m: m.predict(np.array([[0j, 0j]]), tp=[1.0]), ValueError, "dtype"),
         (lambda m: m.predict_many([obs([0.0, 0.0])], tps=[[1.0], [2.0]]), ValueError, "tps: 2 entries"),
@@ -137,18 +166,20 @@ def test_cli_model_predicts_the_same_in_python(cli, tmp_path):
         check=True, capture_output=True,
     )
     out = tmp_path / "p.csv"
-    subprocess.run(
-        [str(cli), "predict", "--model", str(model), "--obs", "0,0.01;0.6,0.3", "--tp", "1",
-         "--steps", "33", "--out", str(out)],
-        check=True, capture_output=True,
-    )
-    header, body = read_predict_csv(out)
-    assert header == ["t", "y_mean", "y_std"]
     m = cnmp.Model.load(model)
-    mean, std = m.predict(obs([0.0, 0.01], [0.6, 0.3]), tp=[1.0], phases=33)
-    np.testing.assert_array_equal(body[:, 0], np.linspace(0, 1, 33))
-    np.testing.assert_array_equal(body[:, 1], mean[:, 0])  # bit for bit
-    np.testing.assert_array_equal(body[:, 2], std[:, 0])
+    # The default (the model's own pass-through), off, and a length given.
+    for flag, kwarg in [([], None), (["--pass-through", "off"], "off"), (["--pass-through", "0.3"], 0.3)]:
+        subprocess.run(
+            [str(cli), "predict", "--model", str(model), "--obs", "0,0.01;0.6,0.3", "--tp", "1",
+             "--steps", "33", "--out", str(out)] + flag,
+            check=True, capture_output=True,
+        )
+        header, body = read_predict_csv(out)
+        assert header == ["t", "y_mean", "y_std"]
+        mean, std = m.predict(obs([0.0, 0.01], [0.6, 0.3]), tp=[1.0], phases=33, pass_through=kwarg)
+        np.testing.assert_array_equal(body[:, 0], np.linspace(0, 1, 33))
+        np.testing.assert_array_equal(body[:, 1], mean[:, 0])  # bit for bit
+        np.testing.assert_array_equal(body[:, 2], std[:, 0])
 
 
 def test_python_model_predicts_the_same_in_the_cli(cli, updown_model, tmp_path):

@@ -87,19 +87,25 @@ class Model:
         obs: ArrayLike,
         tp: TaskParameters = None,
         phases: Optional[Phases] = 200,
-        pass_through: Optional[float] = None,
+        pass_through: Union[float, str, None] = None,
         precision: str = "f64",
     ) -> tuple[F64Array, F64Array]:
-        """(mean, std), each (P, d_y), from (n, 1 + d_y) observations."""
+        """(mean, std), each (P, d_y), from (n, 1 + d_y) observations.
+
+        The mean passes through the observations by default: None or
+        "auto" bends it with a Gaussian kernel of the length training chose
+        from the demos (`Model.pass_through`), a number uses that length,
+        "off" or 0 gives the model as it is."""
     def predict_many(
         self,
         obs_sets: Sequence[ArrayLike],
         tps: Optional[Sequence[TaskParameters]] = None,
         phases: Optional[Phases] = 200,
-        pass_through: Optional[float] = None,
+        pass_through: Union[float, str, None] = None,
         precision: str = "f64",
     ) -> tuple[F64Array, F64Array]:
-        """(means, stds), each (B, P, d_y), in one batched call."""
+        """(means, stds), each (B, P, d_y), in one batched call;
+        `pass_through` as for `predict`."""
     def evaluate(self, dataset: Dataset) -> dict[str, dict[str, dict[str, float]]]:
         """The thesis table, shaped as `cnmp eval --json`."""
     @property
@@ -116,6 +122,10 @@ class Model:
     def skills(self) -> dict[str, list[float]]: ...
     @property
     def n_params(self) -> int: ...
+    @property
+    def pass_through(self) -> float:
+        """The kernel length `pass_through="auto"` uses: chosen from the
+        training demos, or 0.1 for a model file that records none."""
 
 def train(
     dataset: Dataset,
