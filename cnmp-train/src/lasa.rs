@@ -411,23 +411,38 @@ pub fn run(
             None => work.extend((0..shape.data.demos.len()).map(|h| (s, h))),
         }
     }
+    run_parallel(
+        &work,
+        jobs,
+        &|&(s, h)| run_fold(&shapes[s], h, config).map(|(r, _)| r),
+        done,
+    )
+}
+
+/// Runs `f` on every item of `work` on `jobs` threads, calling `done` after
+/// each success (from the worker threads, one at a time) with the result,
+/// the number finished so far and the number in all. The first error stops
+/// the handing out of work and is returned; otherwise the results are in
+/// `work`'s order.
+pub(crate) fn run_parallel<W: Sync, R: Send>(
+    work: &[W],
+    jobs: usize,
+    f: &(dyn Fn(&W) -> Result<R> + Sync),
+    done: &(dyn Fn(&R, usize, usize) + Sync),
+) -> Result<Vec<R>> {
     let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<FoldResult>>>> =
+    let results: Mutex<Vec<Option<Result<R>>>> =
         Mutex::new((0..work.len()).map(|_| None).collect());
     let finished = AtomicUsize::new(0);
     std::thread::scope(|scope| {
         for _ in 0..jobs.clamp(1, work.len().max(1)) {
             scope.spawn(|| loop {
                 let k = next.fetch_add(1, Ordering::Relaxed);
-                let Some(&(s, h)) = work.get(k) else { break };
-                let r = run_fold(&shapes[s], h, config).map(|(r, _)| r);
+                let Some(w) = work.get(k) else { break };
+                let r = f(w);
                 let mut all = results.lock().unwrap_or_else(|e| e.into_inner());
-                if let Ok(fold) = &r {
-                    done(
-                        fold,
-                        finished.fetch_add(1, Ordering::Relaxed) + 1,
-                        work.len(),
-                    );
+                if let Ok(r) = &r {
+                    done(r, finished.fetch_add(1, Ordering::Relaxed) + 1, work.len());
                 }
                 let failed = r.is_err();
                 all[k] = Some(r);

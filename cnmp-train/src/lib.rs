@@ -18,6 +18,9 @@
 //! - [`lasa`]: the leave-one-demo-out via-point benchmark on real
 //!   demonstrations (the LASA handwriting set), against the mean demo and a
 //!   ProMP (crate `promp`), with the 2-std coverage of each prediction.
+//! - [`few_demos`]: three demos of a task, leave one out, the held-out
+//!   start outside the others' range (LASA shapes and a synthetic 7-joint
+//!   set), against the mean demo and a ProMP.
 //! - [`Dataset::pass_through_length`]: the kernel length with which a
 //!   model's predictions pass through their observations, chosen from the
 //!   training demos by leave-one-demo-out and recorded in the model.
@@ -36,7 +39,10 @@
 //!
 //! Example programs: `cargo run --release -p cnmp-train --example
 //! train_updown`; `cargo run -p cnmp-train --example lasa_promp --
-//! ../shared/data/lasa` (the benchmark's ProMP baseline fold by fold).
+//! ../shared/data/lasa` (the benchmark's ProMP baseline fold by fold);
+//! `cargo run -p cnmp-train --example pass_through_lengths --
+//! ../shared/data/lasa` (the pass-through length training records for
+//! each built-in set, the synthetic few-demos set and each shape).
 
 mod adam;
 mod builtin;
@@ -45,6 +51,7 @@ mod config;
 mod dataset;
 mod error;
 mod eval;
+pub mod few_demos;
 pub mod lasa;
 mod load;
 mod options;
