@@ -74,5 +74,5 @@ pub use phases::phases;
 pub use predict::{Prediction, Predictor};
 pub use single::CnmpF32;
 pub use update::BlockUpdate;
-pub use via::{predict_through, PassThrough, PassThroughSetting, DEFAULT_PASS_THROUGH};
+pub use via::{PassThrough, PassThroughSetting, DEFAULT_PASS_THROUGH, MEET_TOLERANCE, SAME_PHASE};
 pub use workspace::Workspace;

@@ -41,7 +41,9 @@ pub const DEFAULT_PASS_THROUGH: f64 = 0.1;
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum PassThroughSetting {
     /// The model's own length: the one training chose from the demos, or
-    /// [`DEFAULT_PASS_THROUGH`] for a model that records none.
+    /// [`DEFAULT_PASS_THROUGH`] for a model that records none, shortened
+    /// for condition sets whose observations lie too close together for it
+    /// ([`PassThrough::adaptive`]).
     #[default]
     Auto,
     /// No pass-through: the model's prediction as it is.
@@ -66,7 +68,9 @@ impl PassThroughSetting {
         }
     }
 
-    /// The kernel length this setting asks for with a model of `info`;
+    /// The kernel length this setting asks for with a model of `info`
+    /// (for [`PassThroughSetting::Auto`] the longest: a condition set with
+    /// dense observations may get a shorter one, [`PassThrough::adaptive`]);
     /// `None` for no pass-through.
     pub fn length(&self, info: &ModelInfo) -> Option<f64> {
         match *self {
@@ -105,24 +109,32 @@ impl fmt::Display for PassThroughSetting {
     }
 }
 
-/// `model`'s prediction of `batch`, through a [`PassThrough`] of `length`
-/// when there is one (the model as it is for `None`).
-pub fn predict_through<P: Predictor>(
-    model: P,
-    length: Option<f64>,
-    batch: &Batch,
-) -> Result<Prediction> {
-    match length {
-        Some(l) => PassThrough::new(model, l)?.predict(batch),
-        None => model.predict(batch),
+impl PassThroughSetting {
+    /// `model`'s prediction of `batch` under this setting: the model alone
+    /// for [`PassThroughSetting::Off`], [`PassThrough::new`] with a length
+    /// given, and [`PassThrough::adaptive`] with the length of `info` for
+    /// [`PassThroughSetting::Auto`].
+    pub fn predict<P: Predictor>(
+        &self,
+        model: P,
+        info: &ModelInfo,
+        batch: &Batch,
+    ) -> Result<Prediction> {
+        match *self {
+            PassThroughSetting::Off => model.predict(batch),
+            PassThroughSetting::Length(l) => PassThrough::new(model, l)?.predict(batch),
+            PassThroughSetting::Auto => {
+                PassThrough::adaptive(model, info.pass_through_length())?.predict(batch)
+            }
+        }
     }
 }
 
 impl Cnmp {
     /// The prediction front ends make: `batch` predicted and, unless
     /// `setting` is [`PassThroughSetting::Off`], bent through every
-    /// observation with the kernel length it names (by default the
-    /// model's own, [`ModelInfo::pass_through_length`]).
+    /// observation ([`PassThroughSetting::predict`]; by default with the
+    /// model's own length, [`ModelInfo::pass_through_length`]).
     ///
     /// ```
     /// use cnmp_core::{Batch, Cnmp, CnmpConfig, PassThroughSetting};
@@ -139,7 +151,7 @@ impl Cnmp {
         batch: &Batch,
         setting: PassThroughSetting,
     ) -> Result<Prediction> {
-        predict_through(self, setting.length(&self.info), batch)
+        setting.predict(self, &self.info, batch)
     }
 }
 
@@ -151,9 +163,18 @@ impl CnmpF32 {
         batch: &Batch,
         setting: PassThroughSetting,
     ) -> Result<Prediction> {
-        predict_through(self, setting.length(self.model().info()), batch)
+        setting.predict(self, self.model().info(), batch)
     }
 }
+
+/// How closely (relative to the largest miss of the set) an adaptive
+/// [`PassThrough`] meets its observations.
+pub const MEET_TOLERANCE: f64 = 1e-7;
+
+/// Observation phases closer than this count as one phase: their values
+/// are met in the least-squares sense, and an adaptive [`PassThrough`]
+/// does not shorten its kernel for them.
+pub const SAME_PHASE: f64 = 1e-3;
 
 /// A [`Predictor`] whose means pass through the observations of each
 /// condition set: a via-point given is a via-point honoured.
@@ -171,7 +192,10 @@ impl CnmpF32 {
 ///
 /// Observations at (nearly) the same phase with different values cannot
 /// both be met; a small jitter on the kernel's diagonal then meets them in
-/// the least-squares sense instead of failing.
+/// the least-squares sense instead of failing. A kernel much longer than
+/// the spacing of the observations makes the interpolant ill-conditioned
+/// and the observations are then met only roughly; [`PassThrough::adaptive`]
+/// shortens the kernel for such condition sets.
 ///
 /// ```
 /// use cnmp_core::{Batch, Cnmp, CnmpConfig, PassThrough, Predictor};
@@ -191,11 +215,17 @@ impl CnmpF32 {
 pub struct PassThrough<P> {
     inner: P,
     length: f64,
+    adaptive: bool,
+}
+
+fn kernel(length: f64, a: f64, b: f64) -> f64 {
+    let d = (a - b) / length;
+    (-0.5 * d * d).exp()
 }
 
 impl<P: Predictor> PassThrough<P> {
     /// Wraps `inner`; `length` is the kernel's length scale in phase
-    /// units (positive and finite).
+    /// units (positive and finite), used for every condition set.
     pub fn new(inner: P, length: f64) -> Result<Self> {
         if !(length > 0.0 && length.is_finite()) {
             return Err(Error::InvalidConfig {
@@ -203,7 +233,27 @@ impl<P: Predictor> PassThrough<P> {
                 reason: format!("{length} is not a positive finite phase span"),
             });
         }
-        Ok(PassThrough { inner, length })
+        Ok(PassThrough {
+            inner,
+            length,
+            adaptive: false,
+        })
+    }
+
+    /// Wraps `inner` with a kernel of at most `length`: per condition set,
+    /// the longest of `length`, `0.7 length`, `0.7^2 length`, ... (but not
+    /// below the smallest gap between its observations' distinct phases,
+    /// [`SAME_PHASE`] apart or more) whose interpolant meets every
+    /// observation within [`MEET_TOLERANCE`] of the set's largest miss. A
+    /// set with one observation, or observations far apart, keeps
+    /// `length`. At a kernel no longer than the spacing the kernel matrix
+    /// stays well conditioned (its smallest eigenvalue above 0.03 however
+    /// many evenly spaced observations), so the observations are met.
+    /// [`PassThroughSetting::Auto`] predicts through this.
+    pub fn adaptive(inner: P, length: f64) -> Result<Self> {
+        let mut p = Self::new(inner, length)?;
+        p.adaptive = true;
+        Ok(p)
     }
 
     /// The wrapped predictor.
@@ -211,15 +261,76 @@ impl<P: Predictor> PassThrough<P> {
         &self.inner
     }
 
-    /// The kernel's length scale.
+    /// The kernel's length scale (the longest, when adaptive).
     pub fn length(&self) -> f64 {
         self.length
     }
 
-    fn kernel(&self, a: f64, b: f64) -> f64 {
-        let d = (a - b) / self.length;
-        (-0.5 * d * d).exp()
+    /// Whether the kernel is shortened for dense observations
+    /// ([`PassThrough::adaptive`]).
+    pub fn is_adaptive(&self) -> bool {
+        self.adaptive
     }
+
+    /// The kernel length for one set of observation phases `ts` and
+    /// misses `resid` (`ts.len() x d_y`).
+    fn set_length(&self, ts: &[f64], resid: &[f64], d_y: usize) -> f64 {
+        if !self.adaptive {
+            return self.length;
+        }
+        let mut sorted = ts.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let gap = sorted
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .filter(|g| *g >= SAME_PHASE)
+            .fold(f64::INFINITY, f64::min);
+        let scale = resid.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+        let mut length = self.length;
+        while length > gap && !meets(ts, resid, d_y, length, scale) {
+            length = (0.7 * length).max(gap);
+        }
+        length
+    }
+}
+
+/// The Gram matrix of `ts` for `length` with its jitter, factored.
+fn factored_gram(ts: &[f64], length: f64, gram: &mut Vec<f64>) {
+    let n = ts.len();
+    gram.clear();
+    for &a in ts {
+        gram.extend(ts.iter().map(|&b| kernel(length, a, b)));
+    }
+    for i in 0..n {
+        gram[i * n + i] += 1e-9;
+    }
+    cholesky(gram, n);
+}
+
+/// Whether the interpolant of `length` through `resid` (`ts.len() x d_y`)
+/// meets every observation within [`MEET_TOLERANCE`] of `scale`.
+fn meets(ts: &[f64], resid: &[f64], d_y: usize, length: f64, scale: f64) -> bool {
+    let n = ts.len();
+    let mut gram = Vec::new();
+    factored_gram(ts, length, &mut gram);
+    let mut a = vec![0.0; n];
+    for k in 0..d_y {
+        for (i, x) in a.iter_mut().enumerate() {
+            *x = resid[i * d_y + k];
+        }
+        cholesky_solve(&gram, n, &mut a);
+        for (i, &ti) in ts.iter().enumerate() {
+            let fit: f64 = ts
+                .iter()
+                .zip(&a)
+                .map(|(&tj, aj)| aj * kernel(length, ti, tj))
+                .sum();
+            if !((fit - resid[i * d_y + k]).abs() <= MEET_TOLERANCE * scale) {
+                return false;
+            }
+        }
+    }
+    true
 }
 
 impl<P: Predictor> Predictor for PassThrough<P> {
@@ -254,7 +365,8 @@ impl<P: Predictor> Predictor for PassThrough<P> {
         }
         let full = self.inner.predict(&ext)?;
         out.reset(d_y, batch);
-        let (mut gram, mut resid, mut ts) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut gram, mut resid, mut ts, mut alpha) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for s in 0..batch.n_sets() {
             let (obs, qs, fr) = (
                 batch.observation_range(s),
@@ -264,26 +376,24 @@ impl<P: Predictor> Predictor for PassThrough<P> {
             let n = obs.len();
             ts.clear();
             ts.extend(obs.clone().map(|o| batch.observation_t(o)));
-            gram.clear();
-            for &a in &ts {
-                gram.extend(ts.iter().map(|&b| self.kernel(a, b)));
+            // The misses of every observation, n x d_y.
+            resid.clear();
+            for (i, o) in obs.clone().enumerate() {
+                let at = full.mean(fr.start + qs.len() + i);
+                resid.extend(batch.observation_y(o).iter().zip(at).map(|(y, m)| y - m));
             }
-            for i in 0..n {
-                gram[i * n + i] += 1e-9;
-            }
-            cholesky(&mut gram, n);
+            let length = self.set_length(&ts, &resid, d_y);
+            factored_gram(&ts, length, &mut gram);
             for k in 0..d_y {
-                resid.clear();
-                resid.extend(obs.clone().enumerate().map(|(i, o)| {
-                    batch.observation_y(o)[k] - full.mean(fr.start + qs.len() + i)[k]
-                }));
-                cholesky_solve(&gram, n, &mut resid);
+                alpha.clear();
+                alpha.extend((0..n).map(|i| resid[i * d_y + k]));
+                cholesky_solve(&gram, n, &mut alpha);
                 for (j, q) in qs.clone().enumerate() {
                     let tq = batch.query_t(q);
                     let bend: f64 = ts
                         .iter()
-                        .zip(&resid)
-                        .map(|(&t, a)| a * self.kernel(tq, t))
+                        .zip(&alpha)
+                        .map(|(&t, a)| a * kernel(length, tq, t))
                         .sum();
                     out.mean[q * d_y + k] = full.mean(fr.start + j)[k] + bend;
                     out.std[q * d_y + k] = full.std(fr.start + j)[k];

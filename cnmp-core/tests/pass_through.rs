@@ -187,3 +187,107 @@ fn pass_through_settings_parse_and_print_the_same_words() {
     assert!(S::from_length(-1.0).is_err());
     assert!(S::from_length(f64::NAN).is_err());
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// A long kernel (as training records for demos that differ by a
+    /// constant) through many close observations: the adaptive
+    /// pass-through still meets them all.
+    #[test]
+    fn adaptive_meets_dense_observations_with_a_long_kernel(
+        seed in 0u64..1000,
+        gaps in prop::collection::vec(0.002f64..0.3, 0..8),
+        values in prop::collection::vec(-3.0f64..3.0, 27),
+        length in 0.1f64..2.0,
+    ) {
+        let m = model(Variant::Both, seed);
+        let mut batch = Batch::new(1, 3);
+        batch.begin_set();
+        let mut t = 0.0;
+        let mut ts = vec![t];
+        for g in &gaps {
+            t += g;
+            if t > 1.0 {
+                break;
+            }
+            ts.push(t);
+        }
+        for (i, &t) in ts.iter().enumerate() {
+            batch.observe(t, &[0.5], &values[3 * i..3 * i + 3]).unwrap();
+        }
+        for &t in &ts {
+            batch.query(t, &[0.5]).unwrap();
+        }
+        let pred = PassThrough::adaptive(&m, length).unwrap().predict(&batch).unwrap();
+        for o in 0..batch.n_observations() {
+            for k in 0..3 {
+                prop_assert!((pred.mean(o)[k] - batch.observation_y(o)[k]).abs() < 1e-5,
+                    "observation {o} at {} dim {k}: {} vs {}", ts[o], pred.mean(o)[k], batch.observation_y(o)[k]);
+            }
+        }
+    }
+}
+
+#[test]
+fn adaptive_shortens_the_kernel_only_where_it_must() {
+    let m = model(Variant::Both, 7);
+    let dense = |batch: &mut Batch| {
+        batch.begin_set();
+        for i in 0..8 {
+            let t = i as f64 / 7.0;
+            batch
+                .observe(t, &[0.5], &[(3.0 * t).sin(), t, -t * t])
+                .unwrap();
+            batch.query(t, &[0.5]).unwrap();
+        }
+    };
+    let mut batch = Batch::new(1, 3);
+    dense(&mut batch);
+    let miss = |p: &cnmp_core::Prediction| {
+        (0..8)
+            .flat_map(|o| (0..3).map(move |k| (o, k)))
+            .map(|(o, k)| (p.mean(o)[k] - batch.observation_y(o)[k]).abs())
+            .fold(0.0, f64::max)
+    };
+    // A kernel of 2 through 8 observations 1/7 apart: ill-conditioned,
+    // the fixed one misses, the adaptive one meets them.
+    let fixed = PassThrough::new(&m, 2.0).unwrap().predict(&batch).unwrap();
+    let adaptive = PassThrough::adaptive(&m, 2.0).unwrap();
+    assert!(adaptive.is_adaptive() && adaptive.length() == 2.0);
+    let adapted = adaptive.predict(&batch).unwrap();
+    assert!(miss(&fixed) > 1e-4, "{}", miss(&fixed));
+    assert!(miss(&adapted) < 1e-6, "{}", miss(&adapted));
+    // One observation, or observations far apart: the length as given,
+    // the same numbers as a fixed pass-through.
+    let mut sparse = Batch::new(1, 3);
+    sparse.begin_set();
+    sparse.observe(0.0, &[0.5], &[1.0, 2.0, 3.0]).unwrap();
+    sparse.observe(1.0, &[0.5], &[0.0, 0.0, 0.0]).unwrap();
+    for i in 0..=10 {
+        sparse.query(i as f64 / 10.0, &[0.5]).unwrap();
+    }
+    sparse.begin_set();
+    sparse.observe(0.3, &[0.5], &[4.0, 4.0, 4.0]).unwrap();
+    sparse.query(0.9, &[0.5]).unwrap();
+    assert_eq!(
+        PassThrough::adaptive(&m, 0.8)
+            .unwrap()
+            .predict(&sparse)
+            .unwrap(),
+        PassThrough::new(&m, 0.8).unwrap().predict(&sparse).unwrap()
+    );
+    // Repeated phases are met in the least-squares sense, as before.
+    let mut rep = Batch::new(1, 3);
+    rep.begin_set();
+    rep.observe(0.3, &[0.0], &[1.0, 1.0, 1.0]).unwrap();
+    rep.observe(0.3, &[0.0], &[3.0, 3.0, 3.0]).unwrap();
+    rep.query(0.3, &[0.0]).unwrap();
+    let pred = PassThrough::adaptive(&m, 2.0)
+        .unwrap()
+        .predict(&rep)
+        .unwrap();
+    for k in 0..3 {
+        assert!((pred.mean(0)[k] - 2.0).abs() < 1e-3, "{}", pred.mean(0)[k]);
+    }
+}
