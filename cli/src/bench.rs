@@ -1,5 +1,6 @@
 //! `cnmp bench lasa`: the via-point generalisation benchmark on real
-//! demonstrations.
+//! demonstrations; `cnmp bench few-demos` (in `bench_few.rs`): three demos
+//! and a start outside their range.
 
 use std::path::PathBuf;
 
@@ -20,6 +21,9 @@ pub(crate) struct Args {
 enum What {
     /// Leave-one-demo-out via-point generalisation on LASA-style shape folders.
     Lasa(LasaArgs),
+    /// Three demos, leave one out, the held-out start moved outside the
+    /// others' range: LASA shapes (--data) and a synthetic 7-joint set.
+    FewDemos(crate::bench_few::Args),
 }
 
 #[derive(clap::Args, Debug)]
@@ -49,10 +53,11 @@ struct LasaArgs {
 pub(crate) fn run(a: Args) -> CliResult {
     match a.what {
         What::Lasa(a) => run_lasa(a),
+        What::FewDemos(a) => crate::bench_few::run(a),
     }
 }
 
-fn parse_folds(s: &str) -> CliResult<Option<Vec<usize>>> {
+pub(crate) fn parse_folds(s: &str) -> CliResult<Option<Vec<usize>>> {
     if s == "all" {
         return Ok(None);
     }

@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 
 mod args;
 mod bench;
+mod bench_few;
 mod blend_cmd;
 mod demo;
 mod error;
@@ -50,7 +51,7 @@ enum Command {
     Robot(robot::Args),
     /// Draw figures of trajectories.
     Plot(plot::robot::Args),
-    /// Benchmarks on real demonstrations (LASA via-point generalisation).
+    /// Benchmarks on real demonstrations (LASA via-point generalisation, few demos).
     Bench(bench::Args),
 }
 

@@ -32,7 +32,7 @@ pub(crate) struct Args {
     /// the demos (recorded in the model; 0.1 for models that record none),
     /// a number (phase units, for example 0.3) uses that length, `off` or 0
     /// gives the model as it is.
-    #[arg(long, default_value = "auto")]
+    #[arg(long, default_value = "auto", allow_negative_numbers = true)]
     pass_through: String,
     #[command(flatten)]
     format: crate::recorder_out::OutputFormat,

@@ -1,0 +1,261 @@
+//! `cnmp bench few-demos`: three demos per task, leave one out, the
+//! held-out demo's start moved outside the others' range, the prediction
+//! conditioned on that start (`cnmp_train::few_demos`). This module only
+//! turns flags into settings and results into a table or JSON.
+
+use std::path::PathBuf;
+
+use cnmp_train::few_demos::{self, FewConfig, FewFold, FewSummary};
+use serde_json::{json, Map, Value};
+
+use crate::args::TrainFlags;
+use crate::error::{CliError, CliResult};
+
+/// Few demonstrations and a start outside their range.
+#[derive(clap::Args, Debug)]
+pub(crate) struct Args {
+    /// A folder of LASA-style shape folders (CSV demos `t,x,y`); the first
+    /// 3 demos of each shape are a set. Without it only the synthetic set runs.
+    #[arg(long)]
+    data: Option<PathBuf>,
+    /// Leave out the synthetic 7-joint set (then --data is needed).
+    #[arg(long)]
+    no_synthetic: bool,
+    /// Seed of the synthetic set.
+    #[arg(long, default_value_t = 0)]
+    synthetic_seed: u64,
+    /// Held-out demos: `all`, or comma-separated demo indices (0, 1, 2).
+    #[arg(long, default_value = "all")]
+    folds: String,
+    /// Largest training time of each fold, in seconds.
+    #[arg(long, default_value_t = 10.0)]
+    time_budget_per_fold: f64,
+    /// Folds trained at once, one thread each (1 to 1024).
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// How far outside the training starts' bounding box the held-out start
+    /// is moved, as a fraction of each dimension's range over the training demos.
+    #[arg(long, default_value_t = few_demos::MARGIN, allow_negative_numbers = true)]
+    margin: f64,
+    /// How the CNMP's prediction meets the start: `auto` (the length the
+    /// model recorded at training), a kernel length, or `off`.
+    #[arg(long, default_value = "auto", allow_negative_numbers = true)]
+    pass_through: String,
+    #[command(flatten)]
+    flags: TrainFlags,
+    /// Print a JSON summary as the last stdout line.
+    #[arg(long)]
+    json: bool,
+}
+
+pub(crate) fn run(a: Args) -> CliResult {
+    let folds = crate::bench::parse_folds(&a.folds)?;
+    if !(a.time_budget_per_fold > 0.0 && a.time_budget_per_fold.is_finite()) {
+        return Err(CliError::input(
+            "--time-budget-per-fold: must be positive seconds",
+        ));
+    }
+    if !(1..=1024).contains(&a.jobs) {
+        return Err(CliError::input(
+            "--jobs: must be 1..=1024 (one thread each)",
+        ));
+    }
+    if !(a.margin >= 0.0 && a.margin.is_finite()) {
+        return Err(CliError::input(format!(
+            "--margin: {} is not a fraction >= 0",
+            a.margin
+        )));
+    }
+    if a.no_synthetic && a.data.is_none() {
+        return Err(CliError::input(
+            "--no-synthetic: nothing left to run; give --data DIR as well",
+        ));
+    }
+    let mut train = a.flags.config()?;
+    train.time_budget = Some(a.time_budget_per_fold);
+    let config = FewConfig {
+        train,
+        margin: a.margin,
+        pass_through: crate::args::pass_through(&a.pass_through)?,
+    };
+    config.validate()?;
+    let mut sets = match &a.data {
+        Some(dir) => few_demos::lasa_sets(dir)?,
+        None => Vec::new(),
+    };
+    if !a.no_synthetic {
+        sets.push(few_demos::synthetic(a.synthetic_seed));
+    }
+    if let Some(f) = &folds {
+        for s in &sets {
+            if let Some(h) = f.iter().find(|&&h| h >= s.data.demos.len()) {
+                return Err(CliError::input(format!(
+                    "--folds: set `{}` has {} demos, there is no demo {h}",
+                    s.name,
+                    s.data.demos.len()
+                )));
+            }
+        }
+    }
+    eprintln!(
+        "{} set(s) of {} demos, {} s per fold, {} job(s), pass-through {}",
+        sets.len(),
+        few_demos::DEMOS,
+        a.time_budget_per_fold,
+        a.jobs,
+        config.pass_through
+    );
+    let done = |f: &FewFold, k: usize, n: usize| {
+        eprintln!(
+            "[{k}/{n}] {} demo {}: CNMP {:.4} (start error {:.1e}, length {}), model alone {:.4}, mean demo {:.4}, ProMP {:.4}, {} steps",
+            f.set,
+            f.held_out,
+            f.rmse,
+            f.start_error,
+            length(f.length),
+            f.raw_rmse,
+            f.mean_demo,
+            f.promp,
+            f.steps
+        );
+    };
+    let results = few_demos::run(&sets, folds.as_deref(), &config, a.jobs, &done)?;
+    let overall = few_demos::summarise(&results);
+    let per_set: Vec<(String, FewSummary)> = sets
+        .iter()
+        .map(|s| {
+            let sum = few_demos::summarise(results.iter().filter(|r| r.set == s.name));
+            (s.name.clone(), sum)
+        })
+        .collect();
+    if a.json {
+        let mut v = summary_json(&overall);
+        let o = v.as_object_mut().expect("an object");
+        o.insert(
+            "per_set".into(),
+            Value::Object(
+                per_set
+                    .iter()
+                    .map(|(n, s)| (n.clone(), summary_json(s)))
+                    .collect(),
+            ),
+        );
+        o.insert(
+            "per_fold".into(),
+            Value::Array(results.iter().map(fold_json).collect()),
+        );
+        o.insert("margin".into(), json!(a.margin));
+        o.insert(
+            "pass_through".into(),
+            json!(config.pass_through.to_string()),
+        );
+        o.insert(
+            "seconds_per_fold".into(),
+            json!(results.iter().map(|r| r.seconds).sum::<f64>() / results.len().max(1) as f64),
+        );
+        println!("{v}");
+        return Ok(());
+    }
+    println!(
+        "{:<20} {:>4} {:>10} {:>9} {:>11} {:>10} {:>10} {:>11} {:>8} {:>8}",
+        "set",
+        "demo",
+        "cnmp",
+        "start_err",
+        "model_alone",
+        "mean_demo",
+        "promp",
+        "promp_start",
+        "length",
+        "steps"
+    );
+    for f in &results {
+        println!(
+            "{:<20} {:>4} {:>10.4} {:>9.1e} {:>11.4} {:>10.4} {:>10.4} {:>11.1e} {:>8} {:>8}",
+            f.set,
+            f.held_out,
+            f.rmse,
+            f.start_error,
+            f.raw_rmse,
+            f.mean_demo,
+            f.promp,
+            f.promp_start_error,
+            length(f.length),
+            f.steps
+        );
+    }
+    println!();
+    println!(
+        "{:<20} {:>5} {:>10} {:>9} {:>11} {:>10} {:>10} {:>10} {:>11} {:>7} {:>6}",
+        "set",
+        "folds",
+        "cnmp",
+        "start_max",
+        "model_alone",
+        "mean_demo",
+        "promp",
+        "worst/mean",
+        "worst/promp",
+        "beats",
+        "target"
+    );
+    let mut rows = per_set;
+    rows.push(("all".into(), overall));
+    for (name, s) in &rows {
+        println!(
+            "{:<20} {:>5} {:>10.4} {:>9.1e} {:>11.4} {:>10.4} {:>10.4} {:>10.3} {:>11.3} {:>7} {:>6}",
+            name,
+            s.folds,
+            s.rmse,
+            s.start_error_max,
+            s.raw_rmse,
+            s.mean_demo,
+            s.promp,
+            s.worst_ratio_to_mean_demo,
+            s.worst_ratio_to_promp,
+            format!("{}/{}", s.folds_beating_both, s.folds),
+            if s.target_met { "met" } else { "missed" }
+        );
+    }
+    Ok(())
+}
+
+fn length(l: Option<f64>) -> String {
+    l.map_or_else(|| "off".to_string(), |l| format!("{l:.3}"))
+}
+
+fn summary_json(s: &FewSummary) -> Value {
+    json!({
+        "folds": s.folds,
+        "cnmp": s.rmse,
+        "model_alone": s.raw_rmse,
+        "mean_demo": s.mean_demo,
+        "promp": s.promp,
+        "start_error_max": s.start_error_max,
+        "model_alone_start_error_max": s.raw_start_error_max,
+        "promp_start_error_max": s.promp_start_error_max,
+        "worst_ratio_to_mean_demo": s.worst_ratio_to_mean_demo,
+        "worst_ratio_to_promp": s.worst_ratio_to_promp,
+        "folds_beating_both": s.folds_beating_both,
+        "target_met": s.target_met,
+    })
+}
+
+fn fold_json(f: &FewFold) -> Value {
+    let mut o = Map::new();
+    o.insert("set".into(), json!(f.set));
+    o.insert("held_out".into(), json!(f.held_out));
+    o.insert("cnmp".into(), json!(f.rmse));
+    o.insert("start_error".into(), json!(f.start_error));
+    o.insert("pass_through".into(), json!(f.length));
+    o.insert("model_alone".into(), json!(f.raw_rmse));
+    o.insert("model_alone_start_error".into(), json!(f.raw_start_error));
+    o.insert("mean_demo".into(), json!(f.mean_demo));
+    o.insert("promp".into(), json!(f.promp));
+    o.insert("promp_start_error".into(), json!(f.promp_start_error));
+    o.insert("shift".into(), json!(f.shift));
+    o.insert("target_met".into(), json!(f.target_met()));
+    o.insert("steps".into(), json!(f.steps));
+    o.insert("seconds".into(), json!(f.seconds));
+    Value::Object(o)
+}
