@@ -325,7 +325,9 @@ fn meets(ts: &[f64], resid: &[f64], d_y: usize, length: f64, scale: f64) -> bool
                 .zip(&a)
                 .map(|(&tj, aj)| aj * kernel(length, ti, tj))
                 .sum();
-            if !((fit - resid[i * d_y + k]).abs() <= MEET_TOLERANCE * scale) {
+            // A NaN miss fails too.
+            let met = (fit - resid[i * d_y + k]).abs() <= MEET_TOLERANCE * scale;
+            if !met {
                 return false;
             }
         }

@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)] // index loops over parallel arrays read plainer here
 //! `PassThrough`: the mean meets every observation, and far from the
 //! observations the prediction is the inner model's.
 
