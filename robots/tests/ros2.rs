@@ -406,7 +406,7 @@ mod fake {
                     if !g.cancelled {
                         q = desired.clone();
                     }
-                    if tick % 2 == 0 && !g.cancelled {
+                    if tick.is_multiple_of(2) && !g.cancelled {
                         let fb = msg::FollowJointTrajectoryFeedback {
                             joint_names: g.traj.joint_names.clone(),
                             desired: msg::JointTrajectoryPoint {
