@@ -57,6 +57,21 @@ pub(crate) fn run(a: Args) -> CliResult {
     }
 }
 
+/// Checks that every fold of `--folds` names a demo of every shape (or
+/// set, as `kind` says).
+pub(crate) fn check_folds(folds: &[usize], shapes: &[lasa::Shape], kind: &str) -> CliResult {
+    for s in shapes {
+        if let Some(h) = folds.iter().find(|&&h| h >= s.data.demos.len()) {
+            return Err(CliError::input(format!(
+                "--folds: {kind} `{}` has {} demos, there is no demo {h}",
+                s.name,
+                s.data.demos.len()
+            )));
+        }
+    }
+    Ok(())
+}
+
 pub(crate) fn parse_folds(s: &str) -> CliResult<Option<Vec<usize>>> {
     if s == "all" {
         return Ok(None);
@@ -96,15 +111,7 @@ fn run_lasa(a: LasaArgs) -> CliResult {
     };
     let shapes = lasa::load_shapes(&a.data)?;
     if let Some(f) = &folds {
-        for s in &shapes {
-            if let Some(h) = f.iter().find(|&&h| h >= s.data.demos.len()) {
-                return Err(CliError::input(format!(
-                    "--folds: shape `{}` has {} demos, there is no demo {h}",
-                    s.name,
-                    s.data.demos.len()
-                )));
-            }
-        }
+        check_folds(f, &shapes, "shape")?;
     }
     eprintln!(
         "{} shapes, {} s per fold, {} job(s)",

@@ -9,6 +9,7 @@ use cnmp_train::few_demos::{self, FewConfig, FewFold, FewSummary};
 use serde_json::{json, Map, Value};
 
 use crate::args::TrainFlags;
+use crate::bench;
 use crate::error::{CliError, CliResult};
 
 /// Few demonstrations and a start outside their range.
@@ -49,7 +50,7 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(a: Args) -> CliResult {
-    let folds = crate::bench::parse_folds(&a.folds)?;
+    let folds = bench::parse_folds(&a.folds)?;
     if !(a.time_budget_per_fold > 0.0 && a.time_budget_per_fold.is_finite()) {
         return Err(CliError::input(
             "--time-budget-per-fold: must be positive seconds",
@@ -87,15 +88,7 @@ pub(crate) fn run(a: Args) -> CliResult {
         sets.push(few_demos::synthetic(a.synthetic_seed));
     }
     if let Some(f) = &folds {
-        for s in &sets {
-            if let Some(h) = f.iter().find(|&&h| h >= s.data.demos.len()) {
-                return Err(CliError::input(format!(
-                    "--folds: set `{}` has {} demos, there is no demo {h}",
-                    s.name,
-                    s.data.demos.len()
-                )));
-            }
-        }
+        bench::check_folds(f, &sets, "set")?;
     }
     eprintln!(
         "{} set(s) of {} demos, {} s per fold, {} job(s), pass-through {}",

@@ -156,8 +156,8 @@ fn backward<T: Scalar>(
         if li + 1 < n_dec {
             relu_mask(&mut ws.d_a[..m * l.fan_out], &ws.dec[li][..m * l.fan_out]);
         }
-        let (dec, ws) = split_dec(ws);
-        layer(&l, &dec[li - 1], m, true, ws, sink);
+        let Split { dec, grads, .. } = split(ws);
+        layer(&l, &dec[li - 1], m, true, grads, sink);
     }
 
     // Decoder first layer, split as in the forward pass: the
@@ -268,13 +268,15 @@ fn backward<T: Scalar>(
         if li + 1 < n_enc {
             relu_mask(&mut ws.d_a[..n * l.fan_out], &ws.enc[li][..n * l.fan_out]);
         }
-        let (enc, enc_in, ws) = split_enc(ws);
+        let Split {
+            enc_in, enc, grads, ..
+        } = split(ws);
         let x = if li == 0 {
             &enc_in[..n * d_in]
         } else {
             &enc[li - 1][..n * l.fan_in]
         };
-        layer(&l, x, n, li > 0, ws, sink);
+        layer(&l, x, n, li > 0, grads, sink);
     }
     loss
 }
@@ -289,25 +291,21 @@ struct Grads<'a, T> {
     gb: &'a mut Vec<T>,
 }
 
-fn split_dec<T>(ws: &mut Workspace<T>) -> (&[Vec<T>], Grads<'_, T>) {
-    (
-        &ws.dec,
-        Grads {
-            d_a: &mut ws.d_a,
-            d_b: &mut ws.d_b,
-            xt: &mut ws.xt,
-            dxt: &mut ws.dxt,
-            gw: &mut ws.gw,
-            gb: &mut ws.gb,
-        },
-    )
+/// The activations a layer's backward pass reads, apart from the gradient
+/// buffers it writes.
+struct Split<'a, T> {
+    enc_in: &'a [T],
+    enc: &'a [Vec<T>],
+    dec: &'a [Vec<T>],
+    grads: Grads<'a, T>,
 }
 
-fn split_enc<T>(ws: &mut Workspace<T>) -> (&[Vec<T>], &[T], Grads<'_, T>) {
-    (
-        &ws.enc,
-        &ws.enc_in,
-        Grads {
+fn split<T>(ws: &mut Workspace<T>) -> Split<'_, T> {
+    Split {
+        enc_in: &ws.enc_in,
+        enc: &ws.enc,
+        dec: &ws.dec,
+        grads: Grads {
             d_a: &mut ws.d_a,
             d_b: &mut ws.d_b,
             xt: &mut ws.xt,
@@ -315,7 +313,7 @@ fn split_enc<T>(ws: &mut Workspace<T>) -> (&[Vec<T>], &[T], Grads<'_, T>) {
             gw: &mut ws.gw,
             gb: &mut ws.gb,
         },
-    )
+    }
 }
 
 /// One linear layer backwards: `d_a` holds the gradient at its output

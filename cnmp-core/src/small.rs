@@ -14,7 +14,7 @@
 //! contiguous row per observation or query); a weight column `j` of a layer
 //! is `w[off + j * ld ..][..k]`.
 
-use crate::ops::Scalar;
+use crate::ops::{at_least, Scalar};
 
 /// Rows at or below which the passes use these kernels instead of faer's
 /// general product (chosen in docs/RESULTS.md, issue 14, by instruction
@@ -60,8 +60,8 @@ unsafe fn with_fma<J: Job>(job: J) -> J::Out {
 /// Writes the row-major copy of column-major `x` (`n x k`) into `out`.
 #[inline(always)]
 pub(crate) fn transpose<T: Scalar>(x: &[T], n: usize, k: usize, out: &mut Vec<T>) {
-    out.clear();
-    out.resize(n * k, T::ZERO);
+    // Every entry is written below: no clearing.
+    let out = at_least(out, n * k);
     for (i, col) in x[..n * k].chunks_exact(n.max(1)).enumerate() {
         for (r, &v) in col.iter().enumerate() {
             out[r * k + i] = v;
