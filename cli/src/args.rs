@@ -93,9 +93,9 @@ pub(crate) struct TrainFlags {
     /// Synthetic demos mixed from each skill's demos: `none`, `convex[:FRACTION]` or `gaussian[:FRACTION[:SCALE]]`.
     #[arg(long)]
     augment: Option<String>,
-    /// Noise added to the observations while training, as a fraction of each dimension's std.
+    /// Noise added to the observations while training, as a fraction of each dimension's std, or `auto` (the default: 0.2 where the demos' leave-one-out test calls for noise, else none).
     #[arg(long)]
-    obs_noise: Option<f64>,
+    obs_noise: Option<String>,
     /// Validate (and keep the best model) every this many steps.
     #[arg(long)]
     validate_every: Option<u64>,
@@ -138,7 +138,12 @@ impl TrainFlags {
                 .map(str::parse::<Augment>)
                 .transpose()
                 .map_err(|e| CliError::input(format!("--augment: {e}")))?,
-            obs_noise: self.obs_noise,
+            obs_noise: self
+                .obs_noise
+                .as_deref()
+                .map(str::parse::<cnmp_train::ObsNoise>)
+                .transpose()
+                .map_err(|e| CliError::input(format!("--obs-noise: {e}")))?,
             validate_every: self.validate_every,
             patience: self.patience,
             precision: self.precision.as_deref().map(str::parse).transpose()?,

@@ -3,6 +3,7 @@
 
 use crate::adam::AdamConfig;
 use crate::error::{Error, Result};
+use crate::noise_choice::ObsNoise;
 use crate::sampler::Augment;
 use cnmp_core::{CnmpConfig, Precision, Variant};
 
@@ -59,9 +60,11 @@ pub struct TrainConfig {
     pub augment: Augment,
     /// Standard deviation of the Gaussian noise added to every observation
     /// value while training (never to targets), as a fraction of each value
-    /// dimension's standard deviation over the training demos; 0: none.
-    #[serde(default)]
-    pub obs_noise: f64,
+    /// dimension's standard deviation over the training demos, or chosen
+    /// from the demos ([`ObsNoise::Auto`], the default). Checkpoints
+    /// without it had none.
+    #[serde(default = "ObsNoise::none")]
+    pub obs_noise: ObsNoise,
     /// Validate every this many steps.
     pub validate_every: u64,
     /// Stop after this many validations without improvement (None: never).
@@ -99,7 +102,7 @@ impl Default for TrainConfig {
                 fraction: 0.8,
                 scale: 1.5,
             },
-            obs_noise: 0.0,
+            obs_noise: ObsNoise::Auto,
             validate_every: 5000,
             patience: None,
             checkpoint: None,
@@ -122,7 +125,7 @@ impl TrainConfig {
             targets: 1,
             normalise: false,
             augment: Augment::None,
-            obs_noise: 0.0,
+            obs_noise: ObsNoise::none(),
             ..Default::default()
         }
     }
@@ -194,8 +197,11 @@ impl TrainConfig {
                 reason,
             });
         }
-        if !(self.obs_noise >= 0.0 && self.obs_noise.is_finite()) {
-            return bad("obs_noise", "must be a finite fraction >= 0");
+        if let Err(reason) = self.obs_noise.check() {
+            return Err(Error::InvalidSetting {
+                name: "obs_noise",
+                reason,
+            });
         }
         if self.validate_every == 0 {
             return bad("validate_every", "must be at least 1");

@@ -9,6 +9,7 @@ use cnmp_core::{Precision, Variant};
 
 use crate::config::{LrSchedule, TrainConfig};
 use crate::error::{Error, Result};
+use crate::noise_choice::ObsNoise;
 use crate::sampler::Augment;
 
 impl FromStr for LrSchedule {
@@ -83,7 +84,7 @@ pub struct TrainOverrides {
     /// Synthetic demos.
     pub augment: Option<Augment>,
     /// Observation noise, as a fraction of each dimension's std.
-    pub obs_noise: Option<f64>,
+    pub obs_noise: Option<ObsNoise>,
     /// Validate every this many steps.
     pub validate_every: Option<u64>,
     /// Stop after this many validations without improvement.

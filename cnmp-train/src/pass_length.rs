@@ -84,17 +84,13 @@ impl Dataset {
         Some(best.0)
     }
 
-    /// Each candidate length with its leave-one-demo-out score: the summed
-    /// squared error (in units of each dimension's standard deviation) of
-    /// the mean of the other demos of a task, bent through the held-out
-    /// demo's first point by a pass-through of that length, against the
-    /// held-out demo. `None` when no task has two training demos with
-    /// different first points.
-    pub fn pass_through_scores(&self) -> Option<Vec<(f64, f64)>> {
+    /// The training demos grouped by task parameters (exactly equal
+    /// vectors, in order of first appearance), each resampled to
+    /// [`LOO_PHASES`] evenly spaced phases and divided per dimension by the
+    /// training data's standard deviation: what the leave-one-demo-out
+    /// choices compare.
+    pub(crate) fn loo_groups(&self) -> Vec<Vec<Vec<f64>>> {
         let d = self.d_y();
-        if d == 0 {
-            return None;
-        }
         let scale = self.fit_normaliser().scale;
         // Training demos grouped by task parameters, in order of first
         // appearance, each resampled and normalised.
@@ -113,6 +109,21 @@ impl Dataset {
                 None => groups.push((demo.tp.clone(), vec![rows])),
             }
         }
+        groups.into_iter().map(|g| g.1).collect()
+    }
+
+    /// Each candidate length with its leave-one-demo-out score: the summed
+    /// squared error (in units of each dimension's standard deviation) of
+    /// the mean of the other demos of a task, bent through the held-out
+    /// demo's first point by a pass-through of that length, against the
+    /// held-out demo. `None` when no task has two training demos with
+    /// different first points.
+    pub fn pass_through_scores(&self) -> Option<Vec<(f64, f64)>> {
+        let d = self.d_y();
+        if d == 0 {
+            return None;
+        }
+        let groups = self.loo_groups();
         let kernels: Vec<(f64, Vec<f64>)> = pass_through_candidates()
             .into_iter()
             .map(|l| {
@@ -127,7 +138,7 @@ impl Dataset {
             .collect();
         let mut scores = vec![0.0; kernels.len()];
         let mut informative = false;
-        for (_, demos) in groups.iter().filter(|g| g.1.len() >= 2) {
+        for demos in groups.iter().filter(|g| g.len() >= 2) {
             let m = demos.len() as f64;
             let total: Vec<f64> = (0..LOO_PHASES * d)
                 .map(|j| demos.iter().map(|y| y[j]).sum())

@@ -312,11 +312,12 @@ fn run_loop<N: Trainee>(
         mut stale,
     } = state;
     let fingerprint = dataset.fingerprint();
+    let obs_noise = config.obs_noise.resolve(dataset);
     let mut sampler = Sampler::new(dataset, config.batch_size, config.obs_max, config.targets)
         .with_augment(config.augment)
-        .with_obs_noise(if config.obs_noise > 0.0 {
+        .with_obs_noise(if obs_noise > 0.0 {
             let scale = dataset.fit_normaliser().scale;
-            scale.iter().map(|s| s * config.obs_noise).collect()
+            scale.iter().map(|s| s * obs_noise).collect()
         } else {
             Vec::new()
         });

@@ -98,7 +98,7 @@ fn stored_settings_are_checked_like_the_flags() {
         (
             "obs_noise",
             (-1.0).into(),
-            flag_error(|c| c.obs_noise = -1.0),
+            flag_error(|c| c.obs_noise = cnmp_train::ObsNoise::Fixed(-1.0)),
         ),
     ];
     for (key, value, message) in cases {

@@ -63,7 +63,14 @@ fn apply(o: &mut TrainOverrides, options: &Bound<'_, PyDict>) -> PyResult<Option
             "validate_every" => o.validate_every = Some(get(&v, &key, "an integer >= 1")?),
             "patience" => o.patience = Some(get(&v, &key, "an integer >= 0")?),
             "lr" => o.lr = Some(get(&v, &key, "a number")?),
-            "obs_noise" => o.obs_noise = Some(get(&v, &key, "a number")?),
+            "obs_noise" => {
+                o.obs_noise = Some(match v.extract::<String>() {
+                    Ok(s) => s
+                        .parse()
+                        .map_err(|e| value_error(format!("obs_noise: {e}")))?,
+                    Err(_) => cnmp_train::ObsNoise::Fixed(get(&v, &key, "\"auto\" or a number")?),
+                })
+            }
             "checkpoint_every" => o.checkpoint_every = Some(get(&v, &key, "a number of seconds")?),
             "normalise" => o.normalise = Some(get(&v, &key, "True or False")?),
             "thesis" => o.thesis = get(&v, &key, "True or False")?,

@@ -143,7 +143,7 @@ def train(
     schedule: Optional[str] = None,
     normalise: Optional[bool] = None,
     augment: Optional[str] = None,
-    obs_noise: Optional[float] = None,
+    obs_noise: Union[float, str, None] = None,
     width: Optional[int] = None,
     validate_every: Optional[int] = None,
     patience: Optional[int] = None,

@@ -1,0 +1,99 @@
+//! Research tool for the LASA benchmark: trains one model per fold with the
+//! given settings and writes its pass-through predictions of every protocol
+//! (one JSON line per fold), so that ensembles and settings can be compared
+//! offline on the same trained models.
+//!
+//! `cargo run --release -p cnmp-train --example lasa_explore -- DATA FOLDS STEPS SEED OUT [KEY=VALUE...]`
+//! with KEY one of width, precision, obs_noise, augment, lr, batch, targets, obs_max.
+
+use std::io::Write;
+use std::path::Path;
+use std::sync::Mutex;
+
+use cnmp_core::{PassThrough, Precision};
+use cnmp_train::lasa::{self, PHASES};
+use cnmp_train::{Augment, TrainConfig};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let a: Vec<String> = std::env::args().collect();
+    let shapes = lasa::load_shapes(Path::new(&a[1]))?;
+    let folds: Vec<usize> = a[2]
+        .split(',')
+        .map(|s| s.parse())
+        .collect::<Result<_, _>>()?;
+    let mut cfg = TrainConfig {
+        steps: a[3].parse()?,
+        seed: a[4].parse()?,
+        ..TrainConfig::default()
+    };
+    cfg.validate_every = cfg.steps + 1;
+    let mut jobs = 2;
+    for kv in &a[6..] {
+        let (k, v) = kv.split_once('=').ok_or("KEY=VALUE")?;
+        match k {
+            "width" => {
+                let w: usize = v.parse()?;
+                cfg.net.encoder_hidden = vec![w; cfg.net.encoder_hidden.len()];
+                cfg.net.decoder_hidden = vec![w; cfg.net.decoder_hidden.len()];
+                cfg.net.representation = w;
+            }
+            "precision" => {
+                cfg.precision = if v == "f32" {
+                    Precision::F32
+                } else {
+                    Precision::F64
+                }
+            }
+            "obs_noise" => cfg.obs_noise = v.parse()?,
+            "augment" => cfg.augment = v.parse::<Augment>()?,
+            "lr" => cfg.adam.lr = v.parse()?,
+            "batch" => cfg.batch_size = v.parse()?,
+            "targets" => cfg.targets = v.parse()?,
+            "obs_max" => cfg.obs_max = v.parse()?,
+            "jobs" => jobs = v.parse()?,
+            _ => return Err(format!("unknown key {k}").into()),
+        }
+    }
+    let out = Mutex::new(std::fs::File::create(&a[5])?);
+    let work: Vec<(usize, usize)> = (0..shapes.len())
+        .flat_map(|s| folds.iter().map(move |&f| (s, f)))
+        .collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    std::thread::scope(|sc| {
+        for _ in 0..jobs {
+            sc.spawn(|| loop {
+                let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(&(s, f)) = work.get(k) else { break };
+                let shape = &shapes[s];
+                let d_y = shape.data.d_y();
+                let held = lasa::resample(&shape.data.demos[f], PHASES, d_y);
+                let mut data = shape.data.clone();
+                data.demos.remove(f);
+                for d in &mut data.demos {
+                    d.validation = false;
+                }
+                let report = cnmp_train::train(&data, &cfg, &mut |_| {}).expect("train");
+                let pt = PassThrough::new(&report.model, lasa::DEFAULT_PASS_THROUGH).expect("pt");
+                let scored = lasa::score(&pt, &held).expect("score");
+                let means: Vec<String> = scored
+                    .iter()
+                    .map(|(c, _)| format!("{:?}", c.mean))
+                    .collect();
+                let stds: Vec<String> = scored.iter().map(|(c, _)| format!("{:?}", c.std)).collect();
+                let line = format!(
+                    "{{\"noise\":{},\"shape\":\"{}\",\"fold\":{},\"steps\":{},\"seconds\":{},\"mean\":[{}],\"std\":[{}],\"rmse\":{:?}}}\n",
+                    cfg.obs_noise.resolve(&data),
+                    shape.name,
+                    f,
+                    report.steps,
+                    report.seconds,
+                    means.join(","),
+                    stds.join(","),
+                    scored.iter().map(|(_, s)| s.rmse).collect::<Vec<_>>()
+                );
+                out.lock().unwrap().write_all(line.as_bytes()).unwrap();
+            });
+        }
+    });
+    Ok(())
+}
