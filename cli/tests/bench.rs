@@ -129,11 +129,16 @@ fn bench_lasa_table_shows_promp_ratio_and_coverage() {
 fn bench_lasa_bad_input_is_one_line() {
     let data = shapes();
     let d = data.to_str().unwrap();
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 6] = [
         (&["--folds", "0,x"], "--folds: `x`"),
         (&["--folds", "9"], "no demo 9"),
         (&["--time-budget-per-fold", "0"], "--time-budget-per-fold"),
         (&["--augment", "convex:7"], "--augment"),
+        (
+            &["--obs-noise", "loud"],
+            "--obs-noise: `loud` is not `auto` or a number",
+        ),
+        (&["--obs-noise=-1"], "--obs-noise: `-1`"),
     ];
     for (extra, needle) in cases {
         let mut args = vec!["bench", "lasa", "--data", d];

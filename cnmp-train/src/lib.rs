@@ -24,6 +24,9 @@
 //! - [`Dataset::pass_through_length`]: the kernel length with which a
 //!   model's predictions pass through their observations, chosen from the
 //!   training demos by leave-one-demo-out and recorded in the model.
+//! - [`Dataset::obs_noise_choice`] and [`ObsNoise`]: whether training adds
+//!   noise to its observations ([`ObsNoise::Auto`], the default), decided
+//!   from the training demos by leave-one-demo-out.
 //!
 //! ```
 //! use cnmp_train::{evaluate, train, Dataset, TrainConfig};

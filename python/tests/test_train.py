@@ -96,6 +96,14 @@ def test_same_seed_same_model_and_options_apply():
     small = cnmp.train(ds, steps=10, width=8, batch=2, targets=3, lr=1e-2, schedule="constant",
                        augment="convex:0.5", normalise=False, variant="query-only", progress=False)
     assert small.variant == "query-only" and small.n_params < a.n_params
+    # updown's demos are determined by their start: `auto` (the default)
+    # adds no noise, so it trains exactly as an explicit 0 does; noise
+    # given by hand changes the model.
+    up = cnmp.Dataset.builtin("updown")
+    auto = cnmp.train(up, steps=50, width=8, obs_noise="auto", progress=False)
+    none = cnmp.train(up, steps=50, width=8, obs_noise=0.0, progress=False)
+    noisy = cnmp.train(up, steps=50, width=8, obs_noise=0.3, progress=False)
+    assert auto.evaluate(up) == none.evaluate(up) != noisy.evaluate(up)
 
 
 @pytest.mark.parametrize(
@@ -106,6 +114,8 @@ def test_same_seed_same_model_and_options_apply():
         (dict(batch="four"), ValueError, "batch: expected an integer"),
         (dict(schedule="linear"), ValueError, "schedule: `linear`"),
         (dict(augment="mirror"), ValueError, "augment"),
+        (dict(obs_noise="loud"), ValueError, "obs_noise: `loud` is not `auto` or a number"),
+        (dict(obs_noise=-0.5), ValueError, "obs_noise"),
         (dict(bogus=1), TypeError, "unexpected keyword argument 'bogus'"),
         (dict(resume="/nonexistent/ckpt"), FileNotFoundError, "/nonexistent/ckpt"),
     ],
