@@ -68,21 +68,43 @@ fn resuming_continues_exactly_in_single_precision() {
 
 #[test]
 fn single_precision_training_learns_as_double_does() {
+    // One seed's 1,500 steps are a chaotic path: a last-bit difference in
+    // the first steps (f32 against f64, or one instruction set's Adam
+    // against another's) ends anywhere within a few times of the other.
+    // The mean over seeds is what the precision decides.
     let data = Dataset::builtin("updown").unwrap();
-    let config = |precision| TrainConfig {
-        precision,
-        ..quick(1500)
+    let run = |precision, seed| {
+        let config = TrainConfig {
+            precision,
+            seed,
+            ..quick(1500)
+        };
+        train(&data, &config, &mut |_| {}).unwrap()
     };
-    let single = train(&data, &config(Precision::F32), &mut |_| {}).unwrap();
-    let double = train(&data, &config(Precision::F64), &mut |_| {}).unwrap();
-    assert!(single.best_valid_mse < 2e-3, "{}", single.best_valid_mse);
-    assert!(single.best_valid_mse < 3.0 * double.best_valid_mse);
-    // The model's f64 weights are exactly f32 values.
-    assert!(single
-        .model
-        .params()
-        .iter()
-        .all(|&p| f64::from(p as f32) == p));
+    let (mut single_sum, mut double_sum) = (0.0, 0.0);
+    for seed in 0..4 {
+        let single = run(Precision::F32, seed);
+        let double = run(Precision::F64, seed);
+        eprintln!(
+            "seed {seed}: f32 {:.3e}, f64 {:.3e}",
+            single.best_valid_mse, double.best_valid_mse
+        );
+        assert!(single.best_valid_mse < 2e-3, "{}", single.best_valid_mse);
+        // The model's f64 weights are exactly f32 values.
+        assert!(single
+            .model
+            .params()
+            .iter()
+            .all(|&p| f64::from(p as f32) == p));
+        single_sum += single.best_valid_mse;
+        double_sum += double.best_valid_mse;
+    }
+    assert!(
+        single_sum < 3.0 * double_sum,
+        "mean f32 {:.3e} against f64 {:.3e}",
+        single_sum / 4.0,
+        double_sum / 4.0
+    );
 }
 
 fn resumes_exactly(precision: Precision) {
