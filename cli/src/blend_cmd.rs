@@ -70,89 +70,11 @@ pub(crate) struct Args {
     json: bool,
 }
 
-/// Parses one `--cond` value `t=..;tp=..;y=..` for `model`.
+/// Parses one `--cond` value `t=..;tp=..;y=..` for `model` (the text by
+/// [`cnmp_core::ConditionSpec`], then checked against the model).
 pub(crate) fn parse_cond(s: &str, index: usize, model: &Cnmp) -> CliResult<Observation> {
     let flag = format!("--cond {index}");
-    let (d_tp, d_y) = (model.d_tp(), model.d_y());
-    let (mut t, mut tp, mut y) = (None, None, None);
-    for part in s.split(';').map(str::trim).filter(|p| !p.is_empty()) {
-        let (key, value) = part.split_once('=').ok_or_else(|| {
-            CliError::input(format!(
-                "{flag}: `{part}` is not `key=value` (expected t=PHASE;tp=A,..;y=V1,..)"
-            ))
-        })?;
-        let (key, value) = (key.trim(), value.trim());
-        let slot = match key {
-            "t" => &mut t,
-            "tp" => &mut tp,
-            "y" => &mut y,
-            _ => {
-                return Err(CliError::input(format!(
-                    "{flag}: unknown key `{key}` (expected t, tp and y)"
-                )))
-            }
-        };
-        if slot.is_some() {
-            return Err(CliError::input(format!("{flag}: `{key}` is given twice")));
-        }
-        *slot = Some(value.to_string());
-    }
-    let t = t.ok_or_else(|| CliError::input(format!("{flag}: `t=PHASE` is missing")))?;
-    let tv = parse_f64_list(&t, &format!("{flag} t"))?;
-    if tv.len() != 1 {
-        return Err(CliError::input(format!(
-            "{flag}: t needs exactly one number, got {}",
-            tv.len()
-        )));
-    }
-    let t = tv[0];
-    if !(0.0..=1.0).contains(&t) {
-        return Err(CliError::input(format!(
-            "{flag}: phase t={t} is outside [0, 1]"
-        )));
-    }
-    let tp = match tp {
-        None if d_tp == 0 => Vec::new(),
-        None => {
-            return Err(CliError::input(format!(
-                "{flag}: `tp=...` is missing (the model has {d_tp} task parameters: {})",
-                model.info().tp_names.join(", ")
-            )))
-        }
-        Some(v) => match model.info().skill(&v) {
-            Some(skill) => skill.tp.clone(),
-            None => parse_f64_list(&v, &format!("{flag} tp")).map_err(|e| {
-                let skills: Vec<&str> = model
-                    .info()
-                    .skills
-                    .iter()
-                    .map(|s| s.name.as_str())
-                    .collect();
-                if skills.is_empty() {
-                    e
-                } else {
-                    CliError::input(format!("{} (or a skill: {})", e.message, skills.join(", ")))
-                }
-            })?,
-        },
-    };
-    if tp.len() != d_tp {
-        return Err(CliError::input(format!(
-            "{flag}: {} task parameters given, the model has {d_tp} ({})",
-            tp.len(),
-            model.info().tp_names.join(", ")
-        )));
-    }
-    let y = y.ok_or_else(|| CliError::input(format!("{flag}: `y=V1,...` is missing")))?;
-    let y = parse_f64_list(&y, &format!("{flag} y"))?;
-    if y.len() != d_y {
-        return Err(CliError::input(format!(
-            "{flag}: {} values given, the model has {d_y} ({})",
-            y.len(),
-            model.info().value_names.join(", ")
-        )));
-    }
-    Ok(Observation::new(t, tp, y))
+    Ok(cnmp_core::ConditionSpec::parse_named(s, &flag)?.resolve(model, &flag)?)
 }
 
 /// A blend flag's value parsed by its type, the error naming the flag.

@@ -45,6 +45,7 @@
 mod atomic;
 mod backward;
 mod batch;
+mod condition;
 mod config;
 mod error;
 mod forward;
@@ -64,6 +65,7 @@ mod workspace;
 
 pub use atomic::{check_writable, write_atomic};
 pub use batch::{Batch, Observation, Query};
+pub use condition::ConditionSpec;
 pub use config::{CnmpConfig, Precision, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_WIDTH};
 pub use error::{Error, Result};
 pub use io::{read_file, Container, FORMAT_VERSION};

@@ -28,23 +28,46 @@ pub fn parse_numbers(s: &str, what: &str) -> Result<Vec<f64>> {
         .map(|(i, x)| {
             let x = x.trim();
             let v: f64 = x.parse().map_err(|_| {
-                Error::Parse(format!("{what}: entry {} `{x}` is not a number", i + 1))
+                Error::Parse(format!(
+                    "{what}: entry {} `{}` is not a number",
+                    i + 1,
+                    short(x)
+                ))
             })?;
             if v.is_finite() && v.abs() > MAX_MAGNITUDE {
                 Err(Error::Parse(format!(
-                    "{what}: entry {} `{x}` is beyond +-1e100 (the network's arithmetic overflows)",
-                    i + 1
+                    "{what}: entry {} `{}` is beyond +-1e100 (the network's arithmetic overflows)",
+                    i + 1,
+                    short(x)
                 )))
             } else if v.is_finite() {
                 Ok(v)
             } else {
                 Err(Error::Parse(format!(
-                    "{what}: entry {} `{x}` is not finite",
-                    i + 1
+                    "{what}: entry {} `{}` is not finite",
+                    i + 1,
+                    short(x)
                 )))
             }
         })
         .collect()
+}
+
+/// At most 40 characters of `s`, control characters escaped, so an error
+/// that quotes what was typed stays one short line.
+pub(crate) fn short(s: &str) -> String {
+    let mut out = String::new();
+    for c in s.chars().take(40) {
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    if s.chars().count() > 40 {
+        out.push_str("...");
+    }
+    out
 }
 
 impl FromStr for Skill {
@@ -59,14 +82,18 @@ impl FromStr for Skill {
     fn from_str(s: &str) -> Result<Self> {
         let (name, tp) = s.split_once('=').ok_or_else(|| {
             Error::Parse(format!(
-                "skill `{s}`: expected NAME=TP, for example up=1 or line=1,0,0"
+                "skill `{}`: expected NAME=TP, for example up=1 or line=1,0,0",
+                short(s)
             ))
         })?;
         let name = name.trim();
         if name.is_empty() {
-            return Err(Error::Parse(format!("skill `{s}`: the name is empty")));
+            return Err(Error::Parse(format!(
+                "skill `{}`: the name is empty",
+                short(s)
+            )));
         }
-        let tp = parse_numbers(tp, &format!("skill {name}"))?;
+        let tp = parse_numbers(tp, &format!("skill {}", short(name)))?;
         Ok(Skill {
             name: name.to_string(),
             tp,
@@ -86,6 +113,12 @@ mod tests {
         assert_eq!(e, "--obs: entry 2 `` is not a number");
         let e = parse_numbers("1,inf", "--obs").unwrap_err().to_string();
         assert_eq!(e, "--obs: entry 2 `inf` is not finite");
+        let e = parse_numbers("1\n2,3", "--obs").unwrap_err().to_string();
+        assert_eq!(e, "--obs: entry 1 `1\\n2` is not a number");
+        let e = parse_numbers(&"x".repeat(1000), "--obs")
+            .unwrap_err()
+            .to_string();
+        assert!(e.len() < 100, "{e}");
     }
 
     #[test]
