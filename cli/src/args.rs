@@ -177,8 +177,9 @@ pub(crate) fn pass_through(s: &str) -> CliResult<cnmp_core::PassThroughSetting> 
     })
 }
 
-/// Largest `--steps` of predict and blend (rows of the output).
-pub(crate) const MAX_STEPS: usize = 1_000_000;
+/// Largest `--steps` of predict and blend (rows of the output): the
+/// library's bound on a phase grid.
+pub(crate) const MAX_STEPS: usize = cnmp_core::MAX_PHASES;
 
 /// Evenly spaced phases from 0 to 1.
 pub(crate) fn phases(steps: usize) -> CliResult<Vec<f64>> {

@@ -76,7 +76,8 @@ pub(crate) struct Args {
     /// pruner off, that default included.
     #[arg(long = "prune", value_name = "KIND:VALUE")]
     prune: Vec<String>,
-    /// Node budget: a search whose tree could grow past it is refused.
+    /// Node budget: a search whose tree could grow past it, or past the
+    /// memory the machine has available, is refused.
     #[arg(long, default_value_t = 10_000_000)]
     max_nodes: u64,
     /// Points per skill in the output trajectory (2 to 100000).

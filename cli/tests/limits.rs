@@ -72,6 +72,41 @@ fn size_flags_out_of_range_are_refused_up_front() {
         ],
         "2..=1000000",
     );
+    let plan_memory: [&[&str]; 3] = [
+        &[
+            "--depth",
+            "40",
+            "--prune",
+            "none",
+            "--max-nodes",
+            "18446744073709551615",
+        ],
+        &[
+            "--depth",
+            "1024",
+            "--strategy",
+            "beam:1000000000",
+            "--max-nodes",
+            "18446744073709551615",
+        ],
+        &[
+            "--depth",
+            "30",
+            "--strategy",
+            "bfs",
+            "--goal",
+            "5",
+            "--max-nodes",
+            "18446744073709551615",
+        ],
+    ];
+    for extra in plan_memory {
+        let mut args = vec![
+            "plan", "--model", "m.cnmp", "--start", "0", "--out", "plan.csv",
+        ];
+        args.extend(extra);
+        refused(d, &args, "MB of memory available");
+    }
     for (flag, value, needle) in [
         ("--steps", huge, "2..=100000"),
         ("--depth", "18446744073709551615", "1..=1024"),
@@ -136,6 +171,24 @@ fn robot_rates_out_of_range_are_refused() {
                 &format!("--rate={rate}"),
             ],
             "--rate",
+        );
+    }
+    // A slow trajectory is safe, but its controller ticks (duration x rate)
+    // are bounded before they are allocated.
+    for (end, rate) in [(1e9, "125"), (2000.0, "10000"), (1e300, "0.001")] {
+        let times = [0.0, end];
+        let rows = times.iter().map(|_| arm.home().to_vec()).collect();
+        let tr = robots::JointTrajectory::new(arm.joint_names().to_vec(), &times, rows).unwrap();
+        robots::Recording::from_trajectory(&arm, &tr)
+            .unwrap()
+            .write(d.join("slow.csv"))
+            .unwrap();
+        refused(
+            d,
+            &[
+                "robot", "play", "--robot", "ur10", "--traj", "slow.csv", "--rate", rate,
+            ],
+            "controller ticks",
         );
     }
     let (o, _) = cnmp(

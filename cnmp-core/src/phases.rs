@@ -3,11 +3,16 @@
 
 use crate::error::{Error, Result};
 
-/// Evenly spaced phases from 0 to 1, `steps` of them (at least 2).
+/// The most phases [`phases`] gives: a million rows, each a prediction held
+/// in memory (a model of 7 values: about 200 MB of means and stds).
+pub const MAX_PHASES: usize = 1_000_000;
+
+/// Evenly spaced phases from 0 to 1, `steps` of them (2 to [`MAX_PHASES`]).
 ///
 /// ```
 /// assert_eq!(cnmp_core::phases(3)?, vec![0.0, 0.5, 1.0]);
 /// assert!(cnmp_core::phases(1).is_err());
+/// assert!(cnmp_core::phases(cnmp_core::MAX_PHASES + 1).is_err());
 /// # Ok::<(), cnmp_core::Error>(())
 /// ```
 pub fn phases(steps: usize) -> Result<Vec<f64>> {
@@ -15,6 +20,14 @@ pub fn phases(steps: usize) -> Result<Vec<f64>> {
         return Err(Error::InvalidConfig {
             name: "steps",
             reason: format!("at least 2 phases are needed, got {steps}"),
+        });
+    }
+    if steps > MAX_PHASES {
+        return Err(Error::InvalidConfig {
+            name: "steps",
+            reason: format!(
+                "{steps} phases is more than {MAX_PHASES} (each is a prediction held in memory)"
+            ),
         });
     }
     Ok((0..steps).map(|i| i as f64 / (steps - 1) as f64).collect())

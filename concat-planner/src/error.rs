@@ -77,6 +77,23 @@ pub enum Error {
         /// The depth asked for.
         depth: usize,
     },
+    /// The search tree could need more memory than the machine has
+    /// available; refused before any work.
+    #[error(
+        "the search could build up to {bound} nodes of about {node_bytes} bytes each \
+         ({need_mb} MB), more than the {available_mb} MB of memory available: \
+         lower the depth or --max-nodes, or use beam:K"
+    )]
+    Memory {
+        /// Upper bound of the number of nodes (saturating).
+        bound: u64,
+        /// Estimated bytes per node (its states, the tree's links).
+        node_bytes: u64,
+        /// The bound times the bytes per node, in MB.
+        need_mb: u64,
+        /// The memory available (`MemAvailable`), in MB.
+        available_mb: u64,
+    },
 }
 
 /// Result alias of the planner.

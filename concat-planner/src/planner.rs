@@ -251,6 +251,7 @@ impl<P: Predictor> Planner<P> {
                 depth: self.config.depth,
             });
         }
+        check_memory(bound, self.predictor.d_y(), cnmp_core::available_memory())?;
         let (tree, stats, kept) = run(self.setup(), start)?;
         let best = kept.iter().copied().min_by(|&a, &b| {
             let (na, nb) = (tree.node(a), tree.node(b));
@@ -401,5 +402,55 @@ impl<P: Predictor> Planner<P> {
             state = pred.mean(phases.len() - 1).to_vec();
         }
         Ok(tr)
+    }
+}
+
+/// Estimated bytes of one node of the search tree with `d_y` dimensions:
+/// the node (four state vectors on the heap, with the allocator's
+/// overhead), the graph's links and its edge, and a prune reason's text.
+pub(crate) fn node_bytes(d_y: usize) -> u64 {
+    let node = std::mem::size_of::<crate::tree::Node>() as u64;
+    let vectors = 4 * (8 * d_y as u64 + 16);
+    node + vectors + 64 + 64
+}
+
+/// Refuses a tree of up to `bound` nodes that would not fit in `available`
+/// bytes (no check where the system does not say).
+pub(crate) fn check_memory(bound: u64, d_y: usize, available: Option<u64>) -> Result<()> {
+    let Some(available) = available else {
+        return Ok(());
+    };
+    let node_bytes = node_bytes(d_y);
+    let need = bound.saturating_mul(node_bytes);
+    if need > available {
+        return Err(Error::Memory {
+            bound,
+            node_bytes,
+            need_mb: need >> 20,
+            available_mb: available >> 20,
+        });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn memory_is_checked_against_what_the_system_says() {
+        let per = node_bytes(3);
+        assert!(per >= 4 * 3 * 8, "{per}");
+        assert!(check_memory(1000, 3, None).is_ok());
+        assert!(check_memory(u64::MAX, 3, None).is_ok());
+        assert!(check_memory(1000, 3, Some(1000 * per)).is_ok());
+        for (bound, available) in [
+            (1001, 1000 * per),
+            (u64::MAX, u64::MAX - 1),
+            (1 << 40, 1 << 30),
+        ] {
+            let e = check_memory(bound, 3, Some(available)).unwrap_err();
+            assert!(matches!(e, Error::Memory { .. }), "{e}");
+        }
     }
 }

@@ -515,3 +515,43 @@ fn the_default_junction_tolerance_comes_from_the_ranges() {
     assert!(Junction::from_ranges(&[1.0], -0.1).is_err());
     assert!(Junction::from_ranges(&[1.0], f64::NAN).is_err());
 }
+
+#[test]
+fn a_tree_larger_than_the_machine_is_refused_before_any_work() {
+    if cnmp_core::available_memory().is_none() {
+        eprintln!("skipped: this system does not say how much memory is available");
+        return;
+    }
+    let m = ShiftModel::new(1);
+    for (depth, strategy) in [
+        (40, Strategy::Exhaustive),
+        (30, Strategy::Bfs),
+        (1024, Strategy::Beam(1_000_000)),
+        (concat_planner::MAX_DEPTH, Strategy::Beam(usize::MAX)),
+    ] {
+        let config = PlanConfig {
+            depth,
+            strategy,
+            max_nodes: u64::MAX,
+            ..PlanConfig::default()
+        };
+        let e = Planner::new(&m, three())
+            .unwrap()
+            .config(config)
+            .plan(&[0.0])
+            .unwrap_err();
+        assert!(matches!(e, Error::Memory { .. }), "{depth} {strategy}: {e}");
+        assert!(e.to_string().contains("MB of memory available"), "{e}");
+    }
+    // A tree that fits is searched as before, whatever the budget.
+    let config = PlanConfig {
+        depth: 3,
+        max_nodes: u64::MAX,
+        ..PlanConfig::default()
+    };
+    assert!(Planner::new(&m, three())
+        .unwrap()
+        .config(config)
+        .plan(&[0.0])
+        .is_ok());
+}

@@ -143,9 +143,10 @@ pub(crate) fn blend_skills<'py>(
         speed_limit: blend::speed_limit_of(m.info(), &conds),
         ..Default::default()
     };
-    if !(2..=1_000_000).contains(&steps) {
+    if !(2..=cnmp_core::MAX_PHASES as i64).contains(&steps) {
         return Err(value_error(format!(
-            "steps: {steps} is not in [2, 1000000]"
+            "steps: {steps} is not in [2, {}]",
+            cnmp_core::MAX_PHASES
         )));
     }
     let times = cnmp_core::phases(steps as usize).map_err(errors::core)?;

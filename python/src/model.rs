@@ -175,8 +175,13 @@ pub(crate) fn query_phases(phases: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f6
                     "phases: {n} phases; at least 2 are needed"
                 )));
             }
-            let n = n as usize;
-            return Ok((0..n).map(|i| i as f64 / (n - 1) as f64).collect());
+            if n > cnmp_core::MAX_PHASES as i64 {
+                return Err(value_error(format!(
+                    "phases: {n} phases is more than {} (each is a prediction held in memory)",
+                    cnmp_core::MAX_PHASES
+                )));
+            }
+            return cnmp_core::phases(n as usize).map_err(errors::core);
         }
     }
     let v = vector(phases, "phases")?;

@@ -31,6 +31,7 @@ def test_blend_meets_its_conditions(updown_model):
         ([dict(t=0.0, tp=[1.0], y=[0.0]), dict(t=1.0, tp=[2.0], y=[0.0])], dict(search="some"), "unknown search"),
         ([dict(t=0.0, tp=[1.0], y=[0.0]), dict(t=1.0, tp=[2.0], y=[0.0])], dict(window="closest:3"), "window"),
         ([dict(t=0.0, tp=[1.0], y=[0.0]), dict(t=1.0, tp=[2.0], y=[0.0])], dict(steps=1), "steps"),
+        ([dict(t=0.0, tp=[1.0], y=[0.0]), dict(t=1.0, tp=[2.0], y=[0.0])], dict(steps=10**12), "steps"),
         ([dict(t=0.0, tp=[1.0], y=[0.0]), dict(t=1.0, tp=[2.0], y=[0.0])], dict(weights=[1, 2]), "weights"),
     ],
 )
@@ -54,6 +55,13 @@ def test_plan_of_updown(updown_model):
         cnmp.plan(updown_model, start=[0.0], depth=2, prune=["sideways:1"])
     with pytest.raises(ValueError, match="precision"):
         cnmp.plan(updown_model, start=[0.0], depth=2, precision="f16")
+    for kwargs, words in [
+        (dict(depth=1025), "1..=1024"),
+        (dict(depth=2, steps=10**9), "2..=100000"),
+        (dict(depth=40, prune=["none"], max_nodes=2**64 - 1), "MB of memory available"),
+    ]:
+        with pytest.raises(ValueError, match=words.replace(".", r"\.")):
+            cnmp.plan(updown_model, start=[0.0], **kwargs)
 
 
 def test_two_arm_plan_never_puts_both_arms_in_the_centre(arms_model):

@@ -117,6 +117,8 @@ def test_predictions_pass_through_by_default_with_the_models_length(updown_model
         (lambda m: m.predict(obs([0.0, 0.0])), ValueError, "tp: 0 task parameters"),
         (lambda m: m.predict(obs([0.0, 0.0]), tp="sideways"), ValueError, "unknown skill"),
         (lambda m: m.predict(obs([0.0, 0.0]), tp=[1.0], phases=1), ValueError, "phases"),
+        (lambda m: m.predict(obs([0.0, 0.0]), tp=[1.0], phases=10**12), ValueError, "more than 1000000"),
+        (lambda m: m.predict(obs([0.0, 0.0]), tp=[1.0], phases=2**62), ValueError, "more than 1000000"),
         (lambda m: m.predict(obs([0.0, 0.0]), tp=[1.0], phases=[0.0, 2.0]), ValueError, "phases: entry 1"),
         (lambda m: m.predict(obs([0.0, 0.0]), tp=[1.0], pass_through=-1.0), ValueError, "pass_through"),
         (lambda m: m.predict(obs([0.0, 0.0]), tp=[1.0], pass_through="sideways"), ValueError, "pass_through: `sideways`"),

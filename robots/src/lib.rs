@@ -100,4 +100,4 @@ pub use recorder::{
 };
 pub use robot::{check_rate, JointState, Limited, Robot, SimArm, MAX_RATE_HZ};
 pub use safety::SafetyCheck;
-pub use trajectory::{JointTrajectory, TrajPoint};
+pub use trajectory::{JointTrajectory, TrajPoint, MAX_TICKS};

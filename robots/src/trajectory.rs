@@ -2,6 +2,11 @@
 
 use crate::error::{Error, Result};
 
+/// The most points a resampled trajectory (one controller run) may have:
+/// 1e7, about 17 minutes at the largest rate ([`crate::MAX_RATE_HZ`]) and
+/// 22 hours at the UR10's 125 Hz.
+pub const MAX_TICKS: usize = 10_000_000;
+
 /// One point of a joint trajectory.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrajPoint {
@@ -107,7 +112,8 @@ impl JointTrajectory {
 
     /// The trajectory resampled at `rate_hz` (points at `t0 + k / rate`),
     /// ending exactly at the last point's time. The times must increase
-    /// (run the safety check first).
+    /// (run the safety check first). More than [`MAX_TICKS`] points (the
+    /// duration times the rate) is an error before anything is allocated.
     pub fn resample(&self, rate_hz: f64) -> Result<JointTrajectory> {
         if !(rate_hz > 0.0 && rate_hz.is_finite()) {
             return Err(Error::InvalidSetting {
@@ -122,7 +128,16 @@ impl JointTrajectory {
         };
         let (t0, t1) = (first.time, last.time);
         let dt = 1.0 / rate_hz;
-        let steps = ((t1 - t0) / dt - 1e-9).ceil().max(0.0) as usize;
+        let steps = ((t1 - t0) / dt - 1e-9).ceil().max(0.0);
+        if steps >= MAX_TICKS as f64 {
+            return Err(Error::InvalidTrajectory {
+                reason: format!(
+                    "{:.3} s at {rate_hz} Hz is {steps:.0} controller ticks, more than the {MAX_TICKS} a run may hold in memory (lower the rate or split the trajectory)",
+                    t1 - t0
+                ),
+            });
+        }
+        let steps = steps as usize;
         let mut points = Vec::with_capacity(steps + 1);
         for k in 0..steps {
             let t = t0 + k as f64 * dt;
@@ -155,5 +170,19 @@ mod tests {
         assert!((r.points[3].positions[0] - 1.0 - 3.0 / 1.5 * 0.5).abs() < 1e-12);
         assert_eq!(r.points[5].positions[0], 4.0);
         assert!(tr.resample(0.0).is_err());
+    }
+
+    #[test]
+    fn resampling_more_than_max_ticks_is_refused_before_allocating() {
+        for (end, rate) in [(1e9, 125.0), (1e12, 1.0), (1001.0, 10_000.0), (1e300, 0.5)] {
+            let tr =
+                JointTrajectory::new(vec!["a".into()], &[0.0, end], vec![vec![0.0], vec![1.0]])
+                    .unwrap();
+            let e = tr.resample(rate).unwrap_err().to_string();
+            assert!(e.contains("controller ticks"), "{end} s at {rate} Hz: {e}");
+        }
+        let tr = JointTrajectory::new(vec!["a".into()], &[0.0, 100.0], vec![vec![0.0], vec![1.0]])
+            .unwrap();
+        assert_eq!(tr.resample(1000.0).unwrap().points.len(), 100_001);
     }
 }

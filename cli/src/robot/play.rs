@@ -17,7 +17,7 @@ pub(super) struct PlayArgs {
     /// Where the motion goes.
     #[arg(long, value_enum, default_value_t = Backend::Sim)]
     pub(super) backend: Backend,
-    /// Controller rate (Hz, at most 10000); default the robot's (UR10 125, Baxter 100).
+    /// Controller rate (Hz, at most 10000, and at most 1e7 ticks over the trajectory); default the robot's (UR10 125, Baxter 100).
     #[arg(long)]
     pub(super) rate: Option<f64>,
     /// Bring the arm to the first point first, at this fraction of its

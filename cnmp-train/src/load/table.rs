@@ -7,15 +7,6 @@ use super::*;
 ///
 /// The csv crate's own line numbers drift after blank lines and CRLF line
 /// ends, so lines are counted here from the records' byte offsets.
-/// Bytes of memory available, where the system says (`MemAvailable` of
-/// `/proc/meminfo`).
-pub(super) fn available_memory() -> Option<u64> {
-    let text = fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
-}
-
 pub(super) struct Source {
     bytes: Vec<u8>,
     /// Byte offset of the start of each line after the first.
@@ -28,7 +19,7 @@ impl Source {
         // read: loading holds the text, its line index and the numbers
         // (about 3x the file), training a few times the numbers.
         let len = fs::metadata(path).map_err(io_error(path))?.len();
-        if let Some(avail) = available_memory() {
+        if let Some(avail) = cnmp_core::available_memory() {
             if len.saturating_mul(6) > avail {
                 return Err(Error::Dataset(format!(
                     "{}: {} MB is too large for this machine ({} MB of memory available; loading and training need about 6x the file)",
