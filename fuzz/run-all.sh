@@ -6,7 +6,11 @@ set -uo pipefail
 cd "$(dirname "$0")"
 secs="${1:-60}"
 export RUSTC_BOOTSTRAP=1
-cargo fuzz build -O >/dev/null 2>&1 || { echo "cargo fuzz build failed"; exit 1; }
+if ! build_log=$(cargo fuzz build -O 2>&1); then
+    printf '%s\n' "$build_log" | tail -20 >&2
+    echo "error: cargo fuzz build failed" >&2
+    exit 1
+fi
 status=0
 for t in model_file checkpoint csv_dataset manifest world_clauses text_parsers cond; do
     mkdir -p "corpus/$t" "artifacts/$t"
