@@ -8,7 +8,7 @@ secs="${1:-60}"
 export RUSTC_BOOTSTRAP=1
 cargo fuzz build -O >/dev/null 2>&1 || { echo "cargo fuzz build failed"; exit 1; }
 status=0
-for t in model_file checkpoint csv_dataset manifest world_clauses text_parsers; do
+for t in model_file checkpoint csv_dataset manifest world_clauses text_parsers recorder; do
     mkdir -p "corpus/$t" "artifacts/$t"
     log=$(cargo fuzz run -O "$t" "corpus/$t" -- -max_total_time="$secs" -rss_limit_mb=2048 2>&1)
     rc=$?

@@ -49,6 +49,17 @@ impl From<cnmp_train::Error> for CliError {
     }
 }
 
+impl From<csv_table::Error> for CliError {
+    fn from(e: csv_table::Error) -> Self {
+        match e {
+            csv_table::Error::Core(e) => CliError::from(e),
+            // A table that could not be formatted or written is a failure.
+            e @ csv_table::Error::Io { .. } => CliError::failure(e),
+            e => CliError::input(e),
+        }
+    }
+}
+
 /// Result of a subcommand.
 pub(crate) type CliResult<T = ()> = Result<T, CliError>;
 

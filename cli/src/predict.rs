@@ -106,5 +106,5 @@ pub(crate) fn run(a: Args) -> CliResult {
         }
         table.push(row);
     }
-    table.write(&a.out)
+    Ok(table.write(&a.out)?)
 }

@@ -79,3 +79,24 @@ pub enum Error {
 
 /// Result alias of this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl From<csv_table::Error> for Error {
+    fn from(e: csv_table::Error) -> Self {
+        match e {
+            csv_table::Error::Io { path, source } => Error::Io { path, source },
+            csv_table::Error::Csv {
+                path,
+                line,
+                column,
+                reason,
+            } => Error::Csv {
+                path,
+                line,
+                column,
+                reason,
+            },
+            csv_table::Error::Core(e) => Error::Core(e),
+            e => Error::Dataset(e.to_string()),
+        }
+    }
+}

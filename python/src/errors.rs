@@ -101,7 +101,7 @@ pub(crate) fn robot(py: Python<'_>, e: robots::Error) -> PyErr {
             err
         }
         robots::Error::Io { source, .. } => io(source.kind(), message),
-        robots::Error::Train(e) => train(e),
+        robots::Error::Core(e) => core(e),
         _ => PyValueError::new_err(message),
     }
 }

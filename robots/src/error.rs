@@ -191,9 +191,32 @@ pub enum Error {
         /// What went wrong.
         reason: String,
     },
-    /// An error of the training data types.
+    /// Writing a file failed ([`cnmp_core::write_atomic`]).
     #[error(transparent)]
-    Train(#[from] cnmp_train::Error),
+    Core(#[from] cnmp_core::Error),
+}
+
+impl From<csv_table::Error> for Error {
+    fn from(e: csv_table::Error) -> Self {
+        match e {
+            csv_table::Error::Io { path, source } => Error::Io { path, source },
+            csv_table::Error::Csv {
+                path,
+                line,
+                column,
+                reason,
+            } => Error::Csv {
+                path,
+                line,
+                column,
+                reason,
+            },
+            csv_table::Error::Core(e) => Error::Core(e),
+            e => Error::InvalidTrajectory {
+                reason: e.to_string(),
+            },
+        }
+    }
 }
 
 /// Result alias of this crate.

@@ -19,9 +19,12 @@
 //! - [`Recording`]: the recorder CSV layout of the UR10 and Baxter
 //!   (`Time`, `ROS secs`, `ROS nsecs`, `________p_x________` ...,
 //!   `gripper_position`, `gripper_force`, joints by name), read, written,
-//!   turned into rows of named columns ([`Recording::table`]) and converted
-//!   to and from training demos ([`Recording::to_demo`],
-//!   [`Recording::from_demo`]) in joint or Cartesian [`Space`].
+//!   turned into rows of named columns ([`Recording::table`]) and built
+//!   from named rows in joint or Cartesian space ([`Recording::from_phases`],
+//!   [`Recording::from_named_rows`]). The file rules (lines counted as in
+//!   the file, every cell a finite number, one atomic writer) are those of
+//!   the `csv-table` crate, which `cnmp-train` reads recordings with too:
+//!   `Dataset::from_dir` on a folder of recordings gives training demos.
 //!
 //! With the cargo feature `ros`, the module `ros` bridges to ROS 1 through
 //! rosrust: `ros::RosArm` is a [`Robot`] that publishes where a UR10
@@ -95,8 +98,8 @@ pub use arm::{Arm, JointLimit, Pose, RobotKind, Side, BAXTER_JOINTS, UR10_JOINTS
 pub use error::{Error, Fault, Result};
 pub use ik::IkConfig;
 pub use recorder::{
-    ArmColumns, ArmSample, DemoSpec, Recording, Sample, Space, Table, GRIPPER_FORCE_COLUMN,
-    GRIPPER_POSITION_COLUMN, POSE_COLUMNS, ROS_NSECS_COLUMN, ROS_SECS_COLUMN, TIME_COLUMN,
+    ArmColumns, ArmSample, Recording, Sample, Table, GRIPPER_FORCE_COLUMN, GRIPPER_POSITION_COLUMN,
+    POSE_COLUMNS, ROS_NSECS_COLUMN, ROS_SECS_COLUMN, TIME_COLUMN,
 };
 pub use robot::{check_rate, JointState, Limited, Robot, SimArm, MAX_RATE_HZ};
 pub use safety::SafetyCheck;

@@ -1,6 +1,32 @@
-//! The recorder CSV layout: read, write, convert to and from demos.
+//! The recorder CSV layout: read, write, convert to and from demos (read
+//! by cnmp-train's loader, which follows the same file rules).
 
-use robots::{Arm, DemoSpec, IkConfig, JointTrajectory, Recording, Side, Space, POSE_COLUMNS};
+use std::path::Path;
+
+use cnmp_train::Dataset;
+use robots::{Arm, IkConfig, JointTrajectory, Recording, Side, POSE_COLUMNS};
+
+/// The value columns of a Cartesian demo (the pose by its bare names).
+const CARTESIAN: [&str; 7] = ["p_x", "p_y", "p_z", "q_x", "q_y", "q_z", "q_w"];
+
+/// Loads recordings as training demos through cnmp-train's loader: each
+/// `(file, text, tp)` written to `dir`, with a manifest picking `values`.
+fn load(dir: &Path, files: &[(&str, &str, f64)], values: &[&str]) -> Dataset {
+    let mut manifest = format!(
+        "values = [{}]\ntask_parameters = [\"tp\"]\n",
+        values
+            .iter()
+            .map(|v| format!("\"{v}\""))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    for (file, text, tp) in files {
+        std::fs::write(dir.join(file), text).unwrap();
+        manifest += &format!("[[demo]]\nfile = \"{file}\"\ntp = [{tp:?}]\n");
+    }
+    std::fs::write(dir.join("dataset.toml"), manifest).unwrap();
+    Dataset::from_dir(dir, None).unwrap()
+}
 
 const UR10_FILE: &str = "Time,ROS secs,ROS nsecs,________p_x________,________p_y________,________p_z________,________q_x________,________q_y________,________q_z________,________q_w________,gripper_position,gripper_force,shoulder_pan_joint,shoulder_lift_joint,elbow_joint,wrist_1_joint,wrist_2_joint,wrist_3_joint
 0,1600000000,500000000,0.1,0.2,0.3,0,0,0,1,0.08,1.5,0,-1.57,0,-1.57,0,0
@@ -56,30 +82,27 @@ fn both_baxter_arms_round_trip_through_a_file() {
 
 #[test]
 fn demos_in_joint_and_cartesian_space() {
-    let rec = Recording::from_reader(UR10_FILE.as_bytes(), "ur10.csv").unwrap();
-    let joint = DemoSpec::default();
-    let d = rec.to_demo(&joint, "ur10").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let joints = Arm::ur10().joint_names().to_vec();
+    let joints: Vec<&str> = joints.iter().map(String::as_str).collect();
+    let ds = load(dir.path(), &[("ur10.csv", UR10_FILE, 1.0)], &joints);
+    let d = &ds.demos[0];
     assert_eq!(d.phase, vec![0.0, 0.5, 1.0]);
     assert_eq!(d.row(1)[0], 0.01);
-    let cart = DemoSpec {
-        space: Space::Cartesian,
-        arm: 0,
-        gripper: true,
-    };
-    let names = rec.value_names(&cart).unwrap();
+    let cart: Vec<&str> = CARTESIAN.into_iter().chain(["gripper_position"]).collect();
+    let ds = load(dir.path(), &[("ur10.csv", UR10_FILE, 1.0)], &cart);
+    let names = &ds.value_names;
     assert_eq!(names.len(), 8);
     assert_eq!(names[7], "gripper_position");
-    let d = rec.to_demo(&cart, "ur10").unwrap();
-    assert_eq!(d.row(2), &[0.1, 0.2, 0.32, 0.0, 0.0, 0.0, 1.0, 0.06]);
-    let ds = Recording::to_dataset(
-        &[
-            ("a.csv".into(), rec.clone(), vec![1.0]),
-            ("b.csv".into(), rec, vec![2.0]),
-        ],
-        &joint,
-        vec!["tp".into()],
-    )
-    .unwrap();
+    assert_eq!(
+        ds.demos[0].row(2),
+        &[0.1, 0.2, 0.32, 0.0, 0.0, 0.0, 1.0, 0.06]
+    );
+    let ds = load(
+        dir.path(),
+        &[("a.csv", UR10_FILE, 1.0), ("b.csv", UR10_FILE, 2.0)],
+        &joints,
+    );
     assert_eq!(ds.demos.len(), 2);
     assert_eq!(ds.value_names.len(), 6);
 }
@@ -97,14 +120,28 @@ fn demo_back_to_a_recording_by_fk_and_by_ik() {
         p.gripper = Some(p.time);
     }
     let rec = Recording::from_trajectory(&arm, &tr).unwrap();
+    let mut text = Vec::new();
+    rec.to_writer(&mut text).unwrap();
+    let text = String::from_utf8(text).unwrap();
+    let dir = tempfile::tempdir().unwrap();
     // Joint-space demo -> recording: poses by FK.
-    let spec = DemoSpec {
-        gripper: true,
-        ..DemoSpec::default()
-    };
-    let demo = rec.to_demo(&spec, "x").unwrap();
-    let names = rec.value_names(&spec).unwrap();
-    let back = Recording::from_demo(&arm, &demo, &names, 0.95, &IkConfig::default()).unwrap();
+    let values: Vec<&str> = arm
+        .joint_names()
+        .iter()
+        .map(String::as_str)
+        .chain(["gripper_position"])
+        .collect();
+    let ds = load(dir.path(), &[("x.csv", &text, 1.0)], &values);
+    let (demo, names) = (&ds.demos[0], &ds.value_names);
+    let back = Recording::from_phases(
+        &arm,
+        &demo.phase,
+        &demo.values,
+        names,
+        0.95,
+        &IkConfig::default(),
+    )
+    .unwrap();
     for (a, b) in back.samples.iter().zip(&rec.samples) {
         assert!((a.time_ms - b.time_ms).abs() < 1e-9);
         assert_eq!(a.arms[0].joints, b.arms[0].joints);
@@ -113,13 +150,17 @@ fn demo_back_to_a_recording_by_fk_and_by_ik() {
     // Cartesian demo -> recording: joints by IK seeded from home, then
     // along the path from the previous solution; FK of those joints gives
     // the poses back.
-    let cart = DemoSpec {
-        space: Space::Cartesian,
-        ..DemoSpec::default()
-    };
-    let demo = rec.to_demo(&cart, "x").unwrap();
-    let names = rec.value_names(&cart).unwrap();
-    let back = Recording::from_demo(&arm, &demo, &names, 0.95, &IkConfig::default()).unwrap();
+    let ds = load(dir.path(), &[("x.csv", &text, 1.0)], &CARTESIAN);
+    let (demo, names) = (&ds.demos[0], &ds.value_names);
+    let back = Recording::from_phases(
+        &arm,
+        &demo.phase,
+        &demo.values,
+        names,
+        0.95,
+        &IkConfig::default(),
+    )
+    .unwrap();
     for (a, b) in back.samples.iter().zip(&rec.samples) {
         let pa = robots::Pose::from_array(a.arms[0].pose);
         let pb = robots::Pose::from_array(b.arms[0].pose);

@@ -95,7 +95,7 @@ fn write_csv(pred: &Conditioned, held: &[f64], path: &Path) -> CliResult {
             num(pred.std[2 * i + 1]),
         ]);
     }
-    table.write(path)
+    Ok(table.write(path)?)
 }
 
 fn plot(

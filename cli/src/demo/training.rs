@@ -74,7 +74,7 @@ fn write_predictions(model: &Cnmp, data: &Dataset, path: &Path) -> CliResult {
             table.push(row);
         }
     }
-    table.write(path)
+    Ok(table.write(path)?)
 }
 
 fn predict_demos(model: &Cnmp, data: &Dataset) -> CliResult<cnmp_core::Prediction> {

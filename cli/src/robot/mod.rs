@@ -86,7 +86,7 @@ pub(crate) fn robot_err(context: &Path) -> impl Fn(robots::Error) -> CliError + 
             CliError::failure(format!("{}: {e}", context.display()))
         }
         robots::Error::Csv { .. } | robots::Error::Io { .. } => CliError::input(e),
-        robots::Error::Train(e) => CliError::from(e),
+        robots::Error::Core(e) => CliError::from(e),
         e => CliError::input(format!("{}: {e}", context.display())),
     }
 }

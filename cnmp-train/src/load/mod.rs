@@ -1,7 +1,7 @@
 //! Loading datasets from folders of CSV files, with an optional manifest
 //! (the formats are documented on [`Dataset::from_dir`]).
 
-use std::collections::{BTreeMap, HashMap, HashSet};
+use std::collections::{BTreeMap, HashSet};
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -15,6 +15,7 @@ use crate::error::{Error, Result};
 mod manifest;
 mod table;
 
+use csv_table::Header;
 use manifest::load_with_manifest;
 use table::*;
 
@@ -237,7 +238,10 @@ fn check_same_columns(
     names: &[String],
     time: Option<&str>,
 ) -> Result<()> {
-    let (header, header_line) = read_header(path)?;
+    let Header {
+        names: header,
+        line: header_line,
+    } = read_header(path)?;
     let time = find_time(path, &header, header_line, time)?;
     let own: Vec<&str> = default_values(&header, time)
         .into_iter()
@@ -288,23 +292,7 @@ fn list<S: AsRef<str>>(names: &[S]) -> String {
     out
 }
 
-/// A short, escaped fragment of text read from a file: at most 32
-/// characters, control and non-ASCII characters escaped.
-pub(crate) fn fragment(s: &str) -> String {
-    let mut out = String::new();
-    for (i, c) in s.chars().enumerate() {
-        if i == 32 {
-            out.push_str("...");
-            break;
-        }
-        if c.is_ascii_graphic() || c == ' ' {
-            out.push(c);
-        } else {
-            out.extend(c.escape_default());
-        }
-    }
-    out
-}
+pub(crate) use csv_table::fragment;
 
 /// 1-based line and column of a byte offset in `text`.
 fn line_col(text: &str, offset: usize) -> (usize, usize) {

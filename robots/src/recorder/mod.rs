@@ -1,13 +1,11 @@
-//! The recorder CSV layout used on the UR10 and Baxter, and conversion of
-//! recordings to and from training demos.
+//! The recorder CSV layout used on the UR10 and Baxter, read and written
+//! by the rules of `csv-table` (line-accurate errors, finite numbers), and
+//! conversion of recordings to and from joint trajectories and named rows.
 //!
 //! Columns: `Time` (ms from the start), `ROS secs`, `ROS nsecs`, then per
 //! arm the pose `________p_x________` ... `________q_w________`,
 //! `gripper_position`, `gripper_force` and the joint columns by name. With
 //! both Baxter arms the second arm's columns follow the first's.
-
-use std::io::Write;
-use std::path::{Path, PathBuf};
 
 use crate::arm::{Arm, Pose};
 use crate::error::{Error, Result};
@@ -72,34 +70,6 @@ pub struct Sample {
     pub arms: Vec<ArmSample>,
 }
 
-/// Rows of named columns, ready for a CSV writer or a plot.
-#[derive(Clone, Debug, PartialEq, Default)]
-pub struct Table {
-    /// Column names.
-    pub names: Vec<String>,
-    /// Rows, each with one value per name.
-    pub rows: Vec<Vec<f64>>,
-}
-
-impl Table {
-    /// The values of the column called `name`.
-    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let k = self.names.iter().position(|n| n == name)?;
-        Some(self.rows.iter().map(|r| r[k]).collect())
-    }
-
-    /// Writes the table as CSV (header row, then the rows; numbers in
-    /// shortest round-trip form).
-    pub fn write_csv<W: Write>(&self, w: W) -> std::io::Result<()> {
-        let mut wr = csv::Writer::from_writer(w);
-        wr.write_record(&self.names)?;
-        for r in &self.rows {
-            wr.write_record(r.iter().map(|v| format!("{v}")))?;
-        }
-        wr.flush()
-    }
-}
-
 /// A recording: the columns of each arm and the rows.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Recording {
@@ -111,15 +81,6 @@ pub struct Recording {
 
 fn strip(name: &str) -> &str {
     name.trim().trim_matches('_')
-}
-
-fn csv_err(path: &Path, line: usize, column: usize, reason: impl Into<String>) -> Error {
-    Error::Csv {
-        path: path.to_path_buf(),
-        line,
-        column,
-        reason: reason.into(),
-    }
 }
 
 #[derive(Default)]
@@ -139,9 +100,9 @@ impl ArmIdx {
     }
 }
 
-mod demo;
+pub use csv_table::Table;
+
 mod motion;
+mod named;
 mod read;
 mod write;
-
-pub use demo::{DemoSpec, Space};

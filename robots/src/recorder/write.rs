@@ -1,4 +1,5 @@
-//! Writing the recorder CSV, atomically.
+//! Writing the recorder CSV, atomically, with the one table writer of
+//! `csv-table`.
 
 use std::io::Write;
 use std::path::Path;
@@ -44,32 +45,14 @@ impl Recording {
         Table { names, rows }
     }
 
-    /// Writes the recording as CSV to `w` (ROS time as integers).
+    /// Writes the recording as CSV to `w` (ROS time as integers: an
+    /// integral `f64` prints without a fraction).
     pub fn to_writer<W: Write>(&self, w: W) -> std::io::Result<()> {
-        let t = self.table();
-        let mut wr = csv::Writer::from_writer(w);
-        wr.write_record(&t.names)?;
-        for r in &t.rows {
-            wr.write_record(r.iter().enumerate().map(|(i, v)| {
-                if i == 1 || i == 2 {
-                    format!("{}", *v as i64)
-                } else {
-                    format!("{v}")
-                }
-            }))?;
-        }
-        wr.flush()
+        self.table().write_csv(w)
     }
 
-    /// Writes the recording to a CSV file.
+    /// Writes the recording to a CSV file, atomically.
     pub fn write(&self, path: impl AsRef<Path>) -> Result<()> {
-        let path = path.as_ref();
-        let io = |source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        };
-        let mut bytes = Vec::new();
-        self.to_writer(&mut bytes).map_err(io)?;
-        cnmp_core::write_atomic(path, &bytes).map_err(|e| Error::Train(cnmp_train::Error::Core(e)))
+        Ok(self.table().write(path.as_ref())?)
     }
 }
