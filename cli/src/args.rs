@@ -1,8 +1,11 @@
 //! Flags shared by several commands, turned into library values: where the
 //! data comes from, the training settings, and the number of output rows.
 
+use std::fmt::Display;
 use std::path::{Path, PathBuf};
+use std::str::FromStr;
 
+use cnmp_core::{Precision, Skill, Variant};
 use cnmp_train::{Augment, Dataset, LrSchedule, TrainConfig, TrainOverrides};
 
 use crate::error::{CliError, CliResult};
@@ -58,8 +61,8 @@ impl DataSource {
 #[derive(clap::Args, Debug, Clone)]
 pub(crate) struct TrainFlags {
     /// Task-parameter placement: both (default), condition-only or query-only.
-    #[arg(long)]
-    pub(crate) variant: Option<String>,
+    #[arg(long, value_parser = plain::<Variant>)]
+    pub(crate) variant: Option<Variant>,
     /// Largest number of optimisation steps.
     #[arg(long)]
     steps: Option<u64>,
@@ -85,14 +88,14 @@ pub(crate) struct TrainFlags {
     #[arg(long)]
     lr: Option<f64>,
     /// Learning-rate schedule: `constant` or `cosine[:FINAL]` (decay to FINAL x lr).
-    #[arg(long)]
-    schedule: Option<String>,
+    #[arg(long, value_parser = lr_schedule)]
+    schedule: Option<LrSchedule>,
     /// Normalise each value dimension to zero mean and unit variance (`true` or `false`).
     #[arg(long)]
     normalise: Option<bool>,
     /// Synthetic demos mixed from each skill's demos: `none`, `convex[:FRACTION]` or `gaussian[:FRACTION[:SCALE]]`.
-    #[arg(long)]
-    augment: Option<String>,
+    #[arg(long, value_parser = named::<Augment>("--augment"))]
+    augment: Option<Augment>,
     /// Noise added to the observations while training, as a fraction of each dimension's std.
     #[arg(long)]
     obs_noise: Option<f64>,
@@ -103,8 +106,8 @@ pub(crate) struct TrainFlags {
     #[arg(long)]
     patience: Option<u32>,
     /// Precision of the training steps: f64 or f32 (the model file holds f64 weights either way).
-    #[arg(long)]
-    precision: Option<String>,
+    #[arg(long, value_parser = plain::<Precision>)]
+    precision: Option<Precision>,
 }
 
 impl TrainFlags {
@@ -112,7 +115,7 @@ impl TrainFlags {
     pub(crate) fn config(&self) -> CliResult<TrainConfig> {
         let options = TrainOverrides {
             thesis: self.thesis,
-            variant: self.variant.as_deref().map(str::parse).transpose()?,
+            variant: self.variant,
             steps: self.steps,
             width: self.width,
             seed: Some(self.seed),
@@ -120,28 +123,13 @@ impl TrainFlags {
             targets: self.targets,
             obs_max: self.obs_max,
             lr: self.lr,
-            schedule: self
-                .schedule
-                .as_deref()
-                .map(str::parse::<LrSchedule>)
-                .transpose()
-                .map_err(|e| match e {
-                    cnmp_train::Error::InvalidSetting { reason, .. } => {
-                        CliError::input(format!("--schedule: {reason}"))
-                    }
-                    e => CliError::from(e),
-                })?,
+            schedule: self.schedule,
             normalise: self.normalise,
-            augment: self
-                .augment
-                .as_deref()
-                .map(str::parse::<Augment>)
-                .transpose()
-                .map_err(|e| CliError::input(format!("--augment: {e}")))?,
+            augment: self.augment,
             obs_noise: self.obs_noise,
             validate_every: self.validate_every,
             patience: self.patience,
-            precision: self.precision.as_deref().map(str::parse).transpose()?,
+            precision: self.precision,
             ..TrainOverrides::default()
         };
         Ok(options.config()?)
@@ -166,15 +154,92 @@ impl TrainFlags {
     }
 }
 
-/// Parses a `--pass-through` value (`auto`, `off`, `0` or a kernel
-/// length); the error names the flag.
-pub(crate) fn pass_through(s: &str) -> CliResult<cnmp_core::PassThroughSetting> {
+/// A flag value that its type refused, worded as the one line the command
+/// prints: clap carries it as the source of its `ValueValidation` error
+/// and `main` prints it as it is.
+#[derive(Debug)]
+pub(crate) struct FlagError(String);
+
+impl std::fmt::Display for FlagError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for FlagError {}
+
+/// The result of a clap value parser of this module.
+pub(crate) type Parsed<T> = Result<T, FlagError>;
+
+/// A clap value parser by `T`'s `FromStr`: the error is `FLAG: ERROR`.
+pub(crate) fn named<T>(flag: &'static str) -> impl Fn(&str) -> Parsed<T> + Clone + Send + Sync
+where
+    T: FromStr,
+    T::Err: Display,
+{
+    move |s| s.parse().map_err(|e| FlagError(format!("{flag}: {e}")))
+}
+
+/// A clap value parser by `T`'s `FromStr`: the error is the library's
+/// message as it is (it names what it refused).
+pub(crate) fn plain<T>(s: &str) -> Parsed<T>
+where
+    T: FromStr,
+    T::Err: Display,
+{
+    s.parse().map_err(|e: T::Err| FlagError(e.to_string()))
+}
+
+/// A clap value parser of a blend setting: `FLAG: REASON`.
+pub(crate) fn blend_setting<T>(
+    flag: &'static str,
+) -> impl Fn(&str) -> Parsed<T> + Clone + Send + Sync
+where
+    T: FromStr<Err = blend::Error>,
+{
+    move |s| {
+        s.parse().map_err(|e| match e {
+            blend::Error::InvalidSetting { reason, .. } => FlagError(format!("{flag}: {reason}")),
+            e => FlagError(format!("{flag}: {e}")),
+        })
+    }
+}
+
+/// `--schedule` of training (`constant` or `cosine[:FINAL]`).
+pub(crate) fn lr_schedule(s: &str) -> Parsed<LrSchedule> {
+    s.parse().map_err(|e| match e {
+        cnmp_train::Error::InvalidSetting { reason, .. } => {
+            FlagError(format!("--schedule: {reason}"))
+        }
+        e => FlagError(e.to_string()),
+    })
+}
+
+/// `--pass-through` (`auto`, `off`, `0` or a kernel length).
+pub(crate) fn pass_through(s: &str) -> Parsed<cnmp_core::PassThroughSetting> {
     s.parse().map_err(|e| match e {
         cnmp_core::Error::InvalidConfig { reason, .. } => {
-            CliError::input(format!("--pass-through: {reason}"))
+            FlagError(format!("--pass-through: {reason}"))
         }
-        e => CliError::from(e),
+        e => FlagError(e.to_string()),
     })
+}
+
+/// A `--skill NAME=a,b,...` (the library's message names the skill).
+pub(crate) fn skill(s: &str) -> Parsed<Skill> {
+    s.parse()
+        .map_err(|e: cnmp_core::Error| FlagError(format!("--{e}")))
+}
+
+/// `--precision` of the planner's predictions: `f32` or `f64`.
+pub(crate) fn plan_precision(s: &str) -> Parsed<Precision> {
+    match s {
+        "f32" => Ok(Precision::F32),
+        "f64" => Ok(Precision::F64),
+        other => Err(FlagError(format!(
+            "--precision: `{other}` is not f32 or f64"
+        ))),
+    }
 }
 
 /// Largest `--steps` of predict and blend (rows of the output).
@@ -188,4 +253,35 @@ pub(crate) fn phases(steps: usize) -> CliResult<Vec<f64>> {
         )));
     }
     Ok((0..steps).map(|i| i as f64 / (steps - 1) as f64).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn skills_parse() {
+        let s = skill("line=1,0,0").unwrap();
+        assert_eq!(s.name, "line");
+        assert_eq!(s.tp, [1.0, 0.0, 0.0]);
+        assert!(skill("line").is_err());
+        assert!(skill("=1").is_err());
+        assert!(skill("a=x").is_err());
+    }
+
+    #[test]
+    fn refusals_name_the_flag_as_before_clap_parsed_them() {
+        let e = named::<blend::PathKind>("--path")("straight").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--path: invalid setting `path`: `straight` is not follow or thesis"
+        );
+        let e = blend_setting::<blend::Search>("--search")("some").unwrap_err();
+        assert!(
+            e.to_string().starts_with("--search: unknown search `some`"),
+            "{e}"
+        );
+        let e = plan_precision("f16").unwrap_err();
+        assert_eq!(e.to_string(), "--precision: `f16` is not f32 or f64");
+    }
 }

@@ -40,8 +40,8 @@ pub(crate) struct Args {
     margin: f64,
     /// How the CNMP's prediction meets the start: `auto` (the length the
     /// model recorded at training), a kernel length, or `off`.
-    #[arg(long, default_value = "auto", allow_negative_numbers = true)]
-    pass_through: String,
+    #[arg(long, default_value = "auto", allow_negative_numbers = true, value_parser = crate::args::pass_through)]
+    pass_through: cnmp_core::PassThroughSetting,
     #[command(flatten)]
     flags: TrainFlags,
     /// Print a JSON summary as the last stdout line.
@@ -77,7 +77,7 @@ pub(crate) fn run(a: Args) -> CliResult {
     let config = FewConfig {
         train,
         margin: a.margin,
-        pass_through: crate::args::pass_through(&a.pass_through)?,
+        pass_through: a.pass_through,
     };
     config.validate()?;
     let mut sets = match &a.data {

@@ -3,9 +3,10 @@
 
 use std::path::PathBuf;
 
-use blend::{BlendConfig, Blender, ScheduleKind};
+use blend::{BlendConfig, Blender, PathKind, ScheduleKind, Search, Window};
 use cnmp_core::{Cnmp, Observation, Predictor};
 
+use crate::args::{blend_setting, named, Parsed};
 use crate::error::{CliError, CliResult};
 use crate::report::{blend_table, metrics_json, path_table};
 use crate::util::parse_f64_list;
@@ -24,27 +25,27 @@ pub(crate) struct Args {
     conds: Vec<String>,
     /// How the task parameters move between two conditions: linear,
     /// sigmoid:K, step:S, log or minjerk.
-    #[arg(long, default_value = "linear")]
-    schedule: String,
+    #[arg(long, default_value = "linear", value_parser = schedule)]
+    schedule: ScheduleKind,
     /// Number of evenly spaced phases to predict, from 0 to 1 (2 to 1000000).
     #[arg(long, default_value_t = 200)]
     steps: usize,
     /// Closest-point search between consecutive conditions' trajectories:
     /// all-pairs (any two times, as the thesis does) or same-time.
-    #[arg(long, default_value = "all-pairs")]
-    search: String,
+    #[arg(long, default_value = "all-pairs", value_parser = blend_setting::<Search>("--search"))]
+    search: Search,
     /// When each transition runs within its two conditions' span: `span`
     /// (all of it) or `closest[:W]` (around the closest points' times,
     /// widened by W x the span, default 0.2).
-    #[arg(long, default_value = "span")]
-    window: String,
+    #[arg(long, default_value = "span", value_parser = blend_setting::<Window>("--window"))]
+    window: Window,
     /// How the conditioning point moves in a transition: `follow` (along
     /// the blend, the two skills' velocities mixed, held to the
     /// demonstrations' recorded speed, or without a record to the fastest
     /// condition's predicted speed) or `thesis` (from the closest point on
     /// one trajectory to the closest on the next).
-    #[arg(long, default_value = "follow")]
-    path: String,
+    #[arg(long, default_value = "follow", value_parser = named::<PathKind>("--path"))]
+    path: PathKind,
     /// Kernel length (phase) with which the blend's predictions are made to
     /// pass through their observations, so the blend meets its conditions
     /// and, on the `follow` path, its path; 0 uses the model as it is. The
@@ -155,17 +156,9 @@ pub(crate) fn parse_cond(s: &str, index: usize, model: &Cnmp) -> CliResult<Obser
     Ok(Observation::new(t, tp, y))
 }
 
-/// A blend flag's value parsed by its type, the error naming the flag.
-fn parse_flag<T: std::str::FromStr<Err = blend::Error>>(s: &str, flag: &str) -> CliResult<T> {
-    s.parse().map_err(|e| match e {
-        blend::Error::InvalidSetting { reason, .. } => CliError::input(format!("{flag}: {reason}")),
-        e => CliError::input(format!("{flag}: {e}")),
-    })
-}
-
-pub(crate) fn parse_schedule(s: &str) -> CliResult<ScheduleKind> {
-    s.parse()
-        .map_err(|e: blend::Error| CliError::input(format!("--schedule: {e}")))
+/// `--schedule` of a blend (also the names `cnmp demo` blends with).
+pub(crate) fn schedule(s: &str) -> Parsed<ScheduleKind> {
+    named("--schedule")(s)
 }
 
 fn fmt_list(v: &[f64]) -> String {
@@ -187,7 +180,7 @@ pub(crate) fn run(a: Args) -> CliResult {
         .enumerate()
         .map(|(i, s)| parse_cond(s, i + 1, &model))
         .collect::<CliResult<Vec<_>>>()?;
-    let schedule = parse_schedule(&a.schedule)?;
+    let schedule = a.schedule;
     let weights = a
         .weights
         .as_deref()
@@ -204,13 +197,10 @@ pub(crate) fn run(a: Args) -> CliResult {
         }
     }
     let settings = BlendConfig {
-        search: parse_flag(&a.search, "--search")?,
+        search: a.search,
         weights,
-        window: parse_flag(&a.window, "--window")?,
-        path: a
-            .path
-            .parse()
-            .map_err(|e| CliError::input(format!("--path: {e}")))?,
+        window: a.window,
+        path: a.path,
         pass_through: match a.pass_through {
             0.0 => None,
             l if l > 0.0 && l.is_finite() => Some(l),

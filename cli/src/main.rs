@@ -81,7 +81,9 @@ fn main() -> ExitCode {
 }
 
 /// Help and version print as clap prints them; every other argument error
-/// is one line on stderr with exit code 2.
+/// is one line on stderr with exit code 2. A value that its type refused
+/// (an [`args::FlagError`] from a value parser) prints as the library and
+/// the flag word it, the same line as any other bad input.
 fn clap_error(e: clap::Error) -> ExitCode {
     use clap::error::ErrorKind;
     if matches!(
@@ -91,6 +93,11 @@ fn clap_error(e: clap::Error) -> ExitCode {
             | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
     ) {
         e.exit();
+    }
+    let refused = std::error::Error::source(&e).and_then(|s| s.downcast_ref::<args::FlagError>());
+    if let (ErrorKind::ValueValidation, Some(flag)) = (e.kind(), refused) {
+        eprintln!("error: {flag}");
+        return ExitCode::from(2);
     }
     let text = e.render().to_string();
     let first = text

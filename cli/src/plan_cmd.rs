@@ -10,6 +10,7 @@ use concat_planner::{
 };
 use serde_json::json;
 
+use crate::args::{named, plain, plan_precision, skill};
 use crate::error::{CliError, CliResult};
 use crate::plot::plan as plan_plot;
 use crate::report::{summary, trajectory_table};
@@ -23,8 +24,8 @@ pub(crate) struct Args {
     model: PathBuf,
     /// A skill `NAME=TP`, with task parameters `a,b,...`; repeat for more.
     /// Without any, the skills stored in the model are used.
-    #[arg(long = "skill", value_name = "NAME=TP")]
-    skills: Vec<String>,
+    #[arg(long = "skill", value_name = "NAME=TP", value_parser = skill)]
+    skills: Vec<Skill>,
     /// Start state `v1,v2,...`, one value per dimension, in the data's units.
     #[arg(long)]
     start: String,
@@ -51,8 +52,8 @@ pub(crate) struct Args {
     /// Marks a dimension as a discrete world dimension with these levels,
     /// `NAME=L1:L2:...` (for example `object=0:1:2`); repeat for more.
     /// A model whose data gave levels (a manifest's `levels`, the `two-arms` set) has them without it.
-    #[arg(long = "levels", value_name = "NAME=L1:L2:...")]
-    levels: Vec<String>,
+    #[arg(long = "levels", value_name = "NAME=L1:L2:...", value_parser = named::<env_state::Levels>("--levels"))]
+    levels: Vec<env_state::Levels>,
     /// Prunes a step whose predicted start moves a world dimension by more
     /// than THETA from the state (the action expects another world).
     #[arg(long, value_name = "THETA")]
@@ -63,11 +64,11 @@ pub(crate) struct Args {
     /// Arithmetic of the search's predictions: `f32` (the model's
     /// single-precision copy, about twice as fast; states within about 1e-6
     /// of the data's scale) or `f64` (the model as trained).
-    #[arg(long, default_value = "f32")]
-    precision: String,
+    #[arg(long, default_value = "f32", value_parser = plan_precision)]
+    precision: cnmp_core::Precision,
     /// Search strategy: exhaustive, bfs, astar or beam:K.
-    #[arg(long, default_value = "exhaustive")]
-    strategy: String,
+    #[arg(long, default_value = "exhaustive", value_parser = plain::<Strategy>)]
+    strategy: Strategy,
     /// Pruner `junction:THETA`, `sequence:THETA` or `std:S`; repeat to
     /// combine (a step is pruned when any of them prunes it). Without a
     /// `junction:` one, a step whose start is more than 0.1 of a
@@ -97,12 +98,6 @@ pub(crate) struct Args {
     json: bool,
 }
 
-/// Parses `NAME=a,b,...`.
-fn parse_skill(s: &str) -> CliResult<Skill> {
-    s.parse::<Skill>()
-        .map_err(|e| CliError::input(format!("--{e}")))
-}
-
 fn state_arg(s: &str, flag: &str, names: &[String]) -> CliResult<Vec<f64>> {
     let v = parse_f64_list(s, flag)?;
     if v.len() != names.len() {
@@ -122,18 +117,15 @@ fn state_arg(s: &str, flag: &str, names: &[String]) -> CliResult<Vec<f64>> {
 fn world_of(
     info: &cnmp_core::ModelInfo,
     names: &[String],
-    levels: &[String],
+    levels: &[env_state::Levels],
 ) -> CliResult<env_state::World> {
     let mut world = if names == info.value_names.as_slice() {
         env_state::World::of_model(info)?
     } else {
         env_state::World::new(names.iter().cloned())?
     };
-    for spec in levels {
-        let l: env_state::Levels = spec
-            .parse()
-            .map_err(|e| CliError::input(format!("--levels: {e}")))?;
-        world = world.with_levels(&l)?;
+    for l in levels {
+        world = world.with_levels(l)?;
     }
     Ok(world)
 }
@@ -143,17 +135,11 @@ pub(crate) fn run(a: Args) -> CliResult {
     let skills = if a.skills.is_empty() {
         model.info().skills.clone()
     } else {
-        a.skills
-            .iter()
-            .map(|s| parse_skill(s))
-            .collect::<CliResult<Vec<_>>>()?
+        a.skills.clone()
     };
-    match a.precision.as_str() {
-        "f32" => search(&a, &model, Planner::new(model.to_f32(), skills)?),
-        "f64" => search(&a, &model, Planner::new(&model, skills)?),
-        other => Err(CliError::input(format!(
-            "--precision: `{other}` is not f32 or f64"
-        ))),
+    match a.precision {
+        cnmp_core::Precision::F32 => search(&a, &model, Planner::new(model.to_f32(), skills)?),
+        _ => search(&a, &model, Planner::new(&model, skills)?),
     }
 }
 
@@ -162,7 +148,7 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
     let mut planner = planner.with_names(model.info().value_names.clone())?;
     let names = planner.names().to_vec();
     let start = state_arg(&a.start, "--start", &names)?;
-    let strategy: Strategy = a.strategy.parse()?;
+    let strategy = a.strategy;
     let mut warning = None;
     let (pruners, source) = pruners_from_specs(&a.prune, &model.info().ranges)?;
     for p in pruners {
@@ -280,19 +266,4 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
         )));
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn skills_parse() {
-        let s = parse_skill("line=1,0,0").unwrap();
-        assert_eq!(s.name, "line");
-        assert_eq!(s.tp, [1.0, 0.0, 0.0]);
-        assert!(parse_skill("line").is_err());
-        assert!(parse_skill("=1").is_err());
-        assert!(parse_skill("a=x").is_err());
-    }
 }

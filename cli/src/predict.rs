@@ -32,8 +32,8 @@ pub(crate) struct Args {
     /// the demos (recorded in the model; 0.1 for models that record none),
     /// a number (phase units, for example 0.3) uses that length, `off` or 0
     /// gives the model as it is.
-    #[arg(long, default_value = "auto", allow_negative_numbers = true)]
-    pass_through: String,
+    #[arg(long, default_value = "auto", allow_negative_numbers = true, value_parser = crate::args::pass_through)]
+    pass_through: cnmp_core::PassThroughSetting,
     #[command(flatten)]
     format: crate::recorder_out::OutputFormat,
 }
@@ -90,7 +90,7 @@ pub(crate) fn run(a: Args) -> CliResult {
     let ts = crate::args::phases(a.steps)?;
     let mut batch = Batch::new(tp.len(), d_y);
     batch.push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)?;
-    let pred = model.predict_through(&batch, crate::args::pass_through(&a.pass_through)?)?;
+    let pred = model.predict_through(&batch, a.pass_through)?;
     if a.format.is_recorder() {
         return a
             .format

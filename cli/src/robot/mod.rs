@@ -66,8 +66,8 @@ enum SimStart {
 #[derive(clap::Args, Debug)]
 struct RobotArg {
     /// The robot: ur10, baxter-left or baxter-right.
-    #[arg(long)]
-    robot: String,
+    #[arg(long, value_parser = crate::args::named::<RobotKind>("--robot"))]
+    robot: RobotKind,
     /// Which arm of the file (0-based) when its joint names do not say.
     #[arg(long)]
     arm: Option<usize>,
@@ -89,11 +89,6 @@ pub(crate) fn robot_err(context: &Path) -> impl Fn(robots::Error) -> CliError + 
         robots::Error::Core(e) => CliError::from(e),
         e => CliError::input(format!("{}: {e}", context.display())),
     }
-}
-
-fn kind_of(name: &str) -> CliResult<RobotKind> {
-    name.parse::<RobotKind>()
-        .map_err(|e| CliError::input(format!("--robot: {e}")))
 }
 
 /// The index of `arm`'s columns in `rec`: by joint names, else `--arm`,
@@ -148,7 +143,7 @@ pub(crate) fn run(args: Args) -> CliResult {
 }
 
 fn load(robot: &RobotArg, path: &Path) -> CliResult<(Arm, Recording, usize)> {
-    let arm = kind_of(&robot.robot)?.arm();
+    let arm = robot.robot.arm();
     let rec = Recording::read(path).map_err(robot_err(path))?;
     let index = arm_index(&rec, &arm, robot.arm, path)?;
     Ok((arm, rec, index))

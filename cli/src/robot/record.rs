@@ -8,8 +8,10 @@ use crate::error::{CliError, CliResult};
 #[derive(clap::Args, Debug)]
 pub(super) struct RecordArgs {
     /// The robot: ur10, baxter-left or baxter-right.
-    #[arg(long)]
-    pub(super) robot: String,
+    #[arg(long, value_parser = crate::args::named::<robots::RobotKind>("--robot"))]
+    // Checked by clap in every build; read only by the ROS backends.
+    #[cfg_attr(not(any(feature = "ros", feature = "ros2")), allow(dead_code))]
+    pub(super) robot: robots::RobotKind,
     /// Where the joint states come from (`ros` or `ros2`).
     #[arg(long, value_enum, default_value_t = Backend::Ros)]
     pub(super) backend: Backend,
@@ -31,7 +33,7 @@ pub(super) struct RecordArgs {
 #[cfg(feature = "ros")]
 pub(super) fn record(a: RecordArgs) -> CliResult {
     use robots::ros;
-    let kind = kind_of(&a.robot)?;
+    let kind = a.robot;
     match a.backend {
         Backend::Ros2 => return super::ros2::record_ros2(&a),
         Backend::Sim => {
@@ -55,7 +57,6 @@ pub(super) fn record(a: RecordArgs) -> CliResult {
 
 #[cfg(not(feature = "ros"))]
 pub(super) fn record(a: RecordArgs) -> CliResult {
-    kind_of(&a.robot)?;
     match a.backend {
         Backend::Ros2 => super::ros2::record_ros2(&a),
         Backend::Sim => Err(CliError::input(

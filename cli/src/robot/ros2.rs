@@ -119,7 +119,7 @@ pub(super) fn no_ros2(path: &Path) -> CliError {
 
 #[cfg(feature = "ros2")]
 pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
-    let kind = kind_of(&a.robot)?;
+    let kind = a.robot;
     if !(a.duration > 0.0 && a.duration.is_finite()) {
         return Err(CliError::input(format!(
             "--duration: must be positive, got {}",
@@ -143,6 +143,5 @@ pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
 
 #[cfg(not(feature = "ros2"))]
 pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
-    kind_of(&a.robot)?;
     Err(no_ros2(&a.out))
 }
