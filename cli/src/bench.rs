@@ -31,15 +31,8 @@ struct LasaArgs {
     /// A folder of shape folders, each holding one CSV demo per file (t,x,y).
     #[arg(long)]
     data: PathBuf,
-    /// Held-out demos: `all`, or comma-separated demo indices.
-    #[arg(long, default_value = "all")]
-    folds: String,
-    /// Largest training time of each fold, in seconds.
-    #[arg(long, default_value_t = 10.0)]
-    time_budget_per_fold: f64,
-    /// Folds trained at once, one thread each (1 to 1024).
-    #[arg(long, default_value_t = 1)]
-    jobs: usize,
+    #[command(flatten)]
+    folds: FoldFlags,
     /// Bend the conditioned mean through the via-points with a Gaussian kernel of this length (phase units); 0: the model alone.
     #[arg(long, default_value_t = lasa::DEFAULT_PASS_THROUGH)]
     pass_through: f64,
@@ -54,6 +47,40 @@ pub(crate) fn run(a: Args) -> CliResult {
     match a.what {
         What::Lasa(a) => run_lasa(a),
         What::FewDemos(a) => crate::bench_few::run(a),
+    }
+}
+
+/// Which folds a benchmark runs and how: shared by `bench lasa` and
+/// `bench few-demos`.
+#[derive(clap::Args, Debug)]
+pub(crate) struct FoldFlags {
+    /// Held-out demos: `all`, or comma-separated demo indices (0, 1, ...).
+    #[arg(long, default_value = "all")]
+    folds: String,
+    /// Largest training time of each fold, in seconds.
+    #[arg(long, default_value_t = 10.0)]
+    pub(crate) time_budget_per_fold: f64,
+    /// Folds trained at once, one thread each (1 to 1024).
+    #[arg(long, default_value_t = 1)]
+    pub(crate) jobs: usize,
+}
+
+impl FoldFlags {
+    /// The held-out demos asked for (`None`: all), once the time budget
+    /// and the number of jobs are checked too.
+    pub(crate) fn check(&self) -> CliResult<Option<Vec<usize>>> {
+        let folds = parse_folds(&self.folds)?;
+        if !(self.time_budget_per_fold > 0.0 && self.time_budget_per_fold.is_finite()) {
+            return Err(CliError::input(
+                "--time-budget-per-fold: must be positive seconds",
+            ));
+        }
+        if !(1..=1024).contains(&self.jobs) {
+            return Err(CliError::input(
+                "--jobs: must be 1..=1024 (one thread each)",
+            ));
+        }
+        Ok(folds)
     }
 }
 
@@ -72,7 +99,7 @@ pub(crate) fn check_folds(folds: &[usize], shapes: &[lasa::Shape], kind: &str) -
     Ok(())
 }
 
-pub(crate) fn parse_folds(s: &str) -> CliResult<Option<Vec<usize>>> {
+fn parse_folds(s: &str) -> CliResult<Option<Vec<usize>>> {
     if s == "all" {
         return Ok(None);
     }
@@ -89,19 +116,10 @@ pub(crate) fn parse_folds(s: &str) -> CliResult<Option<Vec<usize>>> {
 }
 
 fn run_lasa(a: LasaArgs) -> CliResult {
-    let folds = parse_folds(&a.folds)?;
-    if !(a.time_budget_per_fold > 0.0 && a.time_budget_per_fold.is_finite()) {
-        return Err(CliError::input(
-            "--time-budget-per-fold: must be positive seconds",
-        ));
-    }
-    if !(1..=1024).contains(&a.jobs) {
-        return Err(CliError::input(
-            "--jobs: must be 1..=1024 (one thread each)",
-        ));
-    }
+    let folds = a.folds.check()?;
+    let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
     let mut train = a.flags.config()?;
-    train.time_budget = Some(a.time_budget_per_fold);
+    train.time_budget = Some(budget);
     if !(a.pass_through >= 0.0 && a.pass_through.is_finite()) {
         return Err(CliError::input("--pass-through: must be a length >= 0"));
     }
@@ -116,8 +134,8 @@ fn run_lasa(a: LasaArgs) -> CliResult {
     eprintln!(
         "{} shapes, {} s per fold, {} job(s)",
         shapes.len(),
-        a.time_budget_per_fold,
-        a.jobs
+        budget,
+        jobs
     );
     let done = |f: &FoldResult, k: usize, n: usize| {
         let s: Vec<String> = f.scores.iter().map(|s| format!("{:.3}", s.rmse)).collect();
@@ -138,7 +156,7 @@ fn run_lasa(a: LasaArgs) -> CliResult {
             f.steps
         );
     };
-    let results = lasa::run(&shapes, folds.as_deref(), &config, a.jobs, &done)?;
+    let results = lasa::run(&shapes, folds.as_deref(), &config, jobs, &done)?;
     let overall = lasa::summarise(&results);
     let mut per_shape = Map::new();
     let mut rows = Vec::new();

@@ -25,15 +25,8 @@ pub(crate) struct Args {
     /// Seed of the synthetic set.
     #[arg(long, default_value_t = 0)]
     synthetic_seed: u64,
-    /// Held-out demos: `all`, or comma-separated demo indices (0, 1, 2).
-    #[arg(long, default_value = "all")]
-    folds: String,
-    /// Largest training time of each fold, in seconds.
-    #[arg(long, default_value_t = 10.0)]
-    time_budget_per_fold: f64,
-    /// Folds trained at once, one thread each (1 to 1024).
-    #[arg(long, default_value_t = 1)]
-    jobs: usize,
+    #[command(flatten)]
+    folds: bench::FoldFlags,
     /// How far outside the training starts' bounding box the held-out start
     /// is moved, as a fraction of each dimension's range over the training demos.
     #[arg(long, default_value_t = few_demos::MARGIN, allow_negative_numbers = true)]
@@ -50,17 +43,8 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(a: Args) -> CliResult {
-    let folds = bench::parse_folds(&a.folds)?;
-    if !(a.time_budget_per_fold > 0.0 && a.time_budget_per_fold.is_finite()) {
-        return Err(CliError::input(
-            "--time-budget-per-fold: must be positive seconds",
-        ));
-    }
-    if !(1..=1024).contains(&a.jobs) {
-        return Err(CliError::input(
-            "--jobs: must be 1..=1024 (one thread each)",
-        ));
-    }
+    let folds = a.folds.check()?;
+    let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
     if !(a.margin >= 0.0 && a.margin.is_finite()) {
         return Err(CliError::input(format!(
             "--margin: {} is not a fraction >= 0",
@@ -73,7 +57,7 @@ pub(crate) fn run(a: Args) -> CliResult {
         ));
     }
     let mut train = a.flags.config()?;
-    train.time_budget = Some(a.time_budget_per_fold);
+    train.time_budget = Some(budget);
     let config = FewConfig {
         train,
         margin: a.margin,
@@ -94,8 +78,8 @@ pub(crate) fn run(a: Args) -> CliResult {
         "{} set(s) of {} demos, {} s per fold, {} job(s), pass-through {}",
         sets.len(),
         few_demos::DEMOS,
-        a.time_budget_per_fold,
-        a.jobs,
+        budget,
+        jobs,
         config.pass_through
     );
     let done = |f: &FewFold, k: usize, n: usize| {
@@ -112,7 +96,7 @@ pub(crate) fn run(a: Args) -> CliResult {
             f.steps
         );
     };
-    let results = few_demos::run(&sets, folds.as_deref(), &config, a.jobs, &done)?;
+    let results = few_demos::run(&sets, folds.as_deref(), &config, jobs, &done)?;
     let overall = few_demos::summarise(&results);
     let per_set: Vec<(String, FewSummary)> = sets
         .iter()

@@ -131,13 +131,7 @@ impl SimArm {
     /// The same simulator with another safety check (for instance one with
     /// tighter limits or another start distance).
     pub fn with_check(mut self, check: SafetyCheck) -> Result<SimArm> {
-        if check.joint_names() != self.arm.joint_names() {
-            return Err(Error::InvalidSetting {
-                name: "check",
-                reason: "safety check is for another arm".into(),
-            });
-        }
-        self.check = check;
+        self.check = check.for_arm(&self.arm)?;
         Ok(self)
     }
 

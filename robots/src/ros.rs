@@ -116,14 +116,7 @@ pub fn from_trajectory_msg(m: &TrajectoryMsg) -> JointTrajectory {
 /// The positions of `names` in a joint-state message (which may hold more
 /// joints, in any order); `None` when one is missing.
 fn pick(m: &JointStateMsg, names: &[String]) -> Option<(Vec<f64>, Vec<f64>)> {
-    let mut pos = Vec::with_capacity(names.len());
-    let mut vel = Vec::with_capacity(names.len());
-    for n in names {
-        let k = m.name.iter().position(|x| x == n)?;
-        pos.push(*m.position.get(k)?);
-        vel.push(m.velocity.get(k).copied().unwrap_or(0.0));
-    }
-    Some((pos, vel))
+    crate::trajectory::pick_joints(&m.name, &m.position, &m.velocity, names)
 }
 
 /// The latest state seen on a joint-state topic, with its header stamp.

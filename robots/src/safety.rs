@@ -90,6 +90,18 @@ impl SafetyCheck {
         Ok(self)
     }
 
+    /// This check, if it is one for `arm`'s joints: what every robot's
+    /// `with_check` asks of the check it is given.
+    pub(crate) fn for_arm(self, arm: &Arm) -> Result<SafetyCheck> {
+        if self.joint_names() != arm.joint_names() {
+            return Err(Error::InvalidSetting {
+                name: "check",
+                reason: "safety check is for another arm".into(),
+            });
+        }
+        Ok(self)
+    }
+
     /// The joint names checked, in order.
     pub fn joint_names(&self) -> &[String] {
         &self.names

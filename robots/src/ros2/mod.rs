@@ -318,13 +318,7 @@ impl Ros2Arm {
 
     /// The same bridge with another safety check.
     pub fn with_check(mut self, check: SafetyCheck) -> Result<Ros2Arm> {
-        if check.joint_names() != self.arm.joint_names() {
-            return Err(Error::InvalidSetting {
-                name: "check",
-                reason: "safety check is for another arm".into(),
-            });
-        }
-        self.check = check;
+        self.check = check.for_arm(&self.arm)?;
         Ok(self)
     }
 
