@@ -12,17 +12,22 @@ use super::*;
 /// file), training a few times the numbers.
 fn open(path: &Path) -> Result<CsvText> {
     let len = fs::metadata(path).map_err(io_error(path))?.len();
-    if let Some(avail) = cnmp_core::available_memory() {
-        if len.saturating_mul(6) > avail {
-            return Err(Error::Dataset(format!(
-                "{}: {} MB is too large for this machine ({} MB of memory available; loading and training need about 6x the file)",
-                path.display(),
-                len >> 20,
-                avail >> 20
-            )));
-        }
-    }
+    check_fits(path, len, cnmp_core::available_memory())?;
     Ok(CsvText::read(path)?)
+}
+
+/// Refuses a file of `len` bytes when about 6x that is more than the
+/// `available` bytes of memory (unknown: accepted).
+fn check_fits(path: &Path, len: u64, available: Option<u64>) -> Result<()> {
+    match available {
+        Some(avail) if len.saturating_mul(6) > avail => Err(Error::Dataset(format!(
+            "{}: {} MB is too large for this machine ({} MB of memory available; loading and training need about 6x the file)",
+            path.display(),
+            len >> 20,
+            avail >> 20
+        ))),
+        _ => Ok(()),
+    }
 }
 
 /// Reads the header row: trimmed names (a leading byte-order mark removed),
@@ -186,4 +191,26 @@ pub(super) fn read_table(path: &Path, sel: &Selection<'_>) -> Result<Table> {
         phase,
         values,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_file_too_large_for_the_memory_is_refused_before_it_is_read() {
+        let p = Path::new("big.csv");
+        let gib = 1u64 << 30;
+        // 222 MB on a machine with 1 GiB free: refused, naming the file
+        // and both sizes; with 2 GiB free or an unknown amount: accepted.
+        let e = check_fits(p, 222 << 20, Some(gib)).unwrap_err().to_string();
+        assert!(
+            e.contains("big.csv: 222 MB is too large") && e.contains("1024 MB"),
+            "{e}"
+        );
+        assert!(check_fits(p, 222 << 20, Some(2 * gib)).is_ok());
+        assert!(check_fits(p, 222 << 20, None).is_ok());
+        assert!(check_fits(p, 1 << 62, Some(1 << 63)).is_err());
+        assert!(check_fits(p, 0, Some(0)).is_ok());
+    }
 }
