@@ -13,6 +13,7 @@ use std::sync::Mutex;
 use cnmp_core::{PassThrough, Precision};
 use cnmp_train::lasa::{self, PHASES};
 use cnmp_train::{Augment, TrainConfig};
+use serde_json::json;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let a: Vec<String> = std::env::args().collect();
@@ -65,32 +66,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 let Some(&(s, f)) = work.get(k) else { break };
                 let shape = &shapes[s];
-                let d_y = shape.data.d_y();
-                let held = lasa::resample(&shape.data.demos[f], PHASES, d_y);
-                let mut data = shape.data.clone();
-                data.demos.remove(f);
-                for d in &mut data.demos {
-                    d.validation = false;
-                }
-                let report = cnmp_train::train(&data, &cfg, &mut |_| {}).expect("train");
-                let pt = PassThrough::new(&report.model, lasa::DEFAULT_PASS_THROUGH).expect("pt");
+                let held = lasa::resample(&shape.data.demos[f], PHASES, shape.data.d_y());
+                let config = lasa::BenchConfig {
+                    train: cfg.clone(),
+                    pass_through: None,
+                };
+                let (fold, model) = lasa::run_fold(shape, f, &config).expect("train");
+                let pt = PassThrough::new(&model, lasa::DEFAULT_PASS_THROUGH).expect("pt");
                 let scored = lasa::score(&pt, &held).expect("score");
-                let means: Vec<String> = scored
-                    .iter()
-                    .map(|(c, _)| format!("{:?}", c.mean))
-                    .collect();
-                let stds: Vec<String> = scored.iter().map(|(c, _)| format!("{:?}", c.std)).collect();
-                let line = format!(
-                    "{{\"noise\":{},\"shape\":\"{}\",\"fold\":{},\"steps\":{},\"seconds\":{},\"mean\":[{}],\"std\":[{}],\"rmse\":{:?}}}\n",
-                    cfg.obs_noise.resolve(&data),
-                    shape.name,
-                    f,
-                    report.steps,
-                    report.seconds,
-                    means.join(","),
-                    stds.join(","),
-                    scored.iter().map(|(_, s)| s.rmse).collect::<Vec<_>>()
-                );
+                let line = json!({
+                    "shape": shape.name,
+                    "fold": f,
+                    "steps": fold.steps,
+                    "seconds": fold.seconds,
+                    "mean": scored.iter().map(|(c, _)| &c.mean).collect::<Vec<_>>(),
+                    "std": scored.iter().map(|(c, _)| &c.std).collect::<Vec<_>>(),
+                    "rmse": scored.iter().map(|(_, s)| s.rmse).collect::<Vec<_>>(),
+                })
+                .to_string()
+                    + "\n";
                 out.lock().unwrap().write_all(line.as_bytes()).unwrap();
             });
         }

@@ -3,6 +3,7 @@
 //! ([`Dataset::obs_noise_choice`]).
 
 use crate::dataset::Dataset;
+use crate::pass_length::least;
 
 /// The candidate noise levels (fractions of each dimension's standard
 /// deviation): 0 and 24 levels evenly spaced in log from 0.01 to 1.
@@ -42,14 +43,7 @@ impl Dataset {
     /// # Ok::<(), cnmp_train::Error>(())
     /// ```
     pub fn obs_noise_choice(&self) -> Option<f64> {
-        let scores = self.obs_noise_scores()?;
-        let mut best = scores[0];
-        for &s in &scores[1..] {
-            if s.1 < best.1 {
-                best = s;
-            }
-        }
-        Some(best.0)
+        self.obs_noise_scores().map(|s| least(&s))
     }
 
     /// Each candidate noise level with its leave-one-demo-out score

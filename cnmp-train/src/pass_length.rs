@@ -34,6 +34,18 @@ pub fn pass_through_candidates() -> Vec<f64> {
         .collect()
 }
 
+/// The candidate with the least score (the first on a tie) of a non-empty
+/// list of `(candidate, score)`: how each leave-one-demo-out choice picks.
+pub(crate) fn least(scores: &[(f64, f64)]) -> f64 {
+    let mut best = scores[0];
+    for &s in &scores[1..] {
+        if s.1 < best.1 {
+            best = s;
+        }
+    }
+    best.0
+}
+
 impl Dataset {
     /// The pass-through kernel length chosen from the training demos by
     /// leave-one-demo-out; `None` when the demos cannot tell. Training
@@ -74,14 +86,7 @@ impl Dataset {
     /// # Ok::<(), cnmp_train::Error>(())
     /// ```
     pub fn pass_through_length(&self) -> Option<f64> {
-        let scores = self.pass_through_scores()?;
-        let mut best = scores[0];
-        for &s in &scores[1..] {
-            if s.1 < best.1 {
-                best = s;
-            }
-        }
-        Some(best.0)
+        self.pass_through_scores().map(|s| least(&s))
     }
 
     /// The training demos grouped by task parameters (exactly equal
