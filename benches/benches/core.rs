@@ -114,7 +114,7 @@ fn predict(c: &mut Criterion) {
 }
 
 /// The optimiser alone: one Adam update of the default network's 67,074
-/// parameters (the floor under any training step).
+/// parameters (the floor under any training step), in both precisions.
 fn adam_step(c: &mut Criterion) {
     let (mut model, _) = updown_model();
     let mut g = c.benchmark_group("adam");
@@ -134,6 +134,20 @@ fn adam_step(c: &mut Criterion) {
     g.throughput(Throughput::Elements(small as u64));
     g.bench_function("step_4096_cached", |b| {
         b.iter(|| adam.step(&mut params, &grad[..small], 1e-4))
+    });
+    // Both again in single precision (`--precision f32`).
+    let grad32: Vec<f32> = grad.iter().map(|&x| x as f32).collect();
+    let mut params32 = model.to_f32().params().to_vec();
+    let mut adam = Adam::<f32>::new(AdamConfig::default(), n);
+    g.throughput(Throughput::Elements(n as u64));
+    g.bench_function("step_default_net_f32", |b| {
+        b.iter(|| adam.step(&mut params32, &grad32, 1e-4))
+    });
+    let mut adam = Adam::<f32>::new(AdamConfig::default(), small);
+    let mut params32 = vec![0.1f32; small];
+    g.throughput(Throughput::Elements(small as u64));
+    g.bench_function("step_4096_cached_f32", |b| {
+        b.iter(|| adam.step(&mut params32, &grad32[..small], 1e-4))
     });
     g.finish();
 }
