@@ -55,8 +55,8 @@ pub(crate) fn sets_with_targets(batch: &Batch) -> usize {
 }
 
 /// Where the backward pass reads the parameters and sends each block's
-/// gradient: `take` is called once per block (a weight column, a whole
-/// weight matrix or a bias), after the last read of that block's values.
+/// gradient: `take` is called once per block (a layer's weight matrix or
+/// its bias), after the last read of that block's values.
 pub(crate) trait Sink<T> {
     fn params(&self) -> &[T];
     fn take(&mut self, offset: usize, grad: &[T]);
@@ -214,13 +214,13 @@ fn backward<T: Scalar>(
             let mut qt = std::mem::take(&mut ws.dxt);
             transpose(&ws.rep, s, r, &mut xt);
             transpose(&ws.q_in, m, d_q, &mut qt);
-            let g = at_least(&mut ws.gw, l0.fan_in);
-            for j in 0..f {
-                let (gr, gq) = g.split_at_mut(r);
+            let g = at_least(&mut ws.gw, l0.w_len());
+            for (j, gj) in g[..l0.w_len()].chunks_exact_mut(l0.fan_in).enumerate() {
+                let (gr, gq) = gj.split_at_mut(r);
                 col_grad(|si| dp[j * s + si], &xt, s, gr);
                 col_grad(|i| dz[j * m + i], &qt, m, gq);
-                sink.take(l0.w + j * l0.fan_in, g);
             }
+            sink.take(l0.w, &g[..l0.w_len()]);
             ws.xt = xt;
             ws.dxt = qt;
         } else {
@@ -346,11 +346,14 @@ fn layer<T: Scalar>(
         }
         transpose(x, rows, k, ws.xt);
         let dz = &ws.d_a[..rows * f];
-        let g = at_least(ws.gw, k);
-        for j in 0..f {
-            col_grad(|r| dz[j * rows + r], ws.xt, rows, g);
-            sink.take(l.w + j * k, g);
+        // Column by column into the layer's gradient, handed over in one
+        // block: one optimiser call per layer, not one per column (fewer
+        // instructions and less time per step, docs/RESULTS.md, issue 14).
+        let g = at_least(ws.gw, k * f);
+        for (j, gj) in g[..k * f].chunks_exact_mut(k).enumerate() {
+            col_grad(|r| dz[j * rows + r], ws.xt, rows, gj);
         }
+        sink.take(l.w, &g[..k * f]);
     } else {
         let dz = view(ws.d_a, rows, f);
         if input_grad {
