@@ -114,6 +114,50 @@ fn check_passes_clean_and_refuses_a_jump_naming_point_and_joint() {
 }
 
 #[test]
+fn check_names_the_file_line_of_an_unsafe_point_after_blank_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let arm = Arm::ur10();
+    let mut bad = smooth(&arm);
+    bad.points[57].positions[2] += 0.3;
+    let mut file = Vec::new();
+    Recording::from_trajectory(&arm, &bad)
+        .unwrap()
+        .to_writer(&mut file)
+        .unwrap();
+    // Three blank lines after the header and two before point 57 (line 59
+    // without them): the point now stands on line 64.
+    let plain: Vec<String> = String::from_utf8(file)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    let mut lines = plain.clone();
+    lines.insert(58, String::new());
+    lines.insert(58, String::new());
+    for _ in 0..3 {
+        lines.insert(1, String::new());
+    }
+    assert_eq!(lines[63], plain[58]);
+    let path = dir.path().join("gaps.csv");
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let o = cnmp(&[
+        "robot",
+        "check",
+        "--robot",
+        "ur10",
+        "--traj",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("point 57") && err.contains("elbow_joint") && err.contains("(CSV line 64)"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+}
+
+#[test]
 fn fk_then_ik_round_trip_through_files() {
     let dir = tempfile::tempdir().unwrap();
     let arm = Arm::baxter(Side::Right);

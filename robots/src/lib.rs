@@ -21,8 +21,9 @@
 //!   `gripper_position`, `gripper_force`, joints by name), read, written,
 //!   turned into rows of named columns ([`Recording::table`]) and built
 //!   from named rows in joint or Cartesian space ([`Recording::from_phases`],
-//!   [`Recording::from_named_rows`]). The file rules (lines counted as in
-//!   the file, every cell a finite number, one atomic writer) are those of
+//!   [`Recording::from_named_rows`]); a recording read from a file keeps
+//!   each row's line in it ([`Recording::line`]). The file rules (lines
+//!   counted as in the file, every cell a finite number, one atomic writer) are those of
 //!   the `csv-table` crate, which `cnmp-train` reads recordings with too:
 //!   `Dataset::from_dir` on a folder of recordings gives training demos.
 //!

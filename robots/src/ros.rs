@@ -292,6 +292,7 @@ impl RosArm {
                 has_gripper: true,
             }],
             samples,
+            lines: Vec::new(),
         })
     }
 }

@@ -178,6 +178,29 @@ fn demo_back_to_a_recording_by_fk_and_by_ik() {
 }
 
 #[test]
+fn samples_keep_the_line_they_stand_on_in_the_file() {
+    // Blank lines (one of them CRLF) before the second row and between the
+    // second and third: each sample keeps its editor line.
+    let l: Vec<&str> = UR10_FILE.lines().collect();
+    let text = [l[0], l[1], "", "\r", l[2], "", l[3]].join("\n") + "\n";
+    let rec = Recording::from_reader(text.as_bytes(), "gaps.csv").unwrap();
+    assert_eq!(rec.samples.len(), 3);
+    assert_eq!(rec.lines, vec![2, 5, 7]);
+    assert_eq!((rec.line(0), rec.line(1), rec.line(2)), (2, 5, 7));
+    // The rows themselves are those of the file without the gaps.
+    let plain = Recording::from_reader(UR10_FILE.as_bytes(), "ur10.csv").unwrap();
+    assert_eq!(plain.lines, vec![2, 3, 4]);
+    assert_eq!(rec, plain);
+
+    // A recording built in memory names the line each row takes when written.
+    let arm = Arm::ur10();
+    let tr = plain.joint_trajectory(0).unwrap();
+    let built = Recording::from_trajectory(&arm, &tr).unwrap();
+    assert!(built.lines.is_empty());
+    assert_eq!(built.line(2), 4);
+}
+
+#[test]
 fn malformed_files_name_line_and_column() {
     let bad = UR10_FILE.replace("0.07,1.5,0.01", "0.07,oops,0.01");
     let e = Recording::from_reader(bad.as_bytes(), "bad.csv").unwrap_err();

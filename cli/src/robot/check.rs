@@ -89,7 +89,7 @@ pub(super) fn check(a: CheckArgs) -> CliResult {
                     );
                 }
             }
-            Err(robot_err(&a.traj)(e))
+            Err(traj_err(&a.traj, &rec)(e))
         }
     }
 }

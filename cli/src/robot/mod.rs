@@ -76,12 +76,21 @@ struct RobotArg {
 /// A robots error as a CLI error: an unsafe trajectory or a backend failure
 /// is a failure (exit 1), anything else bad input (exit 2).
 pub(crate) fn robot_err(context: &Path) -> impl Fn(robots::Error) -> CliError + '_ {
-    move |e| match e {
-        robots::Error::Unsafe { point, .. } => CliError::failure(format!(
-            "{}: {e} (CSV line {})",
-            context.display(),
-            point + 2
-        )),
+    move |e| robot_error(context, None, e)
+}
+
+/// [`robot_err`] for the trajectory of `rec`, read from `context`: an
+/// unsafe point is also named by its line in the file.
+fn traj_err<'a>(context: &'a Path, rec: &'a Recording) -> impl Fn(robots::Error) -> CliError + 'a {
+    move |e| robot_error(context, Some(rec), e)
+}
+
+fn robot_error(context: &Path, rec: Option<&Recording>, e: robots::Error) -> CliError {
+    match e {
+        robots::Error::Unsafe { point, .. } => CliError::failure(match rec {
+            Some(rec) => format!("{}: {e} (CSV line {})", context.display(), rec.line(point)),
+            None => format!("{}: {e}", context.display()),
+        }),
         robots::Error::Backend { .. } | robots::Error::IkFailed { .. } => {
             CliError::failure(format!("{}: {e}", context.display()))
         }

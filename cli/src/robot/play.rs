@@ -55,24 +55,24 @@ pub(super) fn play(a: PlayArgs) -> CliResult {
     let (arm, rec, index) = load(&a.robot, &a.traj)?;
     let traj = trajectory(&rec, index, &arm, &a.traj)?;
     let check = SafetyCheck::new(&arm);
+    let err = traj_err(&a.traj, &rec);
     // Refuse before anything starts, whatever the backend.
-    check.check(&traj, None).map_err(robot_err(&a.traj))?;
+    check.check(&traj, None).map_err(&err)?;
     match a.backend {
         Backend::Sim => {
             let rate = a.rate.unwrap_or(match arm.kind() {
                 RobotKind::Ur10 => SimArm::UR10_RATE_HZ,
                 _ => SimArm::BAXTER_RATE_HZ,
             });
-            let mut sim = SimArm::new(arm.clone(), rate).map_err(robot_err(&a.traj))?;
+            let mut sim = SimArm::new(arm.clone(), rate).map_err(&err)?;
             if a.start == SimStart::First {
-                sim.set_positions(&traj.points[0].positions)
-                    .map_err(robot_err(&a.traj))?;
+                sim.set_positions(&traj.points[0].positions).map_err(&err)?;
             }
             match a.approach {
                 Some(f) => sim.execute_from_here(&check, &traj, f),
                 None => sim.execute(&traj),
             }
-            .map_err(robot_err(&a.traj))?;
+            .map_err(&err)?;
             println!(
                 "played {} points ({:.3} s) on the simulated {} at {rate} Hz: {} controller ticks",
                 traj.len(),
@@ -87,7 +87,7 @@ pub(super) fn play(a: PlayArgs) -> CliResult {
             }
             Ok(())
         }
-        Backend::Ros => super::ros1::play_ros(&a, &arm, &check, &traj),
-        Backend::Ros2 => super::ros2::play_ros2(&a, &arm, &check, &traj),
+        Backend::Ros => super::ros1::play_ros(&a, &arm, &check, &traj, &rec),
+        Backend::Ros2 => super::ros2::play_ros2(&a, &arm, &check, &traj, &rec),
     }
 }

@@ -18,6 +18,7 @@ pub(super) fn play_ros(
     arm: &Arm,
     check: &SafetyCheck,
     traj: &robots::JointTrajectory,
+    rec: &Recording,
 ) -> CliResult {
     use robots::ros;
     ros::init("cnmp_robot_play").map_err(robot_err(&a.traj))?;
@@ -30,7 +31,7 @@ pub(super) fn play_ros(
         Some(f) => bridge.execute_from_here(check, traj, f),
         None => bridge.execute(traj),
     }
-    .map_err(robot_err(&a.traj))?;
+    .map_err(traj_err(&a.traj, rec))?;
     println!(
         "sent {} points ({:.3} s) to {} over ROS",
         traj.len(),
@@ -46,6 +47,7 @@ pub(super) fn play_ros(
     _: &Arm,
     _: &SafetyCheck,
     _: &robots::JointTrajectory,
+    _: &Recording,
 ) -> CliResult {
     Err(no_ros(&a.traj))
 }

@@ -42,6 +42,7 @@ pub(super) fn play_ros2(
     arm: &Arm,
     check: &SafetyCheck,
     traj: &robots::JointTrajectory,
+    rec: &Recording,
 ) -> CliResult {
     use robots::ros2::{Ros2Arm, Ros2Target, UR_TRAJECTORY_TOPIC};
     let target = match (&a.topic, &a.action) {
@@ -81,7 +82,7 @@ pub(super) fn play_ros2(
         Some(f) => bridge.execute_from_here(check, traj, f),
         None => bridge.execute(traj),
     }
-    .map_err(robot_err(&a.traj))?;
+    .map_err(traj_err(&a.traj, rec))?;
     match &target {
         Ros2Target::Topic(t) => println!(
             "sent {} points ({:.3} s) to {} on {t} over ROS 2 (domain {})",
@@ -105,6 +106,7 @@ pub(super) fn play_ros2(
     _: &Arm,
     _: &SafetyCheck,
     _: &robots::JointTrajectory,
+    _: &Recording,
 ) -> CliResult {
     Err(no_ros2(&a.traj))
 }

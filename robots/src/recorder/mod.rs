@@ -71,12 +71,36 @@ pub struct Sample {
 }
 
 /// A recording: the columns of each arm and the rows.
-#[derive(Clone, Debug, PartialEq, Default)]
+///
+/// Two recordings are equal when their columns and rows are; where the
+/// rows stood in a file ([`lines`](Self::lines)) is not compared, so a
+/// recording written and read back equals the one written.
+#[derive(Clone, Debug, Default)]
 pub struct Recording {
     /// Columns of each arm, in file order.
     pub arms: Vec<ArmColumns>,
     /// The rows.
     pub samples: Vec<Sample>,
+    /// The 1-based line of each sample in the file it was read from,
+    /// counted as an editor shows them (blank lines and a header on a later
+    /// line included); empty for a recording built in memory.
+    /// [`Recording::line`] reads it.
+    pub lines: Vec<usize>,
+}
+
+impl PartialEq for Recording {
+    fn eq(&self, other: &Recording) -> bool {
+        self.arms == other.arms && self.samples == other.samples
+    }
+}
+
+impl Recording {
+    /// The 1-based file line of sample `index`: the line it was read from,
+    /// or, for a sample built in memory, the line it takes when the
+    /// recording is written (the header is line 1, then one row a line).
+    pub fn line(&self, index: usize) -> usize {
+        self.lines.get(index).copied().unwrap_or(index + 2)
+    }
 }
 
 fn strip(name: &str) -> &str {

@@ -116,6 +116,7 @@ impl Recording {
         Ok(Recording {
             arms: cols,
             samples,
+            lines: Vec::new(),
         })
     }
 

@@ -29,10 +29,11 @@ impl Recording {
         let mut records = text.records();
         let header = records.header()?;
         let columns = Columns::of(text, &header)?;
-        let mut samples = Vec::new();
+        let (mut samples, mut lines) = (Vec::new(), Vec::new());
         while let Some(row) = records.next_row()? {
             row.check_len(&header)?;
             samples.push(columns.sample(&row, &header)?);
+            lines.push(row.line());
         }
         let arms = columns
             .arms
@@ -43,7 +44,11 @@ impl Recording {
                 has_gripper: a.gripper_position.is_some() || a.gripper_force.is_some(),
             })
             .collect();
-        Ok(Recording { arms, samples })
+        Ok(Recording {
+            arms,
+            samples,
+            lines,
+        })
     }
 }
 

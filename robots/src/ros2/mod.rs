@@ -462,6 +462,7 @@ impl Ros2Arm {
                 has_gripper: true,
             }],
             samples,
+            lines: Vec::new(),
         })
     }
 
