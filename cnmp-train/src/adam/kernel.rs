@@ -33,46 +33,20 @@ pub struct Coefficients<T> {
 
 /// The update of one block, for one precision.
 pub trait Kernel: Sized {
-    /// Updates `p`, `m` and `v` (all as long as `p`) with the gradient `g`.
-    fn update(p: &mut [Self], g: &[Self], m: &mut [Self], v: &mut [Self], k: Coefficients<Self>);
-}
-
-impl Kernel for f64 {
-    fn update(p: &mut [f64], g: &[f64], m: &mut [f64], v: &mut [f64], k: Coefficients<f64>) {
+    /// Updates `p`, `m` and `v` (all as long as `p`) with the gradient `g`:
+    /// with AVX-512 where the CPU has it, else with AVX2 and FMA, else in
+    /// scalar code.
+    fn update(p: &mut [Self], g: &[Self], m: &mut [Self], v: &mut [Self], k: Coefficients<Self>)
+    where
+        Self: AdamFloat,
+    {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the CPU has the features `update_avx512` is compiled for.
+                // SAFETY: the CPU has the features `AVX512` is compiled for.
                 #[allow(unsafe_code)]
                 unsafe {
-                    update_avx512(p, g, m, v, k)
-                };
-                return;
-            }
-            if std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
-                // SAFETY: as above.
-                #[allow(unsafe_code)]
-                unsafe {
-                    update_avx2(p, g, m, v, k)
-                };
-                return;
-            }
-        }
-        plain(p, g, m, v, k);
-    }
-}
-
-impl Kernel for f32 {
-    fn update(p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], k: Coefficients<f32>) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the CPU has the features `update_avx512_f32` is compiled for.
-                #[allow(unsafe_code)]
-                unsafe {
-                    update_avx512_f32(p, g, m, v, k)
+                    (Self::AVX512)(p, g, m, v, k)
                 };
                 return;
             }
@@ -89,6 +63,26 @@ impl Kernel for f32 {
         }
         plain(p, g, m, v, k);
     }
+
+    /// The AVX-512 update of this precision, for a CPU with AVX-512F.
+    #[cfg(target_arch = "x86_64")]
+    #[allow(unsafe_code)]
+    const AVX512: Avx512Update<Self>;
+}
+
+/// An AVX-512 update (unsafe: only for a CPU with AVX-512F).
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+type Avx512Update<T> = unsafe fn(&mut [T], &[T], &mut [T], &mut [T], Coefficients<T>);
+
+impl Kernel for f64 {
+    #[cfg(target_arch = "x86_64")]
+    const AVX512: Avx512Update<f64> = avx512_f64::update;
+}
+
+impl Kernel for f32 {
+    #[cfg(target_arch = "x86_64")]
+    const AVX512: Avx512Update<f32> = avx512_f32::update;
 }
 
 /// Zero where `|x|` is below `tiny`; a select, so the loop vectorises.
@@ -137,172 +131,135 @@ unsafe fn update_avx2<T: AdamFloat>(
     plain(p, g, m, v, k)
 }
 
-/// The f64 update, eight parameters at a time (the last few under a
-/// mask), with the square root and the division replaced by refined
-/// estimates (see the module's notes).
+/// The AVX-512 update, written once for both widths. It expands in a
+/// module that names the float `F`, its lanes per vector `LANES` and their
+/// mask type `Mask`, the `_mm512_*` intrinsics of that width by short
+/// names (`add` for `_mm512_add_pd` or `_mm512_add_ps`, ...), how many
+/// Newton steps the 14-bit estimates need (`NEWTON_STEPS`) and whether the
+/// square root takes a Heron correction (`HERON`).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-#[allow(unsafe_code)]
-unsafe fn update_avx512(
-    p: &mut [f64],
-    g: &[f64],
-    m: &mut [f64],
-    v: &mut [f64],
-    k: Coefficients<f64>,
-) {
-    use std::arch::x86_64::*;
-    let n = p.len();
-    let (g, m, v) = (&g[..n], &mut m[..n], &mut v[..n]);
-    let b1 = _mm512_set1_pd(k.beta1);
-    let b2 = _mm512_set1_pd(k.beta2);
-    let b1c = _mm512_set1_pd(k.b1c);
-    let b2c = _mm512_set1_pd(k.b2c);
-    let step = _mm512_set1_pd(k.step);
-    let c = _mm512_set1_pd(k.inv_sqrt_bc2);
-    let eps = _mm512_set1_pd(k.eps);
-    let tiny_g = _mm512_set1_pd(f64::TINY_GRAD);
-    let tiny_m = _mm512_set1_pd(f64::TINY_MOMENT);
-    let half = _mm512_set1_pd(0.5);
-    let three_halves = _mm512_set1_pd(1.5);
-    let one = _mm512_set1_pd(1.0);
-    let mut i = 0;
-    while i < n {
-        // The last chunk of fewer than 8 is loaded and stored under a mask,
-        // so every parameter is computed alike wherever a block starts.
-        let lanes: __mmask8 = if n - i >= 8 {
-            0xff
-        } else {
-            (1u8 << (n - i)) - 1
-        };
-        // SAFETY: the mask covers only indices below n, in every slice.
-        let (pp, gp, mp, vp) = (
-            p.as_mut_ptr().add(i),
-            g.as_ptr().add(i),
-            m.as_mut_ptr().add(i),
-            v.as_mut_ptr().add(i),
-        );
-        let gi = _mm512_maskz_loadu_pd(lanes, gp);
-        let gi = _mm512_maskz_mov_pd(
-            _mm512_cmp_pd_mask::<_CMP_GE_OQ>(_mm512_abs_pd(gi), tiny_g),
-            gi,
-        );
-        // The moments rounded as the plain update rounds them (no fusing).
-        let mi = _mm512_add_pd(
-            _mm512_mul_pd(b1, _mm512_maskz_loadu_pd(lanes, mp)),
-            _mm512_mul_pd(b1c, gi),
-        );
-        let mi = _mm512_maskz_mov_pd(
-            _mm512_cmp_pd_mask::<_CMP_GE_OQ>(_mm512_abs_pd(mi), tiny_m),
-            mi,
-        );
-        let vi = _mm512_add_pd(
-            _mm512_mul_pd(b2, _mm512_maskz_loadu_pd(lanes, vp)),
-            _mm512_mul_pd(_mm512_mul_pd(b2c, gi), gi),
-        );
-        let live = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(vi, tiny_m);
-        let vi = _mm512_maskz_mov_pd(live, vi);
-        _mm512_mask_storeu_pd(mp, lanes, mi);
-        _mm512_mask_storeu_pd(vp, lanes, vi);
-        // 1/sqrt(v): 14 bits, then two Newton steps (28, then 53+ bits).
-        let h = _mm512_mul_pd(half, vi);
-        let mut y = _mm512_rsqrt14_pd(vi);
-        for _ in 0..2 {
-            let hy = _mm512_mul_pd(h, y);
-            y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hy, y, three_halves));
+macro_rules! avx512_update {
+    () => {
+        /// The update, `LANES` parameters at a time (the last few under a
+        /// mask), with the square root and the division replaced by
+        /// refined estimates (see the kernel module's notes).
+        #[target_feature(enable = "avx512f")]
+        #[allow(unsafe_code)]
+        pub(super) unsafe fn update(
+            p: &mut [F],
+            g: &[F],
+            m: &mut [F],
+            v: &mut [F],
+            k: super::Coefficients<F>,
+        ) {
+            use super::AdamFloat;
+            use std::arch::x86_64::_CMP_GE_OQ;
+            let n = p.len();
+            let (g, m, v) = (&g[..n], &mut m[..n], &mut v[..n]);
+            let b1 = set1(k.beta1);
+            let b2 = set1(k.beta2);
+            let b1c = set1(k.b1c);
+            let b2c = set1(k.b2c);
+            let step = set1(k.step);
+            let c = set1(k.inv_sqrt_bc2);
+            let eps = set1(k.eps);
+            let tiny_g = set1(F::TINY_GRAD);
+            let tiny_m = set1(F::TINY_MOMENT);
+            let half = set1(0.5);
+            let three_halves = set1(1.5);
+            let one = set1(1.0);
+            let mut i = 0;
+            while i < n {
+                // The last chunk of fewer than LANES is loaded and stored
+                // under a mask, so every parameter is computed alike
+                // wherever a block starts.
+                let lanes: Mask = if n - i >= LANES {
+                    Mask::MAX
+                } else {
+                    (1 << (n - i)) - 1
+                };
+                // SAFETY: the mask covers only indices below n, in every slice.
+                let (pp, gp, mp, vp) = (
+                    p.as_mut_ptr().add(i),
+                    g.as_ptr().add(i),
+                    m.as_mut_ptr().add(i),
+                    v.as_mut_ptr().add(i),
+                );
+                let gi = maskz_loadu(lanes, gp);
+                let gi = maskz_mov(cmp_mask::<_CMP_GE_OQ>(abs(gi), tiny_g), gi);
+                // The moments rounded as the plain update rounds them (no fusing).
+                let mi = add(mul(b1, maskz_loadu(lanes, mp)), mul(b1c, gi));
+                let mi = maskz_mov(cmp_mask::<_CMP_GE_OQ>(abs(mi), tiny_m), mi);
+                let vi = add(mul(b2, maskz_loadu(lanes, vp)), mul(mul(b2c, gi), gi));
+                let live = cmp_mask::<_CMP_GE_OQ>(vi, tiny_m);
+                let vi = maskz_mov(live, vi);
+                mask_storeu(mp, lanes, mi);
+                mask_storeu(vp, lanes, vi);
+                // 1/sqrt(v): 14 bits, then Newton steps (each doubles the bits).
+                let h = mul(half, vi);
+                let mut y = rsqrt14(vi);
+                for _ in 0..NEWTON_STEPS {
+                    let hy = mul(h, y);
+                    y = mul(y, fnmadd(hy, y, three_halves));
+                }
+                // sqrt(v) = v / sqrt(v), with a Heron correction on its
+                // residual where `HERON`; 0 where v is 0.
+                let s = mul(vi, y);
+                let s = if HERON {
+                    fmadd(mul(half, y), fnmadd(s, s, vi), s)
+                } else {
+                    s
+                };
+                let s = maskz_mov(live, s);
+                // 1/d for d = sqrt(v) c + eps: 14 bits, then Newton steps.
+                let d = fmadd(s, c, eps);
+                let mut r = rcp14(d);
+                for _ in 0..NEWTON_STEPS {
+                    r = fmadd(r, fnmadd(d, r, one), r);
+                }
+                let pi = maskz_loadu(lanes, pp);
+                let pi = fnmadd(mul(step, mi), r, pi);
+                mask_storeu(pp, lanes, pi);
+                i += LANES;
+            }
         }
-        // sqrt(v) = v / sqrt(v), with one Heron correction on its
-        // residual; 0 where v is 0.
-        let s = _mm512_mul_pd(vi, y);
-        let s = _mm512_fmadd_pd(_mm512_mul_pd(half, y), _mm512_fnmadd_pd(s, s, vi), s);
-        let s = _mm512_maskz_mov_pd(live, s);
-        // 1/d for d = sqrt(v) c + eps: 14 bits, then two Newton steps.
-        let d = _mm512_fmadd_pd(s, c, eps);
-        let mut r = _mm512_rcp14_pd(d);
-        for _ in 0..2 {
-            r = _mm512_fmadd_pd(r, _mm512_fnmadd_pd(d, r, one), r);
-        }
-        let pi = _mm512_maskz_loadu_pd(lanes, pp);
-        let pi = _mm512_fnmadd_pd(_mm512_mul_pd(step, mi), r, pi);
-        _mm512_mask_storeu_pd(pp, lanes, pi);
-        i += 8;
-    }
+    };
 }
 
-/// The f32 update, sixteen parameters at a time (the last few under a
-/// mask): the 14-bit estimates need one Newton step each for the 24 bits
-/// of `f32`.
+/// The f64 update, eight parameters at a time: two Newton steps on each
+/// estimate (28, then 53+ bits) and a Heron correction of the square root.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-#[allow(unsafe_code)]
-unsafe fn update_avx512_f32(
-    p: &mut [f32],
-    g: &[f32],
-    m: &mut [f32],
-    v: &mut [f32],
-    k: Coefficients<f32>,
-) {
-    use std::arch::x86_64::*;
-    let n = p.len();
-    let (g, m, v) = (&g[..n], &mut m[..n], &mut v[..n]);
-    let b1 = _mm512_set1_ps(k.beta1);
-    let b2 = _mm512_set1_ps(k.beta2);
-    let b1c = _mm512_set1_ps(k.b1c);
-    let b2c = _mm512_set1_ps(k.b2c);
-    let step = _mm512_set1_ps(k.step);
-    let c = _mm512_set1_ps(k.inv_sqrt_bc2);
-    let eps = _mm512_set1_ps(k.eps);
-    let tiny_g = _mm512_set1_ps(f32::TINY_GRAD);
-    let tiny_m = _mm512_set1_ps(f32::TINY_MOMENT);
-    let half = _mm512_set1_ps(0.5);
-    let three_halves = _mm512_set1_ps(1.5);
-    let one = _mm512_set1_ps(1.0);
-    let mut i = 0;
-    while i < n {
-        let lanes: __mmask16 = if n - i >= 16 {
-            0xffff
-        } else {
-            (1u16 << (n - i)) - 1
-        };
-        // SAFETY: the mask covers only indices below n, in every slice.
-        let (pp, gp, mp, vp) = (
-            p.as_mut_ptr().add(i),
-            g.as_ptr().add(i),
-            m.as_mut_ptr().add(i),
-            v.as_mut_ptr().add(i),
-        );
-        let gi = _mm512_maskz_loadu_ps(lanes, gp);
-        let gi = _mm512_maskz_mov_ps(
-            _mm512_cmp_ps_mask::<_CMP_GE_OQ>(_mm512_abs_ps(gi), tiny_g),
-            gi,
-        );
-        let mi = _mm512_add_ps(
-            _mm512_mul_ps(b1, _mm512_maskz_loadu_ps(lanes, mp)),
-            _mm512_mul_ps(b1c, gi),
-        );
-        let mi = _mm512_maskz_mov_ps(
-            _mm512_cmp_ps_mask::<_CMP_GE_OQ>(_mm512_abs_ps(mi), tiny_m),
-            mi,
-        );
-        let vi = _mm512_add_ps(
-            _mm512_mul_ps(b2, _mm512_maskz_loadu_ps(lanes, vp)),
-            _mm512_mul_ps(_mm512_mul_ps(b2c, gi), gi),
-        );
-        let live = _mm512_cmp_ps_mask::<_CMP_GE_OQ>(vi, tiny_m);
-        let vi = _mm512_maskz_mov_ps(live, vi);
-        _mm512_mask_storeu_ps(mp, lanes, mi);
-        _mm512_mask_storeu_ps(vp, lanes, vi);
-        let y = _mm512_rsqrt14_ps(vi);
-        let hy = _mm512_mul_ps(_mm512_mul_ps(half, vi), y);
-        let y = _mm512_mul_ps(y, _mm512_fnmadd_ps(hy, y, three_halves));
-        let s = _mm512_maskz_mov_ps(live, _mm512_mul_ps(vi, y));
-        let d = _mm512_fmadd_ps(s, c, eps);
-        let r = _mm512_rcp14_ps(d);
-        let r = _mm512_fmadd_ps(r, _mm512_fnmadd_ps(d, r, one), r);
-        let pi = _mm512_maskz_loadu_ps(lanes, pp);
-        let pi = _mm512_fnmadd_ps(_mm512_mul_ps(step, mi), r, pi);
-        _mm512_mask_storeu_ps(pp, lanes, pi);
-        i += 16;
-    }
+mod avx512_f64 {
+    use std::arch::x86_64::{
+        __mmask8 as Mask, _mm512_abs_pd as abs, _mm512_add_pd as add,
+        _mm512_cmp_pd_mask as cmp_mask, _mm512_fmadd_pd as fmadd, _mm512_fnmadd_pd as fnmadd,
+        _mm512_mask_storeu_pd as mask_storeu, _mm512_maskz_loadu_pd as maskz_loadu,
+        _mm512_maskz_mov_pd as maskz_mov, _mm512_mul_pd as mul, _mm512_rcp14_pd as rcp14,
+        _mm512_rsqrt14_pd as rsqrt14, _mm512_set1_pd as set1,
+    };
+    type F = f64;
+    const LANES: usize = 8;
+    const NEWTON_STEPS: usize = 2;
+    const HERON: bool = true;
+    avx512_update!();
+}
+
+/// The f32 update, sixteen parameters at a time: the 14-bit estimates need
+/// one Newton step each for the 24 bits of `f32`, and no Heron correction.
+#[cfg(target_arch = "x86_64")]
+mod avx512_f32 {
+    use std::arch::x86_64::{
+        __mmask16 as Mask, _mm512_abs_ps as abs, _mm512_add_ps as add,
+        _mm512_cmp_ps_mask as cmp_mask, _mm512_fmadd_ps as fmadd, _mm512_fnmadd_ps as fnmadd,
+        _mm512_mask_storeu_ps as mask_storeu, _mm512_maskz_loadu_ps as maskz_loadu,
+        _mm512_maskz_mov_ps as maskz_mov, _mm512_mul_ps as mul, _mm512_rcp14_ps as rcp14,
+        _mm512_rsqrt14_ps as rsqrt14, _mm512_set1_ps as set1,
+    };
+    type F = f32;
+    const LANES: usize = 16;
+    const NEWTON_STEPS: usize = 1;
+    const HERON: bool = false;
+    avx512_update!();
 }
 
 #[cfg(test)]
