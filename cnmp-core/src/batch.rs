@@ -1,4 +1,4 @@
-use crate::error::{Error, Result};
+use crate::error::{same_len, Error, Result};
 
 /// One conditioning point: phase, task parameters and values, in data units.
 #[derive(Clone, Debug, PartialEq)]
@@ -149,6 +149,19 @@ impl Batch {
         self.obs_start[s]..self.obs_start[s + 1]
     }
 
+    /// Checks that a predictor of `d_tp` task parameters and `d_y` output
+    /// dimensions can predict the batch: its dimensions are those
+    /// ([`Error::DimensionMismatch`]) and every set has an observation
+    /// ([`Error::EmptyConditions`]).
+    pub fn check_for(&self, d_tp: usize, d_y: usize) -> Result<()> {
+        same_len("batch task parameters", d_tp, self.d_tp)?;
+        same_len("batch values", d_y, self.d_y)?;
+        match (0..self.n_sets()).find(|&s| self.observation_range(s).is_empty()) {
+            Some(set) => Err(Error::EmptyConditions { set }),
+            None => Ok(()),
+        }
+    }
+
     /// Starts a new condition set; the observations and queries that follow
     /// belong to it.
     pub fn begin_set(&mut self) {
@@ -162,22 +175,10 @@ impl Batch {
         }
     }
 
-    fn check(&self, what: &'static str, expected: usize, found: usize) -> Result<()> {
-        if expected == found {
-            Ok(())
-        } else {
-            Err(Error::DimensionMismatch {
-                what,
-                expected,
-                found,
-            })
-        }
-    }
-
     /// Adds an observation to the current set (starting one if none).
     pub fn observe(&mut self, t: f64, tp: &[f64], y: &[f64]) -> Result<()> {
-        self.check("observation task parameters", self.d_tp, tp.len())?;
-        self.check("observation values", self.d_y, y.len())?;
+        same_len("observation task parameters", self.d_tp, tp.len())?;
+        same_len("observation values", self.d_y, y.len())?;
         finite("observation", std::iter::once(&t).chain(tp).chain(y))?;
         self.require_set();
         self.obs_t.push(t);
@@ -197,7 +198,7 @@ impl Batch {
 
     /// Adds a query with its target values (for training and evaluation).
     pub fn target(&mut self, t: f64, tp: &[f64], y: &[f64]) -> Result<()> {
-        self.check("target values", self.d_y, y.len())?;
+        same_len("target values", self.d_y, y.len())?;
         finite("target", y.iter())?;
         self.push_query(t, tp)?;
         self.q_y.extend_from_slice(y);
@@ -205,7 +206,7 @@ impl Batch {
     }
 
     fn push_query(&mut self, t: f64, tp: &[f64]) -> Result<()> {
-        self.check("query task parameters", self.d_tp, tp.len())?;
+        same_len("query task parameters", self.d_tp, tp.len())?;
         finite("query", std::iter::once(&t).chain(tp))?;
         self.require_set();
         self.q_t.push(t);

@@ -1,6 +1,6 @@
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::error::{same_len, Error, Result};
 use crate::via::DEFAULT_PASS_THROUGH;
 
 /// A named skill: a task-parameter vector stored with the model.
@@ -60,21 +60,10 @@ impl ModelInfo {
     }
 
     pub(crate) fn check(&self, d_tp: usize, d_y: usize) -> Result<()> {
-        let eq = |what, expected, found| {
-            if expected == found {
-                Ok(())
-            } else {
-                Err(Error::DimensionMismatch {
-                    what,
-                    expected,
-                    found,
-                })
-            }
-        };
-        eq("value names", d_y, self.value_names.len())?;
-        eq("task-parameter names", d_tp, self.tp_names.len())?;
+        same_len("value names", d_y, self.value_names.len())?;
+        same_len("task-parameter names", d_tp, self.tp_names.len())?;
         for s in &self.skills {
-            eq("skill task parameters", d_tp, s.tp.len())?;
+            same_len("skill task parameters", d_tp, s.tp.len())?;
         }
         let bad = |reason: String| {
             Err(Error::InvalidConfig {
@@ -93,7 +82,7 @@ impl ModelInfo {
             }
         }
         if !self.ranges.is_empty() {
-            eq("value ranges", d_y, self.ranges.len())?;
+            same_len("value ranges", d_y, self.ranges.len())?;
             if self.ranges.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
                 return Err(Error::InvalidConfig {
                     name: "value ranges",
@@ -116,7 +105,7 @@ impl ModelInfo {
                     reason: format!("`{name}` is not one of the skills"),
                 });
             }
-            eq("skill speeds", d_y, v.len())?;
+            same_len("skill speeds", d_y, v.len())?;
             if v.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
                 return Err(Error::InvalidConfig {
                     name: "skill speeds",
@@ -203,13 +192,7 @@ impl Normaliser {
             ("normaliser shift", &self.shift),
             ("normaliser scale", &self.scale),
         ] {
-            if v.len() != d_y {
-                return Err(Error::DimensionMismatch {
-                    what,
-                    expected: d_y,
-                    found: v.len(),
-                });
-            }
+            same_len(what, d_y, v.len())?;
         }
         if let Some(index) = self.scale.iter().position(|s| !(s.is_finite() && *s > 0.0)) {
             return Err(Error::InvalidConfig {

@@ -6,7 +6,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::batch::Batch;
 use crate::config::CnmpConfig;
-use crate::error::{Error, Result};
+use crate::error::{same_len, Result};
 use crate::forward::{forward, predict, Net};
 pub(crate) use crate::layout::Layout;
 use crate::meta::{ModelInfo, Normaliser};
@@ -56,13 +56,7 @@ impl Cnmp {
     ) -> Result<Self> {
         config.validate()?;
         let layout = Layout::new(&config);
-        if params.len() != layout.total {
-            return Err(Error::DimensionMismatch {
-                what: "parameters",
-                expected: layout.total,
-                found: params.len(),
-            });
-        }
+        same_len("parameters", layout.total, params.len())?;
         info.check(config.d_tp, config.d_y)?;
         norm.check(config.d_y)?;
         Ok(Cnmp {
@@ -145,27 +139,7 @@ impl Cnmp {
     }
 
     pub(crate) fn check_batch(&self, batch: &Batch) -> Result<()> {
-        let c = &self.config;
-        if batch.d_tp() != c.d_tp {
-            return Err(Error::DimensionMismatch {
-                what: "batch task parameters",
-                expected: c.d_tp,
-                found: batch.d_tp(),
-            });
-        }
-        if batch.d_y() != c.d_y {
-            return Err(Error::DimensionMismatch {
-                what: "batch values",
-                expected: c.d_y,
-                found: batch.d_y(),
-            });
-        }
-        for s in 0..batch.n_sets() {
-            if batch.observation_range(s).is_empty() {
-                return Err(Error::EmptyConditions { set: s });
-            }
-        }
-        Ok(())
+        batch.check_for(self.config.d_tp, self.config.d_y)
     }
 
     /// Runs encoder, mean and decoder; leaves every activation in `ws`.

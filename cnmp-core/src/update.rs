@@ -3,7 +3,7 @@
 
 use crate::backward::{loss_grad, nll, normalised_target, sets_with_targets, Shape, Sink};
 use crate::batch::Batch;
-use crate::error::{Error, Result};
+use crate::error::{same_len, Error, Result};
 use crate::net::Cnmp;
 use crate::ops::view;
 use crate::single::CnmpF32;
@@ -107,13 +107,7 @@ impl Cnmp {
     /// into `grad` (overwritten).
     pub fn loss_grad(&self, batch: &Batch, ws: &mut Workspace, grad: &mut [f64]) -> Result<f64> {
         self.check_training_batch(batch)?;
-        if grad.len() != self.params.len() {
-            return Err(Error::DimensionMismatch {
-                what: "gradient buffer",
-                expected: self.params.len(),
-                found: grad.len(),
-            });
-        }
+        same_len("gradient buffer", self.params.len(), grad.len())?;
         if sets_with_targets(batch) == 0 {
             grad.fill(0.0);
             return Ok(0.0);

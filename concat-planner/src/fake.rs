@@ -107,19 +107,10 @@ impl Predictor for ShiftModel {
 
     fn predict_into(&self, batch: &Batch, out: &mut Prediction) -> cnmp_core::Result<()> {
         let d = self.d_y();
-        if batch.d_y() != d || batch.d_tp() != d {
-            return Err(cnmp_core::Error::DimensionMismatch {
-                what: "batch dimensions",
-                expected: d,
-                found: batch.d_y(),
-            });
-        }
+        batch.check_for(self.d_tp(), d)?;
         out.reset(d, batch);
         for s in 0..batch.n_sets() {
             let obs = batch.observation_range(s);
-            if obs.is_empty() {
-                return Err(cnmp_core::Error::EmptyConditions { set: s });
-            }
             let t0 = batch.observation_t(obs.start);
             let y0 = batch.observation_y(obs.start);
             let qs = batch.query_range(s);

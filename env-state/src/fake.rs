@@ -76,20 +76,10 @@ impl Predictor for TransitionModel {
 
     fn predict_into(&self, batch: &Batch, out: &mut Prediction) -> cnmp_core::Result<()> {
         let d = self.d_y();
-        if batch.d_y() != d || batch.d_tp() != self.d_tp() {
-            return Err(cnmp_core::Error::DimensionMismatch {
-                what: "batch dimensions",
-                expected: d,
-                found: batch.d_y(),
-            });
-        }
+        batch.check_for(self.d_tp(), d)?;
         out.reset(d, batch);
         for s in 0..batch.n_sets() {
-            let obs = batch.observation_range(s);
-            if obs.is_empty() {
-                return Err(cnmp_core::Error::EmptyConditions { set: s });
-            }
-            let y0 = batch.observation_y(obs.start);
+            let y0 = batch.observation_y(batch.observation_range(s).start);
             for q in batch.query_range(s) {
                 let tp = batch.query_tp(q);
                 let k = (0..tp.len())
