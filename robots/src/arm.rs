@@ -309,6 +309,19 @@ impl Arm {
         &self.joint_names
     }
 
+    /// `None` when `names` are this arm's joints in order, else what is
+    /// wrong: `joints [a, b] are not those of UR10 [c, d]`.
+    pub fn joints_mismatch(&self, names: &[String]) -> Option<String> {
+        (names != self.joint_names).then(|| {
+            format!(
+                "joints [{}] are not those of {} [{}]",
+                names.join(", "),
+                self.kind,
+                self.joint_names.join(", ")
+            )
+        })
+    }
+
     /// Joint limits, in chain order.
     pub fn limits(&self) -> &[JointLimit] {
         &self.limits

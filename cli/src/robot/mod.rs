@@ -165,14 +165,8 @@ fn trajectory(
     path: &Path,
 ) -> CliResult<robots::JointTrajectory> {
     let traj = rec.joint_trajectory(index).map_err(robot_err(path))?;
-    if traj.joint_names != arm.joint_names() {
-        return Err(CliError::input(format!(
-            "{}: joints [{}] are not those of {} [{}]",
-            path.display(),
-            traj.joint_names.join(", "),
-            arm.kind(),
-            arm.joint_names().join(", ")
-        )));
+    if let Some(m) = arm.joints_mismatch(&traj.joint_names) {
+        return Err(CliError::input(format!("{}: {m}", path.display())));
     }
     Ok(traj)
 }

@@ -219,15 +219,8 @@ impl Recording {
             });
         }
         for (c, a) in self.arms.iter().zip(arms) {
-            if c.joint_names != a.joint_names() {
-                return Err(Error::InvalidTrajectory {
-                    reason: format!(
-                        "joints [{}] are not those of {} [{}]",
-                        c.joint_names.join(", "),
-                        a.kind(),
-                        a.joint_names().join(", ")
-                    ),
-                });
+            if let Some(reason) = a.joints_mismatch(&c.joint_names) {
+                return Err(Error::InvalidTrajectory { reason });
             }
         }
         Ok(())
