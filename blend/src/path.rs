@@ -1,7 +1,7 @@
 //! The conditioning path of a blend through many conditions, and its
 //! prediction.
 
-use cnmp_core::{Batch, Observation, PassThrough, Prediction, Predictor};
+use cnmp_core::{euclidean, Batch, Observation, PassThrough, Prediction, Predictor};
 
 use crate::error::Result;
 use crate::follow::{Follow, Grid, Hold};
@@ -176,7 +176,7 @@ pub(crate) fn predict_path<P: Predictor + ?Sized>(
         conditions
             .iter()
             .enumerate()
-            .map(|(i, c)| distance(p.mean(n + i), &c.y))
+            .map(|(i, c)| euclidean(p.mean(n + i), &c.y))
             .collect()
     };
     let metrics = Metrics {
@@ -197,12 +197,4 @@ pub(crate) fn predict_path<P: Predictor + ?Sized>(
         baseline_tp,
         metrics,
     })
-}
-
-pub(crate) fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y) * (x - y))
-        .sum::<f64>()
-        .sqrt()
 }

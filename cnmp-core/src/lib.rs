@@ -75,7 +75,7 @@ pub use meta::{ModelInfo, Normaliser, Skill};
 pub use net::Cnmp;
 pub use parse::{parse_numbers, MAX_MAGNITUDE};
 pub use phases::{phases, MAX_PHASES};
-pub use predict::{Prediction, Predictor};
+pub use predict::{euclidean, Prediction, Predictor};
 pub use single::CnmpF32;
 pub use update::BlockUpdate;
 pub use via::{PassThrough, PassThroughSetting, DEFAULT_PASS_THROUGH, MEET_TOLERANCE, SAME_PHASE};

@@ -102,3 +102,13 @@ impl<P: Predictor + ?Sized> Predictor for &P {
         (**self).predict_into(batch, out)
     }
 }
+
+/// The Euclidean distance between two states of as many values (a
+/// predicted mean and a condition, a state and a goal).
+pub fn euclidean(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
+}

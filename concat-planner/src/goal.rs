@@ -1,5 +1,7 @@
 //! Goals and tolerances on plain `f64` states.
 
+use cnmp_core::euclidean;
+
 use crate::error::{Error, Result};
 
 /// How close two states must be, and the metric that measures a move.
@@ -88,15 +90,6 @@ impl Tolerance {
                 .fold(0.0, f64::max),
         }
     }
-}
-
-/// Euclidean distance.
-pub(crate) fn euclidean(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y) * (x - y))
-        .sum::<f64>()
-        .sqrt()
 }
 
 /// Largest absolute difference over the dimensions.
