@@ -8,7 +8,7 @@ use cnmp_core::Observation;
 use plotters::prelude::*;
 
 use crate::error::CliResult;
-use crate::plot::{init_font, line_panels, plot_err, Series, PALETTE};
+use crate::plot::{init_font, legend, line_panels, plot_err, Series, PALETTE};
 
 /// The heat map of the predicted value over time x task parameter (first
 /// value dimension; the y axis is the first task parameter, or the mix for
@@ -117,12 +117,7 @@ pub(crate) fn surface(path: &Path, s: &Surface, blend: &Blend) -> CliResult {
             .map_err(&err)?
             .label("task parameters of the blend")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(&err)?;
+        legend(&mut chart, path)?;
 
         let mut cb = ChartBuilder::on(&bar)
             .margin_top(40)

@@ -75,6 +75,20 @@ pub(crate) fn plot_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> CliEr
     move |e| CliError::failure(format!("{}: cannot draw figure: {e}", path.display()))
 }
 
+/// Draws the legend of `chart`'s labelled series in the figures' style
+/// (white at 80 %, a black border), where plotters puts it by default.
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    path: &Path,
+) -> CliResult {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_err(path))
+}
+
 /// One line of a line chart, with an optional band (mean ± std).
 #[derive(Debug, Clone)]
 pub(crate) struct Series {
@@ -200,12 +214,7 @@ pub(crate) fn line_panels(
                 }
             }
             if series.iter().any(|s| !s.label.is_empty()) {
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()
-                    .map_err(&err)?;
+                legend(&mut chart, path)?;
             }
         }
         Ok(())
