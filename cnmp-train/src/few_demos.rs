@@ -41,7 +41,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::config::TrainConfig;
 use crate::dataset::{phase_of, Dataset, Demo};
 use crate::error::{Error, Result};
-use crate::lasa::{self, resample, rmse, run_parallel, Shape, PHASES, PROMP_WEIGHTS};
+use crate::lasa::{self, resample, rmse, run_folds, Shape, PHASES, PROMP_WEIGHTS};
 use crate::trainer::train;
 
 /// Demos per set: the first three of each LASA shape, three synthetic ones.
@@ -404,17 +404,11 @@ pub fn run(
     done: &(dyn Fn(&FewFold, usize, usize) + Sync),
 ) -> Result<Vec<FewFold>> {
     config.validate()?;
-    let mut work = Vec::new();
-    for (s, set) in sets.iter().enumerate() {
-        match held_out {
-            Some(h) => work.extend(h.iter().map(|&h| (s, h))),
-            None => work.extend((0..set.data.demos.len()).map(|h| (s, h))),
-        }
-    }
-    run_parallel(
-        &work,
+    run_folds(
+        sets,
+        held_out,
         jobs,
-        &|&(s, h)| run_fold(&sets[s], h, config).map(|(r, _)| r),
+        &|set, h| run_fold(set, h, config).map(|(r, _)| r),
         done,
     )
 }

@@ -404,6 +404,25 @@ pub fn run(
     jobs: usize,
     done: &(dyn Fn(&FoldResult, usize, usize) + Sync),
 ) -> Result<Vec<FoldResult>> {
+    run_folds(
+        shapes,
+        held_out,
+        jobs,
+        &|shape, h| run_fold(shape, h, config).map(|(r, _)| r),
+        done,
+    )
+}
+
+/// Runs `fold` on the folds `held_out` (every demo when `None`) of every
+/// shape on `jobs` threads, as [`run_parallel`] runs its work: results in
+/// shape, then fold order.
+pub(crate) fn run_folds<R: Send>(
+    shapes: &[Shape],
+    held_out: Option<&[usize]>,
+    jobs: usize,
+    fold: &(dyn Fn(&Shape, usize) -> Result<R> + Sync),
+    done: &(dyn Fn(&R, usize, usize) + Sync),
+) -> Result<Vec<R>> {
     let mut work = Vec::new();
     for (s, shape) in shapes.iter().enumerate() {
         match held_out {
@@ -411,12 +430,7 @@ pub fn run(
             None => work.extend((0..shape.data.demos.len()).map(|h| (s, h))),
         }
     }
-    run_parallel(
-        &work,
-        jobs,
-        &|&(s, h)| run_fold(&shapes[s], h, config).map(|(r, _)| r),
-        done,
-    )
+    run_parallel(&work, jobs, &|&(s, h)| fold(&shapes[s], h), done)
 }
 
 /// Runs `f` on every item of `work` on `jobs` threads, calling `done` after
@@ -424,7 +438,7 @@ pub fn run(
 /// the number finished so far and the number in all. The first error stops
 /// the handing out of work and is returned; otherwise the results are in
 /// `work`'s order.
-pub(crate) fn run_parallel<W: Sync, R: Send>(
+fn run_parallel<W: Sync, R: Send>(
     work: &[W],
     jobs: usize,
     f: &(dyn Fn(&W) -> Result<R> + Sync),
