@@ -234,29 +234,19 @@ pub(super) fn load_with_manifest(
     if let Some(world) = &manifest.world {
         check_names(world.get_ref(), "world").map_err(|reason| fail(world.span(), reason))?;
         for name in world.get_ref() {
-            if !data.value_names.contains(name) {
-                return Err(fail(
-                    world.span(),
-                    format!(
-                        "world dimension `{name}` is not a value column (values: {})",
-                        list(&data.value_names)
-                    ),
-                ));
-            }
+            value_column(&data, name, |values| {
+                format!("world dimension `{name}` is not a value column (values: {values})")
+            })
+            .map_err(|reason| fail(world.span(), reason))?;
         }
         data.world = world.get_ref().clone();
     }
     if let Some(levels) = &manifest.levels {
         for (name, l) in levels.get_ref() {
-            if !data.value_names.contains(name) {
-                return Err(fail(
-                    levels.span(),
-                    format!(
-                        "levels for `{name}`, which is not a value column (values: {})",
-                        list(&data.value_names)
-                    ),
-                ));
-            }
+            value_column(&data, name, |values| {
+                format!("levels for `{name}`, which is not a value column (values: {values})")
+            })
+            .map_err(|reason| fail(levels.span(), reason))?;
             if l.is_empty() || l.iter().any(|v| !v.is_finite()) {
                 return Err(fail(
                     levels.span(),
@@ -267,6 +257,20 @@ pub(super) fn load_with_manifest(
         data.levels = levels.get_ref().clone();
     }
     Ok(data)
+}
+
+/// `Ok` when `name` is a value column of `data`, else the reason `message`
+/// words from the list of the value columns.
+fn value_column(
+    data: &Dataset,
+    name: &str,
+    message: impl FnOnce(&str) -> String,
+) -> std::result::Result<(), String> {
+    if data.value_names.iter().any(|v| v == name) {
+        Ok(())
+    } else {
+        Err(message(&list(&data.value_names)))
+    }
 }
 
 /// Names must be non-empty and distinct.
