@@ -16,7 +16,7 @@ use std::time::{Duration as StdDuration, Instant};
 
 use crate::arm::{Arm, RobotKind};
 use crate::error::{Error, Result};
-use crate::recorder::{ArmColumns, ArmSample, Recording, Sample};
+use crate::recorder::{Recording, Sample};
 use crate::robot::{JointState, Robot, SimArm};
 use crate::safety::SafetyCheck;
 use crate::trajectory::{JointTrajectory, TrajPoint};
@@ -272,28 +272,16 @@ impl RosArm {
             let (stamp, js) = self.latest()?;
             let ns = stamp.nanos();
             let t0 = *first.get_or_insert(ns);
-            samples.push(Sample {
-                time_ms: (ns - t0) as f64 / 1e6,
-                ros_secs: i64::from(stamp.sec),
-                ros_nsecs: i64::from(stamp.nsec),
-                arms: vec![ArmSample {
-                    pose: self.arm.fk(&js.positions)?.to_array(),
-                    gripper_position: 0.0,
-                    gripper_force: 0.0,
-                    joints: js.positions,
-                }],
-            });
+            samples.push(Sample::joint_state(
+                &self.arm,
+                ns - t0,
+                i64::from(stamp.sec),
+                i64::from(stamp.nsec),
+                js.positions,
+            )?);
             rate.sleep();
         }
-        Ok(Recording {
-            arms: vec![ArmColumns {
-                joint_names: self.arm.joint_names().to_vec(),
-                has_pose: true,
-                has_gripper: true,
-            }],
-            samples,
-            lines: Vec::new(),
-        })
+        Ok(Recording::of_joint_states(&self.arm, samples))
     }
 }
 

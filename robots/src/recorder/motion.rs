@@ -120,6 +120,22 @@ impl Recording {
         })
     }
 
+    /// One arm's joint states read from a robot, as rows (see
+    /// [`Sample::joint_state`]), with the pose and gripper columns (the ROS
+    /// bridges' recordings).
+    #[cfg(any(feature = "ros", feature = "ros2"))]
+    pub(crate) fn of_joint_states(arm: &Arm, samples: Vec<Sample>) -> Recording {
+        Recording {
+            arms: vec![ArmColumns {
+                joint_names: arm.joint_names().to_vec(),
+                has_pose: true,
+                has_gripper: true,
+            }],
+            samples,
+            lines: Vec::new(),
+        }
+    }
+
     /// The index of the recording's arm whose joint columns are those of
     /// `arm`, if any.
     pub fn find_arm(&self, arm: &Arm) -> Option<usize> {
@@ -224,5 +240,31 @@ impl Recording {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(any(feature = "ros", feature = "ros2"))]
+impl Sample {
+    /// A joint state of `arm` read at ROS time `ros_secs`.`ros_nsecs`,
+    /// `since_first_ns` after the first one read: the pose by FK, gripper
+    /// position and force 0.
+    pub(crate) fn joint_state(
+        arm: &Arm,
+        since_first_ns: i64,
+        ros_secs: i64,
+        ros_nsecs: i64,
+        joints: Vec<f64>,
+    ) -> Result<Sample> {
+        Ok(Sample {
+            time_ms: since_first_ns as f64 / 1e6,
+            ros_secs,
+            ros_nsecs,
+            arms: vec![ArmSample {
+                pose: arm.fk(&joints)?.to_array(),
+                gripper_position: 0.0,
+                gripper_force: 0.0,
+                joints,
+            }],
+        })
     }
 }

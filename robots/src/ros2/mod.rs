@@ -71,7 +71,7 @@ use ros2_client::{
 
 use crate::arm::{Arm, RobotKind};
 use crate::error::{Error, Result};
-use crate::recorder::{ArmColumns, ArmSample, Recording, Sample};
+use crate::recorder::{Recording, Sample};
 use crate::robot::{JointState, Robot};
 use crate::safety::SafetyCheck;
 use crate::trajectory::JointTrajectory;
@@ -442,28 +442,16 @@ impl Ros2Arm {
         let samples = got
             .into_iter()
             .map(|r| {
-                Ok(Sample {
-                    time_ms: (r.stamp.nanos() - t0) as f64 / 1e6,
-                    ros_secs: i64::from(r.stamp.sec),
-                    ros_nsecs: i64::from(r.stamp.nanosec),
-                    arms: vec![ArmSample {
-                        pose: self.arm.fk(&r.positions)?.to_array(),
-                        gripper_position: 0.0,
-                        gripper_force: 0.0,
-                        joints: r.positions,
-                    }],
-                })
+                Sample::joint_state(
+                    &self.arm,
+                    r.stamp.nanos() - t0,
+                    i64::from(r.stamp.sec),
+                    i64::from(r.stamp.nanosec),
+                    r.positions,
+                )
             })
             .collect::<Result<Vec<_>>>()?;
-        Ok(Recording {
-            arms: vec![ArmColumns {
-                joint_names: self.arm.joint_names().to_vec(),
-                has_pose: true,
-                has_gripper: true,
-            }],
-            samples,
-            lines: Vec::new(),
-        })
+        Ok(Recording::of_joint_states(&self.arm, samples))
     }
 
     fn target_name(&self) -> &str {
