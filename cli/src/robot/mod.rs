@@ -12,7 +12,9 @@ use crate::util::parse_f64_list;
 mod check;
 mod play;
 mod record;
+#[cfg(feature = "ros")]
 mod ros1;
+#[cfg(feature = "ros2")]
 mod ros2;
 
 use check::{CheckArgs, ConvertArgs, IkArgs};
@@ -98,6 +100,16 @@ fn robot_error(context: &Path, rec: Option<&Recording>, e: robots::Error) -> Cli
         robots::Error::Core(e) => CliError::from(e),
         e => CliError::input(format!("{}: {e}", context.display())),
     }
+}
+
+/// The refusal of a backend this cnmp was built without: `name` (ROS,
+/// ROS 2) comes with the cargo feature `feature` that builds it in.
+#[cfg(not(all(feature = "ros", feature = "ros2")))]
+fn not_built(path: &Path, name: &str, feature: &str) -> CliError {
+    CliError::input(format!(
+        "{}: this cnmp was built without {name}; rebuild with `cargo build -p cnmp-cli --features {feature}`",
+        path.display()
+    ))
 }
 
 /// The index of `arm`'s columns in `rec`: by joint names, else `--arm`,

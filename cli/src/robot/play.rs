@@ -87,7 +87,13 @@ pub(super) fn play(a: PlayArgs) -> CliResult {
             }
             Ok(())
         }
+        #[cfg(feature = "ros")]
         Backend::Ros => super::ros1::play_ros(&a, &arm, &check, &traj, &rec),
+        #[cfg(not(feature = "ros"))]
+        Backend::Ros => Err(not_built(&a.traj, "ROS", "ros")),
+        #[cfg(feature = "ros2")]
         Backend::Ros2 => super::ros2::play_ros2(&a, &arm, &check, &traj, &rec),
+        #[cfg(not(feature = "ros2"))]
+        Backend::Ros2 => Err(not_built(&a.traj, "ROS 2", "ros2")),
     }
 }

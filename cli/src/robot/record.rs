@@ -30,38 +30,18 @@ pub(super) struct RecordArgs {
     pub(super) duration: f64,
 }
 
-#[cfg(feature = "ros")]
-pub(super) fn record(a: RecordArgs) -> CliResult {
-    use robots::ros;
-    let kind = a.robot;
-    match a.backend {
-        Backend::Ros2 => return super::ros2::record_ros2(&a),
-        Backend::Sim => {
-            return Err(CliError::input(
-                "record: only --backend ros or ros2 records",
-            ))
-        }
-        Backend::Ros => {}
-    }
-    robots::check_rate(a.rate).map_err(|e| CliError::input(format!("--rate: {e}")))?;
-    ros::init("cnmp_robot_record").map_err(robot_err(&a.out))?;
-    let mut bridge = ros::RosArm::connect(kind, std::time::Duration::from_secs(10))
-        .map_err(robot_err(&a.out))?;
-    let rec = bridge
-        .record(a.rate, a.duration)
-        .map_err(robot_err(&a.out))?;
-    rec.write(&a.out).map_err(robot_err(&a.out))?;
-    eprintln!("recorded {} rows to {}", rec.samples.len(), a.out.display());
-    Ok(())
-}
-
-#[cfg(not(feature = "ros"))]
 pub(super) fn record(a: RecordArgs) -> CliResult {
     match a.backend {
+        #[cfg(feature = "ros")]
+        Backend::Ros => super::ros1::record_ros(&a),
+        #[cfg(not(feature = "ros"))]
+        Backend::Ros => Err(not_built(&a.out, "ROS", "ros")),
+        #[cfg(feature = "ros2")]
         Backend::Ros2 => super::ros2::record_ros2(&a),
+        #[cfg(not(feature = "ros2"))]
+        Backend::Ros2 => Err(not_built(&a.out, "ROS 2", "ros2")),
         Backend::Sim => Err(CliError::input(
             "record: only --backend ros or ros2 records",
         )),
-        Backend::Ros => Err(super::ros1::no_ros(&a.out)),
     }
 }

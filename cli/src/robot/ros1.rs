@@ -1,18 +1,10 @@
-//! The ROS 1 backend of `cnmp robot play` (feature `ros`).
+//! The ROS 1 backend of `cnmp robot play` and `record` (feature `ros`).
 
-#[cfg(not(feature = "ros"))]
-use std::path::Path;
-
-#[cfg(feature = "ros")]
-use robots::Robot;
-use robots::{Arm, SafetyCheck};
+use robots::{Arm, Robot, SafetyCheck};
 
 use super::*;
-#[cfg(not(feature = "ros"))]
-use crate::error::CliError;
-use crate::error::CliResult;
+use crate::error::{CliError, CliResult};
 
-#[cfg(feature = "ros")]
 pub(super) fn play_ros(
     a: &PlayArgs,
     arm: &Arm,
@@ -41,21 +33,17 @@ pub(super) fn play_ros(
     Ok(())
 }
 
-#[cfg(not(feature = "ros"))]
-pub(super) fn play_ros(
-    a: &PlayArgs,
-    _: &Arm,
-    _: &SafetyCheck,
-    _: &robots::JointTrajectory,
-    _: &Recording,
-) -> CliResult {
-    Err(no_ros(&a.traj))
-}
-
-#[cfg(not(feature = "ros"))]
-pub(super) fn no_ros(path: &Path) -> CliError {
-    CliError::input(format!(
-        "{}: this cnmp was built without ROS; rebuild with `cargo build -p cnmp-cli --features ros`",
-        path.display()
-    ))
+pub(super) fn record_ros(a: &RecordArgs) -> CliResult {
+    use robots::ros;
+    let kind = a.robot;
+    robots::check_rate(a.rate).map_err(|e| CliError::input(format!("--rate: {e}")))?;
+    ros::init("cnmp_robot_record").map_err(robot_err(&a.out))?;
+    let mut bridge = ros::RosArm::connect(kind, std::time::Duration::from_secs(10))
+        .map_err(robot_err(&a.out))?;
+    let rec = bridge
+        .record(a.rate, a.duration)
+        .map_err(robot_err(&a.out))?;
+    rec.write(&a.out).map_err(robot_err(&a.out))?;
+    eprintln!("recorded {} rows to {}", rec.samples.len(), a.out.display());
+    Ok(())
 }

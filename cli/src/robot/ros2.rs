@@ -1,17 +1,11 @@
 //! The ROS 2 backend of `cnmp robot play` and `record` (feature `ros2`).
 
-#[cfg(not(feature = "ros2"))]
-use std::path::Path;
-
-#[cfg(feature = "ros2")]
-use robots::Robot;
-use robots::{Arm, SafetyCheck};
+use robots::{Arm, Robot, SafetyCheck};
 
 use super::*;
 use crate::error::{CliError, CliResult};
 
 /// ROS 2 settings from the environment (ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY).
-#[cfg(feature = "ros2")]
 pub(super) fn ros2_settings(
     node: &str,
     state_topic: &str,
@@ -36,7 +30,6 @@ pub(super) fn ros2_settings(
     Ok(s)
 }
 
-#[cfg(feature = "ros2")]
 pub(super) fn play_ros2(
     a: &PlayArgs,
     arm: &Arm,
@@ -100,26 +93,6 @@ pub(super) fn play_ros2(
     Ok(())
 }
 
-#[cfg(not(feature = "ros2"))]
-pub(super) fn play_ros2(
-    a: &PlayArgs,
-    _: &Arm,
-    _: &SafetyCheck,
-    _: &robots::JointTrajectory,
-    _: &Recording,
-) -> CliResult {
-    Err(no_ros2(&a.traj))
-}
-
-#[cfg(not(feature = "ros2"))]
-pub(super) fn no_ros2(path: &Path) -> CliError {
-    CliError::input(format!(
-        "{}: this cnmp was built without ROS 2; rebuild with `cargo build -p cnmp-cli --features ros2`",
-        path.display()
-    ))
-}
-
-#[cfg(feature = "ros2")]
 pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
     let kind = a.robot;
     if !(a.duration > 0.0 && a.duration.is_finite()) {
@@ -141,9 +114,4 @@ pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
         a.out.display()
     );
     Ok(())
-}
-
-#[cfg(not(feature = "ros2"))]
-pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
-    Err(no_ros2(&a.out))
 }
