@@ -1,102 +1,64 @@
 use std::path::PathBuf;
 
-/// Errors of datasets and training.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum Error {
-    /// An error of the network or of a model file.
-    #[error(transparent)]
-    Core(#[from] cnmp_core::Error),
-    /// An error of the ProMP baseline.
-    #[error("ProMP: {0}")]
-    Promp(#[from] promp::Error),
-    /// A file or folder could not be read.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file or folder.
-        path: PathBuf,
-        /// What the system said.
-        source: std::io::Error,
-    },
-    /// A CSV file is malformed; `line` and `column` are 1-based (0 when unknown).
-    #[error("{path}:{line}:{column}: {reason}")]
-    Csv {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line (the header is line 1).
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A dataset manifest is malformed or names something that is not there.
-    #[error("{path}: {reason}")]
-    Manifest {
-        /// The manifest file.
-        path: PathBuf,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A dataset is unusable as a whole (no demos, inconsistent dimensions, ...).
-    #[error("dataset: {0}")]
-    Dataset(String),
-    /// A built-in dataset name is unknown.
-    #[error("unknown built-in dataset `{name}` (available: {available})")]
-    UnknownDataset {
-        /// The name asked for.
-        name: String,
-        /// The names that exist, comma-separated.
-        available: String,
-    },
-    /// A training setting is out of range.
-    #[error("invalid training setting `{name}`: {reason}")]
-    InvalidSetting {
-        /// The setting.
-        name: &'static str,
-        /// Why.
-        reason: String,
-    },
-    /// The loss became NaN or infinite; the last good checkpoint is kept.
-    #[error("training diverged at step {step}: loss is {loss}{}", checkpoint.as_ref().map(|p| format!(" (last good checkpoint: {})", p.display())).unwrap_or_default())]
-    Diverged {
-        /// The step whose loss was not finite.
-        step: u64,
-        /// That loss.
-        loss: f64,
-        /// The checkpoint still on disk, if any.
-        checkpoint: Option<PathBuf>,
-    },
-    /// A checkpoint does not belong to this dataset or setting.
-    #[error("{path}: cannot resume: {reason}")]
-    Resume {
-        /// The checkpoint.
-        path: PathBuf,
-        /// Why it does not fit.
-        reason: String,
-    },
+csv_table::with_file_errors! {
+    /// Errors of datasets and training.
+    #[derive(Debug, thiserror::Error)]
+    #[non_exhaustive]
+    pub enum Error {
+        /// An error of the network or of a model file.
+        #[error(transparent)]
+        Core(#[from] cnmp_core::Error),
+        /// An error of the ProMP baseline.
+        #[error("ProMP: {0}")]
+        Promp(#[from] promp::Error),
+        /// A dataset manifest is malformed or names something that is not there.
+        #[error("{path}: {reason}")]
+        Manifest {
+            /// The manifest file.
+            path: PathBuf,
+            /// What is wrong.
+            reason: String,
+        },
+        /// A dataset is unusable as a whole (no demos, inconsistent dimensions, ...).
+        #[error("dataset: {0}")]
+        Dataset(String),
+        /// A built-in dataset name is unknown.
+        #[error("unknown built-in dataset `{name}` (available: {available})")]
+        UnknownDataset {
+            /// The name asked for.
+            name: String,
+            /// The names that exist, comma-separated.
+            available: String,
+        },
+        /// A training setting is out of range.
+        #[error("invalid training setting `{name}`: {reason}")]
+        InvalidSetting {
+            /// The setting.
+            name: &'static str,
+            /// Why.
+            reason: String,
+        },
+        /// The loss became NaN or infinite; the last good checkpoint is kept.
+        #[error("training diverged at step {step}: loss is {loss}{}", checkpoint.as_ref().map(|p| format!(" (last good checkpoint: {})", p.display())).unwrap_or_default())]
+        Diverged {
+            /// The step whose loss was not finite.
+            step: u64,
+            /// That loss.
+            loss: f64,
+            /// The checkpoint still on disk, if any.
+            checkpoint: Option<PathBuf>,
+        },
+        /// A checkpoint does not belong to this dataset or setting.
+        #[error("{path}: cannot resume: {reason}")]
+        Resume {
+            /// The checkpoint.
+            path: PathBuf,
+            /// Why it does not fit.
+            reason: String,
+        },
+    }
+    other => |e: csv_table::Error| Error::Dataset(e.to_string())
 }
 
 /// Result alias of this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
-
-impl From<csv_table::Error> for Error {
-    fn from(e: csv_table::Error) -> Self {
-        match e {
-            csv_table::Error::Io { path, source } => Error::Io { path, source },
-            csv_table::Error::Csv {
-                path,
-                line,
-                column,
-                reason,
-            } => Error::Csv {
-                path,
-                line,
-                column,
-                reason,
-            },
-            csv_table::Error::Core(e) => Error::Core(e),
-            e => Error::Dataset(e.to_string()),
-        }
-    }
-}

@@ -1,7 +1,6 @@
 //! The crate's error type.
 
 use std::fmt;
-use std::path::PathBuf;
 
 /// What is wrong with one point of a trajectory, as found by the safety
 /// check ([`crate::SafetyCheck`]).
@@ -106,116 +105,78 @@ impl fmt::Display for Fault {
     }
 }
 
-/// Errors of arm models, recordings, the safety check and robot backends.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum Error {
-    /// The safety check refused a trajectory: the first offending point
-    /// (0-based) and joint.
-    #[error("unsafe trajectory at point {point}{}: {fault}", joint.as_ref().map(|j| format!(", joint `{j}`")).unwrap_or_default())]
-    Unsafe {
-        /// Index of the first offending point (0-based).
-        point: usize,
-        /// Name of the offending joint, when one joint is at fault.
-        joint: Option<String>,
-        /// What is wrong.
-        fault: Fault,
-    },
-    /// Two things that must have the same size do not.
-    #[error("{what}: expected {expected} values, found {found}")]
-    DimensionMismatch {
-        /// Expected size.
-        expected: usize,
-        /// Size found.
-        found: usize,
-        /// What was measured.
-        what: &'static str,
-    },
-    /// A robot name is unknown.
-    #[error("unknown robot `{name}` (available: {available})")]
-    UnknownRobot {
-        /// The name asked for.
-        name: String,
-        /// The names that exist, comma-separated.
-        available: String,
-    },
-    /// Inverse kinematics did not reach the pose within tolerance.
-    #[error("inverse kinematics failed{}: position error {position_error:.3e} m, orientation error {orientation_error:.3e} rad after {iterations} iterations", point.map(|p| format!(" at point {p}")).unwrap_or_default())]
-    IkFailed {
-        /// The trajectory point, when solving along a trajectory.
-        point: Option<usize>,
-        /// Remaining position error (m).
-        position_error: f64,
-        /// Remaining orientation error (rad).
-        orientation_error: f64,
-        /// Iterations spent.
-        iterations: usize,
-    },
-    /// A file could not be read or written.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// What the system said.
-        source: std::io::Error,
-    },
-    /// A CSV file is malformed; `line` and `column` are 1-based (0 when unknown).
-    #[error("{path}:{line}:{column}: {reason}")]
-    Csv {
-        /// The file (`<memory>` when not read from a file).
-        path: PathBuf,
-        /// 1-based line (the header is line 1).
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A trajectory or recording is unusable as a whole.
-    #[error("invalid trajectory: {reason}")]
-    InvalidTrajectory {
-        /// What is wrong.
-        reason: String,
-    },
-    /// A setting is out of range.
-    #[error("invalid setting `{name}`: {reason}")]
-    InvalidSetting {
-        /// The setting.
-        name: &'static str,
-        /// Why.
-        reason: String,
-    },
-    /// A robot backend failed (connection, topic, timeout).
-    #[error("robot backend: {reason}")]
-    Backend {
-        /// What went wrong.
-        reason: String,
-    },
-    /// Writing a file failed ([`cnmp_core::write_atomic`]).
-    #[error(transparent)]
-    Core(#[from] cnmp_core::Error),
-}
-
-impl From<csv_table::Error> for Error {
-    fn from(e: csv_table::Error) -> Self {
-        match e {
-            csv_table::Error::Io { path, source } => Error::Io { path, source },
-            csv_table::Error::Csv {
-                path,
-                line,
-                column,
-                reason,
-            } => Error::Csv {
-                path,
-                line,
-                column,
-                reason,
-            },
-            csv_table::Error::Core(e) => Error::Core(e),
-            e => Error::InvalidTrajectory {
-                reason: e.to_string(),
-            },
-        }
+csv_table::with_file_errors! {
+    /// Errors of arm models, recordings, the safety check and robot backends.
+    #[derive(Debug, thiserror::Error)]
+    #[non_exhaustive]
+    pub enum Error {
+        /// The safety check refused a trajectory: the first offending point
+        /// (0-based) and joint.
+        #[error("unsafe trajectory at point {point}{}: {fault}", joint.as_ref().map(|j| format!(", joint `{j}`")).unwrap_or_default())]
+        Unsafe {
+            /// Index of the first offending point (0-based).
+            point: usize,
+            /// Name of the offending joint, when one joint is at fault.
+            joint: Option<String>,
+            /// What is wrong.
+            fault: Fault,
+        },
+        /// Two things that must have the same size do not.
+        #[error("{what}: expected {expected} values, found {found}")]
+        DimensionMismatch {
+            /// Expected size.
+            expected: usize,
+            /// Size found.
+            found: usize,
+            /// What was measured.
+            what: &'static str,
+        },
+        /// A robot name is unknown.
+        #[error("unknown robot `{name}` (available: {available})")]
+        UnknownRobot {
+            /// The name asked for.
+            name: String,
+            /// The names that exist, comma-separated.
+            available: String,
+        },
+        /// Inverse kinematics did not reach the pose within tolerance.
+        #[error("inverse kinematics failed{}: position error {position_error:.3e} m, orientation error {orientation_error:.3e} rad after {iterations} iterations", point.map(|p| format!(" at point {p}")).unwrap_or_default())]
+        IkFailed {
+            /// The trajectory point, when solving along a trajectory.
+            point: Option<usize>,
+            /// Remaining position error (m).
+            position_error: f64,
+            /// Remaining orientation error (rad).
+            orientation_error: f64,
+            /// Iterations spent.
+            iterations: usize,
+        },
+        /// A trajectory or recording is unusable as a whole.
+        #[error("invalid trajectory: {reason}")]
+        InvalidTrajectory {
+            /// What is wrong.
+            reason: String,
+        },
+        /// A setting is out of range.
+        #[error("invalid setting `{name}`: {reason}")]
+        InvalidSetting {
+            /// The setting.
+            name: &'static str,
+            /// Why.
+            reason: String,
+        },
+        /// A robot backend failed (connection, topic, timeout).
+        #[error("robot backend: {reason}")]
+        Backend {
+            /// What went wrong.
+            reason: String,
+        },
+        /// Writing a file failed ([`cnmp_core::write_atomic`]).
+        #[error(transparent)]
+        Core(#[from] cnmp_core::Error),
+    }
+    other => |e: csv_table::Error| Error::InvalidTrajectory {
+        reason: e.to_string(),
     }
 }
 
