@@ -101,15 +101,10 @@ pub(crate) struct Args {
 
 fn state_arg(s: &str, flag: &str, names: &[String]) -> CliResult<Vec<f64>> {
     let v = parse_f64_list(s, flag)?;
-    if v.len() != names.len() {
-        return Err(CliError::input(format!(
-            "{flag}: {} values given, the model has {} ({})",
-            v.len(),
-            names.len(),
-            names.join(", ")
-        )));
+    match cnmp_core::count_mismatch(v.len(), "values", names) {
+        Some(m) => Err(CliError::input(format!("{flag}: {m}"))),
+        None => Ok(v),
     }
-    Ok(v)
 }
 
 /// The world of a model's dimensions as its data described them (world

@@ -67,15 +67,10 @@ pub(crate) fn parse_obs(s: &str, d_y: usize) -> CliResult<Vec<(f64, Vec<f64>)>> 
 
 /// Checks a task-parameter vector against the model.
 pub(crate) fn check_tp(model: &Cnmp, tp: &[f64], flag: &str) -> CliResult {
-    let d = model.config().d_tp;
-    if tp.len() != d {
-        let names = model.info().tp_names.join(", ");
-        return Err(CliError::input(format!(
-            "{flag}: {} task parameters given, the model has {d} ({names})",
-            tp.len()
-        )));
+    match cnmp_core::count_mismatch(tp.len(), "task parameters", &model.info().tp_names) {
+        Some(m) => Err(CliError::input(format!("{flag}: {m}"))),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 pub(crate) fn run(a: Args) -> CliResult {

@@ -8,7 +8,7 @@ use std::str::FromStr;
 use crate::batch::Observation;
 use crate::error::{Error, Result};
 use crate::net::Cnmp;
-use crate::parse::{parse_numbers, short};
+use crate::parse::{count_mismatch, parse_numbers, short};
 
 /// A condition as written, before a model checks it: the phase (in
 /// [0, 1]), the task parameters' text (numbers or a skill's name, `None`
@@ -85,7 +85,7 @@ impl ConditionSpec {
     pub fn resolve(&self, model: &Cnmp, what: &str) -> Result<Observation> {
         let err = |reason: String| Error::Parse(format!("{what}: {reason}"));
         let info = model.info();
-        let (d_tp, d_y) = (model.config().d_tp, model.config().d_y);
+        let d_tp = model.config().d_tp;
         let tp = match &self.tp {
             None if d_tp == 0 => Vec::new(),
             None => {
@@ -106,19 +106,12 @@ impl ConditionSpec {
                 })?,
             },
         };
-        if tp.len() != d_tp {
-            return Err(err(format!(
-                "{} task parameters given, the model has {d_tp} ({})",
-                tp.len(),
-                info.tp_names.join(", ")
-            )));
+        // The names are one per task parameter and value ([`Cnmp::with_info`]).
+        if let Some(m) = count_mismatch(tp.len(), "task parameters", &info.tp_names) {
+            return Err(err(m));
         }
-        if self.y.len() != d_y {
-            return Err(err(format!(
-                "{} values given, the model has {d_y} ({})",
-                self.y.len(),
-                info.value_names.join(", ")
-            )));
+        if let Some(m) = count_mismatch(self.y.len(), "values", &info.value_names) {
+            return Err(err(m));
         }
         Ok(Observation::new(self.t, tp, self.y.clone()))
     }

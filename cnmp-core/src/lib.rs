@@ -73,7 +73,7 @@ pub use io::{read_file, Container, FORMAT_VERSION};
 pub use memory::available_memory;
 pub use meta::{ModelInfo, Normaliser, Skill};
 pub use net::Cnmp;
-pub use parse::{parse_numbers, MAX_MAGNITUDE};
+pub use parse::{count_mismatch, parse_numbers, MAX_MAGNITUDE};
 pub use phases::{phases, MAX_PHASES};
 pub use predict::{euclidean, Prediction, Predictor};
 pub use single::CnmpF32;

@@ -10,6 +10,28 @@ use crate::meta::Skill;
 /// parsers read) may have: beyond it the network's arithmetic overflows.
 pub const MAX_MAGNITUDE: f64 = 1e100;
 
+/// What is wrong when `found` numbers are given where the model has one per
+/// name of `names`, in the words every front end uses (it puts the flag or
+/// argument in front); `None` when the counts agree.
+///
+/// ```
+/// let names = ["x".to_string(), "y".to_string()];
+/// assert_eq!(cnmp_core::count_mismatch(2, "values", &names), None);
+/// assert_eq!(
+///     cnmp_core::count_mismatch(1, "values", &names).unwrap(),
+///     "1 values given, the model has 2 (x, y)"
+/// );
+/// ```
+pub fn count_mismatch(found: usize, noun: &str, names: &[String]) -> Option<String> {
+    (found != names.len()).then(|| {
+        format!(
+            "{found} {noun} given, the model has {} ({})",
+            names.len(),
+            names.join(", ")
+        )
+    })
+}
+
 /// Parses `a,b,c` into finite numbers (an empty string is an empty list);
 /// `what` names the input in errors, which say which entry is wrong.
 ///

@@ -59,13 +59,8 @@ fn condition(model: &PyModel, c: &Bound<'_, PyAny>, i: usize) -> PyResult<Observ
             .extract::<f64>()
             .map_err(|_| value_error(format!("{what}: y must be numbers")))?]
     };
-    if y.len() != m.d_y() {
-        return Err(value_error(format!(
-            "{what}: {} values given, the model has {} ({})",
-            y.len(),
-            m.d_y(),
-            m.info().value_names.join(", ")
-        )));
+    if let Some(e) = cnmp_core::count_mismatch(y.len(), "values", &m.info().value_names) {
+        return Err(value_error(format!("{what}: {e}")));
     }
     if let Some(k) = y.iter().position(|v| !v.is_finite()) {
         return Err(value_error(format!("{what}: y entry {k} is not finite")));

@@ -100,13 +100,8 @@ pub(crate) fn task_parameters(
             }
         },
     };
-    let d = model.d_tp();
-    if tp.len() != d {
-        return Err(value_error(format!(
-            "{what}: {} task parameters given, the model has {d} ({})",
-            tp.len(),
-            info.tp_names.join(", ")
-        )));
+    if let Some(e) = cnmp_core::count_mismatch(tp.len(), "task parameters", &info.tp_names) {
+        return Err(value_error(format!("{what}: {e}")));
     }
     if let Some(i) = tp.iter().position(|v| !v.is_finite()) {
         return Err(value_error(format!("{what}: entry {i} is not finite")));

@@ -71,13 +71,8 @@ fn search<P: Predictor>(
 ) -> Result<Outcome, Failure> {
     let mut planner = planner.with_names(model.info().value_names.clone())?;
     let names = planner.names().to_vec();
-    if r.start.len() != names.len() {
-        return Err(Failure::Input(format!(
-            "start: {} values given, the model has {} ({})",
-            r.start.len(),
-            names.len(),
-            names.join(", ")
-        )));
+    if let Some(m) = cnmp_core::count_mismatch(r.start.len(), "values", &names) {
+        return Err(Failure::Input(format!("start: {m}")));
     }
     let (pruners, junction) = pruners_from_specs(&r.prune, &model.info().ranges)?;
     for p in pruners {
@@ -100,13 +95,8 @@ fn search<P: Predictor>(
         let dims: Vec<(&str, f64)> = dims.iter().map(|(n, v)| (n.as_str(), *v)).collect();
         planner = planner.goal(DimGoal::new(&world, &dims, r.tol)?);
     } else if let Some(goal) = &r.goal {
-        if goal.len() != names.len() {
-            return Err(Failure::Input(format!(
-                "goal: {} values given, the model has {} ({})",
-                goal.len(),
-                names.len(),
-                names.join(", ")
-            )));
+        if let Some(m) = cnmp_core::count_mismatch(goal.len(), "values", &names) {
+            return Err(Failure::Input(format!("goal: {m}")));
         }
         planner = planner.goal(StateGoal::euclidean(goal.clone(), r.tol)?);
     }
