@@ -12,7 +12,9 @@ use crate::util::parse_f64_list;
 mod check;
 mod play;
 mod record;
+#[cfg(feature = "ros")]
 mod ros1;
+#[cfg(feature = "ros2")]
 mod ros2;
 
 use check::{CheckArgs, ConvertArgs, IkArgs};
@@ -76,12 +78,21 @@ struct RobotArg {
 /// A robots error as a CLI error: an unsafe trajectory or a backend failure
 /// is a failure (exit 1), anything else bad input (exit 2).
 pub(crate) fn robot_err(context: &Path) -> impl Fn(robots::Error) -> CliError + '_ {
-    move |e| match e {
-        robots::Error::Unsafe { point, .. } => CliError::failure(format!(
-            "{}: {e} (CSV line {})",
-            context.display(),
-            point + 2
-        )),
+    move |e| robot_error(context, None, e)
+}
+
+/// [`robot_err`] for the trajectory of `rec`, read from `context`: an
+/// unsafe point is also named by its line in the file.
+fn traj_err<'a>(context: &'a Path, rec: &'a Recording) -> impl Fn(robots::Error) -> CliError + 'a {
+    move |e| robot_error(context, Some(rec), e)
+}
+
+fn robot_error(context: &Path, rec: Option<&Recording>, e: robots::Error) -> CliError {
+    match e {
+        robots::Error::Unsafe { point, .. } => CliError::failure(match rec {
+            Some(rec) => format!("{}: {e} (CSV line {})", context.display(), rec.line(point)),
+            None => format!("{}: {e}", context.display()),
+        }),
         robots::Error::Backend { .. } | robots::Error::IkFailed { .. } => {
             CliError::failure(format!("{}: {e}", context.display()))
         }
@@ -89,6 +100,16 @@ pub(crate) fn robot_err(context: &Path) -> impl Fn(robots::Error) -> CliError + 
         robots::Error::Core(e) => CliError::from(e),
         e => CliError::input(format!("{}: {e}", context.display())),
     }
+}
+
+/// The refusal of a backend this cnmp was built without: `name` (ROS,
+/// ROS 2) comes with the cargo feature `feature` that builds it in.
+#[cfg(not(all(feature = "ros", feature = "ros2")))]
+fn not_built(path: &Path, name: &str, feature: &str) -> CliError {
+    CliError::input(format!(
+        "{}: this cnmp was built without {name}; rebuild with `cargo build -p cnmp-cli --features {feature}`",
+        path.display()
+    ))
 }
 
 /// The index of `arm`'s columns in `rec`: by joint names, else `--arm`,
@@ -156,14 +177,8 @@ fn trajectory(
     path: &Path,
 ) -> CliResult<robots::JointTrajectory> {
     let traj = rec.joint_trajectory(index).map_err(robot_err(path))?;
-    if traj.joint_names != arm.joint_names() {
-        return Err(CliError::input(format!(
-            "{}: joints [{}] are not those of {} [{}]",
-            path.display(),
-            traj.joint_names.join(", "),
-            arm.kind(),
-            arm.joint_names().join(", ")
-        )));
+    if let Some(m) = arm.joints_mismatch(&traj.joint_names) {
+        return Err(CliError::input(format!("{}: {m}", path.display())));
     }
     Ok(traj)
 }

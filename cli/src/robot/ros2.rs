@@ -1,17 +1,11 @@
 //! The ROS 2 backend of `cnmp robot play` and `record` (feature `ros2`).
 
-#[cfg(not(feature = "ros2"))]
-use std::path::Path;
-
-#[cfg(feature = "ros2")]
-use robots::Robot;
-use robots::{Arm, SafetyCheck};
+use robots::{Arm, Robot, SafetyCheck};
 
 use super::*;
 use crate::error::{CliError, CliResult};
 
 /// ROS 2 settings from the environment (ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY).
-#[cfg(feature = "ros2")]
 pub(super) fn ros2_settings(
     node: &str,
     state_topic: &str,
@@ -36,12 +30,12 @@ pub(super) fn ros2_settings(
     Ok(s)
 }
 
-#[cfg(feature = "ros2")]
 pub(super) fn play_ros2(
     a: &PlayArgs,
     arm: &Arm,
     check: &SafetyCheck,
     traj: &robots::JointTrajectory,
+    rec: &Recording,
 ) -> CliResult {
     use robots::ros2::{Ros2Arm, Ros2Target, UR_TRAJECTORY_TOPIC};
     let target = match (&a.topic, &a.action) {
@@ -81,7 +75,7 @@ pub(super) fn play_ros2(
         Some(f) => bridge.execute_from_here(check, traj, f),
         None => bridge.execute(traj),
     }
-    .map_err(robot_err(&a.traj))?;
+    .map_err(traj_err(&a.traj, rec))?;
     match &target {
         Ros2Target::Topic(t) => println!(
             "sent {} points ({:.3} s) to {} on {t} over ROS 2 (domain {})",
@@ -99,25 +93,6 @@ pub(super) fn play_ros2(
     Ok(())
 }
 
-#[cfg(not(feature = "ros2"))]
-pub(super) fn play_ros2(
-    a: &PlayArgs,
-    _: &Arm,
-    _: &SafetyCheck,
-    _: &robots::JointTrajectory,
-) -> CliResult {
-    Err(no_ros2(&a.traj))
-}
-
-#[cfg(not(feature = "ros2"))]
-pub(super) fn no_ros2(path: &Path) -> CliError {
-    CliError::input(format!(
-        "{}: this cnmp was built without ROS 2; rebuild with `cargo build -p cnmp-cli --features ros2`",
-        path.display()
-    ))
-}
-
-#[cfg(feature = "ros2")]
 pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
     let kind = a.robot;
     if !(a.duration > 0.0 && a.duration.is_finite()) {
@@ -139,9 +114,4 @@ pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
         a.out.display()
     );
     Ok(())
-}
-
-#[cfg(not(feature = "ros2"))]
-pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
-    Err(no_ros2(&a.out))
 }

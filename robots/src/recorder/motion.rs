@@ -116,7 +116,24 @@ impl Recording {
         Ok(Recording {
             arms: cols,
             samples,
+            lines: Vec::new(),
         })
+    }
+
+    /// One arm's joint states read from a robot, as rows (see
+    /// [`Sample::joint_state`]), with the pose and gripper columns (the ROS
+    /// bridges' recordings).
+    #[cfg(any(feature = "ros", feature = "ros2"))]
+    pub(crate) fn of_joint_states(arm: &Arm, samples: Vec<Sample>) -> Recording {
+        Recording {
+            arms: vec![ArmColumns {
+                joint_names: arm.joint_names().to_vec(),
+                has_pose: true,
+                has_gripper: true,
+            }],
+            samples,
+            lines: Vec::new(),
+        }
     }
 
     /// The index of the recording's arm whose joint columns are those of
@@ -218,17 +235,36 @@ impl Recording {
             });
         }
         for (c, a) in self.arms.iter().zip(arms) {
-            if c.joint_names != a.joint_names() {
-                return Err(Error::InvalidTrajectory {
-                    reason: format!(
-                        "joints [{}] are not those of {} [{}]",
-                        c.joint_names.join(", "),
-                        a.kind(),
-                        a.joint_names().join(", ")
-                    ),
-                });
+            if let Some(reason) = a.joints_mismatch(&c.joint_names) {
+                return Err(Error::InvalidTrajectory { reason });
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(any(feature = "ros", feature = "ros2"))]
+impl Sample {
+    /// A joint state of `arm` read at ROS time `ros_secs`.`ros_nsecs`,
+    /// `since_first_ns` after the first one read: the pose by FK, gripper
+    /// position and force 0.
+    pub(crate) fn joint_state(
+        arm: &Arm,
+        since_first_ns: i64,
+        ros_secs: i64,
+        ros_nsecs: i64,
+        joints: Vec<f64>,
+    ) -> Result<Sample> {
+        Ok(Sample {
+            time_ms: since_first_ns as f64 / 1e6,
+            ros_secs,
+            ros_nsecs,
+            arms: vec![ArmSample {
+                pose: arm.fk(&joints)?.to_array(),
+                gripper_position: 0.0,
+                gripper_force: 0.0,
+                joints,
+            }],
+        })
     }
 }
