@@ -267,7 +267,8 @@ impl PyModel {
         PyTuple::new(py, [ctor, args.into_any()])
     }
 
-    /// Predicts the trajectory given observations.
+    /// Predicts the trajectory given observations (the GIL is released
+    /// while it runs).
     ///
     /// obs: (n, 1 + d_y) rows of (phase, values...), values in data units.
     /// tp: the task parameters (a sequence of d_tp numbers, or the name of
@@ -303,9 +304,10 @@ impl PyModel {
         batch
             .push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)
             .map_err(errors::core)?;
-        let pred = predictor.predict(&batch, pass).map_err(errors::core)?;
-        let (mean, std) = (pred.mean, pred.std);
         let d_y = model.d_y();
+        let (mean, std) = py
+            .detach(move || predictor.predict(&batch, pass).map(|p| (p.mean, p.std)))
+            .map_err(errors::core)?;
         Ok((
             to_matrix(py, ts.len(), d_y, mean)?,
             to_matrix(py, ts.len(), d_y, std)?,

@@ -219,3 +219,33 @@ def test_single_precision_is_close(updown_model):
     np.testing.assert_array_equal(many[0], m32)
     with pytest.raises(ValueError, match="precision"):
         updown_model.predict(o, tp=[1.0], precision="f16")
+
+
+def test_predict_releases_the_gil(updown_model):
+    import threading
+    import time
+
+    count = [0]
+    running = threading.Event()
+    done = threading.Event()
+
+    def counter():
+        running.set()
+        while not done.is_set():
+            count[0] += 1
+            time.sleep(0.001)
+
+    t = threading.Thread(target=counter)
+    t.start()
+    running.wait()
+    before = count[0]
+    start = time.perf_counter()
+    # A long query grid, so that the call takes a while.
+    updown_model.predict(obs([0.0, 0.5]), tp=[1.0], phases=500_000)
+    elapsed = time.perf_counter() - start
+    during = count[0] - before
+    done.set()
+    t.join()
+    # With the GIL held the counter could not run while predicting.
+    assert elapsed >= 0.05, elapsed
+    assert during > 10, (during, elapsed)
