@@ -31,7 +31,6 @@ pub(crate) fn init_font() {
     });
 }
 
-/// Turns a plotters error into a CLI failure naming the file.
 /// Draws a `size` figure with `draw` into memory and writes it as a PNG
 /// through [`cnmp_core::write_atomic`]; a path not ending in `.png` is bad
 /// input (exit 2), a drawing or encoding failure exit 1.
