@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use blend::{BlendConfig, Blender, PathKind, ScheduleKind, Search, Window};
-use cnmp_core::{Cnmp, Observation, Predictor};
+use cnmp_core::{Cnmp, Observation};
 
 use crate::args::{blend_setting, named, Parsed};
 use crate::error::{CliError, CliResult};
@@ -109,13 +109,8 @@ pub(crate) fn run(a: Args) -> CliResult {
         .map(|w| parse_f64_list(w, "--weights"))
         .transpose()?;
     if let Some(w) = &weights {
-        if w.len() != model.d_y() {
-            return Err(CliError::input(format!(
-                "--weights: {} weights given, the model has {} dimensions ({})",
-                w.len(),
-                model.d_y(),
-                model.info().value_names.join(", ")
-            )));
+        if let Some(m) = cnmp_core::count_mismatch(w.len(), "weights", &model.info().value_names) {
+            return Err(CliError::input(format!("--weights: {m}")));
         }
     }
     let settings = BlendConfig {

@@ -119,13 +119,8 @@ pub(crate) fn blend_skills<'py>(
         .collect::<PyResult<Vec<_>>>()?;
     let m = &model.inner;
     if let Some(w) = &weights {
-        if w.len() != m.d_y() {
-            return Err(value_error(format!(
-                "weights: {} weights given, the model has {} dimensions ({})",
-                w.len(),
-                m.d_y(),
-                m.info().value_names.join(", ")
-            )));
+        if let Some(e) = cnmp_core::count_mismatch(w.len(), "weights", &m.info().value_names) {
+            return Err(value_error(format!("weights: {e}")));
         }
     }
     let schedule: ScheduleKind = setting(schedule, "schedule")?;
