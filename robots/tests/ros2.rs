@@ -50,8 +50,11 @@ fn settings(domain: u16, target: Option<Ros2Target>) -> Ros2Settings {
         localhost_only: localhost_only(),
         node_name: format!("cnmp_test_{domain}"),
         target,
-        discovery_timeout: Duration::from_secs(10),
-        state_timeout: Duration::from_secs(10),
+        // Generous: a peer that is there is found as soon as it is (the
+        // waits return then), and a loaded CI machine has taken over 10 s
+        // to match a freshly started controller's five endpoints.
+        discovery_timeout: Duration::from_secs(30),
+        state_timeout: Duration::from_secs(30),
         answer_timeout: Duration::from_secs(3),
         result_margin: Duration::from_secs(3),
         ..Ros2Settings::default()
