@@ -43,6 +43,14 @@ fn tiny() -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
     (ts, ys)
 }
 
+/// The demos of [`tiny`], borrowed.
+fn demos<'a>(ts: &'a [Vec<f64>], ys: &'a [Vec<f64>]) -> Vec<Trajectory<'a>> {
+    ts.iter()
+        .zip(ys)
+        .map(|(t, y)| Trajectory::new(t, y))
+        .collect()
+}
+
 const WEIGHT_MEAN: [f64; 10] = [
     -5.582448182482833e-05,
     0.6005615245751424,
@@ -89,11 +97,7 @@ const COND_VAR: [f64; 10] = [
 #[test]
 fn fit_condition_and_trajectories_match_the_python_package() {
     let (ts, ys) = tiny();
-    let demos: Vec<Trajectory> = ts
-        .iter()
-        .zip(&ys)
-        .map(|(t, y)| Trajectory::new(t, y))
-        .collect();
+    let demos = demos(&ts, &ys);
     let config = ProMpConfig {
         weights_per_dim: 5,
         ..ProMpConfig::default()
@@ -163,11 +167,7 @@ fn bad_settings_and_inputs_are_named() {
 #[test]
 fn a_tight_via_point_is_met() {
     let (ts, ys) = tiny();
-    let demos: Vec<Trajectory> = ts
-        .iter()
-        .zip(&ys)
-        .map(|(t, y)| Trajectory::new(t, y))
-        .collect();
+    let demos = demos(&ts, &ys);
     let p = ProMp::fit(2, &demos, &ProMpConfig::default()).unwrap();
     let q = p
         .condition_position(&[0.3, 0.2], &[1e-9, 0.0, 0.0, 1e-9], 0.4, 1.0)
