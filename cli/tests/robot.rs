@@ -12,6 +12,18 @@ fn cnmp(args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// `cnmp robot check --robot ROBOT --traj PATH`.
+fn check(robot: &str, path: &Path) -> Output {
+    cnmp(&[
+        "robot",
+        "check",
+        "--robot",
+        robot,
+        "--traj",
+        path.to_str().unwrap(),
+    ])
+}
+
 fn text(o: &Output) -> String {
     format!(
         "stdout: {}\nstderr: {}",
@@ -59,14 +71,7 @@ fn check_passes_clean_and_refuses_a_jump_naming_point_and_joint() {
         "good.csv",
         &Recording::from_trajectory(&arm, &tr).unwrap(),
     );
-    let o = cnmp(&[
-        "robot",
-        "check",
-        "--robot",
-        "ur10",
-        "--traj",
-        good.to_str().unwrap(),
-    ]);
+    let o = check("ur10", &good);
     assert!(o.status.success(), "{}", text(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("safe: 201 points"));
 
@@ -77,14 +82,7 @@ fn check_passes_clean_and_refuses_a_jump_naming_point_and_joint() {
         "bad.csv",
         &Recording::from_trajectory(&arm, &bad).unwrap(),
     );
-    let o = cnmp(&[
-        "robot",
-        "check",
-        "--robot",
-        "ur10",
-        "--traj",
-        bad.to_str().unwrap(),
-    ]);
+    let o = check("ur10", &bad);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -93,23 +91,9 @@ fn check_passes_clean_and_refuses_a_jump_naming_point_and_joint() {
     );
     assert_eq!(err.lines().count(), 1, "{err}");
 
-    let o = cnmp(&[
-        "robot",
-        "check",
-        "--robot",
-        "kuka",
-        "--traj",
-        good.to_str().unwrap(),
-    ]);
+    let o = check("kuka", &good);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    let o = cnmp(&[
-        "robot",
-        "check",
-        "--robot",
-        "baxter-left",
-        "--traj",
-        good.to_str().unwrap(),
-    ]);
+    let o = check("baxter-left", &good);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
 }
 
@@ -140,14 +124,7 @@ fn check_names_the_file_line_of_an_unsafe_point_after_blank_lines() {
     assert_eq!(lines[63], plain[58]);
     let path = dir.path().join("gaps.csv");
     std::fs::write(&path, lines.join("\n") + "\n").unwrap();
-    let o = cnmp(&[
-        "robot",
-        "check",
-        "--robot",
-        "ur10",
-        "--traj",
-        path.to_str().unwrap(),
-    ]);
+    let o = check("ur10", &path);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
