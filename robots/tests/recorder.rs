@@ -131,17 +131,21 @@ fn demo_back_to_a_recording_by_fk_and_by_ik() {
         .map(String::as_str)
         .chain(["gripper_position"])
         .collect();
+    // A demo of the loaded set back to a recording (IK where it has poses).
+    let back_of = |ds: &Dataset| {
+        let demo = &ds.demos[0];
+        Recording::from_phases(
+            &arm,
+            &demo.phase,
+            &demo.values,
+            &ds.value_names,
+            0.95,
+            &IkConfig::default(),
+        )
+        .unwrap()
+    };
     let ds = load(dir.path(), &[("x.csv", &text, 1.0)], &values);
-    let (demo, names) = (&ds.demos[0], &ds.value_names);
-    let back = Recording::from_phases(
-        &arm,
-        &demo.phase,
-        &demo.values,
-        names,
-        0.95,
-        &IkConfig::default(),
-    )
-    .unwrap();
+    let back = back_of(&ds);
     for (a, b) in back.samples.iter().zip(&rec.samples) {
         assert!((a.time_ms - b.time_ms).abs() < 1e-9);
         assert_eq!(a.arms[0].joints, b.arms[0].joints);
@@ -151,16 +155,7 @@ fn demo_back_to_a_recording_by_fk_and_by_ik() {
     // along the path from the previous solution; FK of those joints gives
     // the poses back.
     let ds = load(dir.path(), &[("x.csv", &text, 1.0)], &CARTESIAN);
-    let (demo, names) = (&ds.demos[0], &ds.value_names);
-    let back = Recording::from_phases(
-        &arm,
-        &demo.phase,
-        &demo.values,
-        names,
-        0.95,
-        &IkConfig::default(),
-    )
-    .unwrap();
+    let back = back_of(&ds);
     for (a, b) in back.samples.iter().zip(&rec.samples) {
         let pa = robots::Pose::from_array(a.arms[0].pose);
         let pb = robots::Pose::from_array(b.arms[0].pose);
