@@ -99,6 +99,9 @@ pub(crate) struct TrainFlags {
     /// Noise added to the observations while training, as a fraction of each dimension's std, or `auto` (the default: 0.2 where the demos' leave-one-out test calls for noise, else none).
     #[arg(long, value_parser = named::<ObsNoise>("--obs-noise"))]
     obs_noise: Option<ObsNoise>,
+    /// Probability that a training task observes its demo's start (phase 0) first, in [0, 1].
+    #[arg(long, value_parser = probability("--start-obs"))]
+    start_obs: Option<f64>,
     /// Validate (and keep the best model) every this many steps.
     #[arg(long)]
     validate_every: Option<u64>,
@@ -127,6 +130,7 @@ impl TrainFlags {
             normalise: self.normalise,
             augment: self.augment,
             obs_noise: self.obs_noise,
+            start_obs: self.start_obs,
             validate_every: self.validate_every,
             patience: self.patience,
             precision: self.precision,
@@ -178,6 +182,18 @@ where
     T::Err: Display,
 {
     move |s| s.parse().map_err(|e| FlagError(format!("{flag}: {e}")))
+}
+
+/// A clap value parser of a probability in [0, 1]: `FLAG: REASON`.
+pub(crate) fn probability(
+    flag: &'static str,
+) -> impl Fn(&str) -> Parsed<f64> + Clone + Send + Sync {
+    move |s| match s.parse::<f64>() {
+        Ok(p) if (0.0..=1.0).contains(&p) => Ok(p),
+        _ => Err(FlagError(format!(
+            "{flag}: `{s}` is not a probability in [0, 1]"
+        ))),
+    }
 }
 
 /// A clap value parser by `T`'s `FromStr`: the error is the library's

@@ -129,7 +129,7 @@ fn bench_lasa_table_shows_promp_ratio_and_coverage() {
 fn bench_lasa_bad_input_is_one_line() {
     let data = shapes();
     let d = data.to_str().unwrap();
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 8] = [
         (&["--folds", "0,x"], "--folds: `x`"),
         (&["--folds", "9"], "no demo 9"),
         (&["--time-budget-per-fold", "0"], "--time-budget-per-fold"),
@@ -139,6 +139,11 @@ fn bench_lasa_bad_input_is_one_line() {
             "--obs-noise: `loud` is not `auto` or a number",
         ),
         (&["--obs-noise=-1"], "--obs-noise: `-1`"),
+        (
+            &["--start-obs", "1.5"],
+            "--start-obs: `1.5` is not a probability in [0, 1]",
+        ),
+        (&["--start-obs", "NaN"], "--start-obs: `NaN`"),
     ];
     for (extra, needle) in cases {
         let mut args = vec!["bench", "lasa", "--data", d];

@@ -51,6 +51,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "batch" => cfg.batch_size = v.parse()?,
             "targets" => cfg.targets = v.parse()?,
             "obs_max" => cfg.obs_max = v.parse()?,
+            "start_obs" => cfg.start_obs = v.parse()?,
             "jobs" => jobs = v.parse()?,
             _ => return Err(format!("unknown key {k}").into()),
         }

@@ -65,6 +65,15 @@ pub struct TrainConfig {
     /// without it had none.
     #[serde(default = "ObsNoise::none")]
     pub obs_noise: ObsNoise,
+    /// Probability that a training task observes its demo's start (phase
+    /// 0) as its first observation; the other observations and the
+    /// targets stay a uniform sample. Users condition on a start (the
+    /// arm's current state) far more often than on any other single phase,
+    /// and a uniform sample shows the network a task observed at phase 0
+    /// alone in fewer than one in a thousand tasks. Checkpoints without it
+    /// had 0.
+    #[serde(default)]
+    pub start_obs: f64,
     /// Validate every this many steps.
     pub validate_every: u64,
     /// Stop after this many validations without improvement (None: never).
@@ -103,6 +112,7 @@ impl Default for TrainConfig {
                 scale: 1.5,
             },
             obs_noise: ObsNoise::Auto,
+            start_obs: 0.9,
             validate_every: 5000,
             patience: None,
             checkpoint: None,
@@ -126,6 +136,7 @@ impl TrainConfig {
             normalise: false,
             augment: Augment::None,
             obs_noise: ObsNoise::none(),
+            start_obs: 0.0,
             ..Default::default()
         }
     }
@@ -202,6 +213,9 @@ impl TrainConfig {
                 name: "obs_noise",
                 reason,
             });
+        }
+        if !(0.0..=1.0).contains(&self.start_obs) {
+            return bad("start_obs", "must be a probability in [0, 1]");
         }
         if self.validate_every == 0 {
             return bad("validate_every", "must be at least 1");

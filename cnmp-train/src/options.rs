@@ -85,6 +85,8 @@ pub struct TrainOverrides {
     pub augment: Option<Augment>,
     /// Observation noise, as a fraction of each dimension's std.
     pub obs_noise: Option<ObsNoise>,
+    /// Probability that a task observes its demo's start.
+    pub start_obs: Option<f64>,
     /// Validate every this many steps.
     pub validate_every: Option<u64>,
     /// Stop after this many validations without improvement.
@@ -121,6 +123,7 @@ impl TrainOverrides {
         set(&mut c.validate_every, self.validate_every);
         set(&mut c.adam.lr, self.lr);
         set(&mut c.obs_noise, self.obs_noise);
+        set(&mut c.start_obs, self.start_obs);
         set(&mut c.checkpoint_every, self.checkpoint_every);
         if let Some(s) = self.schedule {
             c.lr_schedule = s;

@@ -150,6 +150,7 @@ pub struct Sampler<'a> {
     batch_size: usize,
     obs_max: usize,
     targets: usize,
+    start_obs: f64,
 }
 
 impl<'a> Sampler<'a> {
@@ -175,6 +176,7 @@ impl<'a> Sampler<'a> {
             batch_size,
             obs_max,
             targets,
+            start_obs: 0.0,
         }
     }
 
@@ -200,6 +202,13 @@ impl<'a> Sampler<'a> {
         } else {
             Vec::new()
         };
+        self
+    }
+
+    /// With probability `p`, a task's first observation is its demo's first
+    /// row (phase 0). 0: observations are a uniform sample (no extra draw).
+    pub fn with_start_obs(mut self, p: f64) -> Self {
+        self.start_obs = p;
         self
     }
 
@@ -246,6 +255,10 @@ impl<'a> Sampler<'a> {
         for i in 0..n + m {
             let j = rng.random_range(i..len);
             self.perm.swap(i, j);
+        }
+        if self.start_obs > 0.0 && rng.random::<f64>() < self.start_obs {
+            let at = self.perm.iter().position(|&i| i == 0).unwrap_or(0);
+            self.perm.swap(0, at);
         }
         (n, m)
     }

@@ -315,6 +315,7 @@ fn run_loop<N: Trainee>(
     let obs_noise = config.obs_noise.resolve(dataset);
     let mut sampler = Sampler::new(dataset, config.batch_size, config.obs_max, config.targets)
         .with_augment(config.augment)
+        .with_start_obs(config.start_obs)
         .with_obs_noise(if obs_noise > 0.0 {
             let scale = dataset.fit_normaliser().scale;
             scale.iter().map(|s| s * obs_noise).collect()

@@ -165,3 +165,61 @@ fn augment_parses_and_rejects() {
         assert!(bad.parse::<Augment>().is_err(), "{bad} accepted");
     }
 }
+
+/// Per condition set: the phases of its observations, then of its targets.
+fn set_phases(
+    augment: Augment,
+    start_obs: Option<f64>,
+    batches: usize,
+) -> Vec<(Vec<f64>, Vec<f64>)> {
+    let data = data();
+    let mut sampler = Sampler::new(&data, 8, 3, 10).with_augment(augment);
+    if let Some(p) = start_obs {
+        sampler = sampler.with_start_obs(p);
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let mut batch = Batch::new(1, 1);
+    let mut out = Vec::new();
+    for _ in 0..batches {
+        sampler.sample(&mut rng, &mut batch).unwrap();
+        for s in 0..batch.n_sets() {
+            out.push((
+                batch
+                    .observation_range(s)
+                    .map(|o| batch.observation_t(o))
+                    .collect(),
+                batch.query_range(s).map(|q| batch.query_t(q)).collect(),
+            ));
+        }
+    }
+    out
+}
+
+#[test]
+fn start_obs_observes_the_start_first_as_often_as_asked() {
+    let gaussian = Augment::Gaussian {
+        fraction: 0.5,
+        scale: 1.0,
+    };
+    for augment in [Augment::None, gaussian] {
+        // Always: every set's first observation is phase 0, and no other
+        // point of the set repeats it.
+        for (obs, targets) in set_phases(augment, Some(1.0), 100) {
+            assert_eq!(obs[0], 0.0, "{augment}: {obs:?}");
+            let zeros = obs.iter().chain(&targets).filter(|&&t| t == 0.0).count();
+            assert_eq!(zeros, 1, "{augment}: phase 0 twice in {obs:?} {targets:?}");
+        }
+        // Half the time: about half the sets (a uniform draw adds ~1/45).
+        let sets = set_phases(augment, Some(0.5), 400);
+        let first = sets.iter().filter(|(o, _)| o[0] == 0.0).count() as f64 / sets.len() as f64;
+        assert!((0.46..0.56).contains(&first), "{augment}: {first}");
+        // Never: the draws are those of a sampler without the setting.
+        assert_eq!(
+            set_phases(augment, Some(0.0), 50),
+            set_phases(augment, None, 50)
+        );
+        let never = set_phases(augment, None, 400);
+        let first = never.iter().filter(|(o, _)| o[0] == 0.0).count() as f64 / never.len() as f64;
+        assert!(first < 0.06, "{augment}: {first}");
+    }
+}

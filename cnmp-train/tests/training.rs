@@ -181,6 +181,14 @@ fn bad_settings_are_errors() {
             time_budget: Some(-1.0),
             ..quick(10)
         },
+        TrainConfig {
+            start_obs: f64::NAN,
+            ..quick(10)
+        },
+        TrainConfig {
+            start_obs: 1.01,
+            ..quick(10)
+        },
     ] {
         assert!(matches!(
             train(&data, &config, &mut |_| {}),

@@ -15,7 +15,7 @@ use crate::errors::{self, value_error};
 use crate::model::PyModel;
 
 /// The keywords of `train(**options)`, as `cnmp train`'s flags in snake case.
-const OPTIONS: [&str; 16] = [
+const OPTIONS: [&str; 17] = [
     "precision",
     "batch",
     "targets",
@@ -25,6 +25,7 @@ const OPTIONS: [&str; 16] = [
     "normalise",
     "augment",
     "obs_noise",
+    "start_obs",
     "width",
     "validate_every",
     "patience",
@@ -63,6 +64,7 @@ fn apply(o: &mut TrainOverrides, options: &Bound<'_, PyDict>) -> PyResult<Option
             "validate_every" => o.validate_every = Some(get(&v, &key, "an integer >= 1")?),
             "patience" => o.patience = Some(get(&v, &key, "an integer >= 0")?),
             "lr" => o.lr = Some(get(&v, &key, "a number")?),
+            "start_obs" => o.start_obs = Some(get(&v, &key, "a number in [0, 1]")?),
             "obs_noise" => {
                 o.obs_noise = Some(match v.extract::<String>() {
                     Ok(s) => s
@@ -124,7 +126,7 @@ fn apply(o: &mut TrainOverrides, options: &Bound<'_, PyDict>) -> PyResult<Option
 ///     terminal).
 /// callback: called as callback(step, loss, valid_mse) at each validation.
 /// options: every other `cnmp train` flag in snake case: batch, targets,
-///     obs_max, lr, schedule, normalise, augment, obs_noise, width,
+///     obs_max, lr, schedule, normalise, augment, obs_noise, start_obs, width,
 ///     validate_every, patience, thesis, precision ("f64" or "f32"),
 ///     checkpoint, checkpoint_every, resume.
 ///

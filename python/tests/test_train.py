@@ -116,6 +116,8 @@ def test_same_seed_same_model_and_options_apply():
         (dict(augment="mirror"), ValueError, "augment"),
         (dict(obs_noise="loud"), ValueError, "obs_noise: `loud` is not `auto` or a number"),
         (dict(obs_noise=-0.5), ValueError, "obs_noise"),
+        (dict(start_obs=1.5), ValueError, "`start_obs`: must be a probability in [0, 1]"),
+        (dict(start_obs="often"), ValueError, "start_obs: expected a number in [0, 1]"),
         (dict(bogus=1), TypeError, "unexpected keyword argument 'bogus'"),
         (dict(resume="/nonexistent/ckpt"), FileNotFoundError, "/nonexistent/ckpt"),
     ],

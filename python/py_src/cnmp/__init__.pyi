@@ -144,6 +144,7 @@ def train(
     normalise: Optional[bool] = None,
     augment: Optional[str] = None,
     obs_noise: Union[float, str, None] = None,
+    start_obs: Optional[float] = None,
     width: Optional[int] = None,
     validate_every: Optional[int] = None,
     patience: Optional[int] = None,
