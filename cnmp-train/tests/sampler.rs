@@ -36,15 +36,28 @@ fn data() -> Dataset {
     }
 }
 
-/// Every (t, tp, y) the sampler produced over many batches.
-fn draw(augment: Augment, batches: usize) -> Vec<(f64, f64, f64)> {
+/// `n` batches of the sampler (8 tasks of up to 3 observations and 10
+/// targets), seeded with `seed`, with `start_obs` set when given.
+fn batches(augment: Augment, start_obs: Option<f64>, seed: u64, n: usize) -> Vec<Batch> {
     let data = data();
     let mut sampler = Sampler::new(&data, 8, 3, 10).with_augment(augment);
-    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    if let Some(p) = start_obs {
+        sampler = sampler.with_start_obs(p);
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut batch = Batch::new(1, 1);
+    (0..n)
+        .map(|_| {
+            sampler.sample(&mut rng, &mut batch).unwrap();
+            batch.clone()
+        })
+        .collect()
+}
+
+/// Every (t, tp, y) the sampler produced over many batches.
+fn draw(augment: Augment, n: usize) -> Vec<(f64, f64, f64)> {
     let mut out = Vec::new();
-    for _ in 0..batches {
-        sampler.sample(&mut rng, &mut batch).unwrap();
+    for batch in batches(augment, None, 4, n) {
         for q in 0..batch.n_queries() {
             out.push((
                 batch.query_t(q),
@@ -167,21 +180,9 @@ fn augment_parses_and_rejects() {
 }
 
 /// Per condition set: the phases of its observations, then of its targets.
-fn set_phases(
-    augment: Augment,
-    start_obs: Option<f64>,
-    batches: usize,
-) -> Vec<(Vec<f64>, Vec<f64>)> {
-    let data = data();
-    let mut sampler = Sampler::new(&data, 8, 3, 10).with_augment(augment);
-    if let Some(p) = start_obs {
-        sampler = sampler.with_start_obs(p);
-    }
-    let mut rng = ChaCha8Rng::seed_from_u64(9);
-    let mut batch = Batch::new(1, 1);
+fn set_phases(augment: Augment, start_obs: Option<f64>, n: usize) -> Vec<(Vec<f64>, Vec<f64>)> {
     let mut out = Vec::new();
-    for _ in 0..batches {
-        sampler.sample(&mut rng, &mut batch).unwrap();
+    for batch in batches(augment, start_obs, 9, n) {
         for s in 0..batch.n_sets() {
             out.push((
                 batch
