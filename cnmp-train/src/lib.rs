@@ -71,7 +71,9 @@ pub use dataset::{phase_of, Dataset, Demo, MAX_MAGNITUDE};
 pub use error::{Error, Result};
 pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics, EVAL_CHUNK};
 pub use load::LoadConfig;
-pub use noise_choice::{obs_noise_candidates, ObsNoise, AUTO_OBS_NOISE};
+pub use noise_choice::{
+    obs_noise_candidates, ObsNoise, AUTO_OBS_NOISE, FEW_DEMOS_OBS_NOISE, START_EXPLAINS,
+};
 pub use options::TrainOverrides;
 pub use pass_length::{
     pass_through_candidates, LOO_PHASES, PASS_THROUGH_CANDIDATES, PASS_THROUGH_MAX,

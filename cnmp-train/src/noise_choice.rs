@@ -105,6 +105,36 @@ impl Dataset {
         }
         any.then(|| candidates.into_iter().zip(scores).collect())
     }
+
+    /// For datasets whose tasks have two training demos at most, where
+    /// [`Dataset::obs_noise_choice`] cannot tell: how much of the
+    /// difference between the two demos of a task their starts do *not*
+    /// explain, `sum |(a - b) - (a(0) - b(0))|^2 / sum |a - b|^2` over the
+    /// phases, dimensions and two-demo tasks (grouped, resampled and
+    /// normalised as for [`Dataset::pass_through_length`]). 0 when the
+    /// demos differ by a constant offset (the start tells the whole
+    /// motion, as in the built-in `three-skills`); around 1 or more when
+    /// the offset fades or changes (human demos: pairs of LASA demos score
+    /// 0.30 to 3.9). `None` when no task has exactly two training demos,
+    /// or a task with three or more exists, or the demos do not differ.
+    pub fn start_unexplained(&self) -> Option<f64> {
+        let d = self.d_y();
+        let groups = self.loo_groups();
+        if groups.iter().any(|g| g.len() >= 3) {
+            return None;
+        }
+        let (mut unexplained, mut total) = (0.0, 0.0);
+        for pair in groups.iter().filter(|g| g.len() == 2) {
+            let (a, b) = (&pair[0], &pair[1]);
+            for j in 0..a.len().min(b.len()) {
+                let diff = a[j] - b[j];
+                let rest = diff - (a[j % d] - b[j % d]);
+                unexplained += rest * rest;
+                total += diff * diff;
+            }
+        }
+        (total > 0.0 && unexplained.is_finite()).then(|| unexplained / total)
+    }
 }
 
 /// Solves `k x = b` for a symmetric positive semi-definite `d x d` matrix
@@ -150,6 +180,19 @@ fn solve_spd(k: &mut [f64], b: &[f64], d: usize) -> Option<Vec<f64>> {
 /// the first three LASA folds of every shape; docs/RESULTS.md).
 pub const AUTO_OBS_NOISE: f64 = 0.2;
 
+/// The level [`ObsNoise::Auto`] picks for a dataset of two demos per task
+/// whose starts do not explain their difference
+/// ([`Dataset::start_unexplained`] above [`START_EXPLAINS`]): with two
+/// demos a start far from both says little about the motion, and the
+/// model then learns to keep close to the mean demo while the
+/// pass-through carries it through the start (chosen on the few-demos
+/// benchmark, `cnmp bench few-demos`; docs/RESULTS.md).
+pub const FEW_DEMOS_OBS_NOISE: f64 = 1.0;
+
+/// The largest [`Dataset::start_unexplained`] at which two demos per task
+/// are taken as determined by their start (no noise).
+pub const START_EXPLAINS: f64 = 0.1;
+
 /// How much Gaussian noise training adds to every observation value (never
 /// to targets), as a fraction of each value dimension's standard deviation
 /// over the training demos.
@@ -163,6 +206,10 @@ pub enum ObsNoise {
     /// ([`Dataset::obs_noise_choice`] above 0), else none: demos that a
     /// start point determines (the built-in sets) are learned exactly,
     /// human demos (LASA) are not over-extrapolated from their start.
+    /// With two demos per task (no leave-one-out possible):
+    /// [`FEW_DEMOS_OBS_NOISE`] when their starts do not explain their
+    /// difference ([`Dataset::start_unexplained`] above
+    /// [`START_EXPLAINS`]), else none; one demo per task: none.
     #[default]
     Auto,
     /// This fraction.
@@ -181,7 +228,11 @@ impl ObsNoise {
             ObsNoise::Fixed(f) => f,
             ObsNoise::Auto => match data.obs_noise_choice() {
                 Some(f) if f > 0.0 => AUTO_OBS_NOISE,
-                _ => 0.0,
+                Some(_) => 0.0,
+                None => match data.start_unexplained() {
+                    Some(r) if r > START_EXPLAINS => FEW_DEMOS_OBS_NOISE,
+                    _ => 0.0,
+                },
             },
         }
     }
@@ -308,10 +359,20 @@ mod tests {
     }
 
     #[test]
-    fn no_choice_without_three_demos_of_a_task() {
+    fn two_demos_get_noise_only_when_their_starts_do_not_explain_them() {
         let mut data = demos(3.0);
         data.demos.truncate(2);
         assert_eq!(data.obs_noise_choice(), None);
+        let r = data.start_unexplained().unwrap();
+        assert!(r > START_EXPLAINS, "{r}");
+        assert_eq!(ObsNoise::Auto.resolve(&data), FEW_DEMOS_OBS_NOISE);
+        let mut offset = demos(0.0);
+        offset.demos.truncate(2);
+        assert!(offset.start_unexplained().unwrap() < 1e-12);
+        assert_eq!(ObsNoise::Auto.resolve(&offset), 0.0);
+        // One demo: nothing to compare, no noise.
+        data.demos.truncate(1);
+        assert_eq!(data.start_unexplained(), None);
         assert_eq!(ObsNoise::Auto.resolve(&data), 0.0);
     }
 

@@ -4,7 +4,10 @@
 use cnmp_core::{Batch, PassThrough, PassThroughSetting, Predictor};
 use cnmp_train::few_demos::{self, FewConfig, DEMOS, START_TOLERANCE, SYNTHETIC_DIMS};
 use cnmp_train::lasa::{resample, PHASES};
-use cnmp_train::{train, Dataset, TrainConfig, PASS_THROUGH_MAX, PASS_THROUGH_MIN};
+use cnmp_train::{
+    train, Dataset, ObsNoise, TrainConfig, FEW_DEMOS_OBS_NOISE, PASS_THROUGH_MAX, PASS_THROUGH_MIN,
+    START_EXPLAINS,
+};
 
 fn quick(steps: u64) -> FewConfig {
     FewConfig {
@@ -154,4 +157,27 @@ fn training_records_the_length_chosen_from_the_demos() {
         scores.iter().find(|s| s.1 == best).unwrap().0,
         PASS_THROUGH_MAX
     );
+}
+
+#[test]
+fn two_human_demos_get_the_few_demos_noise_and_offset_pairs_none() {
+    // Every fold of the repository's LASA shape: two human demos, whose
+    // starts do not explain how they differ.
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/lasa");
+    for set in few_demos::lasa_sets(dir.as_ref()).unwrap() {
+        for held in 0..DEMOS {
+            let mut data = set.data.clone();
+            data.demos.remove(held);
+            let r = data.start_unexplained().unwrap();
+            assert!(r > START_EXPLAINS, "{} fold {held}: {r}", set.name);
+            assert_eq!(ObsNoise::Auto.resolve(&data), FEW_DEMOS_OBS_NOISE);
+        }
+    }
+    // `three-skills`: two demos per skill, a constant offset apart.
+    let skills = Dataset::builtin("three-skills").unwrap();
+    assert!(skills.start_unexplained().unwrap() < 1e-12);
+    assert_eq!(ObsNoise::Auto.resolve(&skills), 0.0);
+    // Six demos of a shape: the leave-one-out test decides instead.
+    let six = cnmp_train::lasa::load_shapes(dir.as_ref()).unwrap();
+    assert_eq!(six[0].data.start_unexplained(), None);
 }
