@@ -61,6 +61,17 @@ pub enum Fault {
         /// Largest allowed distance (rad).
         limit: f64,
     },
+    /// A streamed setpoint is farther from the measured state it was
+    /// computed from than the arm moves in one tick at its velocity limit
+    /// plus the start distance ([`crate::StreamCheck`]).
+    FarFromMeasured {
+        /// Measured position (rad).
+        measured: f64,
+        /// Setpoint position (rad).
+        setpoint: f64,
+        /// Largest allowed distance (rad).
+        limit: f64,
+    },
     /// The point has a different number of joints than the arm.
     JointCount {
         /// Joints of the arm.
@@ -97,6 +108,15 @@ impl fmt::Display for Fault {
                 f,
                 "first point {first:.6} rad is {:.6} rad from the current {current:.6} (allowed {limit:.6}); move there slowly first",
                 (first - current).abs()
+            ),
+            Fault::FarFromMeasured {
+                measured,
+                setpoint,
+                limit,
+            } => write!(
+                f,
+                "setpoint {setpoint:.6} rad is {:.6} rad from the measured {measured:.6} (allowed {limit:.6} in this tick)",
+                (setpoint - measured).abs()
             ),
             Fault::JointCount { expected, found } => {
                 write!(f, "{found} joint values, the arm has {expected}")

@@ -16,6 +16,13 @@
 //!   [`SimArm`] integrates commands at the controller rate, enforces its
 //!   limits and records what it executed; [`Limited`] wraps any robot with
 //!   tighter limits.
+//! - [`JointStream`]: a robot driven one setpoint per control tick (read
+//!   the measured state, send the next [`Setpoint`]), for closed-loop
+//!   execution; [`StreamCheck`] checks every setpoint (the safety check's
+//!   limits over the last setpoints and the distance from the measured
+//!   state); [`SimStream`] is a simulated arm with a first-order tracking
+//!   lag that tests push ([`Push`]), hold ([`Hold`]) and break
+//!   ([`SimFault`]).
 //! - [`Recording`]: the recorder CSV layout of the UR10 and Baxter
 //!   (`Time`, `ROS secs`, `ROS nsecs`, `________p_x________` ...,
 //!   `gripper_position`, `gripper_force`, joints by name), read, written,
@@ -93,6 +100,7 @@ pub mod ros;
 #[cfg(feature = "ros2")]
 pub mod ros2;
 mod safety;
+mod stream;
 mod trajectory;
 
 pub use arm::{Arm, JointLimit, Pose, RobotKind, Side, BAXTER_JOINTS, UR10_JOINTS};
@@ -104,4 +112,7 @@ pub use recorder::{
 };
 pub use robot::{check_rate, JointState, Limited, Robot, SimArm, MAX_RATE_HZ};
 pub use safety::SafetyCheck;
+pub use stream::{
+    Hold, JointStream, Push, Setpoint, SimFault, SimStream, StreamCheck, PUSH_FRACTION,
+};
 pub use trajectory::{JointTrajectory, TrajPoint, MAX_TICKS};
