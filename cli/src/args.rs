@@ -14,7 +14,7 @@ use crate::error::{CliError, CliResult};
 #[derive(clap::Args, Debug, Clone)]
 #[group(required = true, multiple = false)]
 pub(crate) struct DataArgs {
-    /// A built-in dataset: updown, three-skills, two-arms.
+    /// A built-in dataset: updown, three-skills, two-arms, reach.
     #[arg(long)]
     pub(crate) dataset: Option<String>,
     /// A folder of CSV demos (one per file), optionally with a dataset.toml.

@@ -30,6 +30,7 @@ builtins! {
     "updown" => updown,
     "three-skills" => three_skills,
     "two-arms" => two_arms,
+    "reach" => reach,
 }
 
 impl Dataset {
@@ -53,6 +54,15 @@ impl Dataset {
     ///   0.025. The arm rests for the first 15 % of the phase, moves with a
     ///   smoothstep until 85 %, then rests; the object moves only while it is
     ///   held (pick-place skills), with the arm.
+    ///
+    /// - `reach`: a UR10 reaching one goal from different starts, in joint
+    ///   space (values: the six joints as `ur_description` names them, rad;
+    ///   no task parameter). Each demo moves from its start `s` to the goal
+    ///   `g` along `s + (g - s) m(x) + b sin(pi x)` (`m` minimum jerk, `b`
+    ///   a fixed bump) over 4 s in 200 rows; eight training starts and two
+    ///   validation starts, each within 0.3 rad of a base pose per joint.
+    ///   For closed-loop execution: a motion conditioned on a pushed state
+    ///   still ends at the goal.
     ///
     /// Training demos come first, then the validation demos, in the order
     /// above.
@@ -250,6 +260,55 @@ fn two_arms() -> Dataset {
     }
 }
 
+/// The joints of `reach`: a UR10's, as `ur_description` names them.
+const REACH_JOINTS: [&str; 6] = [
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+];
+
+/// The `reach` dataset (see [`Dataset::builtin`]).
+fn reach() -> Dataset {
+    let base = [-0.4, -1.9, 1.6, -1.3, -0.5, 0.2];
+    let goal = [0.5, -1.2, 0.9, -1.8, 0.3, 0.9];
+    let bump = [0.15, -0.1, 0.2, 0.1, -0.15, 0.1];
+    let duration = 4.0;
+    let t = linspace(0.0, duration, STEPS);
+    let min_jerk = |x: f64| x * x * x * (10.0 - 15.0 * x + 6.0 * x * x);
+    let demos = (0..10)
+        .map(|k| {
+            let start: Vec<f64> = (0..6)
+                .map(|j| base[j] + 0.3 * (1.7 * k as f64 + 2.3 * j as f64 + 0.5).sin())
+                .collect();
+            let mut y = Vec::with_capacity(STEPS * 6);
+            for &ti in &t {
+                let x = ti / duration;
+                for j in 0..6 {
+                    y.push(
+                        start[j]
+                            + (goal[j] - start[j]) * min_jerk(x)
+                            + bump[j] * (std::f64::consts::PI * x).sin(),
+                    );
+                }
+            }
+            let validation = k >= 8;
+            let name = format!("reach {k}{}", if validation { " (validation)" } else { "" });
+            Demo {
+                skill: None,
+                ..demo(name, &t, y, &[], "", validation)
+            }
+        })
+        .collect();
+    Dataset {
+        value_names: REACH_JOINTS.iter().map(|s| s.to_string()).collect(),
+        demos,
+        ..Default::default()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -283,6 +342,26 @@ mod tests {
                 assert!(step.fold(0.0, f64::max) < 0.02, "{}", d.name);
             }
         }
+    }
+
+    #[test]
+    fn reach_ends_at_one_goal_from_different_starts() {
+        let data = Dataset::builtin("reach").unwrap();
+        assert_eq!((data.training().count(), data.validation().count()), (8, 2));
+        let last = |d: &Demo| d.row(d.len() - 1).to_vec();
+        let goal = last(&data.demos[0]);
+        for d in &data.demos {
+            assert!(last(d)
+                .iter()
+                .zip(&goal)
+                .all(|(a, b)| (a - b).abs() < 1e-12));
+            let spread = (d.row(0)[0] - data.demos[0].row(0)[0]).abs();
+            assert!(spread < 0.61);
+        }
+        let starts: Vec<f64> = data.demos.iter().map(|d| d.row(0)[2]).collect();
+        let range = starts.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+            - starts.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert!(range > 0.4, "{range}");
     }
 
     #[test]

@@ -577,7 +577,10 @@ fn manifest_demos_with_different_columns() {
 
 #[test]
 fn builtin_names_and_unknown_ones() {
-    assert_eq!(BUILTIN_DATASETS, ["updown", "three-skills", "two-arms"]);
+    assert_eq!(
+        BUILTIN_DATASETS,
+        ["updown", "three-skills", "two-arms", "reach"]
+    );
     let err = Dataset::builtin("three").unwrap_err();
     assert!(matches!(err, Error::UnknownDataset { .. }));
     assert!(err.to_string().contains("updown, three-skills"), "{err}");

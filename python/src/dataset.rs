@@ -60,7 +60,8 @@ fn dim_names(
 #[pymethods]
 impl PyDataset {
     /// A built-in dataset: "updown", "three-skills" or "two-arms" (the
-    /// thesis's experiments).
+    /// thesis's experiments), or "reach" (a UR10 reaching one goal from
+    /// different starts).
     #[staticmethod]
     fn builtin(name: &str) -> PyResult<Self> {
         Ok(PyDataset {

@@ -33,7 +33,7 @@ class Dataset:
 
     @staticmethod
     def builtin(name: str) -> Dataset:
-        """A built-in dataset: "updown", "three-skills" or "two-arms"."""
+        """A built-in dataset: "updown", "three-skills", "two-arms" or "reach"."""
     @staticmethod
     def from_dir(path: Union[str, PathLike[str]], manifest: Optional[Union[str, PathLike[str]]] = None) -> Dataset:
         """A folder of CSV demos, with DIR/dataset.toml or `manifest`."""
