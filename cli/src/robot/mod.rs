@@ -1,5 +1,5 @@
-//! `cnmp robot check|fk|ik|play|record`: trajectories on the UR10 and
-//! Baxter, in the recorder CSV layout.
+//! `cnmp robot check|fk|ik|play|record|run`: trajectories on the UR10 and
+//! Baxter, in the recorder CSV layout, and skills run closed loop.
 
 use std::path::Path;
 
@@ -16,10 +16,12 @@ mod record;
 mod ros1;
 #[cfg(feature = "ros2")]
 mod ros2;
+mod run;
 
 use check::{CheckArgs, ConvertArgs, IkArgs};
 use play::PlayArgs;
 use record::RecordArgs;
+use run::RunArgs;
 
 /// Check, convert, play and record robot trajectories.
 #[derive(clap::Args, Debug)]
@@ -41,6 +43,10 @@ enum RobotCommand {
     Play(PlayArgs),
     /// Record the joint states of a robot through ROS.
     Record(RecordArgs),
+    /// Run a skill closed loop: re-condition the model on the measured
+    /// joint state at every control tick (phase stopping, pushes absorbed,
+    /// faults stop the run).
+    Run(RunArgs),
 }
 
 /// Where motion goes.
@@ -160,6 +166,7 @@ pub(crate) fn run(args: Args) -> CliResult {
         RobotCommand::Ik(a) => check::ik(a),
         RobotCommand::Play(a) => play::play(a),
         RobotCommand::Record(a) => record::record(a),
+        RobotCommand::Run(a) => run::run(a),
     }
 }
 

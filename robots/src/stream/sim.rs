@@ -104,7 +104,8 @@ pub struct SimStream {
     faults: Vec<ArmFault>,
     /// The last state a read returned (what setpoints are checked against).
     last: Option<JointState>,
-    /// A stop happened: the check restarts at the next state read.
+    /// The check (re)starts at the next state read: before the first read
+    /// and after a stop.
     restart: bool,
 }
 
@@ -132,8 +133,9 @@ impl SimStream {
                 reason: format!("{tau} s is outside [0, {MAX_LAG}] s"),
             });
         }
-        let mut check = StreamCheck::new(check);
-        check.start(0.0, start)?;
+        // The check starts at the first state read: the stream starts
+        // then, from rest.
+        let check = StreamCheck::new(check);
         let n = arm.dof();
         Ok(SimStream {
             arm,
@@ -151,7 +153,7 @@ impl SimStream {
             holds: Vec::new(),
             faults: Vec::new(),
             last: None,
-            restart: false,
+            restart: true,
         })
     }
 
