@@ -22,6 +22,8 @@ enum Stage {
     Ready,
     Running,
     Done,
+    /// A fault stopped the run.
+    Stopped,
 }
 
 /// Runs a skill tick by tick on a measured arm, re-conditioning the model
@@ -281,9 +283,29 @@ impl<P: Predictor> Executor<P> {
     /// Starts the run at the measured joint positions `measured` at `time`
     /// (s): returns the first setpoint, to be reached one period later.
     pub fn start(&mut self, time: f64, measured: &[f64]) -> Result<&Setpoint> {
-        if self.stage != Stage::Ready {
-            return Err(Error::State("the run has started already"));
+        match self.stage {
+            Stage::Ready => {}
+            Stage::Stopped => return Err(Error::State("the run was stopped by a fault")),
+            _ => return Err(Error::State("the run has started already")),
         }
+        let r = self.start_inner(time, measured);
+        self.stop_on_fault(r)
+    }
+
+    /// A fault stops the run: later starts and steps are refused.
+    fn stop_on_fault(&mut self, r: Result<()>) -> Result<&Setpoint> {
+        match r {
+            Ok(()) => Ok(&self.setpoint),
+            Err(e) => {
+                if matches!(e, Error::Fault(_)) {
+                    self.stage = Stage::Stopped;
+                }
+                Err(e)
+            }
+        }
+    }
+
+    fn start_inner(&mut self, time: f64, measured: &[f64]) -> Result<()> {
         self.time = time;
         if !time.is_finite() {
             return Err(self.fault(
@@ -329,20 +351,25 @@ impl<P: Predictor> Executor<P> {
             ));
         }
         self.grid = plan;
-        self.next_setpoint()?;
-        Ok(&self.setpoint)
+        self.next_setpoint()
     }
 
     /// One tick at `time` (s) with the measured joint positions (`None`:
     /// no state arrived): returns the setpoint to be reached one period
-    /// later. A fault ends the run ([`Error::Fault`]); after the end, the
-    /// setpoint holds the end.
+    /// later. A fault stops the run ([`Error::Fault`]; later steps are
+    /// refused); after the end, the setpoint holds the end.
     pub fn step(&mut self, time: f64, measured: Option<&[f64]>) -> Result<&Setpoint> {
         match self.stage {
             Stage::Ready => return Err(Error::State("step before start")),
             Stage::Done => return Err(Error::State("the run has ended")),
+            Stage::Stopped => return Err(Error::State("the run was stopped by a fault")),
             Stage::Running => {}
         }
+        let r = self.step_inner(time, measured);
+        self.stop_on_fault(r)
+    }
+
+    fn step_inner(&mut self, time: f64, measured: Option<&[f64]>) -> Result<()> {
         self.tick += 1;
         let previous = self.time;
         self.time = time;
@@ -431,8 +458,7 @@ impl<P: Predictor> Executor<P> {
                 self.stage = Stage::Done;
             }
         }
-        self.next_setpoint()?;
-        Ok(&self.setpoint)
+        self.next_setpoint()
     }
 
     /// The open-loop plan at phase `p` into `value`, and its slope (per

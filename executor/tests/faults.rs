@@ -108,6 +108,12 @@ fn a_nan_joint_state_stops_the_run_at_its_tick() {
     let tick = stopped_safely(&e, &exec, &rec, Some("wrist_1_joint"));
     assert_eq!(tick, 125);
     assert!(e.to_string().contains("measured position is NaN"), "{e}");
+    // A stopped run stays stopped.
+    let arm = Arm::ur10();
+    let home = arm.home();
+    let again = exec.step(10.0, Some(home)).unwrap_err();
+    assert!(again.to_string().contains("stopped by a fault"), "{again}");
+    assert!(!exec.is_done());
 }
 
 #[test]

@@ -1,9 +1,10 @@
 //! # cnmp (Python)
 //!
 //! The Python package `cnmp` over the toolkit's Rust crates: datasets from
-//! NumPy arrays or CSV folders, training, prediction, blending, planning
-//! and the robots' kinematics and safety check. The binding converts
-//! arrays and errors and calls the library; no algorithm lives here.
+//! NumPy arrays or CSV folders, training, prediction, blending, planning,
+//! the robots' kinematics and safety check, and closed-loop execution. The
+//! binding converts arrays and errors and calls the library; no algorithm
+//! lives here.
 //! Built with maturin (`pip install ./python`); the Python-side tests are
 //! in `python/tests`.
 
@@ -12,6 +13,7 @@ mod blending;
 mod convert;
 mod dataset;
 mod errors;
+mod executor;
 mod model;
 mod plan;
 mod train;
@@ -25,6 +27,7 @@ fn cnmp_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<dataset::PyDataset>()?;
     m.add_class::<model::PyModel>()?;
+    m.add_class::<executor::PyExecutor>()?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
     m.add_function(wrap_pyfunction!(blending::blend_skills, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
@@ -34,6 +37,7 @@ fn cnmp_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
         py.get_type::<errors::UnsafeTrajectory>(),
     )?;
     m.add("TrainingError", py.get_type::<errors::TrainingError>())?;
+    m.add("ExecutionFault", py.get_type::<executor::ExecutionFault>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     let r = PyModule::new(py, "robots")?;
     r.add_function(wrap_pyfunction!(arms::fk, &r)?)?;

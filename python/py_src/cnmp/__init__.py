@@ -14,6 +14,8 @@ code and model files as the ``cnmp`` command).
 
 from ._cnmp import (
     Dataset,
+    ExecutionFault,
+    Executor,
     Model,
     ModelError,
     TrainingError,
@@ -27,6 +29,8 @@ from . import robots
 
 __all__ = [
     "Dataset",
+    "ExecutionFault",
+    "Executor",
     "Model",
     "ModelError",
     "TrainingError",

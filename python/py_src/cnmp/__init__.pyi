@@ -28,6 +28,13 @@ class UnsafeTrajectory(ValueError):
 class TrainingError(RuntimeError):
     """Training failed while running (the loss diverged)."""
 
+class ExecutionFault(RuntimeError):
+    """A fault that stopped a closed-loop run."""
+
+    tick: int
+    time: float
+    joint: Optional[str]
+
 class Dataset:
     """Demonstrations sharing their dimensions and names."""
 
@@ -187,3 +194,50 @@ def plan(
     steps: int = 200,
 ) -> dict[str, Any]:
     """Chains the model's skills from `start` with a search tree."""
+
+class Executor:
+    """A skill run tick by tick on an arm the caller reads and commands,
+    re-conditioned on the measured joint state at every tick."""
+
+    def __init__(
+        self,
+        model: Model,
+        robot: str,
+        duration: float,
+        rate: Optional[float] = None,
+        tp: TaskParameters = None,
+        goal: Optional[ArrayLike] = None,
+        via: Optional[ArrayLike] = None,
+        speed: float = 1.0,
+        phase_stop: bool = True,
+        closed_loop: bool = True,
+        pass_through: Optional[float] = None,
+    ) -> None: ...
+    def start(self, measured: ArrayLike, t: float = 0.0) -> F64Array:
+        """Starts at the arm's joints; returns the first setpoint."""
+    def step(self, t: float, measured: Optional[ArrayLike]) -> F64Array:
+        """One tick at time t (s) with the measured joints (None: none arrived); returns the next setpoint."""
+    @property
+    def speed(self) -> float:
+        """The speed factor (settable at any tick, 0 to 10)."""
+    @speed.setter
+    def speed(self, value: float) -> None: ...
+    @property
+    def phase(self) -> float:
+        """The phase now, in [0, 1]."""
+    @property
+    def done(self) -> bool:
+        """Whether the run has ended."""
+    @property
+    def behind(self) -> bool:
+        """Whether the arm fell behind at the last tick."""
+    @property
+    def velocity(self) -> F64Array:
+        """The last setpoint's velocity feed-forward (rad/s)."""
+    @property
+    def joint_names(self) -> list[str]:
+        """The joint names, in the order of every array."""
+    def plan(self, phases: ArrayLike) -> F64Array:
+        """The open-loop plan at phases, (P, joints)."""
+    def log(self) -> dict[str, Any]:
+        """time, phase, command, measured, tracking_error, behind, joint_names."""
