@@ -63,7 +63,8 @@ pub(crate) struct TrainFlags {
     /// Task-parameter placement: both (default), condition-only or query-only.
     #[arg(long, value_parser = plain::<Variant>)]
     pub(crate) variant: Option<Variant>,
-    /// Largest number of optimisation steps.
+    /// Largest number of optimisation steps [default: 1000000, with `cnmp
+    /// train`'s 60 s budget when --time-budget is not given either].
     #[arg(long)]
     steps: Option<u64>,
     /// Width of every hidden layer and of the representation (default 128; 1 to 16384, at most 2^27 weights in all).
@@ -114,6 +115,11 @@ pub(crate) struct TrainFlags {
 }
 
 impl TrainFlags {
+    /// Whether `--steps` was given.
+    pub(crate) fn steps_given(&self) -> bool {
+        self.steps.is_some()
+    }
+
     /// The defaults (or the thesis's settings) with the flags given applied.
     pub(crate) fn config(&self) -> CliResult<TrainConfig> {
         let options = TrainOverrides {

@@ -139,7 +139,7 @@ pub(crate) fn run(a: Args) -> CliResult {
         a.format
             .write_recorder(&a.out, &r.trajectory.t, names, &r.trajectory.mean)?;
     } else {
-        blend_table(&model, &r).write(&a.out)?;
+        blend_table(&model, &r, &conditions).write(&a.out)?;
     }
     if let Some(p) = &a.path_out {
         path_table(&model, &r).write(p)?;

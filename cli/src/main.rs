@@ -7,6 +7,7 @@
 
 use std::process::ExitCode;
 
+use clap::error::{ContextKind, ContextValue};
 use clap::{Parser, Subcommand};
 
 mod args;
@@ -49,8 +50,8 @@ enum Command {
     Blend(blend_cmd::Args),
     /// Check, convert (FK/IK), play and record robot trajectories.
     Robot(robot::Args),
-    /// Draw figures of trajectories.
-    Plot(plot::robot::Args),
+    /// Draw the figure of a CSV the toolkit wrote (prediction, blend, plan, recording).
+    Plot(plot::command::Args),
     /// Benchmarks on real demonstrations (LASA via-point generalisation, few demos).
     Bench(bench::Args),
 }
@@ -68,7 +69,7 @@ fn main() -> ExitCode {
         Command::Plan(a) => plan_cmd::run(a),
         Command::Blend(a) => blend_cmd::run(a),
         Command::Robot(a) => robot::run(a),
-        Command::Plot(a) => plot::robot::run(a),
+        Command::Plot(a) => plot::command::run(a),
         Command::Bench(a) => bench::run(a),
     };
     match result {
@@ -99,6 +100,13 @@ fn clap_error(e: clap::Error) -> ExitCode {
         eprintln!("error: {flag}");
         return ExitCode::from(2);
     }
+    let see = usage_command(&e).map_or_else(|| "--help".to_string(), |c| format!("{c} --help"));
+    if e.kind() == ErrorKind::MissingRequiredArgument {
+        if let Some(ContextValue::Strings(missing)) = e.get(ContextKind::InvalidArg) {
+            eprintln!("error: missing {} (see {see})", missing_list(missing));
+            return ExitCode::from(2);
+        }
+    }
     let text = e.render().to_string();
     let first = text
         .lines()
@@ -106,6 +114,89 @@ fn clap_error(e: clap::Error) -> ExitCode {
         .find(|l| !l.is_empty())
         .unwrap_or("bad arguments");
     let first = first.strip_prefix("error: ").unwrap_or(first);
-    eprintln!("error: {first} (see --help)");
+    eprintln!("error: {first} (see {see})");
     ExitCode::from(2)
+}
+
+/// The command a clap error's usage line is for (`cnmp train`, `cnmp robot
+/// play`): its words up to the first argument.
+fn usage_command(e: &clap::Error) -> Option<String> {
+    let usage = match e.get(ContextKind::Usage)? {
+        ContextValue::StyledStr(s) => s.to_string(),
+        _ => return None,
+    };
+    let line = usage.lines().find(|l| !l.trim().is_empty())?.trim();
+    let line = line.strip_prefix("Usage:").unwrap_or(line);
+    let words: Vec<&str> = line
+        .split_whitespace()
+        .take_while(|w| !w.starts_with(['-', '<', '[']) && *w != "OPTIONS" && *w != "COMMAND")
+        .collect();
+    (!words.is_empty()).then(|| words.join(" "))
+}
+
+/// The missing arguments clap lists (`--out <OUT>`, a required group as
+/// `<--dataset <DATASET>|--data <DATA>>`, a positional as `<FILE>`) as one
+/// phrase: `--out and one of --dataset, --data`.
+fn missing_list(missing: &[String]) -> String {
+    let items: Vec<String> = missing.iter().map(|m| missing_item(m)).collect();
+    match items.as_slice() {
+        [] => "required arguments".to_string(),
+        [one] => one.clone(),
+        [rest @ .., last] => format!("{} and {last}", rest.join(", ")),
+    }
+}
+
+/// One entry of [`missing_list`]: a flag without its value placeholder,
+/// a positional by its name, a group as `one of A, B`.
+fn missing_item(m: &str) -> String {
+    let m = m.trim();
+    // A group: `<A|B|...>` whose members contain flags.
+    if let Some(inner) = m.strip_prefix('<').and_then(|r| r.strip_suffix('>')) {
+        if inner.contains('|') {
+            let members: Vec<String> = split_top(inner).iter().map(|a| missing_item(a)).collect();
+            return format!("one of {}", members.join(", "));
+        }
+        // A positional argument `<FILE>`.
+        return inner.to_string();
+    }
+    // A flag: its name, without `<VALUE>` or `...`.
+    m.split_whitespace().next().unwrap_or(m).to_string()
+}
+
+/// Splits `a <X>|b <Y>` at the `|` outside angle brackets.
+fn split_top(s: &str) -> Vec<&str> {
+    let (mut depth, mut start, mut parts) = (0i32, 0, Vec::new());
+    for (i, c) in s.char_indices() {
+        match c {
+            '<' => depth += 1,
+            '>' => depth -= 1,
+            '|' if depth == 0 => {
+                parts.push(&s[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    parts.push(&s[start..]);
+    parts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn missing_arguments_read_as_one_phrase() {
+        let list = |v: &[&str]| missing_list(&v.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+        assert_eq!(
+            list(&["--out <OUT>", "<--dataset <DATASET>|--data <DATA>>"]),
+            "--out and one of --dataset, --data"
+        );
+        assert_eq!(
+            list(&["--model <MODEL>", "--obs <OBS>", "--out <OUT>"]),
+            "--model, --obs and --out"
+        );
+        assert_eq!(list(&["<FILE>"]), "FILE");
+        assert_eq!(list(&["--cond <CONDS>..."]), "--cond");
+    }
 }

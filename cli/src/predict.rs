@@ -17,8 +17,9 @@ pub(crate) struct Args {
     /// per output dimension in the data's units.
     #[arg(long)]
     obs: String,
-    /// Task parameters `a,b,...` for the whole prediction (where the
-    /// model's variant takes them).
+    /// Task parameters for the whole prediction (where the model's variant
+    /// takes them): numbers `a,b,...` or the name of a skill stored in the
+    /// model (`up`), as in `cnmp blend --cond`.
     #[arg(long, default_value = "")]
     tp: String,
     /// Number of evenly spaced phases to predict, from 0 to 1 (2 to 1000000).
@@ -80,7 +81,7 @@ pub(crate) fn run(a: Args) -> CliResult {
     if obs.is_empty() {
         return Err(CliError::input("--obs: at least one observation is needed"));
     }
-    let tp = parse_f64_list(&a.tp, "--tp")?;
+    let tp = cnmp_core::resolve_tp(model.info(), &a.tp, "--tp")?;
     check_tp(&model, &tp, "--tp")?;
     let ts = crate::args::phases(a.steps)?;
     let mut batch = Batch::new(tp.len(), d_y);

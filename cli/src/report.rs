@@ -2,7 +2,7 @@
 //! and the demo: predictions, blends and plans.
 
 use blend::Blend;
-use cnmp_core::{Cnmp, Skill};
+use cnmp_core::{Cnmp, Observation, Skill};
 use cnmp_train::EvalReport;
 use concat_planner::{Plan, Trajectory};
 use serde_json::json;
@@ -19,20 +19,33 @@ pub(crate) fn value_header(model: &Cnmp) -> Vec<String> {
         .collect()
 }
 
-/// The blend as CSV: `t`, the task parameters used, `<dim>_mean`, `<dim>_std`.
-pub(crate) fn blend_table(model: &Cnmp, r: &Blend) -> Table {
+/// The blend as CSV: `t`, the task parameters used, `<dim>_mean`,
+/// `<dim>_std`, then `cond_<dim>`: each condition's values on the row
+/// nearest its phase, empty elsewhere (so that a figure of the file shows
+/// the conditions with the blend).
+pub(crate) fn blend_table(model: &Cnmp, r: &Blend, conditions: &[Observation]) -> Table {
     let info = model.info();
     let mut header = vec!["t".to_string()];
     header.extend(info.tp_names.iter().cloned());
     header.extend(value_header(model));
+    header.extend(info.value_names.iter().map(|n| format!("cond_{n}")));
     let mut table = Table::new(header);
     let d_y = r.trajectory.d_y;
-    for (i, &t) in r.trajectory.t.iter().enumerate() {
-        let mut row = vec![num(t)];
+    let t = &r.trajectory.t;
+    let nearest = |c: &Observation| {
+        (0..t.len()).min_by(|&a, &b| (t[a] - c.t).abs().total_cmp(&(t[b] - c.t).abs()))
+    };
+    let rows: Vec<Option<usize>> = conditions.iter().map(nearest).collect();
+    for (i, &ti) in t.iter().enumerate() {
+        let mut row = vec![num(ti)];
         row.extend(r.path[i].tp.iter().map(|v| num(*v)));
         for k in 0..d_y {
             row.push(num(r.trajectory.mean_at(i)[k]));
             row.push(num(r.trajectory.std_at(i)[k]));
+        }
+        match rows.iter().position(|&c| c == Some(i)) {
+            Some(c) => row.extend(conditions[c].y.iter().map(|v| num(*v))),
+            None => row.extend(std::iter::repeat_n(String::new(), d_y)),
         }
         table.push(row);
     }

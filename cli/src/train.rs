@@ -16,7 +16,8 @@ pub(crate) struct Args {
     data: DataSource,
     #[command(flatten)]
     flags: TrainFlags,
-    /// Largest training time in seconds.
+    /// Largest training time in seconds [default: 60 when --steps is not
+    /// given either, else none].
     #[arg(long)]
     time_budget: Option<f64>,
     /// Checkpoint file (default: OUT.ckpt), written atomically while training.
@@ -36,10 +37,16 @@ pub(crate) struct Args {
     /// Print a JSON summary as the last stdout line.
     #[arg(long)]
     json: bool,
-    /// No progress bar.
+    /// No start line, progress bar or progress lines.
     #[arg(long, short)]
     quiet: bool,
 }
+
+/// The time budget of a `cnmp train` given neither `--steps` nor
+/// `--time-budget`: long enough for the built-in sets to pass the thesis's
+/// accuracy several times over (`updown` does in 10 s, the two-arm plan
+/// needs 60 s; docs/RESULTS.md), short enough to wait for.
+pub(crate) const DEFAULT_TIME_BUDGET: f64 = 60.0;
 
 /// The settings `cnmp train` uses by default.
 pub(crate) fn default_config() -> TrainConfig {
@@ -53,6 +60,10 @@ pub(crate) fn run(a: Args) -> CliResult {
     }
     let mut config = a.flags.config()?;
     config.time_budget = a.time_budget;
+    let default_budget = a.time_budget.is_none() && !a.flags.steps_given();
+    if default_budget {
+        config.time_budget = Some(DEFAULT_TIME_BUDGET);
+    }
     config.checkpoint_every = a.checkpoint_every;
     if let Some(r) = &a.resume {
         a.flags.resume_net(&mut config, r)?;
@@ -66,6 +77,9 @@ pub(crate) fn run(a: Args) -> CliResult {
     };
     if let Some(p) = &config.checkpoint {
         cnmp_core::check_writable(p)?;
+    }
+    if !a.quiet {
+        eprintln!("{}", start_line(&a, &dataset, &config, default_budget));
     }
     let report = train_with_progress(&dataset, &config, a.resume.as_deref(), a.quiet)?;
     if let Err(e) = report.model.save(&a.out) {
@@ -109,6 +123,51 @@ pub(crate) fn run(a: Args) -> CliResult {
     Ok(())
 }
 
+/// What training is about to do, in one line: data, network, budget,
+/// precision and where checkpoints go.
+fn start_line(a: &Args, data: &Dataset, config: &TrainConfig, default_budget: bool) -> String {
+    let source = match (&a.data.source.dataset, &a.data.source.data) {
+        (Some(name), _) => format!("`{name}`"),
+        (None, Some(dir)) => dir.display().to_string(),
+        (None, None) => "the data".to_string(),
+    };
+    let plural =
+        |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+    let (train, valid) = (data.training().count(), data.validation().count());
+    let net = &config.net;
+    let layers = |v: &[usize]| v.iter().map(usize::to_string).collect::<Vec<_>>().join("-");
+    let budget = match (config.time_budget, default_budget) {
+        (Some(b), true) => format!("for {b} s (the default without --steps or --time-budget)"),
+        (Some(b), false) => format!("for up to {} steps or {b} s", config.steps),
+        (None, _) => format!("for {} steps", config.steps),
+    };
+    let checkpoint = match &config.checkpoint {
+        Some(p) => format!(
+            "checkpoints to {} every {} s",
+            p.display(),
+            config.checkpoint_every
+        ),
+        None => "no checkpoint".to_string(),
+    };
+    let resume = a
+        .resume
+        .as_ref()
+        .map_or(String::new(), |r| format!(", resuming {}", r.display()));
+    format!(
+        "training on {source} ({} + {} for validation, {}, {}){resume}: variant {}, encoder {}, representation {}, decoder {}, {budget}, in {}, {checkpoint}; model to {}",
+        plural(train, "demo", "demos"),
+        valid,
+        plural(data.d_y(), "value", "values"),
+        plural(data.d_tp(), "task parameter", "task parameters"),
+        net.variant,
+        layers(&net.encoder_hidden),
+        net.representation,
+        layers(&net.decoder_hidden),
+        config.precision,
+        a.out.display()
+    )
+}
+
 /// After the model could not be written to `out`: writes it beside `out`
 /// (else in the temporary folder) and says where, as a failure (exit 1).
 fn rescue(model: &cnmp_core::Cnmp, out: &Path, e: cnmp_core::Error) -> CliError {
@@ -149,14 +208,24 @@ fn ckpt_path(out: &Path) -> Option<PathBuf> {
     Some(out.with_file_name(name))
 }
 
-/// Trains with a progress bar on stderr (hidden when `quiet` or not a terminal).
+/// Seconds between two progress lines on a stderr that is not a terminal.
+const LINE_EVERY_S: f64 = 5.0;
+
+/// Trains with progress on stderr: a bar on a terminal, else a line at most
+/// every [`LINE_EVERY_S`] seconds (the step, loss and validation error
+/// after a validation, the time used between validations); nothing when
+/// `quiet`.
 pub(crate) fn train_with_progress(
     dataset: &Dataset,
     config: &TrainConfig,
     resume: Option<&Path>,
     quiet: bool,
 ) -> CliResult<cnmp_train::TrainReport> {
-    let bar = if quiet {
+    use std::cell::Cell;
+    use std::io::IsTerminal;
+    let terminal = std::io::stderr().is_terminal();
+    let lines = !quiet && !terminal;
+    let bar = if quiet || !terminal {
         ProgressBar::hidden()
     } else {
         ProgressBar::new(1000)
@@ -166,14 +235,44 @@ pub(crate) fn train_with_progress(
             .expect("static template")
             .progress_chars("=> "),
     );
+    let started = std::time::Instant::now();
+    // Seconds at the last line printed and at the last validation's line,
+    // and the last validation's step.
+    let last_line: Cell<Option<f64>> = Cell::new(None);
+    let last_valid: Cell<Option<f64>> = Cell::new(None);
+    let last_step = Cell::new(None);
+    let due =
+        |last: &Cell<Option<f64>>, now: f64| last.get().is_none_or(|t| now - t >= LINE_EVERY_S);
     let mut cb = |p: &Progress<'_>| {
         bar.set_position((p.fraction * 1000.0) as u64);
         bar.set_message(p.message());
+        last_step.set(Some(p.step));
+        let now = started.elapsed().as_secs_f64();
+        if lines && due(&last_valid, now) {
+            last_line.set(Some(now));
+            last_valid.set(Some(now));
+            eprintln!(
+                "{} ({:.0}% done, {now:.0} s)",
+                p.message(),
+                100.0 * p.fraction
+            );
+        }
     };
-    let r = match resume {
-        Some(path) => cnmp_train::resume(dataset, path, config, &mut cb),
-        None => cnmp_train::train(dataset, config, &mut cb),
+    let mut heartbeat = || {
+        let now = started.elapsed().as_secs_f64();
+        if lines && due(&last_line, now) {
+            last_line.set(Some(now));
+            let of = config
+                .time_budget
+                .map_or(String::new(), |b| format!(" of {b} s"));
+            let since = last_step
+                .get()
+                .map_or(String::new(), |s| format!(", last validated at step {s}"));
+            eprintln!("training: {now:.0} s{of}{since}");
+        }
+        false
     };
+    let r = cnmp_train::train_with(dataset, config, resume, &mut cb, &mut heartbeat);
     bar.finish_and_clear();
     Ok(r?)
 }

@@ -92,11 +92,15 @@ fn blend_writes_the_trajectory_the_path_and_the_json_line() {
 
         let csv = std::fs::read_to_string(&out).unwrap();
         let mut lines = csv.lines();
-        assert_eq!(lines.next().unwrap(), "t,tp,y_mean,y_std");
+        assert_eq!(lines.next().unwrap(), "t,tp,y_mean,y_std,cond_y");
         let rows: Vec<&str> = lines.collect();
         assert_eq!(rows.len(), 50);
         assert!(rows[0].starts_with("0,1,"));
         assert!(rows[49].starts_with("1,2,"));
+        // The conditions sit on their rows, the other rows leave them empty.
+        assert!(rows[0].ends_with(",-0.05"), "{}", rows[0]);
+        assert!(rows[49].ends_with(",0.05"), "{}", rows[49]);
+        assert!(rows[1..49].iter().all(|r| r.ends_with(',')));
         let path_csv = std::fs::read_to_string(&path).unwrap();
         assert_eq!(path_csv.lines().next().unwrap(), "t,obs_t,obs_tp,obs_y");
         assert_eq!(path_csv.lines().count(), 51);

@@ -1,8 +1,12 @@
 //! End-to-end tests of the `cnmp` binary: train, predict, eval, demo, and
-//! the one-line errors with exit code 2 on bad input.
+//! the one-line errors with exit code 2 on bad input; and what a new user
+//! meets first: errors that name every missing argument, training that
+//! says what it will do, skill names for `--tp`, and `cnmp plot` of every
+//! CSV the toolkit writes.
 
-use std::path::Path;
-use std::process::{Command, Output};
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
 
 fn cnmp(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_cnmp"))
@@ -338,5 +342,292 @@ fn demo_writes_models_tables_and_figures() {
     assert_eq!(summary["lasa"]["shape"], "Leaf_1");
     for p in ["start", "start_mid", "three"] {
         assert!(summary["lasa"]["scores"][p]["via_error"].as_f64().unwrap() < 1e-3);
+        assert!(summary["lasa"]["promp"][p]["rmse"].as_f64().unwrap() > 0.0);
     }
+    // The report page shows every figure drawn, each beside it.
+    let page = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
+    for f in [
+        "updown_predictions.png",
+        "blend_trajectory.png",
+        "plan_kept_tree.png",
+        "lasa.png",
+    ] {
+        assert!(page.contains(&format!("<img src=\"{f}\"")), "{f}");
+    }
+    for src in page.split("<img src=\"").skip(1) {
+        let f = &src[..src.find('"').unwrap()];
+        assert!(
+            dir.path().join(f).is_file(),
+            "{f} on the page but not beside it"
+        );
+    }
+    assert!(page.contains("<th>thesis MSE</th>") && page.contains("<th>ProMP RMSE (mm)</th>"));
+    // `cnmp plot` draws every CSV the demo writes.
+    let mut csvs = 0;
+    for e in std::fs::read_dir(dir.path()).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "csv") {
+            let png = p.with_extension("plot.png");
+            let o = cnmp(&["plot", p.to_str().unwrap(), "--out", png.to_str().unwrap()]);
+            // A 1-second model may leave a pruner nothing to keep: a file
+            // with a header alone is refused, naming why.
+            let rows = std::fs::read_to_string(&p).unwrap().lines().count() - 1;
+            if rows < 2 {
+                assert_input_error(&o, "data rows, a figure needs two or more");
+            } else {
+                assert!(o.status.success(), "{}: {}", p.display(), stderr(&o));
+                csvs += 1;
+            }
+        }
+    }
+    assert!(csvs >= 10, "{csvs} CSVs");
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Exit code 2 and exactly `line` on stderr.
+fn refused(args: &[&str], line: &str) {
+    let o = cnmp(args);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    assert_eq!(stderr(&o).trim_end(), line, "{args:?}");
+}
+
+#[test]
+fn missing_arguments_are_named_with_their_group_on_one_line() {
+    refused(
+        &["train", "--out", "m.cnmp"],
+        "error: missing one of --dataset, --data (see cnmp train --help)",
+    );
+    refused(
+        &["train", "--dataset", "updown"],
+        "error: missing --out (see cnmp train --help)",
+    );
+    refused(
+        &["train", "--steps", "10"],
+        "error: missing --out and one of --dataset, --data (see cnmp train --help)",
+    );
+    refused(
+        &["predict"],
+        "error: missing --model, --obs and --out (see cnmp predict --help)",
+    );
+    refused(
+        &["blend", "--model", "x"],
+        "error: missing --cond and --out (see cnmp blend --help)",
+    );
+    refused(&["plot"], "error: missing FILE (see cnmp plot --help)");
+    refused(
+        &["robot", "check", "--traj", "x.csv"],
+        "error: missing --robot (see cnmp robot check --help)",
+    );
+}
+
+fn train_with(dir: &Path, extra: &[&str]) -> (PathBuf, Output) {
+    let model = dir.join("m.cnmp");
+    let mut args = vec!["train", "--dataset", "updown", "--seed", "1", "--out"];
+    args.push(s(&model));
+    args.extend(extra);
+    let o = cnmp(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    (model, o)
+}
+
+#[test]
+fn training_says_what_it_will_do_and_shows_progress_on_a_pipe() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, o) = train_with(dir.path(), &["--steps", "300", "--validate-every", "100"]);
+    let err = stderr(&o);
+    let first = err.lines().next().unwrap();
+    for part in [
+        "training on `updown` (6 demos + 4 for validation, 1 value, 1 task parameter)",
+        "variant both",
+        "encoder 128-128, representation 128, decoder 128-128",
+        "for 300 steps",
+        "in f64",
+        "checkpoints to ",
+        "m.cnmp.ckpt every 10 s",
+    ] {
+        assert!(
+            first.contains(part),
+            "`{part}` not in the start line: {first}"
+        );
+    }
+    // stderr is a pipe here: progress comes as lines, the first at step 0,
+    // which has no loss yet and says nothing of one.
+    let second = err.lines().nth(1).unwrap();
+    assert!(second.starts_with("step 0 valid "), "{err}");
+    assert!(!err.contains("NaN"), "{err}");
+    // -q: nothing on stderr.
+    let (_, o) = train_with(dir.path(), &["--steps", "50", "-q"]);
+    assert_eq!(stderr(&o), "");
+    // The defaults are in --help.
+    let help = String::from_utf8(cnmp(&["train", "--help"]).stdout).unwrap();
+    assert!(
+        help.contains("[default: 60 when --steps is not given either"),
+        "{help}"
+    );
+    assert!(help.contains("[default: 1000000"), "{help}");
+}
+
+#[test]
+fn training_without_steps_or_budget_announces_the_default_budget() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m.cnmp");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cnmp"))
+        .args(["train", "--dataset", "updown", "--out", s(&out)])
+        .stderr(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        line.contains("for 60 s (the default without --steps or --time-budget)"),
+        "{line}"
+    );
+}
+
+#[test]
+fn predict_takes_a_skill_name_for_tp() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = train_updown(dir.path());
+    let predict = |tp: &str, out: &Path| {
+        cnmp(&[
+            "predict",
+            "--model",
+            s(&model),
+            "--obs",
+            "0,0.1",
+            "--tp",
+            tp,
+            "--steps",
+            "20",
+            "--out",
+            s(out),
+        ])
+    };
+    let (by_name, by_number) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+    for (tp, out) in [("down", &by_name), ("2", &by_number)] {
+        let o = predict(tp, out);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    assert_eq!(
+        std::fs::read_to_string(&by_name).unwrap(),
+        std::fs::read_to_string(&by_number).unwrap()
+    );
+    let o = predict("sideways", &by_name);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o).trim_end(),
+        "error: --tp: entry 1 `sideways` is not a number (or a skill: up, down)"
+    );
+}
+
+/// The width of a PNG (its IHDR), after checking the signature.
+fn png_width(path: &Path) -> u32 {
+    let b = std::fs::read(path).unwrap();
+    assert!(b.starts_with(b"\x89PNG"), "{}", path.display());
+    u32::from_be_bytes([b[16], b[17], b[18], b[19]])
+}
+
+/// `cnmp plot FILE` of `file`: the PNG beside it, its width.
+fn plot(file: &Path) -> u32 {
+    let o = cnmp(&["plot", s(file)]);
+    assert!(o.status.success(), "{}: {}", file.display(), stderr(&o));
+    png_width(&file.with_extension("png"))
+}
+
+#[test]
+fn plot_draws_every_csv_the_commands_write() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let model = train_updown(d);
+    let m = s(&model);
+    let pred = d.join("pred.csv");
+    let o = cnmp(&[
+        "predict",
+        "--model",
+        m,
+        "--obs",
+        "0,0.1",
+        "--tp",
+        "up",
+        "--out",
+        s(&pred),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // One panel (560 px) and the legend.
+    let one = plot(&pred);
+    assert!((560..1000).contains(&one), "{one}");
+
+    let (blend, path) = (d.join("blend.csv"), d.join("path.csv"));
+    let o = cnmp(&[
+        "blend",
+        "--model",
+        m,
+        "--cond",
+        "t=0;tp=up;y=-0.05",
+        "--cond",
+        "t=1;tp=down;y=0.05",
+        "--out",
+        s(&blend),
+        "--path-out",
+        s(&path),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The value with its conditions and the task parameter: two panels.
+    assert!(plot(&blend) >= 2 * 560, "blend");
+    // The path's phase, task parameter and value: three panels.
+    assert!(plot(&path) >= 3 * 480, "path");
+
+    let plan = d.join("plan.csv");
+    let o = cnmp(&[
+        "plan",
+        "--model",
+        m,
+        "--start",
+        "0",
+        "--depth",
+        "2",
+        "--prune",
+        "none",
+        "--out",
+        s(&plan),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(plot(&plan) >= 640, "plan");
+
+    // A recording whose joints belong to no known robot: the joints alone,
+    // without --robot.
+    let rec = d.join("rec.csv");
+    std::fs::write(
+        &rec,
+        "Time,ROS secs,ROS nsecs,a,b\n0,0,0,0.1,0.2\n100,0,100000000,0.2,0.1\n200,0,200000000,0.3,0.0\n",
+    )
+    .unwrap();
+    assert!(plot(&rec) > 0);
+    assert_input_error(
+        &cnmp(&["plot", s(&rec), "--dims", "cartesian"]),
+        "pass --robot",
+    );
+
+    // A file of no known kind, and recorder flags on a prediction.
+    let other = d.join("other.csv");
+    std::fs::write(&other, "a,b\n1,2\n3,4\n").unwrap();
+    assert_input_error(
+        &cnmp(&["plot", s(&other)]),
+        "not a CSV the toolkit writes (columns a,b)",
+    );
+    assert_input_error(
+        &cnmp(&["plot", s(&pred), "--robot", "ur10"]),
+        "are for robot recordings",
+    );
+    // A bad cell names its line and column.
+    std::fs::write(&other, "t,y_mean,y_std\n0,1,0.1\n1,x,0.1\n").unwrap();
+    assert_input_error(&cnmp(&["plot", s(&other)]), "other.csv:3:2");
 }

@@ -117,14 +117,14 @@ fn figures_need_a_png_name_and_csv_outputs_go_through_devices() {
         .unwrap();
     let t = traj.to_str().unwrap();
     for out in ["fig.jpg", "fig", "fig.png.txt"] {
-        let o = cnmp_in(d, &["plot", "traj", t, "--out", out]);
+        let o = cnmp_in(d, &["plot", t, "--out", out]);
         assert_code_one_line(&o, 2, ".png");
     }
     std::fs::create_dir(d.join("sub.png")).unwrap();
-    let o = cnmp_in(d, &["plot", "traj", t, "--out", "sub.png"]);
+    let o = cnmp_in(d, &["plot", t, "--out", "sub.png"]);
     assert_code_one_line(&o, 2, "folder");
     std::fs::remove_dir(d.join("sub.png")).unwrap();
-    let o = cnmp_in(d, &["plot", "traj", t, "--out", "fig.png"]);
+    let o = cnmp_in(d, &["plot", t, "--out", "fig.png"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let png = std::fs::read(d.join("fig.png")).unwrap();
     assert_eq!(&png[..4], b"\x89PNG");

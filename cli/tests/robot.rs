@@ -1,4 +1,4 @@
-//! `cnmp robot ...` and `cnmp plot traj` end to end on the built binary.
+//! `cnmp robot ...` and `cnmp plot` of a recording end to end on the built binary.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -261,7 +261,6 @@ fn plot_traj_writes_a_png() {
         let png = dir.path().join(format!("{dims}.png"));
         let o = cnmp(&[
             "plot",
-            "traj",
             traj.to_str().unwrap(),
             "--out",
             png.to_str().unwrap(),

@@ -25,7 +25,11 @@ fn argument_errors_are_one_line_and_help_still_prints() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     one_line(&cnmp(d, &["train", "--bogus"]), 2, "--bogus");
-    one_line(&cnmp(d, &["predict", "--model", "m"]), 2, "required");
+    one_line(
+        &cnmp(d, &["predict", "--model", "m"]),
+        2,
+        "error: missing --obs and --out (see cnmp predict --help)",
+    );
     one_line(
         &cnmp(
             d,

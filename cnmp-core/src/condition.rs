@@ -7,6 +7,7 @@ use std::str::FromStr;
 
 use crate::batch::Observation;
 use crate::error::{Error, Result};
+use crate::meta::ModelInfo;
 use crate::net::Cnmp;
 use crate::parse::{count_mismatch, parse_numbers, short};
 
@@ -94,17 +95,7 @@ impl ConditionSpec {
                     info.tp_names.join(", ")
                 )))
             }
-            Some(v) => match info.skill(v) {
-                Some(skill) => skill.tp.clone(),
-                None => parse_numbers(v, &format!("{what} tp")).map_err(|e| {
-                    let skills: Vec<&str> = info.skills.iter().map(|s| s.name.as_str()).collect();
-                    if skills.is_empty() {
-                        e
-                    } else {
-                        Error::Parse(format!("{e} (or a skill: {})", skills.join(", ")))
-                    }
-                })?,
-            },
+            Some(v) => resolve_tp(info, v, &format!("{what} tp"))?,
         };
         // The names are one per task parameter and value ([`Cnmp::with_info`]).
         if let Some(m) = count_mismatch(tp.len(), "task parameters", &info.tp_names) {
@@ -115,6 +106,35 @@ impl ConditionSpec {
         }
         Ok(Observation::new(self.t, tp, self.y.clone()))
     }
+}
+
+/// Task parameters as written: the name of one of the model's skills
+/// (`up`) or numbers (`1` or `0,1,0`); `what` names the input in errors,
+/// which list the skills when the text is neither. The count is the
+/// caller's to check against the model ([`count_mismatch`]).
+///
+/// ```
+/// let mut info = cnmp_core::ModelInfo::default();
+/// info.skills.push(cnmp_core::Skill { name: "up".into(), tp: vec![1.0] });
+/// assert_eq!(cnmp_core::resolve_tp(&info, "up", "--tp")?, [1.0]);
+/// assert_eq!(cnmp_core::resolve_tp(&info, " 2 ", "--tp")?, [2.0]);
+/// let e = cnmp_core::resolve_tp(&info, "down", "--tp").unwrap_err();
+/// assert_eq!(e.to_string(), "--tp: entry 1 `down` is not a number (or a skill: up)");
+/// # Ok::<(), cnmp_core::Error>(())
+/// ```
+pub fn resolve_tp(info: &ModelInfo, text: &str, what: &str) -> Result<Vec<f64>> {
+    let text = text.trim();
+    if let Some(skill) = info.skill(text) {
+        return Ok(skill.tp.clone());
+    }
+    parse_numbers(text, what).map_err(|e| {
+        let skills: Vec<&str> = info.skills.iter().map(|s| s.name.as_str()).collect();
+        if skills.is_empty() {
+            e
+        } else {
+            Error::Parse(format!("{e} (or a skill: {})", skills.join(", ")))
+        }
+    })
 }
 
 impl FromStr for ConditionSpec {

@@ -66,7 +66,7 @@ mod workspace;
 
 pub use atomic::{check_writable, write_atomic};
 pub use batch::{Batch, Observation, Query};
-pub use condition::ConditionSpec;
+pub use condition::{resolve_tp, ConditionSpec};
 pub use config::{CnmpConfig, Precision, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_WIDTH};
 pub use error::{Error, Result};
 pub use io::{read_file, Container, FORMAT_VERSION};

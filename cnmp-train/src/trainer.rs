@@ -30,7 +30,8 @@ pub struct Progress<'a> {
     pub seconds: f64,
     /// Fraction of the step count or time budget used, whichever is larger.
     pub fraction: f64,
-    /// Mean training loss since the previous validation.
+    /// Mean training loss since the previous validation; NaN when no step
+    /// ran since then (the validation before the first step).
     pub loss: f64,
     /// The validation just done.
     pub report: &'a EvalReport,
@@ -40,12 +41,17 @@ pub struct Progress<'a> {
 
 impl Progress<'_> {
     /// The one-line summary front ends show beside their progress bar:
-    /// `step N loss L valid V best B`.
+    /// `step N loss L valid V best B`; before the first step of a run (no
+    /// loss yet) the loss is left out rather than shown as NaN.
     pub fn message(&self) -> String {
+        let loss = if self.loss.is_finite() {
+            format!(" loss {:.3}", self.loss)
+        } else {
+            String::new()
+        };
         format!(
-            "step {} loss {:.3} valid {:.2e} best {:.2e}",
+            "step {}{loss} valid {:.2e} best {:.2e}",
             self.step,
-            self.loss,
             self.report.selection_mse(),
             self.best_valid_mse
         )

@@ -64,7 +64,7 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
             &times,
         )?;
         let file = format!("blend_updown_{}.csv", name.replace(':', "_"));
-        blend_table(model, &r).write(&out_dir.join(&file))?;
+        blend_table(model, &r, &conditions).write(&out_dir.join(&file))?;
         files.push(file);
         let mut m = metrics_json(&r);
         let fastest = r.metrics.blend.max_step[0];
@@ -92,7 +92,7 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
         thesis.insert(name.to_string(), m);
     }
     let linear = &results[0].1;
-    blend_table(model, linear).write(&out_dir.join("blend_updown.csv"))?;
+    blend_table(model, linear, &conditions).write(&out_dir.join("blend_updown.csv"))?;
     path_table(model, linear).write(&out_dir.join("blend_updown_path.csv"))?;
     files.push("blend_updown.csv".into());
     files.push("blend_updown_path.csv".into());

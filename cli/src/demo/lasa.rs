@@ -46,26 +46,26 @@ pub(crate) fn demo(
     let (pred, _) = &scored[three];
     write_csv(pred, &held, &out.join("lasa_prediction.csv"))?;
     plot(shape, held_out, &held, pred, &out.join("lasa.png"))?;
-    let scores: serde_json::Map<String, Value> = PROTOCOLS
-        .iter()
-        .zip(&fold.scores)
-        .map(|(p, s)| {
-            (
-                p.name.to_string(),
-                json!({"rmse": s.rmse, "via_error": s.via_error}),
-            )
-        })
-        .collect();
-    println!(
-        "== LASA {} (demo {held_out} held out, {} steps): RMSE {} mm, mean demo {:.3} mm",
-        shape.name,
-        fold.steps,
+    let by_protocol = |scores: &[lasa::ProtocolScore]| -> serde_json::Map<String, Value> {
         PROTOCOLS
             .iter()
-            .zip(&fold.scores)
-            .map(|(p, s)| format!("{} {:.3}", p.name, s.rmse))
-            .collect::<Vec<_>>()
-            .join(", "),
+            .zip(scores)
+            .map(|(p, s)| {
+                (
+                    p.name.to_string(),
+                    json!({"rmse": s.rmse, "via_error": s.via_error}),
+                )
+            })
+            .collect()
+    };
+    let scores = by_protocol(&fold.scores);
+    let promp = by_protocol(&fold.promp);
+    println!(
+        "== LASA {} (demo {held_out} held out, {} steps): RMSE {} mm, ProMP {} mm, mean demo {:.3} mm",
+        shape.name,
+        fold.steps,
+        rmses(&fold.scores),
+        rmses(&fold.promp),
         fold.mean_demo
     );
     Ok(json!({
@@ -74,7 +74,18 @@ pub(crate) fn demo(
         "steps": fold.steps,
         "mean_demo": fold.mean_demo,
         "scores": scores,
+        "promp": promp,
     }))
+}
+
+/// `start 1.234, start_mid ..., three ...`: the RMSE of each protocol.
+fn rmses(scores: &[lasa::ProtocolScore]) -> String {
+    PROTOCOLS
+        .iter()
+        .zip(scores)
+        .map(|(p, s)| format!("{} {:.3}", p.name, s.rmse))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn write_csv(pred: &Conditioned, held: &[f64], path: &Path) -> CliResult {
@@ -157,11 +168,7 @@ fn plot(
         series.push(Series {
             band,
             ..Series::line(
-                if panel > 0 {
-                    "CNMP mean, 2 std"
-                } else {
-                    "CNMP mean"
-                },
+                "CNMP mean ± 2 std",
                 (0..PHASES).map(|i| pick(&pred.mean, i)).collect(),
                 blue,
             )

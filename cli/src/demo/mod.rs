@@ -3,6 +3,7 @@
 
 mod blend;
 mod lasa;
+mod page;
 mod plan;
 mod training;
 mod two_arms;
@@ -38,6 +39,7 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(a: Args) -> CliResult {
+    let started = std::time::SystemTime::now();
     std::fs::create_dir_all(&a.out).map_err(io_err(&a.out))?;
     // The folder must take files before minutes of training go into it.
     cnmp_core::check_writable(&a.out.join("summary.json"))?;
@@ -89,7 +91,20 @@ pub(crate) fn run(a: Args) -> CliResult {
             .expect("json")
             .as_bytes(),
     )?;
-    println!("demo: wrote {}", a.out.display());
+    // The page shows the figures of this run only, not those an earlier
+    // run left in the folder.
+    let drawn = |f: &str| {
+        std::fs::metadata(a.out.join(f))
+            .and_then(|m| m.modified())
+            .is_ok_and(|t| t >= started)
+    };
+    let index = a.out.join("index.html");
+    cnmp_core::write_atomic(&index, page::page(&summary, &drawn).as_bytes())?;
+    println!(
+        "demo: wrote {} (open {} in a browser)",
+        a.out.display(),
+        index.display()
+    );
     Ok(())
 }
 

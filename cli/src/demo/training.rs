@@ -9,7 +9,6 @@ use serde_json::{json, Value};
 
 use super::Args;
 use crate::error::CliResult;
-use crate::plot::{line_panels, Series, PALETTE};
 use crate::util::{num, Table};
 
 /// Trains one built-in set with the default settings and writes its files.
@@ -26,16 +25,15 @@ pub(super) fn one_dataset(name: &str, a: &Args) -> CliResult<(Cnmp, Dataset, Val
     let model = report.model;
     model.save(a.out.join(format!("{name}.cnmp")))?;
     let eval = evaluate(&model, &data)?;
-    write_predictions(
-        &model,
-        &data,
-        &a.out.join(format!("{name}_predictions.csv")),
-    )?;
-    plot_predictions(
-        &model,
-        &data,
+    // The figure is `cnmp plot` of the CSV: one code path for both.
+    let csv = a.out.join(format!("{name}_predictions.csv"));
+    write_predictions(&model, &data, &csv)?;
+    crate::plot::command::draw(
+        &csv,
         &a.out.join(format!("{name}_predictions.png")),
-        name,
+        None,
+        0,
+        crate::plot::command::Dims::Auto,
     )?;
     write_eval(&eval, &a.out.join(format!("{name}_eval.json")))?;
     let summary = json!({
@@ -53,21 +51,30 @@ pub(super) fn one_dataset(name: &str, a: &Args) -> CliResult<(Cnmp, Dataset, Val
     Ok((model, data, summary))
 }
 
-/// Each demo predicted from its first point: `demo, validation, t, <dim>, <dim>_mean, <dim>_std`.
+/// Each demo predicted from its first point: `demo, validation, skill,
+/// <tp>..., t, <dim>, <dim>_mean, <dim>_std`.
 fn write_predictions(model: &Cnmp, data: &Dataset, path: &Path) -> CliResult {
     let pred = predict_demos(model, data)?;
     let mut header = vec![
         "demo".to_string(),
         "validation".to_string(),
-        "t".to_string(),
+        "skill".to_string(),
     ];
+    header.extend(data.tp_names.iter().cloned());
+    header.push("t".to_string());
     for n in &model.info().value_names {
         header.extend([n.clone(), format!("{n}_mean"), format!("{n}_std")]);
     }
     let mut table = Table::new(header);
     for (s, d) in data.demos.iter().enumerate() {
         for (i, q) in pred.set_range(s).enumerate() {
-            let mut row = vec![d.name.clone(), d.validation.to_string(), num(d.phase[i])];
+            let mut row = vec![
+                d.name.clone(),
+                d.validation.to_string(),
+                d.skill.clone().unwrap_or_default(),
+            ];
+            row.extend(d.tp.iter().map(|v| num(*v)));
+            row.push(num(d.phase[i]));
             for k in 0..data.d_y() {
                 row.extend([num(d.row(i)[k]), num(pred.mean(q)[k]), num(pred.std(q)[k])]);
             }
@@ -83,58 +90,6 @@ fn predict_demos(model: &Cnmp, data: &Dataset) -> CliResult<cnmp_core::Predictio
         batch.push_trajectory([(d.phase[0], d.row(0))], &d.tp, &d.phase)?;
     }
     Ok(model.predict(&batch)?)
-}
-
-/// Demonstrations (dashed) and predictions from their first point (solid, ±2 std band),
-/// training demos left, validation demos right; first value dimension.
-fn plot_predictions(model: &Cnmp, data: &Dataset, path: &Path, name: &str) -> CliResult {
-    let pred = predict_demos(model, data)?;
-    let dim = &model.info().value_names[0];
-    let mut panels = Vec::new();
-    for (title, validation) in [("demonstrated", false), ("interpolated", true)] {
-        let mut series = Vec::new();
-        for (s, d) in data
-            .demos
-            .iter()
-            .enumerate()
-            .filter(|(_, d)| d.validation == validation)
-        {
-            let color = PALETTE[s % PALETTE.len()];
-            let range = pred.set_range(s);
-            let mean: Vec<(f64, f64)> = range
-                .clone()
-                .zip(&d.phase)
-                .map(|(q, &t)| (t, pred.mean(q)[0]))
-                .collect();
-            let band: Vec<f64> = range.map(|q| 2.0 * pred.std(q)[0]).collect();
-            let truth: Vec<(f64, f64)> = d
-                .phase
-                .iter()
-                .enumerate()
-                .map(|(i, &t)| (t, d.row(i)[0]))
-                .collect();
-            let tp = cnmp_train::tp_label(&d.tp);
-            series.push(Series {
-                band: Some(band),
-                ..Series::line(format!("CNMP tp {tp}"), mean, color)
-            });
-            series.push(Series {
-                dashed: true,
-                ..Series::line("", truth, color)
-            });
-            series.push(Series {
-                markers: true,
-                ..Series::line("", vec![(d.phase[0], d.row(0)[0])], color)
-            });
-        }
-        panels.push((
-            format!("{name}: {title}"),
-            "phase t".to_string(),
-            dim.clone(),
-            series,
-        ));
-    }
-    line_panels(path, &panels, (640, 480))
 }
 
 pub(super) fn write_eval(eval: &EvalReport, path: &Path) -> CliResult {

@@ -8,7 +8,7 @@ use cnmp_core::Observation;
 use plotters::prelude::*;
 
 use crate::error::CliResult;
-use crate::plot::{init_font, legend, line_panels, plot_err, Series, PALETTE};
+use crate::plot::{init_font, line_panels, plot_err, Series, AXIS_DESC, PALETTE, TICKS, TITLE};
 
 /// The heat map of the predicted value over time x task parameter (first
 /// value dimension; the y axis is the first task parameter, or the mix for
@@ -40,17 +40,17 @@ pub(crate) fn surface(path: &Path, s: &Surface, blend: &Blend) -> CliResult {
     let vmax = if vmax > vmin { vmax } else { vmin + 1e-9 };
     let color = |v: f64| ViridisRGB.get_color_normalized(v as f32, vmin as f32, vmax as f32);
 
-    crate::plot::figure(path, (900, 560), |root| {
+    crate::plot::figure(path, (940, 600), |root| {
         root.fill(&WHITE).map_err(&err)?;
-        let (main, bar) = root.split_horizontally(780);
+        let (main, bar) = root.split_horizontally(800);
         let mut chart = ChartBuilder::on(&main)
             .caption(
-                "Task-parameter interpolation surface (mean)",
-                ("sans-serif", 20),
+                "Predicted mean over phase and task parameter; white: the blend's task parameter",
+                ("sans-serif", TITLE - 2),
             )
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(55)
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(72)
             .build_cartesian_2d(0.0..1.0, y0..y1)
             .map_err(&err)?;
         chart
@@ -58,6 +58,8 @@ pub(crate) fn surface(path: &Path, s: &Surface, blend: &Blend) -> CliResult {
             .disable_mesh()
             .x_desc("phase t")
             .y_desc(if scalar { "task parameter" } else { "mix" })
+            .label_style(("sans-serif", TICKS))
+            .axis_desc_style(("sans-serif", AXIS_DESC))
             .draw()
             .map_err(&err)?;
         let (nr, nc) = (s.tp.len(), s.t.len());
@@ -114,22 +116,21 @@ pub(crate) fn surface(path: &Path, s: &Surface, blend: &Blend) -> CliResult {
             .collect();
         chart
             .draw_series(LineSeries::new(tp_path, WHITE.stroke_width(3)))
-            .map_err(&err)?
-            .label("task parameters of the blend")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
-        legend(&mut chart, path)?;
+            .map_err(&err)?;
 
         let mut cb = ChartBuilder::on(&bar)
-            .margin_top(40)
-            .margin_bottom(45)
-            .margin_right(10)
-            .y_label_area_size(60)
+            .margin_top(44)
+            .margin_bottom(60)
+            .margin_right(8)
+            .y_label_area_size(100)
             .build_cartesian_2d(0.0..1.0, vmin..vmax)
             .map_err(&err)?;
         cb.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
-            .y_desc("predicted value")
+            .y_desc("predicted value (first dimension)")
+            .label_style(("sans-serif", TICKS))
+            .axis_desc_style(("sans-serif", AXIS_DESC))
             .draw()
             .map_err(&err)?;
         let steps = 100;
@@ -168,7 +169,7 @@ pub(crate) fn trajectory(
             .iter()
             .position(|s| *s == d.skill.as_ref())
             .unwrap_or(0);
-        let c = [RGBColor(170, 170, 170), RGBColor(120, 120, 120)][k % 2];
+        let c = [LIGHT, DARK][k % 2];
         let label = if labelled.contains(&k) {
             String::new()
         } else {
@@ -203,13 +204,17 @@ pub(crate) fn trajectory(
         series.push(Series::line(
             format!("blend {name}"),
             xy(b),
-            PALETTE[[4, 5, 6, 2, 1][(k - 1) % 5]],
+            schedule_colour(k),
         ));
     }
-    let mut s = Series::line(format!("blend {} ± std", all[0].0), xy(main), PALETTE[0]);
+    let mut s = Series::line(
+        format!("blend {} ± 2 std", all[0].0),
+        xy(main),
+        schedule_colour(0),
+    );
     s.band = Some(
         (0..main.trajectory.len())
-            .map(|i| main.trajectory.std_at(i)[0])
+            .map(|i| 2.0 * main.trajectory.std_at(i)[0])
             .collect(),
     );
     series.push(s);
@@ -232,6 +237,17 @@ pub(crate) fn trajectory(
     )
 }
 
+/// The demos of the first skill and the trajectory of the first condition.
+const LIGHT: RGBColor = RGBColor(170, 170, 170);
+/// The demos of the second skill and the trajectory of the second condition.
+const DARK: RGBColor = RGBColor(100, 100, 100);
+
+/// The colour of the `k`-th schedule of the demo (linear first), the same
+/// in every blend figure; red stays the plain CNMP's and the conditions'.
+fn schedule_colour(k: usize) -> RGBColor {
+    PALETTE[[0, 4, 5, 6, 2, 1][k % 6]]
+}
+
 fn xy_baseline(b: &Blend) -> Vec<(f64, f64)> {
     b.baseline
         .t
@@ -252,8 +268,8 @@ pub(crate) fn path(
     all: &[(String, &Blend)],
 ) -> CliResult {
     let mut left = vec![
-        Series::line("trajectory of condition 1", traj_a.to_vec(), PALETTE[0]),
-        Series::line("trajectory of condition 2", traj_b.to_vec(), PALETTE[1]),
+        Series::line("trajectory of condition 1", traj_a.to_vec(), LIGHT),
+        Series::line("trajectory of condition 2", traj_b.to_vec(), DARK),
     ];
     let mut obs: Vec<(f64, f64)> = main.path.iter().map(|o| (o.t, o.y[0])).collect();
     obs.dedup();
@@ -271,7 +287,7 @@ pub(crate) fn path(
                 .zip(&b.path)
                 .map(|(&t, o)| (t, o.tp[0]))
                 .collect();
-            Series::line(name.clone(), pts, PALETTE[k % PALETTE.len()])
+            Series::line(format!("blend {name}"), pts, schedule_colour(k))
         })
         .collect();
     line_panels(

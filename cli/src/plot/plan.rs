@@ -8,8 +8,12 @@ use cnmp_core::Skill;
 use concat_planner::{NodeId, NodeStatus, SearchTree, Trajectory};
 use plotters::prelude::*;
 
-use crate::error::CliResult;
-use crate::plot::{init_font, line_panels, plot_err, Series, PALETTE};
+use crate::error::{CliError, CliResult};
+use crate::plot::sheet::Sheet;
+use crate::plot::{
+    draw_legend, init_font, legend_width, line_panels, plot_err, Entry, Series, LEGEND, PALETTE,
+    TITLE,
+};
 use crate::util::{num, Table};
 
 const EXPANDED: RGBColor = RGBColor(31, 119, 180);
@@ -17,49 +21,145 @@ const KEPT: RGBColor = RGBColor(44, 160, 44);
 const PRUNED: RGBColor = RGBColor(214, 39, 40);
 const GREY: RGBColor = RGBColor(150, 150, 150);
 
-/// Whether a node's status belongs to a group of the legend.
-type StatusTest = fn(&NodeStatus) -> bool;
+/// How a node of a drawn tree ended, as the legend groups it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Group {
+    Expanded,
+    Kept,
+    Pruned,
+    Open,
+}
+
+impl Group {
+    fn of(status: &NodeStatus) -> Group {
+        match status {
+            NodeStatus::Expanded => Group::Expanded,
+            NodeStatus::Goal | NodeStatus::Leaf => Group::Kept,
+            NodeStatus::Pruned(_) => Group::Pruned,
+            NodeStatus::Open | NodeStatus::OutOfBeam => Group::Open,
+        }
+    }
+
+    /// The group of a status as [`tree_table`] writes it.
+    fn of_name(status: &str) -> Option<Group> {
+        Some(match status {
+            "expanded" => Group::Expanded,
+            "goal" | "leaf" => Group::Kept,
+            "pruned" => Group::Pruned,
+            "open" | "out-of-beam" => Group::Open,
+            _ => return None,
+        })
+    }
+
+    fn colour(self) -> RGBColor {
+        match self {
+            Group::Expanded => EXPANDED,
+            Group::Kept => KEPT,
+            Group::Pruned => PRUNED,
+            Group::Open => GREY,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Group::Expanded => "expanded",
+            Group::Kept => "kept",
+            Group::Pruned => "pruned",
+            Group::Open => "open / out of beam",
+        }
+    }
+}
+
+/// One node as drawn: its parent (an index into the view's nodes), depth,
+/// label and group.
+type ViewNode = (Option<usize>, usize, String, Group);
+
+/// A search tree as drawn: its nodes, parents before children, and for
+/// each pruned node its pruner's name.
+#[derive(Debug, Default)]
+struct TreeView {
+    nodes: Vec<ViewNode>,
+    pruners: Vec<String>,
+}
+
+impl TreeView {
+    /// The view of a planner's tree: nodes labelled by their skill (and
+    /// the value reached, for one value dimension).
+    fn of(tree: &SearchTree, skills: &[Skill], names: &[String]) -> TreeView {
+        let ids: HashMap<NodeId, usize> = tree
+            .nodes()
+            .enumerate()
+            .map(|(i, (id, _))| (id, i))
+            .collect();
+        let mut view = TreeView::default();
+        for (id, n) in tree.nodes() {
+            let skill = n.skill.map_or("start", |k| skills[k].name.as_str());
+            let state = (names.len() == 1).then(|| n.state[0]);
+            view.nodes.push((
+                tree.parent(id).map(|p| ids[&p]),
+                n.depth,
+                node_label(skill, names, state),
+                Group::of(&n.status),
+            ));
+            if let NodeStatus::Pruned(r) = &n.status {
+                view.pruners.push(r.pruner.clone());
+            }
+        }
+        view
+    }
+
+    fn children(&self) -> Vec<Vec<usize>> {
+        let mut c = vec![Vec::new(); self.nodes.len()];
+        for (i, n) in self.nodes.iter().enumerate() {
+            if let Some(p) = n.0 {
+                c[p].push(i);
+            }
+        }
+        c
+    }
+}
+
+/// A node's label: its skill, and `name=value` for a one-dimensional state.
+fn node_label(skill: &str, names: &[String], state: Option<f64>) -> String {
+    match state {
+        Some(v) => format!("{skill} {}={v:+.2}", names[0]),
+        None => skill.to_string(),
+    }
+}
 
 /// Positions of the nodes: x = depth, y = minus the leaf slot (leaves in
 /// order top to bottom, a parent midway between its first and last child).
-fn layout(tree: &SearchTree) -> (HashMap<NodeId, (f64, f64)>, usize) {
-    fn place(
-        tree: &SearchTree,
-        id: NodeId,
-        next: &mut usize,
-        pos: &mut HashMap<NodeId, (f64, f64)>,
-    ) -> f64 {
-        let children = tree.children(id);
-        let y = if children.is_empty() {
-            *next += 1;
-            (*next - 1) as f64
+fn layout(view: &TreeView) -> (Vec<(f64, f64)>, usize) {
+    let children = view.children();
+    let n = view.nodes.len();
+    let mut pos = vec![(0.0, 0.0); n];
+    let mut y = vec![0.0; n];
+    let mut next = 0usize;
+    // Depth first without recursion (a tree may be 1024 deep).
+    let mut stack: Vec<(usize, bool)> = (0..n)
+        .rev()
+        .filter(|&i| view.nodes[i].0.is_none())
+        .map(|r| (r, false))
+        .collect();
+    while let Some((i, done)) = stack.pop() {
+        let kids = &children[i];
+        if kids.is_empty() {
+            y[i] = next as f64;
+            next += 1;
+        } else if done {
+            y[i] = (y[kids[0]] + y[kids[kids.len() - 1]]) / 2.0;
         } else {
-            let ys: Vec<f64> = children
-                .iter()
-                .map(|&c| place(tree, c, next, pos))
-                .collect();
-            (ys[0] + ys[ys.len() - 1]) / 2.0
-        };
-        pos.insert(id, (tree.node(id).depth as f64, -y));
-        y
+            stack.push((i, true));
+            stack.extend(kids.iter().rev().map(|&c| (c, false)));
+            continue;
+        }
+        pos[i] = (view.nodes[i].1 as f64, -y[i]);
     }
-    let mut pos = HashMap::new();
-    let mut next = 0;
-    place(tree, tree.root(), &mut next, &mut pos);
     (pos, next)
 }
 
-fn colour(status: &NodeStatus) -> RGBColor {
-    match status {
-        NodeStatus::Expanded => EXPANDED,
-        NodeStatus::Goal | NodeStatus::Leaf => KEPT,
-        NodeStatus::Pruned(_) => PRUNED,
-        NodeStatus::Open | NodeStatus::OutOfBeam => GREY,
-    }
-}
-
-/// Draws the tree as a PNG: edges labelled with their skill, nodes coloured
-/// by status, pruned nodes as red crosses.
+/// Draws the tree as a PNG: nodes coloured by status and labelled with
+/// their skill, pruned nodes as red crosses.
 pub(crate) fn tree(
     path: &Path,
     title: &str,
@@ -67,119 +167,194 @@ pub(crate) fn tree(
     skills: &[Skill],
     names: &[String],
 ) -> CliResult {
+    draw_tree(path, title, &TreeView::of(tree, skills, names))
+}
+
+/// Whether a header is [`tree_table`]'s.
+pub(crate) fn is_tree_table(names: &[String]) -> bool {
+    names.len() >= 6
+        && names[..4] == ["node", "parent", "depth", "skill"]
+        && names.iter().any(|n| n == "status")
+}
+
+/// Draws a tree read back from [`tree_table`]'s CSV.
+pub(crate) fn tree_of_table(sheet: &Sheet, out: &Path) -> CliResult {
+    let file = sheet.path().display().to_string();
+    let bad = |what: String| CliError::input(format!("{file}: {what}"));
+    let status = sheet
+        .col("status")
+        .ok_or_else(|| bad("no `status` column".into()))?;
+    let reasons = sheet.col("reason").map(|j| sheet.texts(j));
+    let first_stat = sheet.col("junction_gap").unwrap_or(status);
+    let state_names: Vec<String> = sheet.names[4..first_stat].to_vec();
+    let node = sheet.numbers(0)?;
+    let parent = sheet.optional(1)?;
+    let depth = sheet.numbers(2)?;
+    let skill = sheet.texts(3);
+    let states = (4..first_stat)
+        .map(|j| sheet.numbers(j))
+        .collect::<CliResult<Vec<_>>>()?;
+    let status = sheet.texts(status);
+    let index: HashMap<u64, usize> = node
+        .iter()
+        .enumerate()
+        .map(|(i, &n)| (n as u64, i))
+        .collect();
+    let mut view = TreeView::default();
+    for i in 0..sheet.len() {
+        let p = match parent[i] {
+            None => None,
+            Some(p) => Some(*index.get(&(p as u64)).ok_or_else(|| {
+                bad(format!(
+                    "node {}: parent {p} is not a node of the file",
+                    node[i]
+                ))
+            })?),
+        };
+        if p.is_some_and(|p| p >= i) {
+            return Err(bad(format!("node {}: its parent comes after it", node[i])));
+        }
+        let group = Group::of_name(status[i]).ok_or_else(|| {
+            bad(format!(
+                "node {}: unknown status `{}`",
+                node[i],
+                csv_table::fragment(status[i])
+            ))
+        })?;
+        let name = if skill[i].is_empty() {
+            "start"
+        } else {
+            skill[i]
+        };
+        let state = (state_names.len() == 1).then(|| states[0][i]);
+        view.nodes.push((
+            p,
+            depth[i] as usize,
+            node_label(name, &state_names, state),
+            group,
+        ));
+        if group == Group::Pruned {
+            let r = reasons.as_ref().map_or("", |r| r[i]);
+            view.pruners
+                .push(r.split(':').next().unwrap_or("").trim().to_string());
+        }
+    }
+    let name = sheet
+        .path()
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    draw_tree(out, &format!("{name}: search tree"), &view)
+}
+
+/// The legend of a tree: each group present, with its count (the pruned
+/// by pruner).
+fn tree_entries(view: &TreeView) -> Vec<Entry> {
+    let mut entries = Vec::new();
+    for g in [Group::Expanded, Group::Kept, Group::Pruned, Group::Open] {
+        let n = view.nodes.iter().filter(|v| v.3 == g).count();
+        if n == 0 {
+            continue;
+        }
+        let label = if g == Group::Pruned {
+            let mut by: Vec<(String, usize)> = Vec::new();
+            for p in &view.pruners {
+                match by.iter_mut().find(|(k, _)| k == p) {
+                    Some((_, c)) => *c += 1,
+                    None => by.push((p.clone(), 1)),
+                }
+            }
+            by.sort();
+            let parts: Vec<String> = by.iter().map(|(k, v)| format!("{k} {v}")).collect();
+            format!("pruned ({})", parts.join(", "))
+        } else {
+            format!("{} ({n})", g.name())
+        };
+        entries.push(Entry {
+            label,
+            color: g.colour(),
+            dashed: false,
+            markers: true,
+            band: false,
+        });
+    }
+    entries
+}
+
+/// Draws a [`TreeView`]: edges, labels on a white ground above each node
+/// (drawn over the edges, so that none runs through a label), the nodes by
+/// group, and the legend in a strip to the right.
+fn draw_tree(path: &Path, title: &str, view: &TreeView) -> CliResult {
     init_font();
     let err = plot_err(path);
-    let (pos, leaves) = layout(tree);
-    let depth = tree.nodes().map(|(_, n)| n.depth).max().unwrap_or(0);
+    let (pos, leaves) = layout(view);
+    let depth = view.nodes.iter().map(|n| n.1).max().unwrap_or(0);
     let labels = leaves <= 300;
-    let w = (200 * (depth as u32 + 1) + 240).min(4000);
-    let h = (26 * leaves as u32 + 140).clamp(360, 8000);
-    crate::plot::figure(path, (w, h), |root| {
+    let entries = tree_entries(view);
+    let lw = legend_width(&entries);
+    let w = (230 * (depth as u32 + 1) + 120).min(4000);
+    let h = (34 * leaves as u32 + 140).clamp(360, 8000);
+    crate::plot::figure(path, (w + lw, h), |root| {
         root.fill(&WHITE).map_err(&err)?;
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, ("sans-serif", 20))
+        let (main, strip) = root.split_horizontally(w);
+        let mut chart = ChartBuilder::on(&main)
+            .caption(title, ("sans-serif", TITLE))
             .margin(20)
             .build_cartesian_2d(-0.3..depth as f64 + 0.9, -(leaves as f64)..0.6)
             .map_err(&err)?;
-        let edges: Vec<_> = tree
-            .nodes()
-            .filter_map(|(id, n)| {
-                let p = tree.parent(id)?;
-                let c = if matches!(n.status, NodeStatus::Pruned(_)) {
+        let edges: Vec<_> = view
+            .nodes
+            .iter()
+            .enumerate()
+            .filter_map(|(i, n)| {
+                let p = n.0?;
+                let c = if n.3 == Group::Pruned {
                     PRUNED.mix(0.5)
                 } else {
                     BLACK.mix(0.6)
                 };
-                Some(PathElement::new(vec![pos[&p], pos[&id]], c.stroke_width(2)))
+                Some(PathElement::new(vec![pos[p], pos[i]], c.stroke_width(2)))
             })
             .collect();
         chart.draw_series(edges).map_err(&err)?;
-        let count = |f: StatusTest| tree.nodes().filter(|(_, n)| f(&n.status)).count();
-        let groups: [(&str, StatusTest); 4] = [
-            ("expanded", |s| matches!(s, NodeStatus::Expanded)),
-            ("kept", |s| matches!(s, NodeStatus::Goal | NodeStatus::Leaf)),
-            ("pruned", |s| matches!(s, NodeStatus::Pruned(_))),
-            ("open / out of beam", |s| {
-                matches!(s, NodeStatus::Open | NodeStatus::OutOfBeam)
-            }),
-        ];
-        for (name, f) in groups {
-            let n = count(f);
-            if n == 0 {
-                continue;
-            }
-            let pts: Vec<(f64, f64)> = tree
-                .nodes()
-                .filter(|(_, node)| f(&node.status))
-                .map(|(id, _)| pos[&id])
-                .collect();
-            let label = if name == "pruned" {
-                let mut by: HashMap<&str, usize> = HashMap::new();
-                for (_, r) in tree.pruned() {
-                    *by.entry(r.pruner.as_str()).or_default() += 1;
-                }
-                let mut by: Vec<_> = by.into_iter().collect();
-                by.sort();
-                let parts: Vec<String> = by.iter().map(|(k, v)| format!("{k} {v}")).collect();
-                format!("pruned ({})", parts.join(", "))
-            } else {
-                format!("{name} ({n})")
-            };
-            if name == "pruned" {
-                chart
-                    .draw_series(
-                        pts.iter()
-                            .map(|&p| Cross::new(p, 7, PRUNED.stroke_width(3))),
-                    )
-                    .map_err(&err)?
-                    .label(label)
-                    .legend(|(x, y)| Cross::new((x + 10, y), 6, PRUNED.stroke_width(3)));
-            } else {
-                let c = colour(
-                    &tree
-                        .nodes()
-                        .find(|(_, n)| f(&n.status))
-                        .map(|(_, n)| n.status.clone())
-                        .unwrap_or(NodeStatus::Open),
-                );
-                chart
-                    .draw_series(pts.iter().map(|&p| Circle::new(p, 6, c.filled())))
-                    .map_err(&err)?
-                    .label(label)
-                    .legend(move |(x, y)| Circle::new((x + 10, y), 6, c.filled()));
-            }
-        }
-        let r = tree.root();
-        chart
-            .draw_series(std::iter::once(Circle::new(pos[&r], 7, BLACK.filled())))
-            .map_err(&err)?;
         if labels {
-            let style = ("sans-serif", 13).into_font().color(&BLACK);
-            let text: Vec<_> = tree
-                .nodes()
-                .map(|(id, n)| {
-                    let value = if names.len() == 1 {
-                        format!(" {}={:+.2}", names[0], n.state[0])
-                    } else {
-                        String::new()
-                    };
-                    let s = match n.skill {
-                        Some(k) => format!("{}{value}", skills[k].name),
-                        None => format!("start{value}"),
-                    };
-                    EmptyElement::at(pos[&id]) + Text::new(s, (9, -7), style.clone())
+            let size = LEGEND - 2;
+            let style = ("sans-serif", size).into_font().color(&BLACK);
+            let boxes: Vec<_> = view
+                .nodes
+                .iter()
+                .enumerate()
+                .map(|(i, n)| {
+                    let w = n.2.chars().count() as i32 * size as i32 * 55 / 100 + 8;
+                    EmptyElement::at(pos[i])
+                        + Rectangle::new([(4, -26), (4 + w, -8)], WHITE.mix(0.9).filled())
+                        + Text::new(n.2.clone(), (8, -25), style.clone())
                 })
                 .collect();
-            chart.draw_series(text).map_err(&err)?;
+            chart.draw_series(boxes).map_err(&err)?;
         }
+        for g in [Group::Open, Group::Expanded, Group::Kept, Group::Pruned] {
+            let pts = view
+                .nodes
+                .iter()
+                .enumerate()
+                .filter(|(_, n)| n.3 == g)
+                .map(|(i, _)| pos[i]);
+            let c = g.colour();
+            if g == Group::Pruned {
+                chart
+                    .draw_series(pts.map(|p| Cross::new(p, 7, c.stroke_width(3))))
+                    .map_err(&err)?;
+            } else {
+                chart
+                    .draw_series(pts.map(|p| Circle::new(p, 6, c.filled())))
+                    .map_err(&err)?;
+            }
+        }
+        let roots = view.nodes.iter().enumerate().filter(|(_, n)| n.0.is_none());
         chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .draw()
+            .draw_series(roots.map(|(i, _)| Circle::new(pos[i], 7, BLACK.filled())))
             .map_err(&err)?;
-        Ok(())
+        draw_legend(&strip, &entries, path)
     })
 }
 

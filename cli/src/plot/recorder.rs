@@ -1,10 +1,10 @@
-//! `cnmp plot traj`: a recorder file as a figure: the 3D end-effector path
-//! coloured by gripper aperture, and one subplot per joint or Cartesian
-//! dimension over time.
+//! The figure of a robot recording (recorder layout): the 3D end-effector
+//! path coloured by gripper aperture, and one subplot per joint or
+//! Cartesian dimension over time.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use clap::{Subcommand, ValueEnum};
+use clap::ValueEnum;
 use plotters::prelude::*;
 use robots::{Recording, RobotKind, POSE_COLUMNS};
 
@@ -12,23 +12,9 @@ use crate::error::{CliError, CliResult};
 use crate::plot::{init_font, plot_err, PALETTE};
 use crate::robot::robot_err;
 
-/// Draw figures.
-#[derive(clap::Args, Debug)]
-pub(crate) struct Args {
-    #[command(subcommand)]
-    command: PlotCommand,
-}
-
-#[derive(Subcommand, Debug)]
-enum PlotCommand {
-    /// A robot trajectory (recorder CSV): 3D end-effector path coloured by
-    /// gripper aperture, one subplot per dimension.
-    Traj(TrajArgs),
-}
-
 /// Which dimensions get a subplot.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum Dims {
+pub(crate) enum Dims {
     /// Joints when the file has them, else the pose.
     Auto,
     /// One subplot per joint.
@@ -37,34 +23,19 @@ enum Dims {
     Cartesian,
 }
 
-#[derive(clap::Args, Debug)]
-struct TrajArgs {
-    /// Recorder CSV.
-    file: PathBuf,
-    /// PNG to write.
-    #[arg(long)]
-    out: PathBuf,
-    /// The robot, to compute poses from joints when the file has none
-    /// (default: recognised from the joint names).
-    #[arg(long)]
-    robot: Option<String>,
-    /// Which arm of the file (0-based).
-    #[arg(long, default_value_t = 0)]
-    arm: usize,
-    /// Which dimensions get a subplot.
-    #[arg(long, value_enum, default_value_t = Dims::Auto)]
-    dims: Dims,
+/// What the recorder figure needs from the command line.
+#[derive(Debug)]
+pub(crate) struct RecorderArgs<'a> {
+    pub(crate) file: &'a Path,
+    pub(crate) out: &'a Path,
+    pub(crate) robot: Option<&'a str>,
+    pub(crate) arm: usize,
+    pub(crate) dims: Dims,
 }
 
-/// Runs `cnmp plot ...`.
-pub(crate) fn run(args: Args) -> CliResult {
-    match args.command {
-        PlotCommand::Traj(a) => traj(a),
-    }
-}
-
-fn traj(a: TrajArgs) -> CliResult {
-    let mut rec = Recording::read(&a.file).map_err(robot_err(&a.file))?;
+/// Draws the recording `a.file` into `a.out`.
+pub(crate) fn draw_recording(a: RecorderArgs<'_>) -> CliResult {
+    let mut rec = Recording::read(a.file).map_err(robot_err(a.file))?;
     let Some(cols) = rec.arms.get(a.arm).cloned() else {
         return Err(CliError::input(format!(
             "{}: --arm {}, but the file has {} arm(s)",
@@ -79,24 +50,39 @@ fn traj(a: TrajArgs) -> CliResult {
             a.file.display()
         )));
     }
+    let use_joints = match a.dims {
+        Dims::Joint => true,
+        Dims::Cartesian => false,
+        Dims::Auto => !cols.joint_names.is_empty(),
+    };
+    // Poses from the file, else by FK of the named or recognised robot;
+    // joint subplots need no robot, so without one they are drawn alone.
+    let mut has_path = cols.has_pose;
     if !cols.has_pose {
-        let kind = match &a.robot {
-            Some(r) => r
-                .parse::<RobotKind>()
-                .map_err(|e| CliError::input(format!("--robot: {e}")))?,
+        let kind = match a.robot {
+            Some(r) => Some(
+                r.parse::<RobotKind>()
+                    .map_err(|e| CliError::input(format!("--robot: {e}")))?,
+            ),
             None => RobotKind::ALL
                 .into_iter()
-                .find(|k| k.arm().joint_names() == cols.joint_names.as_slice())
-                .ok_or_else(|| {
-                    CliError::input(format!(
-                        "{}: no pose columns and joints [{}] of no known robot; pass --robot",
-                        a.file.display(),
-                        cols.joint_names.join(", ")
-                    ))
-                })?,
+                .find(|k| k.arm().joint_names() == cols.joint_names.as_slice()),
         };
-        rec.compute_arm_poses(a.arm, &kind.arm())
-            .map_err(robot_err(&a.file))?;
+        match kind {
+            Some(kind) => {
+                rec.compute_arm_poses(a.arm, &kind.arm())
+                    .map_err(robot_err(a.file))?;
+                has_path = true;
+            }
+            None if use_joints => {}
+            None => {
+                return Err(CliError::input(format!(
+                    "{}: no pose columns and joints [{}] of no known robot: pass --robot to draw the pose, or --dims joint",
+                    a.file.display(),
+                    cols.joint_names.join(", ")
+                )))
+            }
+        }
     }
     let t0 = rec.samples[0].time_ms;
     let time: Vec<f64> = rec
@@ -104,25 +90,21 @@ fn traj(a: TrajArgs) -> CliResult {
         .iter()
         .map(|s| (s.time_ms - t0) / 1000.0)
         .collect();
-    let path: Vec<(f64, f64, f64)> = rec
-        .samples
-        .iter()
-        .map(|s| {
-            let p = &s.arms[a.arm].pose;
-            (p[0], p[1], p[2])
-        })
-        .collect();
+    let path: Option<Vec<(f64, f64, f64)>> = has_path.then(|| {
+        rec.samples
+            .iter()
+            .map(|s| {
+                let p = &s.arms[a.arm].pose;
+                (p[0], p[1], p[2])
+            })
+            .collect()
+    });
     let gripper: Option<Vec<f64>> = cols.has_gripper.then(|| {
         rec.samples
             .iter()
             .map(|s| s.arms[a.arm].gripper_position)
             .collect()
     });
-    let use_joints = match a.dims {
-        Dims::Joint => true,
-        Dims::Cartesian => false,
-        Dims::Auto => !cols.joint_names.is_empty(),
-    };
     let dims: Vec<(String, Vec<f64>)> = if use_joints {
         if cols.joint_names.is_empty() {
             return Err(CliError::input(format!(
@@ -156,10 +138,10 @@ fn traj(a: TrajArgs) -> CliResult {
             .collect()
     };
     draw(
-        &a.out,
-        &a.file,
+        a.out,
+        a.file,
         &time,
-        &path,
+        path.as_deref(),
         gripper.as_deref(),
         &dims,
         use_joints,
@@ -183,28 +165,58 @@ fn draw(
     out: &Path,
     file: &Path,
     time: &[f64],
-    path: &[(f64, f64, f64)],
+    path: Option<&[(f64, f64, f64)]>,
     gripper: Option<&[f64]>,
     dims: &[(String, Vec<f64>)],
     joints: bool,
 ) -> CliResult {
     init_font();
     let err = plot_err(out);
-    crate::plot::figure(out, (1500, 800), |root| {
+    let name = file.file_name().map_or_else(
+        || file.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    let width = if path.is_some() { 1500 } else { 900 };
+    crate::plot::figure(out, (width, 800), |root| {
         root.fill(&WHITE).map_err(&err)?;
-        let (left, right) = root.split_horizontally(700);
+        let right = match path {
+            Some(path) => {
+                let (left, right) = root.split_horizontally(700);
+                draw_path(&left, out, &name, path, gripper)?;
+                right
+            }
+            None => {
+                let (top, rest) = root.split_vertically(40);
+                top.draw(&Text::new(
+                    format!("{name}: joints (no pose columns and no known robot: --robot R adds the end-effector path)"),
+                    (10, 12),
+                    ("sans-serif", 15).into_font(),
+                ))
+                .map_err(&err)?;
+                rest
+            }
+        };
+        draw_dims(&right, out, time, dims, joints)
+    })
+}
 
+/// The 3D end-effector path, each segment coloured by the gripper aperture.
+fn draw_path(
+    left: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    out: &Path,
+    name: &str,
+    path: &[(f64, f64, f64)],
+    gripper: Option<&[f64]>,
+) -> CliResult {
+    let err = plot_err(out);
+    {
         // The 3D path, each segment coloured by the gripper aperture.
         let (xr, yr, zr) = (
             range(path.iter().map(|p| p.0)),
             range(path.iter().map(|p| p.1)),
             range(path.iter().map(|p| p.2)),
         );
-        let name = file.file_name().map_or_else(
-            || file.display().to_string(),
-            |n| n.to_string_lossy().into_owned(),
-        );
-        let mut chart = ChartBuilder::on(&left)
+        let mut chart = ChartBuilder::on(left)
             .caption(format!("{name}: end effector (m)"), ("sans-serif", 20))
             .margin(20)
             .build_cartesian_3d(xr.0..xr.1, zr.0..zr.1, yr.0..yr.1)
@@ -266,12 +278,24 @@ fn draw(
         };
         left.draw(&Text::new(
             legend,
-            (20, 770),
+            (20, left.dim_in_pixel().1 as i32 - 30),
             ("sans-serif", 15).into_font(),
         ))
         .map_err(&err)?;
+    }
+    Ok(())
+}
 
-        // One subplot per dimension over time.
+/// One subplot per dimension over time.
+fn draw_dims(
+    right: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    out: &Path,
+    time: &[f64],
+    dims: &[(String, Vec<f64>)],
+    joints: bool,
+) -> CliResult {
+    let err = plot_err(out);
+    {
         let n = dims.len().max(1);
         let cols = if n > 4 { 2 } else { 1 };
         let rows = n.div_ceil(cols);
@@ -303,6 +327,6 @@ fn draw(
             ))
             .map_err(&err)?;
         }
-        Ok(())
-    })
+    }
+    Ok(())
 }
