@@ -163,6 +163,8 @@ pub(crate) struct Entry {
     pub(crate) dashed: bool,
     pub(crate) markers: bool,
     pub(crate) band: bool,
+    /// A cross instead of a dot (the pruned nodes of a tree).
+    pub(crate) cross: bool,
 }
 
 impl Entry {
@@ -173,6 +175,7 @@ impl Entry {
             dashed: s.dashed,
             markers: s.markers,
             band: s.band.is_some(),
+            cross: false,
         }
     }
 }
@@ -209,7 +212,10 @@ pub(crate) fn draw_legend(
             ))
             .map_err(&err)?;
         }
-        if e.markers {
+        if e.cross {
+            area.draw(&Cross::new((24, y), 6, c.stroke_width(3)))
+                .map_err(&err)?;
+        } else if e.markers {
             area.draw(&Circle::new((24, y), 5, c.filled()))
                 .map_err(&err)?;
         } else if e.dashed {

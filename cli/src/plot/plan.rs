@@ -275,6 +275,7 @@ fn tree_entries(view: &TreeView) -> Vec<Entry> {
             dashed: false,
             markers: true,
             band: false,
+            cross: g == Group::Pruned,
         });
     }
     entries

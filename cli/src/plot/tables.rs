@@ -458,6 +458,7 @@ fn demos(
             dashed: true,
             markers: false,
             band: false,
+            cross: false,
         },
         Entry {
             label: "observed first point".into(),
@@ -465,6 +466,7 @@ fn demos(
             dashed: false,
             markers: true,
             band: false,
+            cross: false,
         },
         Entry {
             label: "CNMP mean ± 2 std (solid)".into(),
@@ -472,6 +474,7 @@ fn demos(
             dashed: false,
             markers: false,
             band: true,
+            cross: false,
         },
     ];
     line_panels_with(out, &panels, (560, 440), &extra)
