@@ -132,11 +132,8 @@ fn figures_need_a_png_name_and_csv_outputs_go_through_devices() {
 }
 
 #[test]
+#[cfg_attr(not(target_os = "linux"), ignore = "needs /dev/full (Linux)")]
 fn a_late_write_failure_rescues_the_model_and_exits_1() {
-    if !Path::new("/dev/full").exists() {
-        eprintln!("skipping: no /dev/full on this machine");
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let o = train(d, "/dev/full", &["--checkpoint", "m.ckpt"]);

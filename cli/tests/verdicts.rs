@@ -64,11 +64,8 @@ fn manifest_syntax_errors_are_one_line_with_line_and_column() {
 }
 
 #[test]
+#[cfg_attr(not(target_os = "linux"), ignore = "needs /dev/full (Linux)")]
 fn a_full_disk_is_a_failure_exit_1() {
-    if !Path::new("/dev/full").exists() {
-        eprintln!("skipping: no /dev/full on this machine");
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let o = cnmp(

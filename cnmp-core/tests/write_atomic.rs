@@ -78,18 +78,15 @@ fn devices_fifos_and_sockets_are_written_through() {
         .arg(&fifo)
         .status()
         .is_ok_and(|s| s.success());
-    if ok {
-        let f2 = fifo.clone();
-        let reader = std::thread::spawn(move || std::fs::read(f2).unwrap());
-        write_atomic(&fifo, b"through the pipe").unwrap();
-        assert_eq!(reader.join().unwrap(), b"through the pipe");
-        assert!(std::fs::symlink_metadata(&fifo)
-            .unwrap()
-            .file_type()
-            .is_fifo());
-    } else {
-        eprintln!("skipping the FIFO case: mkfifo is not available");
-    }
+    assert!(ok, "mkfifo (coreutils) could not make a FIFO");
+    let f2 = fifo.clone();
+    let reader = std::thread::spawn(move || std::fs::read(f2).unwrap());
+    write_atomic(&fifo, b"through the pipe").unwrap();
+    assert_eq!(reader.join().unwrap(), b"through the pipe");
+    assert!(std::fs::symlink_metadata(&fifo)
+        .unwrap()
+        .file_type()
+        .is_fifo());
     // a Unix socket
     let sock = dir.path().join("sock");
     let listener = std::os::unix::net::UnixListener::bind(&sock).unwrap();
@@ -170,7 +167,11 @@ fn stale_temporary_files_of_dead_processes_are_removed() {
 }
 
 #[test]
-fn a_read_only_folder_is_a_write_failure() {
+#[cfg_attr(
+    running_as_root,
+    ignore = "root writes anyway: .ci/run runs this as an unprivileged user"
+)]
+fn unprivileged_a_read_only_folder_is_a_write_failure() {
     use std::os::unix::fs::PermissionsExt;
     let dir = tempfile::tempdir().unwrap();
     let ro = dir.path().join("ro");
@@ -178,10 +179,10 @@ fn a_read_only_folder_is_a_write_failure() {
     std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o555)).unwrap();
     let p = ro.join("out.csv");
     // Root writes anyway; the case only means something for other users.
-    if std::fs::write(ro.join("probe"), b"").is_ok() {
-        eprintln!("skipping: running as root, permissions do not apply");
-        return;
-    }
+    assert!(
+        std::fs::write(ro.join("probe"), b"").is_err(),
+        "this user may write into a read-only folder (root?): run as an unprivileged user"
+    );
     assert!(matches!(check_writable(&p), Err(Error::Write { .. })));
     assert!(matches!(write_atomic(&p, b"x"), Err(Error::Write { .. })));
     assert_eq!(std::fs::read_dir(&ro).unwrap().count(), 0);

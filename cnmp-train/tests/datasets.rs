@@ -103,18 +103,18 @@ fn loads_a_lasa_shape_as_it_is() {
     check_lasa_shape(&data_dir("../data/lasa/Leaf_1"), [-9.689086, 0.605568]);
 }
 
-/// Needs `../shared` beside the repository (CI has it; a fresh clone does
-/// not, and then this test says so and passes).
+/// Needs `../shared` beside the repository (CI has it; in a fresh clone
+/// without it the build script sets `no_shared` and the test shows as
+/// ignored, with the reason).
 #[test]
+#[cfg_attr(no_shared, ignore = "needs ../shared beside the repository")]
 fn shared_loads_the_lasa_angle_shape() {
     let dir = data_dir("../../shared/data/lasa/Angle");
-    if !dir.is_dir() {
-        eprintln!(
-            "skipping shared_loads_the_lasa_angle_shape: {} is absent (needs ../shared beside the repository)",
-            dir.display()
-        );
-        return;
-    }
+    assert!(
+        dir.is_dir(),
+        "{} is absent (needs ../shared beside the repository)",
+        dir.display()
+    );
     // The first row of demo_0.csv: 0.000000,-43.793103,-3.103448.
     check_lasa_shape(&dir, [-43.793103, -3.103448]);
 }

@@ -517,11 +517,15 @@ fn the_default_junction_tolerance_comes_from_the_ranges() {
 }
 
 #[test]
+#[cfg_attr(
+    not(target_os = "linux"),
+    ignore = "needs the memory the system says is available (Linux's MemAvailable)"
+)]
 fn a_tree_larger_than_the_machine_is_refused_before_any_work() {
-    if cnmp_core::available_memory().is_none() {
-        eprintln!("skipped: this system does not say how much memory is available");
-        return;
-    }
+    assert!(
+        cnmp_core::available_memory().is_some(),
+        "this system does not say how much memory is available (MemAvailable in /proc/meminfo)"
+    );
     let m = ShiftModel::new(1);
     for (depth, strategy) in [
         (40, Strategy::Exhaustive),

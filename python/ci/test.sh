@@ -1,15 +1,22 @@
 #!/usr/bin/env bash
-# Tests the Python package on a fresh machine: a new virtual environment,
-# maturin, pytest, hypothesis, numpy and matplotlib from the package
-# registry, `pip install ./python` (a release build of the binding), the
-# pytest suite (which also drives the release `cnmp` binary), and the
-# examples headless with short budgets. Exit code 5 of pytest (no test ran)
-# fails the run. Run from anywhere; extra arguments go to pytest.
+# Tests the Python package on a fresh machine: a new virtual environment with
+# pytest, hypothesis, numpy and matplotlib from the package registry, the
+# extension module built by cargo into the workspace's target dir (the test
+# profile and the feature set of `cargo test --workspace`, so that CI builds
+# the crates once: only pyo3, numpy and the binding itself are compiled
+# here), the package staged from python/py_src plus that module and put on
+# the environment's path by a .pth file (what an editable install does), the
+# pytest suite (which also drives the `cnmp` binary of the same build), and
+# the examples headless with short budgets. `pip install ./python` builds the
+# same sources with maturin in release (a second build of every crate, which
+# CI does not pay for). Exit code 5 of pytest (no test ran) fails the run.
+# Run from anywhere; extra arguments go to pytest.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 root="$(pwd)"
 target="${CARGO_TARGET_DIR:-$root/target}"
 venv="$target/py-ci-venv"
+stage="$target/py-ci-stage"
 python="${PYTHON:-python3}"
 
 echo "python-test: fresh virtual environment in $venv"
@@ -18,12 +25,22 @@ rm -rf "$venv"
 # shellcheck disable=SC1091
 source "$venv/bin/activate"
 python -m pip install -q --upgrade pip
-python -m pip install -q "maturin>=1.7,<2" pytest hypothesis numpy matplotlib
+python -m pip install -q pytest hypothesis numpy matplotlib
 
-echo "python-test: building the cnmp binary and the package (release)"
-cargo build --release --quiet -p cnmp-cli
-python -m pip install -q ./python
-export CNMP_BIN="$target/release/cnmp"
+echo "python-test: building the extension and the cnmp binary (cargo, test profile)"
+# --tests keeps the features of `cargo test --workspace` (dev-dependencies
+# unified), so nothing that build made is compiled again; --lib adds the
+# binding's cdylib. CNMP_CARGO_FEATURES: the features of that test build
+# (CI: --all-features).
+cargo build --quiet --workspace ${CNMP_CARGO_FEATURES:-} --tests --lib --profile test
+rm -rf "$stage"
+mkdir -p "$stage"
+cp -r python/py_src/cnmp "$stage/cnmp"
+cp "$target/debug/libcnmp_py.so" "$stage/cnmp/_cnmp.abi3.so"
+site="$(python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')"
+echo "$stage" >"$site/cnmp-ci.pth"
+python -c 'import cnmp, sys; print("python-test: cnmp from", cnmp.__file__, file=sys.stderr)'
+export CNMP_BIN="$target/debug/cnmp"
 export MPLBACKEND=Agg
 
 set +e

@@ -1,23 +1,18 @@
 #!/usr/bin/env bash
 # Tests the robots crate's ROS 2 bridge (cargo feature `ros2`) and
 # `cnmp robot play|record --backend ros2`:
-#   - lints the feature-gated code and runs `cargo test -p robots --features
-#     ros2` (the action tests run a fake FollowJointTrajectory controller
-#     over the same ros2-client stack in a child process: not independent);
+#   - runs `cargo test --workspace --all-features --test ros2` (the action
+#     tests run a fake FollowJointTrajectory controller over the same
+#     ros2-client stack in a child process: not independent); CI runs every
+#     test in that environment at once and passes --cyclone-only;
 #   - runs robots/ci/ros2_cyclone_test.py, which checks the bridge's bytes
 #     against Eclipse Cyclone DDS (Python `cyclonedds`, installed into a venv
 #     under the target dir), an independent DDS implementation, and the CLI's
 #     --action path (feedback, rejected, aborted, Ctrl-C) against the fake
 #     controller of the robots tests.
-# All DDS traffic stays on this machine: everything runs inside a network
-# namespace made here (loopback only, multicast routed on `lo`). Where the
-# namespace cannot be made (not root, no CAP_NET_ADMIN) the script says so
-# and falls back to unicast discovery on 127.0.0.1 for both peers
-# (ROS_LOCALHOST_ONLY=1 for the bridge, a peer list of 127.0.0.1 for Cyclone).
-# Known limit of that fallback (rustdds 0.14.3, Cyclone 11.0.1): with Cyclone
-# on unicast only, the trajectory from RustDDS to Cyclone is not delivered
-# (discovery, acknowledgments and Cyclone -> RustDDS joint states are), so
-# the Cyclone play check fails there; the namespace path is the tested one.
+# All DDS traffic stays on this machine: everything runs inside the private
+# network namespace of robots/ci/ros-env.sh (loopback only, multicast routed
+# on `lo`; its header says what happens where none can be made).
 # Pass --measure to also time play and the lossless recording rate (for
 # docs/RESULTS.md). Run from anywhere.
 set -euo pipefail
@@ -26,7 +21,15 @@ root="$(pwd)"
 target="${CARGO_TARGET_DIR:-$root/target}"
 venv="$target/ros2-venv"
 measure=()
-[ "${1:-}" = "--measure" ] && measure=(--measure)
+cargo_tests=1
+for a in "$@"; do
+    case "$a" in
+    --measure) measure=(--measure) ;;
+    # CI ran `cargo test --workspace --all-features` in ros-env.sh already.
+    --cyclone-only) cargo_tests=0 ;;
+    *) echo "usage: ros2-test.sh [--measure] [--cyclone-only]" >&2; exit 2 ;;
+    esac
+done
 start=$(date +%s)
 
 # What needs the network first: crates and the Python package.
@@ -42,48 +45,36 @@ if ! "$venv/bin/python" -c "import cyclonedds" 2>/dev/null; then
     "$venv/bin/pip" install -q "cyclonedds==11.0.1"
 fi
 
-ns="cnmp-ros2-$$"
-inside=()
-if ip netns add "$ns" 2>/dev/null; then
-    trap 'ip netns del "$ns" 2>/dev/null || true' EXIT
-    ip -n "$ns" link set lo up
-    ip -n "$ns" link set lo multicast on
-    ip -n "$ns" route add 224.0.0.0/4 dev lo
-    inside=(ip netns exec "$ns")
-    echo "== ros2-test: in network namespace $ns (loopback only, multicast on lo)"
-    export CYCLONEDDS_URI='<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface name="lo" multicast="true"/></Interfaces><AllowMulticast>true</AllowMulticast></General></Domain></CycloneDDS>'
-    unset ROS_LOCALHOST_ONLY
-else
-    echo "== ros2-test: cannot create a network namespace; falling back to unicast discovery on 127.0.0.1"
-    export ROS_LOCALHOST_ONLY=1
-    export CYCLONEDDS_URI='<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>60</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'
+# Everything below runs in robots/ci/ros-env.sh's private network namespace.
+if [ -z "${CNMP_ROS_ENV:-}" ]; then
+    exec bash robots/ci/ros-env.sh bash robots/ci/ros2-test.sh "$@"
 fi
 
-run() { "${inside[@]}" env "PATH=$PATH" "$@"; }
-
-echo "== cargo clippy -p robots --features ros2"
-run cargo clippy --offline -p robots --features ros2 --all-targets -- -D warnings
-echo "== cargo test -p robots --features ros2"
-if ! run cargo test --offline -p robots --features ros2; then
+# Every cargo command of CI builds the workspace with `--all-features` (one
+# feature set, so the stages share one build; `.ci/run` lints it).
+if [ "$cargo_tests" = 1 ]; then
+echo "== cargo test --test ros2 (the robots crate's ROS 2 tests)"
+if ! cargo test --offline --workspace --all-features --test ros2; then
     # Seen in 2 of 7 runs on one machine: a fresh fake controller's action
     # endpoints never matched (a different test each time, "no action
     # server ... within 30 s"); a real failure fails again here.
     echo "== ros2-test: a test failed; the ROS 2 tests once more" >&2
-    run cargo test --offline -p robots --features ros2 --test ros2
+    cargo test --offline --workspace --all-features --test ros2
 fi
-echo "== cnmp --features ros2 against Cyclone DDS"
-# The test profile builds into target/debug too and reuses what cargo test built.
-run cargo build --offline --profile test -p cnmp-cli --features ros2
+fi
+echo "== cnmp --features ros,ros2 against Cyclone DDS"
+# The test profile builds into target/debug and reuses what cargo test built.
+cargo build --offline --workspace --all-features --profile test --test ros2 --bin cnmp
 # The robots test binary doubles as the fake FollowJointTrajectory controller
 # for the CLI's action path (same ros2-client stack: not independent).
-fake=$(cargo test --offline -p robots --features ros2 --test ros2 --no-run --message-format=json 2>/dev/null \
+fake=$(cargo test --offline --workspace --all-features --test ros2 --no-run --message-format=json 2>/dev/null \
     | python3 -c 'import json, sys
 for line in sys.stdin:
     m = json.loads(line)
     if m.get("reason") == "compiler-artifact" and m["target"]["name"] == "ros2" and m.get("executable"):
         print(m["executable"])' | tail -n 1)
 cyclone() {
-    run "$venv/bin/python" robots/ci/ros2_cyclone_test.py --cnmp "$target/debug/cnmp" --domain "$1" \
+    "$venv/bin/python" robots/ci/ros2_cyclone_test.py --cnmp "$target/debug/cnmp" --domain "$1" \
         --fake-controller "$fake" "${measure[@]}"
 }
 if ! cyclone 42; then

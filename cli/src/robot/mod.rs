@@ -104,7 +104,9 @@ fn robot_error(context: &Path, rec: Option<&Recording>, e: robots::Error) -> Cli
 
 /// The refusal of a backend this cnmp was built without: `name` (ROS,
 /// ROS 2) comes with the cargo feature `feature` that builds it in.
-#[cfg(not(all(feature = "ros", feature = "ros2")))]
+/// Compiled in every build, so that its test runs in CI's (which has both
+/// features and never calls it).
+#[cfg_attr(all(feature = "ros", feature = "ros2"), allow(dead_code))]
 fn not_built(path: &Path, name: &str, feature: &str) -> CliError {
     CliError::input(format!(
         "{}: this cnmp was built without {name}; rebuild with `cargo build -p cnmp-cli --features {feature}`",
@@ -181,4 +183,22 @@ fn trajectory(
         return Err(CliError::input(format!("{}: {m}", path.display())));
     }
     Ok(traj)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_backend_built_without_says_how_to_rebuild_in_one_line() {
+        let e = not_built(Path::new("t.csv"), "ROS 2", "ros2");
+        assert_eq!(e.code, 2);
+        let e = e.message;
+        assert!(
+            e.contains("t.csv: this cnmp was built without ROS 2"),
+            "{e}"
+        );
+        assert!(e.contains("--features ros2"), "{e}");
+        assert_eq!(e.lines().count(), 1, "{e}");
+    }
 }
