@@ -46,7 +46,7 @@ fn train_step(c: &mut Criterion) {
             continue;
         }
         // The same step in single precision (`--precision f32`).
-        let mut single = model.to_f32();
+        let mut single = model.cast::<f32>();
         let mut ws = Workspace::<f32>::default();
         let mut adam = Adam::<f32>::new(AdamConfig::default(), model.n_params());
         g.bench_function(format!("{id}_f32"), |b| {
@@ -137,7 +137,7 @@ fn adam_step(c: &mut Criterion) {
     });
     // Both again in single precision (`--precision f32`).
     let grad32: Vec<f32> = grad.iter().map(|&x| x as f32).collect();
-    let mut params32 = model.to_f32().params().to_vec();
+    let mut params32 = model.cast::<f32>().params().to_vec();
     let mut adam = Adam::<f32>::new(AdamConfig::default(), n);
     g.throughput(Throughput::Elements(n as u64));
     g.bench_function("step_default_net_f32", |b| {

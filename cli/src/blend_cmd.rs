@@ -75,7 +75,7 @@ pub(crate) struct Args {
 /// [`cnmp_core::ConditionSpec`], then checked against the model).
 pub(crate) fn parse_cond(s: &str, index: usize, model: &Cnmp) -> CliResult<Observation> {
     let flag = format!("--cond {index}");
-    Ok(cnmp_core::ConditionSpec::parse_named(s, &flag)?.resolve(model, &flag)?)
+    Ok(cnmp_core::ConditionSpec::parse_named(s, &flag)?.resolve(model.info(), &flag)?)
 }
 
 /// `--schedule` of a blend (also the names `cnmp demo` blends with).

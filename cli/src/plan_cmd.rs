@@ -133,10 +133,8 @@ pub(crate) fn run(a: Args) -> CliResult {
     } else {
         a.skills.clone()
     };
-    match a.precision {
-        cnmp_core::Precision::F32 => search(&a, &model, Planner::new(model.to_f32(), skills)?),
-        _ => search(&a, &model, Planner::new(&model, skills)?),
-    }
+    let predictor = cnmp_core::AnyCnmp::new(model.clone(), a.precision);
+    search(&a, &model, Planner::new(predictor, skills)?)
 }
 
 /// The search of `cnmp plan` with `planner`'s predictor.

@@ -10,11 +10,10 @@ use faer::{Accum, MatMut, Par};
 use crate::batch::Batch;
 use crate::config::CnmpConfig;
 use crate::forward::{forward_inline, Net};
+use crate::layer::{col_sums, relu_mask, sigmoid, softplus, HALF_LN_2PI};
 use crate::layout::{Layout, LinearShape};
 use crate::meta::Normaliser;
-use crate::ops::{
-    at_least, col_sums, relu_mask, sigmoid, softplus, view, view_mut, Scalar, HALF_LN_2PI,
-};
+use crate::scalar::{at_least, view, view_mut, Scalar};
 use crate::small::{col_grad, mul_t, simd, transpose, untranspose, Cols, Job, SMALL_ROWS};
 use crate::workspace::Workspace;
 

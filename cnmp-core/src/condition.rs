@@ -7,7 +7,7 @@ use std::str::FromStr;
 
 use crate::batch::Observation;
 use crate::error::{Error, Result};
-use crate::net::Cnmp;
+use crate::meta::ModelInfo;
 use crate::parse::{count_mismatch, parse_numbers, short};
 
 /// A condition as written, before a model checks it: the phase (in
@@ -79,13 +79,14 @@ impl ConditionSpec {
         })
     }
 
-    /// The observation this condition gives `model`: `tp` is a skill of
-    /// the model (by name) or its numbers, and the counts must match the
-    /// model's task parameters and values (errors name them).
-    pub fn resolve(&self, model: &Cnmp, what: &str) -> Result<Observation> {
+    /// The observation this condition gives the model of `info` (its
+    /// [`Cnmp::info`](crate::Cnmp::info)): `tp` is a skill of the model (by
+    /// name) or its numbers, and the counts must match the model's task
+    /// parameters and values (errors name them).
+    pub fn resolve(&self, info: &ModelInfo, what: &str) -> Result<Observation> {
         let err = |reason: String| Error::Parse(format!("{what}: {reason}"));
-        let info = model.info();
-        let d_tp = model.config().d_tp;
+        // The names are one per task parameter and value ([`Cnmp::with_info`]).
+        let d_tp = info.tp_names.len();
         let tp = match &self.tp {
             None if d_tp == 0 => Vec::new(),
             None => {
@@ -106,7 +107,6 @@ impl ConditionSpec {
                 })?,
             },
         };
-        // The names are one per task parameter and value ([`Cnmp::with_info`]).
         if let Some(m) = count_mismatch(tp.len(), "task parameters", &info.tp_names) {
             return Err(err(m));
         }

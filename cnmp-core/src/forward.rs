@@ -6,10 +6,11 @@ use faer::{Accum, Par};
 
 use crate::batch::Batch;
 use crate::config::CnmpConfig;
+use crate::layer::{add_bias, linear_fwd, softplus};
 use crate::layout::Layout;
 use crate::meta::Normaliser;
-use crate::ops::{add_bias, at_least, linear_fwd, softplus, view, view_mut, Scalar};
 use crate::predict::Prediction;
+use crate::scalar::{at_least, view, view_mut, Scalar};
 use crate::small::{mul, simd, transpose, Cols, Job, SMALL_ROWS};
 use crate::workspace::Workspace;
 

@@ -5,13 +5,17 @@
 //! representation, the representations of a condition set are averaged, and
 //! a decoder MLP maps (representation, query) to a mean and a softplus
 //! standard deviation per output dimension. Forward and backward passes are
-//! written by hand on [`faer`]: training in f64, prediction in f64 or, with
-//! the copy [`CnmpF32`], in f32.
+//! written by hand on [`faer`], generic over the precision ([`Scalar`]:
+//! `f64`, `f32`), for prediction and training alike.
 //!
 //! Main types:
-//! - [`Cnmp`]: the network, with its [`Variant`] (where the task parameters
-//!   enter), names, skills and value normalisation; [`Cnmp::save`] /
-//!   [`Cnmp::load`] use a safetensors file Python can read.
+//! - [`Cnmp<T>`](Cnmp): the network in precision `T` (`f64` by default),
+//!   with its [`Variant`] (where the task parameters enter), names, skills
+//!   and value normalisation; [`CnmpConfig::init`] makes one,
+//!   [`Cnmp::cast`] gives it in another precision, [`Cnmp::save`] /
+//!   [`Cnmp::load`] use a safetensors file Python can read, and
+//!   [`AnyCnmp`] holds one in the [`Precision`] a front end chose at run
+//!   time.
 //! - [`Batch`]: many condition sets, each with its observations and queries,
 //!   in data units. [`Predictor`] answers a batch; [`Cnmp`] implements it,
 //!   and so can any analytic stand-in.
@@ -47,36 +51,38 @@ mod backward;
 mod batch;
 mod condition;
 mod config;
+mod container;
 mod error;
 mod forward;
-mod io;
+mod layer;
 mod layout;
 mod memory;
 mod meta;
-mod net;
-mod ops;
+mod model;
 mod parse;
+mod pass_through;
 mod phases;
+mod precision;
 mod predict;
-mod single;
+mod scalar;
+mod settings;
 mod small;
-mod update;
-mod via;
 mod workspace;
 
 pub use atomic::{check_writable, write_atomic};
 pub use batch::{Batch, Observation, Query};
 pub use condition::ConditionSpec;
-pub use config::{CnmpConfig, Precision, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_WIDTH};
+pub use config::{CnmpConfig, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_WIDTH};
+pub use container::{read_file, Container, FORMAT_VERSION};
 pub use error::{Error, Result};
-pub use io::{read_file, Container, FORMAT_VERSION};
 pub use memory::available_memory;
 pub use meta::{ModelInfo, Normaliser, Skill};
-pub use net::Cnmp;
+pub use model::{AnyCnmp, BlockUpdate, Cnmp};
 pub use parse::{count_mismatch, parse_numbers, MAX_MAGNITUDE};
+pub use pass_through::{PassThrough, DEFAULT_PASS_THROUGH, MEET_TOLERANCE, SAME_PHASE};
 pub use phases::{phases, MAX_PHASES};
+pub use precision::Precision;
 pub use predict::{euclidean, Prediction, Predictor};
-pub use single::CnmpF32;
-pub use update::BlockUpdate;
-pub use via::{PassThrough, PassThroughSetting, DEFAULT_PASS_THROUGH, MEET_TOLERANCE, SAME_PHASE};
+pub use scalar::Scalar;
+pub use settings::PassThroughSetting;
 pub use workspace::Workspace;

@@ -1,7 +1,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{same_len, Error, Result};
-use crate::via::DEFAULT_PASS_THROUGH;
+use crate::pass_through::DEFAULT_PASS_THROUGH;
 
 /// A named skill: a task-parameter vector stored with the model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -14,7 +14,7 @@
 //! contiguous row per observation or query); a weight column `j` of a layer
 //! is `w[off + j * ld ..][..k]`.
 
-use crate::ops::{at_least, Scalar};
+use crate::scalar::{at_least, Scalar};
 
 /// Rows at or below which the passes use these kernels instead of faer's
 /// general product (chosen in docs/RESULTS.md, issue 14, by instruction

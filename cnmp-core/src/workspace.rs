@@ -2,8 +2,8 @@
 
 /// Buffers reused between calls so that prediction and training allocate
 /// nothing once warm. One per thread; `Default` makes an empty one.
-/// `T` is the precision: `f64` for [`Cnmp`](crate::Cnmp), `f32` for
-/// [`CnmpF32`](crate::CnmpF32).
+/// `T` is the precision of the model it serves
+/// ([`Cnmp<T>`](crate::Cnmp)).
 #[derive(Debug, Clone)]
 pub struct Workspace<T = f64> {
     pub(crate) enc_in: Vec<T>,

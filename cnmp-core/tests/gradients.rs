@@ -186,7 +186,7 @@ fn a_fused_step_is_the_gradient_then_the_update() {
         model.clone().train_step(&b, &mut ws, &mut count).unwrap();
         assert!(count.0.iter().all(|&c| c == 1), "sets {sets:?}");
         // The same step in single precision, within its rounding.
-        let mut single = model.to_f32();
+        let mut single = model.cast::<f32>();
         let l32 = single
             .train_step(&b, &mut Workspace::default(), &mut Sgd(0.01))
             .unwrap();
@@ -194,7 +194,7 @@ fn a_fused_step_is_the_gradient_then_the_update() {
             (l32 - loss).abs() < 1e-5 * (1.0 + loss.abs()),
             "{l32} vs {loss}"
         );
-        let trained = single.to_f64();
+        let trained = single.cast::<f64>();
         for (a, b) in trained.params().iter().zip(want.params()) {
             assert!((a - b).abs() < 1e-5, "{a} vs {b}");
         }

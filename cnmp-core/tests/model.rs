@@ -73,8 +73,14 @@ proptest! {
         variant in prop::sample::select(Variant::ALL.to_vec()),
     ) {
         let m = model(variant);
-        let fast = m.to_f32();
-        prop_assert_eq!(fast.model(), &m);
+        let fast = m.cast::<f32>();
+        // One type: the settings, names and normalisation are the model's,
+        // and only the weights are rounded (widening back is exact).
+        prop_assert_eq!(fast.config(), m.config());
+        prop_assert_eq!(fast.info(), m.info());
+        prop_assert_eq!(fast.normaliser(), m.normaliser());
+        prop_assert_eq!(&fast.cast::<f64>().cast::<f32>(), &fast);
+        prop_assert_eq!(fast.precision(), cnmp_core::Precision::F32);
         let mut batch = Batch::new(2, 2);
         for (k, obs) in sets.iter().enumerate() {
             let tp = [k as f64 * 0.3, 1.0 - k as f64 * 0.2];
@@ -104,7 +110,7 @@ proptest! {
         variant in prop::sample::select(Variant::ALL.to_vec()),
     ) {
         let m = model(variant);
-        let fast = m.to_f32();
+        let fast = m.cast::<f32>();
         let mut batch = Batch::new(2, 2);
         let mut sets = Vec::new();
         for (s, &(n_obs, n_q)) in sizes.iter().enumerate() {

@@ -142,7 +142,7 @@ fn predictions_pass_through_by_default_with_the_recorded_length() {
             assert!((auto.mean(q)[k] - y[k]).abs() < 1e-6, "{q} {k}");
         }
     }
-    let single = m.to_f32();
+    let single = m.cast::<f32>();
     assert_eq!(
         single
             .predict_through(&batch, PassThroughSetting::Auto)

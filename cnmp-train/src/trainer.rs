@@ -4,9 +4,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use std::borrow::Cow;
-
-use cnmp_core::{Batch, Cnmp, CnmpF32, Precision, Workspace};
+use cnmp_core::{Batch, Cnmp, Precision, Workspace};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -221,20 +219,19 @@ pub fn train_with(
         best,
         stale,
     };
+    // The one place the precision of the steps is chosen: the loop is
+    // generic over it.
     match config.precision {
         Precision::F64 => run_loop(dataset, &config, model, adam, state, progress, interrupted),
-        Precision::F32 => {
-            let adam = adam.convert::<f32>();
-            run_loop(
-                dataset,
-                &config,
-                model.to_f32(),
-                adam,
-                state,
-                progress,
-                interrupted,
-            )
-        }
+        Precision::F32 => run_loop(
+            dataset,
+            &config,
+            model.cast::<f32>(),
+            adam.convert(),
+            state,
+            progress,
+            interrupted,
+        ),
     }
 }
 
@@ -250,53 +247,12 @@ struct LoopState {
     stale: u32,
 }
 
-/// The network being trained, in the precision of its steps.
-trait Trainee {
-    type T: AdamFloat;
-    /// One step: the gradient of `batch` and Adam's update at rate `lr`.
-    fn step(
-        &mut self,
-        batch: &Batch,
-        ws: &mut Workspace<Self::T>,
-        adam: &mut Adam<Self::T>,
-        lr: f64,
-    ) -> Result<f64>;
-    /// The model as it is now, in `f64` (validation and checkpoints).
-    fn current(&self) -> Cow<'_, Cnmp>;
-}
-
-impl Trainee for Cnmp {
-    type T = f64;
-    fn step(&mut self, batch: &Batch, ws: &mut Workspace, adam: &mut Adam, lr: f64) -> Result<f64> {
-        Ok(self.train_step(batch, ws, &mut adam.begin_step(lr))?)
-    }
-    fn current(&self) -> Cow<'_, Cnmp> {
-        Cow::Borrowed(self)
-    }
-}
-
-impl Trainee for CnmpF32 {
-    type T = f32;
-    fn step(
-        &mut self,
-        batch: &Batch,
-        ws: &mut Workspace<f32>,
-        adam: &mut Adam<f32>,
-        lr: f64,
-    ) -> Result<f64> {
-        Ok(self.train_step(batch, ws, &mut adam.begin_step(lr))?)
-    }
-    fn current(&self) -> Cow<'_, Cnmp> {
-        Cow::Owned(self.to_f64())
-    }
-}
-
 /// The training loop proper, in the precision of `net`.
-fn run_loop<N: Trainee>(
+fn run_loop<T: AdamFloat>(
     dataset: &Dataset,
     config: &TrainConfig,
-    mut net: N,
-    mut adam: Adam<N::T>,
+    mut net: Cnmp<T>,
+    mut adam: Adam<T>,
     state: LoopState,
     progress: &mut dyn FnMut(&Progress<'_>),
     interrupted: &mut dyn FnMut() -> bool,
@@ -323,7 +279,7 @@ fn run_loop<N: Trainee>(
             Vec::new()
         });
     let mut batch = Batch::new(dataset.d_tp(), dataset.d_y());
-    let mut ws = Workspace::<N::T>::default();
+    let mut ws = Workspace::<T>::default();
     let mut last_ckpt = Instant::now();
     let mut have_ckpt = false;
     let mut loss_sum = 0.0;
@@ -345,7 +301,7 @@ fn run_loop<N: Trainee>(
         let validate_now = step % config.validate_every == 0 || done_steps || done_time;
         let validated = validate_now && (step > first_step || !resumed);
         if validated {
-            let model = net.current();
+            let model = net.as_f64();
             let report = evaluate(&model, dataset)?;
             let mse = report.selection_mse();
             if mse < best_mse || step == 0 {
@@ -400,7 +356,7 @@ fn run_loop<N: Trainee>(
                     dataset: Some(fingerprint.clone()),
                 };
                 let adam = adam.convert::<f64>();
-                write_checkpoint(path, &net.current(), &best, &adam, &state)?;
+                write_checkpoint(path, &net.as_f64(), &best, &adam, &state)?;
                 last_ckpt = Instant::now();
                 have_ckpt = true;
             }
@@ -412,7 +368,7 @@ fn run_loop<N: Trainee>(
         sampler.sample(&mut rng, &mut batch)?;
         let lr = config.lr_at(fraction);
         // The gradient and Adam's update in one backward pass.
-        let loss = net.step(&batch, &mut ws, &mut adam, lr)?;
+        let loss = net.train_step(&batch, &mut ws, &mut adam.begin_step(lr))?;
         // A non-finite loss makes the parameters non-finite: the run stops
         // here with the last checkpoint (written before this step).
         if !loss.is_finite() {

@@ -13,7 +13,7 @@
 // criterion's macros define undocumented functions.
 #![allow(missing_docs)]
 
-use cnmp_core::{Cnmp, CnmpConfig, ModelInfo, Predictor, Skill};
+use cnmp_core::{Cnmp, CnmpConfig, ModelInfo, Precision, Predictor, Skill};
 use concat_planner::{Junction, PlanConfig, Planner, StateGoal, Strategy};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
@@ -56,7 +56,7 @@ fn exhaustive(c: &mut Criterion) {
         let m = model(n_a);
         for d in 2..=8usize {
             // Single precision, as `cnmp plan` runs by default.
-            let planner = exhaustive_planner(Planner::for_model_f32(&m).unwrap(), d);
+            let planner = exhaustive_planner(Planner::for_model(&m, Precision::F32).unwrap(), d);
             let expansions: usize = (1..=d as u32).map(|k| n_a.pow(k)).sum();
             eprintln!("planner/exhaustive_{n_a}x{d}: {expansions} expansions per iteration");
             g.bench_function(
@@ -67,7 +67,7 @@ fn exhaustive(c: &mut Criterion) {
     }
     // The same search in double precision (`cnmp plan --precision f64`).
     let m = model(3);
-    let planner = exhaustive_planner(Planner::for_model(&m).unwrap(), 8);
+    let planner = exhaustive_planner(Planner::for_model(&m, Precision::F64).unwrap(), 8);
     g.bench_function("exhaustive_3x8_f64", |b| {
         b.iter(|| black_box(planner.plan(black_box(&[0.5])).unwrap().stats.expanded))
     });
@@ -76,10 +76,10 @@ fn exhaustive(c: &mut Criterion) {
 
 fn astar(c: &mut Criterion) {
     let m = model(3);
-    let base = Planner::for_model(&m).unwrap();
+    let base = Planner::for_model(&m, Precision::F64).unwrap();
     let end = base.stitch(&[0.5], &[0, 1, 2]).unwrap();
     let goal = end.mean(end.len() - 1).to_vec();
-    let planner = Planner::for_model(&m)
+    let planner = Planner::for_model(&m, Precision::F64)
         .unwrap()
         .goal(StateGoal::euclidean(goal, 1e-6).unwrap())
         .strategy(Strategy::AStar)

@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use cnmp_core::{Batch, Cnmp, CnmpF32, Prediction, Predictor, Skill};
+use cnmp_core::{AnyCnmp, Batch, Cnmp, Precision, Prediction, Predictor, Skill};
 use ordered_float::OrderedFloat;
 
 use crate::config::{Plan, PlanConfig, Strategy};
@@ -44,23 +44,15 @@ impl<P> fmt::Debug for Planner<P> {
     }
 }
 
-impl<'m> Planner<&'m Cnmp> {
-    /// A planner over a trained model, with its stored skills and dimension
-    /// names.
-    pub fn for_model(model: &'m Cnmp) -> Result<Self> {
-        Planner::new(model, model.info().skills.clone())?
-            .with_names(model.info().value_names.clone())
-    }
-}
-
-impl Planner<CnmpF32> {
-    /// A planner over the single-precision copy of a trained model
-    /// ([`Cnmp::to_f32`]), with its stored skills and dimension names: the
-    /// same search at about twice the speed of [`Planner::for_model`], its
-    /// states within about `1e-6` of the data's scale of the `f64` model's.
-    pub fn for_model_f32(model: &Cnmp) -> Result<Self> {
-        Planner::new(model.to_f32(), model.info().skills.clone())?
-            .with_names(model.info().value_names.clone())
+impl Planner<AnyCnmp> {
+    /// A planner over a trained model in `precision`, with its stored
+    /// skills and dimension names. [`Precision::F32`] searches about twice
+    /// as fast as [`Precision::F64`], its states within about `1e-6` of the
+    /// data's scale of the `f64` model's.
+    pub fn for_model(model: &Cnmp, precision: Precision) -> Result<Self> {
+        let skills = model.info().skills.clone();
+        let names = model.info().value_names.clone();
+        Planner::new(AnyCnmp::new(model.clone(), precision), skills)?.with_names(names)
     }
 }
 

@@ -1,7 +1,7 @@
 //! The planner over a real (untrained) CNMP: stored skills and names, one
 //! prediction call per frontier, states equal to single predictions.
 
-use cnmp_core::{Batch, Cnmp, CnmpConfig, ModelInfo, Predictor, Skill};
+use cnmp_core::{Batch, Cnmp, CnmpConfig, ModelInfo, Precision, Predictor, Skill};
 use concat_planner::{Planner, Strategy};
 
 fn model() -> Cnmp {
@@ -29,7 +29,7 @@ fn model() -> Cnmp {
 #[test]
 fn plans_over_a_cnmp_with_one_call_per_frontier() {
     let m = model();
-    let planner = Planner::for_model(&m)
+    let planner = Planner::for_model(&m, Precision::F64)
         .unwrap()
         .depth(3)
         .strategy(Strategy::Bfs);

@@ -43,7 +43,7 @@ fuzz_target!(|data: &[u8]| {
         Ok(c) => {
             assert!((0.0..=1.0).contains(&c.t));
             assert!(c.y.iter().all(|v| v.is_finite()));
-            if let Ok(o) = c.resolve(model(), "--cond 1") {
+            if let Ok(o) = c.resolve(model().info(), "--cond 1") {
                 assert_eq!((o.tp.len(), o.y.len()), (2, 2));
             }
         }

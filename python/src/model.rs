@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
-use cnmp_core::{Batch, Cnmp, CnmpF32, PassThroughSetting, Prediction, Predictor};
+use cnmp_core::{AnyCnmp, Batch, Cnmp, PassThroughSetting, Precision, Predictor};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyTuple};
 
@@ -18,44 +18,33 @@ use crate::errors::{self, value_error};
 #[derive(Debug)]
 pub(crate) struct PyModel {
     pub(crate) inner: Arc<Cnmp>,
-    /// The single-precision copy, made on first use.
-    single: OnceLock<Arc<CnmpF32>>,
+    /// The model in each precision ([`Precision::ALL`]'s order), made on
+    /// first use.
+    by_precision: [OnceLock<Arc<AnyCnmp>>; 2],
 }
 
 impl PyModel {
     pub(crate) fn new(model: Cnmp) -> Self {
         PyModel {
             inner: Arc::new(model),
-            single: OnceLock::new(),
+            by_precision: Default::default(),
         }
     }
 
-    /// The predictor for `precision`: the model, or its f32 copy.
-    fn predictor(&self, precision: &str) -> PyResult<Precision> {
-        match precision {
-            "f64" => Ok(Precision::F64(Arc::clone(&self.inner))),
-            "f32" => Ok(Precision::F32(Arc::clone(
-                self.single.get_or_init(|| Arc::new(self.inner.to_f32())),
-            ))),
-            p => Err(value_error(format!("precision: `{p}` is not f64 or f32"))),
-        }
-    }
-}
-
-/// The arithmetic of a prediction: the model as trained, or its
-/// single-precision copy (about twice as fast, means within about 1e-6 of
-/// the data's scale).
-enum Precision {
-    F64(Arc<Cnmp>),
-    F32(Arc<CnmpF32>),
-}
-
-impl Precision {
-    fn predict(&self, batch: &Batch, pass: PassThroughSetting) -> cnmp_core::Result<Prediction> {
-        match self {
-            Precision::F64(m) => m.predict_through(batch, pass),
-            Precision::F32(m) => m.predict_through(batch, pass),
-        }
+    /// The model in `precision` (`f64`: as trained; `f32`: its
+    /// single-precision copy, about twice as fast, means within about 1e-6
+    /// of the data's scale).
+    fn predictor(&self, precision: &str) -> PyResult<Arc<AnyCnmp>> {
+        let precision: Precision = precision
+            .parse()
+            .map_err(|_| value_error(format!("precision: `{precision}` is not f64 or f32")))?;
+        let slot = Precision::ALL
+            .iter()
+            .position(|p| *p == precision)
+            .expect("every precision is in ALL");
+        let model = self.by_precision[slot]
+            .get_or_init(|| Arc::new(AnyCnmp::new(Cnmp::clone(&self.inner), precision)));
+        Ok(Arc::clone(model))
     }
 }
 
@@ -306,7 +295,11 @@ impl PyModel {
             .map_err(errors::core)?;
         let d_y = model.d_y();
         let (mean, std) = py
-            .detach(move || predictor.predict(&batch, pass).map(|p| (p.mean, p.std)))
+            .detach(move || {
+                predictor
+                    .predict_through(&batch, pass)
+                    .map(|p| (p.mean, p.std))
+            })
             .map_err(errors::core)?;
         Ok((
             to_matrix(py, ts.len(), d_y, mean)?,
@@ -369,7 +362,11 @@ impl PyModel {
         }
         let n_sets = sets.len();
         let (mean, std) = py
-            .detach(move || predictor.predict(&batch, pass).map(|p| (p.mean, p.std)))
+            .detach(move || {
+                predictor
+                    .predict_through(&batch, pass)
+                    .map(|p| (p.mean, p.std))
+            })
             .map_err(errors::core)?;
         let shape = (n_sets, ts.len(), self.inner.d_y());
         Ok((to_cube(py, shape, mean)?, to_cube(py, shape, std)?))

@@ -25,7 +25,7 @@ struct Request {
     constraints: Vec<String>,
     levels: Vec<(String, Vec<f64>)>,
     world_jump: Option<f64>,
-    f32: bool,
+    precision: cnmp_core::Precision,
 }
 
 enum Failure {
@@ -132,11 +132,8 @@ fn run(model: &Cnmp, r: &Request) -> Result<Outcome, Failure> {
         .skills
         .clone()
         .unwrap_or_else(|| model.info().skills.clone());
-    if r.f32 {
-        search(model, Planner::new(model.to_f32(), skills)?, r)
-    } else {
-        search(model, Planner::new(model, skills)?, r)
-    }
+    let predictor = cnmp_core::AnyCnmp::new(model.clone(), r.precision);
+    search(model, Planner::new(predictor, skills)?, r)
 }
 
 fn parse_goal_dims(arg: &Bound<'_, PyAny>) -> PyResult<Vec<(String, f64)>> {
@@ -231,9 +228,9 @@ pub(crate) fn plan<'py>(
         None if goal.is_some() || goal_dims.is_some() => Strategy::Bfs,
         None => Strategy::Exhaustive,
     };
-    let f32 = match precision {
-        "f32" => true,
-        "f64" => false,
+    let precision = match precision {
+        "f32" => cnmp_core::Precision::F32,
+        "f64" => cnmp_core::Precision::F64,
         p => return Err(value_error(format!("precision: `{p}` is not f32 or f64"))),
     };
     let r = Request {
@@ -253,7 +250,7 @@ pub(crate) fn plan<'py>(
         constraints: constraints.unwrap_or_default(),
         levels: levels.unwrap_or_default(),
         world_jump,
-        f32,
+        precision,
     };
     let m = std::sync::Arc::clone(&model.inner);
     let o = py.detach(|| run(&m, &r)).map_err(|e| match e {

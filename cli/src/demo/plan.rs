@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use cnmp_core::{Cnmp, CnmpF32};
+use cnmp_core::{AnyCnmp, Cnmp, Precision};
 use concat_planner::{Junction, Plan, Planner, Sequence, Trajectory};
 use serde_json::json;
 
@@ -21,8 +21,9 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
     std::fs::create_dir_all(out_dir).map_err(crate::error::io_err(out_dir))?;
     let start = vec![0.0; model.config().d_y];
     // The model's stored skills (`up` and `down` for a model trained on updown).
-    let base =
-        || -> CliResult<Planner<CnmpF32>> { Ok(Planner::for_model_f32(model)?.depth(DEPTH)) };
+    let base = || -> CliResult<Planner<AnyCnmp>> {
+        Ok(Planner::for_model(model, Precision::F32)?.depth(DEPTH))
+    };
     let all_planner = base()?;
     let skills = all_planner.skills().to_vec();
     let names = all_planner.names().to_vec();

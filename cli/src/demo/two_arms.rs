@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use cnmp_core::Cnmp;
+use cnmp_core::{Cnmp, Precision};
 use concat_planner::{Junction, Planner, Strategy};
 
 use crate::error::CliResult;
@@ -20,7 +20,7 @@ pub(crate) fn two_arms_demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_jso
     let mut runs = serde_json::Map::new();
     let mut drawn = None;
     for strategy in [Strategy::Bfs, Strategy::AStar] {
-        let planner = Planner::for_model_f32(model)?
+        let planner = Planner::for_model(model, Precision::F32)?
             .prune(Junction::new(THETA)?)
             .prune(env_state::WorldJump::new(&world, THETA)?)
             .prune(env_state::Constraint::parse(

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use cnmp_core::BlockUpdate;
+use cnmp_core::{BlockUpdate, Scalar};
 
 use crate::error::{Error, Result};
 
@@ -53,20 +53,10 @@ impl Default for AdamConfig {
     }
 }
 
-/// The floating-point types [`Adam`] runs in (`f64`, `f32`).
+/// The precisions [`Adam`] runs in: the network's ([`Scalar`]: `f64`,
+/// `f32`), with what the update needs besides.
 pub trait AdamFloat:
-    Copy
-    + PartialOrd
-    + std::ops::Add<Output = Self>
-    + std::ops::Sub<Output = Self>
-    + std::ops::Mul<Output = Self>
-    + std::ops::Div<Output = Self>
-    + std::ops::SubAssign
-    + Default
-    + Send
-    + Sync
-    + 'static
-    + kernel::Kernel
+    Scalar + std::ops::Div<Output = Self> + std::ops::SubAssign + Default + kernel::Kernel
 {
     /// Gradients smaller than this (in magnitude) count as 0: their square
     /// would be subnormal.
@@ -77,10 +67,6 @@ pub trait AdamFloat:
     /// (measured in docs/RESULTS.md, issue 14), and a moment this small
     /// moves its parameter by less than the parameter's rounding.
     const TINY_MOMENT: Self;
-    /// Converts a setting.
-    fn of(x: f64) -> Self;
-    /// The value in `f64` (exact).
-    fn get(self) -> f64;
     /// The square root.
     fn sqrt(self) -> Self;
     /// The absolute value.
@@ -93,12 +79,6 @@ use kernel::Coefficients;
 impl AdamFloat for f64 {
     const TINY_GRAD: f64 = 1e-150;
     const TINY_MOMENT: f64 = 1e-200;
-    fn of(x: f64) -> f64 {
-        x
-    }
-    fn get(self) -> f64 {
-        self
-    }
     fn sqrt(self) -> f64 {
         f64::sqrt(self)
     }
@@ -110,12 +90,6 @@ impl AdamFloat for f64 {
 impl AdamFloat for f32 {
     const TINY_GRAD: f32 = 1e-17;
     const TINY_MOMENT: f32 = 1e-30;
-    fn of(x: f64) -> f32 {
-        x as f32
-    }
-    fn get(self) -> f64 {
-        f64::from(self)
-    }
     fn sqrt(self) -> f32 {
         f32::sqrt(self)
     }

@@ -1,21 +1,17 @@
-//! Model files: a safetensors container (8-byte little-endian header length,
-//! a JSON header, then the raw little-endian f64 data) with the model's
-//! settings, names, skills and normalisation in the header's
-//! `__metadata__`. Python reads it with `safetensors.numpy.load_file`, and
-//! the weight names and shapes match PyTorch's `nn.Sequential` of the
-//! reference implementation.
+//! The file container of models and checkpoints: safetensors (8-byte
+//! little-endian header length, a JSON header, then the raw little-endian
+//! f64 data) with string metadata in the header's `__metadata__` and a
+//! CRC over the whole file. Python reads it with
+//! `safetensors.numpy.load_file`.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use serde_json::{Map, Value};
 
 use crate::atomic::write_atomic;
-use crate::config::CnmpConfig;
 use crate::error::{Error, Result};
-use crate::meta::{ModelInfo, Normaliser};
-use crate::net::Cnmp;
 
 /// The model-file format version this build writes and reads.
 ///
@@ -244,143 +240,4 @@ struct TensorHeader {
     dtype: String,
     shape: Vec<usize>,
     data_offsets: [usize; 2],
-}
-
-#[derive(Serialize, Deserialize)]
-struct ModelHeader {
-    config: CnmpConfig,
-    info: ModelInfo,
-}
-
-impl Cnmp {
-    /// The model as a container: weights as PyTorch-named tensors, the
-    /// normalisation as `normaliser.shift` / `normaliser.scale`, and the
-    /// settings and names in the metadata.
-    pub fn to_container(&self) -> Container {
-        let mut c = Container::default();
-        for (name, shape, range) in self.tensors() {
-            c.tensors.insert(name, (shape, self.params[range].to_vec()));
-        }
-        let d_y = self.config.d_y;
-        c.tensors.insert(
-            "normaliser.shift".into(),
-            (vec![d_y], self.norm.shift.clone()),
-        );
-        c.tensors.insert(
-            "normaliser.scale".into(),
-            (vec![d_y], self.norm.scale.clone()),
-        );
-        let header = ModelHeader {
-            config: self.config.clone(),
-            info: self.info.clone(),
-        };
-        c.metadata.insert("format".into(), "cnmp".into());
-        c.metadata
-            .insert("format_version".into(), FORMAT_VERSION.to_string());
-        c.metadata.insert(
-            "cnmp".into(),
-            serde_json::to_string(&header).expect("serialises"),
-        );
-        c
-    }
-
-    /// Rebuilds a model from a container; tensors it does not use (such as
-    /// a checkpoint's optimiser state) stay in `c`.
-    pub fn from_container(c: &mut Container, path: &Path) -> Result<Self> {
-        let bad = |reason: String| Error::Format {
-            path: path.to_path_buf(),
-            reason,
-        };
-        if c.metadata.get("format").map(String::as_str) != Some("cnmp") {
-            return Err(bad("metadata does not say format=cnmp".into()));
-        }
-        let version = c
-            .metadata
-            .get("format_version")
-            .ok_or_else(|| bad("no format_version".into()))?;
-        let found: u32 = version
-            .parse()
-            .map_err(|_| bad(format!("format_version `{version}` is not a number")))?;
-        if found != FORMAT_VERSION {
-            return Err(Error::Version {
-                path: path.to_path_buf(),
-                found,
-                supported: FORMAT_VERSION,
-            });
-        }
-        let header: ModelHeader = serde_json::from_str(
-            c.metadata
-                .get("cnmp")
-                .ok_or_else(|| bad("no `cnmp` metadata".into()))?,
-        )
-        .map_err(|e| bad(format!("`cnmp` metadata is malformed: {e}")))?;
-        header.config.validate().map_err(|e| bad(e.to_string()))?;
-        // Sizes first: a header asking for more weights than the file holds
-        // is refused before anything of that size is allocated.
-        let needed = crate::net::Layout::total_for(&header.config);
-        let held: usize = c.tensors.values().map(|(_, v)| v.len()).sum();
-        // (A smaller shortfall is a missing or short tensor, named below.)
-        if needed > held.saturating_mul(2).max(4096) {
-            return Err(bad(format!(
-                "the settings need {needed} weights but the file holds {held} values"
-            )));
-        }
-        let probe = Cnmp::from_parts(
-            header.config.clone(),
-            vec![0.0; needed],
-            ModelInfo::unnamed(header.config.d_tp, header.config.d_y),
-            Normaliser::identity(header.config.d_y),
-        )?;
-        let mut params = vec![0.0; probe.params.len()];
-        for (name, shape, range) in probe.tensors() {
-            let found = c.tensors.get(&name).map(|t| t.0.clone());
-            if found.as_ref().is_some_and(|s| *s != shape) {
-                return Err(bad(format!(
-                    "tensor `{name}` has shape {:?}, the settings give {shape:?}",
-                    found.unwrap_or_default()
-                )));
-            }
-            let v = c.take(&name, range.len(), path)?;
-            params[range].copy_from_slice(&v);
-        }
-        if let Some(i) = params.iter().position(|w| !w.is_finite()) {
-            return Err(bad(format!("weight {i} is not finite")));
-        }
-        let d_y = header.config.d_y;
-        let shift = c.take("normaliser.shift", d_y, path)?;
-        let scale = c.take("normaliser.scale", d_y, path)?;
-        Cnmp::from_parts(
-            header.config,
-            params,
-            header.info,
-            Normaliser { shift, scale },
-        )
-        .map_err(|e| bad(e.to_string()))
-    }
-
-    /// Saves the model atomically.
-    pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
-        self.to_container().write(path.as_ref())
-    }
-
-    /// Loads a model saved by [`Cnmp::save`] (or a training checkpoint).
-    pub fn load(path: impl AsRef<Path>) -> Result<Self> {
-        let path = path.as_ref();
-        let mut c = Container::read(path)?;
-        Self::from_container(&mut c, path)
-    }
-
-    /// The bytes of the model file [`Cnmp::save`] writes, in memory (for
-    /// sending a model to another process).
-    pub fn to_bytes(&self) -> Vec<u8> {
-        self.to_container().to_bytes()
-    }
-
-    /// A model from the bytes of a model file, checked as [`Cnmp::load`]
-    /// checks a file (errors name the input `model bytes`).
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
-        let path = Path::new("model bytes");
-        let mut c = Container::from_bytes(bytes, path)?;
-        Self::from_container(&mut c, path)
-    }
 }

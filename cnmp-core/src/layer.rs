@@ -1,86 +1,15 @@
-//! The small numeric pieces of the passes: the scalar types, matrix views,
-//! a linear layer, biases, ReLU, softplus and the Gaussian NLL's constant.
+//! The layers of the passes: a linear layer (few rows through
+//! [`crate::small`], more through faer's product), biases, ReLU, softplus
+//! and the Gaussian NLL's constant.
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, MatMut, MatRef, Par};
+use faer::{Accum, Par};
 
 use crate::layout::LinearShape;
+use crate::scalar::{at_least, view, view_mut, Scalar};
 use crate::small::{mul, transpose, Cols, SMALL_ROWS};
 
 pub(crate) const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
-
-/// The floating-point types the forward pass runs in.
-pub(crate) trait Scalar:
-    faer::traits::ComplexField
-    + Copy
-    + PartialOrd
-    + std::ops::AddAssign
-    + std::ops::Add<Output = Self>
-    + std::ops::Sub<Output = Self>
-    + std::ops::Mul<Output = Self>
-    + Send
-    + Sync
-    + 'static
-{
-    const ZERO: Self;
-    fn of(x: f64) -> Self;
-    /// `max(self, 0)`, NaN to 0.
-    fn relu(self) -> Self;
-    fn get(self) -> f64;
-    /// `self * a + b`, rounded once.
-    fn mul_add(self, a: Self, b: Self) -> Self;
-}
-
-impl Scalar for f64 {
-    const ZERO: f64 = 0.0;
-    fn of(x: f64) -> f64 {
-        x
-    }
-    fn relu(self) -> f64 {
-        self.max(0.0)
-    }
-    fn get(self) -> f64 {
-        self
-    }
-    fn mul_add(self, a: f64, b: f64) -> f64 {
-        f64::mul_add(self, a, b)
-    }
-}
-
-impl Scalar for f32 {
-    const ZERO: f32 = 0.0;
-    fn of(x: f64) -> f32 {
-        x as f32
-    }
-    fn relu(self) -> f32 {
-        self.max(0.0)
-    }
-    fn get(self) -> f64 {
-        f64::from(self)
-    }
-    fn mul_add(self, a: f32, b: f32) -> f32 {
-        f32::mul_add(self, a, b)
-    }
-}
-
-#[inline(always)]
-pub(crate) fn view<T>(buf: &[T], rows: usize, cols: usize) -> MatRef<'_, T> {
-    MatRef::from_column_major_slice(&buf[..rows * cols], rows, cols)
-}
-
-#[inline(always)]
-pub(crate) fn view_mut<T: Scalar>(buf: &mut Vec<T>, rows: usize, cols: usize) -> MatMut<'_, T> {
-    MatMut::from_column_major_slice_mut(at_least(buf, rows * cols), rows, cols)
-}
-
-/// The first `len` entries of `buf`, grown with zeros if shorter.
-#[inline(always)]
-pub(crate) fn at_least<T: Scalar>(buf: &mut Vec<T>, len: usize) -> &mut [T] {
-    if buf.len() < len {
-        buf.resize(len, T::ZERO);
-    }
-    &mut buf[..len]
-}
 
 /// `out = x w + b` for the column-major `x` of `n` rows, and the ReLU of
 /// it if `relu`; few rows go through the kernels of [`crate::small`]

@@ -1,12 +1,12 @@
-//! The loss, its gradient, and optimiser updates made inside the backward
-//! pass.
+//! Training a [`Cnmp`] of any precision: the loss, its gradient, and
+//! optimiser updates made inside the backward pass.
 
 use crate::backward::{loss_grad, nll, normalised_target, sets_with_targets, Shape, Sink};
 use crate::batch::Batch;
 use crate::error::{same_len, Error, Result};
-use crate::net::Cnmp;
-use crate::ops::view;
-use crate::single::CnmpF32;
+use crate::forward::forward;
+use crate::model::Cnmp;
+use crate::scalar::{view, Scalar};
 use crate::workspace::Workspace;
 
 /// An optimiser that updates the parameters block by block while the
@@ -83,7 +83,7 @@ impl<T, U: BlockUpdate<T>> Sink<T> for Apply<'_, T, U> {
     }
 }
 
-impl Cnmp {
+impl<T: Scalar> Cnmp<T> {
     fn shape(&self) -> Shape<'_> {
         Shape {
             config: &self.config,
@@ -105,11 +105,11 @@ impl Cnmp {
     /// normalised units), averaged over each set's targets and then over the
     /// sets, and its gradient with respect to [`Cnmp::params`], written
     /// into `grad` (overwritten).
-    pub fn loss_grad(&self, batch: &Batch, ws: &mut Workspace, grad: &mut [f64]) -> Result<f64> {
+    pub fn loss_grad(&self, batch: &Batch, ws: &mut Workspace<T>, grad: &mut [T]) -> Result<f64> {
         self.check_training_batch(batch)?;
         same_len("gradient buffer", self.params.len(), grad.len())?;
         if sets_with_targets(batch) == 0 {
-            grad.fill(0.0);
+            grad.fill(T::ZERO);
             return Ok(0.0);
         }
         let mut sink = Collect {
@@ -121,13 +121,14 @@ impl Cnmp {
 
     /// One optimisation step: the loss of `batch` (as [`Cnmp::loss_grad`]
     /// computes it) and, in the same backward pass, `opt`'s update of every
-    /// parameter block with its gradient. Returns the loss before the
-    /// update. A batch without targets changes nothing.
+    /// parameter block with its gradient, in this model's precision (the
+    /// loss is summed in `f64`). Returns the loss before the update. A
+    /// batch without targets changes nothing.
     pub fn train_step(
         &mut self,
         batch: &Batch,
-        ws: &mut Workspace,
-        opt: &mut impl BlockUpdate<f64>,
+        ws: &mut Workspace<T>,
+        opt: &mut impl BlockUpdate<T>,
     ) -> Result<f64> {
         self.check_training_batch(batch)?;
         let (shape, params) = (
@@ -143,13 +144,13 @@ impl Cnmp {
     }
 
     /// The loss alone (no gradient), for validation and gradient checks.
-    pub fn loss(&self, batch: &Batch, ws: &mut Workspace) -> Result<f64> {
+    pub fn loss(&self, batch: &Batch, ws: &mut Workspace<T>) -> Result<f64> {
         self.check_training_batch(batch)?;
         let with_targets = sets_with_targets(batch);
         if with_targets == 0 {
             return Ok(0.0);
         }
-        self.forward(batch, ws);
+        forward(&self.net(), batch, ws);
         let c = &self.config;
         let (m, d_y) = (batch.n_queries(), c.d_y);
         let o = view(ws.dec.last().expect("decoder has a layer"), m, 2 * d_y);
@@ -159,27 +160,10 @@ impl Cnmp {
             let w = 1.0 / (with_targets * batch.query_range(si).len()) as f64;
             for k in 0..d_y {
                 let y = normalised_target(&self.norm, batch, i, k);
-                loss += nll(w, y, o[(i, k)], o[(i, d_y + k)], c.std_floor).loss;
+                let (mu, raw) = (o[(i, k)].get(), o[(i, d_y + k)].get());
+                loss += nll(w, y, mu, raw, c.std_floor).loss;
             }
         }
         Ok(loss)
-    }
-}
-
-impl CnmpF32 {
-    /// [`Cnmp::train_step`] in single precision: the forward and backward
-    /// passes and `opt`'s update run on this copy's `f32` weights (the loss
-    /// is summed in `f64`). [`CnmpF32::to_f64`] gives the trained model.
-    pub fn train_step(
-        &mut self,
-        batch: &Batch,
-        ws: &mut Workspace<f32>,
-        opt: &mut impl BlockUpdate<f32>,
-    ) -> Result<f64> {
-        let (model, params) = self.parts_mut();
-        model.check_training_batch(batch)?;
-        let shape = model.shape();
-        let mut sink = Apply { params, opt };
-        Ok(loss_grad(&shape, batch, ws, &mut sink))
     }
 }

@@ -1,0 +1,223 @@
+//! The network, [`Cnmp`]: its settings, names, normalisation and
+//! parameters in one precision, their initialisation, and the conversion
+//! between precisions. Prediction is in `predict.rs`, the loss and the
+//! training step in `train.rs`, the model file in `file.rs`, and the
+//! runtime choice of a precision in `any.rs`.
+
+use std::any::Any;
+use std::borrow::Cow;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::config::CnmpConfig;
+use crate::error::{same_len, Result};
+use crate::forward::Net;
+use crate::layout::Layout;
+use crate::meta::{ModelInfo, Normaliser};
+use crate::precision::Precision;
+use crate::scalar::Scalar;
+
+mod any;
+mod file;
+mod predict;
+mod train;
+
+pub use any::AnyCnmp;
+pub use train::BlockUpdate;
+
+/// A Conditional Neural Movement Primitive, computing in precision `T`
+/// (`f64` by default, or `f32`: [`Scalar`]).
+///
+/// The encoder maps each observation to a representation; the
+/// representations of a condition set are averaged; the decoder maps
+/// (representation, query) to a mean and a standard deviation per output
+/// dimension. The model carries its names and the data normalisation, so
+/// callers speak data units, in `f64`, whatever `T` is.
+///
+/// A model comes from its settings ([`CnmpConfig::init`], or
+/// [`Cnmp::new`] for `f64`), from a file ([`Cnmp::load`]) or from another
+/// precision ([`Cnmp::cast`]); the same settings, names and normalisation
+/// serve every precision, and only the weights are rounded.
+///
+/// ```
+/// use cnmp_core::{Batch, Cnmp, CnmpConfig, Predictor};
+///
+/// let model: Cnmp = CnmpConfig { d_tp: 1, d_y: 1, ..Default::default() }.init(3)?;
+/// let fast = model.cast::<f32>();
+/// let mut batch = Batch::new(1, 1);
+/// batch.begin_set();
+/// batch.observe(0.0, &[1.0], &[0.2])?;
+/// batch.query(1.0, &[1.0])?;
+/// let (a, b) = (model.predict(&batch)?, fast.predict(&batch)?);
+/// assert!((a.mean(0)[0] - b.mean(0)[0]).abs() < 1e-5);
+/// assert_eq!(fast.cast::<f32>(), fast);
+/// # Ok::<(), cnmp_core::Error>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cnmp<T: Scalar = f64> {
+    pub(crate) config: CnmpConfig,
+    pub(crate) layout: Layout,
+    pub(crate) params: Vec<T>,
+    pub(crate) info: ModelInfo,
+    pub(crate) norm: Normaliser,
+}
+
+impl CnmpConfig {
+    /// A new network of these settings in precision `T`, with PyTorch's
+    /// default initialisation (uniform in ±1/sqrt(fan_in) for weights and
+    /// biases, drawn in `f64` and rounded to `T`), seeded; unnamed
+    /// dimensions and no normalisation until [`Cnmp::with_info`] and
+    /// [`Cnmp::with_normaliser`].
+    pub fn init<T: Scalar>(self, seed: u64) -> Result<Cnmp<T>> {
+        self.validate()?;
+        let layout = Layout::new(&self);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut params = vec![T::ZERO; layout.total];
+        for l in layout.encoder.iter().chain(&layout.decoder) {
+            let bound = 1.0 / (l.fan_in as f64).sqrt();
+            for p in &mut params[l.w..l.b + l.fan_out] {
+                *p = T::of(rng.random_range(-bound..bound));
+            }
+        }
+        let info = ModelInfo::unnamed(self.d_tp, self.d_y);
+        let norm = Normaliser::identity(self.d_y);
+        Cnmp::from_parts(self, params, info, norm)
+    }
+}
+
+impl Cnmp {
+    /// A new `f64` network ([`CnmpConfig::init`]).
+    pub fn new(config: CnmpConfig, seed: u64) -> Result<Self> {
+        config.init(seed)
+    }
+}
+
+impl<T: Scalar> Cnmp<T> {
+    pub(crate) fn from_parts(
+        config: CnmpConfig,
+        params: Vec<T>,
+        info: ModelInfo,
+        norm: Normaliser,
+    ) -> Result<Self> {
+        config.validate()?;
+        let layout = Layout::new(&config);
+        same_len("parameters", layout.total, params.len())?;
+        info.check(config.d_tp, config.d_y)?;
+        norm.check(config.d_y)?;
+        Ok(Cnmp {
+            config,
+            layout,
+            params,
+            info,
+            norm,
+        })
+    }
+
+    /// The same model in precision `U`: the same settings, names and
+    /// normalisation, each weight rounded to `U` (exact when widening, and
+    /// a copy when `U` is `T`).
+    pub fn cast<U: Scalar>(&self) -> Cnmp<U> {
+        Cnmp {
+            config: self.config.clone(),
+            layout: self.layout.clone(),
+            params: self.params.iter().map(|&p| U::of(p.get())).collect(),
+            info: self.info.clone(),
+            norm: self.norm.clone(),
+        }
+    }
+
+    /// The model in `f64`: borrowed when `T` is `f64`, else widened
+    /// ([`Cnmp::cast`], exact).
+    pub fn as_f64(&self) -> Cow<'_, Cnmp> {
+        match (self as &dyn Any).downcast_ref::<Cnmp>() {
+            Some(m) => Cow::Borrowed(m),
+            None => Cow::Owned(self.cast()),
+        }
+    }
+
+    /// The precision this model computes in.
+    pub fn precision(&self) -> Precision {
+        T::PRECISION
+    }
+
+    /// Replaces the names and skills.
+    pub fn with_info(mut self, info: ModelInfo) -> Result<Self> {
+        info.check(self.config.d_tp, self.config.d_y)?;
+        self.info = info;
+        Ok(self)
+    }
+
+    /// Replaces the value normalisation.
+    pub fn with_normaliser(mut self, norm: Normaliser) -> Result<Self> {
+        norm.check(self.config.d_y)?;
+        self.norm = norm;
+        Ok(self)
+    }
+
+    /// The network's settings.
+    pub fn config(&self) -> &CnmpConfig {
+        &self.config
+    }
+
+    /// Names and skills.
+    pub fn info(&self) -> &ModelInfo {
+        &self.info
+    }
+
+    /// The value normalisation.
+    pub fn normaliser(&self) -> &Normaliser {
+        &self.norm
+    }
+
+    /// The flat parameter vector (the gradient API's order).
+    pub fn params(&self) -> &[T] {
+        &self.params
+    }
+
+    /// The flat parameter vector, for optimisers.
+    pub fn params_mut(&mut self) -> &mut [T] {
+        &mut self.params
+    }
+
+    /// Number of parameters.
+    pub fn n_params(&self) -> usize {
+        self.params.len()
+    }
+
+    /// Named tensors of the parameters: (name, shape in PyTorch order
+    /// `[out, in]` or `[out]`, range in `params`).
+    pub fn tensors(&self) -> Vec<(String, Vec<usize>, std::ops::Range<usize>)> {
+        let mut out = Vec::new();
+        for (part, layers) in [
+            ("encoder", &self.layout.encoder),
+            ("decoder", &self.layout.decoder),
+        ] {
+            for (i, l) in layers.iter().enumerate() {
+                // nn.Sequential numbering: Linear, ReLU, Linear, ...
+                let k = 2 * i;
+                out.push((
+                    format!("{part}.{k}.weight"),
+                    vec![l.fan_out, l.fan_in],
+                    l.w..l.b,
+                ));
+                out.push((
+                    format!("{part}.{k}.bias"),
+                    vec![l.fan_out],
+                    l.b..l.b + l.fan_out,
+                ));
+            }
+        }
+        out
+    }
+
+    /// The parts the forward pass needs.
+    pub(crate) fn net(&self) -> Net<'_, T> {
+        Net {
+            config: &self.config,
+            layout: &self.layout,
+            params: &self.params,
+            norm: &self.norm,
+        }
+    }
+}

@@ -1,0 +1,132 @@
+//! The precisions a network computes in ([`Scalar`]: `f64` and `f32`), and
+//! matrix views over the flat buffers of the passes.
+
+use std::cell::RefCell;
+use std::thread::LocalKey;
+
+use faer::{MatMut, MatRef};
+
+use crate::precision::Precision;
+use crate::workspace::Workspace;
+
+mod sealed {
+    /// Only the precisions of this crate are [`Scalar`](super::Scalar)s.
+    #[allow(unreachable_pub)]
+    pub trait Sealed {}
+    impl Sealed for f64 {}
+    impl Sealed for f32 {}
+}
+
+/// The floating-point precisions a [`Cnmp`](crate::Cnmp) computes in:
+/// `f64` (the default, as trained) and `f32` (twice the SIMD width, half
+/// the memory traffic). Model files hold `f64` weights either way; a model
+/// in another precision is [`Cnmp::cast`](crate::Cnmp::cast) of one.
+///
+/// Sealed: the passes' kernels are written for these two types.
+pub trait Scalar:
+    sealed::Sealed
+    + faer::traits::ComplexField
+    + Copy
+    + PartialOrd
+    + std::ops::AddAssign
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + Send
+    + Sync
+    + 'static
+{
+    /// The runtime name of this precision.
+    const PRECISION: Precision;
+    /// Zero.
+    const ZERO: Self;
+    /// `x` rounded to this precision.
+    fn of(x: f64) -> Self;
+    /// The value in `f64` (exact).
+    fn get(self) -> f64;
+    /// `max(self, 0)`, NaN to 0.
+    fn relu(self) -> Self;
+    /// `self * a + b`, rounded once.
+    fn mul_add(self, a: Self, b: Self) -> Self;
+    /// Runs `f` with this thread's workspace of this precision (a fresh one
+    /// when `f` is already running on this thread, as a predictor nested
+    /// in another does).
+    #[doc(hidden)]
+    fn with_workspace<R>(f: impl FnOnce(&mut Workspace<Self>) -> R) -> R;
+}
+
+thread_local! {
+    static WORKSPACE_F64: RefCell<Workspace<f64>> = RefCell::new(Workspace::default());
+    static WORKSPACE_F32: RefCell<Workspace<f32>> = RefCell::new(Workspace::default());
+}
+
+/// `f` with the workspace in `key`, or with a fresh one while that one is
+/// borrowed.
+fn with_local<T: 'static, R>(
+    key: &'static LocalKey<RefCell<Workspace<T>>>,
+    f: impl FnOnce(&mut Workspace<T>) -> R,
+) -> R {
+    key.with(|ws| match ws.try_borrow_mut() {
+        Ok(mut ws) => f(&mut ws),
+        Err(_) => f(&mut Workspace::default()),
+    })
+}
+
+impl Scalar for f64 {
+    const PRECISION: Precision = Precision::F64;
+    const ZERO: f64 = 0.0;
+    fn of(x: f64) -> f64 {
+        x
+    }
+    fn get(self) -> f64 {
+        self
+    }
+    fn relu(self) -> f64 {
+        self.max(0.0)
+    }
+    fn mul_add(self, a: f64, b: f64) -> f64 {
+        f64::mul_add(self, a, b)
+    }
+    fn with_workspace<R>(f: impl FnOnce(&mut Workspace<f64>) -> R) -> R {
+        with_local(&WORKSPACE_F64, f)
+    }
+}
+
+impl Scalar for f32 {
+    const PRECISION: Precision = Precision::F32;
+    const ZERO: f32 = 0.0;
+    fn of(x: f64) -> f32 {
+        x as f32
+    }
+    fn get(self) -> f64 {
+        f64::from(self)
+    }
+    fn relu(self) -> f32 {
+        self.max(0.0)
+    }
+    fn mul_add(self, a: f32, b: f32) -> f32 {
+        f32::mul_add(self, a, b)
+    }
+    fn with_workspace<R>(f: impl FnOnce(&mut Workspace<f32>) -> R) -> R {
+        with_local(&WORKSPACE_F32, f)
+    }
+}
+
+#[inline(always)]
+pub(crate) fn view<T>(buf: &[T], rows: usize, cols: usize) -> MatRef<'_, T> {
+    MatRef::from_column_major_slice(&buf[..rows * cols], rows, cols)
+}
+
+#[inline(always)]
+pub(crate) fn view_mut<T: Scalar>(buf: &mut Vec<T>, rows: usize, cols: usize) -> MatMut<'_, T> {
+    MatMut::from_column_major_slice_mut(at_least(buf, rows * cols), rows, cols)
+}
+
+/// The first `len` entries of `buf`, grown with zeros if shorter.
+#[inline(always)]
+pub(crate) fn at_least<T: Scalar>(buf: &mut Vec<T>, len: usize) -> &mut [T] {
+    if buf.len() < len {
+        buf.resize(len, T::ZERO);
+    }
+    &mut buf[..len]
+}
