@@ -115,6 +115,22 @@ def test_safety_check_names_point_and_joint():
         cnmp.robots.check("ur10", q, t[:3])
 
 
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_safety_check_refuses_a_non_finite_current_state(bad):
+    t = np.linspace(0, 2, 50)
+    q = np.zeros((50, 6))
+    q[:, 1] = -1.0
+    now = q[0].copy()
+    cnmp.robots.check("ur10", q, t, current=now)
+    now[3] = bad
+    with pytest.raises(cnmp.UnsafeTrajectory, match="current joint state is") as e:
+        cnmp.robots.check("ur10", q, t, current=now)
+    assert e.value.point == 0
+    assert e.value.joint == cnmp.robots.joint_names("ur10")[3]
+    with pytest.raises(cnmp.UnsafeTrajectory, match="current joint state is NaN"):
+        cnmp.robots.check("ur10", q, t, current=[float("nan")] * 6)
+
 def test_plan_prunes_junction_jumps_by_default(arms_model):
     p = cnmp.plan(arms_model, start=[0.0, 0.0, 2.0], goal_dims={"object": 2}, tol=0.1, depth=6)
     assert p["junction"]["source"] == "default" and p["junction"]["fraction"] == 0.1

@@ -61,6 +61,13 @@ pub enum Fault {
         /// Largest allowed distance (rad).
         limit: f64,
     },
+    /// A value of the arm's current state (a joint position read from
+    /// the robot) is NaN or infinite, so the first point's distance from it
+    /// cannot be checked.
+    CurrentNotFinite {
+        /// The value read.
+        value: f64,
+    },
     /// The point has a different number of joints than the arm.
     JointCount {
         /// Joints of the arm.
@@ -97,6 +104,10 @@ impl fmt::Display for Fault {
                 f,
                 "first point {first:.6} rad is {:.6} rad from the current {current:.6} (allowed {limit:.6}); move there slowly first",
                 (first - current).abs()
+            ),
+            Fault::CurrentNotFinite { value } => write!(
+                f,
+                "the current joint state is {value}, so the first point's distance from it cannot be checked"
             ),
             Fault::JointCount { expected, found } => {
                 write!(f, "{found} joint values, the arm has {expected}")

@@ -51,27 +51,17 @@ impl SafetyCheck {
                 what: "joint limits",
             });
         }
-        if let Some(l) = limits
-            .iter()
-            .find(|l| !(l.min <= l.max && l.velocity > 0.0 && l.acceleration > 0.0))
-        {
-            return Err(Error::InvalidSetting {
-                name: "limits",
-                reason: format!(
-                    "need min <= max and positive velocity and acceleration, got {l:?}"
-                ),
-            });
-        }
+        check_limits(&self.names, &limits)?;
         self.limits = limits;
         Ok(self)
     }
 
     /// The same check with another largest per-step change (rad, > 0).
     pub fn with_max_step(mut self, rad: f64) -> Result<SafetyCheck> {
-        if rad.is_nan() || rad <= 0.0 {
+        if !(rad.is_finite() && rad > 0.0) {
             return Err(Error::InvalidSetting {
                 name: "max_step",
-                reason: format!("must be positive, got {rad}"),
+                reason: format!("must be positive and finite, got {rad}"),
             });
         }
         self.max_step = rad;
@@ -80,10 +70,10 @@ impl SafetyCheck {
 
     /// The same check with another largest start distance (rad, >= 0).
     pub fn with_max_start_distance(mut self, rad: f64) -> Result<SafetyCheck> {
-        if rad.is_nan() || rad < 0.0 {
+        if !(rad.is_finite() && rad >= 0.0) {
             return Err(Error::InvalidSetting {
                 name: "max_start_distance",
-                reason: format!("must be at least 0, got {rad}"),
+                reason: format!("must be at least 0 and finite, got {rad}"),
             });
         }
         self.max_start_distance = rad;
@@ -130,9 +120,22 @@ impl SafetyCheck {
         }
     }
 
+    /// A refusal of `current` (the arm's state) unless all of it is finite.
+    fn current_finite(&self, current: &[f64]) -> Result<()> {
+        match current.iter().position(|v| !v.is_finite()) {
+            Some(j) => {
+                Err(self.unsafe_at(0, Some(j), Fault::CurrentNotFinite { value: current[j] }))
+            }
+            None => Ok(()),
+        }
+    }
+
     /// Checks `traj`; with `current` (the arm's joint positions now), also
-    /// that the first point is near it.
+    /// that the first point is near it. The limits in force and every value
+    /// of `current` must be finite (a continuous joint's position bounds may
+    /// be infinite), or the check refuses.
     pub fn check(&self, traj: &JointTrajectory, current: Option<&[f64]>) -> Result<()> {
+        check_limits(&self.names, &self.limits)?;
         if !traj.joint_names.is_empty() && traj.joint_names != self.names {
             return Err(Error::InvalidTrajectory {
                 reason: format!(
@@ -156,6 +159,7 @@ impl SafetyCheck {
                     what: "current joint state",
                 });
             }
+            self.current_finite(c)?;
         }
         let mut prev_vel: Option<Vec<f64>> = None;
         for (i, p) in traj.points.iter().enumerate() {
@@ -315,6 +319,17 @@ impl SafetyCheck {
                 what: "joint positions of the approach",
             });
         }
+        self.current_finite(current)?;
+        check_limits(&self.names, &self.limits)?;
+        if let Some(j) = first.positions.iter().position(|v| !v.is_finite()) {
+            return Err(self.unsafe_at(
+                0,
+                Some(j),
+                Fault::NotFinite {
+                    value: first.positions[j],
+                },
+            ));
+        }
         let dist: Vec<f64> = first
             .positions
             .iter()
@@ -323,15 +338,6 @@ impl SafetyCheck {
             .collect();
         if dist.iter().all(|d| *d <= self.max_start_distance) {
             return Ok(traj.clone());
-        }
-        if current
-            .iter()
-            .chain(&first.positions)
-            .any(|v| !v.is_finite())
-        {
-            return Err(Error::InvalidTrajectory {
-                reason: "approach between non-finite positions".into(),
-            });
         }
         // Minimum jerk: peak velocity 1.875 D / T, peak acceleration
         // 10 / sqrt(3) D / T^2.
@@ -370,4 +376,26 @@ impl SafetyCheck {
             points,
         })
     }
+}
+
+/// Refuses limits that cannot bound a motion: a NaN bound, `min > max`, or a
+/// velocity or acceleration limit that is not positive and finite. Infinite
+/// position bounds are a continuous joint's.
+fn check_limits(names: &[String], limits: &[JointLimit]) -> Result<()> {
+    for (name, l) in names.iter().zip(limits) {
+        let fine = l.min <= l.max
+            && l.velocity.is_finite()
+            && l.velocity > 0.0
+            && l.acceleration.is_finite()
+            && l.acceleration > 0.0;
+        if !fine {
+            return Err(Error::InvalidSetting {
+                name: "limits",
+                reason: format!(
+                    "joint `{name}`: need min <= max (not NaN) and a positive, finite velocity and acceleration, got {l:?}"
+                ),
+            });
+        }
+    }
+    Ok(())
 }

@@ -112,6 +112,94 @@ fn nan_is_refused() {
     }
 }
 
+/// A sensor fault in the arm's state (NaN or infinite joint positions, in
+/// any joint) is refused before the start-distance comparison, which a NaN
+/// would otherwise pass; also by the slow approach.
+#[test]
+fn non_finite_current_state_is_refused() {
+    for arm in arms() {
+        let check = SafetyCheck::new(&arm);
+        let tr = clean(&arm);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for joint in [0, arm.dof() - 1] {
+                let mut now = arm.home().to_vec();
+                now[joint] = bad;
+                let (p, j, f) = refused(&check, &tr, Some(&now));
+                assert_eq!(
+                    (p, j.as_deref()),
+                    (0, Some(arm.joint_names()[joint].as_str()))
+                );
+                assert!(matches!(f, Fault::CurrentNotFinite { .. }), "{f:?}");
+                match check.approach(&now, &tr, 0.5) {
+                    Err(Error::Unsafe {
+                        point: 0,
+                        fault: Fault::CurrentNotFinite { .. },
+                        ..
+                    }) => {}
+                    r => panic!("approach from {now:?}: {r:?}"),
+                }
+            }
+        }
+        let mut now = arm.home().to_vec();
+        now[1] = f64::NAN;
+        let e = check.check(&tr, Some(&now)).unwrap_err().to_string();
+        assert!(e.contains("current joint state is NaN"), "{e}");
+    }
+}
+
+/// Limits and settings that cannot bound a motion are refused where they
+/// are set, and limits that reach the check another way (an arm built with
+/// them) are refused by the check itself.
+#[test]
+fn non_finite_limits_and_settings_are_refused() {
+    let arm = Arm::ur10();
+    let check = SafetyCheck::new(&arm);
+    for (field, bad) in [
+        ("min", f64::NAN),
+        ("max", f64::NAN),
+        ("velocity", f64::INFINITY),
+        ("velocity", f64::NAN),
+        ("acceleration", f64::INFINITY),
+        ("acceleration", 0.0),
+    ] {
+        let mut limits = arm.limits().to_vec();
+        let l = &mut limits[2];
+        match field {
+            "min" => l.min = bad,
+            "max" => l.max = bad,
+            "velocity" => l.velocity = bad,
+            _ => l.acceleration = bad,
+        }
+        let e = check.clone().with_limits(limits.clone()).unwrap_err();
+        assert!(
+            matches!(e, Error::InvalidSetting { name: "limits", .. }),
+            "{field} = {bad}: {e}"
+        );
+        assert!(e.to_string().contains("elbow_joint"), "{e}");
+        let odd = SafetyCheck::new(&arm.clone().with_limits(limits).unwrap());
+        let e = odd.check(&clean(&arm), None).unwrap_err();
+        assert!(
+            matches!(e, Error::InvalidSetting { name: "limits", .. }),
+            "{field} = {bad}: {e}"
+        );
+    }
+    // A continuous joint's infinite position bounds are limits.
+    let mut limits = arm.limits().to_vec();
+    limits[5].min = f64::NEG_INFINITY;
+    limits[5].max = f64::INFINITY;
+    let open = check.clone().with_limits(limits).unwrap();
+    open.check(&clean(&arm), Some(arm.home())).unwrap();
+    for bad in [f64::NAN, f64::INFINITY, 0.0] {
+        assert!(check.clone().with_max_step(bad).is_err(), "max_step {bad}");
+    }
+    for bad in [f64::NAN, f64::INFINITY, -1.0] {
+        assert!(
+            check.clone().with_max_start_distance(bad).is_err(),
+            "max_start_distance {bad}"
+        );
+    }
+}
+
 #[test]
 fn non_increasing_time_is_refused() {
     for arm in arms() {
