@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use robots::{IkConfig, Recording, RobotKind};
+use robots::{IkConfig, Recording};
 
 use crate::error::{CliError, CliResult};
 
@@ -15,11 +15,19 @@ pub(crate) struct OutputFormat {
     /// joint columns by name).
     #[arg(long, default_value = "csv", value_parser = ["csv", "recorder"])]
     format: String,
-    /// Robot for `--format recorder`: ur10, baxter-left or baxter-right. The
-    /// model's value names must be that robot's joints or the seven pose
-    /// columns.
+    /// Robot for `--format recorder`: ur10, baxter-left, baxter-right or a
+    /// URDF file. The model's value names must be that robot's joints or
+    /// the seven pose columns.
     #[arg(long)]
     robot: Option<String>,
+    /// URDF robot of `--format recorder`: the chain's base link (default:
+    /// the root).
+    #[arg(long, requires = "robot")]
+    base: Option<String>,
+    /// URDF robot of `--format recorder`: the chain's tip link (default:
+    /// the leaf reached through the most movable joints).
+    #[arg(long, requires = "robot")]
+    tip: Option<String>,
     /// Seconds per unit of phase in `--format recorder`.
     #[arg(long, default_value_t = 10.0)]
     seconds_per_phase: f64,
@@ -41,18 +49,19 @@ impl OutputFormat {
         mean: &[f64],
     ) -> CliResult {
         let robot = self.robot.as_deref().ok_or_else(|| {
-            CliError::input("--format recorder needs --robot ur10|baxter-left|baxter-right")
+            CliError::input(
+                "--format recorder needs --robot ur10|baxter-left|baxter-right|FILE.urdf",
+            )
         })?;
-        let kind: RobotKind = robot.parse().map_err(CliError::input)?;
+        let arm = crate::robot::load_arm(robot, self.base.as_deref(), self.tip.as_deref(), None)?;
         if !(self.seconds_per_phase > 0.0 && self.seconds_per_phase.is_finite()) {
             return Err(CliError::input("--seconds-per-phase must be positive"));
         }
         let d = names.len();
         let rows: Vec<Vec<f64>> = mean.chunks(d.max(1)).map(<[f64]>::to_vec).collect();
         let times: Vec<f64> = t.iter().map(|t| t * self.seconds_per_phase).collect();
-        let rec =
-            Recording::from_named_rows(&kind.arm(), &times, names, &rows, &IkConfig::default())
-                .map_err(CliError::input)?;
+        let rec = Recording::from_named_rows(&arm, &times, names, &rows, &IkConfig::default())
+            .map_err(CliError::input)?;
         rec.write(path).map_err(CliError::failure)
     }
 }

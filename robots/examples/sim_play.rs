@@ -44,7 +44,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // The simulator starts at home, far from the line: approach slowly,
     // then play at the UR10's 125 Hz.
-    let mut sim = SimArm::of_kind(arm.kind());
+    let mut sim = SimArm::of_kind(robots::RobotKind::Ur10);
     if let Err(e) = sim.execute(&traj) {
         println!("refused: {e}");
     }

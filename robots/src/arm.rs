@@ -1,15 +1,19 @@
-//! Arm models: kinematic chains of the UR10 and both Baxter arms, their
-//! joint limits, and forward kinematics.
+//! Arms: a serial chain of a URDF between a base and a tip link, with the
+//! joints' limits, forward kinematics and the Jacobian. The built-in UR10
+//! and Baxter arms are URDF files shipped with the crate ([`RobotKind`]).
 
-use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use std::fmt;
+use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+
 use crate::error::{Error, Result};
-use crate::math::{self, Iso};
+use crate::kinematics::Chain;
+use crate::urdf::{Document, JointType, UrdfChain};
 
 /// The pose of an end effector: position (m) and orientation as a unit
-/// quaternion `[x, y, z, w]`, in the robot's base frame.
+/// quaternion `[x, y, z, w]`, in the arm's base frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose {
     /// Position `[x, y, z]` in metres.
@@ -22,28 +26,32 @@ impl Pose {
     /// A pose from a position and a quaternion `[x, y, z, w]` (normalised
     /// here, with `w >= 0`).
     pub fn new(position: [f64; 3], orientation: [f64; 4]) -> Pose {
-        let r = math::mat_from_quat(&orientation);
+        let [x, y, z, w] = orientation;
+        let q = UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z));
+        Pose::from_parts(position, &q)
+    }
+
+    fn from_parts(position: [f64; 3], q: &UnitQuaternion<f64>) -> Pose {
+        let c = q.coords; // [x, y, z, w]
+        let s = if c[3] < 0.0 { -1.0 } else { 1.0 };
         Pose {
             position,
-            orientation: math::quat_from_mat(&r),
+            orientation: [s * c[0], s * c[1], s * c[2], s * c[3]],
         }
     }
 
     /// Distance between the positions (m).
     pub fn position_distance(&self, other: &Pose) -> f64 {
-        let d = [
-            self.position[0] - other.position[0],
-            self.position[1] - other.position[1],
-            self.position[2] - other.position[2],
-        ];
-        math::norm(&d)
+        let d: f64 = (0..3)
+            .map(|k| (self.position[k] - other.position[k]).powi(2))
+            .sum();
+        d.sqrt()
     }
 
-    /// Angle of the rotation between the orientations (rad, in [0, pi]).
+    /// Angle of the rotation between the orientations (rad, in [0, pi]):
+    /// the geodesic distance, the same for `q` and `-q`.
     pub fn orientation_distance(&self, other: &Pose) -> f64 {
-        let a = math::mat_from_quat(&self.orientation);
-        let b = math::mat_from_quat(&other.orientation);
-        math::norm(&math::log_so3(&math::mat_mul(&a, &math::transpose(&b))))
+        self.iso().rotation.angle_to(&other.iso().rotation)
     }
 
     /// The 7 values `p_x, p_y, p_z, q_x, q_y, q_z, q_w` of the recorder layout.
@@ -57,28 +65,35 @@ impl Pose {
         Pose::new([v[0], v[1], v[2]], [v[3], v[4], v[5], v[6]])
     }
 
-    pub(crate) fn iso(&self) -> Iso {
-        Iso::new(self.position, math::mat_from_quat(&self.orientation))
+    /// The pose as an `nalgebra` isometry.
+    pub fn iso(&self) -> Isometry3<f64> {
+        let [x, y, z, w] = self.orientation;
+        Isometry3::from_parts(
+            Translation3::new(self.position[0], self.position[1], self.position[2]),
+            UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)),
+        )
     }
 
-    pub(crate) fn from_iso(t: &Iso) -> Pose {
-        Pose {
-            position: t.trans,
-            orientation: math::quat_from_mat(&t.rot),
-        }
+    /// The pose of an `nalgebra` isometry.
+    pub fn from_iso(t: &Isometry3<f64>) -> Pose {
+        let p = t.translation.vector;
+        Pose::from_parts([p[0], p[1], p[2]], &t.rotation)
     }
 }
 
-/// Limits of one joint, from the manufacturer's specification.
+/// Limits of one joint: positions from the URDF, velocity from the URDF
+/// (or a stand-in reported in [`Arm::limit_notes`]), acceleration from the
+/// arm's default or the user (URDF has none).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointLimit {
-    /// Lowest position (rad).
+    /// Lowest position (rad, m for a prismatic joint; `-inf` for a
+    /// continuous joint).
     pub min: f64,
-    /// Highest position (rad).
+    /// Highest position (`+inf` for a continuous joint).
     pub max: f64,
-    /// Largest absolute velocity (rad/s).
+    /// Largest absolute velocity (rad/s or m/s).
     pub velocity: f64,
-    /// Largest absolute acceleration (rad/s^2).
+    /// Largest absolute acceleration (rad/s^2 or m/s^2).
     pub acceleration: f64,
 }
 
@@ -97,16 +112,53 @@ impl JointLimit {
     pub fn clamp(&self, q: f64) -> f64 {
         q.clamp(self.min, self.max)
     }
+
+    /// Whether the joint has no position limit (a continuous joint).
+    pub fn is_continuous(&self) -> bool {
+        self.min == f64::NEG_INFINITY && self.max == f64::INFINITY
+    }
 }
 
-/// The arms this crate models.
+/// A velocity limit of the URDF that is not trusted: absent, zero or
+/// beyond what any arm joint does, and the value used instead.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LimitNote {
+    /// The URDF joint.
+    pub joint: String,
+    /// The URDF's `<limit velocity>`; `None` when the joint has no `<limit>`.
+    pub found: Option<f64>,
+    /// The velocity limit used instead (the slowest trusted joint's of the
+    /// same type, else [`Arm::FALLBACK_VELOCITY`]).
+    pub used: f64,
+}
+
+impl fmt::Display for LimitNote {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = match self.found {
+            None => "has no <limit velocity>".to_string(),
+            Some(v) if v <= 0.0 => format!("has velocity limit {v}"),
+            Some(v) => format!(
+                "has velocity limit {v}, more than any arm joint moves ({} rad/s, {} m/s)",
+                Arm::PLAUSIBLE_VELOCITY,
+                Arm::PLAUSIBLE_LINEAR_VELOCITY
+            ),
+        };
+        write!(
+            f,
+            "joint `{}` {what}; the safety check uses {} instead (set limits to change it)",
+            self.joint, self.used
+        )
+    }
+}
+
+/// The built-in arms, each a URDF file shipped with this crate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum RobotKind {
-    /// Universal Robots UR10 (CB3), tool0 in ur_description's `base_link`.
+    /// Universal Robots UR10 (CB3): ur_description's `base_link` to `tool0`.
     Ur10,
-    /// Baxter's left arm, electric-gripper endpoint in `base`.
+    /// Baxter's left arm: `base` to the electric gripper's endpoint.
     BaxterLeft,
-    /// Baxter's right arm, electric-gripper endpoint in `base`.
+    /// Baxter's right arm: `base` to the electric gripper's endpoint.
     BaxterRight,
 }
 
@@ -129,11 +181,7 @@ impl RobotKind {
 
     /// The arm model of this kind.
     pub fn arm(self) -> Arm {
-        match self {
-            RobotKind::Ur10 => Arm::ur10(),
-            RobotKind::BaxterLeft => Arm::baxter(Side::Left),
-            RobotKind::BaxterRight => Arm::baxter(Side::Right),
-        }
+        crate::builtin::arm(self)
     }
 }
 
@@ -175,128 +223,245 @@ impl Side {
     }
 }
 
-/// A serial arm of revolute joints, each turning about its own z axis:
-/// `T(q) = F0 * Rz(q1) * F1 * Rz(q2) * ... * Rz(qn) * Fn`.
-///
-/// Both standard DH (UR10, `Fi = Tz(d) Tx(a) Rx(alpha)`) and URDF chains
-/// (Baxter, `Fi` = the next joint's origin) take this form.
+/// A serial arm: the chain of a URDF from a base link to a tip link, its
+/// arm joints (revolute, continuous, prismatic; fixed and mimic joints
+/// are not arm joints) in chain order with their limits.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Arm {
-    kind: RobotKind,
+    name: String,
+    kind: Option<RobotKind>,
+    file: Option<PathBuf>,
+    robot_name: String,
+    base: String,
+    tip: String,
     joint_names: Vec<String>,
-    /// `F0 .. Fn`: `n + 1` fixed transforms.
-    fixed: Vec<Iso>,
+    joint_types: Vec<JointType>,
+    chain: Chain,
     limits: Vec<JointLimit>,
+    notes: Vec<LimitNote>,
     home: Vec<f64>,
 }
 
-/// UR10 (CB3) standard DH parameters (Universal Robots).
-const UR10_D: [f64; 6] = [0.1273, 0.0, 0.0, 0.163941, 0.1157, 0.0922];
-const UR10_A: [f64; 6] = [0.0, -0.612, -0.5723, 0.0, 0.0, 0.0];
-const UR10_ALPHA: [f64; 6] = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0];
-
-/// UR10 joint names as in ur_description.
-pub const UR10_JOINTS: [&str; 6] = [
-    "shoulder_pan_joint",
-    "shoulder_lift_joint",
-    "elbow_joint",
-    "wrist_1_joint",
-    "wrist_2_joint",
-    "wrist_3_joint",
-];
-
-/// Baxter joint names without the side prefix.
-pub const BAXTER_JOINTS: [&str; 7] = ["s0", "s1", "e0", "e1", "w0", "w1", "w2"];
-
 impl Arm {
-    /// The UR10 (CB3). Joint limits from the UR10 technical specification:
-    /// every joint +-360 deg; base and shoulder 120 deg/s, elbow and wrists
-    /// 180 deg/s. Universal Robots publish no joint acceleration limit (the
-    /// controller limits torque); 8 rad/s^2 is used, a conservative value
-    /// below what the arm reaches unloaded.
-    pub fn ur10() -> Arm {
-        let mut fixed = vec![Iso::rotation(math::rot_z(PI))];
-        for i in 0..6 {
-            fixed.push(Iso::dh(UR10_D[i], UR10_A[i], UR10_ALPHA[i]));
-        }
-        let v = [120.0, 120.0, 180.0, 180.0, 180.0, 180.0];
-        let limits = v
-            .iter()
-            .map(|deg| JointLimit {
-                min: -2.0 * PI,
-                max: 2.0 * PI,
-                velocity: f64::to_radians(*deg),
-                acceleration: 8.0,
-            })
-            .collect();
-        Arm {
-            kind: RobotKind::Ur10,
-            joint_names: UR10_JOINTS.iter().map(|s| s.to_string()).collect(),
-            fixed,
-            limits,
-            home: vec![0.0, -FRAC_PI_2, 0.0, -FRAC_PI_2, 0.0, 0.0],
-        }
+    /// Velocity limits above this (rad/s) are not trusted: the fastest
+    /// arm joints turn at about 12 rad/s (720 deg/s).
+    pub const PLAUSIBLE_VELOCITY: f64 = 50.0;
+    /// Velocity limits of prismatic joints above this (m/s) are not trusted.
+    pub const PLAUSIBLE_LINEAR_VELOCITY: f64 = 10.0;
+    /// The velocity limit of an untrusted joint when no joint of its type
+    /// has a trusted one (rad/s; a quarter of it in m/s for a slider).
+    pub const FALLBACK_VELOCITY: f64 = 1.0;
+    /// URDF has no acceleration limit: an arm read from a URDF file gets,
+    /// per joint, this many times its velocity limit per second (full
+    /// speed in half a second), unless [`Arm::with_acceleration`] sets one.
+    pub const DEFAULT_ACCELERATION_PER_VELOCITY: f64 = 2.0;
+
+    /// The arm of the URDF file at `path`, from `base` (default: the
+    /// URDF's root link) to `tip` (default: the one leaf reached through
+    /// the most arm joints).
+    pub fn from_urdf_file(
+        path: impl AsRef<Path>,
+        base: Option<&str>,
+        tip: Option<&str>,
+    ) -> Result<Arm> {
+        let path = path.as_ref();
+        let doc = Document::read_file(path)?;
+        let mut arm = Arm::of_chain(doc.chain(base, tip)?, path.display().to_string());
+        arm.file = Some(path.to_path_buf());
+        Ok(arm)
     }
 
-    /// One of Baxter's arms, from baxter_description: the endpoint of the
-    /// electric gripper in `base`. Position and velocity limits are those of
-    /// the URDF (Rethink Robotics); Rethink publish no acceleration limit,
-    /// 4 rad/s^2 (shoulder, elbow) and 8 rad/s^2 (wrist) are used.
-    pub fn baxter(side: Side) -> Arm {
-        let sign = match side {
-            Side::Left => 1.0,
-            Side::Right => -1.0,
+    /// The arm of URDF `text`; `file` names it in errors and messages.
+    pub fn from_urdf_str(
+        text: &str,
+        file: &str,
+        base: Option<&str>,
+        tip: Option<&str>,
+    ) -> Result<Arm> {
+        let doc = Document::parse(text, file)?;
+        Ok(Arm::of_chain(doc.chain(base, tip)?, file.to_string()))
+    }
+
+    /// A built-in arm by name (`ur10`, `baxter-left`, `baxter-right`) or
+    /// the arm of a URDF file (see [`Arm::from_urdf_file`]): what the
+    /// command line's `--robot` and Python's `robot` argument name.
+    /// `base` and `tip` choose the chain of a file and are refused for a
+    /// built-in arm.
+    pub fn load(robot: &str, base: Option<&str>, tip: Option<&str>) -> Result<Arm> {
+        if let Ok(kind) = robot.parse::<RobotKind>() {
+            if let Some((name, link)) = [("base", base), ("tip", tip)]
+                .into_iter()
+                .find_map(|(n, l)| l.map(|l| (n, l)))
+            {
+                let arm = kind.arm();
+                return Err(Error::InvalidSetting {
+                    name,
+                    reason: format!(
+                        "`{link}`: the built-in {kind} is {} -> {}; a base or tip link chooses the chain of a URDF file",
+                        arm.base, arm.tip
+                    ),
+                });
+            }
+            return Ok(kind.arm());
+        }
+        let path = Path::new(robot);
+        let looks_like_file = path.exists()
+            || path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("urdf") || e.eq_ignore_ascii_case("xml"));
+        if !looks_like_file {
+            return Err(Error::UnknownRobot {
+                name: robot.to_string(),
+                available: format!(
+                    "{}, or a URDF file",
+                    RobotKind::ALL.map(RobotKind::name).join(", ")
+                ),
+            });
+        }
+        Arm::from_urdf_file(path, base, tip)
+    }
+
+    pub(crate) fn of_chain(c: UrdfChain, name: String) -> Arm {
+        let trusted = |kind: JointType, v: Option<f64>| {
+            let bound = match kind {
+                JointType::Prismatic => Arm::PLAUSIBLE_LINEAR_VELOCITY,
+                _ => Arm::PLAUSIBLE_VELOCITY,
+            };
+            v.filter(|v| *v > 0.0 && *v <= bound)
         };
-        let mount = Iso::urdf(
-            [0.024645, sign * 0.219645, 0.118588],
-            [0.0, 0.0, sign * FRAC_PI_4],
-        );
-        let s0 = Iso::urdf([0.055695, 0.0, 0.011038], [0.0; 3]);
-        let fixed = vec![
-            mount * s0,
-            Iso::urdf([0.069, 0.0, 0.27035], [-FRAC_PI_2, 0.0, 0.0]),
-            Iso::urdf([0.102, 0.0, 0.0], [FRAC_PI_2, 0.0, FRAC_PI_2]),
-            Iso::urdf([0.069, 0.0, 0.26242], [-FRAC_PI_2, -FRAC_PI_2, 0.0]),
-            Iso::urdf([0.10359, 0.0, 0.0], [FRAC_PI_2, 0.0, FRAC_PI_2]),
-            Iso::urdf([0.01, 0.0, 0.2707], [-FRAC_PI_2, -FRAC_PI_2, 0.0]),
-            Iso::urdf([0.115975, 0.0, 0.0], [FRAC_PI_2, 0.0, FRAC_PI_2]),
-            // hand, gripper base, electric-gripper endpoint: all along z.
-            Iso::translation([0.0, 0.0, 0.11355 + 0.025 + 0.1327]),
-        ];
-        let lim = |min: f64, max: f64, velocity: f64, acceleration: f64| JointLimit {
-            min,
-            max,
-            velocity,
-            acceleration,
-        };
-        let limits = vec![
-            lim(-1.70167993878, 1.70167993878, 1.5, 4.0),
-            lim(-2.147, 1.047, 1.5, 4.0),
-            lim(-3.05417993878, 3.05417993878, 1.5, 4.0),
-            lim(-0.05, 2.618, 1.5, 4.0),
-            lim(-3.059, 3.059, 4.0, 8.0),
-            lim(-FRAC_PI_2, 2.094, 4.0, 8.0),
-            lim(-3.059, 3.059, 4.0, 8.0),
-        ];
-        Arm {
-            kind: match side {
-                Side::Left => RobotKind::BaxterLeft,
-                Side::Right => RobotKind::BaxterRight,
-            },
-            joint_names: BAXTER_JOINTS
+        let slowest = |linear: bool| {
+            c.joints
                 .iter()
-                .map(|j| format!("{}_{j}", side.name()))
-                .collect(),
-            fixed,
+                .filter(|j| (j.kind == JointType::Prismatic) == linear)
+                .filter_map(|j| trusted(j.kind, j.velocity))
+                .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.min(v))))
+        };
+        let mut notes = Vec::new();
+        let limits = c
+            .joints
+            .iter()
+            .map(|j| {
+                let linear = j.kind == JointType::Prismatic;
+                let velocity = trusted(j.kind, j.velocity).unwrap_or_else(|| {
+                    let used = slowest(linear).unwrap_or(if linear {
+                        Arm::FALLBACK_VELOCITY / 4.0
+                    } else {
+                        Arm::FALLBACK_VELOCITY
+                    });
+                    notes.push(LimitNote {
+                        joint: j.name.clone(),
+                        found: j.velocity,
+                        used,
+                    });
+                    used
+                });
+                JointLimit {
+                    min: j.lower,
+                    max: j.upper,
+                    velocity,
+                    acceleration: Arm::DEFAULT_ACCELERATION_PER_VELOCITY * velocity,
+                }
+            })
+            .collect::<Vec<_>>();
+        let home = limits.iter().map(|l| l.clamp(0.0)).collect();
+        Arm {
+            name,
+            kind: None,
+            file: None,
+            robot_name: c.robot_name,
+            base: c.base,
+            tip: c.tip,
+            joint_names: c.joints.iter().map(|j| j.name.clone()).collect(),
+            joint_types: c.joints.iter().map(|j| j.kind).collect(),
+            chain: c.chain,
             limits,
-            // Baxter's "neutral" pose.
-            home: vec![0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0],
+            notes,
+            home,
         }
     }
 
-    /// Which arm this is.
-    pub fn kind(&self) -> RobotKind {
+    /// Makes this arm the built-in `kind` with its home pose and its
+    /// acceleration limits (one per joint).
+    pub(crate) fn into_builtin(
+        mut self,
+        kind: RobotKind,
+        home: &[f64],
+        acceleration: &[f64],
+    ) -> Arm {
+        self.name = kind.name().to_string();
+        self.kind = Some(kind);
+        self.home = home.to_vec();
+        for (l, a) in self.limits.iter_mut().zip(acceleration) {
+            l.acceleration = *a;
+        }
+        self
+    }
+
+    /// The UR10 (CB3), built in: ur_description's kinematics from
+    /// `base_link` to `tool0`, joint limits from the UR10 technical
+    /// specification (every joint +-360 deg; base and shoulder 120 deg/s,
+    /// elbow and wrists 180 deg/s). Universal Robots publish no joint
+    /// acceleration limit (the controller limits torque); 8 rad/s^2 is
+    /// used, a conservative value below what the arm reaches unloaded.
+    pub fn ur10() -> Arm {
+        RobotKind::Ur10.arm()
+    }
+
+    /// One of Baxter's arms, built in: Rethink's baxter_description from
+    /// `base` to the endpoint of the electric gripper. Position and
+    /// velocity limits are the URDF's; Rethink publish no acceleration
+    /// limit, 4 rad/s^2 (shoulder, elbow) and 8 rad/s^2 (wrist) are used.
+    pub fn baxter(side: Side) -> Arm {
+        match side {
+            Side::Left => RobotKind::BaxterLeft.arm(),
+            Side::Right => RobotKind::BaxterRight.arm(),
+        }
+    }
+
+    /// The same arm with every joint's acceleration limit set to
+    /// `acceleration` (rad/s^2, m/s^2 for a prismatic joint; positive and
+    /// finite).
+    pub fn with_acceleration(mut self, acceleration: f64) -> Result<Arm> {
+        if !(acceleration > 0.0 && acceleration.is_finite()) {
+            return Err(Error::InvalidSetting {
+                name: "acceleration",
+                reason: format!("must be positive and finite, got {acceleration}"),
+            });
+        }
+        for l in &mut self.limits {
+            l.acceleration = acceleration;
+        }
+        Ok(self)
+    }
+
+    /// The arm's name in messages: the built-in's name or the URDF file.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Which built-in arm this is (`None` for an arm of a user's URDF).
+    pub fn kind(&self) -> Option<RobotKind> {
         self.kind
+    }
+
+    /// The URDF file read (`None` for a built-in arm or URDF text).
+    pub fn file(&self) -> Option<&Path> {
+        self.file.as_deref()
+    }
+
+    /// The `<robot name>` of the URDF.
+    pub fn robot_name(&self) -> &str {
+        &self.robot_name
+    }
+
+    /// The base link: poses are in its frame.
+    pub fn base(&self) -> &str {
+        &self.base
+    }
+
+    /// The tip link: the pose computed is its frame's.
+    pub fn tip(&self) -> &str {
+        &self.tip
     }
 
     /// Number of joints.
@@ -304,19 +469,30 @@ impl Arm {
         self.joint_names.len()
     }
 
-    /// Joint names, in chain order.
+    /// Joint names (the URDF's), in chain order.
     pub fn joint_names(&self) -> &[String] {
         &self.joint_names
     }
 
+    /// How each joint moves, in chain order.
+    pub fn joint_types(&self) -> &[JointType] {
+        &self.joint_types
+    }
+
+    /// The URDF velocity limits that were not trusted and what is used
+    /// instead (empty when every joint has a plausible one).
+    pub fn limit_notes(&self) -> &[LimitNote] {
+        &self.notes
+    }
+
     /// `None` when `names` are this arm's joints in order, else what is
-    /// wrong: `joints [a, b] are not those of UR10 [c, d]`.
+    /// wrong: `joints [a, b] are not those of ur10 [c, d]`.
     pub fn joints_mismatch(&self, names: &[String]) -> Option<String> {
         (names != self.joint_names).then(|| {
             format!(
                 "joints [{}] are not those of {} [{}]",
                 names.join(", "),
-                self.kind,
+                self.name,
                 self.joint_names.join(", ")
             )
         })
@@ -340,7 +516,8 @@ impl Arm {
         Ok(self)
     }
 
-    /// A safe resting configuration (UR10: upright; Baxter: neutral).
+    /// A safe resting configuration (UR10: upright; Baxter: neutral; an
+    /// arm of a URDF file: every joint at 0, or at its nearest limit).
     pub fn home(&self) -> &[f64] {
         &self.home
     }
@@ -356,41 +533,37 @@ impl Arm {
         Ok(())
     }
 
-    /// Forward kinematics: the end-effector pose at joint positions `q`.
+    /// Forward kinematics: the pose of the tip link in the base frame at
+    /// joint positions `q`.
     pub fn fk(&self, q: &[f64]) -> Result<Pose> {
         self.check_len(q, "joint positions")?;
-        Ok(Pose::from_iso(&self.fk_iso(q)))
+        Ok(Pose::from_iso(&self.chain.fk(q)))
     }
 
-    pub(crate) fn fk_iso(&self, q: &[f64]) -> Iso {
-        let mut t = self.fixed[0];
-        for (qi, f) in q.iter().zip(&self.fixed[1..]) {
-            t = t * Iso::rotation(math::rot_z(*qi)) * *f;
+    /// Forward kinematics of many configurations, `q` row-major (`dof`
+    /// values a row), into `out` (7 values a row: the recorder layout's
+    /// `p_x .. q_w`).
+    pub fn fk_many(&self, q: &[f64], out: &mut Vec<f64>) -> Result<()> {
+        let n = self.dof();
+        if q.len() % n != 0 {
+            return Err(Error::DimensionMismatch {
+                expected: n * (q.len() / n + 1),
+                found: q.len(),
+                what: "joint positions (rows of the arm's joints)",
+            });
         }
-        t
+        out.clear();
+        out.reserve(q.len() / n * 7);
+        for row in q.chunks_exact(n) {
+            out.extend(Pose::from_iso(&self.chain.fk(row)).to_array());
+        }
+        Ok(())
     }
 
     /// End pose and the 6 x n geometric Jacobian (rows: vx vy vz wx wy wz,
-    /// row-major) at `q`.
-    pub(crate) fn jacobian(&self, q: &[f64]) -> (Iso, Vec<f64>) {
-        let n = q.len();
-        let mut axes = Vec::with_capacity(n);
-        let mut t = self.fixed[0];
-        for (qi, f) in q.iter().zip(&self.fixed[1..]) {
-            // Joint i turns about the z axis of frame t.
-            axes.push(([t.rot[0][2], t.rot[1][2], t.rot[2][2]], t.trans));
-            t = t * Iso::rotation(math::rot_z(*qi)) * *f;
-        }
-        let mut j = vec![0.0; 6 * n];
-        for (i, (z, p)) in axes.iter().enumerate() {
-            let r = [t.trans[0] - p[0], t.trans[1] - p[1], t.trans[2] - p[2]];
-            let v = math::cross(z, &r);
-            for k in 0..3 {
-                j[k * n + i] = v[k];
-                j[(k + 3) * n + i] = z[k];
-            }
-        }
-        (t, j)
+    /// row-major) at `q`, into `j`.
+    pub(crate) fn jacobian(&self, q: &[f64], j: &mut Vec<f64>) -> Isometry3<f64> {
+        self.chain.jacobian(q, j)
     }
 
     /// Whether every position of `q` is within its joint's limits.
@@ -402,6 +575,12 @@ impl Arm {
     }
 }
 
+impl fmt::Display for Arm {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.name)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -410,33 +589,49 @@ mod tests {
     fn kinds_parse_and_print() {
         for k in RobotKind::ALL {
             assert_eq!(k.name().parse::<RobotKind>().unwrap(), k);
+            assert_eq!(k.arm().kind(), Some(k));
         }
         let e = "kuka".parse::<RobotKind>().unwrap_err().to_string();
         assert!(e.contains("ur10, baxter-left, baxter-right"), "{e}");
+        let e = Arm::load("kuka", None, None).unwrap_err().to_string();
+        assert!(
+            e.contains("ur10, baxter-left, baxter-right, or a URDF file"),
+            "{e}"
+        );
+        let e = Arm::load("ur10", None, Some("ee_link"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("the built-in ur10 is base_link -> tool0"), "{e}");
     }
 
     #[test]
-    fn jacobian_matches_finite_differences() {
-        for arm in [Arm::ur10(), Arm::baxter(Side::Left)] {
-            let q: Vec<f64> = (0..arm.dof()).map(|i| 0.3 + 0.17 * i as f64).collect();
-            let (_, j) = arm.jacobian(&q);
-            let n = arm.dof();
-            let h = 1e-6;
-            for i in 0..n {
-                let mut qp = q.clone();
-                qp[i] += h;
-                let mut qm = q.clone();
-                qm[i] -= h;
-                let (tp, tm) = (arm.fk_iso(&qp), arm.fk_iso(&qm));
-                for k in 0..3 {
-                    let fd = (tp.trans[k] - tm.trans[k]) / (2.0 * h);
-                    assert!((fd - j[k * n + i]).abs() < 1e-6);
-                }
-                let w = math::log_so3(&math::mat_mul(&tp.rot, &math::transpose(&tm.rot)));
-                for k in 0..3 {
-                    assert!((w[k] / (2.0 * h) - j[(k + 3) * n + i]).abs() < 1e-6);
-                }
-            }
-        }
+    fn untrusted_velocities_are_reported_and_replaced() {
+        let text = r#"<robot name="t"><link name="a"/><link name="b"/><link name="c"/><link name="d"/>
+<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="2.5"/></joint>
+<joint name="j2" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="10000"/></joint>
+<joint name="j3" type="continuous"><parent link="c"/><child link="d"/><axis xyz="0 0 1"/></joint></robot>"#;
+        let arm = Arm::from_urdf_str(text, "t.urdf", None, None).unwrap();
+        assert_eq!(arm.limits()[1].velocity, 2.5);
+        assert_eq!(arm.limits()[2].velocity, 2.5);
+        assert!(arm.limits()[2].is_continuous());
+        assert_eq!(arm.limits()[0].acceleration, 5.0);
+        let notes: Vec<String> = arm.limit_notes().iter().map(|n| n.to_string()).collect();
+        assert_eq!(notes.len(), 2);
+        assert!(
+            notes[0].starts_with("joint `j2` has velocity limit 10000, more than any arm joint"),
+            "{}",
+            notes[0]
+        );
+        assert!(
+            notes[1].starts_with("joint `j3` has no <limit velocity>; the safety check uses 2.5"),
+            "{}",
+            notes[1]
+        );
+        let arm = arm.with_acceleration(3.0).unwrap();
+        assert!(arm.limits().iter().all(|l| l.acceleration == 3.0));
+        assert!(Arm::from_urdf_str(text, "t.urdf", None, None)
+            .unwrap()
+            .with_acceleration(f64::NAN)
+            .is_err());
     }
 }

@@ -139,6 +139,20 @@ csv_table::with_file_errors! {
             /// The names that exist, comma-separated.
             available: String,
         },
+        /// A URDF file that cannot make an arm: the file, the line when
+        /// known, the element (`joint `j3``, `link `tool0``, `<!DOCTYPE>`,
+        /// `robot`, `file`) and why.
+        #[error("{file}{}: {element}: {reason}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+        Urdf {
+            /// The file (or the name given to URDF text).
+            file: String,
+            /// The 1-based line, when known.
+            line: Option<usize>,
+            /// The element at fault.
+            element: String,
+            /// What is wrong.
+            reason: String,
+        },
         /// Inverse kinematics did not reach the pose within tolerance.
         #[error("inverse kinematics failed{}: position error {position_error:.3e} m, orientation error {orientation_error:.3e} rad after {iterations} iterations", point.map(|p| format!(" at point {p}")).unwrap_or_default())]
         IkFailed {

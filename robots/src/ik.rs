@@ -1,14 +1,23 @@
-//! Inverse kinematics by damped least squares (Levenberg-Marquardt), within
-//! joint limits, seeded from a previous solution.
+//! Inverse kinematics for any chain by damped least squares
+//! (Levenberg-Marquardt on the geometric Jacobian), position and
+//! orientation, within joint limits, seeded from a previous solution.
+//!
+//! Along a trajectory each point starts from the previous solution, its
+//! restarts stay near it first, and every solution is moved by whole turns
+//! to the equivalent configuration nearest its seed (continuous joints,
+//! and revolute joints whose range exceeds a turn), so that consecutive
+//! points never flip between solutions or jump by 2 pi.
 
+use std::f64::consts::{PI, TAU};
+
+use nalgebra::{Isometry3, Matrix6, Vector6};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::arm::{Arm, Pose};
 use crate::error::{Error, Result};
-use crate::math::{self, Iso};
 
-/// Settings of the IK solver. `Default` reaches 1e-7 m and 1e-7 rad.
+/// Settings of the IK solver. `Default` reaches 1e-9 m and 1e-9 rad.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IkConfig {
     /// Iterations per attempt.
@@ -17,12 +26,13 @@ pub struct IkConfig {
     pub position_tolerance: f64,
     /// Largest accepted orientation error (rad).
     pub orientation_tolerance: f64,
-    /// Initial damping (lambda^2 of `J J^T + lambda^2 I`); adapted per step.
+    /// Initial damping (lambda of `J J^T + lambda I`); adapted per step.
     pub damping: f64,
     /// Largest joint change of one iteration (rad, Euclidean norm).
     pub max_step: f64,
-    /// Extra attempts from random configurations when the seed does not
-    /// converge (0 = only the seed).
+    /// Extra attempts when the seed does not converge (0 = only the
+    /// seed): the first half near the seed, the rest anywhere within the
+    /// limits.
     pub restarts: usize,
     /// Seed of the random restarts.
     pub seed: u64,
@@ -31,12 +41,12 @@ pub struct IkConfig {
 impl Default for IkConfig {
     fn default() -> Self {
         IkConfig {
-            max_iterations: 300,
-            position_tolerance: 1e-7,
-            orientation_tolerance: 1e-7,
+            max_iterations: 100,
+            position_tolerance: 1e-9,
+            orientation_tolerance: 1e-9,
             damping: 1e-3,
             max_step: 0.5,
-            restarts: 20,
+            restarts: 40,
             seed: 0,
         }
     }
@@ -68,16 +78,14 @@ impl IkConfig {
 }
 
 /// Task-space error `[position; rotation vector]` from current to target.
-fn pose_error(target: &Iso, current: &Iso) -> [f64; 6] {
-    let w = math::log_so3(&math::mat_mul(&target.rot, &math::transpose(&current.rot)));
-    [
-        target.trans[0] - current.trans[0],
-        target.trans[1] - current.trans[1],
-        target.trans[2] - current.trans[2],
-        w[0],
-        w[1],
-        w[2],
-    ]
+fn pose_error(target: &Isometry3<f64>, current: &Isometry3<f64>) -> Vector6<f64> {
+    let p = target.translation.vector - current.translation.vector;
+    let w = (target.rotation * current.rotation.inverse()).scaled_axis();
+    Vector6::new(p[0], p[1], p[2], w[0], w[1], w[2])
+}
+
+fn errs(e: &Vector6<f64>) -> (f64, f64) {
+    (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm())
 }
 
 struct Attempt {
@@ -93,16 +101,29 @@ impl Attempt {
     }
 }
 
-fn attempt(arm: &Arm, target: &Iso, seed: &[f64], s: &IkConfig) -> Attempt {
+/// Scratch space of one solve.
+struct Work {
+    j: Vec<f64>,
+    cj: Vec<f64>,
+    dq: Vec<f64>,
+    cand: Vec<f64>,
+}
+
+fn attempt(
+    arm: &Arm,
+    target: &Isometry3<f64>,
+    seed: &[f64],
+    s: &IkConfig,
+    w: &mut Work,
+) -> Attempt {
     let n = arm.dof();
     let limits = arm.limits();
     let mut q: Vec<f64> = seed.iter().zip(limits).map(|(v, l)| l.clamp(*v)).collect();
-    let (mut t, mut j) = arm.jacobian(&q);
+    let t = arm.jacobian(&q, &mut w.j);
     let mut e = pose_error(target, &t);
-    let mut cost = math::norm(&e);
+    let mut cost = e.norm_squared();
     let mut lambda = s.damping;
     let mut it = 0;
-    let errs = |e: &[f64; 6]| (math::norm(&e[..3]), math::norm(&e[3..]));
     while it < s.max_iterations {
         let (pe, re) = errs(&e);
         if pe <= s.position_tolerance && re <= s.orientation_tolerance {
@@ -110,40 +131,44 @@ fn attempt(arm: &Arm, target: &Iso, seed: &[f64], s: &IkConfig) -> Attempt {
         }
         it += 1;
         // A = J J^T + lambda I (6 x 6).
-        let mut a = [0.0; 36];
+        let j = &w.j;
+        let mut a = Matrix6::<f64>::zeros();
         for r in 0..6 {
-            for c in 0..6 {
+            for c in r..6 {
                 let mut sum = 0.0;
                 for k in 0..n {
                     sum += j[r * n + k] * j[c * n + k];
                 }
-                a[r * 6 + c] = sum + if r == c { lambda } else { 0.0 };
+                a[(r, c)] = sum;
+                a[(c, r)] = sum;
             }
+            a[(r, r)] += lambda;
         }
-        let Some(y) = math::solve_spd(&a, &e, 6) else {
+        let Some(chol) = a.cholesky() else {
             lambda *= 10.0;
             continue;
         };
-        let mut dq: Vec<f64> = (0..n)
-            .map(|k| (0..6).map(|r| j[r * n + k] * y[r]).sum())
-            .collect();
-        let step = math::norm(&dq);
+        let y = chol.solve(&e);
+        w.dq.clear();
+        w.dq.extend((0..n).map(|k| (0..6).map(|r| j[r * n + k] * y[r]).sum::<f64>()));
+        let step = w.dq.iter().map(|d| d * d).sum::<f64>().sqrt();
         if step > s.max_step {
-            dq.iter_mut().for_each(|d| *d *= s.max_step / step);
+            let f = s.max_step / step;
+            w.dq.iter_mut().for_each(|d| *d *= f);
         }
-        let cand: Vec<f64> = q
-            .iter()
-            .zip(&dq)
-            .zip(limits)
-            .map(|((v, d), l)| l.clamp(v + d))
-            .collect();
-        let (ct, cj) = arm.jacobian(&cand);
+        w.cand.clear();
+        w.cand.extend(
+            q.iter()
+                .zip(&w.dq)
+                .zip(limits)
+                .map(|((v, d), l)| l.clamp(v + d)),
+        );
+        let ct = arm.jacobian(&w.cand, &mut w.cj);
         let ce = pose_error(target, &ct);
-        let ccost = math::norm(&ce);
+        let ccost = ce.norm_squared();
         if ccost < cost {
-            q = cand;
-            t = ct;
-            j = cj;
+            std::mem::swap(&mut q, &mut w.cand);
+            std::mem::swap(&mut w.j, &mut w.cj);
             e = ce;
             cost = ccost;
             lambda = (lambda / 3.0).max(1e-12);
@@ -154,7 +179,6 @@ fn attempt(arm: &Arm, target: &Iso, seed: &[f64], s: &IkConfig) -> Attempt {
             }
         }
     }
-    let _ = t;
     let (pos_err, rot_err) = errs(&e);
     Attempt {
         q,
@@ -164,14 +188,48 @@ fn attempt(arm: &Arm, target: &Iso, seed: &[f64], s: &IkConfig) -> Attempt {
     }
 }
 
+/// `q` with each joint moved by whole turns to the value nearest `seed`
+/// that stays within its limits (the same pose, no 2 pi jumps).
+fn nearest_turn(arm: &Arm, q: &mut [f64], seed: &[f64]) {
+    for ((v, s), l) in q.iter_mut().zip(seed).zip(arm.limits()) {
+        if l.max - l.min <= PI {
+            continue;
+        }
+        let turns = ((*s - *v) / TAU).round();
+        if turns == 0.0 {
+            continue;
+        }
+        // Try the nearest first, then one turn less towards the value.
+        for k in [turns, turns - turns.signum()] {
+            let moved = *v + k * TAU;
+            if k != 0.0 && moved >= l.min && moved <= l.max {
+                *v = moved;
+                break;
+            }
+        }
+    }
+}
+
 impl Arm {
     /// Joint positions reaching `target`, starting from `seed` (the previous
     /// solution along a trajectory, or the current state). Stays within the
-    /// joint limits. When the seed does not converge, tries
-    /// `settings.restarts` random configurations (seeded) and returns the
-    /// first that converges.
+    /// joint limits and, among configurations a whole turn apart, returns
+    /// the one nearest the seed. When the seed does not converge, tries
+    /// `settings.restarts` seeded random configurations (the first half
+    /// near the seed) and returns the first that converges.
     pub fn ik(&self, target: &Pose, seed: &[f64], settings: &IkConfig) -> Result<Vec<f64>> {
-        self.ik_at(target, seed, settings, None)
+        let mut work = self.work();
+        self.ik_at(target, seed, settings, None, &mut work)
+    }
+
+    fn work(&self) -> Work {
+        let n = self.dof();
+        Work {
+            j: Vec::with_capacity(6 * n),
+            cj: Vec::with_capacity(6 * n),
+            dq: Vec::with_capacity(n),
+            cand: Vec::with_capacity(n),
+        }
     }
 
     fn ik_at(
@@ -180,42 +238,64 @@ impl Arm {
         seed: &[f64],
         settings: &IkConfig,
         point: Option<usize>,
+        work: &mut Work,
     ) -> Result<Vec<f64>> {
         settings.validate()?;
         self.check_len(seed, "IK seed")?;
-        let t = target.iso();
-        if t.trans
+        if target
+            .position
             .iter()
             .chain(target.orientation.iter())
             .any(|v| !v.is_finite())
+            || target.orientation.iter().all(|v| *v == 0.0)
         {
             return Err(Error::InvalidTrajectory {
-                reason: "IK target is not finite".into(),
+                reason: format!(
+                    "IK target{} is not a finite pose with a non-zero quaternion",
+                    point.map(|p| format!(" at point {p}")).unwrap_or_default()
+                ),
             });
         }
+        if seed.iter().any(|v| !v.is_finite()) {
+            return Err(Error::InvalidSetting {
+                name: "seed",
+                reason: "IK seed is not finite".into(),
+            });
+        }
+        let t = target.iso();
         let ok = |a: &Attempt| {
             a.pos_err <= settings.position_tolerance && a.rot_err <= settings.orientation_tolerance
         };
-        let mut best = attempt(self, &t, seed, settings);
+        let done = |mut a: Attempt| {
+            nearest_turn(self, &mut a.q, seed);
+            a.q
+        };
+        let mut best = attempt(self, &t, seed, settings, work);
         let mut total = best.iterations;
         if ok(&best) {
-            return Ok(best.q);
+            return Ok(done(best));
         }
         let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
-        for _ in 0..settings.restarts {
-            let start: Vec<f64> = self
-                .limits()
-                .iter()
-                .map(|l| {
-                    rng.random_range(
-                        l.min.max(-std::f64::consts::PI)..=l.max.min(std::f64::consts::PI),
-                    )
-                })
-                .collect();
-            let a = attempt(self, &t, &start, settings);
+        let near = settings.restarts / 2;
+        for r in 0..settings.restarts {
+            let start: Vec<f64> = if r < near {
+                // Near the seed first, ever wider: a solution on the same
+                // branch if there is one.
+                let width = 0.25 * (r + 1) as f64;
+                seed.iter()
+                    .zip(self.limits())
+                    .map(|(s, l)| l.clamp(s + rng.random_range(-width..=width)))
+                    .collect()
+            } else {
+                self.limits()
+                    .iter()
+                    .map(|l| rng.random_range(l.min.max(-PI)..=l.max.min(PI)))
+                    .collect()
+            };
+            let a = attempt(self, &t, &start, settings, work);
             total += a.iterations;
             if ok(&a) {
-                return Ok(a.q);
+                return Ok(done(a));
             }
             if a.cost() < best.cost() {
                 best = a;
@@ -230,20 +310,42 @@ impl Arm {
     }
 
     /// Joint positions for a sequence of poses, each solved from the
-    /// previous solution (the first from `seed`).
+    /// previous solution (the first from `seed`). A point that cannot be
+    /// reached is an [`Error::IkFailed`] naming its index and the
+    /// remaining position and orientation error.
     pub fn ik_path(
         &self,
         poses: &[Pose],
         seed: &[f64],
         settings: &IkConfig,
     ) -> Result<Vec<Vec<f64>>> {
+        let mut work = self.work();
         let mut prev = seed.to_vec();
         let mut out = Vec::with_capacity(poses.len());
         for (i, p) in poses.iter().enumerate() {
-            let q = self.ik_at(p, &prev, settings, Some(i))?;
+            let q = self.ik_at(p, &prev, settings, Some(i), &mut work)?;
             prev.clone_from(&q);
             out.push(q);
         }
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn whole_turns_move_towards_the_seed_within_limits() {
+        let arm = Arm::ur10();
+        let mut q = vec![3.0, 0.0, 0.0, 0.0, 0.0, -3.0];
+        let seed = [-3.0, 0.0, 0.0, 0.0, 0.0, 3.0];
+        nearest_turn(&arm, &mut q, &seed);
+        assert!((q[0] - (3.0 - TAU)).abs() < 1e-12);
+        assert!((q[5] - (-3.0 + TAU)).abs() < 1e-12);
+        // Beyond the limit: stays.
+        let mut q = vec![-6.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        nearest_turn(&arm, &mut q, &[6.2, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        assert!((q[0] - (-6.0 + TAU)).abs() < 1e-12);
     }
 }

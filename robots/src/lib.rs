@@ -83,9 +83,10 @@
 //! written in the recorder layout.
 
 mod arm;
+mod builtin;
 mod error;
 mod ik;
-mod math;
+mod kinematics;
 mod recorder;
 mod robot;
 #[cfg(feature = "ros")]
@@ -94,8 +95,10 @@ pub mod ros;
 pub mod ros2;
 mod safety;
 mod trajectory;
+mod urdf;
 
-pub use arm::{Arm, JointLimit, Pose, RobotKind, Side, BAXTER_JOINTS, UR10_JOINTS};
+pub use arm::{Arm, JointLimit, LimitNote, Pose, RobotKind, Side};
+pub use builtin::{BAXTER_JOINTS, UR10_JOINTS};
 pub use error::{Error, Fault, Result};
 pub use ik::IkConfig;
 pub use recorder::{
@@ -105,3 +108,4 @@ pub use recorder::{
 pub use robot::{check_rate, JointState, Limited, Robot, SimArm, MAX_RATE_HZ};
 pub use safety::SafetyCheck;
 pub use trajectory::{JointTrajectory, TrajPoint, MAX_TICKS};
+pub use urdf::{JointType, MAX_URDF_BYTES};

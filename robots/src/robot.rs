@@ -115,14 +115,25 @@ impl SimArm {
         })
     }
 
+    /// The controller rate of an arm of a URDF file (Hz), when none is given.
+    pub const DEFAULT_RATE_HZ: f64 = 100.0;
+
+    /// The usual controller rate of `arm` (Hz): UR10 125, Baxter 100, an
+    /// arm of a URDF file [`SimArm::DEFAULT_RATE_HZ`].
+    pub fn rate_of(arm: &Arm) -> f64 {
+        match arm.kind() {
+            Some(crate::RobotKind::Ur10) => Self::UR10_RATE_HZ,
+            Some(_) => Self::BAXTER_RATE_HZ,
+            None => Self::DEFAULT_RATE_HZ,
+        }
+    }
+
     /// A simulated arm of `kind` at its controller's usual rate.
     pub fn of_kind(kind: crate::RobotKind) -> SimArm {
-        let rate = match kind {
-            crate::RobotKind::Ur10 => Self::UR10_RATE_HZ,
-            _ => Self::BAXTER_RATE_HZ,
-        };
+        let arm = kind.arm();
+        let rate = Self::rate_of(&arm);
         // The rate is a positive constant, so this cannot fail.
-        match SimArm::new(kind.arm(), rate) {
+        match SimArm::new(arm, rate) {
             Ok(s) => s,
             Err(_) => unreachable!("constant controller rates are valid"),
         }

@@ -142,7 +142,7 @@ pub struct RosArm {
 impl std::fmt::Debug for RosArm {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("RosArm")
-            .field("kind", &self.arm.kind())
+            .field("arm", &self.arm.name())
             .field("check", &self.check)
             .finish_non_exhaustive()
     }
@@ -247,7 +247,7 @@ impl RosArm {
             .ok_or_else(|| {
                 backend(format!(
                     "no joint state on {}",
-                    state_topic(self.arm.kind())
+                    self.arm.kind().map_or("the joint-state topic", state_topic)
                 ))
             })
     }
@@ -364,7 +364,15 @@ impl SimNode {
         if !rosrust::is_initialized() {
             return Err(backend("ROS node not started (call robots::ros::init)"));
         }
-        let kind = sim.arm().kind();
+        let Some(kind) = sim.arm().kind() else {
+            return Err(Error::InvalidSetting {
+                name: "arm",
+                reason: format!(
+                    "the ROS 1 simulated node serves the built-in arms, not {}",
+                    sim.arm()
+                ),
+            });
+        };
         let names = sim.arm().joint_names().to_vec();
         let sim = Arc::new(Mutex::new(sim));
         let received = Arc::new(Mutex::new(Vec::new()));

@@ -89,7 +89,8 @@ fn ur10_home_pose() {
 // x = 0.055695 + 0.069 + 0.102 + 0.26242 + 0.10359 + 0.2707 + 0.115975 +
 // 0.11355 + 0.025 + 0.1327 = 1.25063, z = 0.011038 + 0.27035 - 0.069 - 0.01
 // = 0.202388 in the mount frame; the mount is at (0.024645, -/+0.219645,
-// 0.118588), turned by -/+pi/4.
+// 0.118588), turned by -/+pi/4 (the URDF says 0.7854 rad: 1.8e-6 rad more,
+// up to 2.3e-6 m at the endpoint).
 #[test]
 fn baxter_zero_pose() {
     let r = 1.25063 * FRAC_PI_4.cos();
@@ -100,7 +101,7 @@ fn baxter_zero_pose() {
         let e = pos_err(&p, want);
         println!("Baxter {side:?} zero pose FK error: {:.3e} m", e);
         assert!(e < 2e-2, "{side:?}: {p:?}");
-        assert!(e < 1e-6, "{side:?}: {p:?}");
+        assert!(e < 3e-6, "{side:?}: {p:?}");
         // Endpoint z axis along the mount's x axis.
         let zc = [FRAC_PI_4.cos(), s * FRAC_PI_4.sin(), 0.0];
         let cols_ok = {
@@ -110,7 +111,7 @@ fn baxter_zero_pose() {
                 2.0 * (y * z - x * w),
                 1.0 - 2.0 * (x * x + y * y),
             ];
-            (0..3).all(|k| (col_z[k] - zc[k]).abs() < 1e-9)
+            (0..3).all(|k| (col_z[k] - zc[k]).abs() < 3e-6)
         };
         assert!(cols_ok, "{p:?}");
     }
@@ -130,7 +131,7 @@ fn baxter_right_s0_quarter_turn() {
     let want = [s0[0] + 1.25063 - 0.055695, s0[1], 0.118588 + 0.202388];
     let e = pos_err(&p, want);
     println!("Baxter right s0=pi/4 FK error: {:.3e} m", e);
-    assert!(e < 1e-6, "{p:?}");
+    assert!(e < 3e-6, "{p:?}");
 }
 
 fn ik_round_trip(arm: &Arm, cases: u32, seed_offset: f64) {
@@ -181,7 +182,7 @@ fn ik_round_trip(arm: &Arm, cases: u32, seed_offset: f64) {
         .unwrap();
     println!(
         "{}: IK round trip over {cases} poses (seed offset up to {seed_offset} rad): worst {:.3e} m, {:.3e} rad",
-        arm.kind(),
+        arm,
         worst.get().0,
         worst.get().1
     );

@@ -176,7 +176,7 @@ fn far_first_point_is_refused_then_approached_slowly() {
         check.check(&full, Some(&here)).unwrap();
         assert!(full.len() > tr.len());
         // A simulated arm there goes through the approach too.
-        let mut sim = SimArm::of_kind(arm.kind());
+        let mut sim = SimArm::new(arm.clone(), SimArm::rate_of(&arm)).unwrap();
         sim.set_positions(&here).unwrap();
         assert!(sim.execute(&tr).is_err());
         sim.execute_from_here(&check, &tr, 0.2).unwrap();
@@ -204,7 +204,7 @@ fn refusal_message_names_point_and_joint() {
 #[test]
 fn sim_refuses_and_does_not_move() {
     let arm = Arm::ur10();
-    let mut sim = SimArm::of_kind(arm.kind());
+    let mut sim = SimArm::new(arm.clone(), SimArm::rate_of(&arm)).unwrap();
     let mut tr = clean(&arm);
     tr.points[10].positions[0] = f64::NAN;
     assert!(matches!(
@@ -246,7 +246,7 @@ fn sim_executes_at_controller_rate_and_records() {
 #[test]
 fn limited_wrapper_enforces_tighter_limits() {
     let arm = Arm::ur10();
-    let sim = SimArm::of_kind(arm.kind());
+    let sim = SimArm::new(arm.clone(), SimArm::rate_of(&arm)).unwrap();
     let mut limited = Limited::scaled(sim, &arm, 0.05).unwrap();
     let tr = clean(&arm);
     // The clean trajectory is fine for the arm but not at 5% of its limits.

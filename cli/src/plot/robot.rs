@@ -8,6 +8,8 @@ use clap::{Subcommand, ValueEnum};
 use plotters::prelude::*;
 use robots::{Recording, RobotKind, POSE_COLUMNS};
 
+use crate::robot::load_arm;
+
 use crate::error::{CliError, CliResult};
 use crate::plot::{init_font, plot_err, PALETTE};
 use crate::robot::robot_err;
@@ -44,8 +46,9 @@ struct TrajArgs {
     /// PNG to write.
     #[arg(long)]
     out: PathBuf,
-    /// The robot, to compute poses from joints when the file has none
-    /// (default: recognised from the joint names).
+    /// The robot (a built-in name or a URDF file), to compute poses from
+    /// joints when the file has none (default: recognised from the joint
+    /// names).
     #[arg(long)]
     robot: Option<String>,
     /// Which arm of the file (0-based).
@@ -80,13 +83,12 @@ fn traj(a: TrajArgs) -> CliResult {
         )));
     }
     if !cols.has_pose {
-        let kind = match &a.robot {
-            Some(r) => r
-                .parse::<RobotKind>()
-                .map_err(|e| CliError::input(format!("--robot: {e}")))?,
+        let arm = match &a.robot {
+            Some(r) => load_arm(r, None, None, None)?,
             None => RobotKind::ALL
                 .into_iter()
-                .find(|k| k.arm().joint_names() == cols.joint_names.as_slice())
+                .map(RobotKind::arm)
+                .find(|arm| arm.joint_names() == cols.joint_names.as_slice())
                 .ok_or_else(|| {
                     CliError::input(format!(
                         "{}: no pose columns and joints [{}] of no known robot; pass --robot",
@@ -95,7 +97,7 @@ fn traj(a: TrajArgs) -> CliResult {
                     ))
                 })?,
         };
-        rec.compute_arm_poses(a.arm, &kind.arm())
+        rec.compute_arm_poses(a.arm, &arm)
             .map_err(robot_err(&a.file))?;
     }
     let t0 = rec.samples[0].time_ms;

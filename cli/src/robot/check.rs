@@ -63,14 +63,14 @@ pub(super) fn check(a: CheckArgs) -> CliResult {
             if a.json {
                 println!(
                     "{}",
-                    serde_json::json!({"safe": true, "points": traj.len(), "duration_s": traj.duration(), "robot": arm.kind().name()})
+                    serde_json::json!({"safe": true, "points": traj.len(), "duration_s": traj.duration(), "robot": arm.name(), "joints": arm.joint_names()})
                 );
             } else {
                 println!(
                     "safe: {} points over {:.3} s for {}",
                     traj.len(),
                     traj.duration(),
-                    arm.kind()
+                    arm
                 );
             }
             Ok(())

@@ -1,14 +1,15 @@
-//! `cnmp robot check|fk|ik|play|record`: trajectories on the UR10 and
-//! Baxter, in the recorder CSV layout.
+//! `cnmp robot check|fk|ik|play|record`: trajectories on the UR10, Baxter
+//! or any arm of a URDF file, in the recorder CSV layout.
 
 use std::path::Path;
 
 use clap::{Subcommand, ValueEnum};
-use robots::{Arm, Recording, RobotKind};
+use robots::{Arm, Recording};
 
 use crate::error::{CliError, CliResult};
 use crate::util::parse_f64_list;
 
+mod arm_arg;
 mod check;
 mod play;
 mod record;
@@ -17,6 +18,7 @@ mod ros1;
 #[cfg(feature = "ros2")]
 mod ros2;
 
+pub(crate) use arm_arg::{load_arm, ArmArgs};
 use check::{CheckArgs, ConvertArgs, IkArgs};
 use play::PlayArgs;
 use record::RecordArgs;
@@ -67,9 +69,8 @@ enum SimStart {
 
 #[derive(clap::Args, Debug)]
 struct RobotArg {
-    /// The robot: ur10, baxter-left or baxter-right.
-    #[arg(long, value_parser = crate::args::named::<RobotKind>("--robot"))]
-    robot: RobotKind,
+    #[command(flatten)]
+    model: ArmArgs,
     /// Which arm of the file (0-based) when its joint names do not say.
     #[arg(long)]
     arm: Option<usize>,
@@ -134,7 +135,7 @@ fn arm_index(rec: &Recording, arm: &Arm, explicit: Option<usize>, path: &Path) -
     Err(CliError::input(format!(
         "{}: no arm with the joints of {} ({}); pick one with --arm",
         path.display(),
-        arm.kind(),
+        arm,
         arm.joint_names().join(", ")
     )))
 }
@@ -145,7 +146,7 @@ fn joints_of(s: &str, arm: &Arm, what: &str) -> CliResult<Vec<f64>> {
         return Err(CliError::input(format!(
             "{what}: {} values, {} has {} joints",
             v.len(),
-            arm.kind(),
+            arm,
             arm.dof()
         )));
     }
@@ -164,7 +165,7 @@ pub(crate) fn run(args: Args) -> CliResult {
 }
 
 fn load(robot: &RobotArg, path: &Path) -> CliResult<(Arm, Recording, usize)> {
-    let arm = robot.robot.arm();
+    let arm = robot.model.arm()?;
     let rec = Recording::read(path).map_err(robot_err(path))?;
     let index = arm_index(&rec, &arm, robot.arm, path)?;
     Ok((arm, rec, index))

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use robots::{Robot, RobotKind, SafetyCheck, SimArm};
+use robots::{Robot, SafetyCheck, SimArm};
 
 use super::*;
 use crate::error::{CliError, CliResult};
@@ -17,7 +17,7 @@ pub(super) struct PlayArgs {
     /// Where the motion goes.
     #[arg(long, value_enum, default_value_t = Backend::Sim)]
     pub(super) backend: Backend,
-    /// Controller rate (Hz, at most 10000, and at most 1e7 ticks over the trajectory); default the robot's (UR10 125, Baxter 100).
+    /// Controller rate (Hz, at most 10000, and at most 1e7 ticks over the trajectory); default the robot's (UR10 125, Baxter 100, a URDF arm 100).
     #[arg(long)]
     pub(super) rate: Option<f64>,
     /// Bring the arm to the first point first, at this fraction of its
@@ -60,10 +60,7 @@ pub(super) fn play(a: PlayArgs) -> CliResult {
     check.check(&traj, None).map_err(&err)?;
     match a.backend {
         Backend::Sim => {
-            let rate = a.rate.unwrap_or(match arm.kind() {
-                RobotKind::Ur10 => SimArm::UR10_RATE_HZ,
-                _ => SimArm::BAXTER_RATE_HZ,
-            });
+            let rate = a.rate.unwrap_or(SimArm::rate_of(&arm));
             let mut sim = SimArm::new(arm.clone(), rate).map_err(&err)?;
             if a.start == SimStart::First {
                 sim.set_positions(&traj.points[0].positions).map_err(&err)?;
@@ -77,7 +74,7 @@ pub(super) fn play(a: PlayArgs) -> CliResult {
                 "played {} points ({:.3} s) on the simulated {} at {rate} Hz: {} controller ticks",
                 traj.len(),
                 traj.duration(),
-                arm.kind(),
+                arm,
                 sim.executed().len()
             );
             if let Some(out) = &a.out {

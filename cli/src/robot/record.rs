@@ -7,11 +7,10 @@ use crate::error::{CliError, CliResult};
 
 #[derive(clap::Args, Debug)]
 pub(super) struct RecordArgs {
-    /// The robot: ur10, baxter-left or baxter-right.
-    #[arg(long, value_parser = crate::args::named::<robots::RobotKind>("--robot"))]
-    // Checked by clap in every build; read only by the ROS backends.
+    #[command(flatten)]
+    // Read only by the ROS backends.
     #[cfg_attr(not(any(feature = "ros", feature = "ros2")), allow(dead_code))]
-    pub(super) robot: robots::RobotKind,
+    pub(super) robot: ArmArgs,
     /// Where the joint states come from (`ros` or `ros2`).
     #[arg(long, value_enum, default_value_t = Backend::Ros)]
     pub(super) backend: Backend,
@@ -31,6 +30,8 @@ pub(super) struct RecordArgs {
 }
 
 pub(super) fn record(a: RecordArgs) -> CliResult {
+    // The arm is checked (and its limit notes shown) whatever the backend.
+    a.robot.arm()?;
     match a.backend {
         #[cfg(feature = "ros")]
         Backend::Ros => super::ros1::record_ros(&a),

@@ -52,7 +52,7 @@ pub(super) fn play_ros2(
     }
     settings.discovery_timeout = std::time::Duration::from_secs_f64(a.discovery_timeout);
     let mut last: Option<std::time::Instant> = None;
-    let mut bridge = Ros2Arm::new(arm.kind(), settings)
+    let mut bridge = Ros2Arm::for_arm(arm.clone(), settings)
         .and_then(|b| b.with_check(check.clone()))
         .map_err(robot_err(&a.traj))?
         .on_feedback(move |f| {
@@ -81,7 +81,7 @@ pub(super) fn play_ros2(
             "sent {} points ({:.3} s) to {} on {t} over ROS 2 (domain {})",
             traj.len(),
             traj.duration(),
-            arm.kind(),
+            arm,
             bridge.settings().domain_id
         ),
         Ros2Target::Action(act) => println!(
@@ -94,7 +94,7 @@ pub(super) fn play_ros2(
 }
 
 pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
-    let kind = a.robot;
+    let arm = a.robot.arm()?;
     if !(a.duration > 0.0 && a.duration.is_finite()) {
         return Err(CliError::input(format!(
             "--duration: must be positive, got {}",
@@ -102,7 +102,7 @@ pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
         )));
     }
     let settings = ros2_settings("cnmp_robot_record", &a.topic, None)?;
-    let mut bridge = robots::ros2::Ros2Arm::new(kind, settings).map_err(robot_err(&a.out))?;
+    let mut bridge = robots::ros2::Ros2Arm::for_arm(arm, settings).map_err(robot_err(&a.out))?;
     let rec = bridge
         .record(std::time::Duration::from_secs_f64(a.duration))
         .map_err(robot_err(&a.out))?;

@@ -153,7 +153,7 @@ impl Recording {
                 reason: format!(
                     "arm {index} has joints [{}], not those of {} [{}]",
                     cols.joint_names.join(", "),
-                    arm.kind(),
+                    arm,
                     arm.joint_names().join(", ")
                 ),
             });

@@ -112,7 +112,7 @@ impl Recording {
                 reason: format!(
                     "values [{}] are neither the joints of {} nor the seven pose columns",
                     value_names.join(", "),
-                    arm.kind()
+                    arm
                 ),
             });
         };

@@ -169,7 +169,7 @@ pub struct Ros2Arm {
 impl std::fmt::Debug for Ros2Arm {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Ros2Arm")
-            .field("kind", &self.arm.kind())
+            .field("arm", &self.arm.name())
             .field("settings", &self.settings)
             .finish_non_exhaustive()
     }
@@ -181,8 +181,13 @@ impl Ros2Arm {
     /// `settings.target`. Does not wait for peers (the first
     /// [`Robot::execute`] or [`Ros2Arm::joint_state`] does).
     pub fn new(kind: RobotKind, settings: Ros2Settings) -> Result<Ros2Arm> {
+        Ros2Arm::for_arm(kind.arm(), settings)
+    }
+
+    /// [`Ros2Arm::new`] for any arm (one of a URDF file): joint states and
+    /// commands name its joints by their URDF names.
+    pub fn for_arm(arm: Arm, settings: Ros2Settings) -> Result<Ros2Arm> {
         settings.validate()?;
-        let arm = kind.arm();
         let context = context(settings.domain_id, settings.localhost_only)?;
         let node_name = NodeName::new(&settings.namespace, &settings.node_name).map_err(|e| {
             Error::InvalidSetting {
@@ -381,7 +386,7 @@ impl Ros2Arm {
                 "{} joint states on {}, none with all joints of {} ({})",
                 skipped,
                 self.settings.state_topic,
-                self.arm.kind(),
+                self.arm,
                 self.arm.joint_names().join(", ")
             ))
         } else {
