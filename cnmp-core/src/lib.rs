@@ -71,7 +71,7 @@ mod workspace;
 
 pub use atomic::{check_writable, write_atomic};
 pub use batch::{Batch, Observation, Query};
-pub use condition::ConditionSpec;
+pub use condition::{resolve_tp, ConditionSpec};
 pub use config::{CnmpConfig, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_WIDTH};
 pub use container::{read_file, Container, FORMAT_VERSION};
 pub use error::{Error, Result};
