@@ -20,7 +20,7 @@ fn joints(arm: &Arm, q: &Bound<'_, PyAny>, what: &str) -> PyResult<(usize, Vec<f
     if cols != arm.dof() {
         return Err(value_error(format!(
             "{what}: {cols} columns, {} has {} joints ({})",
-            arm.kind().name(),
+            arm.name(),
             arm.dof(),
             arm.joint_names().join(", ")
         )));

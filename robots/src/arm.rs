@@ -545,7 +545,7 @@ impl Arm {
     /// `p_x .. q_w`).
     pub fn fk_many(&self, q: &[f64], out: &mut Vec<f64>) -> Result<()> {
         let n = self.dof();
-        if q.len() % n != 0 {
+        if !q.len().is_multiple_of(n) {
             return Err(Error::DimensionMismatch {
                 expected: n * (q.len() / n + 1),
                 found: q.len(),

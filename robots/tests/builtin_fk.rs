@@ -114,6 +114,7 @@ fn baxter_urdf_differs_from_the_hand_typed_model_only_by_the_mount_yaw() {
             "Baxter {side:?} URDF vs hand-typed over 2000 configurations: {:.2e} m, {:.2e} rad",
             worst.0, worst.1
         );
+        #[allow(clippy::approx_constant)] // the URDF's own literal
         let yaw = 0.7854 - FRAC_PI_4;
         assert!(worst.1 <= yaw + 1e-9 && worst.1 > yaw - 1e-9, "{worst:?}");
         assert!(worst.0 < yaw * 1.6, "{worst:?}");
@@ -139,7 +140,7 @@ fn shared_ur10_recordings_fk_unchanged() {
     }
     let arm = Arm::ur10();
     for name in ["jump.csv", "tunnel.csv"] {
-        let rec = Recording::read(&dir.join(name)).unwrap();
+        let rec = Recording::read(dir.join(name)).unwrap();
         let (mut worst, mut worst_r) = (0.0f64, 0.0f64);
         let (mut old_err, mut new_err) = (0.0f64, 0.0f64);
         for s in &rec.samples {
