@@ -16,6 +16,13 @@
 //!   [`SimArm`] integrates commands at the controller rate, enforces its
 //!   limits and records what it executed; [`Limited`] wraps any robot with
 //!   tighter limits.
+//! - [`JointStream`]: a robot driven one setpoint per control tick (read
+//!   the measured state, send the next [`Setpoint`]), for closed-loop
+//!   execution; [`StreamCheck`] checks every setpoint (the safety check's
+//!   limits over the last setpoints and the distance from the measured
+//!   state); [`SimStream`] is a simulated arm with a first-order tracking
+//!   lag that tests push ([`Push`]), hold ([`Hold`]) and break
+//!   ([`SimFault`]).
 //! - [`Recording`]: the recorder CSV layout of the UR10 and Baxter
 //!   (`Time`, `ROS secs`, `ROS nsecs`, `________p_x________` ...,
 //!   `gripper_position`, `gripper_force`, joints by name), read, written,
@@ -83,9 +90,10 @@
 //! written in the recorder layout.
 
 mod arm;
+mod builtin;
 mod error;
 mod ik;
-mod math;
+mod kinematics;
 mod recorder;
 mod robot;
 #[cfg(feature = "ros")]
@@ -93,9 +101,12 @@ pub mod ros;
 #[cfg(feature = "ros2")]
 pub mod ros2;
 mod safety;
+mod stream;
 mod trajectory;
+mod urdf;
 
-pub use arm::{Arm, JointLimit, Pose, RobotKind, Side, BAXTER_JOINTS, UR10_JOINTS};
+pub use arm::{Arm, JointLimit, LimitNote, Pose, RobotKind, Side};
+pub use builtin::{BAXTER_JOINTS, UR10_JOINTS};
 pub use error::{Error, Fault, Result};
 pub use ik::IkConfig;
 pub use recorder::{
@@ -104,4 +115,8 @@ pub use recorder::{
 };
 pub use robot::{check_rate, JointState, Limited, Robot, SimArm, MAX_RATE_HZ};
 pub use safety::SafetyCheck;
+pub use stream::{
+    Hold, JointStream, Push, Setpoint, SimFault, SimStream, StreamCheck, PUSH_FRACTION,
+};
 pub use trajectory::{JointTrajectory, TrajPoint, MAX_TICKS};
+pub use urdf::{JointType, MAX_URDF_BYTES};

@@ -25,9 +25,10 @@ pub(crate) struct Args {
     /// PNG to write [default: FILE with the extension .png].
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Recordings only: the robot whose FK gives the end-effector path when
-    /// the file has joints but no pose columns (default: recognised from the
-    /// joint names; without one only the joints are drawn).
+    /// Recordings only: the robot (a built-in name or a URDF file) whose FK
+    /// gives the end-effector path when the file has joints but no pose
+    /// columns (default: recognised from the joint names; without one only
+    /// the joints are drawn).
     #[arg(long)]
     robot: Option<String>,
     /// Recordings only: which arm of the file (0-based).

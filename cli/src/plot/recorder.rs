@@ -8,6 +8,8 @@ use clap::ValueEnum;
 use plotters::prelude::*;
 use robots::{Recording, RobotKind, POSE_COLUMNS};
 
+use crate::robot::load_arm;
+
 use crate::error::{CliError, CliResult};
 use crate::plot::{init_font, plot_err, PALETTE};
 use crate::robot::robot_err;
@@ -59,25 +61,23 @@ pub(crate) fn draw_recording(a: RecorderArgs<'_>) -> CliResult {
     // joint subplots need no robot, so without one they are drawn alone.
     let mut has_path = cols.has_pose;
     if !cols.has_pose {
-        let kind = match a.robot {
-            Some(r) => Some(
-                r.parse::<RobotKind>()
-                    .map_err(|e| CliError::input(format!("--robot: {e}")))?,
-            ),
+        let arm = match a.robot {
+            Some(r) => Some(load_arm(r, None, None, None)?),
             None => RobotKind::ALL
                 .into_iter()
-                .find(|k| k.arm().joint_names() == cols.joint_names.as_slice()),
+                .map(RobotKind::arm)
+                .find(|arm| arm.joint_names() == cols.joint_names.as_slice()),
         };
-        match kind {
-            Some(kind) => {
-                rec.compute_arm_poses(a.arm, &kind.arm())
+        match arm {
+            Some(arm) => {
+                rec.compute_arm_poses(a.arm, &arm)
                     .map_err(robot_err(a.file))?;
                 has_path = true;
             }
             None if use_joints => {}
             None => {
                 return Err(CliError::input(format!(
-                    "{}: no pose columns and joints [{}] of no known robot: pass --robot to draw the pose, or --dims joint",
+                    "{}: no pose columns and joints [{}] of no known robot: pass --robot (a built-in name or a URDF file) to draw the pose, or --dims joint",
                     a.file.display(),
                     cols.joint_names.join(", ")
                 )))
