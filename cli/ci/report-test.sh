@@ -21,10 +21,10 @@ out=${1:-$(mktemp -d)}
 profile=$(mktemp -d)
 trap 'rm -rf "$profile"' EXIT
 
-# The binary of the test build (default features, test profile: what
-# `cargo test --workspace` already built, so nothing new is compiled
-# after the test stage); a demo of 2 s per training run.
-cargo build --workspace --profile test --bin cnmp --quiet
+# The binary of CI's test build (all features, test profile: what the
+# test stage's `cargo test --workspace --all-features` built, so nothing
+# new is compiled after it); a demo of 2 s per training run.
+cargo build --workspace --all-features --profile test --bin cnmp --quiet
 target/debug/cnmp demo --out "$out" --time-budget 2 --lasa-time-budget 2 -q >/dev/null
 page="$out/index.html"
 test -s "$page"
