@@ -12,7 +12,7 @@ if ! build_log=$(cargo fuzz build -O 2>&1); then
     exit 1
 fi
 status=0
-for t in model_file checkpoint csv_dataset manifest world_clauses text_parsers cond recorder; do
+for t in model_file checkpoint csv_dataset manifest world_clauses text_parsers cond recorder urdf; do
     mkdir -p "corpus/$t" "artifacts/$t"
     log=$(cargo fuzz run -O "$t" "corpus/$t" -- -max_total_time="$secs" -rss_limit_mb=2048 2>&1)
     rc=$?

@@ -40,6 +40,7 @@ fn cnmp_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     r.add_function(wrap_pyfunction!(arms::ik, &r)?)?;
     r.add_function(wrap_pyfunction!(arms::check, &r)?)?;
     r.add_function(wrap_pyfunction!(arms::joint_names, &r)?)?;
+    r.add_class::<arms::PyArm>()?;
     m.add_submodule(&r)?;
     Ok(())
 }

@@ -151,6 +151,18 @@ fn attempt(
         let y = chol.solve(&e);
         w.dq.clear();
         w.dq.extend((0..n).map(|k| (0..6).map(|r| j[r * n + k] * y[r]).sum::<f64>()));
+        if n > 6 {
+            // A redundant arm: also move towards the seed within the null
+            // space, z - J^T A^-1 J z with z = (seed - q) / 2, so that a
+            // warm-started solution stays on the seed's side of the
+            // self-motion instead of drifting along it.
+            let z: Vec<f64> = seed.iter().zip(&q).map(|(s, v)| 0.5 * (s - v)).collect();
+            let jz = Vector6::from_fn(|r, _| (0..n).map(|k| j[r * n + k] * z[k]).sum::<f64>());
+            let u = chol.solve(&jz);
+            for (k, d) in w.dq.iter_mut().enumerate() {
+                *d += z[k] - (0..6).map(|r| j[r * n + k] * u[r]).sum::<f64>();
+            }
+        }
         let step = w.dq.iter().map(|d| d * d).sum::<f64>().sqrt();
         if step > s.max_step {
             let f = s.max_step / step;

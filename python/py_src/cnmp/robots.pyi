@@ -1,18 +1,64 @@
 """Type stubs of cnmp.robots."""
 
-from typing import Optional
+import os
+from typing import Optional, Union
 
 import numpy as np
 import numpy.typing as npt
 
-def fk(robot: str, joints: npt.ArrayLike) -> npt.NDArray[np.float64]:
+class Arm:
+    """A serial chain of a URDF file from ``base`` to ``tip`` (defaults: the
+    root, and the one leaf reached through the most movable joints), or a
+    built-in arm by name. ``acceleration`` (rad/s^2) sets every joint's
+    acceleration limit. Untrusted URDF velocity limits are warned about."""
+
+    def __init__(
+        self,
+        robot: Union[str, os.PathLike[str]],
+        base: Optional[str] = None,
+        tip: Optional[str] = None,
+        acceleration: Optional[float] = None,
+    ) -> None: ...
+    def fk(self, joints: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        """Joints (P, dof) or (dof,) in rad -> poses (P, 7) or (7,): x, y, z, qx, qy, qz, qw."""
+    def ik(self, poses: npt.ArrayLike, seed: Optional[npt.ArrayLike] = None) -> npt.NDArray[np.float64]:
+        """Poses (P, 7) or (7,) -> joints (P, dof) or (dof,), each solved from the previous one."""
+    def check(
+        self,
+        joints: npt.ArrayLike,
+        times: npt.ArrayLike,
+        current: Optional[npt.ArrayLike] = None,
+        max_step: float = 0.15,
+    ) -> None:
+        """Raises cnmp.UnsafeTrajectory naming the point and the URDF joint."""
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def limits(self) -> dict[str, npt.NDArray[np.float64]]:
+        """lower, upper (inf for continuous joints), velocity, acceleration."""
+    @property
+    def limit_notes(self) -> list[str]: ...
+    @property
+    def home(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def base(self) -> str: ...
+    @property
+    def tip(self) -> str: ...
+    @property
+    def name(self) -> str: ...
+
+Robot = Union[Arm, str, os.PathLike[str]]
+
+def fk(robot: Robot, joints: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Joints (P, dof) in rad -> poses (P, 7): x, y, z, qx, qy, qz, qw."""
 
-def ik(robot: str, poses: npt.ArrayLike, seed: Optional[npt.ArrayLike] = None) -> npt.NDArray[np.float64]:
+def ik(robot: Robot, poses: npt.ArrayLike, seed: Optional[npt.ArrayLike] = None) -> npt.NDArray[np.float64]:
     """Poses (P, 7) -> joints (P, dof), each solved from the previous one."""
 
 def check(
-    robot: str,
+    robot: Robot,
     joints: npt.ArrayLike,
     times: npt.ArrayLike,
     current: Optional[npt.ArrayLike] = None,
@@ -20,5 +66,5 @@ def check(
 ) -> None:
     """Raises cnmp.UnsafeTrajectory naming the point and joint."""
 
-def joint_names(robot: str) -> list[str]:
+def joint_names(robot: Robot) -> list[str]:
     """Joint names of the robot."""
