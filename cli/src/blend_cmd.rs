@@ -75,7 +75,7 @@ pub(crate) struct Args {
 /// [`cnmp_core::ConditionSpec`], then checked against the model).
 pub(crate) fn parse_cond(s: &str, index: usize, model: &Cnmp) -> CliResult<Observation> {
     let flag = format!("--cond {index}");
-    Ok(cnmp_core::ConditionSpec::parse_named(s, &flag)?.resolve(model, &flag)?)
+    Ok(cnmp_core::ConditionSpec::parse_named(s, &flag)?.resolve(model.info(), &flag)?)
 }
 
 /// `--schedule` of a blend (also the names `cnmp demo` blends with).
@@ -139,7 +139,7 @@ pub(crate) fn run(a: Args) -> CliResult {
         a.format
             .write_recorder(&a.out, &r.trajectory.t, names, &r.trajectory.mean)?;
     } else {
-        blend_table(&model, &r).write(&a.out)?;
+        blend_table(&model, &r, &conditions).write(&a.out)?;
     }
     if let Some(p) = &a.path_out {
         path_table(&model, &r).write(p)?;
