@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Tests the Python package on a fresh machine: a new virtual environment with
-# pytest, hypothesis, numpy and matplotlib from the package registry, the
+# pytest, hypothesis, numpy, matplotlib and pin (Pinocchio, the independent
+# reference the arms' forward kinematics are checked against; about a minute
+# to install) from the package registry, the
 # extension module built by cargo into the workspace's target dir (the test
 # profile and the feature set of `cargo test --workspace`, so that CI builds
 # the crates once: only pyo3, numpy and the binding itself are compiled
@@ -25,7 +27,7 @@ rm -rf "$venv"
 # shellcheck disable=SC1091
 source "$venv/bin/activate"
 python -m pip install -q --upgrade pip
-python -m pip install -q pytest hypothesis numpy matplotlib
+python -m pip install -q pytest hypothesis numpy matplotlib pin
 
 echo "python-test: building the extension and the cnmp binary (cargo, test profile)"
 # --tests keeps the features of `cargo test --workspace` (dev-dependencies
