@@ -62,7 +62,7 @@ def main():
 
     model = pin.buildModelFromUrdf(a.urdf)
     data = model.createData()
-    fid = model.getFrameId(arm.tip)
+    fid = model.getFrameId(arm.tip, pin.FrameType.BODY)
     idx = [model.joints[model.getJointId(n)].idx_q for n in arm.joint_names]
     assert all(model.joints[model.getJointId(n)].nq == 1 for n in arm.joint_names)
     base_q = pin.neutral(model)

@@ -131,7 +131,8 @@ def test_shared_fk_agrees_with_pinocchio(file, base, tip):
     arm = cnmp.robots.Arm(SHARED / file, base=base, tip=tip)
     model = pin.buildModelFromUrdf(str(SHARED / file))
     data = model.createData()
-    base_id, tip_id = model.getFrameId(base), model.getFrameId(tip)
+    base_id = model.getFrameId(base, pin.FrameType.BODY)
+    tip_id = model.getFrameId(tip, pin.FrameType.BODY)
     assert base_id < model.nframes and tip_id < model.nframes
     rng = np.random.default_rng(24)
     qs = random_q(arm, rng, 1000)
