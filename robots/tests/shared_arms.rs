@@ -5,7 +5,7 @@
 //! Forward kinematics against Pinocchio is in the Python suite.
 
 use std::f64::consts::PI;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -35,7 +35,7 @@ fn shared() -> Option<PathBuf> {
     }
 }
 
-fn arms(dir: &PathBuf) -> Vec<Arm> {
+fn arms(dir: &Path) -> Vec<Arm> {
     CHAINS
         .iter()
         .map(|(f, b, t)| Arm::from_urdf_file(dir.join(f), Some(b), Some(t)).unwrap())
@@ -191,7 +191,7 @@ fn shared_warm_started_trajectories_stay_continuous() {
     }
     let arm = Arm::from_urdf_file(dir.join("ur10.urdf"), None, Some("tool0")).unwrap();
     for name in ["jump.csv", "tunnel.csv"] {
-        let rec = Recording::read(&rec_dir.join(name)).unwrap();
+        let rec = Recording::read(rec_dir.join(name)).unwrap();
         let traj = rec.joint_trajectory(0).unwrap();
         let times: Vec<f64> = traj.points.iter().map(|p| p.time).collect();
         let poses: Vec<_> = traj
