@@ -25,7 +25,11 @@ fn argument_errors_are_one_line_and_help_still_prints() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     one_line(&cnmp(d, &["train", "--bogus"]), 2, "--bogus");
-    one_line(&cnmp(d, &["predict", "--model", "m"]), 2, "required");
+    one_line(
+        &cnmp(d, &["predict", "--model", "m"]),
+        2,
+        "error: missing --obs and --out (see cnmp predict --help)",
+    );
     one_line(
         &cnmp(
             d,
@@ -64,11 +68,8 @@ fn manifest_syntax_errors_are_one_line_with_line_and_column() {
 }
 
 #[test]
+#[cfg_attr(not(target_os = "linux"), ignore = "needs /dev/full (Linux)")]
 fn a_full_disk_is_a_failure_exit_1() {
-    if !Path::new("/dev/full").exists() {
-        eprintln!("skipping: no /dev/full on this machine");
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let o = cnmp(

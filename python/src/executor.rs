@@ -9,8 +9,9 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use robots::{RobotKind, SafetyCheck};
+use robots::{SafetyCheck, SimArm};
 
+use crate::arms::arm_of;
 use crate::convert::{matrix, to_matrix, vector};
 use crate::errors::{self, value_error};
 use crate::model::{task_parameters, PyModel};
@@ -74,9 +75,11 @@ fn exec_err(py: Python<'_>, e: executor::Error) -> PyErr {
 /// re-conditioning the model on the measured joint state at every tick.
 ///
 /// model: a `Model` whose values are the robot's joints, in its order.
-/// robot: "ur10", "baxter-left" or "baxter-right" (joint names and limits).
+/// robot: a `cnmp.robots.Arm`, a built-in arm's name ("ur10",
+///     "baxter-left", "baxter-right") or a URDF file (joint names and limits).
 /// duration: seconds from phase 0 to 1 at speed 1.
-/// rate: the control rate in Hz (default: the robot's, UR10 125, Baxter 100).
+/// rate: the control rate in Hz (default: the robot's, UR10 125, Baxter 100,
+///     a URDF arm 100).
 /// tp: task parameters (numbers or a skill's name).
 /// goal: the joint positions at phase 1.
 /// via: via-points, rows of (phase, joints...).
@@ -110,7 +113,7 @@ impl PyExecutor {
     fn new(
         py: Python<'_>,
         model: &PyModel,
-        robot: &str,
+        robot: &Bound<'_, PyAny>,
         duration: f64,
         rate: Option<f64>,
         tp: Option<&Bound<'_, PyAny>>,
@@ -121,14 +124,13 @@ impl PyExecutor {
         closed_loop: bool,
         pass_through: Option<f64>,
     ) -> PyResult<Self> {
-        let kind: RobotKind = robot.parse().map_err(|e| errors::robot(py, e))?;
-        let arm = kind.arm();
+        let arm = arm_of(py, robot)?;
         let m = &model.inner;
         if m.info().value_names.as_slice() != arm.joint_names() {
             return Err(value_error(format!(
                 "model: its values [{}] are not the joints of {} [{}] in order",
                 m.info().value_names.join(", "),
-                arm.kind(),
+                arm.name(),
                 arm.joint_names().join(", ")
             )));
         }
@@ -152,10 +154,7 @@ impl PyExecutor {
         }
         let settings = ExecConfig {
             duration,
-            rate: rate.unwrap_or(match kind {
-                RobotKind::Ur10 => robots::SimArm::UR10_RATE_HZ,
-                _ => robots::SimArm::BAXTER_RATE_HZ,
-            }),
+            rate: rate.unwrap_or(SimArm::rate_of(&arm)),
             speed,
             phase_stop: phase_stop.then(PhaseStop::default),
             closed_loop,

@@ -61,6 +61,13 @@ pub enum Fault {
         /// Largest allowed distance (rad).
         limit: f64,
     },
+    /// A value of the arm's current state (a joint position read from
+    /// the robot) is NaN or infinite, so the first point's distance from it
+    /// cannot be checked.
+    CurrentNotFinite {
+        /// The value read.
+        value: f64,
+    },
     /// A streamed setpoint is farther from the measured state it was
     /// computed from than the arm moves in one tick at its velocity limit
     /// plus the start distance ([`crate::StreamCheck`]).
@@ -108,6 +115,10 @@ impl fmt::Display for Fault {
                 f,
                 "first point {first:.6} rad is {:.6} rad from the current {current:.6} (allowed {limit:.6}); move there slowly first",
                 (first - current).abs()
+            ),
+            Fault::CurrentNotFinite { value } => write!(
+                f,
+                "the current joint state is {value}, so the first point's distance from it cannot be checked"
             ),
             Fault::FarFromMeasured {
                 measured,
@@ -158,6 +169,20 @@ csv_table::with_file_errors! {
             name: String,
             /// The names that exist, comma-separated.
             available: String,
+        },
+        /// A URDF file that cannot make an arm: the file, the line when
+        /// known, the element (`joint `j3``, `link `tool0``, `<!DOCTYPE>`,
+        /// `robot`, `file`) and why.
+        #[error("{file}{}: {element}: {reason}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+        Urdf {
+            /// The file (or the name given to URDF text).
+            file: String,
+            /// The 1-based line, when known.
+            line: Option<usize>,
+            /// The element at fault.
+            element: String,
+            /// What is wrong.
+            reason: String,
         },
         /// Inverse kinematics did not reach the pose within tolerance.
         #[error("inverse kinematics failed{}: position error {position_error:.3e} m, orientation error {orientation_error:.3e} rad after {iterations} iterations", point.map(|p| format!(" at point {p}")).unwrap_or_default())]

@@ -90,9 +90,10 @@
 //! written in the recorder layout.
 
 mod arm;
+mod builtin;
 mod error;
 mod ik;
-mod math;
+mod kinematics;
 mod recorder;
 mod robot;
 #[cfg(feature = "ros")]
@@ -102,8 +103,10 @@ pub mod ros2;
 mod safety;
 mod stream;
 mod trajectory;
+mod urdf;
 
-pub use arm::{Arm, JointLimit, Pose, RobotKind, Side, BAXTER_JOINTS, UR10_JOINTS};
+pub use arm::{Arm, JointLimit, LimitNote, Pose, RobotKind, Side};
+pub use builtin::{BAXTER_JOINTS, UR10_JOINTS};
 pub use error::{Error, Fault, Result};
 pub use ik::IkConfig;
 pub use recorder::{
@@ -116,3 +119,4 @@ pub use stream::{
     Hold, JointStream, Push, Setpoint, SimFault, SimStream, StreamCheck, PUSH_FRACTION,
 };
 pub use trajectory::{JointTrajectory, TrajPoint, MAX_TICKS};
+pub use urdf::{JointType, MAX_URDF_BYTES};

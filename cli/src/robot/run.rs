@@ -6,9 +6,9 @@ use std::path::PathBuf;
 use clap::ValueEnum;
 use cnmp_core::{Batch, Cnmp, PassThroughSetting};
 use executor::{Conditions, ExecConfig, Executor, SimClock, WallClock};
-use robots::{Arm, Hold, Push, RobotKind, SafetyCheck, SimArm, SimFault, SimStream};
+use robots::{Arm, Hold, Push, SafetyCheck, SimArm, SimFault, SimStream};
 
-use super::joints_of;
+use super::{joints_of, ArmArgs};
 use crate::args::named;
 use crate::error::{CliError, CliResult};
 use crate::util::parse_f64_list;
@@ -26,9 +26,8 @@ pub(super) struct RunArgs {
     /// on the joint columns).
     #[arg(long)]
     model: PathBuf,
-    /// The robot: ur10, baxter-left or baxter-right.
-    #[arg(long, value_parser = named::<RobotKind>("--robot"))]
-    robot: RobotKind,
+    #[command(flatten)]
+    arm: ArmArgs,
     /// Duration of the motion at speed 1 (s).
     #[arg(long, allow_negative_numbers = true)]
     duration: f64,
@@ -41,7 +40,7 @@ pub(super) struct RunArgs {
     /// A via-point `t,q1,q2,...` (phase in (0, 1], then the joints); repeat for more.
     #[arg(long, allow_negative_numbers = true)]
     via: Vec<String>,
-    /// Control rate (Hz, at most 10000); default the robot's (UR10 125, Baxter 100).
+    /// Control rate (Hz, at most 10000); default the robot's (UR10 125, Baxter 100, a URDF arm 100).
     #[arg(long, allow_negative_numbers = true)]
     rate: Option<f64>,
     /// Where the motion goes.
@@ -146,7 +145,7 @@ fn check_values(model: &Cnmp, arm: &Arm, path: &std::path::Path) -> CliResult {
             "{}: the model's values [{}] are not the joints of {} [{}] in order (train it on the joint columns)",
             path.display(),
             values.join(", "),
-            arm.kind(),
+            arm.name(),
             arm.joint_names().join(", ")
         )));
     }
@@ -175,7 +174,7 @@ fn first_point(
 
 pub(super) fn run(a: RunArgs) -> CliResult {
     let RunBackend::Sim = a.backend;
-    let arm = a.robot.arm();
+    let arm = a.arm.arm()?;
     let model = Cnmp::load(&a.model)?;
     check_values(&model, &arm, &a.model)?;
     if let Some(out) = &a.out {
@@ -200,10 +199,7 @@ pub(super) fn run(a: RunArgs) -> CliResult {
         let t = values.remove(0);
         conditions = conditions.with_via(t, values);
     }
-    let rate = a.rate.unwrap_or(match arm.kind() {
-        RobotKind::Ur10 => SimArm::UR10_RATE_HZ,
-        _ => SimArm::BAXTER_RATE_HZ,
-    });
+    let rate = a.rate.unwrap_or(SimArm::rate_of(&arm));
     let pass_through = a.pass_through.unwrap_or(model.info().pass_through_length());
     let settings = ExecConfig {
         duration: a.duration,
@@ -279,7 +275,7 @@ pub(super) fn run(a: RunArgs) -> CliResult {
         log.len(),
         log.time(last) - log.time(0),
         if a.open_loop { "open loop" } else { "closed loop" },
-        arm.kind(),
+        arm.name(),
         log.phase(last),
         worst
     );

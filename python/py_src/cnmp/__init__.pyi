@@ -202,7 +202,7 @@ class Executor:
     def __init__(
         self,
         model: Model,
-        robot: str,
+        robot: Union[str, PathLike[str], robots.Arm],
         duration: float,
         rate: Optional[float] = None,
         tp: TaskParameters = None,
