@@ -187,6 +187,86 @@ fn train_predict_eval_round_trip() {
     }
 }
 
+/// Observations no motion can meet are refused on one line (exit 2); two
+/// close ones that ask for different corrections bend the mean through
+/// both without swinging beyond them; a long --pass-through still meets
+/// observations set close together.
+#[test]
+fn pass_through_refuses_impossible_observations_and_does_not_swing() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = train_updown(dir.path());
+    let out = dir.path().join("p.csv");
+    let predict = |obs: &str, extra: &[&str]| -> Output {
+        let mut args = vec![
+            "predict",
+            "--model",
+            model.to_str().unwrap(),
+            "--obs",
+            obs,
+            "--tp",
+            "0",
+            "--steps",
+            "201",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        cnmp(&args)
+    };
+    let o = predict("0.5,0.1;0.5001,0.9", &[]);
+    assert_input_error(&o, "observations 1 (t=0.5, y=0.1) and 2 (t=0.5001, y=0.9)");
+    assert!(!out.exists(), "nothing written for refused input");
+    let rows = |out: &Path| -> Vec<(f64, f64)> {
+        std::fs::read_to_string(out)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let mut f = l.split(',').map(|x| x.parse::<f64>().unwrap());
+                (f.next().unwrap(), f.next().unwrap())
+            })
+            .collect()
+    };
+    let obs = "0.5,0.2;0.51,0.4";
+    for extra in [
+        &[][..],
+        &["--pass-through", "2"][..],
+        &["--pass-through", "0.3"][..],
+    ] {
+        let o = predict(obs, extra);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        let with = rows(&out);
+        let o = predict(obs, &["--pass-through", "off"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let plain = rows(&out);
+        // Rows 100 and 102 are the phases 0.5 and 0.51.
+        assert_eq!((plain[100].0, plain[102].0), (0.5, 0.51));
+        let misses = [0.2 - plain[100].1, 0.4 - plain[102].1];
+        let lo = misses.iter().fold(0.0f64, |m, &x| m.min(x));
+        let hi = misses.iter().fold(0.0f64, |m, &x| m.max(x));
+        let big = lo.abs().max(hi.abs());
+        let slack = (cnmp_core::OVERSHOOT + 0.1) * big;
+        for (w, p) in with.iter().zip(&plain) {
+            let bend = w.1 - p.1;
+            assert!(
+                bend >= lo - slack && bend <= hi + slack,
+                "{extra:?}: bend {bend} at t={} outside [{lo}, {hi}] +- {slack}",
+                w.0
+            );
+        }
+        assert!(
+            (with[100].1 - 0.2).abs() < 1e-6,
+            "{extra:?}: {}",
+            with[100].1
+        );
+        assert!(
+            (with[102].1 - 0.4).abs() < 1e-6,
+            "{extra:?}: {}",
+            with[102].1
+        );
+    }
+}
+
 #[test]
 fn training_resumes_from_its_checkpoint() {
     let dir = tempfile::tempdir().unwrap();

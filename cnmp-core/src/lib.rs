@@ -79,7 +79,10 @@ pub use memory::available_memory;
 pub use meta::{ModelInfo, Normaliser, Skill};
 pub use model::{AnyCnmp, BlockUpdate, Cnmp};
 pub use parse::{count_mismatch, parse_numbers, MAX_MAGNITUDE};
-pub use pass_through::{PassThrough, DEFAULT_PASS_THROUGH, MEET_TOLERANCE, SAME_PHASE};
+pub use pass_through::{
+    check_speeds, PassThrough, DEFAULT_PASS_THROUGH, MAX_SPEED_FACTOR, MEET_TOLERANCE, OVERSHOOT,
+    SAME_PHASE,
+};
 pub use phases::{phases, MAX_PHASES};
 pub use precision::Precision;
 pub use predict::{euclidean, Prediction, Predictor};

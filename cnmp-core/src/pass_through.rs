@@ -13,14 +13,29 @@ use crate::predict::{Prediction, Predictor};
 /// benchmarks and blends whose settings were measured with it.
 pub const DEFAULT_PASS_THROUGH: f64 = 0.1;
 
-/// How closely (relative to the largest miss of the set) an adaptive
+/// How closely (relative to the largest miss of the set) a
 /// [`PassThrough`] meets its observations.
 pub const MEET_TOLERANCE: f64 = 1e-7;
 
 /// Observation phases closer than this count as one phase: their values
-/// are met in the least-squares sense, and an adaptive [`PassThrough`]
+/// are met in the least-squares sense, and [`PassThrough`]
 /// does not shorten its kernel for them.
 pub const SAME_PHASE: f64 = 1e-3;
+
+/// How far (relative to the largest miss of a condition set, per output
+/// dimension) the bend may reach beyond the range of the misses it
+/// interpolates before [`PassThrough`] shortens its kernel: a Gaussian
+/// interpolant through misses of one sign overshoots them by at most about
+/// a tenth, which is left alone; misses of opposite signs close together
+/// make it swing far beyond both, which is not.
+pub const OVERSHOOT: f64 = 0.25;
+
+/// How fast (data units per unit of phase, as a multiple of a dimension's
+/// spread in the training demos, [`ModelInfo::ranges`](crate::ModelInfo::ranges))
+/// two observations of one condition set may ask the motion to move before
+/// [`check_speeds`] refuses them: 1000 crosses the demos' whole range a
+/// thousand times over the motion, ten times in a hundredth of it.
+pub const MAX_SPEED_FACTOR: f64 = 1000.0;
 
 /// A [`Predictor`] whose means pass through the observations of each
 /// condition set: a via-point given is a via-point honoured.
@@ -34,14 +49,29 @@ pub const SAME_PHASE: f64 = 1e-3;
 /// dimension, which is the posterior mean of a Gaussian process on the
 /// residual with exact observations. Far from the observations (several
 /// `length`s) the prediction is the inner model's; the standard deviations
-/// are the inner model's everywhere.
+/// are the inner model's everywhere. The bend is infinitely differentiable
+/// in the phase, so a smooth model stays smooth.
 ///
-/// Observations at (nearly) the same phase with different values cannot
-/// both be met; a small jitter on the kernel's diagonal then meets them in
-/// the least-squares sense instead of failing. A kernel much longer than
-/// the spacing of the observations makes the interpolant ill-conditioned
-/// and the observations are then met only roughly; [`PassThrough::adaptive`]
-/// shortens the kernel for such condition sets.
+/// Per condition set, the kernel is the longest of `length`, `0.7 length`,
+/// `0.7^2 length`, ... (not below a quarter of the smallest gap between
+/// distinct observation phases) whose interpolant
+/// - meets every observation within [`MEET_TOLERANCE`] of the set's largest
+///   miss (a kernel much longer than the spacing of the observations makes
+///   the interpolant ill-conditioned), and
+/// - stays, per dimension, within the range of the misses (and zero)
+///   widened by [`OVERSHOOT`] times the largest miss, checked on a grid
+///   of the motion's phases (eight in every gap between observations and
+///   eight within three kernel lengths of each on either side), so that
+///   close observations asking for different corrections do not make the
+///   mean swing beyond both.
+///
+/// At a kernel of a quarter of the spacing neighbouring bumps overlap by
+/// e^-8, so both hold: close observations asking for opposite corrections
+/// get narrow bumps, each meeting its own observation. A set with one observation, or observations far apart, keeps
+/// `length`. Observations within [`SAME_PHASE`] of each other count as one
+/// at their mean phase: their mean value is met (the least-squares
+/// answer); [`check_speeds`] refuses observations whose values differ that
+/// much in that little phase.
 ///
 /// ```
 /// use cnmp_core::{Batch, Cnmp, CnmpConfig, PassThrough, Predictor};
@@ -61,7 +91,6 @@ pub const SAME_PHASE: f64 = 1e-3;
 pub struct PassThrough<P> {
     inner: P,
     length: f64,
-    adaptive: bool,
 }
 
 fn kernel(length: f64, a: f64, b: f64) -> f64 {
@@ -70,8 +99,8 @@ fn kernel(length: f64, a: f64, b: f64) -> f64 {
 }
 
 impl<P: Predictor> PassThrough<P> {
-    /// Wraps `inner`; `length` is the kernel's length scale in phase
-    /// units (positive and finite), used for every condition set.
+    /// Wraps `inner`; `length` is the kernel's longest length scale in
+    /// phase units (positive and finite).
     pub fn new(inner: P, length: f64) -> Result<Self> {
         if !(length > 0.0 && length.is_finite()) {
             return Err(Error::InvalidConfig {
@@ -79,28 +108,7 @@ impl<P: Predictor> PassThrough<P> {
                 reason: format!("{length} is not a positive finite phase span"),
             });
         }
-        Ok(PassThrough {
-            inner,
-            length,
-            adaptive: false,
-        })
-    }
-
-    /// Wraps `inner` with a kernel of at most `length`: per condition set,
-    /// the longest of `length`, `0.7 length`, `0.7^2 length`, ... (but not
-    /// below the smallest gap between its observations' distinct phases,
-    /// [`SAME_PHASE`] apart or more) whose interpolant meets every
-    /// observation within [`MEET_TOLERANCE`] of the set's largest miss. A
-    /// set with one observation, or observations far apart, keeps
-    /// `length`. At a kernel no longer than the spacing the kernel matrix
-    /// stays well conditioned (its smallest eigenvalue above 0.03 however
-    /// many evenly spaced observations), so the observations are met.
-    /// [`PassThroughSetting::Auto`](crate::PassThroughSetting::Auto)
-    /// predicts through this.
-    pub fn adaptive(inner: P, length: f64) -> Result<Self> {
-        let mut p = Self::new(inner, length)?;
-        p.adaptive = true;
-        Ok(p)
+        Ok(PassThrough { inner, length })
     }
 
     /// The wrapped predictor.
@@ -108,34 +116,28 @@ impl<P: Predictor> PassThrough<P> {
         &self.inner
     }
 
-    /// The kernel's length scale (the longest, when adaptive).
+    /// The kernel's longest length scale.
     pub fn length(&self) -> f64 {
         self.length
     }
 
-    /// Whether the kernel is shortened for dense observations
-    /// ([`PassThrough::adaptive`]).
-    pub fn is_adaptive(&self) -> bool {
-        self.adaptive
-    }
-
-    /// The kernel length for one set of observation phases `ts` and
-    /// misses `resid` (`ts.len() x d_y`).
+    /// The kernel length for one set's distinct observation phases `ts`
+    /// (at least [`SAME_PHASE`] apart) and misses `resid` (`ts.len() x d_y`).
     fn set_length(&self, ts: &[f64], resid: &[f64], d_y: usize) -> f64 {
-        if !self.adaptive {
-            return self.length;
-        }
         let mut sorted = ts.to_vec();
         sorted.sort_by(f64::total_cmp);
         let gap = sorted
             .windows(2)
             .map(|w| w[1] - w[0])
-            .filter(|g| *g >= SAME_PHASE)
             .fold(f64::INFINITY, f64::min);
         let scale = resid.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+        // At a quarter of the smallest gap neighbouring bumps overlap by
+        // e^-8: each observation's correction is its own, which meets and
+        // stays within the misses' range (checked all the same).
+        let floor = gap / 4.0;
         let mut length = self.length;
-        while length > gap && !meets(ts, resid, d_y, length, scale) {
-            length = (0.7 * length).max(gap);
+        while length > floor && !fits(ts, &sorted, resid, d_y, length, scale) {
+            length = (0.7 * length).max(floor);
         }
         length
     }
@@ -154,32 +156,166 @@ fn factored_gram(ts: &[f64], length: f64, gram: &mut Vec<f64>) {
     cholesky(gram, n);
 }
 
-/// Whether the interpolant of `length` through `resid` (`ts.len() x d_y`)
-/// meets every observation within [`MEET_TOLERANCE`] of `scale`.
-fn meets(ts: &[f64], resid: &[f64], d_y: usize, length: f64, scale: f64) -> bool {
+/// The phases at which [`fits`] checks the bend's range (`ts` sorted):
+/// eight evenly in every gap between neighbouring observations, eight
+/// within three kernel lengths of each observation on either side (where
+/// a swing would be), of those the ones on the motion's phases (0 to 1,
+/// widened to the observations), and the motion's ends.
+fn check_phases(ts: &[f64], length: f64) -> Vec<f64> {
+    let (Some(&first), Some(&last)) = (ts.first(), ts.last()) else {
+        return Vec::new();
+    };
+    let (lo, hi) = (first.min(0.0), last.max(1.0));
+    let mut out = Vec::with_capacity(24 * (ts.len() + 1));
+    out.extend([lo, hi].into_iter().filter(|t| !ts.contains(t)));
+    for w in ts.windows(2) {
+        out.extend((1..=8).map(|i| w[0] + (w[1] - w[0]) * i as f64 / 9.0));
+    }
+    for (i, &t) in ts.iter().enumerate() {
+        let left = if i == 0 { lo } else { ts[i - 1] };
+        let right = ts.get(i + 1).copied().unwrap_or(hi);
+        for j in 1..=8 {
+            let d = 3.0 * length * j as f64 / 8.0;
+            if t - d > left {
+                out.push(t - d);
+            }
+            if t + d < right {
+                out.push(t + d);
+            }
+        }
+    }
+    out
+}
+
+/// Whether the interpolant of `length` through `resid` (`ts.len() x d_y`;
+/// `sorted` is `ts` in order) meets every observation within
+/// [`MEET_TOLERANCE`] of `scale` and stays within the misses' range widened
+/// by [`OVERSHOOT`] (see [`PassThrough`]).
+fn fits(ts: &[f64], sorted: &[f64], resid: &[f64], d_y: usize, length: f64, scale: f64) -> bool {
     let n = ts.len();
     let mut gram = Vec::new();
     factored_gram(ts, length, &mut gram);
+    let grid = check_phases(sorted, length);
     let mut a = vec![0.0; n];
     for k in 0..d_y {
         for (i, x) in a.iter_mut().enumerate() {
             *x = resid[i * d_y + k];
         }
         cholesky_solve(&gram, n, &mut a);
-        for (i, &ti) in ts.iter().enumerate() {
-            let fit: f64 = ts
-                .iter()
+        let bend = |t: f64| -> f64 {
+            ts.iter()
                 .zip(&a)
-                .map(|(&tj, aj)| aj * kernel(length, ti, tj))
-                .sum();
+                .map(|(&tj, aj)| aj * kernel(length, t, tj))
+                .sum()
+        };
+        let (mut lo, mut hi, mut big) = (0.0f64, 0.0f64, 0.0f64);
+        for (i, &ti) in ts.iter().enumerate() {
+            let r = resid[i * d_y + k];
             // A NaN miss fails too.
-            let met = (fit - resid[i * d_y + k]).abs() <= MEET_TOLERANCE * scale;
-            if !met {
+            if !((bend(ti) - r).abs() <= MEET_TOLERANCE * scale) {
                 return false;
             }
+            lo = lo.min(r);
+            hi = hi.max(r);
+            big = big.max(r.abs());
+        }
+        let margin = OVERSHOOT * big;
+        if grid.iter().any(|&t| {
+            let b = bend(t);
+            !(b >= lo - margin && b <= hi + margin)
+        }) {
+            return false;
         }
     }
     true
+}
+
+/// Refuses observations of a condition set that ask the motion to move
+/// faster than [`MAX_SPEED_FACTOR`] times a dimension's spread `ranges[k]`
+/// per unit of phase (the dimension named `names[k]`): two observations
+/// at (nearly) the same phase with different values, which no motion and
+/// no pass-through can meet. The error names the set, both observations
+/// (1-based, in the order given), the dimension and the speed. Dimensions
+/// with no recorded spread (`ranges` empty, or a zero spread) are not
+/// checked.
+pub fn check_speeds(batch: &Batch, ranges: &[f64], names: &[String]) -> Result<()> {
+    let d_y = batch.d_y();
+    if ranges.len() != d_y {
+        return Ok(());
+    }
+    for s in 0..batch.n_sets() {
+        let mut obs: Vec<(usize, f64)> = batch
+            .observation_range(s)
+            .enumerate()
+            .map(|(i, o)| (i, batch.observation_t(o)))
+            .collect();
+        obs.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let first = batch.observation_range(s).start;
+        for w in obs.windows(2) {
+            let ((i, ti), (j, tj)) = (w[0], w[1]);
+            let (yi, yj) = (
+                batch.observation_y(first + i),
+                batch.observation_y(first + j),
+            );
+            for k in 0..d_y {
+                let dy = (yj[k] - yi[k]).abs();
+                let limit = MAX_SPEED_FACTOR * ranges[k];
+                if limit > 0.0 && dy > limit * (tj - ti) {
+                    let speed = dy / (tj - ti);
+                    let name = names.get(k).map_or_else(|| format!("{k}"), String::clone);
+                    return Err(Error::InvalidConfig {
+                        name: "observations",
+                        reason: format!(
+                            "condition set {}: observations {} (t={ti}, {name}={}) and {} (t={tj}, {name}={}) ask for a speed of {speed:.4e} per unit of phase in {name}, more than {MAX_SPEED_FACTOR} times its spread in the training demos ({}): no motion meets both",
+                            s + 1,
+                            i.min(j) + 1,
+                            yi[k],
+                            i.max(j) + 1,
+                            yj[k],
+                            ranges[k]
+                        ),
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One condition set's observations as the interpolant sees them: the
+/// phases and misses (`d_y` a row) as given when no two phases lie within
+/// [`SAME_PHASE`] of each other; else distinct phases (sorted, nearer
+/// ones merged at their mean phase) with the mean miss of each. `obs` is
+/// the (phase, index) of each observation, sorted by phase.
+fn merge_same_phase(
+    obs: &[(f64, usize)],
+    resid: &[f64],
+    d_y: usize,
+    ts: &mut Vec<f64>,
+    merged: &mut Vec<f64>,
+) {
+    ts.clear();
+    merged.clear();
+    if obs.windows(2).all(|w| w[1].0 - w[0].0 >= SAME_PHASE) {
+        let mut given = obs.to_vec();
+        given.sort_by_key(|o| o.1);
+        ts.extend(given.iter().map(|o| o.0));
+        merged.extend_from_slice(resid);
+        return;
+    }
+    let mut i = 0;
+    while i < obs.len() {
+        let mut j = i + 1;
+        while j < obs.len() && obs[j].0 - obs[i].0 < SAME_PHASE {
+            j += 1;
+        }
+        let n = (j - i) as f64;
+        ts.push(obs[i..j].iter().map(|o| o.0).sum::<f64>() / n);
+        for k in 0..d_y {
+            merged.push(obs[i..j].iter().map(|o| resid[o.1 * d_y + k]).sum::<f64>() / n);
+        }
+        i = j;
+    }
 }
 
 impl<P: Predictor> Predictor for PassThrough<P> {
@@ -214,28 +350,40 @@ impl<P: Predictor> Predictor for PassThrough<P> {
         }
         let full = self.inner.predict(&ext)?;
         out.reset(d_y, batch);
-        let (mut gram, mut resid, mut ts, mut alpha) =
-            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut gram, mut resid, mut ts, mut merged, mut alpha, mut order) = (
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+        );
         for s in 0..batch.n_sets() {
             let (obs, qs, fr) = (
                 batch.observation_range(s),
                 batch.query_range(s),
                 full.set_range(s),
             );
-            let n = obs.len();
-            ts.clear();
-            ts.extend(obs.clone().map(|o| batch.observation_t(o)));
-            // The misses of every observation, n x d_y.
+            // The misses of every observation, n x d_y, in the order given.
             resid.clear();
             for (i, o) in obs.clone().enumerate() {
                 let at = full.mean(fr.start + qs.len() + i);
                 resid.extend(batch.observation_y(o).iter().zip(at).map(|(y, m)| y - m));
             }
-            let length = self.set_length(&ts, &resid, d_y);
+            order.clear();
+            order.extend(
+                obs.clone()
+                    .enumerate()
+                    .map(|(i, o)| (batch.observation_t(o), i)),
+            );
+            order.sort_by(|a: &(f64, usize), b| a.0.total_cmp(&b.0));
+            merge_same_phase(&order, &resid, d_y, &mut ts, &mut merged);
+            let n = ts.len();
+            let length = self.set_length(&ts, &merged, d_y);
             factored_gram(&ts, length, &mut gram);
             for k in 0..d_y {
                 alpha.clear();
-                alpha.extend((0..n).map(|i| resid[i * d_y + k]));
+                alpha.extend((0..n).map(|i| merged[i * d_y + k]));
                 cholesky_solve(&gram, n, &mut alpha);
                 for (j, q) in qs.clone().enumerate() {
                     let tq = batch.query_t(q);

@@ -6,7 +6,7 @@ use std::str::FromStr;
 use crate::batch::Batch;
 use crate::error::{Error, Result};
 use crate::meta::ModelInfo;
-use crate::pass_through::PassThrough;
+use crate::pass_through::{check_speeds, PassThrough};
 use crate::predict::{Prediction, Predictor};
 
 /// How a prediction meets its observations: the value of `cnmp predict
@@ -34,7 +34,7 @@ pub enum PassThroughSetting {
     /// The model's own length: the one training chose from the demos, or
     /// [`DEFAULT_PASS_THROUGH`](crate::DEFAULT_PASS_THROUGH) for a model that records none, shortened
     /// for condition sets whose observations lie too close together for it
-    /// ([`PassThrough::adaptive`]).
+    /// ([`PassThrough`]).
     #[default]
     Auto,
     /// No pass-through: the model's prediction as it is.
@@ -61,7 +61,7 @@ impl PassThroughSetting {
 
     /// The kernel length this setting asks for with a model of `info`
     /// (for [`PassThroughSetting::Auto`] the longest: a condition set with
-    /// dense observations may get a shorter one, [`PassThrough::adaptive`]);
+    /// dense observations may get a shorter one, [`PassThrough`]);
     /// `None` for no pass-through.
     pub fn length(&self, info: &ModelInfo) -> Option<f64> {
         match *self {
@@ -102,20 +102,25 @@ impl fmt::Display for PassThroughSetting {
 
 impl PassThroughSetting {
     /// `model`'s prediction of `batch` under this setting: the model alone
-    /// for [`PassThroughSetting::Off`], [`PassThrough::new`] with a length
-    /// given, and [`PassThrough::adaptive`] with the length of `info` for
-    /// [`PassThroughSetting::Auto`].
+    /// for [`PassThroughSetting::Off`], else [`PassThrough`] with the length
+    /// given or, for [`PassThroughSetting::Auto`], the length of `info`.
+    /// With a pass-through, observations that ask for a speed no motion
+    /// has ([`check_speeds`](crate::check_speeds) against `info`'s value
+    /// ranges) are refused first.
     pub fn predict<P: Predictor>(
         &self,
         model: P,
         info: &ModelInfo,
         batch: &Batch,
     ) -> Result<Prediction> {
+        if *self != PassThroughSetting::Off {
+            check_speeds(batch, &info.ranges, &info.value_names)?;
+        }
         match *self {
             PassThroughSetting::Off => model.predict(batch),
             PassThroughSetting::Length(l) => PassThrough::new(model, l)?.predict(batch),
             PassThroughSetting::Auto => {
-                PassThrough::adaptive(model, info.pass_through_length())?.predict(batch)
+                PassThrough::new(model, info.pass_through_length())?.predict(batch)
             }
         }
     }

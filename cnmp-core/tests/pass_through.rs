@@ -193,10 +193,10 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
     /// A long kernel (as training records for demos that differ by a
-    /// constant) through many close observations: the adaptive
-    /// pass-through still meets them all.
+    /// constant) through many close observations: the pass-through still
+    /// meets them all.
     #[test]
-    fn adaptive_meets_dense_observations_with_a_long_kernel(
+    fn meets_dense_observations_with_a_long_kernel(
         seed in 0u64..1000,
         gaps in prop::collection::vec(0.002f64..0.3, 0..8),
         values in prop::collection::vec(-3.0f64..3.0, 27),
@@ -220,7 +220,7 @@ proptest! {
         for &t in &ts {
             batch.query(t, &[0.5]).unwrap();
         }
-        let pred = PassThrough::adaptive(&m, length).unwrap().predict(&batch).unwrap();
+        let pred = PassThrough::new(&m, length).unwrap().predict(&batch).unwrap();
         for o in 0..batch.n_observations() {
             for k in 0..3 {
                 prop_assert!((pred.mean(o)[k] - batch.observation_y(o)[k]).abs() < 1e-5,
@@ -230,37 +230,123 @@ proptest! {
     }
 }
 
-#[test]
-fn adaptive_shortens_the_kernel_only_where_it_must() {
-    let m = model(Variant::Both, 7);
-    let dense = |batch: &mut Batch| {
-        batch.begin_set();
-        for i in 0..8 {
-            let t = i as f64 / 7.0;
-            batch
-                .observe(t, &[0.5], &[(3.0 * t).sin(), t, -t * t])
-                .unwrap();
-            batch.query(t, &[0.5]).unwrap();
+/// The Gaussian-kernel interpolant of misses `r` at phases `ts` for one
+/// fixed `length`, evaluated at `t` (Gaussian elimination; small sets).
+fn bend_of(ts: &[f64], r: &[f64], length: f64, t: f64) -> f64 {
+    let n = ts.len();
+    let k = |a: f64, b: f64| (-0.5 * ((a - b) / length).powi(2)).exp();
+    let mut a: Vec<Vec<f64>> = (0..n)
+        .map(|i| {
+            let mut row: Vec<f64> = (0..n).map(|j| k(ts[i], ts[j])).collect();
+            row[i] += 1e-9;
+            row.push(r[i]);
+            row
+        })
+        .collect();
+    for c in 0..n {
+        let p = (c..n)
+            .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
+            .unwrap();
+        a.swap(c, p);
+        for i in c + 1..n {
+            let f = a[i][c] / a[c][c];
+            for j in c..=n {
+                a[i][j] -= f * a[c][j];
+            }
         }
-    };
+    }
+    let mut x = vec![0.0; n];
+    for i in (0..n).rev() {
+        x[i] = (a[i][n] - (i + 1..n).map(|j| a[i][j] * x[j]).sum::<f64>()) / a[i][i];
+    }
+    (0..n).map(|i| x[i] * k(t, ts[i])).sum()
+}
+
+/// One set with observations at `ts` that miss the model by `miss` (dim 0;
+/// dims 1 and 2 by half and minus it) and queries on a grid of `grid`
+/// phases over the motion, 0 to 1; returns the batch and the bend per query and
+/// dimension (pass-through minus model).
+fn bends(m: &Cnmp, ts: &[f64], miss: &[f64], length: f64, grid: usize) -> (Batch, Vec<[f64; 3]>) {
+    let mut probe = Batch::new(1, 3);
+    probe.begin_set();
+    probe.observe(0.0, &[0.5], &[0.0, 0.0, 0.0]).unwrap();
+    for &t in ts {
+        probe.query(t, &[0.5]).unwrap();
+    }
+    // The model's mean at each phase given the set's observations: a
+    // first guess from one neutral observation, then refined, since the
+    // observations condition the model too (the misses move with them).
+    let mut ys: Vec<[f64; 3]> = vec![[0.0; 3]; ts.len()];
+    for _ in 0..30 {
+        let mut b = Batch::new(1, 3);
+        b.begin_set();
+        for (i, &t) in ts.iter().enumerate() {
+            b.observe(t, &[0.5], &ys[i]).unwrap();
+        }
+        for &t in ts {
+            b.query(t, &[0.5]).unwrap();
+        }
+        let p = m.predict(&b).unwrap();
+        for (i, y) in ys.iter_mut().enumerate() {
+            let mu = p.mean(i);
+            *y = [mu[0] + miss[i], mu[1] + 0.5 * miss[i], mu[2] - miss[i]];
+        }
+    }
     let mut batch = Batch::new(1, 3);
-    dense(&mut batch);
+    batch.begin_set();
+    for (i, &t) in ts.iter().enumerate() {
+        batch.observe(t, &[0.5], &ys[i]).unwrap();
+    }
+    for g in 0..grid {
+        batch.query(g as f64 / (grid - 1) as f64, &[0.5]).unwrap();
+    }
+    let via = PassThrough::new(m, length)
+        .unwrap()
+        .predict(&batch)
+        .unwrap();
+    let plain = m.predict(&batch).unwrap();
+    let out = (0..grid)
+        .map(|q| std::array::from_fn(|k| via.mean(q)[k] - plain.mean(q)[k]))
+        .collect();
+    (batch, out)
+}
+
+#[test]
+fn shortens_the_kernel_only_where_it_must() {
+    let m = model(Variant::Both, 7);
+    let mut batch = Batch::new(1, 3);
+    batch.begin_set();
+    for i in 0..8 {
+        let t = i as f64 / 7.0;
+        batch
+            .observe(t, &[0.5], &[(3.0 * t).sin(), t, -t * t])
+            .unwrap();
+        batch.query(t, &[0.5]).unwrap();
+    }
     let miss = |p: &cnmp_core::Prediction| {
         (0..8)
             .flat_map(|o| (0..3).map(move |k| (o, k)))
             .map(|(o, k)| (p.mean(o)[k] - batch.observation_y(o)[k]).abs())
             .fold(0.0, f64::max)
     };
-    // A kernel of 2 through 8 observations 1/7 apart: ill-conditioned,
-    // the fixed one misses, the adaptive one meets them.
-    let fixed = PassThrough::new(&m, 2.0).unwrap().predict(&batch).unwrap();
-    let adaptive = PassThrough::adaptive(&m, 2.0).unwrap();
-    assert!(adaptive.is_adaptive() && adaptive.length() == 2.0);
-    let adapted = adaptive.predict(&batch).unwrap();
-    assert!(miss(&fixed) > 1e-4, "{}", miss(&fixed));
-    assert!(miss(&adapted) < 1e-6, "{}", miss(&adapted));
-    // One observation, or observations far apart: the length as given,
-    // the same numbers as a fixed pass-through.
+    // A kernel of 2 through 8 observations 1/7 apart is ill-conditioned:
+    // a fixed kernel of 2 would miss them (bend_of shows by how much), the
+    // pass-through shortens it and meets them.
+    let via = PassThrough::new(&m, 2.0).unwrap();
+    assert_eq!(via.length(), 2.0);
+    let met = via.predict(&batch).unwrap();
+    assert!(miss(&met) < 1e-6, "{}", miss(&met));
+    let plain = m.predict(&batch).unwrap();
+    let ts: Vec<f64> = (0..8).map(|i| i as f64 / 7.0).collect();
+    let r: Vec<f64> = (0..8)
+        .map(|o| batch.observation_y(o)[0] - plain.mean(o)[0])
+        .collect();
+    let fixed_miss = (0..8)
+        .map(|o| (bend_of(&ts, &r, 2.0, ts[o]) - r[o]).abs())
+        .fold(0.0, f64::max);
+    assert!(fixed_miss > 1e-4, "{fixed_miss}");
+    // One observation, or two far apart with misses that do not swing:
+    // the length as given, the plain Gaussian-process interpolant.
     let mut sparse = Batch::new(1, 3);
     sparse.begin_set();
     sparse.observe(0.0, &[0.5], &[1.0, 2.0, 3.0]).unwrap();
@@ -268,27 +354,114 @@ fn adaptive_shortens_the_kernel_only_where_it_must() {
     for i in 0..=10 {
         sparse.query(i as f64 / 10.0, &[0.5]).unwrap();
     }
+    sparse.query(0.0, &[0.5]).unwrap();
+    sparse.query(1.0, &[0.5]).unwrap();
     sparse.begin_set();
     sparse.observe(0.3, &[0.5], &[4.0, 4.0, 4.0]).unwrap();
     sparse.query(0.9, &[0.5]).unwrap();
-    assert_eq!(
-        PassThrough::adaptive(&m, 0.8)
-            .unwrap()
-            .predict(&sparse)
-            .unwrap(),
-        PassThrough::new(&m, 0.8).unwrap().predict(&sparse).unwrap()
-    );
-    // Repeated phases are met in the least-squares sense, as before.
+    sparse.query(0.3, &[0.5]).unwrap();
+    let via = PassThrough::new(&m, 0.8).unwrap().predict(&sparse).unwrap();
+    let plain = m.predict(&sparse).unwrap();
+    for k in 0..3 {
+        let r0 = [1.0, 2.0, 3.0][k] - plain.mean(11)[k];
+        let r1 = -plain.mean(12)[k];
+        for i in 0..=10 {
+            let want = plain.mean(i)[k] + bend_of(&[0.0, 1.0], &[r0, r1], 0.8, i as f64 / 10.0);
+            assert!(
+                (via.mean(i)[k] - want).abs() < 1e-9,
+                "{k} {i}: {} vs {want}",
+                via.mean(i)[k]
+            );
+        }
+        let r = 4.0 - plain.mean(14)[k];
+        let want = plain.mean(13)[k] + r / (1.0 + 1e-9) * (-0.5 * (0.6f64 / 0.8).powi(2)).exp();
+        assert!((via.mean(13)[k] - want).abs() < 1e-9, "{}", via.mean(13)[k]);
+    }
+    // Repeated phases are met in the least-squares sense: their mean.
     let mut rep = Batch::new(1, 3);
     rep.begin_set();
     rep.observe(0.3, &[0.0], &[1.0, 1.0, 1.0]).unwrap();
     rep.observe(0.3, &[0.0], &[3.0, 3.0, 3.0]).unwrap();
     rep.query(0.3, &[0.0]).unwrap();
-    let pred = PassThrough::adaptive(&m, 2.0)
-        .unwrap()
-        .predict(&rep)
-        .unwrap();
+    let pred = PassThrough::new(&m, 2.0).unwrap().predict(&rep).unwrap();
     for k in 0..3 {
         assert!((pred.mean(0)[k] - 2.0).abs() < 1e-3, "{}", pred.mean(0)[k]);
+    }
+}
+
+/// Two close observations asking for opposite corrections: a kernel of
+/// 0.1 through them would swing to many times the misses between and
+/// beside them (bend_of shows it); the pass-through's bend stays within
+/// the misses' range, and still meets both.
+#[test]
+fn close_opposite_misses_do_not_swing() {
+    let m = model(Variant::Both, 3);
+    let ts = [0.5, 0.51];
+    let miss = [0.2, -0.2];
+    let fixed_peak = (0..=2000)
+        .map(|g| bend_of(&ts, &miss, 0.1, g as f64 / 2000.0).abs())
+        .fold(0.0, f64::max);
+    assert!(fixed_peak > 1.0, "{fixed_peak}");
+    let (batch, b) = bends(&m, &ts, &miss, 0.1, 2001);
+    let peak = b.iter().map(|x| x[0].abs()).fold(0.0, f64::max);
+    assert!(peak <= 0.2 * (1.0 + cnmp_core::OVERSHOOT + 0.1), "{peak}");
+    let plain = m.predict(&batch).unwrap();
+    let via = PassThrough::new(&m, 0.1).unwrap();
+    let mut at = Batch::new(1, 3);
+    at.begin_set();
+    for o in 0..2 {
+        at.observe(ts[o], &[0.5], batch.observation_y(o)).unwrap();
+    }
+    for &t in &ts {
+        at.query(t, &[0.5]).unwrap();
+    }
+    let p = via.predict(&at).unwrap();
+    for o in 0..2 {
+        for k in 0..3 {
+            assert!((p.mean(o)[k] - batch.observation_y(o)[k]).abs() < 1e-6);
+        }
+    }
+    drop(plain);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Any observations at least SAME_PHASE apart, any kernel: the
+    /// pass-through meets them, and its bend on a fine grid stays within
+    /// the range of the misses (and zero) widened by OVERSHOOT of the
+    /// largest (plus a little: the check grid is coarser than this one).
+    #[test]
+    fn the_bend_stays_within_the_misses(
+        seed in 0u64..1000,
+        gaps in prop::collection::vec(0.002f64..0.4, 1..6),
+        misses in prop::collection::vec(-1.0f64..1.0, 7),
+        length in 0.02f64..2.0,
+    ) {
+        let m = model(Variant::Both, seed);
+        let mut ts = vec![0.1];
+        for g in &gaps {
+            let t = ts.last().unwrap() + g;
+            if t > 1.0 {
+                break;
+            }
+            ts.push(t);
+        }
+        let miss = &misses[..ts.len()];
+        let (batch, b) = bends(&m, &ts, miss, length, 801);
+        let plain = m.predict(&batch).unwrap();
+        drop(plain);
+        for k in 0..3 {
+            let scale = [1.0, 0.5, -1.0][k];
+            let r: Vec<f64> = miss.iter().map(|x| x * scale).collect();
+            let lo = r.iter().fold(0.0f64, |a, &x| a.min(x));
+            let hi = r.iter().fold(0.0f64, |a, &x| a.max(x));
+            let big = r.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
+            let slack = (cnmp_core::OVERSHOOT + 0.1) * big + 1e-9;
+            for (q, x) in b.iter().enumerate() {
+                prop_assert!(x[k] >= lo - slack && x[k] <= hi + slack,
+                    "dim {k} query {q}: bend {} outside [{lo}, {hi}] +- {slack} (ts {ts:?})", x[k]);
+            }
+        }
     }
 }
