@@ -62,7 +62,7 @@ if ! cargo test --offline --workspace --all-features --test ros2; then
     cargo test --offline --workspace --all-features --test ros2
 fi
 fi
-echo "== cnmp --features ros,ros2 against Cyclone DDS"
+echo "== cnmp --features ros1,ros2 against Cyclone DDS"
 # The test profile builds into target/debug and reuses what cargo test built.
 cargo build --offline --workspace --all-features --profile test --test ros2 --bin cnmp
 # The robots test binary doubles as the fake FollowJointTrajectory controller

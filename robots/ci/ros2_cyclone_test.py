@@ -18,6 +18,9 @@ Checks (exit 0 when all pass):
           differences, zero at both ends, as the bridge documents).
   refuse  with the arm's state far from the first point, play exits 1 and
           nothing reaches the subscriber.
+  bad     joint states with a NaN, a missing joint or arrays of the wrong
+          length: play exits 1 naming the fault and sends nothing; record
+          exits 1 and writes no file.
   record  a Cyclone JointState publisher at 100 Hz is recorded by
           `cnmp robot record --backend ros2`; the CSV has every message
           sent, with its stamp and joints; the node announces itself as
@@ -29,7 +32,10 @@ Checks (exit 0 when all pass):
           success with feedback on stderr, a rejected and an aborted goal
           (exit 1, the controller's error string), Ctrl-C cancelling a goal.
 With --measure it also times play (process start to receipt, and write to
-receipt) and finds the largest JointState rate recorded without loss.
+receipt) and finds the largest JointState rate recorded without loss. With
+--soak N (and --fake-controller) it runs only N back-to-back plays and N
+action goals, each goal to a freshly started controller, with the default
+discovery timeout; --load K keeps K busy processes running meanwhile.
 """
 
 import argparse
@@ -195,18 +201,21 @@ def expected_velocities(times, pos):
 class StatePublisher:
     """JointState at `rate` Hz holding `q` (the arm the bridge reads)."""
 
-    def __init__(self, dp, q, rate=100.0):
+    def __init__(self, dp, q, rate=100.0, spoil=None):
         self.w = DataWriter(dp, Topic(dp, STATE_TOPIC, JointState_, qos=ros_qos()), qos=ros_qos())
-        self.q, self.rate, self.stop = q, rate, False
+        self.q, self.rate, self.stop, self.spoil = q, rate, False, spoil
         self.th = threading.Thread(target=self.run, daemon=True)
         self.th.start()
 
     def run(self):
         while not self.stop:
             now = time.time_ns()
-            self.w.write(JointState_(
+            m = JointState_(
                 header=Header_(stamp=Time_(sec=now // 10**9, nanosec=now % 10**9)),
-                name=list(UR10), position=list(self.q), velocity=[0.0] * 6))
+                name=list(UR10), position=list(self.q), velocity=[0.0] * 6)
+            if self.spoil:
+                self.spoil(m)
+            self.w.write(m)
             time.sleep(1.0 / self.rate)
 
     def close(self):
@@ -289,6 +298,46 @@ def test_play(cnmp, dp, workdir, domain):
         check("unsafe" in err and err.strip().count("\n") == 0,
               f"one-line refusal: {err.strip()}")
         check(not got, "nothing sent when refused")
+    finally:
+        state.close()
+
+
+def drop_joint(m, j):
+    del m.name[j], m.position[j], m.velocity[j]
+
+
+# What a faulty driver sends, and the bridge's reason for refusing it.
+BAD_STATES = [
+    ("NaN position", lambda m: m.position.__setitem__(2, math.nan), "position of `elbow_joint` is NaN"),
+    ("missing joint", lambda m: drop_joint(m, 5), "no `wrist_3_joint`"),
+    ("wrong length", lambda m: m.position.pop(), "6 joint names but 5 positions"),
+]
+
+
+def test_bad_states(cnmp, dp, workdir, domain):
+    """A Cyclone publisher sends joint states a driver must not: play
+    refuses with the reason (exit 1, one line) and sends nothing; record
+    refuses too and writes no file."""
+    path = os.path.join(workdir, "traj200.csv")
+    names, times, pos = write_traj(path)
+    topic = Topic(dp, TRAJ_TOPIC, JointTrajectory_, qos=ros_qos())
+    reader = DataReader(dp, topic, qos=ros_qos())
+    for what, spoil, reason in BAD_STATES:
+        state = StatePublisher(dp, pos[0], spoil=spoil)
+        try:
+            rc, out, err, got, _, _ = play_once(cnmp, dp, reader, path, domain)
+            check(rc == 1 and reason in err and "refused" in err and err.strip().count("\n") == 0,
+                  f"{what}: play exits 1 naming it (rc {rc}: {err.strip()})")
+            check(not got, f"{what}: nothing sent")
+        finally:
+            state.close()
+    state = StatePublisher(dp, pos[0], spoil=BAD_STATES[0][1])
+    try:
+        out = os.path.join(workdir, "bad.csv")
+        p = run_cnmp(cnmp, ["record", "--backend", "ros2", "--robot", "ur10", "--out", out,
+                            "--duration", "1"], domain)
+        check(p.returncode == 1 and BAD_STATES[0][2] in p.stderr and not os.path.exists(out),
+              f"NaN position: record exits 1 naming it, no file (rc {p.returncode}: {p.stderr.strip()})")
     finally:
         state.close()
 
@@ -498,17 +547,89 @@ def measure(cnmp, dp, workdir, domain):
     print(f"MEASURE largest lossless JointState rate: {best}")
 
 
+def busy_loops(n):
+    """`n` processes that spin a core each (a stress-like load)."""
+    return [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n)]
+
+
+def soak(cnmp, fake, dp, workdir, domain, n):
+    """`n` back-to-back plays to a Cyclone subscriber, then `n` action goals,
+    each to a fake controller started for it (a fresh participant on both
+    sides every time), all with the default 10 s discovery timeout. Prints
+    the failures and the spread of the times."""
+    path = os.path.join(workdir, "soak.csv")
+    names, times, pos = write_traj(path, n=50, secs=0.5)
+    topic = Topic(dp, TRAJ_TOPIC, JointTrajectory_, qos=ros_qos())
+    reader = DataReader(dp, topic, qos=ros_qos())
+    state = StatePublisher(dp, pos[0])
+    took, failed = [], []
+    try:
+        for i in range(n):
+            t0 = time.time()
+            rc, out, err, got, _, _ = play_once(cnmp, dp, reader, path, domain)
+            took.append(time.time() - t0)
+            if rc != 0 or len(got) != 1:
+                failed.append(f"play {i}: rc {rc}, {len(got)} received: {err.strip()}")
+                print("SOAK FAIL " + failed[-1], flush=True)
+    finally:
+        state.close()
+    report("play", n, took, failed)
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain + 1))
+    took, failed = [], []
+    for i in range(n):
+        c = subprocess.Popen([fake, "--exact", "fake_controller_child", "--nocapture"],
+                             env=dict(env, CNMP_ROS2_FAKE_CONTROLLER=f"succeed:{domain + 1}"),
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            t0 = time.time()
+            p = subprocess.run([cnmp, "robot", "play", "--backend", "ros2", "--robot", "ur10",
+                                "--traj", path, "--action", ACTION], env=env,
+                               capture_output=True, text=True, timeout=120)
+            took.append(time.time() - t0)
+            if p.returncode != 0 or "succeeded" not in p.stdout:
+                failed.append(f"goal {i}: rc {p.returncode}: {p.stderr.strip().splitlines()[-1:]}")
+                print("SOAK FAIL " + failed[-1], flush=True)
+        finally:
+            c.kill()
+            c.wait()
+    report("action goal", n, took, failed)
+    check(not failed, "soak: no failure")
+
+
+def report(what, n, took, failed):
+    took = sorted(took)
+    print(f"SOAK {what}: {n - len(failed)} of {n} succeeded; seconds per {what}: median "
+          f"{took[len(took) // 2]:.2f}, 95th {took[int(0.95 * (len(took) - 1))]:.2f}, "
+          f"max {took[-1]:.2f}", flush=True)
+    check(not failed, f"soak {what}: {len(failed)} failures")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cnmp", required=True)
     ap.add_argument("--domain", type=int, default=int(os.environ.get("ROS_DOMAIN_ID", "42")))
     ap.add_argument("--measure", action="store_true")
     ap.add_argument("--fake-controller", help="the robots ros2 test binary (fake action server)")
+    ap.add_argument("--soak", type=int, metavar="N",
+                    help="only N back-to-back plays and N action goals (needs --fake-controller)")
+    ap.add_argument("--load", type=int, default=0, metavar="K",
+                    help="with --soak, K busy processes meanwhile (K = cores: all busy)")
     a = ap.parse_args()
     dp = DomainParticipant(a.domain)
+    if a.soak:
+        loops = busy_loops(a.load)
+        try:
+            with tempfile.TemporaryDirectory() as workdir:
+                soak(a.cnmp, a.fake_controller, dp, workdir, a.domain, a.soak)
+        finally:
+            for p in loops:
+                p.kill()
+                p.wait()
+        sys.exit(1 if failures else 0)
     with tempfile.TemporaryDirectory() as workdir:
         test_play(a.cnmp, dp, workdir, a.domain)
         test_record(a.cnmp, dp, workdir, a.domain)
+        test_bad_states(a.cnmp, dp, workdir, a.domain)
         if a.fake_controller:
             test_action(a.cnmp, a.fake_controller, workdir, a.domain + 1)
         if a.measure:

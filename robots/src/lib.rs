@@ -34,23 +34,30 @@
 //!   the `csv-table` crate, which `cnmp-train` reads recordings with too:
 //!   `Dataset::from_dir` on a folder of recordings gives training demos.
 //!
-//! With the cargo feature `ros`, the module `ros` bridges to ROS 1 through
-//! rosrust: `ros::RosArm` is a [`Robot`] that publishes where a UR10
+//! - [`bridge::Bridge`]: a [`Robot`] over any [`bridge::Transport`]: it
+//!   checks every joint state it receives (NaN, missing joints, arrays of the
+//!   wrong length are refused), runs the [`SafetyCheck`] from the arm's
+//!   current state before every motion, sends through the transport and
+//!   records. Both ROS bridges are this bridge over their transport.
+//!
+//! With the cargo feature `ros1`, the module `ros1` bridges to ROS 1 through
+//! rosrust: `ros1::Ros1Arm` publishes where a UR10
 //! (`/scaled_pos_joint_traj_controller/command`) or a Baxter
 //! (`/robot/limb/<side>/joint_command`) listens, reads their joint states
-//! and records them; `ros::SimNode` is a simulated robot at the other end.
+//! and records them; `ros1::SimNode` is a simulated robot at the other end.
 //! It builds against the message files of Debian's `ros-*-msgs` packages
 //! (`ROSRUST_MSG_PATH`, set by the build script to this crate's `msg/` and
-//! `/usr/share`); `robots/ci/ros-test.sh` installs them, starts a master
+//! `/usr/share`); `robots/ci/ros1-test.sh` installs them, starts a master
 //! and runs its tests.
 //!
 //! With the cargo feature `ros2`, the module `ros2` is a ROS 2 node in pure
-//! Rust (ros2-client on RustDDS, no ROS 2 install): `ros2::Ros2Arm` is a
-//! [`Robot`] that publishes a `trajectory_msgs/JointTrajectory` or sends a
+//! Rust (ros2-client on RustDDS, no ROS 2 install): `ros2::Ros2Arm`
+//! publishes a `trajectory_msgs/JointTrajectory` or sends a
 //! `control_msgs/action/FollowJointTrajectory` goal (the UR ROS 2 driver's
 //! `/scaled_joint_trajectory_controller/...`), reads `sensor_msgs/JointState`
 //! before moving and records it; `robots/ci/ros2-test.sh` tests it against
-//! Cyclone DDS in a private network namespace.
+//! Cyclone DDS in a private network namespace. Both are made the same way:
+//! `Ros1Arm::new(arm, Ros1Settings)`, `Ros2Arm::new(arm, Ros2Settings)`.
 //!
 //! Kinematics are a small module of this crate (3x3 rotations, rigid
 //! transforms, a 6x6 Cholesky solve) rather than a dependency: two fixed
@@ -90,14 +97,15 @@
 //! written in the recorder layout.
 
 mod arm;
+pub mod bridge;
 mod builtin;
 mod error;
 mod ik;
 mod kinematics;
 mod recorder;
 mod robot;
-#[cfg(feature = "ros")]
-pub mod ros;
+#[cfg(feature = "ros1")]
+pub mod ros1;
 #[cfg(feature = "ros2")]
 pub mod ros2;
 mod safety;

@@ -151,27 +151,6 @@ impl JointTrajectory {
     }
 }
 
-/// The positions and velocities of `names` in a joint-state message's
-/// parallel lists (which may hold more joints, in any order; a missing
-/// velocity is 0); `None` when a joint or its position is missing. Both
-/// ROS bridges read their joint states with it.
-#[cfg(any(feature = "ros", feature = "ros2"))]
-pub(crate) fn pick_joints(
-    msg_names: &[String],
-    position: &[f64],
-    velocity: &[f64],
-    names: &[String],
-) -> Option<(Vec<f64>, Vec<f64>)> {
-    let mut pos = Vec::with_capacity(names.len());
-    let mut vel = Vec::with_capacity(names.len());
-    for n in names {
-        let k = msg_names.iter().position(|x| x == n)?;
-        pos.push(*position.get(k)?);
-        vel.push(velocity.get(k).copied().unwrap_or(0.0));
-    }
-    Some((pos, vel))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -17,7 +17,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use robots::ros2::{msg, Ros2Arm, Ros2Settings, Ros2Target, UR_TRAJECTORY_ACTION};
-use robots::{Arm, Error, JointTrajectory, Robot, RobotKind};
+use robots::{Arm, Error, JointTrajectory, Robot};
 
 const CHILD_ENV: &str = "CNMP_ROS2_FAKE_CONTROLLER";
 
@@ -100,7 +100,7 @@ fn action_goal_accepted_and_succeeded_with_feedback() {
     let _server = FakeController::start("succeed", 61);
     let feedback = Arc::new(Mutex::new(Vec::new()));
     let f2 = feedback.clone();
-    let mut arm = Ros2Arm::new(RobotKind::Ur10, settings(61, action()))
+    let mut arm = Ros2Arm::new(Arm::ur10(), settings(61, action()))
         .unwrap()
         .on_feedback(move |f| f2.lock().unwrap().push(f.clone()));
     let now = arm.joint_state().unwrap().positions;
@@ -122,7 +122,7 @@ fn action_goal_accepted_and_succeeded_with_feedback() {
 #[test]
 fn action_goal_rejected_is_an_error() {
     let _server = FakeController::start("reject", 62);
-    let mut arm = Ros2Arm::new(RobotKind::Ur10, settings(62, action())).unwrap();
+    let mut arm = Ros2Arm::new(Arm::ur10(), settings(62, action())).unwrap();
     let now = arm.joint_state().unwrap().positions;
     let e = backend_reason(arm.execute(&traj_from(&now, 1.0)).unwrap_err());
     assert!(e.contains("goal rejected by"), "{e}");
@@ -131,7 +131,7 @@ fn action_goal_rejected_is_an_error() {
 #[test]
 fn action_goal_aborted_carries_the_error_string() {
     let _server = FakeController::start("abort", 63);
-    let mut arm = Ros2Arm::new(RobotKind::Ur10, settings(63, action())).unwrap();
+    let mut arm = Ros2Arm::new(Arm::ur10(), settings(63, action())).unwrap();
     let now = arm.joint_state().unwrap().positions;
     let e = backend_reason(arm.execute(&traj_from(&now, 1.0)).unwrap_err());
     assert!(e.contains("goal aborted"), "{e}");
@@ -142,7 +142,7 @@ fn action_goal_aborted_carries_the_error_string() {
 #[test]
 fn action_goal_cancelled_by_the_flag() {
     let _server = FakeController::start("succeed", 64);
-    let mut arm = Ros2Arm::new(RobotKind::Ur10, settings(64, action())).unwrap();
+    let mut arm = Ros2Arm::new(Arm::ur10(), settings(64, action())).unwrap();
     let now = arm.joint_state().unwrap().positions;
     let flag = arm.cancel_flag();
     let raiser = std::thread::spawn(move || {
@@ -166,7 +166,7 @@ fn action_goal_cancelled_by_the_flag() {
 #[test]
 fn action_server_that_never_answers_times_out() {
     let _server = FakeController::start("silent", 65);
-    let mut arm = Ros2Arm::new(RobotKind::Ur10, settings(65, action())).unwrap();
+    let mut arm = Ros2Arm::new(Arm::ur10(), settings(65, action())).unwrap();
     let now = arm.joint_state().unwrap().positions;
     let t0 = Instant::now();
     let e = backend_reason(arm.execute(&traj_from(&now, 1.0)).unwrap_err());
@@ -177,7 +177,7 @@ fn action_server_that_never_answers_times_out() {
 #[test]
 fn action_result_that_never_comes_times_out_and_cancels() {
     let _server = FakeController::start("hang", 66);
-    let mut arm = Ros2Arm::new(RobotKind::Ur10, settings(66, action())).unwrap();
+    let mut arm = Ros2Arm::new(Arm::ur10(), settings(66, action())).unwrap();
     let now = arm.joint_state().unwrap().positions;
     let e = backend_reason(arm.execute(&traj_from(&now, 0.5)).unwrap_err());
     assert!(e.contains("no result from"), "{e}");
@@ -189,7 +189,7 @@ fn no_action_server_times_out() {
     let _server = FakeController::start("none", 67);
     let mut s = settings(67, action());
     s.discovery_timeout = Duration::from_secs(2);
-    let mut arm = Ros2Arm::new(RobotKind::Ur10, s).unwrap();
+    let mut arm = Ros2Arm::new(Arm::ur10(), s).unwrap();
     let now = arm.joint_state().unwrap().positions;
     let e = backend_reason(arm.execute(&traj_from(&now, 1.0)).unwrap_err());
     assert!(e.contains("no action server at"), "{e}");
@@ -198,7 +198,7 @@ fn no_action_server_times_out() {
 #[test]
 fn far_first_point_is_refused_before_sending() {
     let _server = FakeController::start("succeed", 68);
-    let mut arm = Ros2Arm::new(RobotKind::Ur10, settings(68, action())).unwrap();
+    let mut arm = Ros2Arm::new(Arm::ur10(), settings(68, action())).unwrap();
     let mut now = arm.joint_state().unwrap().positions;
     now[0] += 0.5;
     match arm.execute(&traj_from(&now, 1.0)) {
@@ -211,10 +211,10 @@ fn far_first_point_is_refused_before_sending() {
 fn no_joint_state_times_out() {
     let mut s = settings(69, None);
     s.state_timeout = Duration::from_millis(500);
-    let mut arm = Ros2Arm::new(RobotKind::Ur10, s).unwrap();
+    let mut arm = Ros2Arm::new(Arm::ur10(), s).unwrap();
     let e = backend_reason(arm.joint_state().unwrap_err());
     assert!(e.contains("no joint state on /joint_states"), "{e}");
-    let e = backend_reason(arm.record(Duration::from_secs(1)).unwrap_err());
+    let e = backend_reason(arm.record(Duration::from_secs(1), None).unwrap_err());
     assert!(e.contains("no joint state"), "{e}");
 }
 
@@ -223,7 +223,7 @@ fn no_trajectory_subscriber_times_out() {
     let _server = FakeController::start("none", 70);
     let mut s = settings(70, Some(Ros2Target::Topic("/nobody/listens".into())));
     s.discovery_timeout = Duration::from_secs(1);
-    let mut arm = Ros2Arm::new(RobotKind::Ur10, s).unwrap();
+    let mut arm = Ros2Arm::new(Arm::ur10(), s).unwrap();
     let now = arm.joint_state().unwrap().positions;
     let e = backend_reason(arm.execute(&traj_from(&now, 1.0)).unwrap_err());
     assert!(e.contains("no subscriber on /nobody/listens"), "{e}");
@@ -232,8 +232,8 @@ fn no_trajectory_subscriber_times_out() {
 #[test]
 fn record_gets_every_state_in_order() {
     let _server = FakeController::start("none", 71);
-    let mut arm = Ros2Arm::new(RobotKind::Ur10, settings(71, None)).unwrap();
-    let rec = arm.record(Duration::from_millis(800)).unwrap();
+    let mut arm = Ros2Arm::new(Arm::ur10(), settings(71, None)).unwrap();
+    let rec = arm.record(Duration::from_millis(800), None).unwrap();
     // The fake controller publishes at 100 Hz with stamps 10 ms apart.
     assert!(rec.samples.len() >= 60, "{} rows", rec.samples.len());
     for w in rec.samples.windows(2) {
@@ -241,6 +241,32 @@ fn record_gets_every_state_in_order() {
         assert!((dt - 10.0).abs() < 1e-6, "gap of {dt} ms");
     }
     assert_eq!(rec.arms[0].joint_names, Arm::ur10().joint_names());
+}
+
+/// Joint states a driver must not send, from a publisher over DDS: each is
+/// refused with its reason, by play (nothing sent) and by record.
+#[test]
+fn bad_joint_states_are_refused() {
+    for (k, (mode, reason)) in [
+        ("state-nan", "position of `elbow_joint` is NaN"),
+        ("state-missing", "no `wrist_3_joint`"),
+        ("state-short", "6 joint names but 5 positions"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let domain = 72 + k as u16;
+        let _server = FakeController::start(mode, domain);
+        let target = Some(Ros2Target::Topic("/bad_state/joint_trajectory".into()));
+        let mut arm = Ros2Arm::new(Arm::ur10(), settings(domain, target)).unwrap();
+        let e = backend_reason(arm.joint_state().unwrap_err());
+        assert!(e.contains(reason) && e.contains("refused"), "{mode}: {e}");
+        let home = Arm::ur10().home().to_vec();
+        let e = backend_reason(arm.execute(&traj_from(&home, 1.0)).unwrap_err());
+        assert!(e.contains(reason), "{mode}: {e}");
+        let e = backend_reason(arm.record(Duration::from_millis(300), None).unwrap_err());
+        assert!(e.contains(reason), "{mode}: {e}");
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -324,7 +350,7 @@ mod fake {
         let states = node
             .create_publisher::<msg::JointState>(&topic, None)
             .unwrap();
-        let server = (mode != "none").then(|| {
+        let server = (mode != "none" && !mode.starts_with("state-")).then(|| {
             let q = default_qos(10);
             node.create_action_server::<msg::FollowJointTrajectory>(
                 ServiceMapping::Enhanced,
@@ -467,7 +493,7 @@ mod fake {
                 }
             }
             let stamp = stamp0 + tick as i64 * 10_000_000;
-            let _ = states.publish(msg::JointState {
+            let mut state = msg::JointState {
                 header: msg::Header {
                     stamp: msg::Time {
                         sec: (stamp / 1_000_000_000) as i32,
@@ -479,7 +505,21 @@ mod fake {
                 position: q.clone(),
                 velocity: vec![0.0; q.len()],
                 effort: vec![],
-            });
+            };
+            // What a faulty driver sends.
+            match mode {
+                "state-nan" => state.position[2] = f64::NAN,
+                "state-missing" => {
+                    state.name.pop();
+                    state.position.pop();
+                    state.velocity.pop();
+                }
+                "state-short" => {
+                    state.position.pop();
+                }
+                _ => {}
+            }
+            let _ = states.publish(state);
             tick += 1;
             let next = t0 + period * tick as u32;
             std::thread::sleep(next.saturating_duration_since(Instant::now()));

@@ -13,7 +13,7 @@ mod arm_arg;
 mod check;
 mod play;
 mod record;
-#[cfg(feature = "ros")]
+#[cfg(feature = "ros1")]
 mod ros1;
 #[cfg(feature = "ros2")]
 mod ros2;
@@ -50,7 +50,8 @@ enum RobotCommand {
 enum Backend {
     /// The simulated arm of the robots crate.
     Sim,
-    /// ROS 1 topics (needs a cnmp built with `--features ros`).
+    /// ROS 1 topics (needs a cnmp built with `--features ros1`).
+    #[value(alias = "ros1")]
     Ros,
     /// ROS 2 over DDS (needs a cnmp built with `--features ros2`); the
     /// domain comes from ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY=1 keeps it on
@@ -107,7 +108,7 @@ fn robot_error(context: &Path, rec: Option<&Recording>, e: robots::Error) -> Cli
 /// ROS 2) comes with the cargo feature `feature` that builds it in.
 /// Compiled in every build, so that its test runs in CI's (which has both
 /// features and never calls it).
-#[cfg_attr(all(feature = "ros", feature = "ros2"), allow(dead_code))]
+#[cfg_attr(all(feature = "ros1", feature = "ros2"), allow(dead_code))]
 fn not_built(path: &Path, name: &str, feature: &str) -> CliError {
     CliError::input(format!(
         "{}: this cnmp was built without {name}; rebuild with `cargo build -p cnmp-cli --features {feature}`",

@@ -84,10 +84,10 @@ pub(super) fn play(a: PlayArgs) -> CliResult {
             }
             Ok(())
         }
-        #[cfg(feature = "ros")]
+        #[cfg(feature = "ros1")]
         Backend::Ros => super::ros1::play_ros(&a, &arm, &check, &traj, &rec),
-        #[cfg(not(feature = "ros"))]
-        Backend::Ros => Err(not_built(&a.traj, "ROS", "ros")),
+        #[cfg(not(feature = "ros1"))]
+        Backend::Ros => Err(not_built(&a.traj, "ROS", "ros1")),
         #[cfg(feature = "ros2")]
         Backend::Ros2 => super::ros2::play_ros2(&a, &arm, &check, &traj, &rec),
         #[cfg(not(feature = "ros2"))]

@@ -9,7 +9,7 @@ use crate::error::{CliError, CliResult};
 pub(super) struct RecordArgs {
     #[command(flatten)]
     // Read only by the ROS backends.
-    #[cfg_attr(not(any(feature = "ros", feature = "ros2")), allow(dead_code))]
+    #[cfg_attr(not(any(feature = "ros1", feature = "ros2")), allow(dead_code))]
     pub(super) robot: ArmArgs,
     /// Where the joint states come from (`ros` or `ros2`).
     #[arg(long, value_enum, default_value_t = Backend::Ros)]
@@ -33,10 +33,10 @@ pub(super) fn record(a: RecordArgs) -> CliResult {
     // The arm is checked (and its limit notes shown) whatever the backend.
     a.robot.arm()?;
     match a.backend {
-        #[cfg(feature = "ros")]
+        #[cfg(feature = "ros1")]
         Backend::Ros => super::ros1::record_ros(&a),
-        #[cfg(not(feature = "ros"))]
-        Backend::Ros => Err(not_built(&a.out, "ROS", "ros")),
+        #[cfg(not(feature = "ros1"))]
+        Backend::Ros => Err(not_built(&a.out, "ROS", "ros1")),
         #[cfg(feature = "ros2")]
         Backend::Ros2 => super::ros2::record_ros2(&a),
         #[cfg(not(feature = "ros2"))]

@@ -1,5 +1,6 @@
-//! The ROS 1 backend of `cnmp robot play` and `record` (feature `ros`).
+//! The ROS 1 backend of `cnmp robot play` and `record` (feature `ros1`).
 
+use robots::ros1::{Ros1Arm, Ros1Settings, Ros1Target};
 use robots::{Arm, Robot, SafetyCheck};
 
 use super::*;
@@ -12,14 +13,19 @@ pub(super) fn play_ros(
     traj: &robots::JointTrajectory,
     rec: &Recording,
 ) -> CliResult {
-    use robots::ros;
     let kind = builtin_for_ros1(arm)?;
-    ros::init("cnmp_robot_play").map_err(robot_err(&a.traj))?;
-    let mut bridge = ros::RosArm::connect(kind, std::time::Duration::from_secs(10))
-        .map_err(robot_err(&a.traj))?;
-    if let Some(rate) = a.rate {
-        bridge = bridge.with_rate(rate).map_err(robot_err(&a.traj))?;
+    let mut settings = Ros1Settings {
+        node_name: "cnmp_robot_play".into(),
+        ..Ros1Settings::for_kind(kind)
+    };
+    if let (Some(rate), Some(Ros1Target::JointCommand { rate_hz, .. })) =
+        (a.rate, settings.target.as_mut())
+    {
+        *rate_hz = rate;
     }
+    let mut bridge = Ros1Arm::new(arm.clone(), settings)
+        .and_then(|b| b.with_check(check.clone()))
+        .map_err(robot_err(&a.traj))?;
     match a.approach {
         Some(f) => bridge.execute_from_here(check, traj, f),
         None => bridge.execute(traj),
@@ -35,14 +41,23 @@ pub(super) fn play_ros(
 }
 
 pub(super) fn record_ros(a: &RecordArgs) -> CliResult {
-    use robots::ros;
-    let kind = builtin_for_ros1(&a.robot.arm()?)?;
+    let arm = a.robot.arm()?;
+    let kind = builtin_for_ros1(&arm)?;
     robots::check_rate(a.rate).map_err(|e| CliError::input(format!("--rate: {e}")))?;
-    ros::init("cnmp_robot_record").map_err(robot_err(&a.out))?;
-    let mut bridge = ros::RosArm::connect(kind, std::time::Duration::from_secs(10))
-        .map_err(robot_err(&a.out))?;
+    if !(a.duration > 0.0 && a.duration.is_finite()) {
+        return Err(CliError::input(format!(
+            "--duration: must be positive, got {}",
+            a.duration
+        )));
+    }
+    let settings = Ros1Settings {
+        node_name: "cnmp_robot_record".into(),
+        target: None,
+        ..Ros1Settings::for_kind(kind)
+    };
+    let mut bridge = Ros1Arm::new(arm, settings).map_err(robot_err(&a.out))?;
     let rec = bridge
-        .record(a.rate, a.duration)
+        .record(std::time::Duration::from_secs_f64(a.duration), Some(a.rate))
         .map_err(robot_err(&a.out))?;
     rec.write(&a.out).map_err(robot_err(&a.out))?;
     eprintln!("recorded {} rows to {}", rec.samples.len(), a.out.display());

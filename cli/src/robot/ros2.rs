@@ -52,7 +52,7 @@ pub(super) fn play_ros2(
     }
     settings.discovery_timeout = std::time::Duration::from_secs_f64(a.discovery_timeout);
     let mut last: Option<std::time::Instant> = None;
-    let mut bridge = Ros2Arm::for_arm(arm.clone(), settings)
+    let mut bridge = Ros2Arm::new(arm.clone(), settings)
         .and_then(|b| b.with_check(check.clone()))
         .map_err(robot_err(&a.traj))?
         .on_feedback(move |f| {
@@ -102,9 +102,9 @@ pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
         )));
     }
     let settings = ros2_settings("cnmp_robot_record", &a.topic, None)?;
-    let mut bridge = robots::ros2::Ros2Arm::for_arm(arm, settings).map_err(robot_err(&a.out))?;
+    let mut bridge = robots::ros2::Ros2Arm::new(arm, settings).map_err(robot_err(&a.out))?;
     let rec = bridge
-        .record(std::time::Duration::from_secs_f64(a.duration))
+        .record(std::time::Duration::from_secs_f64(a.duration), None)
         .map_err(robot_err(&a.out))?;
     rec.write(&a.out).map_err(robot_err(&a.out))?;
     eprintln!(

@@ -123,7 +123,6 @@ impl Recording {
     /// One arm's joint states read from a robot, as rows (see
     /// [`Sample::joint_state`]), with the pose and gripper columns (the ROS
     /// bridges' recordings).
-    #[cfg(any(feature = "ros", feature = "ros2"))]
     pub(crate) fn of_joint_states(arm: &Arm, samples: Vec<Sample>) -> Recording {
         Recording {
             arms: vec![ArmColumns {
@@ -243,7 +242,6 @@ impl Recording {
     }
 }
 
-#[cfg(any(feature = "ros", feature = "ros2"))]
 impl Sample {
     /// A joint state of `arm` read at ROS time `ros_secs`.`ros_nsecs`,
     /// `since_first_ns` after the first one read: the pose by FK, gripper

@@ -1,17 +1,50 @@
 //! The FollowJointTrajectory action path: send a goal, report feedback,
 //! wait for the result, cancel on request.
 
-use super::*;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
-impl Ros2Arm {
-    pub(super) fn send_goal(
-        &mut self,
-        c: &ros2_client::action::ActionClient<FollowJointTrajectory>,
-        trajectory: msg::JointTrajectory,
-        duration: f64,
-    ) -> Result<()> {
-        let action = self.target_name().to_string();
-        let s = self.settings.clone();
+use ros2_client::action::ActionClient;
+use ros2_client::action_msgs::GoalStatusEnum;
+use ros2_client::Node;
+
+use super::msg::{self, FollowJointTrajectory};
+use super::node::block_on_timeout;
+use super::settings::Ros2Settings;
+use crate::bridge::backend;
+use crate::error::Result;
+
+/// Progress of a FollowJointTrajectory goal, from the server's feedback.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GoalFeedback {
+    /// The desired point's time from the start (s).
+    pub time_from_start: f64,
+    /// The trajectory's duration (s).
+    pub duration: f64,
+    /// Largest joint position error the server reports (rad).
+    pub max_error: f64,
+}
+
+pub(super) type FeedbackFn = Box<dyn FnMut(&GoalFeedback) + Send>;
+
+/// The goal's client and what it reports to.
+pub(super) struct GoalClient<'a> {
+    pub(super) client: &'a ActionClient<FollowJointTrajectory>,
+    pub(super) node: &'a Node,
+    pub(super) settings: &'a Ros2Settings,
+    pub(super) action: &'a str,
+    pub(super) feedback: Option<&'a mut FeedbackFn>,
+    pub(super) cancel: &'a AtomicBool,
+}
+
+impl GoalClient<'_> {
+    /// Sends `trajectory` (`duration` s long) as a goal and waits for its
+    /// result, passing feedback on and cancelling when the flag is raised
+    /// or the result is late.
+    pub(super) fn run(mut self, trajectory: msg::JointTrajectory, duration: f64) -> Result<()> {
+        let c = self.client;
+        let action = self.action;
+        let s = self.settings;
         // ros2-client's waits look at the node's table of matched peers
         // once and then at its events, which a burst of discovery can
         // overflow; so look again every 100 ms.
@@ -19,16 +52,16 @@ impl Ros2Arm {
         loop {
             let found = block_on_timeout(
                 async {
-                    c.goal_client().wait_for_service(&self.node).await;
-                    c.result_client().wait_for_service(&self.node).await;
-                    c.cancel_client().wait_for_service(&self.node).await;
+                    c.goal_client().wait_for_service(self.node).await;
+                    c.result_client().wait_for_service(self.node).await;
+                    c.cancel_client().wait_for_service(self.node).await;
                     // Feedback is volatile: a reader that matches the
                     // server's feedback writer after the goal starts
                     // misses what came before, so match it first.
                     c.feedback_subscription()
-                        .wait_for_publisher(&self.node)
+                        .wait_for_publisher(self.node)
                         .await;
-                    c.status_subscription().wait_for_publisher(&self.node).await;
+                    c.status_subscription().wait_for_publisher(self.node).await;
                 },
                 Duration::from_millis(100),
             );
@@ -79,7 +112,7 @@ impl Ros2Arm {
         let mut timed_out = false;
         loop {
             while let Ok(Some(fb)) = c.receive_feedback(goal_id) {
-                if let Some(f) = self.feedback.as_mut() {
+                if let Some(f) = self.feedback.as_deref_mut() {
                     let max_error = fb
                         .error
                         .positions

@@ -1,7 +1,8 @@
 //! Trajectories and joint states between the toolkit's types and the ROS 2
 //! messages.
 
-use super::*;
+use super::msg;
+use crate::trajectory::JointTrajectory;
 
 /// Velocities for the points of `traj` (rad/s): central differences of
 /// the neighbours, one-sided differences never; zero at the first and the
@@ -45,10 +46,4 @@ pub fn to_trajectory_msg(traj: &JointTrajectory) -> msg::JointTrajectory {
             })
             .collect(),
     }
-}
-
-/// The positions and velocities of `names` in a joint-state message (which
-/// may hold more joints, in any order); `None` when one is missing.
-pub(super) fn pick(m: &msg::JointState, names: &[String]) -> Option<(Vec<f64>, Vec<f64>)> {
-    crate::trajectory::pick_joints(&m.name, &m.position, &m.velocity, names)
 }

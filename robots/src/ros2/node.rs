@@ -1,6 +1,12 @@
 //! The DDS participant, its background spinner, and waiting with a timeout.
 
-use super::*;
+use std::time::Duration;
+
+use ros2_client::rustdds::DomainParticipantBuilder;
+use ros2_client::{Context, Node};
+
+use crate::bridge::backend;
+use crate::error::Result;
 
 /// A ROS 2 context (one DDS participant) on `domain_id`; with
 /// `localhost_only` it uses the loopback interface alone and finds peers by

@@ -1,6 +1,20 @@
 //! The bridge's settings and the ROS 2 QoS profiles it speaks.
 
-use super::*;
+use std::time::Duration;
+
+use ros2_client::rustdds::policy::{Durability, History, Reliability};
+use ros2_client::rustdds::{QosPolicies, QosPolicyBuilder};
+use ros2_client::{Name, NodeName};
+
+use crate::error::{Error, Result};
+
+/// The UR ROS 2 driver's trajectory topic.
+pub const UR_TRAJECTORY_TOPIC: &str = "/scaled_joint_trajectory_controller/joint_trajectory";
+/// The UR ROS 2 driver's FollowJointTrajectory action.
+pub const UR_TRAJECTORY_ACTION: &str =
+    "/scaled_joint_trajectory_controller/follow_joint_trajectory";
+/// The joint-state topic of ROS 2 robots (joint_state_broadcaster).
+pub const JOINT_STATES_TOPIC: &str = "/joint_states";
 
 /// The ROS 2 default QoS of topics and services (rmw_qos_profile_default):
 /// reliable, volatile, keep last `depth` (10 by default).
@@ -26,7 +40,7 @@ pub fn action_status_qos() -> QosPolicies {
         .build()
 }
 
-/// Where [`Ros2Arm`] sends trajectories.
+/// Where [`Ros2Arm`](super::Ros2Arm) sends trajectories.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Ros2Target {
     /// One trajectory_msgs/JointTrajectory on this topic.
@@ -41,7 +55,7 @@ impl Default for Ros2Target {
     }
 }
 
-/// Settings of a [`Ros2Arm`]. `Default` is the UR ROS 2 driver's topics on
+/// Settings of a [`Ros2Arm`](super::Ros2Arm). `Default` is the UR ROS 2 driver's topics on
 /// domain 0.
 #[derive(Clone, Debug)]
 pub struct Ros2Settings {
@@ -86,6 +100,14 @@ impl Default for Ros2Settings {
 }
 
 impl Ros2Settings {
+    /// The topic or action trajectories go to ("" for none).
+    pub(super) fn target_name(&self) -> &str {
+        match &self.target {
+            Some(Ros2Target::Topic(t)) | Some(Ros2Target::Action(t)) => t,
+            None => "",
+        }
+    }
+
     /// Checks the settings: domain id and names.
     pub fn validate(&self) -> Result<()> {
         if self.domain_id > 232 {

@@ -1,15 +1,15 @@
 //! The ROS 1 bridge against a real master (start one with
-//! `robots/ci/ros-test.sh`, which runs these tests). The simulated robot
+//! `robots/ci/ros1-test.sh`, which runs these tests). The simulated robot
 //! node runs in a child process (rosrust allows one node per process): this
 //! test binary started again with `sim_node_process` and an environment
 //! variable saying which robot to simulate.
-#![cfg(feature = "ros")]
+#![cfg(feature = "ros1")]
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
-use robots::ros::{self, RosArm, SimNode};
+use robots::ros1::{self, msg, Ros1Arm, Ros1Settings, Ros1Target, SimNode};
 use robots::{Arm, JointTrajectory, Recording, Robot, RobotKind, SimArm, Table};
 
 const SIM_ENV: &str = "ROBOTS_ROS_SIM_NODE";
@@ -29,8 +29,8 @@ fn sim_node_process() {
     let (kind, dir) = spec.split_once(',').unwrap();
     let kind = kind_of(kind);
     let dir = PathBuf::from(dir);
-    ros::init(&format!("robots_sim_{}", kind.name().replace('-', "_"))).unwrap();
-    let node = SimNode::start(SimArm::of_kind(kind), 50.0).unwrap();
+    ros1::init(&format!("robots_sim_{}", kind.name().replace('-', "_"))).unwrap();
+    let node = SimNode::start(SimArm::of_kind(kind), &Ros1Settings::for_kind(kind), 50.0).unwrap();
     std::fs::write(dir.join("ready"), "").unwrap();
     let deadline = Instant::now() + Duration::from_secs(90);
     while !dir.join("stop").exists() && Instant::now() < deadline {
@@ -137,7 +137,7 @@ fn smooth(arm: &Arm) -> JointTrajectory {
     JointTrajectory::new(arm.joint_names().to_vec(), &times, rows).unwrap()
 }
 
-fn wait_until_at(bridge: &mut RosArm, q: &[f64]) {
+fn wait_until_at(bridge: &mut Ros1Arm, q: &[f64]) {
     let deadline = Instant::now() + Duration::from_secs(20);
     loop {
         let now = bridge.joint_state().unwrap().positions;
@@ -152,9 +152,27 @@ fn wait_until_at(bridge: &mut RosArm, q: &[f64]) {
     }
 }
 
-fn record_round_trip(bridge: &mut RosArm, at: &[f64], path: &Path) {
-    let rec = bridge.record(50.0, 0.5).unwrap();
-    assert_eq!(rec.samples.len(), 25);
+/// The bridge of this test process (one ROS node per process) for `kind`.
+fn bridge(kind: RobotKind) -> Ros1Arm {
+    let settings = Ros1Settings {
+        node_name: format!("robots_bridge_test_{}", std::process::id()),
+        discovery_timeout: Duration::from_secs(20),
+        state_timeout: Duration::from_secs(20),
+        ..Ros1Settings::for_kind(kind)
+    };
+    Ros1Arm::new(kind.arm(), settings).unwrap()
+}
+
+fn record_round_trip(bridge: &mut Ros1Arm, at: &[f64], path: &Path) {
+    // The node publishes at 50 Hz: every state of 0.5 s, 50 Hz at most.
+    let rec = bridge
+        .record(Duration::from_millis(500), Some(50.0))
+        .unwrap();
+    assert!(
+        (24..=27).contains(&rec.samples.len()),
+        "{} rows",
+        rec.samples.len()
+    );
     for s in &rec.samples {
         assert!(s.arms[0]
             .joints
@@ -162,8 +180,12 @@ fn record_round_trip(bridge: &mut RosArm, at: &[f64], path: &Path) {
             .zip(at)
             .all(|(a, b)| (a - b).abs() < 1e-9));
     }
+    // Thinned to 50 Hz of stamps: never two rows within half a period.
+    assert!(rec
+        .samples
+        .windows(2)
+        .all(|w| w[1].time_ms - w[0].time_ms > 10.0));
     // Stamps from the node's messages, increasing.
-    assert!(rec.samples.windows(2).all(|w| w[1].time_ms >= w[0].time_ms));
     assert!(rec.samples[0].ros_secs > 0);
     rec.write(path).unwrap();
     let back = Recording::read(path).unwrap();
@@ -174,8 +196,7 @@ fn record_round_trip(bridge: &mut RosArm, at: &[f64], path: &Path) {
 #[test]
 fn ur10_trajectory_arrives_unchanged_and_joint_states_record() {
     let sim = SimChild::start(RobotKind::Ur10);
-    ros::init(&format!("robots_bridge_test_{}", std::process::id())).unwrap();
-    let mut bridge = RosArm::connect(RobotKind::Ur10, Duration::from_secs(20)).unwrap();
+    let mut bridge = bridge(RobotKind::Ur10);
     let arm = bridge.arm().clone();
     let traj = smooth(&arm);
     bridge.execute(&traj).unwrap();
@@ -208,8 +229,7 @@ fn ur10_trajectory_arrives_unchanged_and_joint_states_record() {
 #[test]
 fn baxter_commands_stream_at_100_hz_unchanged() {
     let sim = SimChild::start(RobotKind::BaxterRight);
-    ros::init(&format!("robots_bridge_test_{}", std::process::id())).unwrap();
-    let mut bridge = RosArm::connect(RobotKind::BaxterRight, Duration::from_secs(20)).unwrap();
+    let mut bridge = bridge(RobotKind::BaxterRight);
     let arm = bridge.arm().clone();
     let traj = smooth(&arm);
     bridge.execute(&traj).unwrap();
@@ -228,5 +248,114 @@ fn baxter_commands_stream_at_100_hz_unchanged() {
     assert_eq!(cmds.len(), sent.len());
     for (c, p) in cmds.iter().zip(&sent.points) {
         assert_eq!(*c, &p.positions);
+    }
+}
+
+/// Joint states a driver must not send, through the real master from a
+/// publisher of this process: each is refused with its reason by play
+/// (nothing reaches the command topic) and by record; a good state after
+/// them is accepted and the trajectory arrives.
+#[test]
+fn bad_joint_states_are_refused() {
+    let arm = Arm::ur10();
+    let names = arm.joint_names().to_vec();
+    let state_topic = "/bad_state_test/joint_states";
+    let command_topic = "/bad_state_test/command";
+    let settings = Ros1Settings {
+        node_name: format!("robots_bridge_test_{}", std::process::id()),
+        state_topic: state_topic.into(),
+        target: Some(Ros1Target::Trajectory(command_topic.into())),
+        discovery_timeout: Duration::from_secs(20),
+        state_timeout: Duration::from_secs(20),
+    };
+    let mut bridge = Ros1Arm::new(arm.clone(), settings).unwrap();
+    let states = rosrust::publish::<msg::sensor_msgs::JointState>(state_topic, 10).unwrap();
+    let got = std::sync::Arc::new(std::sync::Mutex::new(0usize));
+    let seen = got.clone();
+    let _commands = rosrust::subscribe(
+        command_topic,
+        10,
+        move |_: msg::trajectory_msgs::JointTrajectory| *seen.lock().unwrap() += 1,
+    )
+    .unwrap();
+    let home = arm.home().to_vec();
+    let hold = JointTrajectory::new(names.clone(), &[0.0, 0.5], vec![home.clone(); 2]).unwrap();
+    type Spoil = Box<dyn Fn(&mut msg::sensor_msgs::JointState) + Sync>;
+    let cases: [(&str, Spoil); 4] = [
+        (
+            "position of `wrist_1_joint` is NaN",
+            Box::new(|m| m.position[3] = f64::NAN),
+        ),
+        (
+            "velocity of `shoulder_pan_joint` is inf",
+            Box::new(|m| m.velocity[0] = f64::INFINITY),
+        ),
+        (
+            "no `elbow_joint`",
+            Box::new(|m| {
+                m.name.remove(2);
+                m.position.remove(2);
+                m.velocity.remove(2);
+            }),
+        ),
+        (
+            "6 joint names but 7 positions",
+            Box::new(|m| m.position.push(0.0)),
+        ),
+    ];
+    let publish_for = |spoil: &(dyn Fn(&mut msg::sensor_msgs::JointState) + Sync), d: Duration| {
+        let end = Instant::now() + d;
+        while Instant::now() < end {
+            let mut m = msg::sensor_msgs::JointState {
+                name: names.clone(),
+                position: home.clone(),
+                velocity: vec![0.0; 6],
+                ..Default::default()
+            };
+            spoil(&mut m);
+            states.send(m).unwrap();
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    };
+    // Until the master has connected the two ends.
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while states.subscriber_count() == 0 {
+        assert!(Instant::now() < deadline, "the bridge never subscribed");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    for (reason, spoil) in &cases {
+        let pub_thread = std::thread::scope(|s| {
+            let h = s.spawn(|| publish_for(spoil.as_ref(), Duration::from_millis(600)));
+            std::thread::sleep(Duration::from_millis(300));
+            let e = bridge.execute(&hold).unwrap_err().to_string();
+            assert!(e.contains(reason) && e.contains("refused"), "{reason}: {e}");
+            let e = bridge.joint_state().unwrap_err().to_string();
+            assert!(e.contains(reason), "{reason}: {e}");
+            let e = bridge
+                .record(Duration::from_millis(200), None)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(reason), "{reason}: {e}");
+            h.join()
+        });
+        pub_thread.unwrap();
+    }
+    assert_eq!(
+        *got.lock().unwrap(),
+        0,
+        "a refused state let a trajectory through"
+    );
+    std::thread::scope(|s| {
+        s.spawn(|| publish_for(&|_| {}, Duration::from_secs(3)));
+        std::thread::sleep(Duration::from_millis(300));
+        bridge.execute(&hold).unwrap();
+    });
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while *got.lock().unwrap() == 0 {
+        assert!(
+            Instant::now() < deadline,
+            "the good trajectory never arrived"
+        );
+        std::thread::sleep(Duration::from_millis(20));
     }
 }
