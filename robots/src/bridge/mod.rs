@@ -74,7 +74,9 @@ use crate::trajectory::JointTrajectory;
 
 mod state;
 
-pub(crate) use state::{arm_name, backend};
+use state::arm_name;
+#[cfg(any(feature = "ros1", feature = "ros2"))]
+pub(crate) use state::backend;
 pub use state::{StateFeed, StateMsg, STATE_SETTLE};
 
 /// How trajectories reach a robot: what each backend of a [`Bridge`]
