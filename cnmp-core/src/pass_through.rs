@@ -211,8 +211,8 @@ fn fits(ts: &[f64], sorted: &[f64], resid: &[f64], d_y: usize, length: f64, scal
         let (mut lo, mut hi, mut big) = (0.0f64, 0.0f64, 0.0f64);
         for (i, &ti) in ts.iter().enumerate() {
             let r = resid[i * d_y + k];
-            // A NaN miss fails too.
-            if !((bend(ti) - r).abs() <= MEET_TOLERANCE * scale) {
+            let off = (bend(ti) - r).abs();
+            if off.is_nan() || off > MEET_TOLERANCE * scale {
                 return false;
             }
             lo = lo.min(r);
