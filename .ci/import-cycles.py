@@ -6,8 +6,9 @@ starting at src/lib.rs or src/main.rs). A file imports another when its code
 (comments left out) names a path into that file's module: `use crate::a::b`,
 `use super::x`, `crate::a::b::f(...)`, `super::f`, `self::child::x`. A path
 through a re-export (`pub use` in lib.rs or a mod.rs) counts as an import of
-the file that defines the name, so the crate root's flat `pub use` list is no
-edge of its own; a parent's `mod child;` is containment, not an import.
+the file that defines the name, so a module's use of its own children (the
+crate root's flat `pub use` list, a mod.rs dispatching to its files) is
+containment, not an import; a child's use of its parent (`super::x`) is.
 
 Prints each circle as `crate: a.rs -> b.rs -> a.rs` and exits 1 if there is
 any; exits 0 with a one-line summary otherwise.
@@ -110,6 +111,9 @@ class Crate:
             base = list(module)[:-1]
             while rest and rest[0] == "super":
                 base, rest = base[:-1], rest[1:]
+        elif module + (head,) in self.files:
+            # A path from a child module (`use child::Item;`).
+            base, rest = list(module), [head] + rest
         else:
             return None
         if rest and rest[-1] == "self":
@@ -138,9 +142,7 @@ class Crate:
                     absolute = self.absolute(scope, segs)
                     if absolute is None:
                         continue
-                    t = self.target(absolute)
-                    if t != module and t in self.files:
-                        out[module].add(t)
+                    self.add(out, module, self.target(absolute))
                 for body in USE.findall(chunk):
                     for path in expand_use(body):
                         absolute = self.absolute(scope, path)
@@ -148,12 +150,15 @@ class Crate:
                             continue
                         if absolute[-1] == "*":
                             absolute = absolute[:-1]
-                        t = self.target(absolute)
-                        if t != module and t in self.files:
-                            out[module].add(t)
-        # The crate root's facade: its re-exports are not edges of its own.
-        out[()] = set()
+                        self.add(out, module, self.target(absolute))
         return out
+
+    def add(self, out, module, target):
+        """An edge, unless `target` is `module` itself or inside it: a
+        module's use of its own children (the crate root's and a mod.rs's
+        dispatch and re-exports) is containment, not an import."""
+        if target in self.files and target[: len(module)] != module:
+            out[module].add(target)
 
 
 def scopes(module, code):

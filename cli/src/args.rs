@@ -96,7 +96,7 @@ pub(crate) struct TrainFlags {
     /// Synthetic demos mixed from each skill's demos: `none`, `convex[:FRACTION]` or `gaussian[:FRACTION[:SCALE]]`.
     #[arg(long, value_parser = named::<Augment>("--augment"))]
     augment: Option<Augment>,
-    /// Noise added to the observations while training, as a fraction of each dimension's std, or `auto` (the default: 0.2 where the demos' leave-one-out test calls for noise, 1.0 for two demos per task whose starts do not explain their difference, else none).
+    /// Noise added to the observations while training, as a fraction of each dimension's std, or `auto` (the default: a level chosen from the demos by leave-one-out, none where their starts determine them; the model file and the summary record it).
     #[arg(long, value_parser = named::<ObsNoise>("--obs-noise"))]
     obs_noise: Option<ObsNoise>,
     /// Probability that a training task observes its demo's start (phase 0) first, in [0, 1].

@@ -49,6 +49,16 @@ impl From<cnmp_train::Error> for CliError {
     }
 }
 
+impl From<cnmp_bench::Error> for CliError {
+    fn from(e: cnmp_bench::Error) -> Self {
+        match e {
+            cnmp_bench::Error::Train(e) => CliError::from(e),
+            cnmp_bench::Error::Core(e) => CliError::from(e),
+            e => CliError::input(e),
+        }
+    }
+}
+
 impl From<csv_table::Error> for CliError {
     fn from(e: csv_table::Error) -> Self {
         match e {

@@ -11,7 +11,6 @@ use clap::{Parser, Subcommand};
 
 mod args;
 mod bench;
-mod bench_few;
 mod blend_cmd;
 mod demo;
 mod error;

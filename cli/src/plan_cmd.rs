@@ -61,9 +61,9 @@ pub(crate) struct Args {
     /// Largest number of skills in a row (3 for the thesis's `max_depth=2`; 1 to 1024).
     #[arg(long)]
     depth: usize,
-    /// Arithmetic of the search's predictions: `f32` (the model's
-    /// single-precision copy, about twice as fast; states within about 1e-6
-    /// of the data's scale) or `f64` (the model as trained).
+    /// Arithmetic of the search's predictions: `f32` (the model in single
+    /// precision: faster, its states within f32's rounding of the data's
+    /// scale) or `f64` (the model as trained).
     #[arg(long, default_value = "f32", value_parser = plan_precision)]
     precision: cnmp_core::Precision,
     /// Search strategy: exhaustive, bfs, astar or beam:K.

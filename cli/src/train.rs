@@ -80,6 +80,8 @@ pub(crate) fn run(a: Args) -> CliResult {
         "stop": report.stop,
         "variant": variant.name(),
         "pass_through": report.model.info().pass_through,
+        "obs_noise": report.profile.obs_noise,
+        "start_obs": report.profile.start_obs,
         "model": a.out.display().to_string(),
         "eval": report.report.to_json(),
     });
@@ -94,6 +96,16 @@ pub(crate) fn run(a: Args) -> CliResult {
             report.best_valid_mse,
             report.best_step,
             a.out.display()
+        );
+        println!(
+            "trained with observation noise {} (of each dimension's std{}) and the start observed first in {:.0} % of the tasks",
+            report.profile.obs_noise,
+            if config.obs_noise == cnmp_train::ObsNoise::Auto {
+                ", chosen from the demos"
+            } else {
+                ""
+            },
+            100.0 * report.profile.start_obs
         );
         match report.model.info().pass_through {
             Some(l) => println!(

@@ -347,7 +347,7 @@ fn layer<T: Scalar>(
         let dz = &ws.d_a[..rows * f];
         // Column by column into the layer's gradient, handed over in one
         // block: one optimiser call per layer, not one per column (fewer
-        // instructions and less time per step, docs/RESULTS.md, issue 14).
+        // instructions per step).
         let g = at_least(ws.gw, k * f);
         for (j, gj) in g[..k * f].chunks_exact_mut(k).enumerate() {
             col_grad(|r| dz[j * rows + r], ws.xt, rows, gj);

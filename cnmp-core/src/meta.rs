@@ -47,6 +47,17 @@ pub struct ModelInfo {
     /// ([`ModelInfo::pass_through_length`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pass_through: Option<f64>,
+    /// The observation noise the model was trained with, as a fraction of
+    /// each value dimension's standard deviation over the training demos
+    /// (training records it, chosen from the demos unless a fixed level
+    /// was asked for; see `cnmp_train::Profile`); `None` in files of older
+    /// builds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obs_noise: Option<f64>,
+    /// The probability with which a training task observed its demo's
+    /// start first (training records it); `None` in files of older builds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_obs: Option<f64>,
 }
 
 impl ModelInfo {
@@ -95,6 +106,22 @@ impl ModelInfo {
                 return Err(Error::InvalidConfig {
                     name: "pass-through length",
                     reason: format!("the recorded length {l} is not a positive finite phase span"),
+                });
+            }
+        }
+        if let Some(f) = self.obs_noise {
+            if !(f >= 0.0 && f.is_finite()) {
+                return Err(Error::InvalidConfig {
+                    name: "observation noise",
+                    reason: format!("the recorded level {f} is not a finite fraction >= 0"),
+                });
+            }
+        }
+        if let Some(p) = self.start_obs {
+            if !(0.0..=1.0).contains(&p) {
+                return Err(Error::InvalidConfig {
+                    name: "start observation",
+                    reason: format!("the recorded probability {p} is not in [0, 1]"),
                 });
             }
         }

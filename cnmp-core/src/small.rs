@@ -1,9 +1,9 @@
 //! Matrix products on a few rows, without a general product's dispatch.
 //!
 //! A training step of the thesis multiplies 1-5 rows by 128 x 128 weights.
-//! There faer's general product spends about as long choosing and setting
-//! up its kernel as multiplying (docs/RESULTS.md, issue 14), so products of
-//! at most [`SMALL_ROWS`] rows run here instead: one dot product (or one
+//! There the cost of faer's general product is mostly in choosing and
+//! setting up its kernel, so products of at most [`SMALL_ROWS`] rows run
+//! here instead: one dot product (or one
 //! `axpy`) per weight column, four columns at a time, in plain loops the
 //! compiler vectorises for whatever vector width [`simd`] enables. Every
 //! accumulation is a fused multiply-add, so a result is the same on every
@@ -17,8 +17,8 @@
 use crate::scalar::{at_least, Scalar};
 
 /// Rows at or below which the passes use these kernels instead of faer's
-/// general product (chosen in docs/RESULTS.md, issue 14, by instruction
-/// counts and by time on both kinds of cores).
+/// general product (chosen by instruction counts and by time on AVX2 and
+/// AVX-512 cores; the measurements are in docs/RESULTS.md).
 pub(crate) const SMALL_ROWS: usize = 8;
 
 /// Lanes of each accumulator: two AVX2 vectors of `f64`, one of `f32`.

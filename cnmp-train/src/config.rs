@@ -3,7 +3,7 @@
 
 use crate::adam::AdamConfig;
 use crate::error::{Error, Result};
-use crate::noise_choice::ObsNoise;
+use crate::profile::ObsNoise;
 use crate::sampler::Augment;
 use cnmp_core::{CnmpConfig, Precision, Variant};
 

@@ -38,6 +38,35 @@ impl Demo {
         let d = self.values.len() / self.phase.len().max(1);
         &self.values[i * d..(i + 1) * d]
     }
+
+    /// The values at phase `s`, linearly interpolated between the rows
+    /// around it (the first or last row outside the demo's phases). The
+    /// demo has at least two rows.
+    pub fn at(&self, s: f64) -> Vec<f64> {
+        let d_y = self.values.len() / self.phase.len().max(1);
+        let p = &self.phase;
+        let j = p.partition_point(|&x| x <= s).clamp(1, p.len() - 1);
+        let (a, b) = (j - 1, j);
+        let span = p[b] - p[a];
+        let w = if span > 0.0 {
+            ((s - p[a]) / span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (ra, rb) = (
+            &self.values[a * d_y..(a + 1) * d_y],
+            &self.values[b * d_y..(b + 1) * d_y],
+        );
+        ra.iter().zip(rb).map(|(x, y)| x + w * (y - x)).collect()
+    }
+
+    /// The demo resampled to `n` evenly spaced phases from 0 to 1
+    /// ([`Demo::at`]), `n x d_y` row-major.
+    pub fn resample(&self, n: usize) -> Vec<f64> {
+        (0..n)
+            .flat_map(|i| self.at(i as f64 / (n - 1).max(1) as f64))
+            .collect()
+    }
 }
 
 /// The largest magnitude of a value or task parameter a dataset may hold.
@@ -208,9 +237,9 @@ impl Dataset {
         out
     }
 
-    /// Names, skills, speeds, ranges and the pass-through length
-    /// ([`Dataset::pass_through_length`]) for a model trained on this
-    /// dataset.
+    /// Names, skills, speeds and ranges for a model trained on this
+    /// dataset (what training chooses from it is [`Dataset::profile`]'s,
+    /// recorded by [`Profile::record`](crate::Profile::record)).
     pub fn model_info(&self) -> ModelInfo {
         ModelInfo {
             value_names: self.value_names.clone(),
@@ -220,7 +249,7 @@ impl Dataset {
             levels: self.levels.clone(),
             speeds: self.skill_speeds(),
             ranges: self.value_ranges(),
-            pass_through: self.pass_through_length(),
+            ..ModelInfo::default()
         }
     }
 

@@ -8,9 +8,6 @@ csv_table::with_file_errors! {
         /// An error of the network or of a model file.
         #[error(transparent)]
         Core(#[from] cnmp_core::Error),
-        /// An error of the ProMP baseline.
-        #[error("ProMP: {0}")]
-        Promp(#[from] promp::Error),
         /// A dataset manifest is malformed or names something that is not there.
         #[error("{path}: {reason}")]
         Manifest {

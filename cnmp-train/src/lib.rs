@@ -15,18 +15,15 @@
 //!   generalise (the default: Gaussian mixes with the demos' own spread).
 //! - [`evaluate`]: the thesis table (MSE, MAE, RMSE by demonstrated /
 //!   interpolated demos and task parameter).
-//! - [`lasa`]: the leave-one-demo-out via-point benchmark on real
-//!   demonstrations (the LASA handwriting set), against the mean demo and a
-//!   ProMP (crate `promp`), with the 2-std coverage of each prediction.
-//! - [`few_demos`]: three demos of a task, leave one out, the held-out
-//!   start outside the others' range (LASA shapes and a synthetic 7-joint
-//!   set), against the mean demo and a ProMP.
-//! - [`Dataset::pass_through_length`]: the kernel length with which a
-//!   model's predictions pass through their observations, chosen from the
-//!   training demos by leave-one-demo-out and recorded in the model.
-//! - [`Dataset::obs_noise_choice`] and [`ObsNoise`]: whether training adds
-//!   noise to its observations ([`ObsNoise::Auto`], the default), decided
-//!   from the training demos by leave-one-demo-out.
+//! - [`Profile`] ([`Dataset::profile`], module [`profile`]): the one place
+//!   where training chooses from its data: the kernel length with which a
+//!   model's predictions pass through their observations
+//!   ([`Dataset::pass_through_length`]), whether it adds noise to its
+//!   observations ([`ObsNoise::Auto`], the default), and how often a task
+//!   observes its start; recorded in the model file and the report.
+//!
+//! The benchmarks and research programs that chose these defaults live in
+//! the crate `cnmp-bench`.
 //!
 //! ```
 //! use cnmp_train::{evaluate, train, Dataset, TrainConfig};
@@ -40,12 +37,8 @@
 //! # Ok::<(), cnmp_train::Error>(())
 //! ```
 //!
-//! Example programs: `cargo run --release -p cnmp-train --example
-//! train_updown`; `cargo run -p cnmp-train --example lasa_promp --
-//! ../shared/data/lasa` (the benchmark's ProMP baseline fold by fold);
-//! `cargo run -p cnmp-train --example pass_through_lengths --
-//! ../shared/data/lasa` (the pass-through length training records for
-//! each built-in set, the synthetic few-demos set and each shape).
+//! Example program: `cargo run --release -p cnmp-train --example
+//! train_updown`.
 
 mod adam;
 mod builtin;
@@ -54,12 +47,9 @@ mod config;
 mod dataset;
 mod error;
 mod eval;
-pub mod few_demos;
-pub mod lasa;
 mod load;
-mod noise_choice;
 mod options;
-mod pass_length;
+pub mod profile;
 mod sampler;
 mod trainer;
 
@@ -71,14 +61,8 @@ pub use dataset::{phase_of, Dataset, Demo, MAX_MAGNITUDE};
 pub use error::{Error, Result};
 pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics, EVAL_CHUNK};
 pub use load::LoadConfig;
-pub use noise_choice::{
-    obs_noise_candidates, ObsNoise, AUTO_OBS_NOISE, FEW_DEMOS_OBS_NOISE, START_EXPLAINS,
-};
 pub use options::TrainOverrides;
-pub use pass_length::{
-    pass_through_candidates, LOO_PHASES, PASS_THROUGH_CANDIDATES, PASS_THROUGH_MAX,
-    PASS_THROUGH_MIN,
-};
+pub use profile::{ObsNoise, Profile};
 pub use sampler::{Augment, Sampler};
 pub use trainer::{
     resume, train, train_with, Progress, StopReason, TrainReport, INTERRUPT_CHECK_S,

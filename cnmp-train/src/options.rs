@@ -9,7 +9,7 @@ use cnmp_core::{Precision, Variant};
 
 use crate::config::{LrSchedule, TrainConfig};
 use crate::error::{Error, Result};
-use crate::noise_choice::ObsNoise;
+use crate::profile::ObsNoise;
 use crate::sampler::Augment;
 
 impl FromStr for LrSchedule {

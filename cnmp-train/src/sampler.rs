@@ -374,7 +374,7 @@ fn groups(dataset: &Dataset, demos: &[usize]) -> Vec<Group> {
             let mut values = Vec::with_capacity(members.len() * grid * d_y);
             for d in &members {
                 for i in 0..grid {
-                    values.extend(interpolate(d, i as f64 / (grid - 1) as f64, d_y));
+                    values.extend(d.at(i as f64 / (grid - 1) as f64));
                 }
             }
             Group {
@@ -385,22 +385,4 @@ fn groups(dataset: &Dataset, demos: &[usize]) -> Vec<Group> {
             }
         })
         .collect()
-}
-
-/// The values of `demo` at phase `s`, linearly interpolated between rows.
-pub(crate) fn interpolate(demo: &Demo, s: f64, d_y: usize) -> Vec<f64> {
-    let p = &demo.phase;
-    let j = p.partition_point(|&x| x <= s).clamp(1, p.len() - 1);
-    let (a, b) = (j - 1, j);
-    let span = p[b] - p[a];
-    let w = if span > 0.0 {
-        ((s - p[a]) / span).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let (ra, rb) = (
-        &demo.values[a * d_y..(a + 1) * d_y],
-        &demo.values[b * d_y..(b + 1) * d_y],
-    );
-    ra.iter().zip(rb).map(|(x, y)| x + w * (y - x)).collect()
 }

@@ -15,6 +15,7 @@ use crate::config::TrainConfig;
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
 use crate::eval::{evaluate, EvalReport};
+use crate::profile::Profile;
 use crate::sampler::Sampler;
 
 /// What the progress callback sees at each validation.
@@ -83,6 +84,9 @@ pub struct TrainReport {
     pub stop: StopReason,
     /// The evaluation of the returned model.
     pub report: EvalReport,
+    /// What training chose from the data ([`Dataset::profile`]), as the
+    /// model file records it.
+    pub profile: Profile,
 }
 
 /// Trains a CNMP on `dataset`, calling `progress` after each validation.
@@ -132,6 +136,7 @@ pub fn train_with(
     config.net.d_y = dataset.d_y();
 
     let mut resumed_best = None;
+    let mut profile = None;
     let (model, adam, rng, step, best_mse, best_step) = match resume_from {
         None => {
             let norm = if config.normalise {
@@ -139,8 +144,10 @@ pub fn train_with(
             } else {
                 cnmp_core::Normaliser::identity(dataset.d_y())
             };
+            let chosen = dataset.profile(&config);
+            profile = Some(chosen);
             let model = Cnmp::new(config.net.clone(), config.seed)?
-                .with_info(dataset.model_info())?
+                .with_info(chosen.record(dataset.model_info()))?
                 .with_normaliser(norm)?;
             let n = model.n_params();
             let rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed_cafe);
@@ -208,8 +215,11 @@ pub fn train_with(
             (model, adam, rng, step, best_valid_mse, best_step)
         }
     };
+    // A resumed run makes the same choices again from the stored settings.
+    let profile = profile.unwrap_or_else(|| dataset.profile(&config));
     let (best, stale) = resumed_best.unwrap_or_else(|| (model.clone(), 0));
     let state = LoopState {
+        profile,
         start,
         resumed: resume_from.is_some(),
         rng,
@@ -237,6 +247,7 @@ pub fn train_with(
 
 /// Where the loop starts: fresh, or from a checkpoint.
 struct LoopState {
+    profile: Profile,
     start: Instant,
     resumed: bool,
     rng: ChaCha8Rng,
@@ -258,6 +269,7 @@ fn run_loop<T: AdamFloat>(
     interrupted: &mut dyn FnMut() -> bool,
 ) -> Result<TrainReport> {
     let LoopState {
+        profile,
         start,
         resumed,
         mut rng,
@@ -268,10 +280,10 @@ fn run_loop<T: AdamFloat>(
         mut stale,
     } = state;
     let fingerprint = dataset.fingerprint();
-    let obs_noise = config.obs_noise.resolve(dataset);
+    let obs_noise = profile.obs_noise;
     let mut sampler = Sampler::new(dataset, config.batch_size, config.obs_max, config.targets)
         .with_augment(config.augment)
-        .with_start_obs(config.start_obs)
+        .with_start_obs(profile.start_obs)
         .with_obs_noise(if obs_noise > 0.0 {
             let scale = dataset.fit_normaliser().scale;
             scale.iter().map(|s| s * obs_noise).collect()
@@ -393,5 +405,6 @@ fn run_loop<T: AdamFloat>(
         best_step,
         stop,
         report,
+        profile,
     })
 }

@@ -2,7 +2,7 @@
 //! it stops with a clear error when the loss diverges.
 
 use cnmp_core::{Cnmp, Precision};
-use cnmp_train::{evaluate, train, Dataset, Error, LrSchedule, TrainConfig};
+use cnmp_train::{evaluate, train, Dataset, Error, LrSchedule, ObsNoise, TrainConfig};
 
 fn quick(steps: u64) -> TrainConfig {
     TrainConfig {
@@ -35,6 +35,29 @@ fn training_lowers_the_validation_error() {
     assert!(report.best_valid_mse < 2e-3, "{}", report.best_valid_mse);
     assert_eq!(report.model.info().skills.len(), 2);
     assert_eq!(report.model.info().skills[1].name, "down");
+}
+
+#[test]
+fn the_data_driven_choices_travel_with_the_model_and_the_report() {
+    let data = Dataset::builtin("updown").unwrap();
+    for (noise, expect) in [(ObsNoise::Auto, 0.0), (ObsNoise::Fixed(0.3), 0.3)] {
+        let config = TrainConfig {
+            obs_noise: noise,
+            start_obs: 0.5,
+            ..quick(20)
+        };
+        let report = train(&data, &config, &mut |_| {}).unwrap();
+        assert_eq!(report.profile, data.profile(&config));
+        assert_eq!(report.profile.obs_noise, expect);
+        let info = Cnmp::from_bytes(&report.model.to_bytes())
+            .unwrap()
+            .info()
+            .clone();
+        assert_eq!(info.obs_noise, Some(expect));
+        assert_eq!(info.start_obs, Some(0.5));
+        assert_eq!(info.pass_through, report.profile.pass_through);
+        assert_eq!(info.pass_through, data.pass_through_length());
+    }
 }
 
 #[test]

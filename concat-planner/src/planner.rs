@@ -46,9 +46,9 @@ impl<P> fmt::Debug for Planner<P> {
 
 impl Planner<AnyCnmp> {
     /// A planner over a trained model in `precision`, with its stored
-    /// skills and dimension names. [`Precision::F32`] searches about twice
-    /// as fast as [`Precision::F64`], its states within about `1e-6` of the
-    /// data's scale of the `f64` model's.
+    /// skills and dimension names. [`Precision::F32`] searches faster than
+    /// [`Precision::F64`], its states within f32's rounding of the data's
+    /// scale of the `f64` model's (docs/RESULTS.md has the timings).
     pub fn for_model(model: &Cnmp, precision: Precision) -> Result<Self> {
         let skills = model.info().skills.clone();
         let names = model.info().value_names.clone();

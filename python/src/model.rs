@@ -32,8 +32,7 @@ impl PyModel {
     }
 
     /// The model in `precision` (`f64`: as trained; `f32`: its
-    /// single-precision copy, about twice as fast, means within about 1e-6
-    /// of the data's scale).
+    /// single-precision copy).
     fn predictor(&self, precision: &str) -> PyResult<Arc<AnyCnmp>> {
         let precision: Precision = precision
             .parse()
@@ -269,8 +268,8 @@ impl PyModel {
     ///     (`Model.pass_through`); a number: that kernel length (phase);
     ///     "off" or 0: the model as it is.
     /// precision: "f64" (the model as trained) or "f32" (its
-    ///     single-precision copy: about twice as fast, within about 1e-6 of
-    ///     the data's scale).
+    ///     single-precision copy: faster, within f32's rounding of the
+    ///     data's scale).
     ///
     /// Returns (mean, std), two (P, d_y) float64 arrays.
     #[pyo3(signature = (obs, tp=None, phases=None, pass_through=None, precision="f64"))]
@@ -431,6 +430,21 @@ impl PyModel {
     #[getter]
     fn pass_through(&self) -> f64 {
         self.inner.info().pass_through_length()
+    }
+
+    /// The observation noise the model was trained with (a fraction of
+    /// each value dimension's std, chosen from the demos unless a level was
+    /// given); None for a model file that records none.
+    #[getter]
+    fn obs_noise(&self) -> Option<f64> {
+        self.inner.info().obs_noise
+    }
+
+    /// The probability with which a training task observed its demo's
+    /// start first; None for a model file that records none.
+    #[getter]
+    fn start_obs(&self) -> Option<f64> {
+        self.inner.info().start_obs
     }
 
     /// Number of trained parameters.

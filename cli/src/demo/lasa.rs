@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
+use cnmp_bench::lasa::{self, BenchConfig, Conditioned, PHASES, PROTOCOLS};
 use cnmp_core::PassThrough;
-use cnmp_train::lasa::{self, BenchConfig, Conditioned, PHASES, PROTOCOLS};
 use serde_json::{json, Value};
 
 use crate::error::{CliError, CliResult};
@@ -36,8 +36,7 @@ pub(crate) fn demo(
         )));
     }
     let (fold, model) = lasa::run_fold(shape, held_out, config)?;
-    let d_y = shape.data.d_y();
-    let held = lasa::resample(&shape.data.demos[held_out], PHASES, d_y);
+    let held = shape.data.demos[held_out].resample(PHASES);
     let scored = match config.pass_through {
         Some(l) => lasa::score(&PassThrough::new(&model, l)?, &held)?,
         None => lasa::score(&model, &held)?,
@@ -129,7 +128,7 @@ fn plot(
             if k == held_out {
                 continue;
             }
-            let v = lasa::resample(d, PHASES, d_y);
+            let v = d.resample(PHASES);
             let label = if series.is_empty() {
                 "training demos"
             } else {

@@ -56,14 +56,14 @@ pub(crate) fn run(a: Args) -> CliResult {
             a.lasa.display(),
             a.lasa_time_budget
         );
-        let config = cnmp_train::lasa::BenchConfig {
+        let config = cnmp_bench::lasa::BenchConfig {
             train: TrainConfig {
                 time_budget: Some(a.lasa_time_budget),
                 seed: a.seed,
                 checkpoint: None,
                 ..crate::train::default_config()
             },
-            pass_through: Some(cnmp_train::lasa::DEFAULT_PASS_THROUGH),
+            pass_through: Some(cnmp_bench::lasa::DEFAULT_PASS_THROUGH),
         };
         lasa::demo(&a.lasa, 0, &config, &a.out)?
     } else {

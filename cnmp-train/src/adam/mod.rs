@@ -63,8 +63,8 @@ pub trait AdamFloat:
     const TINY_GRAD: Self;
     /// Moments smaller than this count as 0, so that a moment decaying
     /// where the gradient stays 0 (a dead ReLU unit) never becomes
-    /// subnormal: subnormal arithmetic takes a slow path on many cores
-    /// (measured in docs/RESULTS.md, issue 14), and a moment this small
+    /// subnormal: subnormal arithmetic takes a slow path on many cores,
+    /// and a moment this small
     /// moves its parameter by less than the parameter's rounding.
     const TINY_MOMENT: Self;
     /// The square root.

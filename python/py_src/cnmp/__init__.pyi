@@ -126,6 +126,14 @@ class Model:
     def pass_through(self) -> float:
         """The kernel length `pass_through="auto"` uses: chosen from the
         training demos, or 0.1 for a model file that records none."""
+    @property
+    def obs_noise(self) -> Optional[float]:
+        """The observation noise the model was trained with (a fraction of
+        each dimension's std); None for a model file that records none."""
+    @property
+    def start_obs(self) -> Optional[float]:
+        """The probability with which a training task observed its start
+        first; None for a model file that records none."""
 
 def train(
     dataset: Dataset,

@@ -2,7 +2,7 @@
 
 The reference prints means only; this runs the same fit and conditioning
 fold by fold, with the reference's own `load`, `PROTOCOLS` and `STEPS`, and
-prints one JSON object shaped as `cargo run -p cnmp-train --example
+prints one JSON object shaped as `cargo run -p cnmp-bench --example
 lasa_promp` prints it: {"start": mean, ..., "folds": [{"shape", "held_out",
 "start", "start_mid", "three"}, ...]}. It checks that its means equal the
 reference's `run`.

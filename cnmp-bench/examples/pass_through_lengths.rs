@@ -4,10 +4,11 @@
 //! few-demos benchmark takes them:
 //!
 //! ```sh
-//! cargo run -p cnmp-train --example pass_through_lengths -- ../shared/data/lasa
+//! cargo run -p cnmp-bench --example pass_through_lengths -- ../shared/data/lasa
 //! ```
 
-use cnmp_train::{few_demos, lasa, Dataset, BUILTIN_DATASETS};
+use cnmp_bench::{few_demos, lasa};
+use cnmp_train::{Dataset, BUILTIN_DATASETS};
 
 fn show(name: &str, data: &Dataset) {
     match data.pass_through_length() {
@@ -19,7 +20,7 @@ fn show(name: &str, data: &Dataset) {
     }
 }
 
-fn main() -> Result<(), cnmp_train::Error> {
+fn main() -> Result<(), cnmp_bench::Error> {
     for name in BUILTIN_DATASETS {
         show(name, &Dataset::builtin(name)?);
     }

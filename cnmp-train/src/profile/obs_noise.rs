@@ -2,8 +2,8 @@
 //! chosen from the training demonstrations by leave-one-demo-out
 //! ([`Dataset::obs_noise_choice`]).
 
+use super::pass_length::least;
 use crate::dataset::Dataset;
-use crate::pass_length::least;
 
 /// The candidate noise levels (fractions of each dimension's standard
 /// deviation): 0 and 24 levels evenly spaced in log from 0.01 to 1.
@@ -177,7 +177,7 @@ fn solve_spd(k: &mut [f64], b: &[f64], d: usize) -> Option<Vec<f64>> {
 
 /// The level [`ObsNoise::Auto`] picks when the demos call for any noise
 /// at all, as a fraction of each dimension's standard deviation (chosen on
-/// the first three LASA folds of every shape; docs/RESULTS.md).
+/// LASA shapes with `cnmp-bench`; docs/RESULTS.md).
 pub const AUTO_OBS_NOISE: f64 = 0.2;
 
 /// The level [`ObsNoise::Auto`] picks for a dataset of two demos per task
@@ -186,7 +186,7 @@ pub const AUTO_OBS_NOISE: f64 = 0.2;
 /// demos a start far from both says little about the motion, and the
 /// model then learns to keep close to the mean demo while the
 /// pass-through carries it through the start (chosen on the few-demos
-/// benchmark, `cnmp bench few-demos`; docs/RESULTS.md).
+/// benchmark of `cnmp-bench`; docs/RESULTS.md).
 pub const FEW_DEMOS_OBS_NOISE: f64 = 1.0;
 
 /// The largest [`Dataset::start_unexplained`] at which two demos per task

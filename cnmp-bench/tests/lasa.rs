@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use cnmp_train::lasa::{self, BenchConfig, PROTOCOLS};
+use cnmp_bench::lasa::{self, BenchConfig, PROTOCOLS};
 use cnmp_train::{Augment, TrainConfig};
 
 /// Demo `k` of a shape: from (20 + 4k, -10 - 3k) to the origin along a

@@ -1,13 +1,13 @@
 //! The few-demos benchmark through the public API, on its synthetic set
 //! with small step counts, and the pass-through length training records.
 
+use cnmp_bench::few_demos::{self, FewConfig, DEMOS, START_TOLERANCE, SYNTHETIC_DIMS};
+use cnmp_bench::lasa::PHASES;
 use cnmp_core::{Batch, PassThrough, PassThroughSetting, Predictor};
-use cnmp_train::few_demos::{self, FewConfig, DEMOS, START_TOLERANCE, SYNTHETIC_DIMS};
-use cnmp_train::lasa::{resample, PHASES};
-use cnmp_train::{
-    train, Dataset, ObsNoise, TrainConfig, FEW_DEMOS_OBS_NOISE, PASS_THROUGH_MAX, PASS_THROUGH_MIN,
-    START_EXPLAINS,
+use cnmp_train::profile::{
+    FEW_DEMOS_OBS_NOISE, PASS_THROUGH_MAX, PASS_THROUGH_MIN, START_EXPLAINS,
 };
+use cnmp_train::{train, Dataset, ObsNoise, TrainConfig};
 
 fn quick(steps: u64) -> FewConfig {
     FewConfig {
@@ -46,7 +46,7 @@ fn a_fold_meets_the_start_and_scores_every_baseline() {
 
     // The fold's CNMP score is the model's prediction from the shifted
     // start, through a pass-through of the recorded length.
-    let held = resample(&set.data.demos[2], PHASES, SYNTHETIC_DIMS);
+    let held = set.data.demos[2].resample(PHASES);
     let start: Vec<f64> = (0..SYNTHETIC_DIMS)
         .map(|k| held[k] + fold.shift[k])
         .collect();
@@ -66,7 +66,7 @@ fn a_fold_meets_the_start_and_scores_every_baseline() {
         .enumerate()
         .map(|(j, v)| v + fold.shift[j % SYNTHETIC_DIMS])
         .collect();
-    let rmse = cnmp_train::lasa::rmse(&pred.mean, &shifted, SYNTHETIC_DIMS);
+    let rmse = cnmp_bench::lasa::rmse(&pred.mean, &shifted, SYNTHETIC_DIMS);
     assert!(
         (rmse - fold.rmse).abs() <= 1e-12 * rmse,
         "{rmse} vs {}",
@@ -130,7 +130,7 @@ fn bad_folds_and_sets_are_errors_naming_them() {
 fn lasa_sets_keep_the_first_three_demos_of_each_shape() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/lasa");
     let sets = few_demos::lasa_sets(dir.as_ref()).unwrap();
-    let full = cnmp_train::lasa::load_shapes(dir.as_ref()).unwrap();
+    let full = cnmp_bench::lasa::load_shapes(dir.as_ref()).unwrap();
     assert_eq!(sets.len(), full.len());
     for (s, f) in sets.iter().zip(&full) {
         assert_eq!(s.data.demos.len(), DEMOS);
@@ -178,6 +178,6 @@ fn two_human_demos_get_the_few_demos_noise_and_offset_pairs_none() {
     assert!(skills.start_unexplained().unwrap() < 1e-12);
     assert_eq!(ObsNoise::Auto.resolve(&skills), 0.0);
     // Six demos of a shape: the leave-one-out test decides instead.
-    let six = cnmp_train::lasa::load_shapes(dir.as_ref()).unwrap();
+    let six = cnmp_bench::lasa::load_shapes(dir.as_ref()).unwrap();
     assert_eq!(six[0].data.start_unexplained(), None);
 }

@@ -33,16 +33,15 @@
 
 use std::path::Path;
 
-use cnmp_core::{Batch, Cnmp, PassThroughSetting, Predictor};
+use cnmp_core::{euclidean, Batch, Cnmp, PassThroughSetting, Predictor};
+use cnmp_train::{phase_of, train, Dataset, Demo, TrainConfig};
 use promp::{ProMp, ProMpConfig, Trajectory};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::config::TrainConfig;
-use crate::dataset::{phase_of, Dataset, Demo};
 use crate::error::{Error, Result};
-use crate::lasa::{self, resample, rmse, run_folds, Shape, PHASES, PROMP_WEIGHTS};
-use crate::trainer::train;
+use crate::folds::run_folds;
+use crate::lasa::{self, rmse, Shape, PHASES, PROMP_WEIGHTS};
 
 /// Demos per set: the first three of each LASA shape, three synthetic ones.
 pub const DEMOS: usize = 3;
@@ -96,10 +95,10 @@ fn min_jerk(p: f64) -> f64 {
 /// 2 to 4 seconds.
 ///
 /// ```
-/// let set = cnmp_train::few_demos::synthetic(0);
+/// let set = cnmp_bench::few_demos::synthetic(0);
 /// assert_eq!(set.data.demos.len(), 3);
 /// assert_eq!(set.data.d_y(), 7);
-/// assert_eq!(set.data, cnmp_train::few_demos::synthetic(0).data);
+/// assert_eq!(set.data, cnmp_bench::few_demos::synthetic(0).data);
 /// ```
 pub fn synthetic(seed: u64) -> Shape {
     let d = SYNTHETIC_DIMS;
@@ -180,14 +179,14 @@ fn bounds(training: &[Vec<f64>], d_y: usize) -> (Vec<(f64, f64)>, Vec<f64>) {
 
 /// The shift (one value per dimension) that moves `start` outside the
 /// bounding box of the starts of `training` (each `n x d_y` row-major, as
-/// [`resample`] gives): in each dimension `k`, to `margin * range_k`
+/// [`Demo::resample`] gives): in each dimension `k`, to `margin * range_k`
 /// beyond the box's side nearer to `start` (the upper side when `start`
 /// is at or above the box's centre), `range_k` being the spread of
 /// dimension `k` over every row of `training`; 0 where `start` is that far
 /// out already.
 ///
 /// ```
-/// use cnmp_train::few_demos::outside_shift;
+/// use cnmp_bench::few_demos::outside_shift;
 ///
 /// // Two 1-D demos from 0 and 1 to 4: the box of starts is [0, 1], the range 4.
 /// let training = vec![vec![0.0, 4.0], vec![1.0, 4.0]];
@@ -245,7 +244,7 @@ impl FewConfig {
                 reason: format!("{} is not a fraction >= 0", self.margin),
             });
         }
-        self.train.validate()
+        Ok(self.train.validate()?)
     }
 }
 
@@ -288,15 +287,6 @@ impl FewFold {
     }
 }
 
-/// Euclidean distance between row 0 of `pred` and `start`.
-fn start_error(pred: &[f64], start: &[f64]) -> f64 {
-    pred.iter()
-        .zip(start)
-        .map(|(a, b)| (a - b) * (a - b))
-        .sum::<f64>()
-        .sqrt()
-}
-
 /// Trains on every demo of `set` but `held_out`, shifts the held-out demo
 /// ([`outside_shift`]) and scores the CNMP, the mean demo and the ProMP
 /// conditioned on its start. Returns the fold's result and the model.
@@ -324,9 +314,9 @@ pub fn run_fold(set: &Shape, held_out: usize, config: &FewConfig) -> Result<(Few
     let d_y = set.data.d_y();
     let training: Vec<Vec<f64>> = (0..n)
         .filter(|&k| k != held_out)
-        .map(|k| resample(&set.data.demos[k], PHASES, d_y))
+        .map(|k| set.data.demos[k].resample(PHASES))
         .collect();
-    let mut held = resample(&set.data.demos[held_out], PHASES, d_y);
+    let mut held = set.data.demos[held_out].resample(PHASES);
     let shift = outside_shift(&training, &held[..d_y], config.margin, d_y);
     for (j, v) in held.iter_mut().enumerate() {
         *v += shift[j % d_y];
@@ -380,12 +370,12 @@ pub fn run_fold(set: &Shape, held_out: usize, config: &FewConfig) -> Result<(Few
             shift,
             length: config.pass_through.length(model.info()),
             rmse: rmse(&bent.mean, &held, d_y),
-            start_error: start_error(bent.mean(0), &start),
+            start_error: euclidean(bent.mean(0), &start),
             raw_rmse: rmse(&raw.mean, &held, d_y),
-            raw_start_error: start_error(raw.mean(0), &start),
+            raw_start_error: euclidean(raw.mean(0), &start),
             mean_demo: rmse(&mean, &held, d_y),
             promp: rmse(&promp, &held, d_y),
-            promp_start_error: start_error(&promp[..d_y], &start),
+            promp_start_error: euclidean(&promp[..d_y], &start),
             steps: report.steps,
             seconds: report.seconds,
         },
@@ -507,9 +497,9 @@ mod tests {
         for held in 0..DEMOS {
             let training: Vec<Vec<f64>> = (0..DEMOS)
                 .filter(|&k| k != held)
-                .map(|k| resample(&set.data.demos[k], PHASES, d))
+                .map(|k| set.data.demos[k].resample(PHASES))
                 .collect();
-            let start = resample(&set.data.demos[held], PHASES, d)[..d].to_vec();
+            let start = set.data.demos[held].resample(PHASES)[..d].to_vec();
             let shift = outside_shift(&training, &start, MARGIN, d);
             let (box_, ranges) = bounds(&training, d);
             for k in 0..d {

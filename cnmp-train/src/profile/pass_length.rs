@@ -2,7 +2,6 @@
 //! demonstrations by leave-one-demo-out ([`Dataset::pass_through_length`]).
 
 use crate::dataset::Dataset;
-use crate::sampler::interpolate;
 
 /// Shortest candidate length (phase units).
 pub const PASS_THROUGH_MIN: f64 = 0.02;
@@ -82,7 +81,7 @@ impl Dataset {
     /// // updown's demos of a skill differ by a constant offset: a miss at
     /// // the start carries to the end, so the longest candidate wins.
     /// let data = cnmp_train::Dataset::builtin("updown")?;
-    /// assert_eq!(data.pass_through_length(), Some(cnmp_train::PASS_THROUGH_MAX));
+    /// assert_eq!(data.pass_through_length(), Some(cnmp_train::profile::PASS_THROUGH_MAX));
     /// # Ok::<(), cnmp_train::Error>(())
     /// ```
     pub fn pass_through_length(&self) -> Option<f64> {
@@ -105,7 +104,7 @@ impl Dataset {
                 continue;
             }
             let rows: Vec<f64> = (0..LOO_PHASES)
-                .flat_map(|i| interpolate(demo, i as f64 / (LOO_PHASES - 1) as f64, d))
+                .flat_map(|i| demo.at(i as f64 / (LOO_PHASES - 1) as f64))
                 .enumerate()
                 .map(|(j, v)| v / scale[j % d])
                 .collect();

@@ -1,33 +1,18 @@
 //! `cnmp bench lasa`: the via-point generalisation benchmark on real
-//! demonstrations; `cnmp bench few-demos` (in `bench_few.rs`): three demos
-//! and a start outside their range.
+//! demonstrations (`cnmp_bench::lasa`). This module only turns flags into
+//! settings and results into a table or JSON.
 
 use std::path::PathBuf;
 
-use cnmp_train::lasa::{self, BenchConfig, FoldResult, Summary, PROTOCOLS};
+use cnmp_bench::lasa::{self, BenchConfig, FoldResult, Summary, PROTOCOLS};
 use serde_json::{json, Map, Value};
 
+use super::{check_folds, FoldFlags};
 use crate::args::TrainFlags;
 use crate::error::{CliError, CliResult};
 
-/// Benchmarks on real data.
 #[derive(clap::Args, Debug)]
 pub(crate) struct Args {
-    #[command(subcommand)]
-    what: What,
-}
-
-#[derive(clap::Subcommand, Debug)]
-enum What {
-    /// Leave-one-demo-out via-point generalisation on LASA-style shape folders.
-    Lasa(LasaArgs),
-    /// Three demos, leave one out, the held-out start moved outside the
-    /// others' range: LASA shapes (--data) and a synthetic 7-joint set.
-    FewDemos(crate::bench_few::Args),
-}
-
-#[derive(clap::Args, Debug)]
-struct LasaArgs {
     /// A folder of shape folders, each holding one CSV demo per file (t,x,y).
     #[arg(long)]
     data: PathBuf,
@@ -43,79 +28,7 @@ struct LasaArgs {
     json: bool,
 }
 
-pub(crate) fn run(a: Args) -> CliResult {
-    match a.what {
-        What::Lasa(a) => run_lasa(a),
-        What::FewDemos(a) => crate::bench_few::run(a),
-    }
-}
-
-/// Which folds a benchmark runs and how: shared by `bench lasa` and
-/// `bench few-demos`.
-#[derive(clap::Args, Debug)]
-pub(crate) struct FoldFlags {
-    /// Held-out demos: `all`, or comma-separated demo indices (0, 1, ...).
-    #[arg(long, default_value = "all")]
-    folds: String,
-    /// Largest training time of each fold, in seconds.
-    #[arg(long, default_value_t = 10.0)]
-    pub(crate) time_budget_per_fold: f64,
-    /// Folds trained at once, one thread each (1 to 1024).
-    #[arg(long, default_value_t = 1)]
-    pub(crate) jobs: usize,
-}
-
-impl FoldFlags {
-    /// The held-out demos asked for (`None`: all), once the time budget
-    /// and the number of jobs are checked too.
-    pub(crate) fn check(&self) -> CliResult<Option<Vec<usize>>> {
-        let folds = parse_folds(&self.folds)?;
-        if !(self.time_budget_per_fold > 0.0 && self.time_budget_per_fold.is_finite()) {
-            return Err(CliError::input(
-                "--time-budget-per-fold: must be positive seconds",
-            ));
-        }
-        if !(1..=1024).contains(&self.jobs) {
-            return Err(CliError::input(
-                "--jobs: must be 1..=1024 (one thread each)",
-            ));
-        }
-        Ok(folds)
-    }
-}
-
-/// Checks that every fold of `--folds` names a demo of every shape (or
-/// set, as `kind` says).
-pub(crate) fn check_folds(folds: &[usize], shapes: &[lasa::Shape], kind: &str) -> CliResult {
-    for s in shapes {
-        if let Some(h) = folds.iter().find(|&&h| h >= s.data.demos.len()) {
-            return Err(CliError::input(format!(
-                "--folds: {kind} `{}` has {} demos, there is no demo {h}",
-                s.name,
-                s.data.demos.len()
-            )));
-        }
-    }
-    Ok(())
-}
-
-fn parse_folds(s: &str) -> CliResult<Option<Vec<usize>>> {
-    if s == "all" {
-        return Ok(None);
-    }
-    s.split(',')
-        .map(|p| {
-            p.trim().parse::<usize>().map_err(|_| {
-                CliError::input(format!(
-                    "--folds: `{p}` is not a demo index (give `all` or indices such as 0,3)"
-                ))
-            })
-        })
-        .collect::<CliResult<Vec<_>>>()
-        .map(Some)
-}
-
-fn run_lasa(a: LasaArgs) -> CliResult {
+pub(super) fn run(a: Args) -> CliResult {
     let folds = a.folds.check()?;
     let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
     let mut train = a.flags.config()?;

@@ -10,7 +10,7 @@
 //! and prints the largest relative difference of the parameters from the
 //! plain run after 1, 10, 100, ... steps, then the updown table of each.
 //!
-//! `cargo run --release -p cnmp-train --example adam_rounding [STEPS]`
+//! `cargo run --release -p cnmp-bench --example adam_rounding [STEPS]`
 
 use cnmp_core::{BlockUpdate, Cnmp, Workspace};
 use cnmp_train::{evaluate, Adam, AdamConfig, Dataset, Sampler, TrainConfig};

@@ -3,15 +3,15 @@
 //! (one JSON line per fold), so that ensembles and settings can be compared
 //! offline on the same trained models.
 //!
-//! `cargo run --release -p cnmp-train --example lasa_explore -- DATA FOLDS STEPS SEED OUT [KEY=VALUE...]`
+//! `cargo run --release -p cnmp-bench --example lasa_explore -- DATA FOLDS STEPS SEED OUT [KEY=VALUE...]`
 //! with KEY one of width, precision, obs_noise, augment, lr, batch, targets, obs_max.
 
 use std::io::Write;
 use std::path::Path;
 use std::sync::Mutex;
 
-use cnmp_core::{PassThrough, Precision};
-use cnmp_train::lasa::{self, PHASES};
+use cnmp_bench::lasa::{self, PHASES};
+use cnmp_core::PassThrough;
 use cnmp_train::{Augment, TrainConfig};
 use serde_json::json;
 
@@ -38,13 +38,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 cfg.net.decoder_hidden = vec![w; cfg.net.decoder_hidden.len()];
                 cfg.net.representation = w;
             }
-            "precision" => {
-                cfg.precision = if v == "f32" {
-                    Precision::F32
-                } else {
-                    Precision::F64
-                }
-            }
+            "precision" => cfg.precision = v.parse()?,
             "obs_noise" => cfg.obs_noise = v.parse()?,
             "augment" => cfg.augment = v.parse::<Augment>()?,
             "lr" => cfg.adam.lr = v.parse()?,
@@ -67,7 +61,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 let Some(&(s, f)) = work.get(k) else { break };
                 let shape = &shapes[s];
-                let held = lasa::resample(&shape.data.demos[f], PHASES, shape.data.d_y());
+                let held = shape.data.demos[f].resample(PHASES);
                 let config = lasa::BenchConfig {
                     train: cfg.clone(),
                     pass_through: None,

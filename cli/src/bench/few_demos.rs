@@ -1,15 +1,15 @@
 //! `cnmp bench few-demos`: three demos per task, leave one out, the
 //! held-out demo's start moved outside the others' range, the prediction
-//! conditioned on that start (`cnmp_train::few_demos`). This module only
+//! conditioned on that start (`cnmp_bench::few_demos`). This module only
 //! turns flags into settings and results into a table or JSON.
 
 use std::path::PathBuf;
 
-use cnmp_train::few_demos::{self, FewConfig, FewFold, FewSummary};
+use cnmp_bench::few_demos::{self, FewConfig, FewFold, FewSummary};
 use serde_json::{json, Map, Value};
 
+use super::{check_folds, FoldFlags};
 use crate::args::TrainFlags;
-use crate::bench;
 use crate::error::{CliError, CliResult};
 
 /// Few demonstrations and a start outside their range.
@@ -26,7 +26,7 @@ pub(crate) struct Args {
     #[arg(long, default_value_t = 0)]
     synthetic_seed: u64,
     #[command(flatten)]
-    folds: bench::FoldFlags,
+    folds: FoldFlags,
     /// How far outside the training starts' bounding box the held-out start
     /// is moved, as a fraction of each dimension's range over the training demos.
     #[arg(long, default_value_t = few_demos::MARGIN, allow_negative_numbers = true)]
@@ -42,7 +42,7 @@ pub(crate) struct Args {
     json: bool,
 }
 
-pub(crate) fn run(a: Args) -> CliResult {
+pub(super) fn run(a: Args) -> CliResult {
     let folds = a.folds.check()?;
     let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
     if !(a.margin >= 0.0 && a.margin.is_finite()) {
@@ -72,7 +72,7 @@ pub(crate) fn run(a: Args) -> CliResult {
         sets.push(few_demos::synthetic(a.synthetic_seed));
     }
     if let Some(f) = &folds {
-        bench::check_folds(f, &sets, "set")?;
+        check_folds(f, &sets, "set")?;
     }
     eprintln!(
         "{} set(s) of {} demos, {} s per fold, {} job(s), pass-through {}",

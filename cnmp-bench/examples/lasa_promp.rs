@@ -1,14 +1,14 @@
-//! Scores the ProMP baseline of the LASA benchmark (`cnmp_train::lasa::
+//! Scores the ProMP baseline of the LASA benchmark (`cnmp_bench::lasa::
 //! promp_fold`: 20 basis functions per dimension, via-point variance 1) on
 //! every fold of a folder of shape folders, with no network trained, and
 //! prints one JSON object: the mean RMSE per protocol and every fold's.
-//! `cnmp-train/ci/promp-vs-python.sh` compares it with the Python package.
+//! `cnmp-bench/ci/promp-vs-python.sh` compares it with the Python package.
 //!
-//! `cargo run -p cnmp-train --example lasa_promp -- ../shared/data/lasa`
+//! `cargo run -p cnmp-bench --example lasa_promp -- ../shared/data/lasa`
 
 use std::path::PathBuf;
 
-use cnmp_train::lasa::{self, PROTOCOLS};
+use cnmp_bench::lasa::{self, PROTOCOLS};
 use serde_json::{json, Map, Value};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -19,18 +19,12 @@
 //! `std` being the one the scored prediction reports. A calibrated model
 //! covers about 95 %.
 
-use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
-
 use cnmp_core::{Batch, Cnmp, PassThrough, Predictor};
+use cnmp_train::{train, TrainConfig};
 use promp::{ProMp, ProMpConfig, Trajectory};
 
-use crate::config::TrainConfig;
-use crate::dataset::{Dataset, Demo};
 use crate::error::{Error, Result};
-use crate::sampler::interpolate;
-use crate::trainer::train;
+use crate::folds::run_folds;
 
 /// Phases predicted and scored per held-out demo.
 pub const PHASES: usize = 200;
@@ -60,83 +54,7 @@ pub const PROTOCOLS: [Protocol; 3] = [
     },
 ];
 
-/// One shape: its name (the folder's) and its demos.
-#[derive(Clone, Debug)]
-pub struct Shape {
-    /// Folder name.
-    pub name: String,
-    /// The demos, all training.
-    pub data: Dataset,
-}
-
-/// Loads every sub-folder of `dir` that holds CSV files as a shape, sorted
-/// by name. Errors name the folder or file that is wrong.
-pub fn load_shapes(dir: &Path) -> Result<Vec<Shape>> {
-    let entries = std::fs::read_dir(dir).map_err(|source| Error::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    let mut dirs = Vec::new();
-    for e in entries {
-        let e = e.map_err(|source| Error::Io {
-            path: dir.to_path_buf(),
-            source,
-        })?;
-        let p = e.path();
-        if p.is_dir() && has_csv(&p) {
-            dirs.push(p);
-        }
-    }
-    dirs.sort();
-    if dirs.is_empty() {
-        return Err(Error::Dataset(format!(
-            "{}: no shape folders (sub-folders with CSV demos)",
-            dir.display()
-        )));
-    }
-    dirs.into_iter()
-        .map(|p| {
-            let data = Dataset::from_dir(&p, None)?;
-            let name = p
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            if data.demos.len() < 3 {
-                return Err(Error::Dataset(format!(
-                    "{}: {} demos; leaving one out needs at least 3",
-                    p.display(),
-                    data.demos.len()
-                )));
-            }
-            if data.d_tp() > 0 {
-                return Err(Error::Dataset(format!(
-                    "{}: the benchmark takes demos without task parameters",
-                    p.display()
-                )));
-            }
-            Ok(Shape { name, data })
-        })
-        .collect()
-}
-
-fn has_csv(dir: &Path) -> bool {
-    std::fs::read_dir(dir).is_ok_and(|mut it| {
-        it.any(|e| {
-            e.is_ok_and(|e| {
-                e.path()
-                    .extension()
-                    .is_some_and(|x| x.eq_ignore_ascii_case("csv"))
-            })
-        })
-    })
-}
-
-/// `demo` resampled to `n` evenly spaced phases, `n x d_y` row-major.
-pub fn resample(demo: &Demo, n: usize, d_y: usize) -> Vec<f64> {
-    (0..n)
-        .flat_map(|i| interpolate(demo, i as f64 / (n - 1).max(1) as f64, d_y))
-        .collect()
-}
+pub use crate::shapes::{load_shapes, Shape};
 
 /// Root mean square of the Euclidean distance between two `n x d_y`
 /// trajectories.
@@ -192,13 +110,13 @@ pub const PROMP_Y_COV: f64 = 1.0;
 /// Scores the ProMP baseline on one held-out demo: a [`ProMp`] of
 /// [`PROMP_WEIGHTS`] basis functions per dimension (EM with the
 /// package's defaults) fitted to `training` (each `PHASES x d_y` on the
-/// evenly spaced grid, as [`resample`] gives), conditioned for each
+/// evenly spaced grid, as [`cnmp_train::Demo::resample`] gives), conditioned for each
 /// protocol on the held-out demo's rows at the via-point phases (one
 /// after another, variance [`PROMP_Y_COV`] per dimension), its mean and
 /// variance read at the [`PHASES`] phases (its coverage uses the std of
 /// the trajectory distribution, without observation noise). The RMSEs are
 /// what `../shared/reference/lasa_promp.py` computes with
-/// `movement_primitives` (`cnmp-train/ci/promp-vs-python.sh` checks it
+/// `movement_primitives` (`cnmp-bench/ci/promp-vs-python.sh` checks it
 /// fold by fold).
 pub fn score_promp(training: &[Vec<f64>], held: &[f64], d_y: usize) -> Result<Vec<ProtocolScore>> {
     let grid: Vec<f64> = (0..PHASES).map(grid_phase).collect();
@@ -243,12 +161,11 @@ fn split(shape: &Shape, held_out: usize) -> Result<(Vec<Vec<f64>>, Vec<f64>)> {
             shape.name
         )));
     }
-    let d_y = shape.data.d_y();
     let training = (0..n)
         .filter(|&k| k != held_out)
-        .map(|k| resample(&shape.data.demos[k], PHASES, d_y))
+        .map(|k| shape.data.demos[k].resample(PHASES))
         .collect();
-    Ok((training, resample(&shape.data.demos[held_out], PHASES, d_y)))
+    Ok((training, shape.data.demos[held_out].resample(PHASES)))
 }
 
 fn protocol_score(
@@ -411,64 +328,6 @@ pub fn run(
         &|shape, h| run_fold(shape, h, config).map(|(r, _)| r),
         done,
     )
-}
-
-/// Runs `fold` on the folds `held_out` (every demo when `None`) of every
-/// shape on `jobs` threads, as [`run_parallel`] runs its work: results in
-/// shape, then fold order.
-pub(crate) fn run_folds<R: Send>(
-    shapes: &[Shape],
-    held_out: Option<&[usize]>,
-    jobs: usize,
-    fold: &(dyn Fn(&Shape, usize) -> Result<R> + Sync),
-    done: &(dyn Fn(&R, usize, usize) + Sync),
-) -> Result<Vec<R>> {
-    let mut work = Vec::new();
-    for (s, shape) in shapes.iter().enumerate() {
-        match held_out {
-            Some(h) => work.extend(h.iter().map(|&h| (s, h))),
-            None => work.extend((0..shape.data.demos.len()).map(|h| (s, h))),
-        }
-    }
-    run_parallel(&work, jobs, &|&(s, h)| fold(&shapes[s], h), done)
-}
-
-/// Runs `f` on every item of `work` on `jobs` threads, calling `done` after
-/// each success (from the worker threads, one at a time) with the result,
-/// the number finished so far and the number in all. The first error stops
-/// the handing out of work and is returned; otherwise the results are in
-/// `work`'s order.
-fn run_parallel<W: Sync, R: Send>(
-    work: &[W],
-    jobs: usize,
-    f: &(dyn Fn(&W) -> Result<R> + Sync),
-    done: &(dyn Fn(&R, usize, usize) + Sync),
-) -> Result<Vec<R>> {
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<R>>>> =
-        Mutex::new((0..work.len()).map(|_| None).collect());
-    let finished = AtomicUsize::new(0);
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.clamp(1, work.len().max(1)) {
-            scope.spawn(|| loop {
-                let k = next.fetch_add(1, Ordering::Relaxed);
-                let Some(w) = work.get(k) else { break };
-                let r = f(w);
-                let mut all = results.lock().unwrap_or_else(|e| e.into_inner());
-                if let Ok(r) = &r {
-                    done(r, finished.fetch_add(1, Ordering::Relaxed) + 1, work.len());
-                }
-                let failed = r.is_err();
-                all[k] = Some(r);
-                if failed {
-                    // Stop handing out work: the first error is reported.
-                    next.store(work.len(), Ordering::Relaxed);
-                }
-            });
-        }
-    });
-    let all = results.into_inner().unwrap_or_else(|e| e.into_inner());
-    all.into_iter().flatten().collect()
 }
 
 /// Mean scores over a set of folds.
