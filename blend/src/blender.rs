@@ -1,13 +1,13 @@
 //! Blending skills through conditions: the conditioning path and its
 //! prediction.
 
-use cnmp_core::{Batch, Observation, Predictor};
+use cnmp_core::{AsChecked, Batch, Checked, Observation, Predictor};
 
 use crate::closest::Search;
 use crate::error::{finite, phase, same_len, Error, Result};
 use crate::follow::{lerp_speed, Follow, Grid, Hold};
 use crate::outcome::{Blend, Transition};
-use crate::path::{predict_path, predict_through, Legs, Path};
+use crate::path::{predict_path, Legs, Path};
 use crate::schedule::{lerp_into, Schedule, ScheduleKind};
 use crate::settings::{BlendConfig, PathKind, Window};
 
@@ -18,7 +18,7 @@ use crate::settings::{BlendConfig, PathKind, Window};
 /// single-conditioning-point blend of thesis fig. 4.11.
 pub struct Blender<S = ScheduleKind> {
     schedule: S,
-    settings: BlendConfig,
+    settings: Checked<BlendConfig>,
 }
 
 impl<S> std::fmt::Debug for Blender<S> {
@@ -31,9 +31,10 @@ impl<S> std::fmt::Debug for Blender<S> {
 }
 
 impl<S: Schedule> Blender<S> {
-    /// A blender with these settings; bad settings are an error here.
-    pub fn new(schedule: S, settings: BlendConfig) -> Result<Self> {
-        settings.validate()?;
+    /// A blender with these settings (checked here, or already:
+    /// [`cnmp_core::Checked`]); bad settings are an error here.
+    pub fn new(schedule: S, settings: impl AsChecked<BlendConfig>) -> Result<Self> {
+        let settings = settings.as_checked()?.into_owned();
         Ok(Blender { schedule, settings })
     }
 
@@ -150,7 +151,7 @@ impl<S: Schedule> Blender<S> {
                 batch.query(t, &cond.tp)?;
             }
         }
-        let pred = predict_through(model, self.settings.pass_through, &batch)?;
+        let pred = self.settings.pass_through.predict(model, &batch)?;
         let d_y = model.d_y();
         let rows = |k: usize| &pred.mean[k * n * d_y..(k + 1) * n * d_y];
         // The phase as one more column of the search, where it has a weight.

@@ -74,6 +74,16 @@ pub enum Error {
     Model(#[from] cnmp_core::Error),
 }
 
+impl cnmp_core::SettingError for Error {
+    fn setting(&self) -> Option<(&'static str, &str)> {
+        match self {
+            Error::InvalidSetting { name, reason } => Some((name, reason)),
+            Error::Model(e) => e.setting(),
+            _ => None,
+        }
+    }
+}
+
 /// Result alias of the blend crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -106,8 +116,6 @@ pub(crate) fn phase(what: impl Fn() -> String, t: f64) -> Result<()> {
             index: 0,
         });
     }
-    if !(0.0..=1.0).contains(&t) {
-        return Err(Error::PhaseOutOfRange { what: what(), t });
-    }
-    Ok(())
+    // The core's one rule, with the blend's word for what broke it.
+    cnmp_core::check_phase(t).map_err(|_| Error::PhaseOutOfRange { what: what(), t })
 }

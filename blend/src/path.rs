@@ -1,7 +1,7 @@
 //! The conditioning path of a blend through many conditions, and its
 //! prediction.
 
-use cnmp_core::{euclidean, Batch, Observation, PassThrough, Prediction, Predictor};
+use cnmp_core::{euclidean, Batch, Observation, PassThroughSetting, Prediction, Predictor};
 
 use crate::error::Result;
 use crate::follow::{Follow, Grid, Hold};
@@ -100,26 +100,13 @@ impl<S: Schedule> Path<'_, S> {
     }
 }
 
-/// `model`'s prediction of `batch`, through [`PassThrough`] when a kernel
-/// length is given.
-pub(crate) fn predict_through<P: Predictor + ?Sized>(
-    model: &P,
-    pass_through: Option<f64>,
-    batch: &Batch,
-) -> Result<Prediction> {
-    Ok(match pass_through {
-        Some(l) => PassThrough::new(model, l)?.predict(batch)?,
-        None => model.predict(batch)?,
-    })
-}
-
 /// Predicts along a conditioning path: one call for a set per query time
 /// and per condition time (each its own observation, through the pass
 /// through if any), one for the baseline set (all conditions, queried at
 /// the query and condition times, the plain model).
 pub(crate) fn predict_path<P: Predictor + ?Sized>(
     model: &P,
-    pass_through: Option<f64>,
+    pass_through: PassThroughSetting,
     conditions: &[Observation],
     times: &[f64],
     path_at: impl Fn(f64, &mut Observation),
@@ -142,7 +129,7 @@ pub(crate) fn predict_path<P: Predictor + ?Sized>(
             path.push(obs.clone());
         }
     }
-    let pred = predict_through(model, pass_through, &batch)?;
+    let pred = pass_through.predict(model, &batch)?;
     let mut baseline_tp = vec![0.0; d_tp];
     for c in conditions {
         for (b, v) in baseline_tp.iter_mut().zip(&c.tp) {

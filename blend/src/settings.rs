@@ -1,15 +1,28 @@
 //! The settings of a blend: search, window, path and pass-through, and the
 //! speed limit a model's recorded demo speeds give.
 
-use cnmp_core::Observation;
+use cnmp_core::{Observation, PassThroughSetting, Settings};
 
 use crate::closest::{check_weights, Search};
 use crate::error::{Error, Result};
 
-/// Settings of a [`Blender`](crate::Blender). `Default`: the thesis's all-pairs search over
-/// 200 points with unweighted distance, and the path that follows the blend
+/// Settings of a [`Blender`](crate::Blender), checked once
+/// ([`Settings::check`]; [`Blender::new`](crate::Blender::new) checks
+/// them). `Default`: the thesis's all-pairs search over 200 points with
+/// unweighted distance, and the path that follows the blend
 /// ([`PathKind::Follow`]) over the whole span. `path: Thesis` is the
 /// thesis's blend.
+///
+/// | setting | default | range |
+/// |---|---|---|
+/// | `search` | `all-pairs` | `all-pairs`, `same-time` |
+/// | `search_points` | 200 | >= 2 |
+/// | `weights` | all 1 | finite, >= 0, one positive, one per output dimension |
+/// | `window` | `span` | `span`, `closest[:W]` with W in [0, 1] |
+/// | `path` | `follow` | `follow`, `thesis` |
+/// | `pass_through` | [`DEFAULT_PASS_THROUGH`] | `auto` (the model's own length), `off`, a kernel length > 0 ([`PassThroughSetting`]) |
+/// | `speed_limit` | the demonstrations' speed, else the conditions' predictions' | finite, >= 0, one per output dimension |
+/// | `time_weight` | 1e-3 | finite, >= 0 |
 #[derive(Clone, Debug, PartialEq)]
 pub struct BlendConfig {
     /// Which pairs of points the closest-point search compares.
@@ -30,8 +43,10 @@ pub struct BlendConfig {
     /// and each query answered with a path point at its own time (as
     /// [`PathKind::Follow`] does) exactly on it. A trained CNMP meets an
     /// observation with task parameters between its skills' only roughly.
-    /// The baseline stays the plain CNMP. `None`: the model as it is.
-    pub pass_through: Option<f64>,
+    /// The baseline stays the plain CNMP. [`PassThroughSetting::Off`]:
+    /// the model as it is; [`PassThroughSetting::Auto`]: the length the
+    /// model recorded at training.
+    pub pass_through: PassThroughSetting,
     /// The fastest change per unit phase a [`PathKind::Follow`] path may
     /// make in each dimension: the demonstrations' own speed, where known
     /// ([`speed_limit_of`] reads what training recorded in a model).
@@ -134,14 +149,7 @@ impl BlendConfig {
                 reason: format!("must be finite and >= 0, got {}", self.time_weight),
             });
         }
-        if let Some(l) = self.pass_through {
-            if !(l > 0.0 && l.is_finite()) {
-                return Err(Error::InvalidSetting {
-                    name: "pass_through",
-                    reason: format!("the kernel length must be positive and finite, got {l}"),
-                });
-            }
-        }
+        self.pass_through.validate()?;
         if let Some(l) = &self.speed_limit {
             if l.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
                 return Err(Error::InvalidSetting {
@@ -164,6 +172,14 @@ impl BlendConfig {
     }
 }
 
+impl Settings for BlendConfig {
+    type Error = Error;
+
+    fn validate(&self) -> Result<()> {
+        BlendConfig::validate(self)
+    }
+}
+
 impl Default for BlendConfig {
     fn default() -> Self {
         BlendConfig {
@@ -172,7 +188,7 @@ impl Default for BlendConfig {
             weights: None,
             window: Window::Span,
             path: PathKind::Follow,
-            pass_through: Some(DEFAULT_PASS_THROUGH),
+            pass_through: PassThroughSetting::Length(DEFAULT_PASS_THROUGH),
             speed_limit: None,
             time_weight: 1e-3,
         }

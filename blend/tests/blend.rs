@@ -10,7 +10,9 @@ use blend::{
     phases, tp_surface, BlendConfig, Blender, Error, Linear, Logarithmic, MinimumJerk, PathKind,
     Schedule, ScheduleKind, Search, Sigmoid, Step, Window,
 };
-use cnmp_core::{Batch, Cnmp, CnmpConfig, Observation, Prediction, Predictor, Variant};
+use cnmp_core::{
+    Batch, Cnmp, CnmpConfig, Observation, PassThroughSetting, Prediction, Predictor, Variant,
+};
 use fake::Analytic;
 use proptest::prelude::*;
 
@@ -393,7 +395,7 @@ proptest! {
             },
             path: if thesis { PathKind::Thesis } else { PathKind::Follow },
             time_weight: if same_time { 0.0 } else { 1e-3 },
-            pass_through: if thesis { None } else { Some(0.1) },
+            pass_through: if thesis { PassThroughSetting::Off } else { PassThroughSetting::Length(0.1) },
             speed_limit: None,
         };
         let r = Blender::new(make_schedule(kind, param), settings).unwrap()

@@ -2,11 +2,11 @@
 //! data comes from, the training settings, and the number of output rows.
 
 use std::fmt::Display;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::str::FromStr;
 
-use cnmp_core::{Precision, Skill, Variant};
-use cnmp_train::{Augment, Dataset, LrSchedule, ObsNoise, TrainConfig, TrainOverrides};
+use cnmp_core::{Precision, SettingError, Skill, Variant};
+use cnmp_train::{Augment, Dataset, LrSchedule, ObsNoise, TrainOverrides};
 
 use crate::error::{CliError, CliResult};
 
@@ -61,8 +61,8 @@ impl DataSource {
 #[derive(clap::Args, Debug, Clone)]
 pub(crate) struct TrainFlags {
     /// Task-parameter placement: both (default), condition-only or query-only.
-    #[arg(long, value_parser = plain::<Variant>)]
-    pub(crate) variant: Option<Variant>,
+    #[arg(long, value_parser = setting::<Variant>("--variant"))]
+    variant: Option<Variant>,
     /// Largest number of optimisation steps [default: 1000000, with `cnmp
     /// train`'s 60 s budget when --time-budget is not given either].
     #[arg(long)]
@@ -89,19 +89,19 @@ pub(crate) struct TrainFlags {
     #[arg(long)]
     lr: Option<f64>,
     /// Learning-rate schedule: `constant` or `cosine[:FINAL]` (decay to FINAL x lr).
-    #[arg(long, value_parser = lr_schedule)]
+    #[arg(long, value_parser = setting::<LrSchedule>("--schedule"))]
     schedule: Option<LrSchedule>,
     /// Normalise each value dimension to zero mean and unit variance (`true` or `false`).
     #[arg(long)]
     normalise: Option<bool>,
     /// Synthetic demos mixed from each skill's demos: `none`, `convex[:FRACTION]` or `gaussian[:FRACTION[:SCALE]]`.
-    #[arg(long, value_parser = named::<Augment>("--augment"))]
+    #[arg(long, value_parser = setting::<Augment>("--augment"))]
     augment: Option<Augment>,
     /// Noise added to the observations while training, as a fraction of each dimension's std, or `auto` (the default: a level chosen from the demos by leave-one-out, none where their starts determine them; the model file and the summary record it).
-    #[arg(long, value_parser = named::<ObsNoise>("--obs-noise"))]
+    #[arg(long, value_parser = setting::<ObsNoise>("--obs-noise"))]
     obs_noise: Option<ObsNoise>,
     /// Probability that a training task observes its demo's start (phase 0) first, in [0, 1].
-    #[arg(long, value_parser = probability("--start-obs"))]
+    #[arg(long)]
     start_obs: Option<f64>,
     /// Validate (and keep the best model) every this many steps.
     #[arg(long)]
@@ -110,7 +110,7 @@ pub(crate) struct TrainFlags {
     #[arg(long)]
     patience: Option<u32>,
     /// Precision of the training steps: f64 or f32 (the model file holds f64 weights either way).
-    #[arg(long, value_parser = plain::<Precision>)]
+    #[arg(long, value_parser = setting::<Precision>("--precision"))]
     precision: Option<Precision>,
 }
 
@@ -120,9 +120,10 @@ impl TrainFlags {
         self.steps.is_some()
     }
 
-    /// The defaults (or the thesis's settings) with the flags given applied.
-    pub(crate) fn config(&self) -> CliResult<TrainConfig> {
-        let options = TrainOverrides {
+    /// The settings these flags name, for the library to apply on top of
+    /// its defaults (or the thesis's settings) and check.
+    pub(crate) fn overrides(&self) -> TrainOverrides {
+        TrainOverrides {
             thesis: self.thesis,
             variant: self.variant,
             steps: self.steps,
@@ -141,26 +142,7 @@ impl TrainFlags {
             patience: self.patience,
             precision: self.precision,
             ..TrainOverrides::default()
-        };
-        Ok(options.config()?)
-    }
-
-    /// For `--resume`: the network the checkpoint was trained with, unless
-    /// `--variant` or `--width` ask for one (a contradiction is refused by
-    /// the library, naming both).
-    pub(crate) fn resume_net(&self, config: &mut TrainConfig, checkpoint: &Path) -> CliResult {
-        let ck = cnmp_train::Checkpoint::read(checkpoint)?;
-        let saved = &ck.config().net;
-        if self.variant.is_none() {
-            config.net.variant = saved.variant;
         }
-        if self.width.is_none() {
-            config.net.encoder_hidden.clone_from(&saved.encoder_hidden);
-            config.net.decoder_hidden.clone_from(&saved.decoder_hidden);
-            config.net.representation = saved.representation;
-        }
-        config.net.std_floor = saved.std_floor;
-        Ok(())
     }
 }
 
@@ -181,70 +163,27 @@ impl std::error::Error for FlagError {}
 /// The result of a clap value parser of this module.
 pub(crate) type Parsed<T> = Result<T, FlagError>;
 
-/// A clap value parser by `T`'s `FromStr`: the error is `FLAG: ERROR`.
-pub(crate) fn named<T>(flag: &'static str) -> impl Fn(&str) -> Parsed<T> + Clone + Send + Sync
+/// A clap value parser by `T`'s `FromStr` (the library's parser):
+/// `FLAG: REASON`, the library's reason under the flag's name
+/// ([`worded`](crate::error::worded)).
+pub(crate) fn setting<T>(flag: &'static str) -> impl Fn(&str) -> Parsed<T> + Clone + Send + Sync
 where
     T: FromStr,
-    T::Err: Display,
-{
-    move |s| s.parse().map_err(|e| FlagError(format!("{flag}: {e}")))
-}
-
-/// A clap value parser of a probability in [0, 1]: `FLAG: REASON`.
-pub(crate) fn probability(
-    flag: &'static str,
-) -> impl Fn(&str) -> Parsed<f64> + Clone + Send + Sync {
-    move |s| match s.parse::<f64>() {
-        Ok(p) if (0.0..=1.0).contains(&p) => Ok(p),
-        _ => Err(FlagError(format!(
-            "{flag}: `{s}` is not a probability in [0, 1]"
-        ))),
-    }
-}
-
-/// A clap value parser by `T`'s `FromStr`: the error is the library's
-/// message as it is (it names what it refused).
-pub(crate) fn plain<T>(s: &str) -> Parsed<T>
-where
-    T: FromStr,
-    T::Err: Display,
-{
-    s.parse().map_err(|e: T::Err| FlagError(e.to_string()))
-}
-
-/// A clap value parser of a blend setting: `FLAG: REASON`.
-pub(crate) fn blend_setting<T>(
-    flag: &'static str,
-) -> impl Fn(&str) -> Parsed<T> + Clone + Send + Sync
-where
-    T: FromStr<Err = blend::Error>,
+    T::Err: SettingError + Display,
 {
     move |s| {
-        s.parse().map_err(|e| match e {
-            blend::Error::InvalidSetting { reason, .. } => FlagError(format!("{flag}: {reason}")),
-            e => FlagError(format!("{flag}: {e}")),
-        })
+        s.parse()
+            .map_err(|e: T::Err| FlagError(worded_as(flag, &e)))
     }
 }
 
-/// `--schedule` of training (`constant` or `cosine[:FINAL]`).
-pub(crate) fn lr_schedule(s: &str) -> Parsed<LrSchedule> {
-    s.parse().map_err(|e| match e {
-        cnmp_train::Error::InvalidSetting { reason, .. } => {
-            FlagError(format!("--schedule: {reason}"))
-        }
-        e => FlagError(e.to_string()),
-    })
-}
-
-/// `--pass-through` (`auto`, `off`, `0` or a kernel length).
-pub(crate) fn pass_through(s: &str) -> Parsed<cnmp_core::PassThroughSetting> {
-    s.parse().map_err(|e| match e {
-        cnmp_core::Error::InvalidConfig { reason, .. } => {
-            FlagError(format!("--pass-through: {reason}"))
-        }
-        e => FlagError(e.to_string()),
-    })
+/// [`worded`](crate::error::worded) for a value that `flag` gave: `FLAG: REASON`, or `FLAG:
+/// MESSAGE` where the library names no setting.
+fn worded_as(flag: &str, e: &(impl SettingError + Display)) -> String {
+    match e.setting() {
+        Some((_, reason)) => format!("{flag}: {reason}"),
+        None => format!("{flag}: {e}"),
+    }
 }
 
 /// A `--skill NAME=a,b,...` (the library's message names the skill).
@@ -253,34 +192,16 @@ pub(crate) fn skill(s: &str) -> Parsed<Skill> {
         .map_err(|e: cnmp_core::Error| FlagError(format!("--{e}")))
 }
 
-/// `--precision` of the planner's predictions: `f32` or `f64`.
-pub(crate) fn plan_precision(s: &str) -> Parsed<Precision> {
-    match s {
-        "f32" => Ok(Precision::F32),
-        "f64" => Ok(Precision::F64),
-        other => Err(FlagError(format!(
-            "--precision: `{other}` is not f32 or f64"
-        ))),
-    }
-}
-
-/// Largest `--steps` of predict and blend (rows of the output): the
-/// library's bound on a phase grid.
-pub(crate) const MAX_STEPS: usize = cnmp_core::MAX_PHASES;
-
-/// Evenly spaced phases from 0 to 1.
+/// Evenly spaced phases from 0 to 1 for `--steps` (the library's
+/// [`cnmp_core::phases`], which bounds their number).
 pub(crate) fn phases(steps: usize) -> CliResult<Vec<f64>> {
-    if !(2..=MAX_STEPS).contains(&steps) {
-        return Err(CliError::input(format!(
-            "--steps {steps}: must be 2..={MAX_STEPS} (rows of the output, each held in memory)"
-        )));
-    }
-    Ok((0..steps).map(|i| i as f64 / (steps - 1) as f64).collect())
+    Ok(cnmp_core::phases(steps)?)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::{flag_of, worded};
 
     #[test]
     fn skills_parse() {
@@ -293,18 +214,32 @@ mod tests {
     }
 
     #[test]
-    fn refusals_name_the_flag_as_before_clap_parsed_them() {
-        let e = named::<blend::PathKind>("--path")("straight").unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "--path: invalid setting `path`: `straight` is not follow or thesis"
-        );
-        let e = blend_setting::<blend::Search>("--search")("some").unwrap_err();
+    fn refusals_name_the_flag_with_the_librarys_reason() {
+        let e = setting::<blend::PathKind>("--path")("straight").unwrap_err();
+        assert_eq!(e.to_string(), "--path: `straight` is not follow or thesis");
+        let e = setting::<blend::Search>("--search")("some").unwrap_err();
         assert!(
             e.to_string().starts_with("--search: unknown search `some`"),
             "{e}"
         );
-        let e = plan_precision("f16").unwrap_err();
-        assert_eq!(e.to_string(), "--precision: `f16` is not f32 or f64");
+        let e = setting::<Precision>("--precision")("f16").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--precision: unknown precision `f16` (expected f32 or f64)"
+        );
+        // A setting checked later, by its settings type, names the same flag.
+        let e = cnmp_train::TrainOverrides {
+            start_obs: Some(1.5),
+            ..Default::default()
+        }
+        .config()
+        .unwrap_err();
+        assert_eq!(
+            worded(&e),
+            "--start-obs: `1.5` is not a probability in [0, 1]"
+        );
+        assert_eq!(flag_of("obs_max").as_deref(), Some("--obs-max"));
+        assert_eq!(flag_of("representation").as_deref(), Some("--width"));
+        assert_eq!(flag_of("adam"), None);
     }
 }

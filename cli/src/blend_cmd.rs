@@ -4,9 +4,9 @@
 use std::path::PathBuf;
 
 use blend::{BlendConfig, Blender, PathKind, ScheduleKind, Search, Window};
-use cnmp_core::{Cnmp, Observation};
+use cnmp_core::{Cnmp, Observation, PassThroughSetting};
 
-use crate::args::{blend_setting, named, Parsed};
+use crate::args::setting;
 use crate::error::{CliError, CliResult};
 use crate::report::{blend_table, metrics_json, path_table};
 use crate::util::parse_f64_list;
@@ -25,33 +25,34 @@ pub(crate) struct Args {
     conds: Vec<String>,
     /// How the task parameters move between two conditions: linear,
     /// sigmoid:K, step:S, log or minjerk.
-    #[arg(long, default_value = "linear", value_parser = schedule)]
+    #[arg(long, default_value = "linear", value_parser = setting::<ScheduleKind>("--schedule"))]
     schedule: ScheduleKind,
     /// Number of evenly spaced phases to predict, from 0 to 1 (2 to 1000000).
     #[arg(long, default_value_t = 200)]
     steps: usize,
     /// Closest-point search between consecutive conditions' trajectories:
     /// all-pairs (any two times, as the thesis does) or same-time.
-    #[arg(long, default_value = "all-pairs", value_parser = blend_setting::<Search>("--search"))]
+    #[arg(long, default_value = "all-pairs", value_parser = setting::<Search>("--search"))]
     search: Search,
     /// When each transition runs within its two conditions' span: `span`
     /// (all of it) or `closest[:W]` (around the closest points' times,
     /// widened by W x the span, default 0.2).
-    #[arg(long, default_value = "span", value_parser = blend_setting::<Window>("--window"))]
+    #[arg(long, default_value = "span", value_parser = setting::<Window>("--window"))]
     window: Window,
     /// How the conditioning point moves in a transition: `follow` (along
     /// the blend, the two skills' velocities mixed, held to the
     /// demonstrations' recorded speed, or without a record to the fastest
     /// condition's predicted speed) or `thesis` (from the closest point on
     /// one trajectory to the closest on the next).
-    #[arg(long, default_value = "follow", value_parser = named::<PathKind>("--path"))]
+    #[arg(long, default_value = "follow", value_parser = setting::<PathKind>("--path"))]
     path: PathKind,
     /// Kernel length (phase) with which the blend's predictions are made to
     /// pass through their observations, so the blend meets its conditions
-    /// and, on the `follow` path, its path; 0 uses the model as it is. The
+    /// and, on the `follow` path, its path; `auto` uses the length the
+    /// model recorded at training, `off` or 0 the model as it is. The
     /// plain-CNMP baseline never passes through.
-    #[arg(long, default_value_t = blend::DEFAULT_PASS_THROUGH)]
-    pass_through: f64,
+    #[arg(long, default_value = "0.1", allow_negative_numbers = true, value_parser = setting::<PassThroughSetting>("--pass-through"))]
+    pass_through: PassThroughSetting,
     /// Per-dimension weights of the closest-point distance `w1,w2,...`
     /// (default: all 1).
     #[arg(long)]
@@ -76,11 +77,6 @@ pub(crate) struct Args {
 pub(crate) fn parse_cond(s: &str, index: usize, model: &Cnmp) -> CliResult<Observation> {
     let flag = format!("--cond {index}");
     Ok(cnmp_core::ConditionSpec::parse_named(s, &flag)?.resolve(model.info(), &flag)?)
-}
-
-/// `--schedule` of a blend (also the names `cnmp demo` blends with).
-pub(crate) fn schedule(s: &str) -> Parsed<ScheduleKind> {
-    named("--schedule")(s)
 }
 
 fn fmt_list(v: &[f64]) -> String {
@@ -118,15 +114,7 @@ pub(crate) fn run(a: Args) -> CliResult {
         weights,
         window: a.window,
         path: a.path,
-        pass_through: match a.pass_through {
-            0.0 => None,
-            l if l > 0.0 && l.is_finite() => Some(l),
-            l => {
-                return Err(CliError::input(format!(
-                    "--pass-through: {l} is not a kernel length >= 0"
-                )))
-            }
-        },
+        pass_through: a.pass_through,
         // The demonstrations' speed, where training recorded it for every
         // condition's skill.
         speed_limit: blend::speed_limit_of(model.info(), &conditions),

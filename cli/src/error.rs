@@ -2,6 +2,8 @@
 
 use std::fmt::Display;
 
+use cnmp_core::SettingError;
+
 /// An error that ends the command: one line on stderr and an exit code.
 #[derive(Debug)]
 pub(crate) struct CliError {
@@ -34,7 +36,7 @@ impl From<cnmp_core::Error> for CliError {
             // A write that failed while running (full disk, read-only file
             // system) is a failure, not bad input.
             cnmp_core::Error::Write { .. } => CliError::failure(e),
-            e => CliError::input(e),
+            e => CliError::input(worded(&e)),
         }
     }
 }
@@ -44,7 +46,7 @@ impl From<cnmp_train::Error> for CliError {
         match e {
             cnmp_train::Error::Diverged { .. } => CliError::failure(e),
             cnmp_train::Error::Core(e) => CliError::from(e),
-            e => CliError::input(e),
+            e => CliError::input(worded(&e)),
         }
     }
 }
@@ -54,7 +56,7 @@ impl From<cnmp_bench::Error> for CliError {
         match e {
             cnmp_bench::Error::Train(e) => CliError::from(e),
             cnmp_bench::Error::Core(e) => CliError::from(e),
-            e => CliError::input(e),
+            e => CliError::input(worded(&e)),
         }
     }
 }
@@ -80,7 +82,10 @@ pub(crate) fn io_err(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> C
 
 impl From<blend::Error> for CliError {
     fn from(e: blend::Error) -> Self {
-        CliError::input(e)
+        match e {
+            blend::Error::Model(e) => CliError::from(e),
+            e => CliError::input(worded(&e)),
+        }
     }
 }
 
@@ -89,7 +94,7 @@ impl From<concat_planner::Error> for CliError {
         match e {
             concat_planner::Error::Core(e) => CliError::from(e),
             // Every other planner error is a setting or an input to fix.
-            e => CliError::input(e),
+            e => CliError::input(worded(&e)),
         }
     }
 }
@@ -98,7 +103,35 @@ impl From<env_state::Error> for CliError {
     fn from(e: env_state::Error) -> Self {
         match e {
             env_state::Error::Planner(e) => CliError::from(e),
-            e => CliError::input(e),
+            e => CliError::input(worded(&e)),
         }
+    }
+}
+
+/// The flag of `cnmp` that gives the library setting `name` (the name
+/// the library's settings types and errors use, snake case), if one does:
+/// the one place where setting names become flags.
+pub(crate) fn flag_of(name: &str) -> Option<String> {
+    let flag = match name {
+        // The network's widths come from one flag.
+        "hidden" | "representation" => "width",
+        // Settings no flag gives: the library's message as it is.
+        "d_y" | "dimensions" | "adam" | "std_floor" | "normaliser" | "search_points"
+        | "time_weight" | "speed_limit" | "batch_rows" | "stop_at_goal" => return None,
+        "tolerance" => "tol",
+        name => name,
+    };
+    Some(format!("--{}", flag.replace('_', "-")))
+}
+
+/// A library error in the words of the command line: a refused setting as
+/// `--FLAG: REASON` ([`flag_of`]), anything else as the library says it.
+pub(crate) fn worded(e: &(impl SettingError + Display)) -> String {
+    match e.setting() {
+        Some((name, reason)) => match flag_of(name) {
+            Some(flag) => format!("{flag}: {reason}"),
+            None => e.to_string(),
+        },
+        None => e.to_string(),
     }
 }

@@ -10,7 +10,7 @@ use concat_planner::{
 };
 use serde_json::json;
 
-use crate::args::{named, plain, plan_precision, skill};
+use crate::args::{setting, skill};
 use crate::error::{CliError, CliResult};
 use crate::plot::plan as plan_plot;
 use crate::report::{summary, trajectory_table};
@@ -52,7 +52,7 @@ pub(crate) struct Args {
     /// Marks a dimension as a discrete world dimension with these levels,
     /// `NAME=L1:L2:...` (for example `object=0:1:2`); repeat for more.
     /// A model whose data gave levels (a manifest's `levels`, the `two-arms` set) has them without it.
-    #[arg(long = "levels", value_name = "NAME=L1:L2:...", value_parser = named::<env_state::Levels>("--levels"))]
+    #[arg(long = "levels", value_name = "NAME=L1:L2:...", value_parser = setting::<env_state::Levels>("--levels"))]
     levels: Vec<env_state::Levels>,
     /// Prunes a step whose predicted start moves a world dimension by more
     /// than THETA from the state (the action expects another world).
@@ -64,10 +64,10 @@ pub(crate) struct Args {
     /// Arithmetic of the search's predictions: `f32` (the model in single
     /// precision: faster, its states within f32's rounding of the data's
     /// scale) or `f64` (the model as trained).
-    #[arg(long, default_value = "f32", value_parser = plan_precision)]
+    #[arg(long, default_value = "f32", value_parser = setting::<cnmp_core::Precision>("--precision"))]
     precision: cnmp_core::Precision,
     /// Search strategy: exhaustive, bfs, astar or beam:K.
-    #[arg(long, default_value = "exhaustive", value_parser = plain::<Strategy>)]
+    #[arg(long, default_value = "exhaustive", value_parser = setting::<Strategy>("--strategy"))]
     strategy: Strategy,
     /// Pruner `junction:THETA`, `sequence:THETA` or `std:S`; repeat to
     /// combine (a step is pruned when any of them prunes it). Without a

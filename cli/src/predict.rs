@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use cnmp_core::{Batch, Cnmp};
 
+use crate::args::setting;
 use crate::error::{CliError, CliResult};
 use crate::util::{num, parse_f64_list, Table};
 
@@ -33,7 +34,7 @@ pub(crate) struct Args {
     /// the demos (recorded in the model; 0.1 for models that record none),
     /// a number (phase units, for example 0.3) uses that length, `off` or 0
     /// gives the model as it is.
-    #[arg(long, default_value = "auto", allow_negative_numbers = true, value_parser = crate::args::pass_through)]
+    #[arg(long, default_value = "auto", allow_negative_numbers = true, value_parser = setting::<cnmp_core::PassThroughSetting>("--pass-through"))]
     pass_through: cnmp_core::PassThroughSetting,
     #[command(flatten)]
     format: crate::recorder_out::OutputFormat,
@@ -54,13 +55,8 @@ pub(crate) fn parse_obs(s: &str, d_y: usize) -> CliResult<Vec<(f64, Vec<f64>)>> 
                     d_y + 1
                 )));
             }
-            if !(0.0..=1.0).contains(&v[0]) {
-                return Err(CliError::input(format!(
-                    "--obs observation {}: phase t={} is outside [0, 1]",
-                    i + 1,
-                    v[0]
-                )));
-            }
+            cnmp_core::check_phase(v[0])
+                .map_err(|e| CliError::input(format!("--obs observation {}: {e}", i + 1)))?;
             Ok((v[0], v[1..].to_vec()))
         })
         .collect()

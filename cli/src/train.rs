@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use cnmp_core::Checked;
 use cnmp_train::{Dataset, Progress, TrainConfig};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
@@ -58,26 +59,29 @@ pub(crate) fn run(a: Args) -> CliResult {
     for w in dataset.warnings() {
         eprintln!("warning: {w}");
     }
-    let mut config = a.flags.config()?;
-    config.time_budget = a.time_budget;
+    let mut overrides = a.flags.overrides();
     let default_budget = a.time_budget.is_none() && !a.flags.steps_given();
-    if default_budget {
-        config.time_budget = Some(DEFAULT_TIME_BUDGET);
-    }
-    config.checkpoint_every = a.checkpoint_every;
-    if let Some(r) = &a.resume {
-        a.flags.resume_net(&mut config, r)?;
-    }
-    let variant = config.net.variant;
+    overrides.time_budget = match a.time_budget {
+        None if default_budget => Some(DEFAULT_TIME_BUDGET),
+        t => t,
+    };
+    overrides.checkpoint_every = Some(a.checkpoint_every);
     // Every output is checked before the training budget is spent.
     cnmp_core::check_writable(&a.out)?;
-    config.checkpoint = match &a.checkpoint {
+    overrides.checkpoint = match &a.checkpoint {
         Some(p) => Some(p.clone()),
         None => ckpt_path(&a.out),
     };
-    if let Some(p) = &config.checkpoint {
+    if let Some(p) = &overrides.checkpoint {
         cnmp_core::check_writable(p)?;
     }
+    // The library checks the settings once; a resumed run adopts the
+    // checkpoint's network unless --variant or --width name one.
+    let config = match &a.resume {
+        Some(r) => overrides.config_resuming(r)?,
+        None => overrides.config()?,
+    };
+    let variant = config.net.variant;
     if !a.quiet {
         eprintln!("{}", start_line(&a, &dataset, &config, default_budget));
     }
@@ -229,7 +233,7 @@ const LINE_EVERY_S: f64 = 5.0;
 /// `quiet`.
 pub(crate) fn train_with_progress(
     dataset: &Dataset,
-    config: &TrainConfig,
+    config: &Checked<TrainConfig>,
     resume: Option<&Path>,
     quiet: bool,
 ) -> CliResult<cnmp_train::TrainReport> {
@@ -270,13 +274,12 @@ pub(crate) fn train_with_progress(
             );
         }
     };
+    let budget = config.time_budget;
     let mut heartbeat = || {
         let now = started.elapsed().as_secs_f64();
         if lines && due(&last_line, now) {
             last_line.set(Some(now));
-            let of = config
-                .time_budget
-                .map_or(String::new(), |b| format!(" of {b} s"));
+            let of = budget.map_or(String::new(), |b| format!(" of {b} s"));
             let since = last_step
                 .get()
                 .map_or(String::new(), |s| format!(", last validated at step {s}"));

@@ -11,7 +11,8 @@ use std::path::Path;
 use std::sync::Mutex;
 
 use cnmp_bench::lasa::{self, PHASES};
-use cnmp_core::PassThrough;
+use cnmp_bench::FoldConfig;
+use cnmp_core::{PassThrough, PassThroughSetting};
 use cnmp_train::{Augment, TrainConfig};
 use serde_json::json;
 
@@ -62,9 +63,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let Some(&(s, f)) = work.get(k) else { break };
                 let shape = &shapes[s];
                 let held = shape.data.demos[f].resample(PHASES);
+                // The step count alone bounds each fold.
                 let config = lasa::BenchConfig {
                     train: cfg.clone(),
-                    pass_through: None,
+                    pass_through: PassThroughSetting::Off,
+                    folds: FoldConfig {
+                        time_budget_per_fold: None,
+                        ..FoldConfig::default()
+                    },
                 };
                 let (fold, model) = lasa::run_fold(shape, f, &config).expect("train");
                 let pt = PassThrough::new(&model, lasa::DEFAULT_PASS_THROUGH).expect("pt");

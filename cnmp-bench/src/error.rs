@@ -37,5 +37,16 @@ pub enum Error {
     },
 }
 
+impl cnmp_core::SettingError for Error {
+    fn setting(&self) -> Option<(&'static str, &str)> {
+        match self {
+            Error::InvalidSetting { name, reason } => Some((name, reason)),
+            Error::Train(e) => e.setting(),
+            Error::Core(e) => e.setting(),
+            _ => None,
+        }
+    }
+}
+
 /// Result alias of this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

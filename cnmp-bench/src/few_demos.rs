@@ -33,14 +33,16 @@
 
 use std::path::Path;
 
-use cnmp_core::{euclidean, Batch, Cnmp, PassThroughSetting, Predictor};
+use cnmp_core::{
+    euclidean, AsChecked, Batch, Checked, Cnmp, PassThroughSetting, Predictor, Settings,
+};
 use cnmp_train::{phase_of, train, Dataset, Demo, TrainConfig};
 use promp::{ProMp, ProMpConfig, Trajectory};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{Error, Result};
-use crate::folds::run_folds;
+use crate::folds::{run_folds, FoldConfig};
 use crate::lasa::{self, rmse, Shape, PHASES, PROMP_WEIGHTS};
 
 /// Demos per set: the first three of each LASA shape, three synthetic ones.
@@ -209,42 +211,50 @@ pub fn outside_shift(training: &[Vec<f64>], start: &[f64], margin: f64, d_y: usi
         .collect()
 }
 
-/// Settings of a run of the benchmark.
+/// Settings of a run of the benchmark, checked once ([`Settings::check`]):
+///
+/// | setting | default | range |
+/// |---|---|---|
+/// | `train` | the training defaults | as [`TrainConfig`] (its `time_budget` is the fold's) |
+/// | `margin` | [`MARGIN`] | a fraction >= 0, finite |
+/// | `pass_through` | `auto` (the model's own length) | `auto`, `off`, a kernel length > 0 ([`PassThroughSetting`]) |
+/// | `folds`, `time_budget_per_fold`, `jobs` | all, 10 s, 1 | as [`FoldConfig`] |
 #[derive(Clone, Debug, PartialEq)]
 pub struct FewConfig {
-    /// Training settings of each fold (with its time budget).
+    /// Training settings of each fold.
     pub train: TrainConfig,
-    /// Margin of [`outside_shift`] (>= 0).
+    /// Margin of [`outside_shift`].
     pub margin: f64,
     /// How the CNMP's prediction meets the start.
     pub pass_through: PassThroughSetting,
+    /// The folds, their time budget and the threads.
+    pub folds: FoldConfig,
 }
 
 impl Default for FewConfig {
-    /// The training defaults with 10 s per fold, [`MARGIN`], the model's
-    /// own pass-through.
     fn default() -> Self {
         FewConfig {
-            train: TrainConfig {
-                time_budget: Some(10.0),
-                ..TrainConfig::default()
-            },
+            train: TrainConfig::default(),
             margin: MARGIN,
             pass_through: PassThroughSetting::default(),
+            folds: FoldConfig::default(),
         }
     }
 }
 
-impl FewConfig {
-    /// Checks the settings; the error names the one that is wrong.
-    pub fn validate(&self) -> Result<()> {
+impl Settings for FewConfig {
+    type Error = Error;
+
+    fn validate(&self) -> Result<()> {
         if !(self.margin >= 0.0 && self.margin.is_finite()) {
             return Err(Error::InvalidSetting {
                 name: "margin",
                 reason: format!("{} is not a fraction >= 0", self.margin),
             });
         }
-        Ok(self.train.validate()?)
+        self.pass_through.validate()?;
+        self.folds.validate()?;
+        Ok(self.folds.train(&self.train).validate()?)
     }
 }
 
@@ -290,8 +300,12 @@ impl FewFold {
 /// Trains on every demo of `set` but `held_out`, shifts the held-out demo
 /// ([`outside_shift`]) and scores the CNMP, the mean demo and the ProMP
 /// conditioned on its start. Returns the fold's result and the model.
-pub fn run_fold(set: &Shape, held_out: usize, config: &FewConfig) -> Result<(FewFold, Cnmp)> {
-    config.validate()?;
+pub fn run_fold(
+    set: &Shape,
+    held_out: usize,
+    config: &impl AsChecked<FewConfig>,
+) -> Result<(FewFold, Cnmp)> {
+    let config = config.as_checked()?;
     let n = set.data.demos.len();
     if n < 2 {
         return Err(Error::Dataset(format!(
@@ -357,7 +371,7 @@ pub fn run_fold(set: &Shape, held_out: usize, config: &FewConfig) -> Result<(Few
     for d in &mut data.demos {
         d.validation = false;
     }
-    let report = train(&data, &config.train, &mut |_| {})?;
+    let report = train(&data, &config.folds.train(&config.train), &mut |_| {})?;
     let model = report.model;
     let mut batch = Batch::new(0, d_y);
     batch.push_trajectory([(0.0, start.as_slice())], &[], &grid)?;
@@ -368,7 +382,7 @@ pub fn run_fold(set: &Shape, held_out: usize, config: &FewConfig) -> Result<(Few
             set: set.name.clone(),
             held_out,
             shift,
-            length: config.pass_through.length(model.info()),
+            length: config.pass_through.length(Some(model.info())),
             rmse: rmse(&bent.mean, &held, d_y),
             start_error: euclidean(bent.mean(0), &start),
             raw_rmse: rmse(&raw.mean, &held, d_y),
@@ -383,21 +397,21 @@ pub fn run_fold(set: &Shape, held_out: usize, config: &FewConfig) -> Result<(Few
     ))
 }
 
-/// Runs the folds `held_out` (every demo when `None`) of every set on
-/// `jobs` threads, calling `done` after each fold (from the worker
-/// threads, one at a time). Results are in set, then fold order.
+/// Runs the folds of `config` of every set on its `jobs` threads, calling
+/// `done` after each fold (from the worker threads, one at a time).
+/// Results are in set, then fold order. A fold that some set does not
+/// have is refused before any training.
 pub fn run(
     sets: &[Shape],
-    held_out: Option<&[usize]>,
-    config: &FewConfig,
-    jobs: usize,
+    config: &impl AsChecked<FewConfig>,
     done: &(dyn Fn(&FewFold, usize, usize) + Sync),
 ) -> Result<Vec<FewFold>> {
-    config.validate()?;
+    let config = config.as_checked()?;
+    config.folds.check_shapes(sets, "set")?;
+    let config: &Checked<FewConfig> = &config;
     run_folds(
         sets,
-        held_out,
-        jobs,
+        &config.folds,
         &|set, h| run_fold(set, h, config).map(|(r, _)| r),
         done,
     )

@@ -1,32 +1,175 @@
-//! Running the folds of a benchmark on a few threads.
+//! Which folds a benchmark runs and how ([`FoldConfig`]), and running
+//! them on a few threads.
 
+use std::fmt;
+use std::str::FromStr;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-use crate::error::Result;
+use cnmp_train::TrainConfig;
+
+use crate::error::{Error, Result};
 use crate::shapes::Shape;
 
-/// Runs `fold` on the folds `held_out` (every demo when `None`) of every
-/// shape on `jobs` threads, calling `done` after each fold (from the
+/// Largest number of folds trained at once ([`FoldConfig::jobs`]).
+pub const MAX_JOBS: usize = 1024;
+
+/// The demos a benchmark holds out, one fold each: the value of `--folds`.
+///
+/// ```
+/// use cnmp_bench::Folds;
+/// assert_eq!("all".parse::<Folds>()?, Folds::All);
+/// assert_eq!("0, 3".parse::<Folds>()?, Folds::Only(vec![0, 3]));
+/// assert!("first".parse::<Folds>().is_err());
+/// # Ok::<(), cnmp_bench::Error>(())
+/// ```
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub enum Folds {
+    /// Every demo of every shape.
+    #[default]
+    All,
+    /// These demo indices (0, 1, ...) of every shape.
+    Only(Vec<usize>),
+}
+
+impl FromStr for Folds {
+    type Err = Error;
+
+    /// `all`, or comma-separated demo indices.
+    fn from_str(s: &str) -> Result<Self> {
+        if s.trim() == "all" {
+            return Ok(Folds::All);
+        }
+        s.split(',')
+            .map(|p| {
+                p.trim()
+                    .parse::<usize>()
+                    .map_err(|_| Error::InvalidSetting {
+                        name: "folds",
+                        reason: format!(
+                            "`{p}` is not a demo index (give `all` or indices such as 0,3)"
+                        ),
+                    })
+            })
+            .collect::<Result<Vec<_>>>()
+            .map(Folds::Only)
+    }
+}
+
+impl fmt::Display for Folds {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Folds::All => f.write_str("all"),
+            Folds::Only(v) => {
+                let parts: Vec<String> = v.iter().map(usize::to_string).collect();
+                f.write_str(&parts.join(","))
+            }
+        }
+    }
+}
+
+/// Which folds a benchmark runs and how, shared by
+/// [`BenchConfig`](crate::lasa::BenchConfig) and
+/// [`FewConfig`](crate::few_demos::FewConfig):
+///
+/// | setting | default | range |
+/// |---|---|---|
+/// | `folds` | `all` | `all`, demo indices that every shape has |
+/// | `time_budget_per_fold` | 10 s | seconds > 0, finite; none: the step count alone |
+/// | `jobs` | 1 | 1..=1024 (folds trained at once, one thread each) |
+#[derive(Clone, Debug, PartialEq)]
+pub struct FoldConfig {
+    /// The held-out demos.
+    pub folds: Folds,
+    /// Largest training time of each fold, in seconds (each fold's
+    /// [`TrainConfig::time_budget`]); `None` leaves the folds to the step
+    /// count.
+    pub time_budget_per_fold: Option<f64>,
+    /// Folds trained at once, one thread each.
+    pub jobs: usize,
+}
+
+impl Default for FoldConfig {
+    fn default() -> Self {
+        FoldConfig {
+            folds: Folds::All,
+            time_budget_per_fold: Some(10.0),
+            jobs: 1,
+        }
+    }
+}
+
+impl FoldConfig {
+    /// Checks the time budget and the number of jobs.
+    pub fn validate(&self) -> Result<()> {
+        if self
+            .time_budget_per_fold
+            .is_some_and(|b| !(b > 0.0 && b.is_finite()))
+        {
+            return Err(Error::InvalidSetting {
+                name: "time_budget_per_fold",
+                reason: "must be positive seconds".into(),
+            });
+        }
+        if !(1..=MAX_JOBS).contains(&self.jobs) {
+            return Err(Error::InvalidSetting {
+                name: "jobs",
+                reason: format!("must be 1..={MAX_JOBS} (one thread each)"),
+            });
+        }
+        Ok(())
+    }
+
+    /// `train` with this per-fold time budget.
+    pub(crate) fn train(&self, train: &TrainConfig) -> TrainConfig {
+        TrainConfig {
+            time_budget: self.time_budget_per_fold,
+            ..train.clone()
+        }
+    }
+
+    /// Checks that every fold asked for names a demo of every shape (or
+    /// set, as `kind` says).
+    pub(crate) fn check_shapes(&self, shapes: &[Shape], kind: &str) -> Result<()> {
+        let Folds::Only(folds) = &self.folds else {
+            return Ok(());
+        };
+        for s in shapes {
+            if let Some(h) = folds.iter().find(|&&h| h >= s.data.demos.len()) {
+                return Err(Error::InvalidSetting {
+                    name: "folds",
+                    reason: format!(
+                        "{kind} `{}` has {} demos, there is no demo {h}",
+                        s.name,
+                        s.data.demos.len()
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Runs `fold` on the folds of `config` of every shape on its `jobs`
+/// threads, calling `done` after each fold (from the
 /// worker threads, one at a time) with its result, the number finished so
 /// far and the number in all. The first error stops the handing out of
 /// folds and is returned; otherwise the results are in shape, then fold
 /// order.
 pub fn run_folds<R: Send>(
     shapes: &[Shape],
-    held_out: Option<&[usize]>,
-    jobs: usize,
+    config: &FoldConfig,
     fold: &(dyn Fn(&Shape, usize) -> Result<R> + Sync),
     done: &(dyn Fn(&R, usize, usize) + Sync),
 ) -> Result<Vec<R>> {
     let mut work = Vec::new();
     for (s, shape) in shapes.iter().enumerate() {
-        match held_out {
-            Some(h) => work.extend(h.iter().map(|&h| (s, h))),
-            None => work.extend((0..shape.data.demos.len()).map(|h| (s, h))),
+        match &config.folds {
+            Folds::Only(h) => work.extend(h.iter().map(|&h| (s, h))),
+            Folds::All => work.extend((0..shape.data.demos.len()).map(|h| (s, h))),
         }
     }
-    run_parallel(&work, jobs, &|&(s, h)| fold(&shapes[s], h), done)
+    run_parallel(&work, config.jobs, &|&(s, h)| fold(&shapes[s], h), done)
 }
 
 /// Runs `f` on every item of `work` on `jobs` threads, calling `done` after

@@ -19,12 +19,12 @@
 //! `std` being the one the scored prediction reports. A calibrated model
 //! covers about 95 %.
 
-use cnmp_core::{Batch, Cnmp, PassThrough, Predictor};
+use cnmp_core::{AsChecked, Batch, Checked, Cnmp, PassThroughSetting, Predictor, Settings};
 use cnmp_train::{train, TrainConfig};
 use promp::{ProMp, ProMpConfig, Trajectory};
 
 use crate::error::{Error, Result};
-use crate::folds::run_folds;
+use crate::folds::{run_folds, FoldConfig};
 
 /// Phases predicted and scored per held-out demo.
 pub const PHASES: usize = 200;
@@ -257,14 +257,42 @@ pub fn score(model: &dyn Predictor, held: &[f64]) -> Result<Vec<(Conditioned, Pr
 /// core's one default).
 pub use cnmp_core::DEFAULT_PASS_THROUGH;
 
-/// Settings of a benchmark run.
+/// Settings of a run of the benchmark, checked once ([`Settings::check`]):
+///
+/// | setting | default | range |
+/// |---|---|---|
+/// | `train` | the training defaults | as [`TrainConfig`] (its `time_budget` is the fold's) |
+/// | `pass_through` | [`DEFAULT_PASS_THROUGH`] | `auto`, `off`, a kernel length > 0 ([`PassThroughSetting`]) |
+/// | `folds`, `time_budget_per_fold`, `jobs` | all, 10 s, 1 | as [`FoldConfig`] |
 #[derive(Clone, Debug, PartialEq)]
 pub struct BenchConfig {
-    /// Training settings of each fold (with its time budget).
+    /// Training settings of each fold.
     pub train: TrainConfig,
-    /// Length scale (phase) of [`PassThrough`], which bends the conditioned
-    /// mean through the via-points; `None` scores the model alone.
-    pub pass_through: Option<f64>,
+    /// How the conditioned mean meets the via-points ([`cnmp_core::PassThrough`]);
+    /// [`PassThroughSetting::Off`] scores the model alone.
+    pub pass_through: PassThroughSetting,
+    /// The folds, their time budget and the threads.
+    pub folds: FoldConfig,
+}
+
+impl Default for BenchConfig {
+    fn default() -> Self {
+        BenchConfig {
+            train: TrainConfig::default(),
+            pass_through: PassThroughSetting::Length(DEFAULT_PASS_THROUGH),
+            folds: FoldConfig::default(),
+        }
+    }
+}
+
+impl Settings for BenchConfig {
+    type Error = Error;
+
+    fn validate(&self) -> Result<()> {
+        self.pass_through.validate()?;
+        self.folds.validate()?;
+        Ok(self.folds.train(&self.train).validate()?)
+    }
 }
 
 /// Trains on every demo of `shape` but `held_out` and scores the model.
@@ -272,8 +300,9 @@ pub struct BenchConfig {
 pub fn run_fold(
     shape: &Shape,
     held_out: usize,
-    config: &BenchConfig,
+    config: &impl AsChecked<BenchConfig>,
 ) -> Result<(FoldResult, Cnmp)> {
+    let config = config.as_checked()?;
     let (training, held) = split(shape, held_out)?;
     let d_y = shape.data.d_y();
     let mut data = shape.data.clone();
@@ -289,11 +318,11 @@ pub fn run_fold(
         }
     }
     let promp = score_promp(&training, &held, d_y)?;
-    let report = train(&data, &config.train, &mut |_| {})?;
+    let report = train(&data, &config.folds.train(&config.train), &mut |_| {})?;
     let only = |v: Vec<(Conditioned, ProtocolScore)>| v.into_iter().map(|(_, s)| s).collect();
     let raw: Vec<ProtocolScore> = only(score(&report.model, &held)?);
-    let scores = match config.pass_through {
-        Some(length) => only(score(&PassThrough::new(&report.model, length)?, &held)?),
+    let scores = match config.pass_through.wrap(&report.model)? {
+        Some(through) => only(score(&through, &held)?),
         None => raw.clone(),
     };
     Ok((
@@ -311,20 +340,21 @@ pub fn run_fold(
     ))
 }
 
-/// Runs the folds `held_out` (every demo when `None`) of every shape, on
-/// `jobs` threads, calling `done` after each fold (from the worker
-/// threads, one at a time). Results are in shape, then fold order.
+/// Runs the folds of `config` of every shape, on its `jobs` threads,
+/// calling `done` after each fold (from the worker threads, one at a
+/// time). Results are in shape, then fold order. A fold that some shape
+/// does not have is refused before any training.
 pub fn run(
     shapes: &[Shape],
-    held_out: Option<&[usize]>,
-    config: &BenchConfig,
-    jobs: usize,
+    config: &impl AsChecked<BenchConfig>,
     done: &(dyn Fn(&FoldResult, usize, usize) + Sync),
 ) -> Result<Vec<FoldResult>> {
+    let config = config.as_checked()?;
+    config.folds.check_shapes(shapes, "shape")?;
+    let config: &Checked<BenchConfig> = &config;
     run_folds(
         shapes,
-        held_out,
-        jobs,
+        &config.folds,
         &|shape, h| run_fold(shape, h, config).map(|(r, _)| r),
         done,
     )

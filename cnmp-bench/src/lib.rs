@@ -10,7 +10,8 @@
 //! - [`few_demos`]: three demos of a task, leave one out, the held-out
 //!   start outside the others' range (LASA shapes and a synthetic 7-joint
 //!   set), against the mean demo and a ProMP.
-//! - [`run_folds`]: the folds of either, on a few threads.
+//! - [`FoldConfig`] and [`run_folds`]: which folds either runs, with what
+//!   time budget, on how many threads.
 //!
 //! ```
 //! use cnmp_bench::few_demos::{self, FewConfig};
@@ -45,4 +46,4 @@ pub mod lasa;
 mod shapes;
 
 pub use error::{Error, Result};
-pub use folds::run_folds;
+pub use folds::{run_folds, FoldConfig, Folds, MAX_JOBS};

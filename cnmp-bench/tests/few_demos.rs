@@ -3,6 +3,7 @@
 
 use cnmp_bench::few_demos::{self, FewConfig, DEMOS, START_TOLERANCE, SYNTHETIC_DIMS};
 use cnmp_bench::lasa::PHASES;
+use cnmp_bench::Folds;
 use cnmp_core::{Batch, PassThrough, PassThroughSetting, Predictor};
 use cnmp_train::profile::{
     FEW_DEMOS_OBS_NOISE, PASS_THROUGH_MAX, PASS_THROUGH_MIN, START_EXPLAINS,
@@ -88,7 +89,10 @@ fn a_fold_meets_the_start_and_scores_every_baseline() {
 fn run_keeps_fold_order_and_summaries_agree() {
     let sets = [few_demos::synthetic(5)];
     let seen = std::sync::Mutex::new(Vec::new());
-    let results = few_demos::run(&sets, Some(&[1, 0]), &quick(150), 2, &|f, k, n| {
+    let mut config = quick(150);
+    config.folds.folds = Folds::Only(vec![1, 0]);
+    config.folds.jobs = 2;
+    let results = few_demos::run(&sets, &config, &|f, k, n| {
         seen.lock().unwrap().push((f.held_out, k, n));
     })
     .unwrap();

@@ -6,6 +6,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use cnmp_bench::lasa::{self, BenchConfig, PROTOCOLS};
+use cnmp_bench::{FoldConfig, Folds};
+use cnmp_core::PassThroughSetting;
 use cnmp_train::{Augment, TrainConfig};
 
 /// Demo `k` of a shape: from (20 + 4k, -10 - 3k) to the origin along a
@@ -42,7 +44,11 @@ fn config() -> BenchConfig {
             },
             ..TrainConfig::default()
         },
-        pass_through: Some(0.1),
+        pass_through: PassThroughSetting::Length(0.1),
+        folds: FoldConfig {
+            time_budget_per_fold: None,
+            ..FoldConfig::default()
+        },
     }
 }
 
@@ -124,7 +130,9 @@ fn folds_run_on_threads_in_order() {
     cfg.train.steps = 50;
     let seen = std::sync::Mutex::new(0);
     let shapes = lasa::load_shapes(tmp.path()).unwrap();
-    let out = lasa::run(&shapes, Some(&[0, 2]), &cfg, 2, &|_, k, n| {
+    cfg.folds.folds = Folds::Only(vec![0, 2]);
+    cfg.folds.jobs = 2;
+    let out = lasa::run(&shapes, &cfg, &|_, k, n| {
         assert_eq!(n, 4);
         assert!(k <= 4);
         *seen.lock().unwrap() += 1;

@@ -180,6 +180,7 @@ impl Batch {
         same_len("observation task parameters", self.d_tp, tp.len())?;
         same_len("observation values", self.d_y, y.len())?;
         finite("observation", std::iter::once(&t).chain(tp).chain(y))?;
+        check_phase(t)?;
         self.require_set();
         self.obs_t.push(t);
         self.obs_tp.extend_from_slice(tp);
@@ -208,6 +209,7 @@ impl Batch {
     fn push_query(&mut self, t: f64, tp: &[f64]) -> Result<()> {
         same_len("query task parameters", self.d_tp, tp.len())?;
         finite("query", std::iter::once(&t).chain(tp))?;
+        check_phase(t)?;
         self.require_set();
         self.q_t.push(t);
         self.q_tp.extend_from_slice(tp);
@@ -287,6 +289,23 @@ impl Batch {
     /// Task parameters of query `q`.
     pub fn query_tp(&self, q: usize) -> &[f64] {
         &self.q_tp[q * self.d_tp..(q + 1) * self.d_tp]
+    }
+}
+
+/// The one check of the rule that a phase lies in [0, 1]: every
+/// observation and query of a [`Batch`] passes it
+/// ([`Error::PhaseOutOfRange`] otherwise), and parsers that read a phase
+/// before there is a batch use it too.
+///
+/// ```
+/// assert!(cnmp_core::check_phase(1.0).is_ok());
+/// assert_eq!(cnmp_core::check_phase(1.5).unwrap_err().to_string(), "phase t=1.5 is outside [0, 1]");
+/// ```
+pub fn check_phase(t: f64) -> Result<()> {
+    if (0.0..=1.0).contains(&t) {
+        Ok(())
+    } else {
+        Err(Error::PhaseOutOfRange { t })
     }
 }
 

@@ -5,7 +5,7 @@
 
 use std::str::FromStr;
 
-use crate::batch::Observation;
+use crate::batch::{check_phase, Observation};
 use crate::error::{Error, Result};
 use crate::meta::ModelInfo;
 use crate::parse::{count_mismatch, parse_numbers, short};
@@ -67,9 +67,7 @@ impl ConditionSpec {
             return Err(err(format!("t needs exactly one number, got {}", tv.len())));
         }
         let t = tv[0];
-        if !(0.0..=1.0).contains(&t) {
-            return Err(err(format!("phase t={t} is outside [0, 1]")));
-        }
+        check_phase(t).map_err(|e| err(e.to_string()))?;
         let y = y.ok_or_else(|| err("`y=V1,...` is missing".into()))?;
         let y = parse_numbers(y, &format!("{what} y"))?;
         Ok(ConditionSpec {

@@ -36,6 +36,12 @@ pub enum Error {
         /// Its index.
         index: usize,
     },
+    /// A phase outside [0, 1] ([`check_phase`](crate::check_phase)).
+    #[error("phase t={t} is outside [0, 1]")]
+    PhaseOutOfRange {
+        /// The phase given.
+        t: f64,
+    },
     /// A training batch lacks target values.
     #[error("query {index} has no target value: training needs targets for every query")]
     MissingTargets {
@@ -90,6 +96,15 @@ pub enum Error {
         /// The version this build reads.
         supported: u32,
     },
+}
+
+impl crate::checked::SettingError for Error {
+    fn setting(&self) -> Option<(&'static str, &str)> {
+        match self {
+            Error::InvalidConfig { name, reason } => Some((name, reason)),
+            _ => None,
+        }
+    }
 }
 
 /// Result alias of the core.

@@ -1,7 +1,14 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{same_len, Error, Result};
-use crate::pass_through::DEFAULT_PASS_THROUGH;
+
+/// The fallback pass-through kernel length (phase): a tenth of the motion,
+/// short enough to leave the rest of the trajectory to the model. A model
+/// trained by this build records a length chosen from its training demos
+/// ([`ModelInfo::pass_through`]); this one serves models that record none
+/// (files of older builds, data with no two demos of one task) and the
+/// benchmarks and blends whose settings were measured with it.
+pub const DEFAULT_PASS_THROUGH: f64 = 0.1;
 
 /// A named skill: a task-parameter vector stored with the model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -3,15 +3,8 @@
 
 use crate::batch::Batch;
 use crate::error::{Error, Result};
+use crate::meta::ModelInfo;
 use crate::predict::{Prediction, Predictor};
-
-/// The fallback pass-through kernel length (phase): a tenth of the motion,
-/// short enough to leave the rest of the trajectory to the model. A model
-/// trained by this build records a length chosen from its training demos
-/// ([`ModelInfo::pass_through`](crate::ModelInfo::pass_through)); this one serves models that record none
-/// (files of older builds, data with no two demos of one task) and the
-/// benchmarks and blends whose settings were measured with it.
-pub const DEFAULT_PASS_THROUGH: f64 = 0.1;
 
 /// How closely (relative to the largest miss of the set) an adaptive
 /// [`PassThrough`] meets its observations.
@@ -75,7 +68,7 @@ impl<P: Predictor> PassThrough<P> {
     pub fn new(inner: P, length: f64) -> Result<Self> {
         if !(length > 0.0 && length.is_finite()) {
             return Err(Error::InvalidConfig {
-                name: "pass-through length",
+                name: "pass_through",
                 reason: format!("{length} is not a positive finite phase span"),
             });
         }
@@ -189,6 +182,10 @@ impl<P: Predictor> Predictor for PassThrough<P> {
 
     fn d_y(&self) -> usize {
         self.inner.d_y()
+    }
+
+    fn info(&self) -> Option<&ModelInfo> {
+        self.inner.info()
     }
 
     fn predict_into(&self, batch: &Batch, out: &mut Prediction) -> Result<()> {

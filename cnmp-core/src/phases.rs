@@ -16,17 +16,11 @@ pub const MAX_PHASES: usize = 1_000_000;
 /// # Ok::<(), cnmp_core::Error>(())
 /// ```
 pub fn phases(steps: usize) -> Result<Vec<f64>> {
-    if steps < 2 {
-        return Err(Error::InvalidConfig {
-            name: "steps",
-            reason: format!("at least 2 phases are needed, got {steps}"),
-        });
-    }
-    if steps > MAX_PHASES {
+    if !(2..=MAX_PHASES).contains(&steps) {
         return Err(Error::InvalidConfig {
             name: "steps",
             reason: format!(
-                "{steps} phases is more than {MAX_PHASES} (each is a prediction held in memory)"
+                "{steps} phases is outside 2..={MAX_PHASES} (each is a prediction held in memory)"
             ),
         });
     }

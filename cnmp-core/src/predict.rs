@@ -1,5 +1,6 @@
 use crate::batch::{Batch, Observation, Query};
 use crate::error::Result;
+use crate::meta::ModelInfo;
 
 /// Means and standard deviations for every query of a [`Batch`], in data
 /// units, flat in query order (`d_y` values per query).
@@ -73,6 +74,14 @@ pub trait Predictor: Send + Sync {
     /// Number of output dimensions.
     fn d_y(&self) -> usize;
 
+    /// What a trained model records (names, skills, the pass-through
+    /// length training chose, ...); `None` for a predictor that is no
+    /// trained model (an analytic stand-in), whose pass-through then uses
+    /// [`DEFAULT_PASS_THROUGH`](crate::DEFAULT_PASS_THROUGH).
+    fn info(&self) -> Option<&ModelInfo> {
+        None
+    }
+
     /// Predicts every query of every set of `batch` into `out`.
     fn predict_into(&self, batch: &Batch, out: &mut Prediction) -> Result<()>;
 
@@ -97,6 +106,9 @@ impl<P: Predictor + ?Sized> Predictor for &P {
     }
     fn d_y(&self) -> usize {
         (**self).d_y()
+    }
+    fn info(&self) -> Option<&ModelInfo> {
+        (**self).info()
     }
     fn predict_into(&self, batch: &Batch, out: &mut Prediction) -> Result<()> {
         (**self).predict_into(batch, out)

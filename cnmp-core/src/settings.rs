@@ -1,17 +1,43 @@
-//! How a prediction is made, as a front end names it.
+//! The settings of a prediction: how it meets its observations
+//! ([`PassThroughSetting`]) and its precision, as [`PredictConfig`].
 
 use std::fmt;
 use std::str::FromStr;
 
 use crate::batch::Batch;
+use crate::checked::Settings;
 use crate::error::{Error, Result};
-use crate::meta::ModelInfo;
+use crate::meta::{ModelInfo, DEFAULT_PASS_THROUGH};
 use crate::pass_through::PassThrough;
+use crate::precision::Precision;
 use crate::predict::{Prediction, Predictor};
 
-/// How a prediction meets its observations: the value of `cnmp predict
-/// --pass-through` and of `pass_through=` in Python, the same words in
-/// both.
+/// The settings of a prediction (`cnmp predict`, Python's
+/// `Model.predict`), checked once ([`Settings::check`]).
+///
+/// | setting | default | range |
+/// |---|---|---|
+/// | `pass_through` | `auto` (the model's own length) | `auto`, `off` (or `0`), a kernel length > 0 (phase units, finite) |
+/// | `precision` | `f64` | `f64`, `f32` |
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PredictConfig {
+    /// How the predicted mean meets the observations.
+    pub pass_through: PassThroughSetting,
+    /// The precision the model computes in.
+    pub precision: Precision,
+}
+
+impl Settings for PredictConfig {
+    type Error = Error;
+
+    fn validate(&self) -> Result<()> {
+        self.pass_through.validate()
+    }
+}
+
+/// How a prediction meets its observations: the value of `--pass-through`
+/// (`cnmp predict`, `blend`, `bench`) and of `pass_through=` in Python, the
+/// same words everywhere.
 ///
 /// The text forms ([`FromStr`]) are `auto` (the default: the model's own
 /// length, [`ModelInfo::pass_through_length`]), `off` or `0` (the model as
@@ -23,9 +49,9 @@ use crate::predict::{Prediction, Predictor};
 /// let info = ModelInfo { pass_through: Some(0.35), ..ModelInfo::unnamed(0, 1) };
 /// let auto: PassThroughSetting = "auto".parse()?;
 /// assert_eq!(auto, PassThroughSetting::default());
-/// assert_eq!(auto.length(&info), Some(0.35));
-/// assert_eq!("0".parse::<PassThroughSetting>()?.length(&info), None);
-/// assert_eq!("0.2".parse::<PassThroughSetting>()?.length(&info), Some(0.2));
+/// assert_eq!(auto.length(Some(&info)), Some(0.35));
+/// assert_eq!("0".parse::<PassThroughSetting>()?.length(Some(&info)), None);
+/// assert_eq!("0.2".parse::<PassThroughSetting>()?.length(Some(&info)), Some(0.2));
 /// assert!("-1".parse::<PassThroughSetting>().is_err());
 /// # Ok::<(), cnmp_core::Error>(())
 /// ```
@@ -53,19 +79,36 @@ impl PassThroughSetting {
             Ok(PassThroughSetting::Length(length))
         } else {
             Err(Error::InvalidConfig {
-                name: "pass-through",
+                name: "pass_through",
                 reason: format!("{length} is not a kernel length >= 0 (0: off)"),
             })
         }
     }
 
+    /// Checks a [`PassThroughSetting::Length`] (positive and finite; the
+    /// text forms give no other).
+    pub fn validate(&self) -> Result<()> {
+        match *self {
+            PassThroughSetting::Length(l) if !(l > 0.0 && l.is_finite()) => {
+                Err(Error::InvalidConfig {
+                    name: "pass_through",
+                    reason: format!("{l} is not a kernel length > 0"),
+                })
+            }
+            _ => Ok(()),
+        }
+    }
+
     /// The kernel length this setting asks for with a model of `info`
     /// (for [`PassThroughSetting::Auto`] the longest: a condition set with
-    /// dense observations may get a shorter one, [`PassThrough::adaptive`]);
-    /// `None` for no pass-through.
-    pub fn length(&self, info: &ModelInfo) -> Option<f64> {
+    /// dense observations may get a shorter one, [`PassThrough::adaptive`];
+    /// [`DEFAULT_PASS_THROUGH`] without a model's `info`); `None` for no
+    /// pass-through.
+    pub fn length(&self, info: Option<&ModelInfo>) -> Option<f64> {
         match *self {
-            PassThroughSetting::Auto => Some(info.pass_through_length()),
+            PassThroughSetting::Auto => {
+                Some(info.map_or(DEFAULT_PASS_THROUGH, |i| i.pass_through_length()))
+            }
             PassThroughSetting::Off => None,
             PassThroughSetting::Length(l) => Some(l),
         }
@@ -82,7 +125,7 @@ impl FromStr for PassThroughSetting {
             t => match t.parse::<f64>() {
                 Ok(l) => Self::from_length(l),
                 Err(_) => Err(Error::InvalidConfig {
-                    name: "pass-through",
+                    name: "pass_through",
                     reason: format!("`{t}` is not auto, off or a kernel length >= 0"),
                 }),
             },
@@ -103,19 +146,26 @@ impl fmt::Display for PassThroughSetting {
 impl PassThroughSetting {
     /// `model`'s prediction of `batch` under this setting: the model alone
     /// for [`PassThroughSetting::Off`], [`PassThrough::new`] with a length
-    /// given, and [`PassThrough::adaptive`] with the length of `info` for
-    /// [`PassThroughSetting::Auto`].
-    pub fn predict<P: Predictor>(
-        &self,
-        model: P,
-        info: &ModelInfo,
-        batch: &Batch,
-    ) -> Result<Prediction> {
+    /// given, and [`PassThrough::adaptive`] with the model's own length
+    /// ([`Predictor::info`]) for [`PassThroughSetting::Auto`].
+    pub fn predict<P: Predictor>(&self, model: P, batch: &Batch) -> Result<Prediction> {
+        match self.wrap(&model)? {
+            Some(through) => through.predict(batch),
+            None => model.predict(batch),
+        }
+    }
+
+    /// `model` made to pass through its observations as this setting asks
+    /// ([`PassThrough::new`] with a length given, [`PassThrough::adaptive`]
+    /// with the model's own length for [`PassThroughSetting::Auto`]);
+    /// `None` for [`PassThroughSetting::Off`], the model as it is.
+    pub fn wrap<P: Predictor>(&self, model: P) -> Result<Option<PassThrough<P>>> {
         match *self {
-            PassThroughSetting::Off => model.predict(batch),
-            PassThroughSetting::Length(l) => PassThrough::new(model, l)?.predict(batch),
+            PassThroughSetting::Off => Ok(None),
+            PassThroughSetting::Length(l) => PassThrough::new(model, l).map(Some),
             PassThroughSetting::Auto => {
-                PassThrough::adaptive(model, info.pass_through_length())?.predict(batch)
+                let length = self.length(model.info()).unwrap_or(DEFAULT_PASS_THROUGH);
+                PassThrough::adaptive(model, length).map(Some)
             }
         }
     }

@@ -5,7 +5,7 @@ use crate::adam::AdamConfig;
 use crate::error::{Error, Result};
 use crate::profile::ObsNoise;
 use crate::sampler::Augment;
-use cnmp_core::{CnmpConfig, Precision, Variant};
+use cnmp_core::{CnmpConfig, Precision, Settings, Variant};
 
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -31,8 +31,34 @@ pub const MAX_SET: usize = 1024;
 /// Largest number of activations of one layer in one step (2^28, 2 GiB).
 pub const MAX_ACTIVATIONS: usize = 1 << 28;
 
-/// Training settings. `Default` gives this toolkit's measured defaults;
-/// [`TrainConfig::thesis`] the thesis's.
+/// Training settings. `Default` gives this toolkit's defaults;
+/// [`TrainConfig::thesis`] the thesis's. Checked once
+/// ([`Settings::check`], [`TrainConfig::validate`]); [`train`](crate::train)
+/// takes them checked or checks them first. The settings a front end names
+/// ([`TrainOverrides`](crate::TrainOverrides), `cnmp train`'s flags and
+/// Python's keywords, the same names):
+///
+/// | setting | field | default | range |
+/// |---|---|---|---|
+/// | `variant` | `net.variant` | `both` | `both`, `condition-only`, `query-only` |
+/// | `width` | `net.encoder_hidden`, `net.representation`, `net.decoder_hidden` | 128 | 1..=16384, at most 2^27 weights in all |
+/// | `steps` | `steps` | 1,000,000 | any |
+/// | `time_budget` | `time_budget` | none | seconds > 0 |
+/// | `seed` | `seed` | 0 | any |
+/// | `batch` | `batch_size` | 4 | 1..=1024 |
+/// | `targets` | `targets` | 16 | 1..=1024 |
+/// | `obs_max` | `obs_max` | 5 | 1..=1024 (batch x (obs_max + targets) x width at most 2^28) |
+/// | `lr` | `adam.lr` | 1e-3 | > 0, finite |
+/// | `schedule` | `lr_schedule` | `cosine:0.01` | `constant`, `cosine[:FINAL]` with FINAL in [0, 1] |
+/// | `normalise` | `normalise` | true | true, false |
+/// | `augment` | `augment` | `gaussian:0.8:1.5` | `none`, `convex[:F]`, `gaussian[:F[:SCALE]]`, F in [0, 1], SCALE >= 0 |
+/// | `obs_noise` | `obs_noise` | `auto` | `auto`, a fraction >= 0 |
+/// | `start_obs` | `start_obs` | 0.9 | [0, 1] |
+/// | `validate_every` | `validate_every` | 5000 | >= 1 |
+/// | `patience` | `patience` | none | any |
+/// | `checkpoint` | `checkpoint` | none | a file path |
+/// | `checkpoint_every` | `checkpoint_every` | 10 s | seconds >= 0 (0: every step) |
+/// | `precision` | `precision` | `f64` | `f64`, `f32` |
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrainConfig {
     /// Network settings; `d_tp` and `d_y` are taken from the data.
@@ -147,9 +173,10 @@ impl TrainConfig {
         self
     }
 
-    /// Checks every setting; [`train`](crate::train) calls it before anything runs, and
-    /// the command line and a checkpoint's stored settings go through this
-    /// same check, with the same messages.
+    /// Checks every setting ([`Settings::check`] through it): the flags, the
+    /// keywords and a checkpoint's stored settings go through this same
+    /// check, with the same messages; an error names the setting as the
+    /// table above does.
     pub fn validate(&self) -> Result<()> {
         let bad = |name, reason: &str| {
             Err(Error::InvalidSetting {
@@ -167,7 +194,7 @@ impl TrainConfig {
                 })
             }
         };
-        range("batch_size", self.batch_size, MAX_BATCH)?;
+        range("batch", self.batch_size, MAX_BATCH)?;
         range("obs_max", self.obs_max, MAX_SET)?;
         range("targets", self.targets, MAX_SET)?;
         self.net.validate()?;
@@ -183,7 +210,7 @@ impl TrainConfig {
         let rows = self.batch_size as u128 * (self.obs_max + self.targets) as u128;
         if rows * widest > MAX_ACTIVATIONS as u128 {
             return Err(Error::InvalidSetting {
-                name: "batch_size",
+                name: "batch",
                 reason: format!(
                     "{} tasks x ({} observations + {} targets) x {widest} units is more than the {MAX_ACTIVATIONS} activations per layer that fit (2 GiB): lower the batch, targets, obs_max or width",
                     self.batch_size, self.obs_max, self.targets
@@ -215,14 +242,17 @@ impl TrainConfig {
             });
         }
         if !(0.0..=1.0).contains(&self.start_obs) {
-            return bad("start_obs", "must be a probability in [0, 1]");
+            return Err(Error::InvalidSetting {
+                name: "start_obs",
+                reason: format!("`{}` is not a probability in [0, 1]", self.start_obs),
+            });
         }
         if self.validate_every == 0 {
             return bad("validate_every", "must be at least 1");
         }
         if let LrSchedule::Cosine { final_fraction } = self.lr_schedule {
             if !(0.0..=1.0).contains(&final_fraction) {
-                return bad("lr_schedule", "final fraction must be in [0, 1]");
+                return bad("schedule", "final fraction must be in [0, 1]");
             }
         }
         Ok(())
@@ -236,5 +266,13 @@ impl TrainConfig {
                 self.adam.lr * (final_fraction + (1.0 - final_fraction) * c)
             }
         }
+    }
+}
+
+impl Settings for TrainConfig {
+    type Error = Error;
+
+    fn validate(&self) -> Result<()> {
+        TrainConfig::validate(self)
     }
 }

@@ -27,8 +27,17 @@ csv_table::with_file_errors! {
             /// The names that exist, comma-separated.
             available: String,
         },
+        /// A setting name that is none of the training settings
+        /// ([`TrainOverrides::NAMES`](crate::TrainOverrides::NAMES)).
+        #[error("unknown training setting `{name}` (known: {known})")]
+        UnknownSetting {
+            /// The name given.
+            name: String,
+            /// The known names, comma separated.
+            known: String,
+        },
         /// A training setting is out of range.
-        #[error("invalid training setting `{name}`: {reason}")]
+        #[error("invalid setting `{name}`: {reason}")]
         InvalidSetting {
             /// The setting.
             name: &'static str,
@@ -55,6 +64,16 @@ csv_table::with_file_errors! {
         },
     }
     other => |e: csv_table::Error| Error::Dataset(e.to_string())
+}
+
+impl cnmp_core::SettingError for Error {
+    fn setting(&self) -> Option<(&'static str, &str)> {
+        match self {
+            Error::InvalidSetting { name, reason } => Some((name, reason)),
+            Error::Core(e) => e.setting(),
+            _ => None,
+        }
+    }
 }
 
 /// Result alias of this crate.

@@ -2,11 +2,12 @@
 //! setting, applied on top of the defaults (or the thesis's settings), and
 //! the text form of the learning-rate schedule.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use cnmp_core::{Precision, Variant};
+use cnmp_core::{Checked, Precision, Settings, Variant};
 
+use crate::checkpoint::Checkpoint;
 use crate::config::{LrSchedule, TrainConfig};
 use crate::error::{Error, Result};
 use crate::profile::ObsNoise;
@@ -100,8 +101,118 @@ pub struct TrainOverrides {
 }
 
 impl TrainOverrides {
-    /// The base settings with every option given applied, validated.
-    pub fn config(&self) -> Result<TrainConfig> {
+    /// The names of the settings [`TrainOverrides::set`] takes: the fields
+    /// of this type, as `cnmp train`'s flags (`--obs-max`) and Python's
+    /// keywords (`obs_max`) name them.
+    pub const NAMES: [&'static str; 20] = [
+        "variant",
+        "steps",
+        "time_budget",
+        "width",
+        "seed",
+        "batch",
+        "targets",
+        "obs_max",
+        "lr",
+        "schedule",
+        "normalise",
+        "augment",
+        "obs_noise",
+        "start_obs",
+        "validate_every",
+        "patience",
+        "thesis",
+        "checkpoint",
+        "checkpoint_every",
+        "precision",
+    ];
+
+    /// Sets the setting `name` ([`TrainOverrides::NAMES`]) from its text
+    /// form, by the value type's [`FromStr`]: the one place where a name
+    /// becomes a field, for front ends that take settings by name. An
+    /// unknown name is [`Error::UnknownSetting`]; a value that does not
+    /// parse, an error naming the setting.
+    ///
+    /// ```
+    /// let mut o = cnmp_train::TrainOverrides::default();
+    /// o.set("obs_max", "3")?;
+    /// o.set("schedule", "cosine:0.1")?;
+    /// o.set("normalise", "false")?;
+    /// assert_eq!((o.obs_max, o.normalise), (Some(3), Some(false)));
+    /// assert!(o.set("batch", "-1").is_err());
+    /// assert!(o.set("bogus", "1").is_err());
+    /// # Ok::<(), cnmp_train::Error>(())
+    /// ```
+    pub fn set(&mut self, name: &str, text: &str) -> Result<()> {
+        let Some(&name) = Self::NAMES.iter().find(|n| **n == name) else {
+            return Err(Error::UnknownSetting {
+                name: name.to_string(),
+                known: Self::NAMES.join(", "),
+            });
+        };
+        match name {
+            "variant" => self.variant = Some(typed(text)?),
+            "steps" => self.steps = Some(number(name, text, "a whole number")?),
+            "time_budget" => self.time_budget = Some(number(name, text, "a number of seconds")?),
+            "width" => self.width = Some(number(name, text, "a whole number >= 1")?),
+            "seed" => self.seed = Some(number(name, text, "a whole number")?),
+            "batch" => self.batch = Some(number(name, text, "a whole number >= 1")?),
+            "targets" => self.targets = Some(number(name, text, "a whole number >= 1")?),
+            "obs_max" => self.obs_max = Some(number(name, text, "a whole number >= 1")?),
+            "lr" => self.lr = Some(number(name, text, "a number")?),
+            "schedule" => self.schedule = Some(typed(text)?),
+            "normalise" => self.normalise = Some(flag(name, text)?),
+            "augment" => self.augment = Some(typed(text)?),
+            "obs_noise" => self.obs_noise = Some(typed(text)?),
+            "start_obs" => self.start_obs = Some(number(name, text, "a number in [0, 1]")?),
+            "validate_every" => {
+                self.validate_every = Some(number(name, text, "a whole number >= 1")?)
+            }
+            "patience" => self.patience = Some(number(name, text, "a whole number")?),
+            "thesis" => self.thesis = flag(name, text)?,
+            "checkpoint" => self.checkpoint = Some(PathBuf::from(text)),
+            "checkpoint_every" => {
+                self.checkpoint_every = Some(number(name, text, "a number of seconds")?)
+            }
+            "precision" => self.precision = Some(typed(text)?),
+            _ => unreachable!("every name of NAMES has its field"),
+        }
+        Ok(())
+    }
+
+    /// The base settings with every option given applied, checked.
+    pub fn config(&self) -> Result<Checked<TrainConfig>> {
+        self.unchecked().check()
+    }
+
+    /// The settings of a run resuming from `checkpoint`: these with the
+    /// checkpoint's network (variant, widths, std floor) wherever
+    /// `variant` and `width` do not name one, so that a checkpoint of any
+    /// network resumes without repeating it; a `variant` or `width` given
+    /// that contradicts it is refused by [`resume`](crate::resume), naming
+    /// both. (Resuming keeps the checkpoint's other training settings and
+    /// takes only `steps`, `time_budget`, `checkpoint` and
+    /// `checkpoint_every` from these.)
+    pub fn config_resuming(&self, checkpoint: &Path) -> Result<Checked<TrainConfig>> {
+        let ck = Checkpoint::read(checkpoint)?;
+        let saved = &ck.config().net;
+        let mut c = self.unchecked();
+        if self.variant.is_none() {
+            c.net.variant = saved.variant;
+        }
+        if self.width.is_none() {
+            c.net.encoder_hidden.clone_from(&saved.encoder_hidden);
+            c.net.decoder_hidden.clone_from(&saved.decoder_hidden);
+            c.net.representation = saved.representation;
+        }
+        c.net.std_floor = saved.std_floor;
+        c.check()
+    }
+
+    /// The base settings with every option given applied, not yet checked
+    /// (for settings that hold training settings and check them with
+    /// theirs, such as a benchmark's).
+    pub fn unchecked(&self) -> TrainConfig {
         let mut c = if self.thesis {
             TrainConfig::thesis()
         } else {
@@ -144,8 +255,38 @@ impl TrainOverrides {
         if self.checkpoint.is_some() {
             c.checkpoint.clone_from(&self.checkpoint);
         }
-        c.validate()?;
-        Ok(c)
+        c
+    }
+}
+
+/// A number of setting `name` from `text`: "`text` is not `what`" when it
+/// does not parse.
+fn number<T: FromStr>(name: &'static str, text: &str, what: &str) -> Result<T> {
+    text.trim().parse::<T>().map_err(|_| Error::InvalidSetting {
+        name,
+        reason: format!("`{text}` is not {what}"),
+    })
+}
+
+/// A setting of a library type from `text` by its [`FromStr`], whose
+/// error names the setting.
+fn typed<T>(text: &str) -> Result<T>
+where
+    T: FromStr,
+    T::Err: Into<Error>,
+{
+    text.trim().parse::<T>().map_err(Into::into)
+}
+
+/// A yes/no setting: `true` or `false` (Python's `True` and `False` too).
+fn flag(name: &'static str, text: &str) -> Result<bool> {
+    match text.trim() {
+        "true" | "True" => Ok(true),
+        "false" | "False" => Ok(false),
+        t => Err(Error::InvalidSetting {
+            name,
+            reason: format!("`{t}` is not true or false"),
+        }),
     }
 }
 
@@ -180,14 +321,14 @@ mod tests {
     #[test]
     fn options_apply_on_their_base() {
         assert_eq!(
-            TrainOverrides::default().config().unwrap(),
+            *TrainOverrides::default().config().unwrap(),
             TrainConfig::default()
         );
         let t = TrainOverrides {
             thesis: true,
             ..Default::default()
         };
-        assert_eq!(t.config().unwrap(), TrainConfig::thesis());
+        assert_eq!(*t.config().unwrap(), TrainConfig::thesis());
         let o = TrainOverrides {
             variant: Some(Variant::QueryOnly),
             width: Some(16),

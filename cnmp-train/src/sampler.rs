@@ -77,42 +77,50 @@ impl std::fmt::Display for Augment {
 }
 
 impl std::str::FromStr for Augment {
-    type Err = String;
+    type Err = crate::Error;
 
     /// Parses `none`, `convex[:FRACTION]` or `gaussian[:FRACTION[:SCALE]]`
-    /// (defaults: fraction 0.5, scale 1).
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        let mut parts = s.split(':');
-        let kind = parts.next().unwrap_or_default();
-        let mut num = |what: &str, default: f64| -> std::result::Result<f64, String> {
-            match parts.next() {
-                None => Ok(default),
-                Some(p) => p
-                    .parse()
-                    .map_err(|_| format!("`{p}` ({what}) is not a number")),
-            }
-        };
-        let a = match kind {
-            "none" => Augment::None,
-            "convex" => Augment::Convex {
-                fraction: num("fraction", 0.5)?,
-            },
-            "gaussian" => Augment::Gaussian {
-                fraction: num("fraction", 0.5)?,
-                scale: num("scale", 1.0)?,
-            },
-            _ => {
-                return Err(format!(
-                    "`{s}` is not none, convex[:FRACTION] or gaussian[:FRACTION[:SCALE]]"
-                ))
-            }
-        };
-        if parts.next().is_some() {
-            return Err(format!("`{s}` has too many fields"));
-        }
-        a.check()?;
-        Ok(a)
+    /// (defaults: fraction 0.5, scale 1); the error names the setting
+    /// `augment`.
+    fn from_str(s: &str) -> Result<Self> {
+        parse_augment(s).map_err(|reason| crate::Error::InvalidSetting {
+            name: "augment",
+            reason,
+        })
     }
+}
+
+fn parse_augment(s: &str) -> std::result::Result<Augment, String> {
+    let mut parts = s.split(':');
+    let kind = parts.next().unwrap_or_default();
+    let mut num = |what: &str, default: f64| -> std::result::Result<f64, String> {
+        match parts.next() {
+            None => Ok(default),
+            Some(p) => p
+                .parse()
+                .map_err(|_| format!("`{p}` ({what}) is not a number")),
+        }
+    };
+    let a = match kind {
+        "none" => Augment::None,
+        "convex" => Augment::Convex {
+            fraction: num("fraction", 0.5)?,
+        },
+        "gaussian" => Augment::Gaussian {
+            fraction: num("fraction", 0.5)?,
+            scale: num("scale", 1.0)?,
+        },
+        _ => {
+            return Err(format!(
+                "`{s}` is not none, convex[:FRACTION] or gaussian[:FRACTION[:SCALE]]"
+            ))
+        }
+    };
+    if parts.next().is_some() {
+        return Err(format!("`{s}` has too many fields"));
+    }
+    a.check()?;
+    Ok(a)
 }
 
 /// The demos of one skill on a common phase grid.

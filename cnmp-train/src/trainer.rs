@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use cnmp_core::{Batch, Cnmp, Precision, Workspace};
+use cnmp_core::{AsChecked, Batch, Cnmp, Precision, Workspace};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -96,9 +96,12 @@ pub struct TrainReport {
 }
 
 /// Trains a CNMP on `dataset`, calling `progress` after each validation.
+/// `config` is a [`TrainConfig`], checked here, or one checked already
+/// ([`cnmp_core::Checked`], from [`cnmp_core::Settings::check`] or
+/// [`TrainOverrides::config`](crate::TrainOverrides::config)).
 pub fn train(
     dataset: &Dataset,
-    config: &TrainConfig,
+    config: &impl AsChecked<TrainConfig>,
     progress: &mut dyn FnMut(&Progress<'_>),
 ) -> Result<TrainReport> {
     train_with(dataset, config, None, progress, &mut || false)
@@ -108,12 +111,15 @@ pub fn train(
 /// same dataset; the checkpoint's settings are used except the step count,
 /// time budget, checkpoint path and interval of `config`. A network in
 /// `config` (variant, widths, std floor) or a dataset that contradicts the
-/// checkpoint is an error naming both. The run starts from the stored best
-/// model and error, so the model returned is the best of both runs.
+/// checkpoint is an error naming both
+/// ([`TrainOverrides::config_resuming`](crate::TrainOverrides::config_resuming)
+/// gives the settings that adopt the checkpoint's network). The run starts
+/// from the stored best model and error, so the model returned is the best
+/// of both runs.
 pub fn resume(
     dataset: &Dataset,
     checkpoint: &Path,
-    config: &TrainConfig,
+    config: &impl AsChecked<TrainConfig>,
     progress: &mut dyn FnMut(&Progress<'_>),
 ) -> Result<TrainReport> {
     train_with(dataset, config, Some(checkpoint), progress, &mut || false)
@@ -129,15 +135,15 @@ pub const INTERRUPT_CHECK_S: f64 = 0.05;
 /// stop is [`StopReason::Interrupted`], holds the best model so far.
 pub fn train_with(
     dataset: &Dataset,
-    config: &TrainConfig,
+    config: &impl AsChecked<TrainConfig>,
     resume_from: Option<&Path>,
     progress: &mut dyn FnMut(&Progress<'_>),
     interrupted: &mut dyn FnMut() -> bool,
 ) -> Result<TrainReport> {
     dataset.check()?;
-    config.validate()?;
+    let checked = config.as_checked()?;
     let start = Instant::now();
-    let mut config = config.clone();
+    let mut config = TrainConfig::clone(&checked);
     config.net.d_tp = dataset.d_tp();
     config.net.d_y = dataset.d_y();
 

@@ -55,29 +55,31 @@
 //! Example program: `cargo run -p concat-planner --example updown`.
 
 mod candidate;
-mod config;
 mod error;
 mod fake;
 mod goal;
 mod heuristic;
+mod plan;
 mod planner;
 mod pruner;
 mod search;
+mod settings;
 mod specs;
 mod trajectory;
 mod tree;
 
 pub use candidate::Candidate;
-pub use config::{Plan, PlanConfig, Stats, Strategy, MAX_DEPTH, MAX_STEPS};
 pub use error::{Error, Result};
 pub use fake::ShiftModel;
 pub use goal::{Goal, StateGoal, Tolerance};
 pub use heuristic::{Heuristic, NoHeuristic, StepCost, StepsToGoal, UnitCost};
+pub use plan::{Plan, Stats};
 pub use planner::Planner;
 pub use pruner::{
     all_of, any_of, parse_pruner, AllOf, AnyOf, Bounds, Decision, Junction, Pruner, Sequence,
     StdLimit, DEFAULT_JUNCTION_FRACTION,
 };
+pub use settings::{PlanConfig, Strategy, MAX_DEPTH, MAX_STEPS};
 pub use specs::{pruners_from_specs, JunctionSource};
 pub use trajectory::Trajectory;
 pub use tree::{Edge, Node, NodeId, NodeStatus, PruneReason, SearchTree};

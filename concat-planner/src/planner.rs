@@ -6,12 +6,13 @@ use std::fmt;
 use cnmp_core::{AnyCnmp, Batch, Cnmp, Precision, Prediction, Predictor, Skill};
 use ordered_float::OrderedFloat;
 
-use crate::config::{Plan, PlanConfig, Strategy};
 use crate::error::{Error, Result};
 use crate::goal::Goal;
 use crate::heuristic::{Heuristic, StepCost, StepsToGoal, UnitCost};
+use crate::plan::Plan;
 use crate::pruner::Pruner;
 use crate::search::{run, Setup};
+use crate::settings::{PlanConfig, Strategy};
 use crate::trajectory::Trajectory;
 use crate::tree::{NodeId, SearchTree};
 

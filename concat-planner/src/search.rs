@@ -7,11 +7,12 @@ use cnmp_core::{Batch, Prediction, Predictor, Skill};
 use ordered_float::OrderedFloat;
 
 use crate::candidate::Candidate;
-use crate::config::{PlanConfig, Stats, Strategy};
 use crate::error::{Error, Result};
 use crate::goal::{max_abs, Goal};
 use crate::heuristic::{Heuristic, StepCost};
+use crate::plan::Stats;
 use crate::pruner::{Decision, Pruner};
+use crate::settings::{PlanConfig, Strategy};
 use crate::tree::{Node, NodeId, NodeStatus, SearchTree};
 
 /// Runs `planner`'s strategy from `start`: the tree built, the counts and

@@ -59,5 +59,15 @@ pub enum Error {
     },
 }
 
+impl cnmp_core::SettingError for Error {
+    fn setting(&self) -> Option<(&'static str, &str)> {
+        match self {
+            Error::InvalidSetting { name, reason } => Some((name, reason)),
+            Error::Planner(e) => e.setting(),
+            _ => None,
+        }
+    }
+}
+
 /// Result alias of env-state.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

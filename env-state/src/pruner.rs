@@ -38,7 +38,7 @@ impl WorldJump {
     fn build(world: &World, dims: Vec<usize>, theta: f64) -> Result<Self> {
         if theta.is_nan() || theta < 0.0 {
             return Err(Error::InvalidSetting {
-                name: "world-jump threshold",
+                name: "world_jump",
                 reason: format!("{theta} must be at least 0"),
             });
         }

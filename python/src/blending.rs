@@ -1,20 +1,14 @@
 //! `cnmp.blend`: a trajectory through conditions of several skills.
 
 use blend::{BlendConfig, Blender, PathKind, ScheduleKind, Search, Window};
-use cnmp_core::{Observation, Predictor};
+use cnmp_core::{Observation, PassThroughSetting, Predictor};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{to_matrix, vector};
-use crate::errors::{self, value_error};
-use crate::model::{pass_through, task_parameters, PyModel};
-
-fn setting<T: std::str::FromStr<Err = blend::Error>>(s: &str, what: &str) -> PyResult<T> {
-    s.parse().map_err(|e| match e {
-        blend::Error::InvalidSetting { reason, .. } => value_error(format!("{what}: {reason}")),
-        e => value_error(format!("{what}: {e}")),
-    })
-}
+use crate::errors::{value_error, Result};
+use crate::model::{task_parameters, PyModel};
+use crate::wrap::Wrap;
 
 fn condition(model: &PyModel, c: &Bound<'_, PyAny>, i: usize) -> PyResult<Observation> {
     let what = format!("conditions[{i}]");
@@ -34,11 +28,7 @@ fn condition(model: &PyModel, c: &Bound<'_, PyAny>, i: usize) -> PyResult<Observ
         .ok_or_else(|| value_error(format!("{what}: `t` is missing")))?
         .extract()
         .map_err(|_| value_error(format!("{what}: t must be a number")))?;
-    if !(0.0..=1.0).contains(&t) {
-        return Err(value_error(format!(
-            "{what}: phase t={t} is outside [0, 1]"
-        )));
-    }
+    cnmp_core::check_phase(t).map_err(|e| value_error(format!("{what}: {e}")))?;
     let m = &model.inner;
     let tp_item = d.get_item("tp")?;
     if tp_item.is_none() && m.d_tp() > 0 {
@@ -79,8 +69,9 @@ fn condition(model: &PyModel, c: &Bound<'_, PyAny>, i: usize) -> PyResult<Observ
 /// search: "all-pairs" or "same-time" (closest-point search).
 /// window: "span" or "closest[:W]".
 /// path: "follow" or "thesis" (how the conditioning point moves).
-/// pass_through: kernel length with which the blend meets its
-///     observations (0 for the model as it is).
+/// pass_through: how the blend meets its observations: a kernel length
+///     (phase), "auto" (the length the model recorded at training), or
+///     "off" or 0 (the model as it is).
 /// weights: per-dimension weights of the closest-point distance.
 ///
 /// Returns a dict: "t" (P,), "mean" and "std" (P, d_y), "tp" (P, d_tp),
@@ -88,20 +79,20 @@ fn condition(model: &PyModel, c: &Bound<'_, PyAny>, i: usize) -> PyResult<Observ
 /// "condition_errors", "max_step", "baseline_condition_errors",
 /// "baseline_max_step".
 #[pyfunction]
-#[pyo3(name = "blend", signature = (model, conditions, schedule="linear", steps=200, search="all-pairs", window="span", path="follow", pass_through=blend::DEFAULT_PASS_THROUGH, weights=None))]
+#[pyo3(name = "blend", signature = (model, conditions, schedule=Wrap(ScheduleKind::default()), steps=200, search=Wrap(Search::AllPairs), window=Wrap(Window::Span), path=Wrap(PathKind::Follow), pass_through=Wrap(PassThroughSetting::Length(blend::DEFAULT_PASS_THROUGH)), weights=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn blend_skills<'py>(
     py: Python<'py>,
     model: &PyModel,
     conditions: &Bound<'py, PyAny>,
-    schedule: &str,
+    schedule: Wrap<ScheduleKind>,
     steps: i64,
-    search: &str,
-    window: &str,
-    path: &str,
-    pass_through: f64,
+    search: Wrap<Search>,
+    window: Wrap<Window>,
+    path: Wrap<PathKind>,
+    pass_through: Wrap<PassThroughSetting>,
     weights: Option<Vec<f64>>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> Result<Bound<'py, PyDict>> {
     let conds: Vec<Bound<'py, PyAny>> = conditions
         .try_iter()
         .map_err(|_| value_error("conditions: expected a list of dicts"))?
@@ -110,7 +101,8 @@ pub(crate) fn blend_skills<'py>(
         return Err(value_error(format!(
             "conditions: {} given; a blend needs two or more",
             conds.len()
-        )));
+        ))
+        .into());
     }
     let conds = conds
         .iter()
@@ -120,30 +112,22 @@ pub(crate) fn blend_skills<'py>(
     let m = &model.inner;
     if let Some(w) = &weights {
         if let Some(e) = cnmp_core::count_mismatch(w.len(), "weights", &m.info().value_names) {
-            return Err(value_error(format!("weights: {e}")));
+            return Err(value_error(format!("weights: {e}")).into());
         }
     }
-    let schedule: ScheduleKind = setting(schedule, "schedule")?;
     let settings = BlendConfig {
-        search: setting::<Search>(search, "search")?,
-        window: setting::<Window>(window, "window")?,
-        path: setting::<PathKind>(path, "path")?,
+        search: search.0,
+        window: window.0,
+        path: path.0,
         weights,
-        pass_through: self::pass_through(Some(pass_through))?,
+        pass_through: pass_through.0,
         speed_limit: blend::speed_limit_of(m.info(), &conds),
         ..Default::default()
     };
-    if !(2..=cnmp_core::MAX_PHASES as i64).contains(&steps) {
-        return Err(value_error(format!(
-            "steps: {steps} is not in [2, {}]",
-            cnmp_core::MAX_PHASES
-        )));
-    }
-    let times = cnmp_core::phases(steps as usize).map_err(errors::core)?;
+    let blender = Blender::new(schedule.0, settings)?;
+    let times = cnmp_core::phases(usize::try_from(steps).unwrap_or(0))?;
     let model = std::sync::Arc::clone(m);
-    let r = py
-        .detach(|| Blender::new(schedule, settings)?.blend(&*model, &conds, &times))
-        .map_err(errors::blend)?;
+    let r = py.detach(|| blender.blend(&*model, &conds, &times))?;
     let (p, d_y, d_tp) = (r.trajectory.t.len(), model.d_y(), model.d_tp());
     let out = PyDict::new(py);
     out.set_item("t", numpy::PyArray1::from_slice(py, &r.trajectory.t))?;

@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::convert::{fmt_shape, matrix, to_matrix, vector};
-use crate::errors::{self, value_error};
+use crate::errors::{value_error, Error};
 
 /// Demonstrations sharing their dimensions and names: each a trajectory of
 /// values over phase in [0, 1], with task parameters, an optional skill name
@@ -65,7 +65,7 @@ impl PyDataset {
     #[staticmethod]
     fn builtin(name: &str) -> PyResult<Self> {
         Ok(PyDataset {
-            inner: Dataset::builtin(name).map_err(errors::train)?,
+            inner: Dataset::builtin(name).map_err(Error::from)?,
         })
     }
 
@@ -75,7 +75,7 @@ impl PyDataset {
     #[staticmethod]
     #[pyo3(signature = (path, manifest=None))]
     fn from_dir(path: PathBuf, manifest: Option<PathBuf>) -> PyResult<Self> {
-        let inner = Dataset::from_dir(&path, manifest.as_deref()).map_err(errors::train)?;
+        let inner = Dataset::from_dir(&path, manifest.as_deref()).map_err(Error::from)?;
         Ok(PyDataset { inner })
     }
 
@@ -206,7 +206,7 @@ impl PyDataset {
             demos: out,
             ..Default::default()
         };
-        inner.check().map_err(errors::train)?;
+        inner.check().map_err(Error::from)?;
         Ok(PyDataset { inner })
     }
 

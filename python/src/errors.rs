@@ -1,8 +1,14 @@
-//! The library's errors as Python exceptions: its one-line message, in the
-//! exception class a Python user expects for that kind of error.
+//! The library's errors as Python exceptions, in one type: [`Error`] has a
+//! `From` conversion for every library crate's error (so `?` works at
+//! every call) and becomes the exception a Python user expects for that
+//! kind of error, with the library's one-line message; a refused setting
+//! is worded with its keyword ([`keyword_of`], the one place where the
+//! library's setting names become keywords).
 
+use std::fmt::Display;
 use std::io::ErrorKind;
 
+use cnmp_core::SettingError;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -26,9 +32,54 @@ create_exception!(
     "Training failed while running (the loss diverged)."
 );
 
+/// An error on its way to Python: a library error converted by `From`, or
+/// an exception already made.
+#[derive(Debug)]
+pub(crate) struct Error(PyErr);
+
+/// The result of the binding's functions.
+pub(crate) type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl From<Error> for PyErr {
+    fn from(e: Error) -> PyErr {
+        e.0
+    }
+}
+
+impl From<PyErr> for Error {
+    fn from(e: PyErr) -> Self {
+        Error(e)
+    }
+}
+
 /// A `ValueError` with `message`.
-pub(crate) fn value_error(message: impl std::fmt::Display) -> PyErr {
+pub(crate) fn value_error(message: impl Display) -> PyErr {
     PyValueError::new_err(message.to_string())
+}
+
+/// The Python keyword that gives the library setting `name` (the name the
+/// library's settings types and errors use), if one does.
+pub(crate) fn keyword_of(name: &str) -> Option<&str> {
+    match name {
+        // The network's widths come from one keyword.
+        "hidden" | "representation" => Some("width"),
+        // Settings no keyword gives: the library's message as it is.
+        "d_y" | "dimensions" | "adam" | "std_floor" | "normaliser" | "search_points"
+        | "time_weight" | "speed_limit" => None,
+        "tolerance" => Some("tol"),
+        name => Some(name),
+    }
+}
+
+/// A library error's message, a refused setting as `KEYWORD: REASON`.
+pub(crate) fn worded(e: &(impl SettingError + Display)) -> String {
+    match e.setting() {
+        Some((name, reason)) => match keyword_of(name) {
+            Some(keyword) => format!("{keyword}: {reason}"),
+            None => e.to_string(),
+        },
+        None => e.to_string(),
+    }
 }
 
 fn io(kind: ErrorKind, message: String) -> PyErr {
@@ -39,69 +90,84 @@ fn io(kind: ErrorKind, message: String) -> PyErr {
     }
 }
 
-/// The core's errors: missing files, corrupt models, bad inputs.
-pub(crate) fn core(e: cnmp_core::Error) -> PyErr {
-    let message = e.to_string();
-    match e {
-        cnmp_core::Error::Io { source, .. } => io(source.kind(), message),
-        cnmp_core::Error::Format { .. } | cnmp_core::Error::Version { .. } => {
-            ModelError::new_err(message)
+impl From<cnmp_core::Error> for Error {
+    /// Missing files, corrupt models, bad inputs.
+    fn from(e: cnmp_core::Error) -> Self {
+        let message = worded(&e);
+        Error(match e {
+            cnmp_core::Error::Io { source, .. } => io(source.kind(), message),
+            cnmp_core::Error::Format { .. } | cnmp_core::Error::Version { .. } => {
+                ModelError::new_err(message)
+            }
+            _ => PyValueError::new_err(message),
+        })
+    }
+}
+
+impl From<cnmp_train::Error> for Error {
+    /// Dataset and training errors.
+    fn from(e: cnmp_train::Error) -> Self {
+        let message = worded(&e);
+        match e {
+            cnmp_train::Error::Core(e) => Error::from(e),
+            cnmp_train::Error::Io { source, .. } => Error(io(source.kind(), message)),
+            cnmp_train::Error::Diverged { .. } => Error(TrainingError::new_err(message)),
+            _ => Error(PyValueError::new_err(message)),
         }
-        _ => PyValueError::new_err(message),
     }
 }
 
-/// Dataset and training errors.
-pub(crate) fn train(e: cnmp_train::Error) -> PyErr {
-    let message = e.to_string();
-    match e {
-        cnmp_train::Error::Core(e) => core(e),
-        cnmp_train::Error::Io { source, .. } => io(source.kind(), message),
-        cnmp_train::Error::Diverged { .. } => TrainingError::new_err(message),
-        _ => PyValueError::new_err(message),
-    }
-}
-
-/// Blend errors.
-pub(crate) fn blend(e: blend::Error) -> PyErr {
-    match e {
-        blend::Error::Model(e) => core(e),
-        e => PyValueError::new_err(e.to_string()),
-    }
-}
-
-/// Planner errors.
-pub(crate) fn planner(e: concat_planner::Error) -> PyErr {
-    match e {
-        concat_planner::Error::Core(e) => core(e),
-        e => PyValueError::new_err(e.to_string()),
-    }
-}
-
-/// World-state errors.
-pub(crate) fn env(e: env_state::Error) -> PyErr {
-    match e {
-        env_state::Error::Planner(e) => planner(e),
-        e => PyValueError::new_err(e.to_string()),
-    }
-}
-
-/// Robot errors: an unsafe trajectory is [`UnsafeTrajectory`] with its
-/// `point` and `joint` as attributes.
-pub(crate) fn robot(py: Python<'_>, e: robots::Error) -> PyErr {
-    let message = e.to_string();
-    match e {
-        robots::Error::Unsafe { point, joint, .. } => {
-            let err = UnsafeTrajectory::new_err(message);
-            let value = err.value(py);
-            // Setting attributes on a fresh exception instance cannot fail
-            // short of memory exhaustion; the message holds the same facts.
-            let _ = value.setattr("point", point);
-            let _ = value.setattr("joint", joint);
-            err
+impl From<blend::Error> for Error {
+    fn from(e: blend::Error) -> Self {
+        match e {
+            blend::Error::Model(e) => Error::from(e),
+            e => Error(PyValueError::new_err(worded(&e))),
         }
-        robots::Error::Io { source, .. } => io(source.kind(), message),
-        robots::Error::Core(e) => core(e),
-        _ => PyValueError::new_err(message),
     }
+}
+
+impl From<concat_planner::Error> for Error {
+    fn from(e: concat_planner::Error) -> Self {
+        match e {
+            concat_planner::Error::Core(e) => Error::from(e),
+            e => Error(PyValueError::new_err(worded(&e))),
+        }
+    }
+}
+
+impl From<env_state::Error> for Error {
+    fn from(e: env_state::Error) -> Self {
+        match e {
+            env_state::Error::Planner(e) => Error::from(e),
+            e => Error(PyValueError::new_err(worded(&e))),
+        }
+    }
+}
+
+impl From<robots::Error> for Error {
+    /// Robot errors: an unsafe trajectory is [`UnsafeTrajectory`] with its
+    /// `point` and `joint` as attributes.
+    fn from(e: robots::Error) -> Self {
+        let message = e.to_string();
+        Error(match e {
+            robots::Error::Unsafe { point, joint, .. } => Python::attach(|py| {
+                let err = UnsafeTrajectory::new_err(message);
+                let value = err.value(py);
+                // Setting attributes on a fresh exception instance cannot fail
+                // short of memory exhaustion; the message holds the same facts.
+                let _ = value.setattr("point", point);
+                let _ = value.setattr("joint", joint);
+                err
+            }),
+            robots::Error::Io { source, .. } => io(source.kind(), message),
+            robots::Error::Core(e) => return Error::from(e),
+            _ => PyValueError::new_err(message),
+        })
+    }
+}
+
+/// Robot errors as [`From<robots::Error>`] converts them (for callers
+/// that hold the interpreter already).
+pub(crate) fn robot(_py: Python<'_>, e: robots::Error) -> PyErr {
+    Error::from(e).into()
 }

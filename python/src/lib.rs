@@ -15,6 +15,7 @@ mod errors;
 mod model;
 mod plan;
 mod train;
+mod wrap;
 
 use pyo3::prelude::*;
 
@@ -26,6 +27,7 @@ fn cnmp_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<dataset::PyDataset>()?;
     m.add_class::<model::PyModel>()?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
+    m.add_function(wrap_pyfunction!(train::train_options, m)?)?;
     m.add_function(wrap_pyfunction!(blending::blend_skills, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add("ModelError", py.get_type::<errors::ModelError>())?;

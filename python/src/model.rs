@@ -3,13 +3,16 @@
 use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
-use cnmp_core::{AnyCnmp, Batch, Cnmp, PassThroughSetting, Precision, Predictor};
+use cnmp_core::{
+    AnyCnmp, Batch, Cnmp, PassThroughSetting, Precision, PredictConfig, Predictor, Settings,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyTuple};
 
 use crate::convert::{json, matrix, to_cube, to_matrix, vector};
 use crate::dataset::PyDataset;
-use crate::errors::{self, value_error};
+use crate::errors::{value_error, Result};
+use crate::wrap::Wrap;
 
 /// A trained CNMP: predicts a trajectory's mean and std per phase from a
 /// few observations, in data units. The same model files as the `cnmp`
@@ -32,18 +35,27 @@ impl PyModel {
     }
 
     /// The model in `precision` (`f64`: as trained; `f32`: its
-    /// single-precision copy).
-    fn predictor(&self, precision: &str) -> PyResult<Arc<AnyCnmp>> {
-        let precision: Precision = precision
-            .parse()
-            .map_err(|_| value_error(format!("precision: `{precision}` is not f64 or f32")))?;
+    /// single-precision copy), made once.
+    fn predictor(&self, precision: Precision) -> Arc<AnyCnmp> {
         let slot = Precision::ALL
             .iter()
             .position(|p| *p == precision)
-            .expect("every precision is in ALL");
+            .unwrap_or(0);
         let model = self.by_precision[slot]
             .get_or_init(|| Arc::new(AnyCnmp::new(Cnmp::clone(&self.inner), precision)));
-        Ok(Arc::clone(model))
+        Arc::clone(model)
+    }
+
+    /// The checked settings of a prediction from its keywords.
+    fn settings(
+        pass_through: Option<Wrap<PassThroughSetting>>,
+        precision: Wrap<Precision>,
+    ) -> Result<cnmp_core::Checked<PredictConfig>> {
+        Ok(PredictConfig {
+            pass_through: pass_through.map_or(PassThroughSetting::Auto, |w| w.0),
+            precision: precision.0,
+        }
+        .check()?)
     }
 }
 
@@ -130,12 +142,7 @@ pub(crate) fn observations(
                 "{what}: row {r}, column {c} is beyond +-1e100 (the network's arithmetic overflows)"
             )));
         }
-        if !(0.0..=1.0).contains(&row[0]) {
-            return Err(value_error(format!(
-                "{what}: row {r}: phase t={} is outside [0, 1]",
-                row[0]
-            )));
-        }
+        cnmp_core::check_phase(row[0]).map_err(|e| value_error(format!("{what}: row {r}: {e}")))?;
         out.push((row[0], row[1..].to_vec()));
     }
     Ok(out)
@@ -153,72 +160,22 @@ pub(crate) fn query_phases(phases: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f6
     };
     if let Ok(n) = phases.extract::<i64>() {
         if !phases.hasattr("__len__")? {
-            if n < 2 {
-                return Err(value_error(format!(
-                    "phases: {n} phases; at least 2 are needed"
-                )));
-            }
-            if n > cnmp_core::MAX_PHASES as i64 {
-                return Err(value_error(format!(
-                    "phases: {n} phases is more than {} (each is a prediction held in memory)",
-                    cnmp_core::MAX_PHASES
-                )));
-            }
-            return cnmp_core::phases(n as usize).map_err(errors::core);
+            // The library's bound on a phase grid, under this keyword.
+            let n = usize::try_from(n).unwrap_or(0);
+            return cnmp_core::phases(n).map_err(|e| match cnmp_core::SettingError::setting(&e) {
+                Some((_, reason)) => value_error(format!("phases: {reason}")),
+                None => value_error(e),
+            });
         }
     }
     let v = vector(phases, "phases")?;
     if v.is_empty() {
         return Err(value_error("phases: at least one phase is needed"));
     }
-    if let Some(i) = v.iter().position(|t| !(0.0..=1.0).contains(t)) {
-        return Err(value_error(format!(
-            "phases: entry {i} ({}) is outside [0, 1]",
-            v[i]
-        )));
+    for (i, &t) in v.iter().enumerate() {
+        cnmp_core::check_phase(t).map_err(|e| value_error(format!("phases: entry {i}: {e}")))?;
     }
     Ok(v)
-}
-
-/// A pass-through kernel length: None or 0 for the model as it is.
-pub(crate) fn pass_through(length: Option<f64>) -> PyResult<Option<f64>> {
-    match length {
-        None => Ok(None),
-        Some(0.0) => Ok(None),
-        Some(l) if l > 0.0 && l.is_finite() => Ok(Some(l)),
-        Some(l) => Err(value_error(format!(
-            "pass_through: {l} is not a kernel length >= 0"
-        ))),
-    }
-}
-
-/// The `pass_through=` of a prediction: None or "auto" (the model's own
-/// length), "off" or 0 (the model as it is), or a kernel length; parsed
-/// and checked by the library, as `cnmp predict --pass-through`.
-fn pass_through_setting(v: Option<&Bound<'_, PyAny>>) -> PyResult<PassThroughSetting> {
-    let bad = |e: cnmp_core::Error| match e {
-        cnmp_core::Error::InvalidConfig { reason, .. } => {
-            value_error(format!("pass_through: {reason}"))
-        }
-        e => errors::core(e),
-    };
-    let Some(v) = v.filter(|v| !v.is_none()) else {
-        return Ok(PassThroughSetting::Auto);
-    };
-    if let Ok(s) = v.extract::<String>() {
-        return s.parse().map_err(bad);
-    }
-    if v.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(value_error(
-            "pass_through: expected \"auto\", \"off\" or a kernel length, not a bool",
-        ));
-    }
-    match v.extract::<f64>() {
-        Ok(l) => PassThroughSetting::from_length(l).map_err(bad),
-        Err(_) => Err(value_error(
-            "pass_through: expected \"auto\", \"off\" or a kernel length",
-        )),
-    }
 }
 
 /// A prediction's (mean, std) arrays.
@@ -228,19 +185,19 @@ type MeanStd<'py, A> = (Bound<'py, A>, Bound<'py, A>);
 impl PyModel {
     /// Loads a model file written by `cnmp train` or `Model.save`.
     #[staticmethod]
-    fn load(path: PathBuf) -> PyResult<Self> {
-        Ok(PyModel::new(Cnmp::load(&path).map_err(errors::core)?))
+    fn load(path: PathBuf) -> Result<Self> {
+        Ok(PyModel::new(Cnmp::load(&path)?))
     }
 
     /// A model from the bytes of a model file (`Model.to_bytes`).
     #[staticmethod]
-    fn from_bytes(data: &[u8]) -> PyResult<Self> {
-        Ok(PyModel::new(Cnmp::from_bytes(data).map_err(errors::core)?))
+    fn from_bytes(data: &[u8]) -> Result<Self> {
+        Ok(PyModel::new(Cnmp::from_bytes(data)?))
     }
 
     /// Saves the model (atomically) in the format the `cnmp` command reads.
-    fn save(&self, path: PathBuf) -> PyResult<()> {
-        self.inner.save(&path).map_err(errors::core)
+    fn save(&self, path: PathBuf) -> Result<()> {
+        Ok(self.inner.save(&path)?)
     }
 
     /// The bytes of the model file.
@@ -272,34 +229,31 @@ impl PyModel {
     ///     data's scale).
     ///
     /// Returns (mean, std), two (P, d_y) float64 arrays.
-    #[pyo3(signature = (obs, tp=None, phases=None, pass_through=None, precision="f64"))]
+    #[pyo3(signature = (obs, tp=None, phases=None, pass_through=None, precision=Wrap(Precision::F64)))]
     fn predict<'py>(
         &self,
         py: Python<'py>,
         obs: &Bound<'py, PyAny>,
         tp: Option<&Bound<'py, PyAny>>,
         phases: Option<&Bound<'py, PyAny>>,
-        pass_through: Option<&Bound<'py, PyAny>>,
-        precision: &str,
-    ) -> PyResult<MeanStd<'py, numpy::PyArray2<f64>>> {
-        let predictor = self.predictor(precision)?;
+        pass_through: Option<Wrap<PassThroughSetting>>,
+        precision: Wrap<Precision>,
+    ) -> Result<MeanStd<'py, numpy::PyArray2<f64>>> {
+        let settings = Self::settings(pass_through, precision)?;
+        let predictor = self.predictor(settings.precision);
         let model = &self.inner;
         let obs = observations(model, obs, "obs")?;
         let tp = task_parameters(model, tp, "tp")?;
         let ts = query_phases(phases)?;
-        let pass = pass_through_setting(pass_through)?;
         let mut batch = Batch::new(model.d_tp(), model.d_y());
-        batch
-            .push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)
-            .map_err(errors::core)?;
+        batch.push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)?;
         let d_y = model.d_y();
-        let (mean, std) = py
-            .detach(move || {
-                predictor
-                    .predict_through(&batch, pass)
-                    .map(|p| (p.mean, p.std))
-            })
-            .map_err(errors::core)?;
+        let pass = settings.pass_through;
+        let (mean, std) = py.detach(move || {
+            predictor
+                .predict_through(&batch, pass)
+                .map(|p| (p.mean, p.std))
+        })?;
         Ok((
             to_matrix(py, ts.len(), d_y, mean)?,
             to_matrix(py, ts.len(), d_y, std)?,
@@ -316,17 +270,18 @@ impl PyModel {
     /// pass_through, precision: as for `predict`.
     ///
     /// Returns (means, stds), two (B, P, d_y) float64 arrays.
-    #[pyo3(signature = (obs_sets, tps=None, phases=None, pass_through=None, precision="f64"))]
+    #[pyo3(signature = (obs_sets, tps=None, phases=None, pass_through=None, precision=Wrap(Precision::F64)))]
     fn predict_many<'py>(
         &self,
         py: Python<'py>,
         obs_sets: &Bound<'py, PyAny>,
         tps: Option<&Bound<'py, PyAny>>,
         phases: Option<&Bound<'py, PyAny>>,
-        pass_through: Option<&Bound<'py, PyAny>>,
-        precision: &str,
-    ) -> PyResult<MeanStd<'py, numpy::PyArray3<f64>>> {
-        let predictor = self.predictor(precision)?;
+        pass_through: Option<Wrap<PassThroughSetting>>,
+        precision: Wrap<Precision>,
+    ) -> Result<MeanStd<'py, numpy::PyArray3<f64>>> {
+        let settings = Self::settings(pass_through, precision)?;
+        let predictor = self.predictor(settings.precision);
         let model = Arc::clone(&self.inner);
         let sets: Vec<Bound<'py, PyAny>> = obs_sets
             .try_iter()
@@ -346,27 +301,24 @@ impl PyModel {
                     "tps: {} entries for {} observation sets",
                     t.len(),
                     sets.len()
-                )));
+                ))
+                .into());
             }
         }
         let ts = query_phases(phases)?;
-        let pass = pass_through_setting(pass_through)?;
         let mut batch = Batch::new(model.d_tp(), model.d_y());
         for (i, set) in sets.iter().enumerate() {
             let obs = observations(&model, set, &format!("obs_sets[{i}]"))?;
             let tp = task_parameters(&model, tps.as_ref().map(|t| &t[i]), &format!("tps[{i}]"))?;
-            batch
-                .push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)
-                .map_err(errors::core)?;
+            batch.push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)?;
         }
         let n_sets = sets.len();
-        let (mean, std) = py
-            .detach(move || {
-                predictor
-                    .predict_through(&batch, pass)
-                    .map(|p| (p.mean, p.std))
-            })
-            .map_err(errors::core)?;
+        let pass = settings.pass_through;
+        let (mean, std) = py.detach(move || {
+            predictor
+                .predict_through(&batch, pass)
+                .map(|p| (p.mean, p.std))
+        })?;
         let shape = (n_sets, ts.len(), self.inner.d_y());
         Ok((to_cube(py, shape, mean)?, to_cube(py, shape, std)?))
     }
@@ -374,13 +326,11 @@ impl PyModel {
     /// The thesis table of the model on `dataset`: a dict shaped as `cnmp
     /// eval --json` prints it ({"demonstrated": {tp: {"mse", "mae",
     /// "rmse"}}, "interpolated": {...}}).
-    fn evaluate<'py>(&self, py: Python<'py>, dataset: &PyDataset) -> PyResult<Bound<'py, PyAny>> {
+    fn evaluate<'py>(&self, py: Python<'py>, dataset: &PyDataset) -> Result<Bound<'py, PyAny>> {
         let model = Arc::clone(&self.inner);
         let data = &dataset.inner;
-        let report = py
-            .detach(|| cnmp_train::evaluate(&model, data))
-            .map_err(errors::train)?;
-        json(py, &report.to_json())
+        let report = py.detach(|| cnmp_train::evaluate(&model, data))?;
+        Ok(json(py, &report.to_json())?)
     }
 
     /// Task-parameter placement: "both", "condition-only" or "query-only".

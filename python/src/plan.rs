@@ -9,8 +9,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{to_matrix, vector};
-use crate::errors::{self, value_error};
+use crate::errors::{value_error, Error, Result};
 use crate::model::PyModel;
+use crate::wrap::Wrap;
 
 /// Everything a plan needs, as plain values (built with the GIL held,
 /// searched without it).
@@ -192,7 +193,7 @@ fn parse_goal_dims(arg: &Bound<'_, PyAny>) -> PyResult<Vec<(String, f64)>> {
 /// the junction pruning came from), "t" (P,),
 /// "skill" (P names), "trajectory" and "std" (P, d_y), "names".
 #[pyfunction]
-#[pyo3(signature = (model, start, goal=None, goal_dims=None, tol=0.05, depth=4, strategy=None, prune=None, constraints=None, levels=None, world_jump=None, skills=None, precision="f32", max_nodes=10_000_000, steps=200))]
+#[pyo3(signature = (model, start, goal=None, goal_dims=None, tol=0.05, depth=4, strategy=None, prune=None, constraints=None, levels=None, world_jump=None, skills=None, precision=Wrap(cnmp_core::Precision::F32), max_nodes=10_000_000, steps=200))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan<'py>(
     py: Python<'py>,
@@ -202,16 +203,16 @@ pub(crate) fn plan<'py>(
     goal_dims: Option<&Bound<'py, PyAny>>,
     tol: f64,
     depth: usize,
-    strategy: Option<&str>,
+    strategy: Option<Wrap<Strategy>>,
     prune: Option<Vec<String>>,
     constraints: Option<Vec<String>>,
     levels: Option<Vec<(String, Vec<f64>)>>,
     world_jump: Option<f64>,
     skills: Option<Vec<(String, Vec<f64>)>>,
-    precision: &str,
+    precision: Wrap<cnmp_core::Precision>,
     max_nodes: u64,
     steps: usize,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> Result<Bound<'py, PyDict>> {
     let goal = goal
         .filter(|g| !g.is_none())
         .map(|g| vector(g, "goal"))
@@ -221,18 +222,14 @@ pub(crate) fn plan<'py>(
         .map(parse_goal_dims)
         .transpose()?;
     if goal.is_some() && goal_dims.is_some() {
-        return Err(value_error("give goal or goal_dims, not both"));
+        return Err(value_error("give goal or goal_dims, not both").into());
     }
     let strategy: Strategy = match strategy {
-        Some(s) => s.parse().map_err(errors::planner)?,
+        Some(s) => s.0,
         None if goal.is_some() || goal_dims.is_some() => Strategy::Bfs,
         None => Strategy::Exhaustive,
     };
-    let precision = match precision {
-        "f32" => cnmp_core::Precision::F32,
-        "f64" => cnmp_core::Precision::F64,
-        p => return Err(value_error(format!("precision: `{p}` is not f32 or f64"))),
-    };
+    let precision = precision.0;
     let r = Request {
         skills: skills.map(|s| s.into_iter().map(|(name, tp)| Skill { name, tp }).collect()),
         start: vector(start, "start")?,
@@ -254,9 +251,9 @@ pub(crate) fn plan<'py>(
     };
     let m = std::sync::Arc::clone(&model.inner);
     let o = py.detach(|| run(&m, &r)).map_err(|e| match e {
-        Failure::Planner(e) => errors::planner(e),
-        Failure::Env(e) => errors::env(e),
-        Failure::Input(s) => value_error(s),
+        Failure::Planner(e) => Error::from(e),
+        Failure::Env(e) => Error::from(e),
+        Failure::Input(s) => value_error(s).into(),
     })?;
     let out = PyDict::new(py);
     out.set_item("found", o.found)?;

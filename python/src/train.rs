@@ -4,121 +4,97 @@
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use cnmp_train::{Augment, LrSchedule, StopReason, TrainOverrides};
+use cnmp_core::Variant;
+use cnmp_train::{StopReason, TrainOverrides};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyString};
 
 use crate::dataset::PyDataset;
-use crate::errors::{self, value_error};
+use crate::errors::{value_error, Result};
 use crate::model::PyModel;
+use crate::wrap::Wrap;
 
-/// The keywords of `train(**options)`, as `cnmp train`'s flags in snake case.
-const OPTIONS: [&str; 17] = [
-    "precision",
-    "batch",
-    "targets",
-    "obs_max",
-    "lr",
-    "schedule",
-    "normalise",
-    "augment",
-    "obs_noise",
-    "start_obs",
-    "width",
-    "validate_every",
-    "patience",
-    "thesis",
-    "checkpoint",
-    "checkpoint_every",
-    "resume",
-];
-
-fn get<'py, T: FromPyObjectOwned<'py>>(
-    v: &Bound<'py, PyAny>,
-    key: &str,
-    expected: &str,
-) -> PyResult<T> {
-    v.extract::<T>()
-        .map_err(|_| value_error(format!("{key}: expected {expected}, got {}", repr(v))))
+/// The text form of a keyword's value, as the flag would be written: a
+/// bool as `true`/`false`, a float in its shortest round-trip form
+/// (`repr`), a path as the path, anything else as `str()` gives it; the
+/// library parses it by the setting's own `FromStr`.
+fn text_of(v: &Bound<'_, PyAny>) -> PyResult<String> {
+    if let Ok(b) = v.cast::<PyBool>() {
+        return Ok(if b.is_true() { "true" } else { "false" }.into());
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return Ok(v.repr()?.to_string());
+    }
+    if let Ok(p) = v.extract::<PathBuf>() {
+        if !v.is_instance_of::<PyString>() {
+            return Ok(p.display().to_string());
+        }
+    }
+    Ok(v.str()?.to_string())
 }
 
-fn repr(v: &Bound<'_, PyAny>) -> String {
-    v.repr().map_or_else(|_| "?".into(), |r| r.to_string())
-}
-
-/// `options` applied to `o`; the resume checkpoint, if one is named.
-fn apply(o: &mut TrainOverrides, options: &Bound<'_, PyDict>) -> PyResult<Option<PathBuf>> {
+/// `options` applied to `o` by name ([`TrainOverrides::set`], the
+/// library's one list of training settings); the resume checkpoint, if one
+/// is named.
+fn apply(o: &mut TrainOverrides, options: &Bound<'_, PyDict>) -> Result<Option<PathBuf>> {
     let mut resume = None;
     for (k, v) in options.iter() {
         let key: String = k.extract()?;
         if v.is_none() {
             continue;
         }
-        match key.as_str() {
-            "batch" => o.batch = Some(get(&v, &key, "an integer >= 1")?),
-            "targets" => o.targets = Some(get(&v, &key, "an integer >= 1")?),
-            "obs_max" => o.obs_max = Some(get(&v, &key, "an integer >= 1")?),
-            "width" => o.width = Some(get(&v, &key, "an integer >= 1")?),
-            "validate_every" => o.validate_every = Some(get(&v, &key, "an integer >= 1")?),
-            "patience" => o.patience = Some(get(&v, &key, "an integer >= 0")?),
-            "lr" => o.lr = Some(get(&v, &key, "a number")?),
-            "start_obs" => o.start_obs = Some(get(&v, &key, "a number in [0, 1]")?),
-            "obs_noise" => {
-                o.obs_noise = Some(match v.extract::<String>() {
-                    Ok(s) => s
-                        .parse()
-                        .map_err(|e| value_error(format!("obs_noise: {e}")))?,
-                    Err(_) => cnmp_train::ObsNoise::Fixed(get(&v, &key, "\"auto\" or a number")?),
-                })
-            }
-            "checkpoint_every" => o.checkpoint_every = Some(get(&v, &key, "a number of seconds")?),
-            "normalise" => o.normalise = Some(get(&v, &key, "True or False")?),
-            "thesis" => o.thesis = get(&v, &key, "True or False")?,
-            "schedule" => {
-                let s: String = get(&v, &key, "`constant` or `cosine[:FINAL]`")?;
-                o.schedule = Some(s.parse::<LrSchedule>().map_err(|e| match e {
-                    cnmp_train::Error::InvalidSetting { reason, .. } => {
-                        value_error(format!("schedule: {reason}"))
-                    }
-                    e => errors::train(e),
-                })?);
-            }
-            "augment" => {
-                let s: String = get(&v, &key, "none, convex[:F] or gaussian[:F[:SCALE]]")?;
-                o.augment = Some(
-                    s.parse::<Augment>()
-                        .map_err(|e| value_error(format!("augment: {e}")))?,
-                );
-            }
-            "checkpoint" => o.checkpoint = Some(get(&v, &key, "a path")?),
-            "precision" => {
-                let s: String = get(&v, &key, "\"f64\" or \"f32\"")?;
-                o.precision = Some(s.parse().map_err(|e| match e {
-                    cnmp_core::Error::InvalidConfig { reason, .. } => {
-                        value_error(format!("precision: {reason}"))
-                    }
-                    e => errors::core(e),
-                })?);
-            }
-            "resume" => resume = Some(get::<PathBuf>(&v, &key, "a path")?),
-            _ => {
+        if key == "resume" {
+            resume = Some(v.extract::<PathBuf>().map_err(|_| {
+                value_error(format!(
+                    "resume: expected a path, got {}",
+                    v.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+                ))
+            })?);
+            continue;
+        }
+        match o.set(&key, &text_of(&v)?) {
+            Err(cnmp_train::Error::UnknownSetting { .. }) => {
+                let known: Vec<&str> = TrainOverrides::NAMES
+                    .iter()
+                    .copied()
+                    .filter(|n| !EXPLICIT.contains(n))
+                    .chain(["resume"])
+                    .collect();
                 return Err(PyTypeError::new_err(format!(
                     "train() got an unexpected keyword argument '{key}' (options: {})",
-                    OPTIONS.join(", ")
-                )))
+                    known.join(", ")
+                ))
+                .into());
             }
+            r => r?,
         }
     }
     Ok(resume)
+}
+
+/// The settings `train` takes as named parameters rather than as options.
+const EXPLICIT: [&str; 4] = ["variant", "steps", "time_budget", "seed"];
+
+/// The names of `train`'s options (every training setting of the library
+/// that is not a named parameter, and `resume`), for the stubs' test.
+#[pyfunction]
+pub(crate) fn train_options() -> Vec<&'static str> {
+    TrainOverrides::NAMES
+        .iter()
+        .copied()
+        .filter(|n| !EXPLICIT.contains(n))
+        .chain(["resume"])
+        .collect()
 }
 
 /// Trains a CNMP on `dataset` and returns the model with the best
 /// validation error seen.
 ///
 /// variant: "both", "condition-only" or "query-only" (where the task
-///     parameters enter the network).
+///     parameters enter the network; default "both", or the checkpoint's
+///     when resuming).
 /// steps, time_budget: the largest number of steps and of seconds (the
 ///     defaults: 1,000,000 steps, no time limit).
 /// seed: initialisation and sampling seed (the same seed, the same model).
@@ -134,21 +110,22 @@ fn apply(o: &mut TrainOverrides, options: &Bound<'_, PyDict>) -> PyResult<Option
 /// 0.1 s and raises KeyboardInterrupt; with `checkpoint`, the checkpoint
 /// then holds the state at the interrupt.
 #[pyfunction]
-#[pyo3(signature = (dataset, variant="both", steps=None, time_budget=None, seed=0, progress=true, callback=None, **options))]
+#[pyo3(signature = (dataset, variant=None, steps=None, time_budget=None, seed=0, progress=true, callback=None, **options))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn train(
     py: Python<'_>,
     dataset: &PyDataset,
-    variant: &str,
+    variant: Option<Wrap<Variant>>,
     steps: Option<u64>,
     time_budget: Option<f64>,
     seed: u64,
     progress: bool,
     callback: Option<Py<PyAny>>,
     options: Option<&Bound<'_, PyDict>>,
-) -> PyResult<PyModel> {
+) -> Result<PyModel> {
     let mut o = TrainOverrides {
-        variant: Some(variant.parse().map_err(errors::core)?),
+        // None: the default (`both`), or the checkpoint's when resuming.
+        variant: variant.map(|v| v.0),
         steps,
         time_budget,
         seed: Some(seed),
@@ -158,7 +135,12 @@ pub(crate) fn train(
         Some(opts) => apply(&mut o, opts)?,
         None => None,
     };
-    let config = o.config().map_err(errors::train)?;
+    // The library checks the settings once; a resumed run adopts the
+    // checkpoint's network unless `width` or `variant` name one.
+    let config = match &resume {
+        Some(path) => o.config_resuming(path)?,
+        None => o.config()?,
+    };
     let bar = if progress {
         ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr())
     } else {
@@ -206,14 +188,12 @@ pub(crate) fn train(
         )
     });
     bar.finish_and_clear();
-    let report = result.map_err(errors::train)?;
+    let report = result?;
     if let Some(e) = pending.into_inner().ok().flatten() {
-        return Err(e);
+        return Err(e.into());
     }
     if report.stop == StopReason::Interrupted {
-        return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
-            "training interrupted",
-        ));
+        return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err("training interrupted").into());
     }
     Ok(PyModel::new(report.model))
 }

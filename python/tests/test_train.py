@@ -111,13 +111,15 @@ def test_same_seed_same_model_and_options_apply():
     [
         (dict(variant="sideways"), ValueError, "unknown variant"),
         (dict(batch=0), ValueError, "batch"),
-        (dict(batch="four"), ValueError, "batch: expected an integer"),
+        (dict(batch="four"), ValueError, "batch: `four` is not a whole number"),
         (dict(schedule="linear"), ValueError, "schedule: `linear`"),
         (dict(augment="mirror"), ValueError, "augment"),
         (dict(obs_noise="loud"), ValueError, "obs_noise: `loud` is not `auto` or a number"),
         (dict(obs_noise=-0.5), ValueError, "obs_noise"),
-        (dict(start_obs=1.5), ValueError, "`start_obs`: must be a probability in [0, 1]"),
-        (dict(start_obs="often"), ValueError, "start_obs: expected a number in [0, 1]"),
+        (dict(start_obs=1.5), ValueError, "start_obs: `1.5` is not a probability in [0, 1]"),
+        (dict(start_obs="often"), ValueError, "start_obs: `often` is not a number in [0, 1]"),
+        (dict(precision="f16"), ValueError, "precision: "),
+        (dict(width=0), ValueError, "width"),
         (dict(bogus=1), TypeError, "unexpected keyword argument 'bogus'"),
         (dict(resume="/nonexistent/ckpt"), FileNotFoundError, "/nonexistent/ckpt"),
     ],
@@ -127,6 +129,30 @@ def test_bad_settings(kwargs, exc, words):
     with pytest.raises(exc) as e:
         cnmp.train(ds, steps=5, progress=False, **kwargs)
     assert words in str(e.value)
+
+
+def test_resume_adopts_the_checkpoints_network(tmp_path):
+    # A checkpoint of a non-default network (width 16, query-only) resumes
+    # without repeating either; naming another width is refused.
+    ds = cnmp.Dataset.builtin("updown")
+    ckpt = tmp_path / "run.ckpt"
+    first = cnmp.train(ds, steps=20, width=16, variant="query-only", checkpoint=str(ckpt),
+                       checkpoint_every=0, progress=False)
+    resumed = cnmp.train(ds, steps=40, resume=str(ckpt), progress=False)
+    assert resumed.variant == "query-only" and resumed.n_params == first.n_params
+    with pytest.raises(ValueError):
+        cnmp.train(ds, steps=40, width=32, resume=str(ckpt), progress=False)
+
+
+def test_stub_lists_every_training_option():
+    # The stub's keyword-only parameters of train() are the library's
+    # training settings (the binding takes them by name from the library's
+    # one list), so the stub cannot fall behind.
+    import ast
+
+    stub = ast.parse((ROOT / "python" / "py_src" / "cnmp" / "__init__.pyi").read_text())
+    train = next(f for f in stub.body if isinstance(f, ast.FunctionDef) and f.name == "train")
+    assert sorted(a.arg for a in train.args.kwonlyargs) == sorted(cnmp._cnmp.train_options())
 
 
 def test_callback_sees_every_validation_and_can_stop_training():

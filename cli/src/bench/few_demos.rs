@@ -6,9 +6,11 @@
 use std::path::PathBuf;
 
 use cnmp_bench::few_demos::{self, FewConfig, FewFold, FewSummary};
+use cnmp_core::Settings;
 use serde_json::{json, Map, Value};
 
-use super::{check_folds, FoldFlags};
+use super::FoldFlags;
+use crate::args::setting;
 use crate::args::TrainFlags;
 use crate::error::{CliError, CliResult};
 
@@ -33,7 +35,7 @@ pub(crate) struct Args {
     margin: f64,
     /// How the CNMP's prediction meets the start: `auto` (the length the
     /// model recorded at training), a kernel length, or `off`.
-    #[arg(long, default_value = "auto", allow_negative_numbers = true, value_parser = crate::args::pass_through)]
+    #[arg(long, default_value = "auto", allow_negative_numbers = true, value_parser = setting::<cnmp_core::PassThroughSetting>("--pass-through"))]
     pass_through: cnmp_core::PassThroughSetting,
     #[command(flatten)]
     flags: TrainFlags,
@@ -43,36 +45,26 @@ pub(crate) struct Args {
 }
 
 pub(super) fn run(a: Args) -> CliResult {
-    let folds = a.folds.check()?;
-    let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
-    if !(a.margin >= 0.0 && a.margin.is_finite()) {
-        return Err(CliError::input(format!(
-            "--margin: {} is not a fraction >= 0",
-            a.margin
-        )));
+    // Every setting is checked (once, by the library) before any data loads.
+    let config = FewConfig {
+        train: a.flags.overrides().unchecked(),
+        margin: a.margin,
+        pass_through: a.pass_through,
+        folds: a.folds.config(),
     }
+    .check()?;
     if a.no_synthetic && a.data.is_none() {
         return Err(CliError::input(
             "--no-synthetic: nothing left to run; give --data DIR as well",
         ));
     }
-    let mut train = a.flags.config()?;
-    train.time_budget = Some(budget);
-    let config = FewConfig {
-        train,
-        margin: a.margin,
-        pass_through: a.pass_through,
-    };
-    config.validate()?;
+    let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
     let mut sets = match &a.data {
         Some(dir) => few_demos::lasa_sets(dir)?,
         None => Vec::new(),
     };
     if !a.no_synthetic {
         sets.push(few_demos::synthetic(a.synthetic_seed));
-    }
-    if let Some(f) = &folds {
-        check_folds(f, &sets, "set")?;
     }
     eprintln!(
         "{} set(s) of {} demos, {} s per fold, {} job(s), pass-through {}",
@@ -96,7 +88,7 @@ pub(super) fn run(a: Args) -> CliResult {
             f.steps
         );
     };
-    let results = few_demos::run(&sets, folds.as_deref(), &config, jobs, &done)?;
+    let results = few_demos::run(&sets, &config, &done)?;
     let overall = few_demos::summarise(&results);
     let per_set: Vec<(String, FewSummary)> = sets
         .iter()

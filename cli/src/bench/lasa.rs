@@ -5,11 +5,12 @@
 use std::path::PathBuf;
 
 use cnmp_bench::lasa::{self, BenchConfig, FoldResult, Summary, PROTOCOLS};
+use cnmp_core::{PassThroughSetting, Settings};
 use serde_json::{json, Map, Value};
 
-use super::{check_folds, FoldFlags};
-use crate::args::TrainFlags;
-use crate::error::{CliError, CliResult};
+use super::FoldFlags;
+use crate::args::{setting, TrainFlags};
+use crate::error::CliResult;
 
 #[derive(clap::Args, Debug)]
 pub(crate) struct Args {
@@ -18,9 +19,9 @@ pub(crate) struct Args {
     data: PathBuf,
     #[command(flatten)]
     folds: FoldFlags,
-    /// Bend the conditioned mean through the via-points with a Gaussian kernel of this length (phase units); 0: the model alone.
-    #[arg(long, default_value_t = lasa::DEFAULT_PASS_THROUGH)]
-    pass_through: f64,
+    /// How the conditioned mean meets the via-points: bent through them with a Gaussian kernel of this length (phase units), `auto` (the length the model recorded at training), or `off` (or 0: the model alone).
+    #[arg(long, default_value = "0.1", allow_negative_numbers = true, value_parser = setting::<PassThroughSetting>("--pass-through"))]
+    pass_through: PassThroughSetting,
     #[command(flatten)]
     flags: TrainFlags,
     /// Print a JSON summary as the last stdout line.
@@ -29,21 +30,15 @@ pub(crate) struct Args {
 }
 
 pub(super) fn run(a: Args) -> CliResult {
-    let folds = a.folds.check()?;
-    let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
-    let mut train = a.flags.config()?;
-    train.time_budget = Some(budget);
-    if !(a.pass_through >= 0.0 && a.pass_through.is_finite()) {
-        return Err(CliError::input("--pass-through: must be a length >= 0"));
-    }
+    // Every setting is checked (once, by the library) before any data loads.
     let config = BenchConfig {
-        train,
-        pass_through: (a.pass_through > 0.0).then_some(a.pass_through),
-    };
-    let shapes = lasa::load_shapes(&a.data)?;
-    if let Some(f) = &folds {
-        check_folds(f, &shapes, "shape")?;
+        train: a.flags.overrides().unchecked(),
+        pass_through: a.pass_through,
+        folds: a.folds.config(),
     }
+    .check()?;
+    let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
+    let shapes = lasa::load_shapes(&a.data)?;
     eprintln!(
         "{} shapes, {} s per fold, {} job(s)",
         shapes.len(),
@@ -69,7 +64,7 @@ pub(super) fn run(a: Args) -> CliResult {
             f.steps
         );
     };
-    let results = lasa::run(&shapes, folds.as_deref(), &config, jobs, &done)?;
+    let results = lasa::run(&shapes, &config, &done)?;
     let overall = lasa::summarise(&results);
     let mut per_shape = Map::new();
     let mut rows = Vec::new();

@@ -4,9 +4,10 @@
 //! range, `few_demos.rs`). This module holds what both share: the
 //! subcommands and the fold flags.
 
-use cnmp_bench::lasa::Shape;
+use cnmp_bench::{FoldConfig, Folds};
 
-use crate::error::{CliError, CliResult};
+use crate::args::setting;
+use crate::error::CliResult;
 
 mod few_demos;
 mod lasa;
@@ -39,8 +40,8 @@ pub(crate) fn run(a: Args) -> CliResult {
 #[derive(clap::Args, Debug)]
 struct FoldFlags {
     /// Held-out demos: `all`, or comma-separated demo indices (0, 1, ...).
-    #[arg(long, default_value = "all")]
-    folds: String,
+    #[arg(long, default_value = "all", value_parser = setting::<Folds>("--folds"))]
+    folds: Folds,
     /// Largest training time of each fold, in seconds.
     #[arg(long, default_value_t = 10.0)]
     time_budget_per_fold: f64,
@@ -50,51 +51,12 @@ struct FoldFlags {
 }
 
 impl FoldFlags {
-    /// The held-out demos asked for (`None`: all), once the time budget
-    /// and the number of jobs are checked too.
-    fn check(&self) -> CliResult<Option<Vec<usize>>> {
-        let folds = parse_folds(&self.folds)?;
-        if !(self.time_budget_per_fold > 0.0 && self.time_budget_per_fold.is_finite()) {
-            return Err(CliError::input(
-                "--time-budget-per-fold: must be positive seconds",
-            ));
-        }
-        if !(1..=1024).contains(&self.jobs) {
-            return Err(CliError::input(
-                "--jobs: must be 1..=1024 (one thread each)",
-            ));
-        }
-        Ok(folds)
-    }
-}
-
-/// Checks that every fold of `--folds` names a demo of every shape (or
-/// set, as `kind` says).
-fn check_folds(folds: &[usize], shapes: &[Shape], kind: &str) -> CliResult {
-    for s in shapes {
-        if let Some(h) = folds.iter().find(|&&h| h >= s.data.demos.len()) {
-            return Err(CliError::input(format!(
-                "--folds: {kind} `{}` has {} demos, there is no demo {h}",
-                s.name,
-                s.data.demos.len()
-            )));
+    /// The library's fold settings (checked with the benchmark's).
+    fn config(&self) -> FoldConfig {
+        FoldConfig {
+            folds: self.folds.clone(),
+            time_budget_per_fold: Some(self.time_budget_per_fold),
+            jobs: self.jobs,
         }
     }
-    Ok(())
-}
-
-fn parse_folds(s: &str) -> CliResult<Option<Vec<usize>>> {
-    if s == "all" {
-        return Ok(None);
-    }
-    s.split(',')
-        .map(|p| {
-            p.trim().parse::<usize>().map_err(|_| {
-                CliError::input(format!(
-                    "--folds: `{p}` is not a demo index (give `all` or indices such as 0,3)"
-                ))
-            })
-        })
-        .collect::<CliResult<Vec<_>>>()
-        .map(Some)
 }

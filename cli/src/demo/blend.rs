@@ -7,7 +7,6 @@ use blend::{BlendConfig, Blender, PathKind, Window};
 use cnmp_core::{Cnmp, Observation, Predictor};
 use serde_json::json;
 
-use crate::blend_cmd::schedule;
 use crate::error::{CliError, CliResult};
 use crate::report::{blend_table, metrics_json, path_table};
 
@@ -58,7 +57,7 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
     let mut per_schedule = serde_json::Map::new();
     let mut results = Vec::new();
     for name in DEMO_SCHEDULES {
-        let r = Blender::new(schedule(name).map_err(CliError::input)?, settings.clone())?.blend(
+        let r = Blender::new(name.parse::<blend::ScheduleKind>()?, settings.clone())?.blend(
             model,
             &conditions,
             &times,
@@ -82,7 +81,7 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
             window: Window::Span,
             ..settings.clone()
         };
-        let r = Blender::new(schedule(name).map_err(CliError::input)?, thesis_settings)?.blend(
+        let r = Blender::new(name.parse::<blend::ScheduleKind>()?, thesis_settings)?.blend(
             model,
             &conditions,
             &times,

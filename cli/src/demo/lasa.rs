@@ -4,7 +4,6 @@
 use std::path::Path;
 
 use cnmp_bench::lasa::{self, BenchConfig, Conditioned, PHASES, PROTOCOLS};
-use cnmp_core::PassThrough;
 use serde_json::{json, Value};
 
 use crate::error::{CliError, CliResult};
@@ -37,8 +36,8 @@ pub(crate) fn demo(
     }
     let (fold, model) = lasa::run_fold(shape, held_out, config)?;
     let held = shape.data.demos[held_out].resample(PHASES);
-    let scored = match config.pass_through {
-        Some(l) => lasa::score(&PassThrough::new(&model, l)?, &held)?,
+    let scored = match config.pass_through.wrap(&model)? {
+        Some(through) => lasa::score(&through, &held)?,
         None => lasa::score(&model, &held)?,
     };
     let three = PROTOCOLS.len() - 1;

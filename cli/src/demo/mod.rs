@@ -60,12 +60,15 @@ pub(crate) fn run(a: Args) -> CliResult {
         );
         let config = cnmp_bench::lasa::BenchConfig {
             train: TrainConfig {
-                time_budget: Some(a.lasa_time_budget),
                 seed: a.seed,
                 checkpoint: None,
                 ..crate::train::default_config()
             },
-            pass_through: Some(cnmp_bench::lasa::DEFAULT_PASS_THROUGH),
+            folds: cnmp_bench::FoldConfig {
+                time_budget_per_fold: Some(a.lasa_time_budget),
+                ..Default::default()
+            },
+            ..Default::default()
         };
         lasa::demo(&a.lasa, 0, &config, &a.out)?
     } else {

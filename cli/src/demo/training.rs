@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use cnmp_core::{Batch, Cnmp, Predictor};
+use cnmp_core::{Batch, Cnmp, Predictor, Settings};
 use cnmp_train::{evaluate, Dataset, EvalReport, TrainConfig};
 use serde_json::{json, Value};
 
@@ -21,7 +21,7 @@ pub(super) fn one_dataset(name: &str, a: &Args) -> CliResult<(Cnmp, Dataset, Val
         checkpoint: None,
         ..crate::train::default_config()
     };
-    let report = crate::train::train_with_progress(&data, &config, None, a.quiet)?;
+    let report = crate::train::train_with_progress(&data, &config.check()?, None, a.quiet)?;
     let model = report.model;
     model.save(a.out.join(format!("{name}.cnmp")))?;
     let eval = evaluate(&model, &data)?;

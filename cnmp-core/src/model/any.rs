@@ -83,7 +83,7 @@ impl AnyCnmp {
         batch: &Batch,
         setting: PassThroughSetting,
     ) -> Result<Prediction> {
-        setting.predict(self, self.info(), batch)
+        setting.predict(self, batch)
     }
 }
 
@@ -106,6 +106,10 @@ impl Predictor for AnyCnmp {
 
     fn d_y(&self) -> usize {
         self.config().d_y
+    }
+
+    fn info(&self) -> Option<&ModelInfo> {
+        Some(AnyCnmp::info(self))
     }
 
     fn predict_into(&self, batch: &Batch, out: &mut Prediction) -> Result<()> {

@@ -4,6 +4,7 @@
 use crate::batch::Batch;
 use crate::error::Result;
 use crate::forward::predict;
+use crate::meta::ModelInfo;
 use crate::model::Cnmp;
 use crate::predict::{Prediction, Predictor};
 use crate::scalar::Scalar;
@@ -48,7 +49,7 @@ impl<T: Scalar> Cnmp<T> {
         batch: &Batch,
         setting: PassThroughSetting,
     ) -> Result<Prediction> {
-        setting.predict(self, &self.info, batch)
+        setting.predict(self, batch)
     }
 }
 
@@ -59,6 +60,10 @@ impl<T: Scalar> Predictor for Cnmp<T> {
 
     fn d_y(&self) -> usize {
         self.config.d_y
+    }
+
+    fn info(&self) -> Option<&ModelInfo> {
+        Some(&self.info)
     }
 
     fn predict_into(&self, batch: &Batch, out: &mut Prediction) -> Result<()> {

@@ -258,19 +258,24 @@ impl std::fmt::Display for ObsNoise {
 }
 
 impl std::str::FromStr for ObsNoise {
-    type Err = String;
+    type Err = crate::Error;
 
-    /// Parses `auto` or a fraction >= 0.
-    fn from_str(s: &str) -> Result<Self, String> {
+    /// Parses `auto` or a fraction >= 0; the error names the setting
+    /// `obs_noise`.
+    fn from_str(s: &str) -> crate::Result<Self> {
+        let bad = |reason| crate::Error::InvalidSetting {
+            name: "obs_noise",
+            reason,
+        };
         let v = if s == "auto" {
             ObsNoise::Auto
         } else {
             ObsNoise::Fixed(
                 s.parse()
-                    .map_err(|_| format!("`{s}` is not `auto` or a number"))?,
+                    .map_err(|_| bad(format!("`{s}` is not `auto` or a number")))?,
             )
         };
-        v.check().map_err(|e| format!("`{s}`: {e}"))?;
+        v.check().map_err(|e| bad(format!("`{s}`: {e}")))?;
         Ok(v)
     }
 }
@@ -378,15 +383,15 @@ mod tests {
 
     #[test]
     fn parses_auto_and_fractions_and_refuses_the_rest() {
-        assert_eq!("auto".parse::<ObsNoise>(), Ok(ObsNoise::Auto));
-        assert_eq!("0.3".parse::<ObsNoise>(), Ok(ObsNoise::Fixed(0.3)));
+        assert_eq!("auto".parse::<ObsNoise>().unwrap(), ObsNoise::Auto);
+        assert_eq!("0.3".parse::<ObsNoise>().unwrap(), ObsNoise::Fixed(0.3));
         for bad in ["", "-1", "nan", "inf", "Auto", "0.1x"] {
             assert!(bad.parse::<ObsNoise>().is_err(), "{bad}");
         }
         for v in [ObsNoise::Auto, ObsNoise::Fixed(0.25)] {
             let s = serde_json::to_string(&v).unwrap();
             assert_eq!(serde_json::from_str::<ObsNoise>(&s).unwrap(), v);
-            assert_eq!(v.to_string().parse::<ObsNoise>(), Ok(v));
+            assert_eq!(v.to_string().parse::<ObsNoise>().unwrap(), v);
         }
         assert!(serde_json::from_str::<ObsNoise>("\"loud\"").is_err());
     }

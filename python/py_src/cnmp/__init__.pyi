@@ -137,7 +137,7 @@ class Model:
 
 def train(
     dataset: Dataset,
-    variant: str = "both",
+    variant: Optional[str] = None,
     steps: Optional[int] = None,
     time_budget: Optional[float] = None,
     seed: int = 0,

@@ -1,11 +1,10 @@
-//! The planner's settings, strategies and results.
+//! The planner's settings: the search strategy and [`PlanConfig`].
 
-use std::collections::BTreeMap;
 use std::fmt;
 
+use cnmp_core::Settings;
+
 use crate::error::{Error, Result};
-use crate::trajectory::Trajectory;
-use crate::tree::{NodeId, SearchTree};
 
 /// How the tree is searched.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -73,7 +72,19 @@ impl std::str::FromStr for Strategy {
     }
 }
 
-/// Settings of a search. `Default` gives the thesis example's values.
+/// Settings of a search, checked once per plan ([`Settings::check`];
+/// [`Planner::plan`](crate::Planner::plan) checks them). `Default` gives
+/// the thesis example's values.
+///
+/// | setting | default | range |
+/// |---|---|---|
+/// | `depth` | 3 | 1..=1024 (skills in a row) |
+/// | `strategy` | `exhaustive` | `exhaustive`, `bfs`, `astar`, `beam:K` with K >= 1 |
+/// | `max_nodes` | 10,000,000 | any (a tree that could outgrow it, or the memory available, is refused) |
+/// | `steps` | 200 | 2..=100000 (trajectory points per skill) |
+/// | `batch` | 8192 | >= 1 (condition sets per prediction call) |
+/// | `stop_at_goal` | true | true, false |
+/// | `trajectory` | true | true, false |
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlanConfig {
     /// Largest number of skills in a sequence (thesis: 3, its `max_depth=2`
@@ -92,7 +103,7 @@ pub struct PlanConfig {
     pub batch: usize,
     /// Whether the search ends at the first goal reached.
     pub stop_at_goal: bool,
-    /// Whether to predict the plan's stitched trajectory ([`Plan::trajectory`]
+    /// Whether to predict the plan's stitched trajectory ([`Plan::trajectory`](crate::Plan::trajectory)
     /// stays empty without it; [`Planner::trajectory_of`](crate::Planner::trajectory_of) gives it later).
     pub trajectory: bool,
 }
@@ -184,53 +195,10 @@ impl PlanConfig {
     }
 }
 
-/// Counts of a search.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Stats {
-    /// Skill applications predicted: children generated, pruned ones
-    /// included (3 skills to depth 8 unpruned: 9,840).
-    pub expanded: u64,
-    /// Children removed by a pruner.
-    pub pruned: u64,
-    /// Sequences ruled on: kept nodes at the full depth, goal nodes, and for
-    /// each pruned node the full-depth sequences it stands for. With no goal
-    /// and no stop this is `n_skills^depth`.
-    pub leaves: u64,
-    /// Sequences kept: goal nodes with a goal, unpruned full-depth nodes
-    /// without.
-    pub sequences_kept: u64,
-    /// Children kept by the pruners but cut by a beam.
-    pub out_of_beam: u64,
-    /// Prediction calls made.
-    pub batches: u64,
-    /// Whether a pruner stopped the search.
-    pub stopped: bool,
-    /// Number of prunes per pruner name.
-    pub prune_counts: BTreeMap<String, u64>,
-}
+impl Settings for PlanConfig {
+    type Error = Error;
 
-/// The result of a search.
-#[derive(Clone, Debug)]
-pub struct Plan {
-    /// Whether a plan was found (a goal reached, or with no goal a kept
-    /// full-depth sequence).
-    pub found: bool,
-    /// The skills of the plan, in order (empty when none was found, or when
-    /// the start already reaches the goal).
-    pub skills: Vec<String>,
-    /// Their indices in [`Planner::skills`](crate::Planner::skills).
-    pub skill_indices: Vec<usize>,
-    /// The plan's cost.
-    pub cost: f64,
-    /// The plan's last node.
-    pub best: Option<NodeId>,
-    /// Every kept sequence's last node (goal nodes with a goal, kept
-    /// full-depth nodes without), in the order found.
-    pub kept: Vec<NodeId>,
-    /// The plan's stitched trajectory, `steps` rows per skill.
-    pub trajectory: Trajectory,
-    /// The tree built, pruned nodes included.
-    pub tree: SearchTree,
-    /// Counts.
-    pub stats: Stats,
+    fn validate(&self) -> Result<()> {
+        PlanConfig::validate(self)
+    }
 }
