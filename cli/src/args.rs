@@ -177,6 +177,16 @@ where
     }
 }
 
+/// A clap value parser by `T`'s `FromStr` for a value that is no library
+/// setting (a robot command's `--perturb`, `--hold`, ...): `FLAG: ERROR`.
+pub(crate) fn named<T>(flag: &'static str) -> impl Fn(&str) -> Parsed<T> + Clone + Send + Sync
+where
+    T: FromStr,
+    T::Err: Display,
+{
+    move |s| s.parse().map_err(|e| FlagError(format!("{flag}: {e}")))
+}
+
 /// [`worded`](crate::error::worded) for a value that `flag` gave: `FLAG: REASON`, or `FLAG:
 /// MESSAGE` where the library names no setting.
 fn worded_as(flag: &str, e: &(impl SettingError + Display)) -> String {

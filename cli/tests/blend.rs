@@ -150,7 +150,7 @@ fn bad_conditions_are_one_line_errors_with_exit_code_2() {
         (
             vec![ok, end],
             vec!["--path", "straight"],
-            "--path: invalid setting `path`: `straight` is not follow or thesis",
+            "--path: `straight` is not follow or thesis",
         ),
         (
             vec![ok, end],

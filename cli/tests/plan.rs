@@ -235,7 +235,7 @@ fn bad_input_exits_with_code_2() {
         ),
         (
             &["--start", "0.5", "--depth", "2", "--precision", "f16"],
-            "--precision: `f16` is not f32 or f64",
+            "--precision: unknown precision `f16` (expected f32 or f64)",
         ),
         (
             &["--start", "0.5", "--depth", "2", "--tol", "0.1"],

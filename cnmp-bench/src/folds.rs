@@ -129,8 +129,9 @@ impl FoldConfig {
     }
 
     /// Checks that every fold asked for names a demo of every shape (or
-    /// set, as `kind` says).
-    pub(crate) fn check_shapes(&self, shapes: &[Shape], kind: &str) -> Result<()> {
+    /// set, as `kind` says); the benchmarks check it before their first
+    /// fold, a front end may check it before it reports the run.
+    pub fn check_shapes(&self, shapes: &[Shape], kind: &str) -> Result<()> {
         let Folds::Only(folds) = &self.folds else {
             return Ok(());
         };

@@ -11,14 +11,17 @@ use cnmp_train::profile::{
 use cnmp_train::{train, Dataset, ObsNoise, TrainConfig};
 
 fn quick(steps: u64) -> FewConfig {
-    FewConfig {
+    let mut config = FewConfig {
         train: TrainConfig {
             steps,
             validate_every: steps,
             ..TrainConfig::default()
         },
         ..FewConfig::default()
-    }
+    };
+    // The step count alone: a loaded machine must not cut a fold short.
+    config.folds.time_budget_per_fold = None;
+    config
 }
 
 #[test]

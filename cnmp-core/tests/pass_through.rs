@@ -105,7 +105,7 @@ fn bad_length_is_an_error() {
     let m = model(Variant::Both, 0);
     for l in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         let e = PassThrough::new(&m, l).unwrap_err().to_string();
-        assert!(e.contains("pass-through length"), "{e}");
+        assert!(e.contains("`pass_through`"), "{e}");
     }
 }
 
@@ -182,7 +182,7 @@ fn pass_through_settings_parse_and_print_the_same_words() {
     }
     for bad in ["-0.1", "nan", "inf", "-inf", "sideways", "", "0.1.2"] {
         let e = bad.parse::<S>().unwrap_err().to_string();
-        assert!(e.contains("pass-through"), "{bad}: {e}");
+        assert!(e.contains("pass_through"), "{bad}: {e}");
     }
     assert_eq!(S::from_length(0.0).unwrap(), S::Off);
     assert!(S::from_length(-1.0).is_err());

@@ -65,7 +65,7 @@ fn exec_err(py: Python<'_>, e: executor::Error) -> PyErr {
         executor::Error::InvalidSetting { name, reason } => {
             value_error(format!("{}: {reason}", keyword(name)))
         }
-        executor::Error::Core(e) => errors::core(e),
+        executor::Error::Core(e) => errors::Error::from(e).into(),
         executor::Error::Robot(e) => errors::robot(py, e),
         e => PyValueError::new_err(e.to_string()),
     }

@@ -66,6 +66,8 @@ pub(super) fn run(a: Args) -> CliResult {
     if !a.no_synthetic {
         sets.push(few_demos::synthetic(a.synthetic_seed));
     }
+    // A fold no set has is refused before the run is reported.
+    config.folds.check_shapes(&sets, "set")?;
     eprintln!(
         "{} set(s) of {} demos, {} s per fold, {} job(s), pass-through {}",
         sets.len(),

@@ -39,6 +39,8 @@ pub(super) fn run(a: Args) -> CliResult {
     .check()?;
     let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
     let shapes = lasa::load_shapes(&a.data)?;
+    // A fold no shape has is refused before the run is reported.
+    config.folds.check_shapes(&shapes, "shape")?;
     eprintln!(
         "{} shapes, {} s per fold, {} job(s)",
         shapes.len(),
