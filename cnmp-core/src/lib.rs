@@ -49,6 +49,7 @@
 mod atomic;
 mod backward;
 mod batch;
+mod checked;
 mod condition;
 mod config;
 mod container;
@@ -70,22 +71,22 @@ mod small;
 mod workspace;
 
 pub use atomic::{check_writable, write_atomic};
-pub use batch::{Batch, Observation, Query};
+pub use batch::{check_phase, Batch, Observation, Query};
+pub use checked::{AsChecked, Checked, SettingError, Settings};
 pub use condition::{resolve_tp, ConditionSpec};
 pub use config::{CnmpConfig, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_WIDTH};
 pub use container::{read_file, Container, FORMAT_VERSION};
 pub use error::{Error, Result};
 pub use memory::available_memory;
-pub use meta::{ModelInfo, Normaliser, Skill};
+pub use meta::{ModelInfo, Normaliser, Skill, DEFAULT_PASS_THROUGH};
 pub use model::{AnyCnmp, BlockUpdate, Cnmp};
 pub use parse::{count_mismatch, parse_numbers, MAX_MAGNITUDE};
 pub use pass_through::{
-    check_speeds, PassThrough, DEFAULT_PASS_THROUGH, MAX_SPEED_FACTOR, MEET_TOLERANCE, OVERSHOOT,
-    SAME_PHASE,
+    check_speeds, PassThrough, MAX_SPEED_FACTOR, MEET_TOLERANCE, OVERSHOOT, SAME_PHASE,
 };
 pub use phases::{phases, MAX_PHASES};
 pub use precision::Precision;
 pub use predict::{euclidean, Prediction, Predictor};
 pub use scalar::Scalar;
-pub use settings::PassThroughSetting;
+pub use settings::{PassThroughSetting, PredictConfig};
 pub use workspace::Workspace;

@@ -3,15 +3,8 @@
 
 use crate::batch::Batch;
 use crate::error::{Error, Result};
+use crate::meta::ModelInfo;
 use crate::predict::{Prediction, Predictor};
-
-/// The fallback pass-through kernel length (phase): a tenth of the motion,
-/// short enough to leave the rest of the trajectory to the model. A model
-/// trained by this build records a length chosen from its training demos
-/// ([`ModelInfo::pass_through`](crate::ModelInfo::pass_through)); this one serves models that record none
-/// (files of older builds, data with no two demos of one task) and the
-/// benchmarks and blends whose settings were measured with it.
-pub const DEFAULT_PASS_THROUGH: f64 = 0.1;
 
 /// How closely (relative to the largest miss of the set) a
 /// [`PassThrough`] meets its observations.
@@ -70,8 +63,9 @@ pub const MAX_SPEED_FACTOR: f64 = 1000.0;
 /// get narrow bumps, each meeting its own observation. A set with one observation, or observations far apart, keeps
 /// `length`. Observations within [`SAME_PHASE`] of each other count as one
 /// at their mean phase: their mean value is met (the least-squares
-/// answer); [`check_speeds`] refuses observations whose values differ that
-/// much in that little phase.
+/// answer). Observations that ask for a speed no motion has are refused
+/// first: [`check_speeds`] against the inner model's value ranges
+/// ([`Predictor::info`]; a predictor with no model info is not checked).
 ///
 /// ```
 /// use cnmp_core::{Batch, Cnmp, CnmpConfig, PassThrough, Predictor};
@@ -104,7 +98,7 @@ impl<P: Predictor> PassThrough<P> {
     pub fn new(inner: P, length: f64) -> Result<Self> {
         if !(length > 0.0 && length.is_finite()) {
             return Err(Error::InvalidConfig {
-                name: "pass-through length",
+                name: "pass_through",
                 reason: format!("{length} is not a positive finite phase span"),
             });
         }
@@ -327,7 +321,14 @@ impl<P: Predictor> Predictor for PassThrough<P> {
         self.inner.d_y()
     }
 
+    fn info(&self) -> Option<&ModelInfo> {
+        self.inner.info()
+    }
+
     fn predict_into(&self, batch: &Batch, out: &mut Prediction) -> Result<()> {
+        if let Some(info) = self.inner.info() {
+            check_speeds(batch, &info.ranges, &info.value_names)?;
+        }
         let (d_tp, d_y) = (self.d_tp(), self.d_y());
         // The same sets, each with its observations' phases queried after
         // the caller's queries.

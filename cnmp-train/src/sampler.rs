@@ -77,42 +77,50 @@ impl std::fmt::Display for Augment {
 }
 
 impl std::str::FromStr for Augment {
-    type Err = String;
+    type Err = crate::Error;
 
     /// Parses `none`, `convex[:FRACTION]` or `gaussian[:FRACTION[:SCALE]]`
-    /// (defaults: fraction 0.5, scale 1).
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        let mut parts = s.split(':');
-        let kind = parts.next().unwrap_or_default();
-        let mut num = |what: &str, default: f64| -> std::result::Result<f64, String> {
-            match parts.next() {
-                None => Ok(default),
-                Some(p) => p
-                    .parse()
-                    .map_err(|_| format!("`{p}` ({what}) is not a number")),
-            }
-        };
-        let a = match kind {
-            "none" => Augment::None,
-            "convex" => Augment::Convex {
-                fraction: num("fraction", 0.5)?,
-            },
-            "gaussian" => Augment::Gaussian {
-                fraction: num("fraction", 0.5)?,
-                scale: num("scale", 1.0)?,
-            },
-            _ => {
-                return Err(format!(
-                    "`{s}` is not none, convex[:FRACTION] or gaussian[:FRACTION[:SCALE]]"
-                ))
-            }
-        };
-        if parts.next().is_some() {
-            return Err(format!("`{s}` has too many fields"));
-        }
-        a.check()?;
-        Ok(a)
+    /// (defaults: fraction 0.5, scale 1); the error names the setting
+    /// `augment`.
+    fn from_str(s: &str) -> Result<Self> {
+        parse_augment(s).map_err(|reason| crate::Error::InvalidSetting {
+            name: "augment",
+            reason,
+        })
     }
+}
+
+fn parse_augment(s: &str) -> std::result::Result<Augment, String> {
+    let mut parts = s.split(':');
+    let kind = parts.next().unwrap_or_default();
+    let mut num = |what: &str, default: f64| -> std::result::Result<f64, String> {
+        match parts.next() {
+            None => Ok(default),
+            Some(p) => p
+                .parse()
+                .map_err(|_| format!("`{p}` ({what}) is not a number")),
+        }
+    };
+    let a = match kind {
+        "none" => Augment::None,
+        "convex" => Augment::Convex {
+            fraction: num("fraction", 0.5)?,
+        },
+        "gaussian" => Augment::Gaussian {
+            fraction: num("fraction", 0.5)?,
+            scale: num("scale", 1.0)?,
+        },
+        _ => {
+            return Err(format!(
+                "`{s}` is not none, convex[:FRACTION] or gaussian[:FRACTION[:SCALE]]"
+            ))
+        }
+    };
+    if parts.next().is_some() {
+        return Err(format!("`{s}` has too many fields"));
+    }
+    a.check()?;
+    Ok(a)
 }
 
 /// The demos of one skill on a common phase grid.
@@ -374,7 +382,7 @@ fn groups(dataset: &Dataset, demos: &[usize]) -> Vec<Group> {
             let mut values = Vec::with_capacity(members.len() * grid * d_y);
             for d in &members {
                 for i in 0..grid {
-                    values.extend(interpolate(d, i as f64 / (grid - 1) as f64, d_y));
+                    values.extend(d.at(i as f64 / (grid - 1) as f64));
                 }
             }
             Group {
@@ -385,22 +393,4 @@ fn groups(dataset: &Dataset, demos: &[usize]) -> Vec<Group> {
             }
         })
         .collect()
-}
-
-/// The values of `demo` at phase `s`, linearly interpolated between rows.
-pub(crate) fn interpolate(demo: &Demo, s: f64, d_y: usize) -> Vec<f64> {
-    let p = &demo.phase;
-    let j = p.partition_point(|&x| x <= s).clamp(1, p.len() - 1);
-    let (a, b) = (j - 1, j);
-    let span = p[b] - p[a];
-    let w = if span > 0.0 {
-        ((s - p[a]) / span).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let (ra, rb) = (
-        &demo.values[a * d_y..(a + 1) * d_y],
-        &demo.values[b * d_y..(b + 1) * d_y],
-    );
-    ra.iter().zip(rb).map(|(x, y)| x + w * (y - x)).collect()
 }

@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use cnmp_core::{Batch, Cnmp, Precision, Workspace};
+use cnmp_core::{AsChecked, Batch, Cnmp, Precision, Workspace};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -15,6 +15,7 @@ use crate::config::TrainConfig;
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
 use crate::eval::{evaluate, EvalReport};
+use crate::profile::Profile;
 use crate::sampler::Sampler;
 
 /// What the progress callback sees at each validation.
@@ -89,12 +90,18 @@ pub struct TrainReport {
     pub stop: StopReason,
     /// The evaluation of the returned model.
     pub report: EvalReport,
+    /// What training chose from the data ([`Dataset::profile`]), as the
+    /// model file records it.
+    pub profile: Profile,
 }
 
 /// Trains a CNMP on `dataset`, calling `progress` after each validation.
+/// `config` is a [`TrainConfig`], checked here, or one checked already
+/// ([`cnmp_core::Checked`], from [`cnmp_core::Settings::check`] or
+/// [`TrainOverrides::config`](crate::TrainOverrides::config)).
 pub fn train(
     dataset: &Dataset,
-    config: &TrainConfig,
+    config: &impl AsChecked<TrainConfig>,
     progress: &mut dyn FnMut(&Progress<'_>),
 ) -> Result<TrainReport> {
     train_with(dataset, config, None, progress, &mut || false)
@@ -104,12 +111,15 @@ pub fn train(
 /// same dataset; the checkpoint's settings are used except the step count,
 /// time budget, checkpoint path and interval of `config`. A network in
 /// `config` (variant, widths, std floor) or a dataset that contradicts the
-/// checkpoint is an error naming both. The run starts from the stored best
-/// model and error, so the model returned is the best of both runs.
+/// checkpoint is an error naming both
+/// ([`TrainOverrides::config_resuming`](crate::TrainOverrides::config_resuming)
+/// gives the settings that adopt the checkpoint's network). The run starts
+/// from the stored best model and error, so the model returned is the best
+/// of both runs.
 pub fn resume(
     dataset: &Dataset,
     checkpoint: &Path,
-    config: &TrainConfig,
+    config: &impl AsChecked<TrainConfig>,
     progress: &mut dyn FnMut(&Progress<'_>),
 ) -> Result<TrainReport> {
     train_with(dataset, config, Some(checkpoint), progress, &mut || false)
@@ -125,19 +135,20 @@ pub const INTERRUPT_CHECK_S: f64 = 0.05;
 /// stop is [`StopReason::Interrupted`], holds the best model so far.
 pub fn train_with(
     dataset: &Dataset,
-    config: &TrainConfig,
+    config: &impl AsChecked<TrainConfig>,
     resume_from: Option<&Path>,
     progress: &mut dyn FnMut(&Progress<'_>),
     interrupted: &mut dyn FnMut() -> bool,
 ) -> Result<TrainReport> {
     dataset.check()?;
-    config.validate()?;
+    let checked = config.as_checked()?;
     let start = Instant::now();
-    let mut config = config.clone();
+    let mut config = TrainConfig::clone(&checked);
     config.net.d_tp = dataset.d_tp();
     config.net.d_y = dataset.d_y();
 
     let mut resumed_best = None;
+    let mut profile = None;
     let (model, adam, rng, step, best_mse, best_step) = match resume_from {
         None => {
             let norm = if config.normalise {
@@ -145,8 +156,10 @@ pub fn train_with(
             } else {
                 cnmp_core::Normaliser::identity(dataset.d_y())
             };
+            let chosen = dataset.profile(&config);
+            profile = Some(chosen);
             let model = Cnmp::new(config.net.clone(), config.seed)?
-                .with_info(dataset.model_info())?
+                .with_info(chosen.record(dataset.model_info()))?
                 .with_normaliser(norm)?;
             let n = model.n_params();
             let rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed_cafe);
@@ -214,8 +227,11 @@ pub fn train_with(
             (model, adam, rng, step, best_valid_mse, best_step)
         }
     };
+    // A resumed run makes the same choices again from the stored settings.
+    let profile = profile.unwrap_or_else(|| dataset.profile(&config));
     let (best, stale) = resumed_best.unwrap_or_else(|| (model.clone(), 0));
     let state = LoopState {
+        profile,
         start,
         resumed: resume_from.is_some(),
         rng,
@@ -243,6 +259,7 @@ pub fn train_with(
 
 /// Where the loop starts: fresh, or from a checkpoint.
 struct LoopState {
+    profile: Profile,
     start: Instant,
     resumed: bool,
     rng: ChaCha8Rng,
@@ -264,6 +281,7 @@ fn run_loop<T: AdamFloat>(
     interrupted: &mut dyn FnMut() -> bool,
 ) -> Result<TrainReport> {
     let LoopState {
+        profile,
         start,
         resumed,
         mut rng,
@@ -274,10 +292,10 @@ fn run_loop<T: AdamFloat>(
         mut stale,
     } = state;
     let fingerprint = dataset.fingerprint();
-    let obs_noise = config.obs_noise.resolve(dataset);
+    let obs_noise = profile.obs_noise;
     let mut sampler = Sampler::new(dataset, config.batch_size, config.obs_max, config.targets)
         .with_augment(config.augment)
-        .with_start_obs(config.start_obs)
+        .with_start_obs(profile.start_obs)
         .with_obs_noise(if obs_noise > 0.0 {
             let scale = dataset.fit_normaliser().scale;
             scale.iter().map(|s| s * obs_noise).collect()
@@ -399,5 +417,6 @@ fn run_loop<T: AdamFloat>(
         best_step,
         stop,
         report,
+        profile,
     })
 }

@@ -6,12 +6,13 @@ use std::fmt;
 use cnmp_core::{AnyCnmp, Batch, Cnmp, Precision, Prediction, Predictor, Skill};
 use ordered_float::OrderedFloat;
 
-use crate::config::{Plan, PlanConfig, Strategy};
 use crate::error::{Error, Result};
 use crate::goal::Goal;
 use crate::heuristic::{Heuristic, StepCost, StepsToGoal, UnitCost};
+use crate::plan::Plan;
 use crate::pruner::Pruner;
 use crate::search::{run, Setup};
+use crate::settings::{PlanConfig, Strategy};
 use crate::trajectory::Trajectory;
 use crate::tree::{NodeId, SearchTree};
 
@@ -46,9 +47,9 @@ impl<P> fmt::Debug for Planner<P> {
 
 impl Planner<AnyCnmp> {
     /// A planner over a trained model in `precision`, with its stored
-    /// skills and dimension names. [`Precision::F32`] searches about twice
-    /// as fast as [`Precision::F64`], its states within about `1e-6` of the
-    /// data's scale of the `f64` model's.
+    /// skills and dimension names. [`Precision::F32`] searches faster than
+    /// [`Precision::F64`], its states within f32's rounding of the data's
+    /// scale of the `f64` model's (docs/RESULTS.md has the timings).
     pub fn for_model(model: &Cnmp, precision: Precision) -> Result<Self> {
         let skills = model.info().skills.clone();
         let names = model.info().value_names.clone();

@@ -3,8 +3,7 @@
 
 use std::path::Path;
 
-use cnmp_core::PassThrough;
-use cnmp_train::lasa::{self, BenchConfig, Conditioned, PHASES, PROTOCOLS};
+use cnmp_bench::lasa::{self, BenchConfig, Conditioned, PHASES, PROTOCOLS};
 use serde_json::{json, Value};
 
 use crate::error::{CliError, CliResult};
@@ -36,10 +35,9 @@ pub(crate) fn demo(
         )));
     }
     let (fold, model) = lasa::run_fold(shape, held_out, config)?;
-    let d_y = shape.data.d_y();
-    let held = lasa::resample(&shape.data.demos[held_out], PHASES, d_y);
-    let scored = match config.pass_through {
-        Some(l) => lasa::score(&PassThrough::new(&model, l)?, &held)?,
+    let held = shape.data.demos[held_out].resample(PHASES);
+    let scored = match config.pass_through.wrap(&model)? {
+        Some(through) => lasa::score(&through, &held)?,
         None => lasa::score(&model, &held)?,
     };
     let three = PROTOCOLS.len() - 1;
@@ -140,7 +138,7 @@ fn plot(
             if k == held_out {
                 continue;
             }
-            let v = lasa::resample(d, PHASES, d_y);
+            let v = d.resample(PHASES);
             let label = if series.is_empty() {
                 "training demos"
             } else {

@@ -33,16 +33,17 @@
 
 use std::path::Path;
 
-use cnmp_core::{Batch, Cnmp, PassThroughSetting, Predictor};
+use cnmp_core::{
+    euclidean, AsChecked, Batch, Checked, Cnmp, PassThroughSetting, Predictor, Settings,
+};
+use cnmp_train::{phase_of, train, Dataset, Demo, TrainConfig};
 use promp::{ProMp, ProMpConfig, Trajectory};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::config::TrainConfig;
-use crate::dataset::{phase_of, Dataset, Demo};
 use crate::error::{Error, Result};
-use crate::lasa::{self, resample, rmse, run_folds, Shape, PHASES, PROMP_WEIGHTS};
-use crate::trainer::train;
+use crate::folds::{run_folds, FoldConfig};
+use crate::lasa::{self, rmse, Shape, PHASES, PROMP_WEIGHTS};
 
 /// Demos per set: the first three of each LASA shape, three synthetic ones.
 pub const DEMOS: usize = 3;
@@ -96,10 +97,10 @@ fn min_jerk(p: f64) -> f64 {
 /// 2 to 4 seconds.
 ///
 /// ```
-/// let set = cnmp_train::few_demos::synthetic(0);
+/// let set = cnmp_bench::few_demos::synthetic(0);
 /// assert_eq!(set.data.demos.len(), 3);
 /// assert_eq!(set.data.d_y(), 7);
-/// assert_eq!(set.data, cnmp_train::few_demos::synthetic(0).data);
+/// assert_eq!(set.data, cnmp_bench::few_demos::synthetic(0).data);
 /// ```
 pub fn synthetic(seed: u64) -> Shape {
     let d = SYNTHETIC_DIMS;
@@ -180,14 +181,14 @@ fn bounds(training: &[Vec<f64>], d_y: usize) -> (Vec<(f64, f64)>, Vec<f64>) {
 
 /// The shift (one value per dimension) that moves `start` outside the
 /// bounding box of the starts of `training` (each `n x d_y` row-major, as
-/// [`resample`] gives): in each dimension `k`, to `margin * range_k`
+/// [`Demo::resample`] gives): in each dimension `k`, to `margin * range_k`
 /// beyond the box's side nearer to `start` (the upper side when `start`
 /// is at or above the box's centre), `range_k` being the spread of
 /// dimension `k` over every row of `training`; 0 where `start` is that far
 /// out already.
 ///
 /// ```
-/// use cnmp_train::few_demos::outside_shift;
+/// use cnmp_bench::few_demos::outside_shift;
 ///
 /// // Two 1-D demos from 0 and 1 to 4: the box of starts is [0, 1], the range 4.
 /// let training = vec![vec![0.0, 4.0], vec![1.0, 4.0]];
@@ -210,42 +211,50 @@ pub fn outside_shift(training: &[Vec<f64>], start: &[f64], margin: f64, d_y: usi
         .collect()
 }
 
-/// Settings of a run of the benchmark.
+/// Settings of a run of the benchmark, checked once ([`Settings::check`]):
+///
+/// | setting | default | range |
+/// |---|---|---|
+/// | `train` | the training defaults | as [`TrainConfig`] (its `time_budget` is the fold's) |
+/// | `margin` | [`MARGIN`] | a fraction >= 0, finite |
+/// | `pass_through` | `auto` (the model's own length) | `auto`, `off`, a kernel length > 0 ([`PassThroughSetting`]) |
+/// | `folds`, `time_budget_per_fold`, `jobs` | all, 10 s, 1 | as [`FoldConfig`] |
 #[derive(Clone, Debug, PartialEq)]
 pub struct FewConfig {
-    /// Training settings of each fold (with its time budget).
+    /// Training settings of each fold.
     pub train: TrainConfig,
-    /// Margin of [`outside_shift`] (>= 0).
+    /// Margin of [`outside_shift`].
     pub margin: f64,
     /// How the CNMP's prediction meets the start.
     pub pass_through: PassThroughSetting,
+    /// The folds, their time budget and the threads.
+    pub folds: FoldConfig,
 }
 
 impl Default for FewConfig {
-    /// The training defaults with 10 s per fold, [`MARGIN`], the model's
-    /// own pass-through.
     fn default() -> Self {
         FewConfig {
-            train: TrainConfig {
-                time_budget: Some(10.0),
-                ..TrainConfig::default()
-            },
+            train: TrainConfig::default(),
             margin: MARGIN,
             pass_through: PassThroughSetting::default(),
+            folds: FoldConfig::default(),
         }
     }
 }
 
-impl FewConfig {
-    /// Checks the settings; the error names the one that is wrong.
-    pub fn validate(&self) -> Result<()> {
+impl Settings for FewConfig {
+    type Error = Error;
+
+    fn validate(&self) -> Result<()> {
         if !(self.margin >= 0.0 && self.margin.is_finite()) {
             return Err(Error::InvalidSetting {
                 name: "margin",
                 reason: format!("{} is not a fraction >= 0", self.margin),
             });
         }
-        self.train.validate()
+        self.pass_through.validate()?;
+        self.folds.validate()?;
+        Ok(self.folds.train(&self.train).validate()?)
     }
 }
 
@@ -288,20 +297,15 @@ impl FewFold {
     }
 }
 
-/// Euclidean distance between row 0 of `pred` and `start`.
-fn start_error(pred: &[f64], start: &[f64]) -> f64 {
-    pred.iter()
-        .zip(start)
-        .map(|(a, b)| (a - b) * (a - b))
-        .sum::<f64>()
-        .sqrt()
-}
-
 /// Trains on every demo of `set` but `held_out`, shifts the held-out demo
 /// ([`outside_shift`]) and scores the CNMP, the mean demo and the ProMP
 /// conditioned on its start. Returns the fold's result and the model.
-pub fn run_fold(set: &Shape, held_out: usize, config: &FewConfig) -> Result<(FewFold, Cnmp)> {
-    config.validate()?;
+pub fn run_fold(
+    set: &Shape,
+    held_out: usize,
+    config: &impl AsChecked<FewConfig>,
+) -> Result<(FewFold, Cnmp)> {
+    let config = config.as_checked()?;
     let n = set.data.demos.len();
     if n < 2 {
         return Err(Error::Dataset(format!(
@@ -324,9 +328,9 @@ pub fn run_fold(set: &Shape, held_out: usize, config: &FewConfig) -> Result<(Few
     let d_y = set.data.d_y();
     let training: Vec<Vec<f64>> = (0..n)
         .filter(|&k| k != held_out)
-        .map(|k| resample(&set.data.demos[k], PHASES, d_y))
+        .map(|k| set.data.demos[k].resample(PHASES))
         .collect();
-    let mut held = resample(&set.data.demos[held_out], PHASES, d_y);
+    let mut held = set.data.demos[held_out].resample(PHASES);
     let shift = outside_shift(&training, &held[..d_y], config.margin, d_y);
     for (j, v) in held.iter_mut().enumerate() {
         *v += shift[j % d_y];
@@ -367,7 +371,7 @@ pub fn run_fold(set: &Shape, held_out: usize, config: &FewConfig) -> Result<(Few
     for d in &mut data.demos {
         d.validation = false;
     }
-    let report = train(&data, &config.train, &mut |_| {})?;
+    let report = train(&data, &config.folds.train(&config.train), &mut |_| {})?;
     let model = report.model;
     let mut batch = Batch::new(0, d_y);
     batch.push_trajectory([(0.0, start.as_slice())], &[], &grid)?;
@@ -378,14 +382,14 @@ pub fn run_fold(set: &Shape, held_out: usize, config: &FewConfig) -> Result<(Few
             set: set.name.clone(),
             held_out,
             shift,
-            length: config.pass_through.length(model.info()),
+            length: config.pass_through.length(Some(model.info())),
             rmse: rmse(&bent.mean, &held, d_y),
-            start_error: start_error(bent.mean(0), &start),
+            start_error: euclidean(bent.mean(0), &start),
             raw_rmse: rmse(&raw.mean, &held, d_y),
-            raw_start_error: start_error(raw.mean(0), &start),
+            raw_start_error: euclidean(raw.mean(0), &start),
             mean_demo: rmse(&mean, &held, d_y),
             promp: rmse(&promp, &held, d_y),
-            promp_start_error: start_error(&promp[..d_y], &start),
+            promp_start_error: euclidean(&promp[..d_y], &start),
             steps: report.steps,
             seconds: report.seconds,
         },
@@ -393,21 +397,21 @@ pub fn run_fold(set: &Shape, held_out: usize, config: &FewConfig) -> Result<(Few
     ))
 }
 
-/// Runs the folds `held_out` (every demo when `None`) of every set on
-/// `jobs` threads, calling `done` after each fold (from the worker
-/// threads, one at a time). Results are in set, then fold order.
+/// Runs the folds of `config` of every set on its `jobs` threads, calling
+/// `done` after each fold (from the worker threads, one at a time).
+/// Results are in set, then fold order. A fold that some set does not
+/// have is refused before any training.
 pub fn run(
     sets: &[Shape],
-    held_out: Option<&[usize]>,
-    config: &FewConfig,
-    jobs: usize,
+    config: &impl AsChecked<FewConfig>,
     done: &(dyn Fn(&FewFold, usize, usize) + Sync),
 ) -> Result<Vec<FewFold>> {
-    config.validate()?;
+    let config = config.as_checked()?;
+    config.folds.check_shapes(sets, "set")?;
+    let config: &Checked<FewConfig> = &config;
     run_folds(
         sets,
-        held_out,
-        jobs,
+        &config.folds,
         &|set, h| run_fold(set, h, config).map(|(r, _)| r),
         done,
     )
@@ -507,9 +511,9 @@ mod tests {
         for held in 0..DEMOS {
             let training: Vec<Vec<f64>> = (0..DEMOS)
                 .filter(|&k| k != held)
-                .map(|k| resample(&set.data.demos[k], PHASES, d))
+                .map(|k| set.data.demos[k].resample(PHASES))
                 .collect();
-            let start = resample(&set.data.demos[held], PHASES, d)[..d].to_vec();
+            let start = set.data.demos[held].resample(PHASES)[..d].to_vec();
             let shift = outside_shift(&training, &start, MARGIN, d);
             let (box_, ranges) = bounds(&training, d);
             for k in 0..d {

@@ -19,18 +19,12 @@
 //! `std` being the one the scored prediction reports. A calibrated model
 //! covers about 95 %.
 
-use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
-
-use cnmp_core::{Batch, Cnmp, PassThrough, Predictor};
+use cnmp_core::{AsChecked, Batch, Checked, Cnmp, PassThroughSetting, Predictor, Settings};
+use cnmp_train::{train, TrainConfig};
 use promp::{ProMp, ProMpConfig, Trajectory};
 
-use crate::config::TrainConfig;
-use crate::dataset::{Dataset, Demo};
 use crate::error::{Error, Result};
-use crate::sampler::interpolate;
-use crate::trainer::train;
+use crate::folds::{run_folds, FoldConfig};
 
 /// Phases predicted and scored per held-out demo.
 pub const PHASES: usize = 200;
@@ -60,83 +54,7 @@ pub const PROTOCOLS: [Protocol; 3] = [
     },
 ];
 
-/// One shape: its name (the folder's) and its demos.
-#[derive(Clone, Debug)]
-pub struct Shape {
-    /// Folder name.
-    pub name: String,
-    /// The demos, all training.
-    pub data: Dataset,
-}
-
-/// Loads every sub-folder of `dir` that holds CSV files as a shape, sorted
-/// by name. Errors name the folder or file that is wrong.
-pub fn load_shapes(dir: &Path) -> Result<Vec<Shape>> {
-    let entries = std::fs::read_dir(dir).map_err(|source| Error::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    let mut dirs = Vec::new();
-    for e in entries {
-        let e = e.map_err(|source| Error::Io {
-            path: dir.to_path_buf(),
-            source,
-        })?;
-        let p = e.path();
-        if p.is_dir() && has_csv(&p) {
-            dirs.push(p);
-        }
-    }
-    dirs.sort();
-    if dirs.is_empty() {
-        return Err(Error::Dataset(format!(
-            "{}: no shape folders (sub-folders with CSV demos)",
-            dir.display()
-        )));
-    }
-    dirs.into_iter()
-        .map(|p| {
-            let data = Dataset::from_dir(&p, None)?;
-            let name = p
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            if data.demos.len() < 3 {
-                return Err(Error::Dataset(format!(
-                    "{}: {} demos; leaving one out needs at least 3",
-                    p.display(),
-                    data.demos.len()
-                )));
-            }
-            if data.d_tp() > 0 {
-                return Err(Error::Dataset(format!(
-                    "{}: the benchmark takes demos without task parameters",
-                    p.display()
-                )));
-            }
-            Ok(Shape { name, data })
-        })
-        .collect()
-}
-
-fn has_csv(dir: &Path) -> bool {
-    std::fs::read_dir(dir).is_ok_and(|mut it| {
-        it.any(|e| {
-            e.is_ok_and(|e| {
-                e.path()
-                    .extension()
-                    .is_some_and(|x| x.eq_ignore_ascii_case("csv"))
-            })
-        })
-    })
-}
-
-/// `demo` resampled to `n` evenly spaced phases, `n x d_y` row-major.
-pub fn resample(demo: &Demo, n: usize, d_y: usize) -> Vec<f64> {
-    (0..n)
-        .flat_map(|i| interpolate(demo, i as f64 / (n - 1).max(1) as f64, d_y))
-        .collect()
-}
+pub use crate::shapes::{load_shapes, Shape};
 
 /// Root mean square of the Euclidean distance between two `n x d_y`
 /// trajectories.
@@ -192,13 +110,13 @@ pub const PROMP_Y_COV: f64 = 1.0;
 /// Scores the ProMP baseline on one held-out demo: a [`ProMp`] of
 /// [`PROMP_WEIGHTS`] basis functions per dimension (EM with the
 /// package's defaults) fitted to `training` (each `PHASES x d_y` on the
-/// evenly spaced grid, as [`resample`] gives), conditioned for each
+/// evenly spaced grid, as [`cnmp_train::Demo::resample`] gives), conditioned for each
 /// protocol on the held-out demo's rows at the via-point phases (one
 /// after another, variance [`PROMP_Y_COV`] per dimension), its mean and
 /// variance read at the [`PHASES`] phases (its coverage uses the std of
 /// the trajectory distribution, without observation noise). The RMSEs are
 /// what `../shared/reference/lasa_promp.py` computes with
-/// `movement_primitives` (`cnmp-train/ci/promp-vs-python.sh` checks it
+/// `movement_primitives` (`cnmp-bench/ci/promp-vs-python.sh` checks it
 /// fold by fold).
 pub fn score_promp(training: &[Vec<f64>], held: &[f64], d_y: usize) -> Result<Vec<ProtocolScore>> {
     let grid: Vec<f64> = (0..PHASES).map(grid_phase).collect();
@@ -243,12 +161,11 @@ fn split(shape: &Shape, held_out: usize) -> Result<(Vec<Vec<f64>>, Vec<f64>)> {
             shape.name
         )));
     }
-    let d_y = shape.data.d_y();
     let training = (0..n)
         .filter(|&k| k != held_out)
-        .map(|k| resample(&shape.data.demos[k], PHASES, d_y))
+        .map(|k| shape.data.demos[k].resample(PHASES))
         .collect();
-    Ok((training, resample(&shape.data.demos[held_out], PHASES, d_y)))
+    Ok((training, shape.data.demos[held_out].resample(PHASES)))
 }
 
 fn protocol_score(
@@ -340,14 +257,42 @@ pub fn score(model: &dyn Predictor, held: &[f64]) -> Result<Vec<(Conditioned, Pr
 /// core's one default).
 pub use cnmp_core::DEFAULT_PASS_THROUGH;
 
-/// Settings of a benchmark run.
+/// Settings of a run of the benchmark, checked once ([`Settings::check`]):
+///
+/// | setting | default | range |
+/// |---|---|---|
+/// | `train` | the training defaults | as [`TrainConfig`] (its `time_budget` is the fold's) |
+/// | `pass_through` | [`DEFAULT_PASS_THROUGH`] | `auto`, `off`, a kernel length > 0 ([`PassThroughSetting`]) |
+/// | `folds`, `time_budget_per_fold`, `jobs` | all, 10 s, 1 | as [`FoldConfig`] |
 #[derive(Clone, Debug, PartialEq)]
 pub struct BenchConfig {
-    /// Training settings of each fold (with its time budget).
+    /// Training settings of each fold.
     pub train: TrainConfig,
-    /// Length scale (phase) of [`PassThrough`], which bends the conditioned
-    /// mean through the via-points; `None` scores the model alone.
-    pub pass_through: Option<f64>,
+    /// How the conditioned mean meets the via-points ([`cnmp_core::PassThrough`]);
+    /// [`PassThroughSetting::Off`] scores the model alone.
+    pub pass_through: PassThroughSetting,
+    /// The folds, their time budget and the threads.
+    pub folds: FoldConfig,
+}
+
+impl Default for BenchConfig {
+    fn default() -> Self {
+        BenchConfig {
+            train: TrainConfig::default(),
+            pass_through: PassThroughSetting::Length(DEFAULT_PASS_THROUGH),
+            folds: FoldConfig::default(),
+        }
+    }
+}
+
+impl Settings for BenchConfig {
+    type Error = Error;
+
+    fn validate(&self) -> Result<()> {
+        self.pass_through.validate()?;
+        self.folds.validate()?;
+        Ok(self.folds.train(&self.train).validate()?)
+    }
 }
 
 /// Trains on every demo of `shape` but `held_out` and scores the model.
@@ -355,8 +300,9 @@ pub struct BenchConfig {
 pub fn run_fold(
     shape: &Shape,
     held_out: usize,
-    config: &BenchConfig,
+    config: &impl AsChecked<BenchConfig>,
 ) -> Result<(FoldResult, Cnmp)> {
+    let config = config.as_checked()?;
     let (training, held) = split(shape, held_out)?;
     let d_y = shape.data.d_y();
     let mut data = shape.data.clone();
@@ -372,11 +318,11 @@ pub fn run_fold(
         }
     }
     let promp = score_promp(&training, &held, d_y)?;
-    let report = train(&data, &config.train, &mut |_| {})?;
+    let report = train(&data, &config.folds.train(&config.train), &mut |_| {})?;
     let only = |v: Vec<(Conditioned, ProtocolScore)>| v.into_iter().map(|(_, s)| s).collect();
     let raw: Vec<ProtocolScore> = only(score(&report.model, &held)?);
-    let scores = match config.pass_through {
-        Some(length) => only(score(&PassThrough::new(&report.model, length)?, &held)?),
+    let scores = match config.pass_through.wrap(&report.model)? {
+        Some(through) => only(score(&through, &held)?),
         None => raw.clone(),
     };
     Ok((
@@ -394,81 +340,24 @@ pub fn run_fold(
     ))
 }
 
-/// Runs the folds `held_out` (every demo when `None`) of every shape, on
-/// `jobs` threads, calling `done` after each fold (from the worker
-/// threads, one at a time). Results are in shape, then fold order.
+/// Runs the folds of `config` of every shape, on its `jobs` threads,
+/// calling `done` after each fold (from the worker threads, one at a
+/// time). Results are in shape, then fold order. A fold that some shape
+/// does not have is refused before any training.
 pub fn run(
     shapes: &[Shape],
-    held_out: Option<&[usize]>,
-    config: &BenchConfig,
-    jobs: usize,
+    config: &impl AsChecked<BenchConfig>,
     done: &(dyn Fn(&FoldResult, usize, usize) + Sync),
 ) -> Result<Vec<FoldResult>> {
+    let config = config.as_checked()?;
+    config.folds.check_shapes(shapes, "shape")?;
+    let config: &Checked<BenchConfig> = &config;
     run_folds(
         shapes,
-        held_out,
-        jobs,
+        &config.folds,
         &|shape, h| run_fold(shape, h, config).map(|(r, _)| r),
         done,
     )
-}
-
-/// Runs `fold` on the folds `held_out` (every demo when `None`) of every
-/// shape on `jobs` threads, as [`run_parallel`] runs its work: results in
-/// shape, then fold order.
-pub(crate) fn run_folds<R: Send>(
-    shapes: &[Shape],
-    held_out: Option<&[usize]>,
-    jobs: usize,
-    fold: &(dyn Fn(&Shape, usize) -> Result<R> + Sync),
-    done: &(dyn Fn(&R, usize, usize) + Sync),
-) -> Result<Vec<R>> {
-    let mut work = Vec::new();
-    for (s, shape) in shapes.iter().enumerate() {
-        match held_out {
-            Some(h) => work.extend(h.iter().map(|&h| (s, h))),
-            None => work.extend((0..shape.data.demos.len()).map(|h| (s, h))),
-        }
-    }
-    run_parallel(&work, jobs, &|&(s, h)| fold(&shapes[s], h), done)
-}
-
-/// Runs `f` on every item of `work` on `jobs` threads, calling `done` after
-/// each success (from the worker threads, one at a time) with the result,
-/// the number finished so far and the number in all. The first error stops
-/// the handing out of work and is returned; otherwise the results are in
-/// `work`'s order.
-fn run_parallel<W: Sync, R: Send>(
-    work: &[W],
-    jobs: usize,
-    f: &(dyn Fn(&W) -> Result<R> + Sync),
-    done: &(dyn Fn(&R, usize, usize) + Sync),
-) -> Result<Vec<R>> {
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<R>>>> =
-        Mutex::new((0..work.len()).map(|_| None).collect());
-    let finished = AtomicUsize::new(0);
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.clamp(1, work.len().max(1)) {
-            scope.spawn(|| loop {
-                let k = next.fetch_add(1, Ordering::Relaxed);
-                let Some(w) = work.get(k) else { break };
-                let r = f(w);
-                let mut all = results.lock().unwrap_or_else(|e| e.into_inner());
-                if let Ok(r) = &r {
-                    done(r, finished.fetch_add(1, Ordering::Relaxed) + 1, work.len());
-                }
-                let failed = r.is_err();
-                all[k] = Some(r);
-                if failed {
-                    // Stop handing out work: the first error is reported.
-                    next.store(work.len(), Ordering::Relaxed);
-                }
-            });
-        }
-    });
-    let all = results.into_inner().unwrap_or_else(|e| e.into_inner());
-    all.into_iter().flatten().collect()
 }
 
 /// Mean scores over a set of folds.

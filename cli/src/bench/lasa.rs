@@ -1,41 +1,27 @@
 //! `cnmp bench lasa`: the via-point generalisation benchmark on real
-//! demonstrations; `cnmp bench few-demos` (in `bench_few.rs`): three demos
-//! and a start outside their range.
+//! demonstrations (`cnmp_bench::lasa`). This module only turns flags into
+//! settings and results into a table or JSON.
 
 use std::path::PathBuf;
 
-use cnmp_train::lasa::{self, BenchConfig, FoldResult, Summary, PROTOCOLS};
+use cnmp_bench::lasa::{self, BenchConfig, FoldResult, Summary, PROTOCOLS};
+use cnmp_core::{PassThroughSetting, Settings};
 use serde_json::{json, Map, Value};
 
-use crate::args::TrainFlags;
-use crate::error::{CliError, CliResult};
+use super::FoldFlags;
+use crate::args::{setting, TrainFlags};
+use crate::error::CliResult;
 
-/// Benchmarks on real data.
 #[derive(clap::Args, Debug)]
 pub(crate) struct Args {
-    #[command(subcommand)]
-    what: What,
-}
-
-#[derive(clap::Subcommand, Debug)]
-enum What {
-    /// Leave-one-demo-out via-point generalisation on LASA-style shape folders.
-    Lasa(LasaArgs),
-    /// Three demos, leave one out, the held-out start moved outside the
-    /// others' range: LASA shapes (--data) and a synthetic 7-joint set.
-    FewDemos(crate::bench_few::Args),
-}
-
-#[derive(clap::Args, Debug)]
-struct LasaArgs {
     /// A folder of shape folders, each holding one CSV demo per file (t,x,y).
     #[arg(long)]
     data: PathBuf,
     #[command(flatten)]
     folds: FoldFlags,
-    /// Bend the conditioned mean through the via-points with a Gaussian kernel of this length (phase units); 0: the model alone.
-    #[arg(long, default_value_t = lasa::DEFAULT_PASS_THROUGH)]
-    pass_through: f64,
+    /// How the conditioned mean meets the via-points: bent through them with a Gaussian kernel of this length (phase units), `auto` (the length the model recorded at training), or `off` (or 0: the model alone).
+    #[arg(long, default_value = "0.1", allow_negative_numbers = true, value_parser = setting::<PassThroughSetting>("--pass-through"))]
+    pass_through: PassThroughSetting,
     #[command(flatten)]
     flags: TrainFlags,
     /// Print a JSON summary as the last stdout line.
@@ -43,94 +29,18 @@ struct LasaArgs {
     json: bool,
 }
 
-pub(crate) fn run(a: Args) -> CliResult {
-    match a.what {
-        What::Lasa(a) => run_lasa(a),
-        What::FewDemos(a) => crate::bench_few::run(a),
-    }
-}
-
-/// Which folds a benchmark runs and how: shared by `bench lasa` and
-/// `bench few-demos`.
-#[derive(clap::Args, Debug)]
-pub(crate) struct FoldFlags {
-    /// Held-out demos: `all`, or comma-separated demo indices (0, 1, ...).
-    #[arg(long, default_value = "all")]
-    folds: String,
-    /// Largest training time of each fold, in seconds.
-    #[arg(long, default_value_t = 10.0)]
-    pub(crate) time_budget_per_fold: f64,
-    /// Folds trained at once, one thread each (1 to 1024).
-    #[arg(long, default_value_t = 1)]
-    pub(crate) jobs: usize,
-}
-
-impl FoldFlags {
-    /// The held-out demos asked for (`None`: all), once the time budget
-    /// and the number of jobs are checked too.
-    pub(crate) fn check(&self) -> CliResult<Option<Vec<usize>>> {
-        let folds = parse_folds(&self.folds)?;
-        if !(self.time_budget_per_fold > 0.0 && self.time_budget_per_fold.is_finite()) {
-            return Err(CliError::input(
-                "--time-budget-per-fold: must be positive seconds",
-            ));
-        }
-        if !(1..=1024).contains(&self.jobs) {
-            return Err(CliError::input(
-                "--jobs: must be 1..=1024 (one thread each)",
-            ));
-        }
-        Ok(folds)
-    }
-}
-
-/// Checks that every fold of `--folds` names a demo of every shape (or
-/// set, as `kind` says).
-pub(crate) fn check_folds(folds: &[usize], shapes: &[lasa::Shape], kind: &str) -> CliResult {
-    for s in shapes {
-        if let Some(h) = folds.iter().find(|&&h| h >= s.data.demos.len()) {
-            return Err(CliError::input(format!(
-                "--folds: {kind} `{}` has {} demos, there is no demo {h}",
-                s.name,
-                s.data.demos.len()
-            )));
-        }
-    }
-    Ok(())
-}
-
-fn parse_folds(s: &str) -> CliResult<Option<Vec<usize>>> {
-    if s == "all" {
-        return Ok(None);
-    }
-    s.split(',')
-        .map(|p| {
-            p.trim().parse::<usize>().map_err(|_| {
-                CliError::input(format!(
-                    "--folds: `{p}` is not a demo index (give `all` or indices such as 0,3)"
-                ))
-            })
-        })
-        .collect::<CliResult<Vec<_>>>()
-        .map(Some)
-}
-
-fn run_lasa(a: LasaArgs) -> CliResult {
-    let folds = a.folds.check()?;
-    let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
-    let mut train = a.flags.config()?;
-    train.time_budget = Some(budget);
-    if !(a.pass_through >= 0.0 && a.pass_through.is_finite()) {
-        return Err(CliError::input("--pass-through: must be a length >= 0"));
-    }
+pub(super) fn run(a: Args) -> CliResult {
+    // Every setting is checked (once, by the library) before any data loads.
     let config = BenchConfig {
-        train,
-        pass_through: (a.pass_through > 0.0).then_some(a.pass_through),
-    };
-    let shapes = lasa::load_shapes(&a.data)?;
-    if let Some(f) = &folds {
-        check_folds(f, &shapes, "shape")?;
+        train: a.flags.overrides().unchecked(),
+        pass_through: a.pass_through,
+        folds: a.folds.config(),
     }
+    .check()?;
+    let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
+    let shapes = lasa::load_shapes(&a.data)?;
+    // A fold no shape has is refused before the run is reported.
+    config.folds.check_shapes(&shapes, "shape")?;
     eprintln!(
         "{} shapes, {} s per fold, {} job(s)",
         shapes.len(),
@@ -156,7 +66,7 @@ fn run_lasa(a: LasaArgs) -> CliResult {
             f.steps
         );
     };
-    let results = lasa::run(&shapes, folds.as_deref(), &config, jobs, &done)?;
+    let results = lasa::run(&shapes, &config, &done)?;
     let overall = lasa::summarise(&results);
     let mut per_shape = Map::new();
     let mut rows = Vec::new();

@@ -1,15 +1,17 @@
 //! `cnmp bench few-demos`: three demos per task, leave one out, the
 //! held-out demo's start moved outside the others' range, the prediction
-//! conditioned on that start (`cnmp_train::few_demos`). This module only
+//! conditioned on that start (`cnmp_bench::few_demos`). This module only
 //! turns flags into settings and results into a table or JSON.
 
 use std::path::PathBuf;
 
-use cnmp_train::few_demos::{self, FewConfig, FewFold, FewSummary};
+use cnmp_bench::few_demos::{self, FewConfig, FewFold, FewSummary};
+use cnmp_core::Settings;
 use serde_json::{json, Map, Value};
 
+use super::FoldFlags;
+use crate::args::setting;
 use crate::args::TrainFlags;
-use crate::bench;
 use crate::error::{CliError, CliResult};
 
 /// Few demonstrations and a start outside their range.
@@ -26,14 +28,14 @@ pub(crate) struct Args {
     #[arg(long, default_value_t = 0)]
     synthetic_seed: u64,
     #[command(flatten)]
-    folds: bench::FoldFlags,
+    folds: FoldFlags,
     /// How far outside the training starts' bounding box the held-out start
     /// is moved, as a fraction of each dimension's range over the training demos.
     #[arg(long, default_value_t = few_demos::MARGIN, allow_negative_numbers = true)]
     margin: f64,
     /// How the CNMP's prediction meets the start: `auto` (the length the
     /// model recorded at training), a kernel length, or `off`.
-    #[arg(long, default_value = "auto", allow_negative_numbers = true, value_parser = crate::args::pass_through)]
+    #[arg(long, default_value = "auto", allow_negative_numbers = true, value_parser = setting::<cnmp_core::PassThroughSetting>("--pass-through"))]
     pass_through: cnmp_core::PassThroughSetting,
     #[command(flatten)]
     flags: TrainFlags,
@@ -42,28 +44,21 @@ pub(crate) struct Args {
     json: bool,
 }
 
-pub(crate) fn run(a: Args) -> CliResult {
-    let folds = a.folds.check()?;
-    let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
-    if !(a.margin >= 0.0 && a.margin.is_finite()) {
-        return Err(CliError::input(format!(
-            "--margin: {} is not a fraction >= 0",
-            a.margin
-        )));
+pub(super) fn run(a: Args) -> CliResult {
+    // Every setting is checked (once, by the library) before any data loads.
+    let config = FewConfig {
+        train: a.flags.overrides().unchecked(),
+        margin: a.margin,
+        pass_through: a.pass_through,
+        folds: a.folds.config(),
     }
+    .check()?;
     if a.no_synthetic && a.data.is_none() {
         return Err(CliError::input(
             "--no-synthetic: nothing left to run; give --data DIR as well",
         ));
     }
-    let mut train = a.flags.config()?;
-    train.time_budget = Some(budget);
-    let config = FewConfig {
-        train,
-        margin: a.margin,
-        pass_through: a.pass_through,
-    };
-    config.validate()?;
+    let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
     let mut sets = match &a.data {
         Some(dir) => few_demos::lasa_sets(dir)?,
         None => Vec::new(),
@@ -71,9 +66,8 @@ pub(crate) fn run(a: Args) -> CliResult {
     if !a.no_synthetic {
         sets.push(few_demos::synthetic(a.synthetic_seed));
     }
-    if let Some(f) = &folds {
-        bench::check_folds(f, &sets, "set")?;
-    }
+    // A fold no set has is refused before the run is reported.
+    config.folds.check_shapes(&sets, "set")?;
     eprintln!(
         "{} set(s) of {} demos, {} s per fold, {} job(s), pass-through {}",
         sets.len(),
@@ -96,7 +90,7 @@ pub(crate) fn run(a: Args) -> CliResult {
             f.steps
         );
     };
-    let results = few_demos::run(&sets, folds.as_deref(), &config, jobs, &done)?;
+    let results = few_demos::run(&sets, &config, &done)?;
     let overall = few_demos::summarise(&results);
     let per_set: Vec<(String, FewSummary)> = sets
         .iter()
