@@ -7,10 +7,11 @@
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, Par};
 
+use crate::activation;
 use crate::batch::Batch;
 use crate::config::CnmpConfig;
 use crate::forward::{forward_inline, Net};
-use crate::layer::{col_sums, relu_mask, sigmoid, softplus, HALF_LN_2PI};
+use crate::layer::{col_sums, sigmoid, softplus, HALF_LN_2PI};
 use crate::layout::{Layout, LinearShape};
 use crate::meta::Normaliser;
 use crate::scalar::{at_least, view, view_mut, Scalar};
@@ -117,7 +118,9 @@ fn backward<T: Scalar>(
         },
         batch,
         ws,
+        true,
     );
+    let act = c.activation;
     let (n, m, s, d_y) = (
         batch.n_observations(),
         batch.n_queries(),
@@ -153,7 +156,8 @@ fn backward<T: Scalar>(
     for li in (1..n_dec).rev() {
         let l = net.layout.decoder[li];
         if li + 1 < n_dec {
-            relu_mask(&mut ws.d_a[..m * l.fan_out], &ws.dec[li][..m * l.fan_out]);
+            let f = m * l.fan_out;
+            activation::backward(act, &mut ws.d_a[..f], &ws.dec[li][..f], &ws.dec_d[li]);
         }
         let Split { dec, grads, .. } = split(ws);
         layer(&l, &dec[li - 1], m, true, grads, sink);
@@ -165,7 +169,8 @@ fn backward<T: Scalar>(
     let d_q = c.query_input();
     let l0 = net.layout.decoder[0];
     if n_dec > 1 {
-        relu_mask(&mut ws.d_a[..m * l0.fan_out], &ws.dec[0][..m * l0.fan_out]);
+        let f = m * l0.fan_out;
+        activation::backward(act, &mut ws.d_a[..f], &ws.dec[0][..f], &ws.dec_d[0]);
     }
     {
         let f = l0.fan_out;
@@ -265,7 +270,8 @@ fn backward<T: Scalar>(
     for li in (0..n_enc).rev() {
         let l = net.layout.encoder[li];
         if li + 1 < n_enc {
-            relu_mask(&mut ws.d_a[..n * l.fan_out], &ws.enc[li][..n * l.fan_out]);
+            let f = n * l.fan_out;
+            activation::backward(act, &mut ws.d_a[..f], &ws.enc[li][..f], &ws.enc_d[li]);
         }
         let Split {
             enc_in, enc, grads, ..

@@ -1,5 +1,6 @@
 use serde::{Deserialize, Serialize};
 
+use crate::activation::Activation;
 use crate::error::{Error, Result};
 
 /// Where the task parameters enter the network.
@@ -88,6 +89,10 @@ pub struct CnmpConfig {
     /// Lower bound added to the softplus standard deviation, in normalised
     /// units (thesis: 0).
     pub std_floor: f64,
+    /// The activation of every hidden layer (thesis: ReLU; model files
+    /// that record none were written with ReLU).
+    #[serde(default)]
+    pub activation: Activation,
 }
 
 impl Default for CnmpConfig {
@@ -100,6 +105,7 @@ impl Default for CnmpConfig {
             representation: 128,
             decoder_hidden: vec![128, 128],
             std_floor: 0.0,
+            activation: Activation::Relu,
         }
     }
 }

@@ -6,7 +6,7 @@ use faer::{Accum, Par};
 
 use crate::batch::Batch;
 use crate::config::CnmpConfig;
-use crate::layer::{add_bias, linear_fwd, softplus};
+use crate::layer::{add_bias, linear_fwd, softplus, Post};
 use crate::layout::Layout;
 use crate::meta::Normaliser;
 use crate::predict::Prediction;
@@ -38,13 +38,21 @@ impl<T: Scalar> Job for Forward<'_, '_, T> {
     type Out = ();
     #[inline(always)]
     fn run(self) {
-        forward_inline(self.net, self.batch, self.ws)
+        forward_inline(self.net, self.batch, self.ws, false)
     }
 }
 
-/// [`forward`], to be inlined into a caller compiled for wider vectors.
+/// [`forward`], to be inlined into a caller compiled for wider vectors;
+/// with `grad`, the derivative of a smooth activation at every hidden
+/// layer is kept too (in `ws.enc_d`, `ws.dec_d`) for the backward pass.
 #[inline(always)]
-pub(crate) fn forward_inline<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mut Workspace<T>) {
+pub(crate) fn forward_inline<T: Scalar>(
+    net: &Net<'_, T>,
+    batch: &Batch,
+    ws: &mut Workspace<T>,
+    grad: bool,
+) {
+    let act = net.config.activation;
     let c = net.config;
     let p = net.params;
     let (n, m, s) = (batch.n_observations(), batch.n_queries(), batch.n_sets());
@@ -76,6 +84,7 @@ pub(crate) fn forward_inline<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mu
     }
     let n_enc = net.layout.encoder.len();
     ws.enc.resize_with(n_enc, Vec::new);
+    ws.enc_d.resize_with(n_enc, Vec::new);
     for (li, l) in net.layout.encoder.iter().enumerate() {
         let (prev, rest) = ws.enc.split_at_mut(li);
         let x = if li == 0 {
@@ -83,7 +92,8 @@ pub(crate) fn forward_inline<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mu
         } else {
             &prev[li - 1][..n * l.fan_in]
         };
-        linear_fwd(p, l, x, n, &mut rest[0], li + 1 < n_enc, &mut ws.xt);
+        let post = Post::new(li + 1 < n_enc, act, grad, &mut ws.enc_d[li]);
+        linear_fwd(p, l, x, n, &mut rest[0], post, &mut ws.xt);
     }
 
     // Mean over each set's observations.
@@ -135,6 +145,7 @@ pub(crate) fn forward_inline<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mu
     // query part per query.
     let n_dec = net.layout.decoder.len();
     ws.dec.resize_with(n_dec, Vec::new);
+    ws.dec_d.resize_with(n_dec, Vec::new);
     let l0 = net.layout.decoder[0];
     let b0 = &p[l0.b..l0.b + l0.fan_out];
     let part = |off: usize, k: usize| Cols {
@@ -181,26 +192,30 @@ pub(crate) fn forward_inline<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mu
         // column over the raw column-major buffers.
         let proj = &ws.rep_proj[..s * l0.fan_out];
         let z = &mut ws.dec[0][..m * l0.fan_out];
-        // The ReLU in the same pass, unless this is the output layer.
-        let hidden = n_dec > 1;
+        // The ReLU in the same pass, unless this is the output layer; a
+        // smooth activation after it.
+        let post = Post::new(n_dec > 1, act, grad, &mut ws.dec_d[0]);
+        let relu = post.fused_relu();
         for (z_col, p_col) in z.chunks_mut(m.max(1)).zip(proj.chunks(s.max(1))) {
             for (si, &p) in p_col.iter().enumerate() {
                 for v in &mut z_col[batch.query_range(si)] {
-                    *v = if hidden { (*v + p).relu() } else { *v + p };
+                    *v = if relu { (*v + p).relu() } else { *v + p };
                 }
             }
         }
+        post.finish(z);
     }
     for li in 1..n_dec {
         let l = net.layout.decoder[li];
         let (prev, rest) = ws.dec.split_at_mut(li);
+        let post = Post::new(li + 1 < n_dec, act, grad, &mut ws.dec_d[li]);
         linear_fwd(
             p,
             &l,
             &prev[li - 1][..m * l.fan_in],
             m,
             &mut rest[0],
-            li + 1 < n_dec,
+            post,
             &mut ws.xt,
         );
     }

@@ -1,18 +1,59 @@
 //! The layers of the passes: a linear layer (few rows through
-//! [`crate::small`], more through faer's product), biases, ReLU, softplus
-//! and the Gaussian NLL's constant.
+//! [`crate::small`], more through faer's product), biases, the hidden
+//! layers' activation ([`crate::activation`]), softplus and the Gaussian
+//! NLL's constant.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Par};
 
+use crate::activation::{self, Activation};
 use crate::layout::LinearShape;
 use crate::scalar::{at_least, view, view_mut, Scalar};
 use crate::small::{mul, transpose, Cols, SMALL_ROWS};
 
 pub(crate) const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
 
-/// `out = x w + b` for the column-major `x` of `n` rows, and the ReLU of
-/// it if `relu`; few rows go through the kernels of [`crate::small`]
+/// The activation after a layer, if any, and where its derivative goes.
+pub(crate) struct Post<'a, T> {
+    /// The hidden layers' activation; `None` after the output layer.
+    pub(crate) act: Option<Activation>,
+    /// Where a training pass keeps the derivative (a smooth activation's).
+    pub(crate) deriv: Option<&'a mut Vec<T>>,
+}
+
+impl<'a, T: Scalar> Post<'a, T> {
+    /// `act` after a hidden layer (the derivative kept in `deriv` when
+    /// `grad`), nothing after the output layer.
+    #[inline(always)]
+    pub(crate) fn new(hidden: bool, act: Activation, grad: bool, deriv: &'a mut Vec<T>) -> Self {
+        Post {
+            act: hidden.then_some(act),
+            deriv: (hidden && grad).then_some(deriv),
+        }
+    }
+
+    /// Whether the ReLU is taken inside the product (fused).
+    #[inline(always)]
+    pub(crate) fn fused_relu(&self) -> bool {
+        self.act == Some(Activation::Relu)
+    }
+
+    /// Applies a smooth activation to `o` (the ReLU was fused), keeping its
+    /// derivative if asked.
+    #[inline(always)]
+    pub(crate) fn finish(self, o: &mut [T]) {
+        let Some(act) = self.act.filter(|a| a.is_smooth()) else {
+            return;
+        };
+        match self.deriv {
+            Some(d) => activation::apply_with_derivative(act, o, at_least(d, o.len())),
+            None => activation::apply(act, o),
+        }
+    }
+}
+
+/// `out = x w + b` for the column-major `x` of `n` rows, then `post`'s
+/// activation; few rows go through the kernels of [`crate::small`]
 /// (with `xt` as scratch), more through faer's product.
 #[inline(always)]
 pub(crate) fn linear_fwd<T: Scalar>(
@@ -21,9 +62,10 @@ pub(crate) fn linear_fwd<T: Scalar>(
     x: &[T],
     n: usize,
     out: &mut Vec<T>,
-    relu: bool,
+    post: Post<'_, T>,
     xt: &mut Vec<T>,
 ) {
+    let relu = post.fused_relu();
     let b = &params[l.b..l.b + l.fan_out];
     if n <= SMALL_ROWS {
         transpose(x, n, l.fan_in, xt);
@@ -42,6 +84,7 @@ pub(crate) fn linear_fwd<T: Scalar>(
             relu,
             at_least(out, n * l.fan_out),
         );
+        post.finish(&mut out[..n * l.fan_out]);
         return;
     }
     let w = view(&params[l.w..], l.fan_in, l.fan_out);
@@ -55,6 +98,7 @@ pub(crate) fn linear_fwd<T: Scalar>(
         Par::Seq,
     );
     add_bias(&mut out[..n * l.fan_out], n, b, relu);
+    post.finish(&mut out[..n * l.fan_out]);
 }
 
 /// Adds `b[j]` to column `j` of the column-major `rows x b.len()` matrix in
@@ -70,16 +114,6 @@ pub(crate) fn add_bias<T: Scalar>(o: &mut [T], rows: usize, b: &[T], relu: bool)
             for v in col {
                 *v += bj;
             }
-        }
-    }
-}
-
-/// Zeroes the gradient where the ReLU output was zero.
-#[inline(always)]
-pub(crate) fn relu_mask<T: Scalar>(d: &mut [T], a: &[T]) {
-    for (g, &a) in d.iter_mut().zip(a) {
-        if a <= T::ZERO {
-            *g = T::ZERO;
         }
     }
 }

@@ -46,6 +46,7 @@
 //!
 //! Example program: `cargo run -p cnmp-core --example fit_sine`.
 
+mod activation;
 mod atomic;
 mod backward;
 mod batch;
@@ -56,6 +57,7 @@ mod error;
 mod forward;
 mod layer;
 mod layout;
+mod math;
 mod memory;
 mod meta;
 mod model;
@@ -69,6 +71,7 @@ mod settings;
 mod small;
 mod workspace;
 
+pub use activation::Activation;
 pub use atomic::{check_writable, write_atomic};
 pub use batch::{Batch, Observation, Query};
 pub use condition::{resolve_tp, ConditionSpec};

@@ -6,6 +6,7 @@ use std::thread::LocalKey;
 
 use faer::{MatMut, MatRef};
 
+use crate::math;
 use crate::precision::Precision;
 use crate::workspace::Workspace;
 
@@ -32,6 +33,7 @@ pub trait Scalar:
     + std::ops::Add<Output = Self>
     + std::ops::Sub<Output = Self>
     + std::ops::Mul<Output = Self>
+    + std::ops::Div<Output = Self>
     + Send
     + Sync
     + 'static
@@ -48,6 +50,15 @@ pub trait Scalar:
     fn relu(self) -> Self;
     /// `self * a + b`, rounded once.
     fn mul_add(self, a: Self, b: Self) -> Self;
+    /// `|self|`.
+    fn abs(self) -> Self;
+    /// `e^self`, within two units in the last place, without branches or
+    /// library calls so that a loop of them vectorises ([`crate::math`]);
+    /// arguments below about -708 (f64) or -87 (f32) give the smallest
+    /// normal number's order instead of a subnormal or zero.
+    fn exp(self) -> Self;
+    /// `ln(1 + self)` for `self` in `[0, 1]`, vectorisable as [`Scalar::exp`].
+    fn ln_1p_unit(self) -> Self;
     /// Runs `f` with this thread's workspace of this precision (a fresh one
     /// when `f` is already running on this thread, as a predictor nested
     /// in another does).
@@ -87,6 +98,18 @@ impl Scalar for f64 {
     fn mul_add(self, a: f64, b: f64) -> f64 {
         f64::mul_add(self, a, b)
     }
+    #[inline(always)]
+    fn abs(self) -> f64 {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn exp(self) -> f64 {
+        math::exp_f64(self)
+    }
+    #[inline(always)]
+    fn ln_1p_unit(self) -> f64 {
+        math::ln_1p_unit_f64(self)
+    }
     fn with_workspace<R>(f: impl FnOnce(&mut Workspace<f64>) -> R) -> R {
         with_local(&WORKSPACE_F64, f)
     }
@@ -106,6 +129,18 @@ impl Scalar for f32 {
     }
     fn mul_add(self, a: f32, b: f32) -> f32 {
         f32::mul_add(self, a, b)
+    }
+    #[inline(always)]
+    fn abs(self) -> f32 {
+        f32::abs(self)
+    }
+    #[inline(always)]
+    fn exp(self) -> f32 {
+        math::exp_f32(self)
+    }
+    #[inline(always)]
+    fn ln_1p_unit(self) -> f32 {
+        math::ln_1p_unit_f32(self)
     }
     fn with_workspace<R>(f: impl FnOnce(&mut Workspace<f32>) -> R) -> R {
         with_local(&WORKSPACE_F32, f)

@@ -8,10 +8,15 @@
 pub struct Workspace<T = f64> {
     pub(crate) enc_in: Vec<T>,
     pub(crate) enc: Vec<Vec<T>>,
+    /// The activation's derivative at each hidden encoder layer (kept by
+    /// a training step's forward pass for a smooth activation).
+    pub(crate) enc_d: Vec<Vec<T>>,
     pub(crate) rep: Vec<T>,
     pub(crate) q_in: Vec<T>,
     pub(crate) rep_proj: Vec<T>,
     pub(crate) dec: Vec<Vec<T>>,
+    /// The same for the decoder.
+    pub(crate) dec_d: Vec<Vec<T>>,
     pub(crate) set_of_query: Vec<usize>,
     pub(crate) d_a: Vec<T>,
     pub(crate) d_b: Vec<T>,
@@ -31,10 +36,12 @@ impl<T> Default for Workspace<T> {
         Workspace {
             enc_in: Vec::new(),
             enc: Vec::new(),
+            enc_d: Vec::new(),
             rep: Vec::new(),
             q_in: Vec::new(),
             rep_proj: Vec::new(),
             dec: Vec::new(),
+            dec_d: Vec::new(),
             set_of_query: Vec::new(),
             d_a: Vec::new(),
             d_b: Vec::new(),

@@ -1,7 +1,8 @@
 #![allow(clippy::needless_range_loop)]
-//! Every gradient of the network checked against central finite differences.
+//! Every gradient of the network checked against central finite
+//! differences, for every activation.
 
-use cnmp_core::{Batch, BlockUpdate, Cnmp, CnmpConfig, Normaliser, Variant, Workspace};
+use cnmp_core::{Activation, Batch, BlockUpdate, Cnmp, CnmpConfig, Normaliser, Variant, Workspace};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -14,6 +15,7 @@ fn small(variant: Variant, d_tp: usize, d_y: usize, floor: f64) -> CnmpConfig {
         representation: 5,
         decoder_hidden: vec![6, 4],
         std_floor: floor,
+        activation: Activation::Relu,
     }
 }
 
@@ -42,7 +44,22 @@ fn check(config: CnmpConfig, seed: u64) {
     check_on(config, seed, &[(1, 1), (3, 2), (5, 4), (2, 0)]);
 }
 
+/// [`check_one`] with every activation.
 fn check_on(config: CnmpConfig, seed: u64, sets: &[(usize, usize)]) {
+    for activation in Activation::ALL {
+        check_one(
+            CnmpConfig {
+                activation,
+                ..config.clone()
+            },
+            seed,
+            sets,
+        );
+    }
+}
+
+fn check_one(config: CnmpConfig, seed: u64, sets: &[(usize, usize)]) {
+    let activation = config.activation;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (d_tp, d_y) = (config.d_tp, config.d_y);
     let norm = Normaliser {
@@ -75,11 +92,11 @@ fn check_on(config: CnmpConfig, seed: u64, sets: &[(usize, usize)]) {
         }
         assert!(
             (fd - grad[i]).abs() <= 1e-6 * (1.0 + fd.abs()),
-            "param {i}: analytic {} vs finite difference {fd}",
+            "{activation}, param {i}: analytic {} vs finite difference {fd}",
             grad[i]
         );
     }
-    assert!(worst < 1e-3, "worst relative error {worst}");
+    assert!(worst < 1e-3, "{activation}: worst relative error {worst}");
 }
 
 #[test]
@@ -167,36 +184,42 @@ fn a_fused_step_is_the_gradient_then_the_update() {
         (12, vec![(1, 1), (3, 2), (5, 4), (2, 0)]),
         (13, vec![(6, 10), (5, 4)]),
     ] {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let model = Cnmp::new(small(Variant::Both, 1, 2, 0.0), seed).unwrap();
-        let b = batch_of(1, 2, &mut rng, &sets);
-        let mut ws = Workspace::default();
-        let mut grad = vec![0.0; model.n_params()];
-        let loss = model.loss_grad(&b, &mut ws, &mut grad).unwrap();
-        let mut want = model.clone();
-        for (p, g) in want.params_mut().iter_mut().zip(&grad) {
-            *p -= 0.01 * g;
-        }
-        let mut fused = model.clone();
-        let fused_loss = fused.train_step(&b, &mut ws, &mut Sgd(0.01)).unwrap();
-        assert_eq!(loss, fused_loss);
-        assert_eq!(fused.params(), want.params(), "sets {sets:?}");
-        // Every parameter exactly once per step.
-        let mut count = Count(vec![0; model.n_params()]);
-        model.clone().train_step(&b, &mut ws, &mut count).unwrap();
-        assert!(count.0.iter().all(|&c| c == 1), "sets {sets:?}");
-        // The same step in single precision, within its rounding.
-        let mut single = model.cast::<f32>();
-        let l32 = single
-            .train_step(&b, &mut Workspace::default(), &mut Sgd(0.01))
-            .unwrap();
-        assert!(
-            (l32 - loss).abs() < 1e-5 * (1.0 + loss.abs()),
-            "{l32} vs {loss}"
-        );
-        let trained = single.cast::<f64>();
-        for (a, b) in trained.params().iter().zip(want.params()) {
-            assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+        for activation in Activation::ALL {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let config = CnmpConfig {
+                activation,
+                ..small(Variant::Both, 1, 2, 0.0)
+            };
+            let model = Cnmp::new(config, seed).unwrap();
+            let b = batch_of(1, 2, &mut rng, &sets);
+            let mut ws = Workspace::default();
+            let mut grad = vec![0.0; model.n_params()];
+            let loss = model.loss_grad(&b, &mut ws, &mut grad).unwrap();
+            let mut want = model.clone();
+            for (p, g) in want.params_mut().iter_mut().zip(&grad) {
+                *p -= 0.01 * g;
+            }
+            let mut fused = model.clone();
+            let fused_loss = fused.train_step(&b, &mut ws, &mut Sgd(0.01)).unwrap();
+            assert_eq!(loss, fused_loss);
+            assert_eq!(fused.params(), want.params(), "sets {sets:?}");
+            // Every parameter exactly once per step.
+            let mut count = Count(vec![0; model.n_params()]);
+            model.clone().train_step(&b, &mut ws, &mut count).unwrap();
+            assert!(count.0.iter().all(|&c| c == 1), "sets {sets:?}");
+            // The same step in single precision, within its rounding.
+            let mut single = model.cast::<f32>();
+            let l32 = single
+                .train_step(&b, &mut Workspace::default(), &mut Sgd(0.01))
+                .unwrap();
+            assert!(
+                (l32 - loss).abs() < 1e-5 * (1.0 + loss.abs()),
+                "{l32} vs {loss}"
+            );
+            let trained = single.cast::<f64>();
+            for (a, b) in trained.params().iter().zip(want.params()) {
+                assert!((a - b).abs() < 1e-5, "{activation}: {a} vs {b}");
+            }
         }
     }
 }

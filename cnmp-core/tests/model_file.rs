@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use cnmp_core::{Cnmp, CnmpConfig, Container, Error, ModelInfo, Skill, Variant};
+use cnmp_core::{Activation, Cnmp, CnmpConfig, Container, Error, ModelInfo, Skill, Variant};
 use proptest::prelude::*;
 
 type HeaderEdit = Box<dyn Fn(&mut serde_json::Value)>;
@@ -19,6 +19,7 @@ fn small() -> Cnmp {
         representation: 2,
         decoder_hidden: vec![3],
         std_floor: 0.01,
+        activation: Activation::Silu,
     };
     let info = ModelInfo {
         value_names: vec!["x".into(), "y".into()],
