@@ -5,7 +5,7 @@ use std::fmt::Display;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use cnmp_core::{Precision, Skill, Variant};
+use cnmp_core::{Activation, Precision, Skill, Variant};
 use cnmp_train::{Augment, Dataset, LrSchedule, ObsNoise, TrainConfig, TrainOverrides};
 
 use crate::error::{CliError, CliResult};
@@ -109,6 +109,9 @@ pub(crate) struct TrainFlags {
     /// Stop after this many validations without improvement.
     #[arg(long)]
     patience: Option<u32>,
+    /// Activation of the hidden layers: relu (the thesis's), silu, gelu-tanh, softplus or tanh (smooth predictions).
+    #[arg(long, value_parser = plain::<Activation>)]
+    activation: Option<Activation>,
     /// Precision of the training steps: f64 or f32 (the model file holds f64 weights either way).
     #[arg(long, value_parser = plain::<Precision>)]
     precision: Option<Precision>,
@@ -125,6 +128,7 @@ impl TrainFlags {
         let options = TrainOverrides {
             thesis: self.thesis,
             variant: self.variant,
+            activation: self.activation,
             steps: self.steps,
             width: self.width,
             seed: Some(self.seed),

@@ -239,6 +239,24 @@ fn run_lasa(a: LasaArgs) -> CliResult {
                 s.coverage_2std[2]
             );
         }
+        println!();
+        println!(
+            "{:<20} {:>8} {:>9} {:>8} | largest jerk / demo's: {:>6} {:>9} {:>6}",
+            "largest v-jump/demo", "start", "start_mid", "three", "start", "start_mid", "three"
+        );
+        for (name, s) in &rows {
+            let m = &s.smoothness_max;
+            println!(
+                "{:<20} {:>8.2} {:>9.2} {:>8.2} | {:>29.2} {:>9.2} {:>6.2}",
+                name,
+                m[0].velocity_jump_ratio,
+                m[1].velocity_jump_ratio,
+                m[2].velocity_jump_ratio,
+                m[0].jerk_ratio,
+                m[1].jerk_ratio,
+                m[2].jerk_ratio
+            );
+        }
     }
     Ok(())
 }
@@ -270,6 +288,11 @@ fn summary_json(s: &Summary, overall: bool) -> Value {
     o.insert("promp".into(), per_protocol(&s.promp));
     o.insert("coverage_2std".into(), per_protocol(&s.coverage_2std));
     o.insert("ratio_to_promp".into(), per_protocol(&s.ratio_to_promp));
+    let mut smooth = Map::new();
+    for (p, m) in PROTOCOLS.iter().zip(&s.smoothness_max) {
+        smooth.insert(p.name.into(), json!(m));
+    }
+    o.insert("smoothness_max".into(), Value::Object(smooth));
     if overall {
         o.insert("via_error_mean".into(), json!(s.via_error_mean));
         o.insert("folds".into(), json!(s.folds));

@@ -18,6 +18,11 @@
 //! the [`PHASES`] phases, via-points included) with `|y - mean| <= 2 std`,
 //! `std` being the one the scored prediction reports. A calibrated model
 //! covers about 95 %.
+//!
+//! And its smoothness ([`crate::smoothness`]): the scored mean of each
+//! protocol at [`SMOOTHNESS_PHASES`] evenly spaced phases against the
+//! held-out demo through a cubic spline of its samples, the largest
+//! velocity jump and the integrated squared jerk as ratios to the demo's.
 
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -30,6 +35,7 @@ use crate::config::TrainConfig;
 use crate::dataset::{Dataset, Demo};
 use crate::error::{Error, Result};
 use crate::sampler::interpolate;
+use crate::smoothness::{even_phases, smoothness, spline_resample, Smoothness, SMOOTHNESS_PHASES};
 use crate::trainer::train;
 
 /// Phases predicted and scored per held-out demo.
@@ -288,6 +294,8 @@ pub struct FoldResult {
     pub raw: Vec<ProtocolScore>,
     /// The same for the ProMP baseline ([`score_promp`]).
     pub promp: Vec<ProtocolScore>,
+    /// The smoothness of the scored mean per protocol ([`smoothness_of`]).
+    pub smoothness: Vec<Smoothness>,
     /// RMSE of the mean training demo.
     pub mean_demo: f64,
     /// Training steps done.
@@ -309,31 +317,58 @@ pub struct Conditioned {
 /// evenly spaced grid): for each protocol the prediction and its score.
 pub fn score(model: &dyn Predictor, held: &[f64]) -> Result<Vec<(Conditioned, ProtocolScore)>> {
     let d_y = model.d_y();
+    let grid: Vec<f64> = (0..PHASES).map(grid_phase).collect();
+    let out = conditioned(model, held, &grid)?
+        .into_iter()
+        .zip(&PROTOCOLS)
+        .map(|(one, p)| {
+            let s = protocol_score(p, &one.mean, &one.std, held, d_y);
+            (one, s)
+        })
+        .collect();
+    Ok(out)
+}
+
+/// `model` conditioned per protocol on the via-points of `held` (`PHASES x
+/// d_y`, on the evenly spaced grid) and queried at `phases`.
+fn conditioned(model: &dyn Predictor, held: &[f64], phases: &[f64]) -> Result<Vec<Conditioned>> {
+    let d_y = model.d_y();
     let tp: Vec<f64> = vec![0.0; model.d_tp()];
-    let step = 1.0 / (PHASES - 1) as f64;
     let mut batch = Batch::new(model.d_tp(), d_y);
     for p in &PROTOCOLS {
         batch.begin_set();
         for &ph in p.phases {
             let i = phase_index(ph);
-            batch.observe(i as f64 * step, &tp, &held[i * d_y..(i + 1) * d_y])?;
+            batch.observe(grid_phase(i), &tp, &held[i * d_y..(i + 1) * d_y])?;
         }
-        for i in 0..PHASES {
-            batch.query(i as f64 * step, &tp)?;
+        for &t in phases {
+            batch.query(t, &tp)?;
         }
     }
     let pred = model.predict(&batch)?;
-    let mut out = Vec::with_capacity(PROTOCOLS.len());
-    for (s, p) in PROTOCOLS.iter().enumerate() {
-        let r = pred.set_range(s);
-        let one = Conditioned {
-            mean: pred.mean[r.start * d_y..r.end * d_y].to_vec(),
-            std: pred.std[r.start * d_y..r.end * d_y].to_vec(),
-        };
-        let s = protocol_score(p, &one.mean, &one.std, held, d_y);
-        out.push((one, s));
-    }
-    Ok(out)
+    Ok((0..PROTOCOLS.len())
+        .map(|s| {
+            let r = pred.set_range(s);
+            Conditioned {
+                mean: pred.mean[r.start * d_y..r.end * d_y].to_vec(),
+                std: pred.std[r.start * d_y..r.end * d_y].to_vec(),
+            }
+        })
+        .collect())
+}
+
+/// The smoothness of `model`'s mean per protocol, conditioned as
+/// [`score`] conditions it (`held` is `demo` on the [`PHASES`] grid),
+/// at [`SMOOTHNESS_PHASES`] evenly spaced phases, against `demo` resampled
+/// there by a natural cubic spline through its samples.
+pub fn smoothness_of(model: &dyn Predictor, held: &[f64], demo: &Demo) -> Result<Vec<Smoothness>> {
+    let d_y = model.d_y();
+    let t = even_phases(0.0, 1.0, SMOOTHNESS_PHASES);
+    let reference = spline_resample(&demo.phase, &demo.values, d_y, &t);
+    Ok(conditioned(model, held, &t)?
+        .iter()
+        .map(|c| smoothness(&t, &c.mean, &reference, d_y))
+        .collect())
 }
 
 /// The pass-through length the benchmark uses unless told otherwise (the
@@ -375,9 +410,16 @@ pub fn run_fold(
     let report = train(&data, &config.train, &mut |_| {})?;
     let only = |v: Vec<(Conditioned, ProtocolScore)>| v.into_iter().map(|(_, s)| s).collect();
     let raw: Vec<ProtocolScore> = only(score(&report.model, &held)?);
-    let scores = match config.pass_through {
-        Some(length) => only(score(&PassThrough::new(&report.model, length)?, &held)?),
-        None => raw.clone(),
+    let demo = &shape.data.demos[held_out];
+    let (scores, smoothness) = match config.pass_through {
+        Some(length) => {
+            let bent = PassThrough::new(&report.model, length)?;
+            (
+                only(score(&bent, &held)?),
+                smoothness_of(&bent, &held, demo)?,
+            )
+        }
+        None => (raw.clone(), smoothness_of(&report.model, &held, demo)?),
     };
     Ok((
         FoldResult {
@@ -386,6 +428,7 @@ pub fn run_fold(
             scores,
             raw,
             promp,
+            smoothness,
             mean_demo: rmse(&mean, &held, d_y),
             steps: report.steps,
             seconds: report.seconds,
@@ -496,6 +539,8 @@ pub struct Summary {
     /// Mean via-point error (per fold and protocol, the largest of its
     /// via-points).
     pub via_error_mean: f64,
+    /// The largest smoothness ratios of any fold, per protocol.
+    pub smoothness_max: Vec<Smoothness>,
     /// Number of folds.
     pub folds: usize,
 }
@@ -508,7 +553,11 @@ pub fn summarise<'a>(folds: impl IntoIterator<Item = &'a FoldResult>) -> Summary
     let mut coverage = vec![0.0; PROTOCOLS.len()];
     let (mut mean_demo, mut via_max, mut via_sum, mut n) = (0.0, 0.0f64, 0.0, 0usize);
     let mut raw_via_max = 0.0f64;
+    let mut smooth = vec![Smoothness::default(); PROTOCOLS.len()];
     for f in folds {
+        for (m, s) in smooth.iter_mut().zip(&f.smoothness) {
+            *m = m.max(*s);
+        }
         for (r, s) in raw_rmse.iter_mut().zip(&f.raw) {
             *r += s.rmse;
             raw_via_max = raw_via_max.max(s.via_error);
@@ -538,6 +587,7 @@ pub fn summarise<'a>(folds: impl IntoIterator<Item = &'a FoldResult>) -> Summary
         mean_demo: mean_demo / d,
         via_error_max: via_max,
         via_error_mean: via_sum / (d * PROTOCOLS.len() as f64),
+        smoothness_max: smooth,
         folds: n,
     }
 }

@@ -61,6 +61,7 @@ mod noise_choice;
 mod options;
 mod pass_length;
 mod sampler;
+pub mod smoothness;
 mod trainer;
 
 pub use adam::{Adam, AdamConfig, AdamFloat, AdamStep};

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 use std::str::FromStr;
 
-use cnmp_core::{Precision, Variant};
+use cnmp_core::{Activation, Precision, Variant};
 
 use crate::config::{LrSchedule, TrainConfig};
 use crate::error::{Error, Result};
@@ -61,6 +61,8 @@ pub struct TrainOverrides {
     pub thesis: bool,
     /// Task-parameter placement.
     pub variant: Option<Variant>,
+    /// The hidden layers' activation.
+    pub activation: Option<Activation>,
     /// Largest number of optimisation steps.
     pub steps: Option<u64>,
     /// Largest training time in seconds.
@@ -109,6 +111,9 @@ impl TrainOverrides {
         };
         if let Some(v) = self.variant {
             c.net.variant = v;
+        }
+        if let Some(a) = self.activation {
+            c.net.activation = a;
         }
         if let Some(w) = self.width {
             c.net.encoder_hidden.iter_mut().for_each(|h| *h = w);

@@ -26,6 +26,7 @@ const OPTIONS: [&str; 17] = [
     "augment",
     "obs_noise",
     "start_obs",
+    "activation",
     "width",
     "validate_every",
     "patience",
@@ -64,6 +65,13 @@ fn apply(o: &mut TrainOverrides, options: &Bound<'_, PyDict>) -> PyResult<Option
             "validate_every" => o.validate_every = Some(get(&v, &key, "an integer >= 1")?),
             "patience" => o.patience = Some(get(&v, &key, "an integer >= 0")?),
             "lr" => o.lr = Some(get(&v, &key, "a number")?),
+            "activation" => {
+                let s: String = get(&v, &key, "an activation name")?;
+                o.activation = Some(
+                    s.parse()
+                        .map_err(|e| value_error(format!("activation: {e}")))?,
+                );
+            }
             "start_obs" => o.start_obs = Some(get(&v, &key, "a number in [0, 1]")?),
             "obs_noise" => {
                 o.obs_noise = Some(match v.extract::<String>() {
@@ -126,7 +134,8 @@ fn apply(o: &mut TrainOverrides, options: &Bound<'_, PyDict>) -> PyResult<Option
 ///     terminal).
 /// callback: called as callback(step, loss, valid_mse) at each validation.
 /// options: every other `cnmp train` flag in snake case: batch, targets,
-///     obs_max, lr, schedule, normalise, augment, obs_noise, start_obs, width,
+///     obs_max, lr, schedule, normalise, augment, obs_noise, start_obs,
+///     activation ("relu", "silu", "gelu-tanh", "softplus" or "tanh"), width,
 ///     validate_every, patience, thesis, precision ("f64" or "f32"),
 ///     checkpoint, checkpoint_every, resume.
 ///

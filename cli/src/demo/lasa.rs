@@ -1,5 +1,7 @@
 //! The LASA part of `cnmp demo`: one real shape, one demo held out, the
-//! CNMP conditioned on three of its via-points, drawn against the demos.
+//! CNMP conditioned on three of its via-points, drawn against the demos:
+//! positions, and velocities beside them (a network of ReLUs shows its
+//! kinks there as steps).
 
 use std::path::Path;
 
@@ -17,7 +19,8 @@ const GREY: plotters::style::RGBColor = plotters::style::RGBColor(170, 170, 170)
 const BLACK: plotters::style::RGBColor = plotters::style::RGBColor(0, 0, 0);
 
 /// Trains on the first shape of `data` with its demo `held_out` left out,
-/// scores the fold and draws `lasa.png` (x-y, x and y over phase) and
+/// scores the fold and draws `lasa.png` (x-y, x and y over phase, their
+/// velocities over phase) and
 /// writes `lasa_prediction.csv` into `out`.
 pub(crate) fn demo(
     data: &Path,
@@ -125,14 +128,23 @@ fn plot(
         .collect();
     let blue = PALETTE[0];
     let red = PALETTE[3];
-    // Panel 0: the plane; panels 1 and 2: each dimension over phase.
+    // Panel 0: the plane; panels 1 and 2: each dimension over phase;
+    // panels 3 and 4: each dimension's velocity over phase.
     let mut panels = Vec::new();
-    for panel in 0..=d_y.min(2) {
+    for panel in 0..=2 * d_y.min(2) {
+        let velocity = panel > d_y;
+        let dim = if velocity {
+            panel - d_y - 1
+        } else {
+            panel.max(1) - 1
+        };
         let pick = |v: &[f64], i: usize| -> (f64, f64) {
             if panel == 0 {
                 (v[i * d_y], v[i * d_y + 1])
+            } else if velocity {
+                (phase(i), rate(v, d_y, dim, i))
             } else {
-                (phase(i), v[i * d_y + panel - 1])
+                (phase(i), v[i * d_y + dim])
             }
         };
         let mut series = Vec::new();
@@ -160,11 +172,8 @@ fn plot(
                 BLACK,
             )
         });
-        let band = (panel > 0).then(|| {
-            (0..PHASES)
-                .map(|i| 2.0 * pred.std[i * d_y + panel - 1])
-                .collect()
-        });
+        let band = (panel > 0 && !velocity)
+            .then(|| (0..PHASES).map(|i| 2.0 * pred.std[i * d_y + dim]).collect());
         series.push(Series {
             band,
             ..Series::line(
@@ -173,14 +182,16 @@ fn plot(
                 blue,
             )
         });
-        series.push(Series {
-            markers: true,
-            ..Series::line(
-                "via-points",
-                vias.iter().map(|&i| pick(held, i)).collect(),
-                red,
-            )
-        });
+        if !velocity {
+            series.push(Series {
+                markers: true,
+                ..Series::line(
+                    "via-points",
+                    vias.iter().map(|&i| pick(held, i)).collect(),
+                    red,
+                )
+            });
+        }
         let names = &shape.data.value_names;
         let (title, xl, yl) = if panel == 0 {
             (
@@ -188,14 +199,28 @@ fn plot(
                 format!("{} (mm)", names[0]),
                 format!("{} (mm)", names[1]),
             )
+        } else if velocity {
+            (
+                format!("{} velocity over phase", names[dim]),
+                "phase".to_string(),
+                format!("d{} / d phase (mm)", names[dim]),
+            )
         } else {
             (
-                format!("{} over phase", names[panel - 1]),
+                format!("{} over phase", names[dim]),
                 "phase".to_string(),
-                format!("{} (mm)", names[panel - 1]),
+                format!("{} (mm)", names[dim]),
             )
         };
         panels.push((title, xl, yl, series));
     }
     line_panels(path, &panels, (520, 480))
+}
+
+/// The rate of change of dimension `dim` of `v` (`PHASES x d_y`) at row `i`
+/// per unit phase: the central difference inside, one-sided at the ends.
+fn rate(v: &[f64], d_y: usize, dim: usize, i: usize) -> f64 {
+    let (a, b) = (i.saturating_sub(1), (i + 1).min(PHASES - 1));
+    let h = (b - a) as f64 / (PHASES - 1) as f64;
+    (v[b * d_y + dim] - v[a * d_y + dim]) / h
 }
