@@ -1,6 +1,7 @@
 //! `cnmp bench lasa` end to end on the real Leaf_1 shape shipped in
 //! `data/lasa`: the --json line (with the ProMP baseline, the coverage and
-//! the ratio to ProMP), the via-points met, the table, and one-line errors.
+//! the ratio to ProMP, the smoothness), the via-points met, the tables, and
+//! one-line errors.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -81,6 +82,14 @@ fn bench_lasa_reports_every_protocol_and_meets_the_via_points() {
     }
     assert_eq!(v["folds"], 2);
     assert!(v["via_error_max"].as_f64().unwrap() < 1e-3, "{v}");
+    // ReLU's predictions are chains of straight segments: their velocity
+    // jumps at every kink, well beyond the demo's.
+    for p in ["start", "start_mid", "three"] {
+        let m = &v["smoothness_max"][p];
+        let jump = m["velocity_jump_ratio"].as_f64().unwrap();
+        assert!(jump.is_finite() && jump > 2.0, "{p}: {m}");
+        assert!(m["jerk_ratio"].as_f64().unwrap().is_finite(), "{p}: {m}");
+    }
     // Progress went to stderr, one line per fold.
     let err = stderr(&o);
     assert!(err.contains("[2/2] Leaf_1 demo"), "{err}");
@@ -111,15 +120,20 @@ fn bench_lasa_table_shows_promp_ratio_and_coverage() {
         header.contains("CNMP / ProMP") && header.contains("2-std coverage"),
         "{header}"
     );
-    // Each table has a Leaf_1 row and an `all` row.
+    assert!(
+        out.lines()
+            .any(|l| l.starts_with("largest v-jump/demo") && l.contains("jerk")),
+        "{out}"
+    );
+    // Each of the three tables has a Leaf_1 row and an `all` row.
     assert_eq!(
         out.lines().filter(|l| l.starts_with("Leaf_1")).count(),
-        2,
+        3,
         "{out}"
     );
     assert_eq!(
         out.lines().filter(|l| l.starts_with("all ")).count(),
-        2,
+        3,
         "{out}"
     );
     assert!(stderr(&o).contains("ProMP "), "{}", stderr(&o));
@@ -157,4 +171,36 @@ fn bench_lasa_bad_input_is_one_line() {
     let o = cnmp(&["bench", "lasa", "--data", "/no/such/dir"]);
     assert_ne!(o.status.code(), Some(0));
     assert!(stderr(&o).contains("/no/such/dir"), "{}", stderr(&o));
+}
+
+#[test]
+fn bench_lasa_smooth_activation_meets_the_smoothness_bars() {
+    let data = shapes();
+    let o = cnmp(&[
+        "bench",
+        "lasa",
+        "--data",
+        data.to_str().unwrap(),
+        "--folds",
+        "1",
+        "--steps",
+        "2000",
+        "--time-budget-per-fold",
+        "60",
+        "--activation",
+        "silu",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let v: serde_json::Value = serde_json::from_str(out.lines().last().unwrap()).unwrap();
+    for p in ["start", "start_mid", "three"] {
+        let m = &v["smoothness_max"][p];
+        assert!(
+            m["velocity_jump_ratio"].as_f64().unwrap() <= 2.0,
+            "{p}: {m}"
+        );
+        assert!(m["jerk_ratio"].as_f64().unwrap() <= 3.0, "{p}: {m}");
+        assert_eq!(&v["per_shape"]["Leaf_1"]["smoothness_max"][p], m);
+    }
 }

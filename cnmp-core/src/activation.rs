@@ -253,7 +253,7 @@ pub(crate) fn backward<T: Scalar>(act: Activation, g: &mut [T], a: &[T], d: &[T]
         }
     } else {
         for (g, &d) in g.iter_mut().zip(d) {
-            *g = *g * d;
+            *g *= d;
         }
     }
 }

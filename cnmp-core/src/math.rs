@@ -15,7 +15,7 @@
 //! `sqrt 2`) is `(1 + w) / (1 - w)` with `|w| <= 0.1716`, and
 //! `ln((1 + w) / (1 - w)) = 2 (w + w^3 / 3 + w^5 / 5 + ...)`.
 
-const LN2_HI_64: f64 = 6.931_471_803_691_238_2e-1;
+const LN2_HI_64: f64 = 6.931_471_803_691_238e-1;
 const LN2_LO_64: f64 = 1.908_214_929_270_587_7e-10;
 const LOG2E_64: f64 = std::f64::consts::LOG2_E;
 const SHIFT_64: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
@@ -56,8 +56,8 @@ pub(crate) fn exp_f64(x: f64) -> f64 {
     p * f64::from_bits(bits)
 }
 
-const LN2_HI_32: f32 = 0.693_145_751_953_125;
-const LN2_LO_32: f32 = 1.428_606_765_330_187e-6;
+const LN2_HI_32: f32 = 0.693_145_75;
+const LN2_LO_32: f32 = 1.428_606_8e-6;
 const SHIFT_32: f32 = 12_582_912.0; // 1.5 * 2^23
 
 /// `e^x` in `f32` (relative error below 2 ulp where the result is normal).

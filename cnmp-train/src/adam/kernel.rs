@@ -88,7 +88,7 @@ impl Kernel for f32 {
 /// Zero where `|x|` is below `tiny`; a select, so the loop vectorises.
 #[inline(always)]
 fn flush<T: AdamFloat>(x: T, tiny: T) -> T {
-    if AdamFloat::abs(x) < tiny {
+    if x.abs() < tiny {
         T::default()
     } else {
         x

@@ -69,8 +69,6 @@ pub trait AdamFloat:
     const TINY_MOMENT: Self;
     /// The square root.
     fn sqrt(self) -> Self;
-    /// The absolute value.
-    fn abs(self) -> Self;
 }
 
 mod kernel;
@@ -82,9 +80,6 @@ impl AdamFloat for f64 {
     fn sqrt(self) -> f64 {
         f64::sqrt(self)
     }
-    fn abs(self) -> f64 {
-        f64::abs(self)
-    }
 }
 
 impl AdamFloat for f32 {
@@ -92,9 +87,6 @@ impl AdamFloat for f32 {
     const TINY_MOMENT: f32 = 1e-30;
     fn sqrt(self) -> f32 {
         f32::sqrt(self)
-    }
-    fn abs(self) -> f32 {
-        f32::abs(self)
     }
 }
 
