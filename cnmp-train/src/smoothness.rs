@@ -81,7 +81,7 @@ pub fn roughness(t: &[f64], values: &[f64], d_y: usize) -> Roughness {
                 .collect::<Vec<_>>()
         })
         .collect();
-    let mut jerk = 0.0;
+    let (mut jerk, mut covered) = (0.0, 0.0);
     for i in 0..n.saturating_sub(3) {
         let h = t[i + 3] - t[i];
         let sq: f64 = (0..d_y)
@@ -90,9 +90,13 @@ pub fn roughness(t: &[f64], values: &[f64], d_y: usize) -> Roughness {
                 j * j
             })
             .sum();
-        // Each third difference stands for a third of its span: the spans
-        // of all of them add up to the phases' range.
-        jerk += sq * h / 3.0;
+        // Each third difference stands for its span; the weighted mean
+        // times the phases' range is the integral.
+        jerk += sq * h;
+        covered += h;
+    }
+    if covered > 0.0 {
+        jerk *= (t[n - 1] - t[0]) / covered;
     }
     Roughness {
         velocity_jump,
