@@ -26,7 +26,7 @@ pub(crate) struct PyArm {
 }
 
 /// The arm an argument names: an `Arm`, or a built-in name or URDF path.
-fn arm_of(py: Python<'_>, robot: &Bound<'_, PyAny>) -> PyResult<Arm> {
+pub(crate) fn arm_of(py: Python<'_>, robot: &Bound<'_, PyAny>) -> PyResult<Arm> {
     if let Ok(a) = robot.cast::<PyArm>() {
         return Ok(a.get().arm.clone());
     }
