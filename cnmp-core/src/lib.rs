@@ -46,6 +46,7 @@
 //!
 //! Example program: `cargo run -p cnmp-core --example fit_sine`.
 
+mod activation;
 mod atomic;
 mod backward;
 mod batch;
@@ -57,6 +58,7 @@ mod error;
 mod forward;
 mod layer;
 mod layout;
+mod math;
 mod memory;
 mod meta;
 mod model;
@@ -70,6 +72,7 @@ mod settings;
 mod small;
 mod workspace;
 
+pub use activation::Activation;
 pub use atomic::{check_writable, write_atomic};
 pub use batch::{check_phase, Batch, Observation, Query};
 pub use checked::{AsChecked, Checked, SettingError, Settings};

@@ -51,6 +51,7 @@ mod load;
 mod options;
 pub mod profile;
 mod sampler;
+pub mod smoothness;
 mod trainer;
 
 pub use adam::{Adam, AdamConfig, AdamFloat, AdamStep};

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use cnmp_core::{Checked, Precision, Settings, Variant};
+use cnmp_core::{Activation, Checked, Precision, Settings, Variant};
 
 use crate::checkpoint::Checkpoint;
 use crate::config::{LrSchedule, TrainConfig};
@@ -62,6 +62,8 @@ pub struct TrainOverrides {
     pub thesis: bool,
     /// Task-parameter placement.
     pub variant: Option<Variant>,
+    /// The hidden layers' activation.
+    pub activation: Option<Activation>,
     /// Largest number of optimisation steps.
     pub steps: Option<u64>,
     /// Largest training time in seconds.
@@ -104,7 +106,7 @@ impl TrainOverrides {
     /// The names of the settings [`TrainOverrides::set`] takes: the fields
     /// of this type, as `cnmp train`'s flags (`--obs-max`) and Python's
     /// keywords (`obs_max`) name them.
-    pub const NAMES: [&'static str; 20] = [
+    pub const NAMES: [&'static str; 21] = [
         "variant",
         "steps",
         "time_budget",
@@ -125,6 +127,7 @@ impl TrainOverrides {
         "checkpoint",
         "checkpoint_every",
         "precision",
+        "activation",
     ];
 
     /// Sets the setting `name` ([`TrainOverrides::NAMES`]) from its text
@@ -175,6 +178,7 @@ impl TrainOverrides {
                 self.checkpoint_every = Some(number(name, text, "a number of seconds")?)
             }
             "precision" => self.precision = Some(typed(text)?),
+            "activation" => self.activation = Some(typed(text)?),
             _ => unreachable!("every name of NAMES has its field"),
         }
         Ok(())
@@ -220,6 +224,9 @@ impl TrainOverrides {
         };
         if let Some(v) = self.variant {
             c.net.variant = v;
+        }
+        if let Some(a) = self.activation {
+            c.net.activation = a;
         }
         if let Some(w) = self.width {
             c.net.encoder_hidden.iter_mut().for_each(|h| *h = w);

@@ -165,6 +165,7 @@ def train(
     patience: Optional[int] = None,
     thesis: bool = False,
     precision: Optional[str] = None,
+    activation: Optional[str] = None,
     checkpoint: Optional[Union[str, PathLike[str]]] = None,
     checkpoint_every: Optional[float] = None,
     resume: Optional[Union[str, PathLike[str]]] = None,
