@@ -49,8 +49,13 @@ fn models() -> &'static Path {
 /// `cnmp robot run --model reach.cnmp --robot ur10 --duration 4 --goal GOAL
 /// --out run.csv ARGS` in a fresh folder.
 fn run(args: &[&str]) -> (Output, tempfile::TempDir) {
+    run_model("reach.cnmp", args)
+}
+
+/// [`run`] of another model of [`models`]'s folder.
+fn run_model(name: &str, args: &[&str]) -> (Output, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
-    let model = models().join("reach.cnmp");
+    let model = models().join(name);
     let mut all = vec![
         "robot",
         "run",
@@ -118,14 +123,7 @@ fn a_push_is_absorbed_closed_loop_and_refused_open_loop() {
         "{stdout}"
     );
     let (header, rows) = table(dir.path());
-    let joints = [
-        "shoulder_pan_joint",
-        "shoulder_lift_joint",
-        "elbow_joint",
-        "wrist_1_joint",
-        "wrist_2_joint",
-        "wrist_3_joint",
-    ];
+    let joints = robots::UR10_JOINTS;
     let mut want = vec!["time".to_string(), "phase".to_string()];
     want.extend(joints.iter().map(|j| j.to_string()));
     want.extend(joints.iter().map(|j| format!("{j}_cmd")));
@@ -216,25 +214,9 @@ fn in_real_time_a_model_too_slow_for_the_rate_overruns() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(t0.elapsed().as_secs_f64() >= 1.0);
     // A 1024-wide model at 2 kHz cannot keep a 0.5 ms period.
-    let dir = tempfile::tempdir().unwrap();
-    let model = models().join("wide.cnmp");
-    let o = cnmp(
-        dir.path(),
-        &[
-            "robot",
-            "run",
-            "--model",
-            model.to_str().unwrap(),
-            "--robot",
-            "ur10",
-            "--duration",
-            "2",
-            "--goal",
-            GOAL,
-            "--rate",
-            "2000",
-            "--realtime",
-        ],
+    let (o, _dir) = run_model(
+        "wide.cnmp",
+        &["--duration", "2", "--rate", "2000", "--realtime"],
     );
     let line = error_line(&o, 1);
     assert!(
@@ -263,7 +245,7 @@ fn bad_input_is_refused_naming_the_flag_with_exit_2() {
             ],
         );
         assert!(o.status.success());
-        dir.join("updown.cnmp")
+        "updown.cnmp"
     };
     for (args, needle) in [
         (
@@ -306,22 +288,7 @@ fn bad_input_is_refused_naming_the_flag_with_exit_2() {
         assert!(line.contains(needle), "{args:?}: {line}");
     }
     // A model of other values, and an output that cannot be written.
-    let dir = tempfile::tempdir().unwrap();
-    let o = cnmp(
-        dir.path(),
-        &[
-            "robot",
-            "run",
-            "--model",
-            updown.to_str().unwrap(),
-            "--robot",
-            "ur10",
-            "--duration",
-            "1",
-            "--goal",
-            GOAL,
-        ],
-    );
+    let (o, _dir) = run_model(updown, &["--duration", "1"]);
     assert!(error_line(&o, 2).contains("are not the joints of ur10"));
     let (o, _dir) = run(&["--out", "missing/run.csv"]);
     assert!(error_line(&o, 2).contains("missing"));
