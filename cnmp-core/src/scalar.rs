@@ -53,7 +53,7 @@ pub trait Scalar:
     /// `|self|`.
     fn abs(self) -> Self;
     /// `e^self`, within two units in the last place, without branches or
-    /// library calls so that a loop of them vectorises ([`crate::math`]);
+    /// library calls so that a loop of them vectorises (the crate's `math` module);
     /// arguments below about -708 (f64) or -87 (f32) give the smallest
     /// normal number's order instead of a subnormal or zero.
     fn exp(self) -> Self;
