@@ -113,6 +113,7 @@ fn attempt(
     arm: &Arm,
     target: &Isometry3<f64>,
     seed: &[f64],
+    pull: Option<&[f64]>,
     s: &IkConfig,
     w: &mut Work,
 ) -> Attempt {
@@ -151,12 +152,14 @@ fn attempt(
         let y = chol.solve(&e);
         w.dq.clear();
         w.dq.extend((0..n).map(|k| (0..6).map(|r| j[r * n + k] * y[r]).sum::<f64>()));
-        if n > 6 {
-            // A redundant arm: also move towards the seed within the null
-            // space, z - J^T A^-1 J z with z = (seed - q) / 2, so that a
-            // warm-started solution stays on the seed's side of the
-            // self-motion instead of drifting along it.
-            let z: Vec<f64> = seed.iter().zip(&q).map(|(s, v)| 0.5 * (s - v)).collect();
+        if let Some(pull) = pull.filter(|_| n > 6) {
+            // A redundant arm: also move towards `pull` (the caller's
+            // seed) within the null space, z - J^T A^-1 J z with
+            // z = (pull - q) / 2, so that a warm-started solution stays on
+            // the seed's side of the self-motion instead of drifting along
+            // it. (With damping the projection leaks into the task: far
+            // targets are left to the restarts without the pull.)
+            let z: Vec<f64> = pull.iter().zip(&q).map(|(s, v)| 0.5 * (s - v)).collect();
             let jz = Vector6::from_fn(|r, _| (0..n).map(|k| j[r * n + k] * z[k]).sum::<f64>());
             let u = chol.solve(&jz);
             for (k, d) in w.dq.iter_mut().enumerate() {
@@ -282,7 +285,7 @@ impl Arm {
             nearest_turn(self, &mut a.q, seed);
             a.q
         };
-        let mut best = attempt(self, &t, seed, settings, work);
+        let mut best = attempt(self, &t, seed, Some(seed), settings, work);
         let mut total = best.iterations;
         if ok(&best) {
             return Ok(done(best));
@@ -290,6 +293,9 @@ impl Arm {
         let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
         let near = settings.restarts / 2;
         for r in 0..settings.restarts {
+            // Near the seed the pull keeps the seed's branch; from a random
+            // start there is no branch to keep.
+            let pull = (r < near).then_some(seed);
             let start: Vec<f64> = if r < near {
                 // Near the seed first, ever wider: a solution on the same
                 // branch if there is one.
@@ -304,7 +310,7 @@ impl Arm {
                     .map(|l| rng.random_range(l.min.max(-PI)..=l.max.min(PI)))
                     .collect()
             };
-            let a = attempt(self, &t, &start, settings, work);
+            let a = attempt(self, &t, &start, pull, settings, work);
             total += a.iterations;
             if ok(&a) {
                 return Ok(done(a));
