@@ -4,11 +4,11 @@
 
 use std::fmt;
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
 
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 
 use crate::error::{Error, Result};
+use crate::kind::RobotKind;
 use crate::kinematics::Chain;
 use crate::urdf::{Document, JointType, UrdfChain};
 
@@ -151,78 +151,6 @@ impl fmt::Display for LimitNote {
     }
 }
 
-/// The built-in arms, each a URDF file shipped with this crate.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum RobotKind {
-    /// Universal Robots UR10 (CB3): ur_description's `base_link` to `tool0`.
-    Ur10,
-    /// Baxter's left arm: `base` to the electric gripper's endpoint.
-    BaxterLeft,
-    /// Baxter's right arm: `base` to the electric gripper's endpoint.
-    BaxterRight,
-}
-
-impl RobotKind {
-    /// Every kind, in the order of [`RobotKind::name`]s shown to users.
-    pub const ALL: [RobotKind; 3] = [
-        RobotKind::Ur10,
-        RobotKind::BaxterLeft,
-        RobotKind::BaxterRight,
-    ];
-
-    /// The name used on the command line: `ur10`, `baxter-left`, `baxter-right`.
-    pub fn name(self) -> &'static str {
-        match self {
-            RobotKind::Ur10 => "ur10",
-            RobotKind::BaxterLeft => "baxter-left",
-            RobotKind::BaxterRight => "baxter-right",
-        }
-    }
-
-    /// The arm model of this kind.
-    pub fn arm(self) -> Arm {
-        crate::builtin::arm(self)
-    }
-}
-
-impl fmt::Display for RobotKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for RobotKind {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<RobotKind> {
-        RobotKind::ALL
-            .into_iter()
-            .find(|k| k.name().eq_ignore_ascii_case(s))
-            .ok_or_else(|| Error::UnknownRobot {
-                name: s.to_string(),
-                available: RobotKind::ALL.map(RobotKind::name).join(", "),
-            })
-    }
-}
-
-/// A side of Baxter.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Side {
-    /// The left arm (joint names `left_s0` ...).
-    Left,
-    /// The right arm (joint names `right_s0` ...).
-    Right,
-}
-
-impl Side {
-    /// `left` or `right`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Side::Left => "left",
-            Side::Right => "right",
-        }
-    }
-}
-
 /// A serial arm: the chain of a URDF from a base link to a tip link, its
 /// arm joints (revolute, continuous, prismatic; fixed and mimic joints
 /// are not arm joints) in chain order with their limits.
@@ -280,45 +208,6 @@ impl Arm {
     ) -> Result<Arm> {
         let doc = Document::parse(text, file)?;
         Ok(Arm::of_chain(doc.chain(base, tip)?, file.to_string()))
-    }
-
-    /// A built-in arm by name (`ur10`, `baxter-left`, `baxter-right`) or
-    /// the arm of a URDF file (see [`Arm::from_urdf_file`]): what the
-    /// command line's `--robot` and Python's `robot` argument name.
-    /// `base` and `tip` choose the chain of a file and are refused for a
-    /// built-in arm.
-    pub fn load(robot: &str, base: Option<&str>, tip: Option<&str>) -> Result<Arm> {
-        if let Ok(kind) = robot.parse::<RobotKind>() {
-            if let Some((name, link)) = [("base", base), ("tip", tip)]
-                .into_iter()
-                .find_map(|(n, l)| l.map(|l| (n, l)))
-            {
-                let arm = kind.arm();
-                return Err(Error::InvalidSetting {
-                    name,
-                    reason: format!(
-                        "`{link}`: the built-in {kind} is {} -> {}; a base or tip link chooses the chain of a URDF file",
-                        arm.base, arm.tip
-                    ),
-                });
-            }
-            return Ok(kind.arm());
-        }
-        let path = Path::new(robot);
-        let looks_like_file = path.exists()
-            || path
-                .extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("urdf") || e.eq_ignore_ascii_case("xml"));
-        if !looks_like_file {
-            return Err(Error::UnknownRobot {
-                name: robot.to_string(),
-                available: format!(
-                    "{}, or a URDF file",
-                    RobotKind::ALL.map(RobotKind::name).join(", ")
-                ),
-            });
-        }
-        Arm::from_urdf_file(path, base, tip)
     }
 
     pub(crate) fn of_chain(c: UrdfChain, name: String) -> Arm {
@@ -395,27 +284,6 @@ impl Arm {
             l.acceleration = *a;
         }
         self
-    }
-
-    /// The UR10 (CB3), built in: ur_description's kinematics from
-    /// `base_link` to `tool0`, joint limits from the UR10 technical
-    /// specification (every joint +-360 deg; base and shoulder 120 deg/s,
-    /// elbow and wrists 180 deg/s). Universal Robots publish no joint
-    /// acceleration limit (the controller limits torque); 8 rad/s^2 is
-    /// used, a conservative value below what the arm reaches unloaded.
-    pub fn ur10() -> Arm {
-        RobotKind::Ur10.arm()
-    }
-
-    /// One of Baxter's arms, built in: Rethink's baxter_description from
-    /// `base` to the endpoint of the electric gripper. Position and
-    /// velocity limits are the URDF's; Rethink publish no acceleration
-    /// limit, 4 rad/s^2 (shoulder, elbow) and 8 rad/s^2 (wrist) are used.
-    pub fn baxter(side: Side) -> Arm {
-        match side {
-            Side::Left => RobotKind::BaxterLeft.arm(),
-            Side::Right => RobotKind::BaxterRight.arm(),
-        }
     }
 
     /// The same arm with every joint's acceleration limit set to
@@ -584,25 +452,6 @@ impl fmt::Display for Arm {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn kinds_parse_and_print() {
-        for k in RobotKind::ALL {
-            assert_eq!(k.name().parse::<RobotKind>().unwrap(), k);
-            assert_eq!(k.arm().kind(), Some(k));
-        }
-        let e = "kuka".parse::<RobotKind>().unwrap_err().to_string();
-        assert!(e.contains("ur10, baxter-left, baxter-right"), "{e}");
-        let e = Arm::load("kuka", None, None).unwrap_err().to_string();
-        assert!(
-            e.contains("ur10, baxter-left, baxter-right, or a URDF file"),
-            "{e}"
-        );
-        let e = Arm::load("ur10", None, Some("ee_link"))
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("the built-in ur10 is base_link -> tool0"), "{e}");
-    }
 
     #[test]
     fn untrusted_velocities_are_reported_and_replaced() {

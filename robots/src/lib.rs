@@ -101,6 +101,7 @@ pub mod bridge;
 mod builtin;
 mod error;
 mod ik;
+mod kind;
 mod kinematics;
 mod recorder;
 mod robot;
@@ -113,10 +114,11 @@ mod stream;
 mod trajectory;
 mod urdf;
 
-pub use arm::{Arm, JointLimit, LimitNote, Pose, RobotKind, Side};
+pub use arm::{Arm, JointLimit, LimitNote, Pose};
 pub use builtin::{BAXTER_JOINTS, UR10_JOINTS};
 pub use error::{Error, Fault, Result};
 pub use ik::IkConfig;
+pub use kind::{RobotKind, Side};
 pub use recorder::{
     ArmColumns, ArmSample, Recording, Sample, Table, GRIPPER_FORCE_COLUMN, GRIPPER_POSITION_COLUMN,
     POSE_COLUMNS, ROS_NSECS_COLUMN, ROS_SECS_COLUMN, TIME_COLUMN,

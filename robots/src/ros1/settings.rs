@@ -2,8 +2,8 @@
 
 use std::time::Duration;
 
-use crate::arm::RobotKind;
 use crate::error::{Error, Result};
+use crate::kind::RobotKind;
 use crate::robot::SimArm;
 
 /// The topic a robot of `kind` takes commands on.
