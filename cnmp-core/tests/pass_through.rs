@@ -205,15 +205,7 @@ proptest! {
         let m = model(Variant::Both, seed);
         let mut batch = Batch::new(1, 3);
         batch.begin_set();
-        let mut t = 0.0;
-        let mut ts = vec![t];
-        for g in &gaps {
-            t += g;
-            if t > 1.0 {
-                break;
-            }
-            ts.push(t);
-        }
+        let ts = phases_from(0.0, &gaps);
         for (i, &t) in ts.iter().enumerate() {
             batch.observe(t, &[0.5], &values[3 * i..3 * i + 3]).unwrap();
         }
@@ -228,6 +220,19 @@ proptest! {
             }
         }
     }
+}
+
+/// Phases from `first` on, `gaps` apart, up to 1.
+fn phases_from(first: f64, gaps: &[f64]) -> Vec<f64> {
+    let mut ts = vec![first];
+    for g in gaps {
+        let t = ts[ts.len() - 1] + g;
+        if t > 1.0 {
+            break;
+        }
+        ts.push(t);
+    }
+    ts
 }
 
 /// The Gaussian-kernel interpolant of misses `r` at phases `ts` for one
@@ -405,7 +410,6 @@ fn close_opposite_misses_do_not_swing() {
     let (batch, b) = bends(&m, &ts, &miss, 0.1, 2001);
     let peak = b.iter().map(|x| x[0].abs()).fold(0.0, f64::max);
     assert!(peak <= 0.2 * (1.0 + cnmp_core::OVERSHOOT + 0.1), "{peak}");
-    let plain = m.predict(&batch).unwrap();
     let via = PassThrough::new(&m, 0.1).unwrap();
     let mut at = Batch::new(1, 3);
     at.begin_set();
@@ -421,14 +425,13 @@ fn close_opposite_misses_do_not_swing() {
             assert!((p.mean(o)[k] - batch.observation_y(o)[k]).abs() < 1e-6);
         }
     }
-    drop(plain);
 }
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
     /// Any observations at least SAME_PHASE apart, any kernel: the
-    /// pass-through meets them, and its bend on a fine grid stays within
+    /// pass-through's bend on a fine grid stays within
     /// the range of the misses (and zero) widened by OVERSHOOT of the
     /// largest (plus a little: the check grid is coarser than this one).
     #[test]
@@ -439,18 +442,9 @@ proptest! {
         length in 0.02f64..2.0,
     ) {
         let m = model(Variant::Both, seed);
-        let mut ts = vec![0.1];
-        for g in &gaps {
-            let t = ts.last().unwrap() + g;
-            if t > 1.0 {
-                break;
-            }
-            ts.push(t);
-        }
+        let ts = phases_from(0.1, &gaps);
         let miss = &misses[..ts.len()];
         let (batch, b) = bends(&m, &ts, miss, length, 801);
-        let plain = m.predict(&batch).unwrap();
-        drop(plain);
         for k in 0..3 {
             let scale = [1.0, 0.5, -1.0][k];
             let r: Vec<f64> = miss.iter().map(|x| x * scale).collect();
