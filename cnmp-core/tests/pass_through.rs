@@ -444,7 +444,7 @@ proptest! {
         let m = model(Variant::Both, seed);
         let ts = phases_from(0.1, &gaps);
         let miss = &misses[..ts.len()];
-        let (batch, b) = bends(&m, &ts, miss, length, 801);
+        let (_, b) = bends(&m, &ts, miss, length, 801);
         for k in 0..3 {
             let scale = [1.0, 0.5, -1.0][k];
             let r: Vec<f64> = miss.iter().map(|x| x * scale).collect();
