@@ -204,3 +204,38 @@ fn bench_lasa_smooth_activation_meets_the_smoothness_bars() {
         assert_eq!(&v["per_shape"]["Leaf_1"]["smoothness_max"][p], m);
     }
 }
+
+/// With --steps and no --time-budget-per-fold the folds train by the step
+/// count alone: the same command gives the same numbers (a clock budget
+/// would pace the learning-rate schedule by the machine's speed), and the
+/// start line says so.
+#[test]
+fn bench_lasa_at_a_fixed_step_count_is_reproducible() {
+    let data = shapes();
+    let run = || {
+        let o = cnmp(&[
+            "bench",
+            "lasa",
+            "--data",
+            data.to_str().unwrap(),
+            "--folds",
+            "2",
+            "--steps",
+            "200",
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains("the step count alone per fold"),
+            "{}",
+            stderr(&o)
+        );
+        let out = String::from_utf8_lossy(&o.stdout).into_owned();
+        let mut v: serde_json::Value = serde_json::from_str(out.lines().last().unwrap()).unwrap();
+        v.as_object_mut().unwrap().remove("seconds_per_fold");
+        v
+    };
+    let (a, b) = (run(), run());
+    assert_eq!(a["steps_per_fold"], 200.0);
+    assert_eq!(a, b);
+}

@@ -50,7 +50,7 @@ pub(super) fn run(a: Args) -> CliResult {
         train: a.flags.overrides().unchecked(),
         margin: a.margin,
         pass_through: a.pass_through,
-        folds: a.folds.config(),
+        folds: a.folds.config(a.flags.steps_given()),
     }
     .check()?;
     if a.no_synthetic && a.data.is_none() {
@@ -58,7 +58,10 @@ pub(super) fn run(a: Args) -> CliResult {
             "--no-synthetic: nothing left to run; give --data DIR as well",
         ));
     }
-    let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
+    let (budget, jobs) = (
+        super::budget_words(a.folds.budget(a.flags.steps_given())),
+        a.folds.jobs,
+    );
     let mut sets = match &a.data {
         Some(dir) => few_demos::lasa_sets(dir)?,
         None => Vec::new(),
@@ -69,7 +72,7 @@ pub(super) fn run(a: Args) -> CliResult {
     // A fold no set has is refused before the run is reported.
     config.folds.check_shapes(&sets, "set")?;
     eprintln!(
-        "{} set(s) of {} demos, {} s per fold, {} job(s), pass-through {}",
+        "{} set(s) of {} demos, {} per fold, {} job(s), pass-through {}",
         sets.len(),
         few_demos::DEMOS,
         budget,

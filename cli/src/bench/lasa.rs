@@ -34,15 +34,18 @@ pub(super) fn run(a: Args) -> CliResult {
     let config = BenchConfig {
         train: a.flags.overrides().unchecked(),
         pass_through: a.pass_through,
-        folds: a.folds.config(),
+        folds: a.folds.config(a.flags.steps_given()),
     }
     .check()?;
-    let (budget, jobs) = (a.folds.time_budget_per_fold, a.folds.jobs);
+    let (budget, jobs) = (
+        super::budget_words(a.folds.budget(a.flags.steps_given())),
+        a.folds.jobs,
+    );
     let shapes = lasa::load_shapes(&a.data)?;
     // A fold no shape has is refused before the run is reported.
     config.folds.check_shapes(&shapes, "shape")?;
     eprintln!(
-        "{} shapes, {} s per fold, {} job(s)",
+        "{} shapes, {} per fold, {} job(s)",
         shapes.len(),
         budget,
         jobs

@@ -42,21 +42,39 @@ struct FoldFlags {
     /// Held-out demos: `all`, or comma-separated demo indices (0, 1, ...).
     #[arg(long, default_value = "all", value_parser = setting::<Folds>("--folds"))]
     folds: Folds,
-    /// Largest training time of each fold, in seconds.
-    #[arg(long, default_value_t = 10.0)]
-    time_budget_per_fold: f64,
+    /// Largest training time of each fold, in seconds [default: 10; with
+    /// --steps, none: the step count alone, so that a run at a fixed step
+    /// count is reproducible (a budget also paces the learning-rate
+    /// schedule by the clock)].
+    #[arg(long)]
+    time_budget_per_fold: Option<f64>,
     /// Folds trained at once, one thread each (1 to 1024).
     #[arg(long, default_value_t = 1)]
     jobs: usize,
 }
 
 impl FoldFlags {
+    /// The time budget of each fold: the one given, else none with a step
+    /// count given (`steps_given`), else 10 s.
+    fn budget(&self, steps_given: bool) -> Option<f64> {
+        match self.time_budget_per_fold {
+            Some(b) => Some(b),
+            None if steps_given => None,
+            None => Some(10.0),
+        }
+    }
+
     /// The library's fold settings (checked with the benchmark's).
-    fn config(&self) -> FoldConfig {
+    fn config(&self, steps_given: bool) -> FoldConfig {
         FoldConfig {
             folds: self.folds.clone(),
-            time_budget_per_fold: Some(self.time_budget_per_fold),
+            time_budget_per_fold: self.budget(steps_given),
             jobs: self.jobs,
         }
     }
+}
+
+/// How a run's start line names the per-fold budget.
+fn budget_words(budget: Option<f64>) -> String {
+    budget.map_or_else(|| "the step count alone".into(), |b| format!("{b} s"))
 }
