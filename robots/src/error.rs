@@ -173,7 +173,7 @@ csv_table::with_file_errors! {
         /// A URDF file that cannot make an arm: the file, the line when
         /// known, the element (`joint `j3``, `link `tool0``, `<!DOCTYPE>`,
         /// `robot`, `file`) and why.
-        #[error("{file}{}: {element}: {reason}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+        #[error("{}{}: {}: {}", one_line(file), line.map(|l| format!(":{l}")).unwrap_or_default(), one_line(element), one_line(reason))]
         Urdf {
             /// The file (or the name given to URDF text).
             file: String,
@@ -227,3 +227,17 @@ csv_table::with_file_errors! {
 
 /// Result alias of this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// `text` on one line: control characters (a newline inside a quoted name
+/// of a hostile file) written as their escapes.
+fn one_line(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}

@@ -569,6 +569,15 @@ mod tests {
         Document::parse(text, "t.urdf").unwrap_err().to_string()
     }
 
+    /// The fuzzer's find: an undefined entity whose name holds a newline
+    /// (`&` ... `;` across lines) is named on one line, escaped.
+    #[test]
+    fn a_name_with_a_newline_stays_on_one_line() {
+        let m = err("&\0\0\0\0\0\n\0\0;");
+        assert!(m.starts_with("t.urdf:1: XML: entity `&"), "{m}");
+        assert!(!m.contains('\n') && m.contains("\\n"), "{m}");
+    }
+
     #[test]
     fn a_good_file_parses_with_lines() {
         let d = Document::parse(TWO, "t.urdf").unwrap();
