@@ -2,7 +2,7 @@
 //! hand-written kinematics they replace (UR10: standard DH parameters;
 //! Baxter: the URDF origins typed in by hand), kept here as the reference:
 //! on random configurations and on the real UR10 recordings of
-//! `../shared/data/ur10` (skipped when absent).
+//! `../shared/data/ur10` (ignored, with that reason, when absent).
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use std::path::Path;
@@ -132,12 +132,14 @@ fn baxter_urdf_differs_from_the_hand_typed_model_only_by_the_mount_yaw() {
 }
 
 #[test]
+#[cfg_attr(no_shared, ignore = "needs ../shared beside the repository")]
 fn shared_ur10_recordings_fk_unchanged() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/ur10");
-    if !dir.exists() {
-        println!("SKIPPED: {} is absent", dir.display());
-        return;
-    }
+    assert!(
+        dir.is_dir(),
+        "{} is absent (needs ../shared beside the repository)",
+        dir.display()
+    );
     let arm = Arm::ur10();
     for name in ["jump.csv", "tunnel.csv"] {
         let rec = Recording::read(dir.join(name)).unwrap();

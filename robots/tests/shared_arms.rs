@@ -1,4 +1,4 @@
-//! The nine real arms of `../shared/urdf` (skipped, saying so, when it is
+//! The nine real arms of `../shared/urdf` (ignored, with that reason, when it is
 //! absent): inverse-kinematics round trips from far seeds, warm-started
 //! trajectories that never jump faster than the velocity limits, FK
 //! against `k`'s own chain, and the safety check naming URDF joints.
@@ -25,14 +25,16 @@ const CHAINS: [(&str, &str, &str); 10] = [
     ("fanuc_lrmate200ic.urdf", "base_link", "tool0"),
 ];
 
-fn shared() -> Option<PathBuf> {
+/// `../shared/urdf`; the tests that call this are ignored (build.rs's
+/// `no_shared`) when it is absent.
+fn shared() -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/urdf");
-    if dir.exists() {
-        Some(dir)
-    } else {
-        println!("SKIPPED: {} is absent", dir.display());
-        None
-    }
+    assert!(
+        dir.is_dir(),
+        "{} is absent (needs ../shared beside the repository)",
+        dir.display()
+    );
+    dir
 }
 
 fn arms(dir: &Path) -> Vec<Arm> {
@@ -73,8 +75,9 @@ fn far_seed(arm: &Arm, q: &[f64], rng: &mut ChaCha8Rng) -> Vec<f64> {
 }
 
 #[test]
+#[cfg_attr(no_shared, ignore = "needs ../shared beside the repository")]
 fn shared_ik_round_trips_from_far_seeds() {
-    let Some(dir) = shared() else { return };
+    let dir = shared();
     let config = IkConfig::default();
     for arm in arms(&dir) {
         let mut rng = ChaCha8Rng::seed_from_u64(24);
@@ -169,8 +172,9 @@ fn check_continuity(arm: &Arm, what: &str, times: &[f64], qs: &[Vec<f64>], poses
 }
 
 #[test]
+#[cfg_attr(no_shared, ignore = "needs ../shared beside the repository")]
 fn shared_warm_started_trajectories_stay_continuous() {
-    let Some(dir) = shared() else { return };
+    let dir = shared();
     let config = IkConfig::default();
     let times: Vec<f64> = (0..200).map(|i| i as f64 * 0.05).collect();
     for arm in arms(&dir) {
@@ -208,8 +212,9 @@ fn shared_warm_started_trajectories_stay_continuous() {
 }
 
 #[test]
+#[cfg_attr(no_shared, ignore = "needs ../shared beside the repository")]
 fn shared_fk_agrees_with_k() {
-    let Some(dir) = shared() else { return };
+    let dir = shared();
     for ((file, _, tip), arm) in CHAINS.iter().zip(arms(&dir)) {
         let robot = urdf_rs::read_file(dir.join(file)).unwrap();
         let tree = k::Chain::<f64>::from(&robot);
@@ -234,8 +239,9 @@ fn shared_fk_agrees_with_k() {
 }
 
 #[test]
+#[cfg_attr(no_shared, ignore = "needs ../shared beside the repository")]
 fn shared_safety_check_names_urdf_joints() {
-    let Some(dir) = shared() else { return };
+    let dir = shared();
     let arm = Arm::from_urdf_file(dir.join("panda.urdf"), None, Some("panda_link8")).unwrap();
     let times: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
     let mut rows: Vec<Vec<f64>> = times.iter().map(|_| arm.home().to_vec()).collect();
