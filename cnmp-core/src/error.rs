@@ -86,6 +86,9 @@ pub enum Error {
     /// names the input and what is wrong.
     #[error("{0}")]
     Parse(String),
+    /// Four numbers are not a unit quaternion, or an average cannot be taken.
+    #[error("{0}")]
+    Rotation(#[from] crate::rotation::RotationError),
     /// A model file was written by an incompatible version.
     #[error("{path}: model format version {found} is not supported (this build reads version {supported})")]
     Version {

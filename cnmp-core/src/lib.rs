@@ -26,6 +26,9 @@
 //!   [`Cnmp::predict_through`] with a [`PassThroughSetting`] is the
 //!   prediction the front ends make, through the observations by default
 //!   with the kernel length the model recorded at training.
+//! - [`Quat`]: a unit quaternion `[x, y, z, w]` (scalar last, as in ROS)
+//!   for orientations, with the geodesic angle, log/exp maps, slerp,
+//!   [`markley_mean`], [`make_continuous`] and [`align_hemisphere`].
 //!
 //! ```
 //! use cnmp_core::{Batch, Cnmp, CnmpConfig, Predictor, Variant};
@@ -67,6 +70,7 @@ mod pass_through;
 mod phases;
 mod precision;
 mod predict;
+mod rotation;
 mod scalar;
 mod settings;
 mod small;
@@ -90,6 +94,9 @@ pub use pass_through::{
 pub use phases::{phases, MAX_PHASES};
 pub use precision::Precision;
 pub use predict::{euclidean, Prediction, Predictor};
+pub use rotation::{
+    align_hemisphere, make_continuous, markley_mean, Quat, RotationError, QUAT_NORM_TOLERANCE,
+};
 pub use scalar::Scalar;
 pub use settings::{PassThroughSetting, PredictConfig};
 pub use workspace::Workspace;
