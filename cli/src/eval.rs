@@ -9,7 +9,9 @@ use crate::args::DataSource;
 use crate::error::CliResult;
 use crate::report::print_table;
 
-/// Evaluate a model: MSE, MAE and RMSE by demonstrated / interpolated and task parameter.
+/// Evaluate a model: MSE, MAE and RMSE by demonstrated / interpolated and task parameter
+/// (of the dimensions outside orientation groups), and for each orientation group the
+/// mean and RMS geodesic angle in radians.
 #[derive(clap::Args, Debug)]
 pub(crate) struct Args {
     /// Model file.

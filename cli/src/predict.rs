@@ -72,7 +72,8 @@ pub(crate) fn check_tp(model: &Cnmp, tp: &[f64], flag: &str) -> CliResult {
 
 pub(crate) fn run(a: Args) -> CliResult {
     let model = Cnmp::load(&a.model)?;
-    let d_y = model.config().d_y;
+    // Data rows: four numbers per orientation group.
+    let d_y = model.d_data();
     let obs = parse_obs(&a.obs, d_y)?;
     if obs.is_empty() {
         return Err(CliError::input("--obs: at least one observation is needed"));

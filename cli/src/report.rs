@@ -148,4 +148,30 @@ pub(crate) fn print_table(r: &EvalReport) {
             );
         }
     }
+    // Orientation groups: the geodesic angle, radians (the table above
+    // holds the other dimensions).
+    let any = r
+        .demonstrated
+        .iter()
+        .chain(&r.interpolated)
+        .any(|g| !g.metrics.orientation.is_empty());
+    if any {
+        println!(
+            "{:<14} {:<12} {:<20} {:>13} {:>13}",
+            "kind", "tp", "orientation", "mean angle", "RMS angle"
+        );
+        for (kind, groups) in [
+            ("demonstrated", &r.demonstrated),
+            ("interpolated", &r.interpolated),
+        ] {
+            for g in groups {
+                for a in &g.metrics.orientation {
+                    println!(
+                        "{:<14} {:<12} {:<20} {:>9.3e} rad {:>9.3e} rad",
+                        kind, g.tp, a.group, a.mean, a.rms
+                    );
+                }
+            }
+        }
+    }
 }

@@ -100,6 +100,9 @@ pub(crate) fn run(a: Args) -> CliResult {
         "pass_through": report.model.info().pass_through,
         "obs_noise": report.profile.obs_noise,
         "start_obs": report.profile.start_obs,
+        "orientations": report.model.info().orientations.iter().map(|g| g.columns.map(|c| report.model.info().value_names[c].clone())).collect::<Vec<_>>(),
+        "flipped": dataset.flipped,
+        "rho": report.model.info().rho,
         "model": a.out.display().to_string(),
         "eval": report.report.to_json(),
     });
@@ -133,6 +136,22 @@ pub(crate) fn run(a: Args) -> CliResult {
                 "predictions pass through their observations with a kernel length of {} (the demos cannot tell: no two of one task start apart)",
                 cnmp_core::DEFAULT_PASS_THROUGH
             ),
+        }
+        for g in &report.model.info().orientations {
+            let names = g
+                .columns
+                .map(|c| report.model.info().value_names[c].as_str());
+            println!(
+                "orientation ({}) learnt as a rotation vector at its mean; pose weight rho {:.4} per radian",
+                names.join(", "),
+                report.model.info().pose_weight()
+            );
+        }
+        if dataset.flipped > 0 {
+            println!(
+                "{} rows' quaternions were negated on loading (sign continuity, one hemisphere)",
+                dataset.flipped
+            );
         }
         crate::report::print_table(&report.report);
     }

@@ -10,6 +10,9 @@
 //! - [`few_demos`]: three demos of a task, leave one out, the held-out
 //!   start outside the others' range (LASA shapes and a synthetic 7-joint
 //!   set), against the mean demo and a ProMP.
+//! - [`poses`]: held-out orientation error on demos with orientation
+//!   groups against Markley's mean and a ProMP, the sign-flip experiment,
+//!   and the LASA-like orientation set.
 //! - [`FoldConfig`] and [`run_folds`]: which folds either runs, with what
 //!   time budget, on how many threads.
 //!
@@ -43,6 +46,7 @@ mod error;
 pub mod few_demos;
 mod folds;
 pub mod lasa;
+pub mod poses;
 mod shapes;
 
 pub use error::{Error, Result};

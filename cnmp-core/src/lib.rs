@@ -65,6 +65,7 @@ mod math;
 mod memory;
 mod meta;
 mod model;
+mod orientation;
 mod parse;
 mod pass_through;
 mod phases;
@@ -87,6 +88,7 @@ pub use error::{Error, Result};
 pub use memory::available_memory;
 pub use meta::{ModelInfo, Normaliser, Skill, DEFAULT_PASS_THROUGH};
 pub use model::{AnyCnmp, BlockUpdate, Cnmp};
+pub use orientation::{Chart, OrientationGroup};
 pub use parse::{count_mismatch, parse_numbers, MAX_MAGNITUDE};
 pub use pass_through::{
     check_speeds, PassThrough, MAX_SPEED_FACTOR, MEET_TOLERANCE, OVERSHOOT, SAME_PHASE,

@@ -1,6 +1,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{same_len, Error, Result};
+use crate::orientation::{Chart, OrientationGroup};
 
 /// The fallback pass-through kernel length (phase): a tenth of the motion,
 /// short enough to leave the rest of the trajectory to the model. A model
@@ -65,6 +66,18 @@ pub struct ModelInfo {
     /// start first (training records it); `None` in files of older builds.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_obs: Option<f64>,
+    /// The orientation groups: which four value dimensions form one unit
+    /// quaternion, and the reference of the chart the network learns it in
+    /// ([`Chart`], module docs of `orientation`); empty for a model
+    /// without orientations and in files of older builds.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub orientations: Vec<OrientationGroup>,
+    /// The pose distance weight `rho` (value units per radian) of
+    /// `|dp| + rho * angle(dq)`, chosen from the training data's ranges
+    /// (`cnmp_train::Dataset::pose_weight`); `None` for a model without
+    /// orientations and in files of older builds ([`ModelInfo::pose_weight`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rho: Option<f64>,
 }
 
 impl ModelInfo {
@@ -77,8 +90,21 @@ impl ModelInfo {
         }
     }
 
+    /// Checks the names and records against a network of `d_tp` task
+    /// parameters and `d_y` value columns (three per orientation group).
     pub(crate) fn check(&self, d_tp: usize, d_y: usize) -> Result<()> {
+        // Four value dimensions per group, three network columns.
+        let d_y = d_y + self.orientations.len();
         same_len("value names", d_y, self.value_names.len())?;
+        Chart::new(d_y, &self.orientations)?;
+        if let Some(rho) = self.rho {
+            if !(rho > 0.0 && rho.is_finite()) {
+                return Err(Error::InvalidConfig {
+                    name: "pose weight",
+                    reason: format!("the recorded rho {rho} is not positive and finite"),
+                });
+            }
+        }
         same_len("task-parameter names", d_tp, self.tp_names.len())?;
         for s in &self.skills {
             same_len("skill task parameters", d_tp, s.tp.len())?;
@@ -148,6 +174,18 @@ impl ModelInfo {
             }
         }
         Ok(())
+    }
+
+    /// The chart between the value dimensions and the network's columns
+    /// ([`Chart`]; the identity without orientation groups).
+    pub fn chart(&self) -> Result<Chart> {
+        Chart::new(self.value_names.len(), &self.orientations)
+    }
+
+    /// The pose distance weight `rho` in value units per radian: the
+    /// recorded [`ModelInfo::rho`], or 1 when the model records none.
+    pub fn pose_weight(&self) -> f64 {
+        self.rho.unwrap_or(1.0)
     }
 
     /// The kernel length a prediction passes through its observations with

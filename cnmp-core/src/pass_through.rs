@@ -326,10 +326,41 @@ impl<P: Predictor> Predictor for PassThrough<P> {
     }
 
     fn predict_into(&self, batch: &Batch, out: &mut Prediction) -> Result<()> {
+        // With orientation groups the bend is made in the model's chart
+        // (each group's rotation vector at its reference), so that an
+        // observed orientation is met as a rotation and every mean stays a
+        // unit quaternion.
+        let mut chart = None;
         if let Some(info) = self.inner.info() {
-            check_speeds(batch, &info.ranges, &info.value_names)?;
+            let c = info.chart()?;
+            if c.is_identity() {
+                check_speeds(batch, &info.ranges, &info.value_names)?;
+            } else {
+                // A quaternion's components jump with its sign: the speed
+                // check reads the other dimensions only.
+                let mut ranges = info.ranges.clone();
+                for (cols, _) in c.groups() {
+                    for &k in cols {
+                        if let Some(r) = ranges.get_mut(k) {
+                            *r = 0.0;
+                        }
+                    }
+                }
+                check_speeds(batch, &ranges, &info.value_names)?;
+                chart = Some(c);
+            }
         }
         let (d_tp, d_y) = (self.d_tp(), self.d_y());
+        let d_b = chart.as_ref().map_or(d_y, |c| c.d_network());
+        let encode = |row: &[f64], out: &mut Vec<f64>| -> Result<()> {
+            match &chart {
+                None => {
+                    out.extend_from_slice(row);
+                    Ok(())
+                }
+                Some(c) => c.encode(row, out),
+            }
+        };
         // The same sets, each with its observations' phases queried after
         // the caller's queries.
         let mut ext = Batch::new(d_tp, d_y);
@@ -359,17 +390,23 @@ impl<P: Predictor> Predictor for PassThrough<P> {
             Vec::new(),
             Vec::new(),
         );
+        let (mut row, mut bent, mut step) = (Vec::new(), Vec::new(), Vec::new());
         for s in 0..batch.n_sets() {
             let (obs, qs, fr) = (
                 batch.observation_range(s),
                 batch.query_range(s),
                 full.set_range(s),
             );
-            // The misses of every observation, n x d_y, in the order given.
+            // The misses of every observation, n x d_b (in the chart), in
+            // the order given.
             resid.clear();
             for (i, o) in obs.clone().enumerate() {
-                let at = full.mean(fr.start + qs.len() + i);
-                resid.extend(batch.observation_y(o).iter().zip(at).map(|(y, m)| y - m));
+                row.clear();
+                encode(batch.observation_y(o), &mut row)
+                    .map_err(|e| Error::Parse(format!("observation {}: {e}", o + 1)))?;
+                let n = row.len();
+                encode(full.mean(fr.start + qs.len() + i), &mut row)?;
+                resid.extend((0..n).map(|k| row[k] - row[n + k]));
             }
             order.clear();
             order.extend(
@@ -378,14 +415,36 @@ impl<P: Predictor> Predictor for PassThrough<P> {
                     .map(|(i, o)| (batch.observation_t(o), i)),
             );
             order.sort_by(|a: &(f64, usize), b| a.0.total_cmp(&b.0));
-            merge_same_phase(&order, &resid, d_y, &mut ts, &mut merged);
+            merge_same_phase(&order, &resid, d_b, &mut ts, &mut merged);
             let n = ts.len();
-            let length = self.set_length(&ts, &merged, d_y);
+            let length = self.set_length(&ts, &merged, d_b);
             factored_gram(&ts, length, &mut gram);
-            for k in 0..d_y {
+            // The queries' means in the chart, bent dimension by dimension.
+            bent.clear();
+            for j in 0..qs.len() {
+                encode(full.mean(fr.start + j), &mut bent)?;
+            }
+            for k in 0..d_b {
                 alpha.clear();
-                alpha.extend((0..n).map(|i| merged[i * d_y + k]));
+                alpha.extend((0..n).map(|i| merged[i * d_b + k]));
                 cholesky_solve(&gram, n, &mut alpha);
+                if chart.is_some() {
+                    // One step of iterative refinement: the jitter leaves a
+                    // miss of about 1e-9 of the residual, which for an
+                    // orientation is an angle; the second solve takes it
+                    // to rounding (orientations are met within 1e-9 rad
+                    // whatever the miss).
+                    refine(
+                        &gram,
+                        &ts,
+                        length,
+                        &merged[..],
+                        d_b,
+                        k,
+                        &mut alpha,
+                        &mut step,
+                    );
+                }
                 for (j, q) in qs.clone().enumerate() {
                     let tq = batch.query_t(q);
                     let bend: f64 = ts
@@ -393,12 +452,52 @@ impl<P: Predictor> Predictor for PassThrough<P> {
                         .zip(&alpha)
                         .map(|(&t, a)| a * kernel(length, tq, t))
                         .sum();
-                    out.mean[q * d_y + k] = full.mean(fr.start + j)[k] + bend;
-                    out.std[q * d_y + k] = full.std(fr.start + j)[k];
+                    bent[j * d_b + k] += bend;
                 }
+            }
+            for (j, q) in qs.clone().enumerate() {
+                let (mean, std) = (
+                    &mut out.mean[q * d_y..(q + 1) * d_y],
+                    &mut out.std[q * d_y..(q + 1) * d_y],
+                );
+                let b = &bent[j * d_b..(j + 1) * d_b];
+                match &chart {
+                    None => mean.copy_from_slice(b),
+                    Some(c) => c.decode_mean(b, mean),
+                }
+                std.copy_from_slice(full.std(fr.start + j));
             }
         }
         Ok(())
+    }
+}
+
+/// Adds to `alpha` (the interpolant's weights of dimension `k` of
+/// `resid`, `ts.len() x d` row-major, through the factored jittered Gram
+/// matrix `gram` of `ts`) the solve of what the interpolant still misses
+/// at `ts`.
+#[allow(clippy::too_many_arguments)]
+fn refine(
+    gram: &[f64],
+    ts: &[f64],
+    length: f64,
+    resid: &[f64],
+    d: usize,
+    k: usize,
+    alpha: &mut [f64],
+    step: &mut Vec<f64>,
+) {
+    let n = ts.len();
+    step.clear();
+    step.extend((0..n).map(|i| {
+        let at: f64 = (0..n)
+            .map(|j| alpha[j] * kernel(length, ts[i], ts[j]))
+            .sum();
+        resid[i * d + k] - at
+    }));
+    cholesky_solve(gram, n, step);
+    for (a, s) in alpha.iter_mut().zip(step.iter()) {
+        *a += s;
     }
 }
 

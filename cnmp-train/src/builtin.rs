@@ -257,6 +257,7 @@ fn two_arms() -> Dataset {
             .iter()
             .map(|n| (n.to_string(), vec![0.0, 1.0, 2.0]))
             .collect(),
+        ..Default::default()
     }
 }
 

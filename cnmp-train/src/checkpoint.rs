@@ -151,7 +151,7 @@ impl Checkpoint {
             path: path.to_path_buf(),
             reason,
         };
-        let (d_tp, d_y) = (self.model.config().d_tp, self.model.config().d_y);
+        let (d_tp, d_y) = (self.model.config().d_tp, self.model.d_data());
         if d_tp != dataset.d_tp() || d_y != dataset.d_y() {
             return Err(fail(format!(
                 "checkpoint has {d_tp} task parameters and {d_y} values, the dataset {} and {}",

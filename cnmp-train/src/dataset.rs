@@ -85,6 +85,14 @@ pub struct Dataset {
     pub world: Vec<String>,
     /// Discrete value dimensions and their levels, by name.
     pub levels: std::collections::BTreeMap<String, Vec<f64>>,
+    /// Orientation groups: the value dimensions of `x`, `y`, `z`, `w` of
+    /// each unit quaternion (scalar last, as in ROS), set by
+    /// [`Dataset::set_orientations`] (which normalises and aligns them).
+    pub orientations: Vec<[usize; 4]>,
+    /// How many rows' quaternions [`Dataset::set_orientations`] negated
+    /// (to make each demo sign-continuous and all demos share one
+    /// hemisphere), over every group.
+    pub flipped: usize,
 }
 
 /// Maps times to phase in [0, 1] (first time to 0, last to 1).
@@ -171,6 +179,7 @@ impl Dataset {
                 ));
             }
         }
+        self.check_orientations()?;
         // One task-parameter vector names at most one skill.
         let mut seen: Vec<(&str, &[f64], &str)> = Vec::new();
         for d in &self.demos {
@@ -249,6 +258,8 @@ impl Dataset {
             levels: self.levels.clone(),
             speeds: self.skill_speeds(),
             ranges: self.value_ranges(),
+            orientations: self.orientation_groups(),
+            rho: (!self.orientations.is_empty()).then(|| self.pose_weight()),
             ..ModelInfo::default()
         }
     }
@@ -317,6 +328,11 @@ impl Dataset {
             }
             eat(d.skill.as_deref().unwrap_or("").as_bytes());
             eat(&[d.validation as u8]);
+        }
+        for g in &self.orientations {
+            for c in g {
+                eat(&(*c as u64).to_le_bytes());
+            }
         }
         format!("{} demos, {h:016x}", self.demos.len())
     }

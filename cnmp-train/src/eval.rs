@@ -7,8 +7,10 @@ use serde::Serialize;
 use crate::dataset::{Dataset, Demo};
 use crate::error::Result;
 
-/// Error measures of predicted means against demonstrations, in data units.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Default)]
+/// Error measures of predicted means against demonstrations, in data
+/// units: over the value dimensions outside every orientation group
+/// (positions and the like), and for each group the geodesic angle.
+#[derive(Clone, Debug, PartialEq, Serialize, Default)]
 pub struct Metrics {
     /// Mean squared error.
     pub mse: f64,
@@ -16,6 +18,36 @@ pub struct Metrics {
     pub mae: f64,
     /// Root of the mean squared error.
     pub rmse: f64,
+    /// One entry per orientation group of the model, in its order.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub orientation: Vec<AngleMetrics>,
+}
+
+/// The orientation error of one group: the geodesic angle (radians)
+/// between predicted and demonstrated orientations.
+#[derive(Clone, Debug, PartialEq, Serialize, Default)]
+pub struct AngleMetrics {
+    /// The group, named by the value name of its `x`.
+    pub group: String,
+    /// The mean angle.
+    pub mean: f64,
+    /// The root of the mean squared angle.
+    pub rms: f64,
+}
+
+impl Metrics {
+    /// The error a model is selected by: the MSE of the other dimensions
+    /// plus, per group, `rho^2` times the mean squared angle (`rho` the
+    /// pose distance weight, value units per radian), so that both are in
+    /// squared value units.
+    pub fn pose_mse(&self, rho: f64) -> f64 {
+        self.mse
+            + self
+                .orientation
+                .iter()
+                .map(|a| rho * rho * a.rms * a.rms)
+                .sum::<f64>()
+    }
 }
 
 /// Metrics of the demos sharing one task-parameter vector.
@@ -37,6 +69,11 @@ pub struct EvalReport {
     pub demonstrated: Vec<GroupMetrics>,
     /// Validation demos, by task parameter.
     pub interpolated: Vec<GroupMetrics>,
+    /// The model's pose distance weight, with which
+    /// [`EvalReport::selection_mse`] weighs orientation errors
+    /// ([`Metrics::pose_mse`]; 1 without orientation groups).
+    #[serde(skip)]
+    pub pose_weight: f64,
 }
 
 impl EvalReport {
@@ -48,19 +85,33 @@ impl EvalReport {
         } else {
             &self.interpolated
         };
-        groups.iter().map(|g| g.metrics.mse).sum::<f64>() / groups.len().max(1) as f64
+        groups
+            .iter()
+            .map(|g| g.metrics.pose_mse(self.pose_weight))
+            .sum::<f64>()
+            / groups.len().max(1) as f64
     }
 
     /// The table as `cnmp eval --json` prints it:
-    /// `{"demonstrated": {"<tp>": {"mse", "mae", "rmse"}}, "interpolated": {...}}`.
+    /// `{"demonstrated": {"<tp>": {"mse", "mae", "rmse"}}, "interpolated": {...}}`,
+    /// with orientation groups also `"orientation": {"<group>": {"mean", "rms"}}`
+    /// (radians) per task parameter.
     pub fn to_json(&self) -> serde_json::Value {
         let groups = |groups: &[GroupMetrics]| {
             let mut m = serde_json::Map::new();
             for g in groups {
-                m.insert(
-                    g.tp.clone(),
-                    serde_json::json!({"mse": g.metrics.mse, "mae": g.metrics.mae, "rmse": g.metrics.rmse}),
-                );
+                let mut v = serde_json::json!({"mse": g.metrics.mse, "mae": g.metrics.mae, "rmse": g.metrics.rmse});
+                if !g.metrics.orientation.is_empty() {
+                    let mut o = serde_json::Map::new();
+                    for a in &g.metrics.orientation {
+                        o.insert(
+                            a.group.clone(),
+                            serde_json::json!({"mean": a.mean, "rms": a.rms}),
+                        );
+                    }
+                    v["orientation"] = serde_json::Value::Object(o);
+                }
+                m.insert(g.tp.clone(), v);
             }
             serde_json::Value::Object(m)
         };
@@ -104,18 +155,24 @@ pub fn demo_metrics<'a>(
 ) -> Result<Vec<Metrics>> {
     let demos: Vec<&Demo> = demos.into_iter().collect();
     let c = model.config();
+    let chart = model.chart();
+    let d_y = model.d_data();
+    let n_groups = chart.groups().len();
     // Predictions go in chunks of at most EVAL_CHUNK queries, so memory
     // does not grow with the data (a chunk is one or more whole demos, or a
     // piece of a long one conditioned on the same first point; data that
     // fits in one chunk is predicted in one batch, as before).
     let mut sums: Vec<(f64, f64)> = vec![(0.0, 0.0); demos.len()];
-    let mut batch = Batch::new(c.d_tp, c.d_y);
+    // Per demo and group: sum of angles, sum of squared angles.
+    let mut angles: Vec<Vec<(f64, f64)>> = vec![vec![(0.0, 0.0); n_groups]; demos.len()];
+    let mut batch = Batch::new(c.d_tp, d_y);
     // (demo, first row) of each set in the batch
     let mut sets: Vec<(usize, usize)> = Vec::new();
     let mut queries = 0usize;
     let flush = |batch: &mut Batch,
                  sets: &mut Vec<(usize, usize)>,
-                 sums: &mut Vec<(f64, f64)>|
+                 sums: &mut Vec<(f64, f64)>,
+                 angles: &mut Vec<Vec<(f64, f64)>>|
      -> Result<()> {
         if sets.is_empty() {
             return Ok(());
@@ -125,13 +182,19 @@ pub fn demo_metrics<'a>(
             let d = demos[k];
             let (sq, ab) = &mut sums[k];
             for (i, q) in pred.set_range(s).enumerate() {
-                for (p, y) in pred.mean(q).iter().zip(d.row(first + i)) {
-                    *sq += (p - y) * (p - y);
-                    *ab += (p - y).abs();
+                let (p, y) = (pred.mean(q), d.row(first + i));
+                for &j in chart.plain() {
+                    *sq += (p[j] - y[j]) * (p[j] - y[j]);
+                    *ab += (p[j] - y[j]).abs();
+                }
+                for (g, (a, a2)) in angles[k].iter_mut().enumerate() {
+                    let angle = chart.quat(g, p)?.angle(chart.quat(g, y)?);
+                    *a += angle;
+                    *a2 += angle * angle;
                 }
             }
         }
-        *batch = Batch::new(c.d_tp, c.d_y);
+        *batch = Batch::new(c.d_tp, d_y);
         sets.clear();
         Ok(())
     };
@@ -139,7 +202,7 @@ pub fn demo_metrics<'a>(
         let mut first = 0;
         while first < d.len() {
             if queries >= EVAL_CHUNK {
-                flush(&mut batch, &mut sets, &mut sums)?;
+                flush(&mut batch, &mut sets, &mut sums, &mut angles)?;
                 queries = 0;
             }
             let n = (d.len() - first).min(EVAL_CHUNK - queries);
@@ -149,16 +212,28 @@ pub fn demo_metrics<'a>(
             queries += n;
         }
     }
-    flush(&mut batch, &mut sets, &mut sums)?;
+    flush(&mut batch, &mut sets, &mut sums, &mut angles)?;
+    let names = &model.info().value_names;
     Ok(demos
         .iter()
         .zip(sums)
-        .map(|(d, (sq, ab))| {
-            let n = (d.len() * c.d_y) as f64;
+        .zip(angles)
+        .map(|((d, (sq, ab)), angles)| {
+            let n = ((d.len() * chart.plain().len()) as f64).max(1.0);
+            let rows = d.len() as f64;
             Metrics {
                 mse: sq / n,
                 mae: ab / n,
                 rmse: (sq / n).sqrt(),
+                orientation: angles
+                    .iter()
+                    .zip(chart.groups())
+                    .map(|((a, a2), (cols, _))| AngleMetrics {
+                        group: names[cols[0]].clone(),
+                        mean: a / rows,
+                        rms: (a2 / rows).sqrt(),
+                    })
+                    .collect(),
             }
         })
         .collect())
@@ -183,6 +258,16 @@ fn grouped(model: &Cnmp, demos: Vec<&Demo>) -> Result<Vec<GroupMetrics>> {
             let n = ms.len() as f64;
             let mse = ms.iter().map(|m| m.mse).sum::<f64>() / n;
             let mae = ms.iter().map(|m| m.mae).sum::<f64>() / n;
+            let orientation = (0..ms[0].orientation.len())
+                .map(|g| {
+                    let ms2 = ms.iter().map(|m| m.orientation[g].rms.powi(2)).sum::<f64>() / n;
+                    AngleMetrics {
+                        group: ms[0].orientation[g].group.clone(),
+                        mean: ms.iter().map(|m| m.orientation[g].mean).sum::<f64>() / n,
+                        rms: ms2.sqrt(),
+                    }
+                })
+                .collect();
             GroupMetrics {
                 tp,
                 demos: ms.len(),
@@ -190,6 +275,7 @@ fn grouped(model: &Cnmp, demos: Vec<&Demo>) -> Result<Vec<GroupMetrics>> {
                     mse,
                     mae,
                     rmse: mse.sqrt(),
+                    orientation,
                 },
             }
         })
@@ -210,8 +296,20 @@ pub fn evaluate(model: &Cnmp, dataset: &Dataset) -> Result<EvalReport> {
             dataset.value_names.join(", ")
         )));
     }
+    if model
+        .info()
+        .orientations
+        .iter()
+        .map(|g| g.columns)
+        .ne(dataset.orientations.iter().copied())
+    {
+        return Err(crate::Error::Dataset(
+            "the model's orientation groups differ from the data's".into(),
+        ));
+    }
     Ok(EvalReport {
         demonstrated: grouped(model, dataset.training().collect())?,
         interpolated: grouped(model, dataset.validation().collect())?,
+        pose_weight: model.info().pose_weight(),
     })
 }

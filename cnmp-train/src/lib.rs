@@ -49,6 +49,7 @@ mod error;
 mod eval;
 mod load;
 mod options;
+mod orientation;
 pub mod profile;
 mod sampler;
 pub mod smoothness;
@@ -60,9 +61,12 @@ pub use checkpoint::Checkpoint;
 pub use config::{LrSchedule, TrainConfig, MAX_ACTIVATIONS, MAX_BATCH, MAX_SET};
 pub use dataset::{phase_of, Dataset, Demo, MAX_MAGNITUDE};
 pub use error::{Error, Result};
-pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics, EVAL_CHUNK};
+pub use eval::{
+    demo_metrics, evaluate, tp_label, AngleMetrics, EvalReport, GroupMetrics, Metrics, EVAL_CHUNK,
+};
 pub use load::LoadConfig;
 pub use options::TrainOverrides;
+pub use orientation::{recorder_orientation, RECORDER_ORIENTATION};
 pub use profile::{ObsNoise, Profile};
 pub use sampler::{Augment, Sampler};
 pub use trainer::{

@@ -144,19 +144,29 @@ pub fn train_with(
     let checked = config.as_checked()?;
     let start = Instant::now();
     let mut config = TrainConfig::clone(&checked);
+    // The network learns each orientation group as a rotation vector at
+    // its reference (cnmp_core::Chart): it trains on the data in those
+    // columns, and its model predicts and is evaluated in data rows.
+    let chart = cnmp_core::Chart::new(dataset.d_y(), &dataset.orientation_groups())?;
+    let in_chart = if chart.is_identity() {
+        None
+    } else {
+        Some(dataset.in_chart(&chart)?)
+    };
+    let net_data = in_chart.as_ref().unwrap_or(dataset);
     config.net.d_tp = dataset.d_tp();
-    config.net.d_y = dataset.d_y();
+    config.net.d_y = net_data.d_y();
 
     let mut resumed_best = None;
     let mut profile = None;
     let (model, adam, rng, step, best_mse, best_step) = match resume_from {
         None => {
             let norm = if config.normalise {
-                dataset.fit_normaliser()
+                net_data.fit_normaliser()
             } else {
-                cnmp_core::Normaliser::identity(dataset.d_y())
+                cnmp_core::Normaliser::identity(net_data.d_y())
             };
-            let chosen = dataset.profile(&config);
+            let chosen = net_data.profile(&config);
             profile = Some(chosen);
             let model = Cnmp::new(config.net.clone(), config.seed)?
                 .with_info(chosen.record(dataset.model_info()))?
@@ -222,13 +232,13 @@ pub fn train_with(
                 ..saved
             };
             config.net.d_tp = dataset.d_tp();
-            config.net.d_y = dataset.d_y();
+            config.net.d_y = net_data.d_y();
             resumed_best = Some((best_model, stale));
             (model, adam, rng, step, best_valid_mse, best_step)
         }
     };
     // A resumed run makes the same choices again from the stored settings.
-    let profile = profile.unwrap_or_else(|| dataset.profile(&config));
+    let profile = profile.unwrap_or_else(|| net_data.profile(&config));
     let (best, stale) = resumed_best.unwrap_or_else(|| (model.clone(), 0));
     let state = LoopState {
         profile,
@@ -244,9 +254,17 @@ pub fn train_with(
     // The one place the precision of the steps is chosen: the loop is
     // generic over it.
     match config.precision {
-        Precision::F64 => run_loop(dataset, &config, model, adam, state, progress, interrupted),
+        Precision::F64 => run_loop(
+            (dataset, net_data),
+            &config,
+            model,
+            adam,
+            state,
+            progress,
+            interrupted,
+        ),
         Precision::F32 => run_loop(
-            dataset,
+            (dataset, net_data),
             &config,
             model.cast::<f32>(),
             adam.convert(),
@@ -271,8 +289,10 @@ struct LoopState {
 }
 
 /// The training loop proper, in the precision of `net`.
+/// `data` is the dataset (evaluated in data rows) and the same in the
+/// network's columns (sampled from).
 fn run_loop<T: AdamFloat>(
-    dataset: &Dataset,
+    data: (&Dataset, &Dataset),
     config: &TrainConfig,
     mut net: Cnmp<T>,
     mut adam: Adam<T>,
@@ -291,18 +311,19 @@ fn run_loop<T: AdamFloat>(
         mut best,
         mut stale,
     } = state;
+    let (dataset, net_data) = data;
     let fingerprint = dataset.fingerprint();
     let obs_noise = profile.obs_noise;
-    let mut sampler = Sampler::new(dataset, config.batch_size, config.obs_max, config.targets)
+    let mut sampler = Sampler::new(net_data, config.batch_size, config.obs_max, config.targets)
         .with_augment(config.augment)
         .with_start_obs(profile.start_obs)
         .with_obs_noise(if obs_noise > 0.0 {
-            let scale = dataset.fit_normaliser().scale;
+            let scale = net_data.fit_normaliser().scale;
             scale.iter().map(|s| s * obs_noise).collect()
         } else {
             Vec::new()
         });
-    let mut batch = Batch::new(dataset.d_tp(), dataset.d_y());
+    let mut batch = Batch::new(net_data.d_tp(), net_data.d_y());
     let mut ws = Workspace::<T>::default();
     let mut last_ckpt = Instant::now();
     let mut have_ckpt = false;

@@ -89,8 +89,12 @@ impl PyDataset {
     /// validation: optional per-demo flags; True demos are not trained on.
     /// names, task_parameter_names: optional dimension names (default y0,
     ///     y1, ... and tp0, ...).
+    /// orientations: optional list of orientation groups, each the four
+    ///     value names [x, y, z, w] of a unit quaternion (scalar last, as in
+    ///     ROS): normalised, made sign-continuous and put in one hemisphere
+    ///     as loading a folder does (`flipped` counts the rows negated).
     #[staticmethod]
-    #[pyo3(signature = (demos, times=None, task_parameters=None, skills=None, validation=None, names=None, task_parameter_names=None))]
+    #[pyo3(signature = (demos, times=None, task_parameters=None, skills=None, validation=None, names=None, task_parameter_names=None, orientations=None))]
     #[allow(clippy::too_many_arguments)]
     fn from_arrays(
         demos: &Bound<'_, PyAny>,
@@ -100,6 +104,7 @@ impl PyDataset {
         validation: Option<&Bound<'_, PyAny>>,
         names: Option<Vec<String>>,
         task_parameter_names: Option<Vec<String>>,
+        orientations: Option<Vec<[String; 4]>>,
     ) -> PyResult<Self> {
         let demos: Vec<Bound<'_, PyAny>> = demos
             .try_iter()
@@ -200,18 +205,43 @@ impl PyDataset {
         }
         let d_y = d_y.unwrap_or_default();
         let d_tp = d_tp.unwrap_or_default();
-        let inner = Dataset {
+        let mut inner = Dataset {
             value_names: dim_names(names, d_y, "y", "names")?,
             tp_names: dim_names(task_parameter_names, d_tp, "tp", "task_parameter_names")?,
             demos: out,
             ..Default::default()
         };
+        if let Some(groups) = orientations {
+            let columns = inner
+                .orientation_columns(&groups)
+                .map_err(|e| value_error(format!("orientations: {e}")))?;
+            inner
+                .set_orientations(columns)
+                .map_err(|e| value_error(format!("orientations: {e}")))?;
+        }
         inner.check().map_err(Error::from)?;
         Ok(PyDataset { inner })
     }
 
     fn __len__(&self) -> usize {
         self.inner.demos.len()
+    }
+
+    /// The orientation groups, each the value names [x, y, z, w].
+    #[getter]
+    fn orientations(&self) -> Vec<[String; 4]> {
+        self.inner
+            .orientations
+            .iter()
+            .map(|g| g.map(|c| self.inner.value_names[c].clone()))
+            .collect()
+    }
+
+    /// How many rows' quaternions loading negated (sign continuity, one
+    /// hemisphere).
+    #[getter]
+    fn flipped(&self) -> usize {
+        self.inner.flipped
     }
 
     /// Number of value dimensions.

@@ -339,10 +339,28 @@ impl PyModel {
         self.inner.config().variant.name()
     }
 
-    /// Number of value dimensions.
+    /// Number of value dimensions (four per orientation group).
     #[getter]
     fn d_y(&self) -> usize {
         self.inner.d_y()
+    }
+
+    /// The orientation groups, each the value names [x, y, z, w]; every
+    /// predicted group is a unit quaternion, its std one angle (radians).
+    #[getter]
+    fn orientations(&self) -> Vec<[String; 4]> {
+        let info = self.inner.info();
+        info.orientations
+            .iter()
+            .map(|g| g.columns.map(|c| info.value_names[c].clone()))
+            .collect()
+    }
+
+    /// The pose distance weight rho (value units per radian) of
+    /// |dp| + rho * angle(dq), recorded at training (1 without one).
+    #[getter]
+    fn pose_weight(&self) -> f64 {
+        self.inner.info().pose_weight()
     }
 
     /// Number of task parameters.

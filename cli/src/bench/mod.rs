@@ -11,6 +11,7 @@ use crate::error::CliResult;
 
 mod few_demos;
 mod lasa;
+mod poses;
 
 /// Benchmarks on real data.
 #[derive(clap::Args, Debug)]
@@ -26,12 +27,17 @@ enum What {
     /// Three demos, leave one out, the held-out start moved outside the
     /// others' range: LASA shapes (--data) and a synthetic 7-joint set.
     FewDemos(few_demos::Args),
+    /// Leave one demo out on pose data (orientation groups): the held-out
+    /// orientation error (geodesic angle, rad) per group and the other
+    /// dimensions' RMSE, against Markley's mean and a ProMP.
+    Poses(poses::Args),
 }
 
 pub(crate) fn run(a: Args) -> CliResult {
     match a.what {
         What::Lasa(a) => lasa::run(a),
         What::FewDemos(a) => few_demos::run(a),
+        What::Poses(a) => poses::run(a),
     }
 }
 

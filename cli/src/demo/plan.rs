@@ -19,7 +19,7 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_json::Value>
     const DEPTH: usize = 4;
     const THETA: f64 = 0.1;
     std::fs::create_dir_all(out_dir).map_err(crate::error::io_err(out_dir))?;
-    let start = vec![0.0; model.config().d_y];
+    let start = vec![0.0; cnmp_core::Predictor::d_y(&model)];
     // The model's stored skills (`up` and `down` for a model trained on updown).
     let base = || -> CliResult<Planner<AnyCnmp>> {
         Ok(Planner::for_model(model, Precision::F32)?.depth(DEPTH))

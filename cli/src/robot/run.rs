@@ -166,7 +166,7 @@ fn first_point(
             "--sim-start: needed without --goal or --via (nothing to predict a first point from)",
         ));
     }
-    let mut batch = Batch::new(tp.len(), model.config().d_y);
+    let mut batch = Batch::new(tp.len(), cnmp_core::Predictor::d_y(&model));
     batch.push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), tp, &[0.0])?;
     let setting = PassThroughSetting::from_length(length)?;
     Ok(model.predict_through(&batch, setting)?.mean(0).to_vec())

@@ -105,7 +105,10 @@ impl Predictor for AnyCnmp {
     }
 
     fn d_y(&self) -> usize {
-        self.config().d_y
+        match self {
+            AnyCnmp::F64(m) => m.d_data(),
+            AnyCnmp::F32(m) => m.d_data(),
+        }
     }
 
     fn info(&self) -> Option<&ModelInfo> {

@@ -15,6 +15,7 @@ use crate::error::{same_len, Result};
 use crate::forward::Net;
 use crate::layout::Layout;
 use crate::meta::{ModelInfo, Normaliser};
+use crate::orientation::Chart;
 use crate::precision::Precision;
 use crate::scalar::Scalar;
 
@@ -61,6 +62,8 @@ pub struct Cnmp<T: Scalar = f64> {
     pub(crate) params: Vec<T>,
     pub(crate) info: ModelInfo,
     pub(crate) norm: Normaliser,
+    /// The chart of `info`'s orientation groups (the identity without).
+    pub(crate) chart: Chart,
 }
 
 impl CnmpConfig {
@@ -105,12 +108,14 @@ impl<T: Scalar> Cnmp<T> {
         same_len("parameters", layout.total, params.len())?;
         info.check(config.d_tp, config.d_y)?;
         norm.check(config.d_y)?;
+        let chart = info.chart()?;
         Ok(Cnmp {
             config,
             layout,
             params,
             info,
             norm,
+            chart,
         })
     }
 
@@ -124,6 +129,7 @@ impl<T: Scalar> Cnmp<T> {
             params: self.params.iter().map(|&p| U::of(p.get())).collect(),
             info: self.info.clone(),
             norm: self.norm.clone(),
+            chart: self.chart.clone(),
         }
     }
 
@@ -144,6 +150,7 @@ impl<T: Scalar> Cnmp<T> {
     /// Replaces the names and skills.
     pub fn with_info(mut self, info: ModelInfo) -> Result<Self> {
         info.check(self.config.d_tp, self.config.d_y)?;
+        self.chart = info.chart()?;
         self.info = info;
         Ok(self)
     }
@@ -153,6 +160,19 @@ impl<T: Scalar> Cnmp<T> {
         norm.check(self.config.d_y)?;
         self.norm = norm;
         Ok(self)
+    }
+
+    /// The chart between the value dimensions and the network's columns
+    /// ([`ModelInfo::chart`]).
+    pub fn chart(&self) -> &Chart {
+        &self.chart
+    }
+
+    /// Number of value dimensions (four per orientation group; the
+    /// network's `config().d_y` counts three): what predictions and
+    /// observations hold.
+    pub fn d_data(&self) -> usize {
+        self.chart.d_data()
     }
 
     /// The network's settings.

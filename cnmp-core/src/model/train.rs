@@ -92,9 +92,10 @@ impl<T: Scalar> Cnmp<T> {
         }
     }
 
-    /// Checks that `batch` fits the network and has every target value.
+    /// Checks that `batch` fits the network's columns and has every
+    /// target value.
     fn check_training_batch(&self, batch: &Batch) -> Result<()> {
-        self.check_batch(batch)?;
+        batch.check_for(self.config.d_tp, self.config.d_y)?;
         match batch.first_missing_target() {
             Some(index) => Err(Error::MissingTargets { index }),
             None => Ok(()),
@@ -102,7 +103,9 @@ impl<T: Scalar> Cnmp<T> {
     }
 
     /// Gaussian negative log-likelihood of the batch's targets (in
-    /// normalised units), averaged over each set's targets and then over the
+    /// normalised units; the batch holds the network's columns,
+    /// [`Cnmp::to_network`], which are the data rows for a model without
+    /// orientation groups), averaged over each set's targets and then over the
     /// sets, and its gradient with respect to [`Cnmp::params`], written
     /// into `grad` (overwritten).
     pub fn loss_grad(&self, batch: &Batch, ws: &mut Workspace<T>, grad: &mut [T]) -> Result<f64> {

@@ -14,6 +14,8 @@ pub(super) struct Manifest {
     world: Option<Spanned<Vec<String>>>,
     /// Levels of discrete value columns.
     levels: Option<Spanned<BTreeMap<String, Vec<f64>>>>,
+    /// Orientation groups, each the value names of `x`, `y`, `z`, `w`.
+    orientation: Option<Spanned<Vec<[String; 4]>>>,
     /// The folder demo files must lie in, relative to the manifest's
     /// folder (default: the manifest's folder itself).
     root: Option<Spanned<String>>,
@@ -123,6 +125,7 @@ pub(super) fn load_with_manifest(
         ..Default::default()
     };
     let mut first: Option<PathBuf> = None;
+    let mut sources = Vec::with_capacity(manifest.demo.len());
     for entry in &manifest.demo {
         let tp = match &entry.tp {
             Some(tp) => {
@@ -222,6 +225,7 @@ pub(super) fn load_with_manifest(
             data.value_names = table.names;
             first = Some(path.clone());
         }
+        sources.push(table.source);
         data.demos.push(Demo {
             name: entry.file.get_ref().clone(),
             phase: table.phase,
@@ -256,6 +260,28 @@ pub(super) fn load_with_manifest(
         }
         data.levels = levels.get_ref().clone();
     }
+    // The manifest's groups, or else the recorder layout's quaternion.
+    let groups = match &manifest.orientation {
+        Some(o) => {
+            let groups = data
+                .orientation_columns(o.get_ref())
+                .map_err(|e| fail(o.span(), e.to_string()))?;
+            let as_groups: Vec<cnmp_core::OrientationGroup> = groups
+                .iter()
+                .map(|&columns| cnmp_core::OrientationGroup {
+                    columns,
+                    reference: cnmp_core::Quat::IDENTITY.xyzw(),
+                })
+                .collect();
+            cnmp_core::Chart::new(data.d_y(), &as_groups)
+                .map_err(|e| fail(o.span(), e.to_string()))?;
+            groups
+        }
+        None => crate::recorder_orientation(&data.value_names)
+            .into_iter()
+            .collect(),
+    };
+    apply_orientations(&mut data, groups, &sources)?;
     Ok(data)
 }
 

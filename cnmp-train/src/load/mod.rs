@@ -48,6 +48,46 @@ struct Table {
     names: Vec<String>,
     phase: Vec<f64>,
     values: Vec<f64>,
+    source: Source,
+}
+
+/// Where a demo's numbers are in its file, for errors found after
+/// loading (a quaternion of the wrong norm).
+struct Source {
+    path: PathBuf,
+    /// The file line of each row.
+    lines: Vec<usize>,
+    /// The file column (0-based) of each value.
+    columns: Vec<usize>,
+}
+
+/// Makes `groups` the orientation groups of `data` (loaded from the
+/// files of `sources`, one per demo): a quaternion of a norm far from 1
+/// is an [`Error::Csv`] naming its file, line and the column of its `x`;
+/// then [`Dataset::set_orientations`] normalises and aligns.
+fn apply_orientations(
+    data: &mut Dataset,
+    groups: Vec<[usize; 4]>,
+    sources: &[Source],
+) -> Result<()> {
+    let d_y = data.d_y();
+    for (d, src) in data.demos.iter().zip(sources) {
+        for (i, row) in d.values.chunks(d_y).enumerate() {
+            for g in &groups {
+                if let Err(e) = cnmp_core::Quat::new(g.map(|c| row[c])) {
+                    let names: Vec<&str> =
+                        g.iter().map(|&c| data.value_names[c].as_str()).collect();
+                    return Err(csv_error(
+                        &src.path,
+                        src.lines[i],
+                        src.columns[g[0]] + 1,
+                        format!("quaternion ({}): {e}", list(&names)),
+                    ));
+                }
+            }
+        }
+    }
+    data.set_orientations(groups)
 }
 
 impl Dataset {
@@ -98,6 +138,19 @@ impl Dataset {
     /// `world = ["object"]` marks value columns as world dimensions, and
     /// `levels = { object = [0, 1, 2] }` makes value columns discrete with
     /// these levels; both travel with a model trained on the data.
+    ///
+    /// # Orientations
+    ///
+    /// `orientation = [["qx", "qy", "qz", "qw"]]` makes each list of four
+    /// value names (scalar last, as in ROS `geometry_msgs`) one unit
+    /// quaternion; without the key (and without a manifest), the recorder
+    /// layout's `________q_x________` ... `________q_w________` columns are
+    /// one group. Loading normalises every quaternion (a norm further than
+    /// [`cnmp_core::QUAT_NORM_TOLERANCE`] from 1, or 0, is an
+    /// [`Error::Csv`] naming the file, line and the column of its `x`),
+    /// makes each demo sign-continuous and puts all demos in one
+    /// hemisphere ([`Dataset::set_orientations`]; [`Dataset::flipped`]
+    /// says how many rows were negated).
     ///
     /// # Errors
     ///
@@ -191,6 +244,7 @@ fn demo_name(path: &Path) -> String {
 fn load_plain(dir: &Path) -> Result<Dataset> {
     let files = csv_files(dir)?;
     let mut data = Dataset::default();
+    let mut sources = Vec::with_capacity(files.len());
     let mut first: Option<PathBuf> = None;
     for path in &files {
         let table = match &first {
@@ -218,6 +272,7 @@ fn load_plain(dir: &Path) -> Result<Dataset> {
             data.value_names = table.names;
             first = Some(path.clone());
         }
+        sources.push(table.source);
         data.demos.push(Demo {
             name: demo_name(path),
             phase: table.phase,
@@ -227,6 +282,11 @@ fn load_plain(dir: &Path) -> Result<Dataset> {
             validation: false,
         });
     }
+    // The recorder layout's quaternion is one orientation group.
+    let groups: Vec<[usize; 4]> = crate::recorder_orientation(&data.value_names)
+        .into_iter()
+        .collect();
+    apply_orientations(&mut data, groups, &sources)?;
     Ok(data)
 }
 

@@ -151,9 +151,11 @@ pub(super) fn read_table(path: &Path, sel: &Selection<'_>) -> Result<Table> {
 
     let mut times = Vec::new();
     let mut values = Vec::new();
+    let mut lines = Vec::new();
     let mut last_line = header_line;
     while let Some(row) = records.next_row()? {
         last_line = row.line();
+        lines.push(last_line);
         row.check_len(&head)?;
         let t = row.number(time, &head)?;
         if let Some(&prev) = times.last() {
@@ -190,6 +192,11 @@ pub(super) fn read_table(path: &Path, sel: &Selection<'_>) -> Result<Table> {
         names,
         phase,
         values,
+        source: Source {
+            path: path.to_path_buf(),
+            lines,
+            columns,
+        },
     })
 }
 

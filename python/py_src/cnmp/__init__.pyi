@@ -53,9 +53,17 @@ class Dataset:
         validation: Optional[Sequence[bool]] = None,
         names: Optional[Sequence[str]] = None,
         task_parameter_names: Optional[Sequence[str]] = None,
+        orientations: Optional[Sequence[Sequence[str]]] = None,
     ) -> Dataset:
-        """Demonstrations from (T_i, d_y) arrays in data units."""
+        """Demonstrations from (T_i, d_y) arrays in data units; `orientations`
+        names groups of four value columns [x, y, z, w] that form unit quaternions."""
     def __len__(self) -> int: ...
+    @property
+    def orientations(self) -> list[list[str]]:
+        """The orientation groups, each the value names [x, y, z, w]."""
+    @property
+    def flipped(self) -> int:
+        """Rows whose quaternions loading negated."""
     @property
     def d_y(self) -> int:
         """Number of value dimensions."""
@@ -123,6 +131,12 @@ class Model:
     def d_tp(self) -> int: ...
     @property
     def names(self) -> list[str]: ...
+    @property
+    def orientations(self) -> list[list[str]]:
+        """The orientation groups, each the value names [x, y, z, w]."""
+    @property
+    def pose_weight(self) -> float:
+        """The pose distance weight rho (value units per radian)."""
     @property
     def task_parameter_names(self) -> list[str]: ...
     @property

@@ -1,0 +1,248 @@
+//! Orientation groups of a model: which four value dimensions form one
+//! unit quaternion, and the chart in which the network learns them.
+//!
+//! # The representation
+//!
+//! A group's four numbers are one rotation with two signs; a network that
+//! learns them as four free numbers can predict a "quaternion" of any
+//! length and averages `q` with `-q` into a rotation that does not exist.
+//! The network therefore sees each group as its **rotation vector in the
+//! tangent space of the group's reference** (the Markley mean of the
+//! training rows): `v = log(conj(ref) * q)`, three numbers in radians
+//! whatever the sign of `q`, zero at the reference and smooth everywhere
+//! within a half turn of it (the demos of one skill rarely turn further
+//! from their mean). Prediction maps back with `q = ref * exp(v)`, which is
+//! a unit quaternion by construction (norm 1 within an ulp or two), and
+//! writes it in the hemisphere of the reference (`w` of `conj(ref) * q`
+//! at least 0).
+//!
+//! The network's means and standard deviations of the three tangent
+//! coordinates are in radians. A group's **standard deviation** is one
+//! angle, `sqrt(s_x^2 + s_y^2 + s_z^2)`: the root-mean-square geodesic
+//! angle between the predicted mean orientation and an orientation drawn
+//! from the predicted distribution (exact for small spreads, where the
+//! angle is the length of the tangent difference), written in each of the
+//! group's four columns.
+//!
+//! The network's columns are the value dimensions outside every group, in
+//! data order, then three per group, in group order.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::rotation::Quat;
+
+/// One orientation group of a model: the value dimensions of its `x`,
+/// `y`, `z`, `w` (scalar last, as in ROS) and the reference rotation of
+/// its chart (see the module docs).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OrientationGroup {
+    /// Indices of `x`, `y`, `z`, `w` among the value dimensions.
+    pub columns: [usize; 4],
+    /// The reference rotation `[x, y, z, w]` (unit norm).
+    pub reference: [f64; 4],
+}
+
+/// How the value dimensions of a model map to the network's columns and
+/// back ([`Chart::new`] from the groups; no groups: the identity).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Chart {
+    d_data: usize,
+    /// Data indices of the dimensions outside every group.
+    plain: Vec<usize>,
+    groups: Vec<([usize; 4], Quat)>,
+}
+
+impl Chart {
+    /// The chart of `groups` over `d_data` value dimensions; the groups'
+    /// columns must be distinct and below `d_data`, their references unit
+    /// quaternions (within 1e-9).
+    pub fn new(d_data: usize, groups: &[OrientationGroup]) -> Result<Chart> {
+        let bad = |reason: String| {
+            Err(Error::InvalidConfig {
+                name: "orientation groups",
+                reason,
+            })
+        };
+        let mut used = vec![false; d_data];
+        let mut out = Vec::with_capacity(groups.len());
+        for (g, group) in groups.iter().enumerate() {
+            for &c in &group.columns {
+                if c >= d_data {
+                    return bad(format!(
+                        "group {}: column {c} is beyond the {d_data} value dimensions",
+                        g + 1
+                    ));
+                }
+                if used[c] {
+                    return bad(format!(
+                        "group {}: column {c} belongs to another group or appears twice",
+                        g + 1
+                    ));
+                }
+                used[c] = true;
+            }
+            let r = group.reference;
+            let norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if (norm - 1.0).abs() > 1e-9 || norm.is_nan() {
+                return bad(format!(
+                    "group {}: the reference {r:?} is not a unit quaternion (norm {norm})",
+                    g + 1
+                ));
+            }
+            out.push((group.columns, Quat::new(r)?));
+        }
+        Ok(Chart {
+            d_data,
+            plain: (0..d_data).filter(|&c| !used[c]).collect(),
+            groups: out,
+        })
+    }
+
+    /// Number of value dimensions (four per group).
+    pub fn d_data(&self) -> usize {
+        self.d_data
+    }
+
+    /// Number of network columns (three per group).
+    pub fn d_network(&self) -> usize {
+        self.plain.len() + 3 * self.groups.len()
+    }
+
+    /// Whether the chart has no group (data and network columns agree).
+    pub fn is_identity(&self) -> bool {
+        self.groups.is_empty()
+    }
+
+    /// The data indices of the dimensions outside every group.
+    pub fn plain(&self) -> &[usize] {
+        &self.plain
+    }
+
+    /// Each group's columns and reference.
+    pub fn groups(&self) -> &[([usize; 4], Quat)] {
+        &self.groups
+    }
+
+    /// The quaternion of group `g` in a data row, normalised (a norm far
+    /// from 1 is an error, [`Quat::new`]).
+    pub fn quat(&self, g: usize, row: &[f64]) -> Result<Quat> {
+        let [a, b, c, d] = self.groups[g].0;
+        Ok(Quat::new([row[a], row[b], row[c], row[d]])?)
+    }
+
+    /// A data row (`d_data` values) in network columns, appended to `out`.
+    pub fn encode(&self, row: &[f64], out: &mut Vec<f64>) -> Result<()> {
+        out.extend(self.plain.iter().map(|&c| row[c]));
+        for (g, (_, reference)) in self.groups.iter().enumerate() {
+            out.extend(self.quat(g, row)?.log_at(*reference));
+        }
+        Ok(())
+    }
+
+    /// A network row of means (`d_network` values) as a data row, written
+    /// into `out` (`d_data` values): each group's tangent vector mapped to
+    /// its unit quaternion in the reference's hemisphere.
+    pub fn decode_mean(&self, net: &[f64], out: &mut [f64]) {
+        let p = self.plain.len();
+        for (i, &c) in self.plain.iter().enumerate() {
+            out[c] = net[i];
+        }
+        for (g, (cols, reference)) in self.groups.iter().enumerate() {
+            let v = [net[p + 3 * g], net[p + 3 * g + 1], net[p + 3 * g + 2]];
+            let mut local = Quat::exp(v);
+            if local.w() < 0.0 {
+                local = -local;
+            }
+            let q = (*reference * local).xyzw();
+            for (k, &c) in cols.iter().enumerate() {
+                out[c] = q[k];
+            }
+        }
+    }
+
+    /// A network row of standard deviations as a data row: each group's
+    /// one angle (see the module docs) in its four columns.
+    pub fn decode_std(&self, net: &[f64], out: &mut [f64]) {
+        let p = self.plain.len();
+        for (i, &c) in self.plain.iter().enumerate() {
+            out[c] = net[i];
+        }
+        for (g, (cols, _)) in self.groups.iter().enumerate() {
+            let s = &net[p + 3 * g..p + 3 * g + 3];
+            let angle = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+            for &c in cols {
+                out[c] = angle;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn chart() -> Chart {
+        let reference = Quat::from_axis_angle([0.0, 1.0, 0.0], 0.4).unwrap();
+        Chart::new(
+            6,
+            &[OrientationGroup {
+                columns: [1, 2, 4, 5],
+                reference: reference.xyzw(),
+            }],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn encode_decode_round_trip_either_sign() {
+        let c = chart();
+        assert_eq!(c.d_network(), 5);
+        assert_eq!(c.plain(), &[0, 3]);
+        let q = Quat::from_axis_angle([1.0, 2.0, 0.5], 0.7).unwrap().xyzw();
+        for sign in [1.0, -1.0] {
+            let row = [7.0, sign * q[0], sign * q[1], 8.0, sign * q[2], sign * q[3]];
+            let mut net = Vec::new();
+            c.encode(&row, &mut net).unwrap();
+            assert_eq!(&net[..2], &[7.0, 8.0]);
+            let mut back = [0.0; 6];
+            c.decode_mean(&net, &mut back);
+            let got = Quat::new([back[1], back[2], back[4], back[5]]).unwrap();
+            assert!(got.angle(Quat::new(q).unwrap()) < 1e-12);
+            let n: f64 = [back[1], back[2], back[4], back[5]]
+                .iter()
+                .map(|v| v * v)
+                .sum();
+            assert!((n.sqrt() - 1.0).abs() < 1e-12);
+            assert_eq!((back[0], back[3]), (7.0, 8.0));
+        }
+    }
+
+    #[test]
+    fn std_is_one_angle_in_every_column() {
+        let c = chart();
+        let mut out = [0.0; 6];
+        c.decode_std(&[0.1, 0.2, 0.03, 0.0, 0.04], &mut out);
+        assert_eq!(out, [0.1, 0.05, 0.05, 0.2, 0.05, 0.05]);
+    }
+
+    #[test]
+    fn bad_groups_are_refused() {
+        let r = Quat::IDENTITY.xyzw();
+        let g = |columns| OrientationGroup {
+            columns,
+            reference: r,
+        };
+        assert!(Chart::new(4, &[g([0, 1, 2, 4])]).is_err());
+        assert!(Chart::new(8, &[g([0, 1, 2, 3]), g([3, 4, 5, 6])]).is_err());
+        let scaled = OrientationGroup {
+            columns: [0, 1, 2, 3],
+            reference: [0.0, 0.0, 0.0, 2.0],
+        };
+        assert!(Chart::new(4, &[scaled]).is_err());
+        let bad_row = Chart::new(4, &[g([0, 1, 2, 3])])
+            .unwrap()
+            .encode(&[0.0, 0.0, 0.0, 0.2], &mut Vec::new());
+        assert!(bad_row.is_err());
+    }
+}
