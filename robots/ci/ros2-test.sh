@@ -54,13 +54,7 @@ fi
 # feature set, so the stages share one build; `.ci/run` lints it).
 if [ "$cargo_tests" = 1 ]; then
 echo "== cargo test --test ros2 (the robots crate's ROS 2 tests)"
-if ! cargo test --offline --workspace --all-features --test ros2; then
-    # Seen in 2 of 7 runs on one machine: a fresh fake controller's action
-    # endpoints never matched (a different test each time, "no action
-    # server ... within 30 s"); a real failure fails again here.
-    echo "== ros2-test: a test failed; the ROS 2 tests once more" >&2
-    cargo test --offline --workspace --all-features --test ros2
-fi
+cargo test --offline --workspace --all-features --test ros2
 fi
 echo "== cnmp --features ros1,ros2 against Cyclone DDS"
 # The test profile builds into target/debug and reuses what cargo test built.
@@ -77,10 +71,5 @@ cyclone() {
     "$venv/bin/python" robots/ci/ros2_cyclone_test.py --cnmp "$target/debug/cnmp" --domain "$1" \
         --fake-controller "$fake" "${measure[@]}"
 }
-if ! cyclone 42; then
-    # Seen once: the graph reader took no ros_discovery_info sample in time
-    # (an empty node list while the recording itself was complete).
-    echo "== ros2-test: a Cyclone DDS check failed; all of them once more, on another domain" >&2
-    cyclone 43
-fi
+cyclone 42
 echo "== ros2-test: passed in $(( $(date +%s) - start )) s"

@@ -127,11 +127,13 @@ class ParticipantEntitiesInfo_(IdlStruct,
     node_entities_info_seq: t.sequence[NodeEntitiesInfo_] = field(default_factory=list)
 
 
-def graph_qos():
+def graph_qos(depth=1):
+    """ros_discovery_info's QoS (rmw_dds_common: reliable, transient local,
+    keep last 1); a reader keeps `depth` samples."""
     return Qos(
         Policy.Reliability.Reliable(duration(milliseconds=100)),
         Policy.Durability.TransientLocal,
-        Policy.History.KeepLast(1),
+        Policy.History.KeepLast(depth),
         Policy.DataRepresentation(use_cdrv0_representation=True),
     )
 
@@ -352,24 +354,37 @@ def wait_matched(writer, timeout=15.0):
 
 
 def record_at(cnmp, dp, workdir, domain, rate, count, name):
-    """Publishes `count` JointStates at `rate` Hz while `cnmp robot record`
-    runs; returns (sent [(stamp_ns, q)], rows of the CSV, process)."""
+    """Publishes JointStates at `rate` Hz, as a driver does, from before
+    `cnmp robot record --duration count/rate` starts until it has ended;
+    returns (sent [(stamp_ns, q)], rows of the CSV, process, stderr,
+    achieved rate).
+
+    The recording is a window of that stream: DDS matching is not
+    symmetric (this writer may see the recorder's reader before the
+    recorder's participant has matched this writer, and what a volatile
+    writer sends before that never reaches the reader), so a fixed burst
+    sent after the writer's match lost its first 3 to 34 states in 9 of 12
+    runs with both cores busy, although the bridge dropped nothing it
+    received (the states missing were the first ones)."""
     out = os.path.join(workdir, name)
-    secs = count / rate + 1.5
+    secs = count / rate
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
     proc = subprocess.Popen([cnmp, "robot", "record", "--backend", "ros2", "--robot", "ur10",
-                             "--out", out, "--duration", f"{secs:.3f}"], env=env,
+                             "--out", out, "--duration", f"{secs:.6f}"], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     w = DataWriter(dp, Topic(dp, STATE_TOPIC, JointState_, qos=ros_qos()), qos=ros_qos())
     sent = []
+    achieved = 0.0
     try:
         if not wait_matched(w):
             proc.kill()
             return [], [], proc, "no match", 0.0
-        time.sleep(0.3)
         t0 = time.perf_counter()
         base = time.time_ns()
-        for i in range(count):
+        # Until the recorder exits (at most its window and 60 s more).
+        limit = int((secs + 60.0) * rate)
+        i = 0
+        while i < limit and proc.poll() is None:
             target = t0 + i / rate
             while True:
                 d = target - time.perf_counter()
@@ -382,8 +397,9 @@ def record_at(cnmp, dp, workdir, domain, rate, count, name):
             w.write(JointState_(header=Header_(stamp=Time_(sec=stamp // 10**9, nanosec=stamp % 10**9)),
                                 name=list(UR10), position=q, velocity=[0.0] * 6))
             sent.append((stamp, q))
-        achieved = count / (time.perf_counter() - t0) if count else 0.0
-        out_s, err_s = proc.communicate(timeout=secs + 30)
+            i += 1
+        achieved = i / (time.perf_counter() - t0) if i else 0.0
+        out_s, err_s = proc.communicate(timeout=30)
     finally:
         del w
     if proc.returncode != 0:
@@ -394,27 +410,46 @@ def record_at(cnmp, dp, workdir, domain, rate, count, name):
     return sent, rows, proc, err_s.strip(), achieved
 
 
-def compare_record(sent, rows):
-    """(all there, mismatches)."""
-    if len(rows) != len(sent):
-        return False, abs(len(rows) - len(sent))
+def compare_record(sent, rows, count):
+    """(lossless, what differs): the rows are consecutive states of the
+    stream, each with its stamp, joints and time from the first row, and
+    they span the recording's window (`count` states, within 10 %)."""
+    if not rows:
+        return False, "no rows"
+    first = int(float(rows[0]["ROS secs"])) * 10**9 + int(float(rows[0]["ROS nsecs"]))
+    start = next((k for k, (stamp, _) in enumerate(sent) if stamp == first), None)
+    if start is None:
+        return False, "the first row is no state that was sent"
+    if start + len(rows) > len(sent):
+        return False, f"{start + len(rows) - len(sent)} rows more than were sent"
     bad = 0
-    for (stamp, q), r in zip(sent, rows):
+    for (stamp, q), r in zip(sent[start:], rows):
         if int(float(r["ROS secs"])) != stamp // 10**9 or int(float(r["ROS nsecs"])) != stamp % 10**9:
             bad += 1
             continue
         if [float(r[n]) for n in UR10] != q:
             bad += 1
             continue
-        if abs(float(r["Time"]) - (stamp - sent[0][0]) / 1e6) > 1e-6:
+        if abs(float(r["Time"]) - (stamp - first) / 1e6) > 1e-6:
             bad += 1
-    return bad == 0, bad
+    if bad:
+        return False, f"{bad} rows are not the states sent in order"
+    if abs(len(rows) - count) > 0.1 * count:
+        return False, f"{len(rows)} rows for a window of {count} states"
+    return True, f"{len(rows)} consecutive states from state {start}"
 
 
 def test_record(cnmp, dp, workdir, domain):
+    # The graph is read after the recording ended, and a participant
+    # announces again when its node goes (ros2-client's Node::drop sends
+    # its participant's info without the node, as rmw does): with the
+    # topic's depth of 1 the reader kept only that last sample whenever it
+    # arrived before the process exited, an empty node list although the
+    # node had been announced (the Cyclone stage failed so once). So keep
+    # every sample and ask whether the node was announced while it ran.
     graph = DataReader(dp, Topic(dp, "ros_discovery_info", ParticipantEntitiesInfo_,
-                                 qos=graph_qos()), qos=graph_qos())
-    sent, rows, proc, err, _ = record_at(cnmp, dp, workdir, domain, 100.0, 300, "rec100.csv")
+                                 qos=graph_qos()), qos=graph_qos(depth=100))
+    sent, rows, proc, err, achieved = record_at(cnmp, dp, workdir, domain, 100.0, 300, "rec100.csv")
     nodes = set()
     for smp in graph.take(N=100):
         if smp.sample_info.valid_data:
@@ -423,9 +458,9 @@ def test_record(cnmp, dp, workdir, domain):
     check(("/", "cnmp_robot_record", True) in nodes,
           f"ros_discovery_info announces node /cnmp_robot_record with its readers ({sorted(nodes)})")
     check(proc.returncode == 0, f"record exits 0 ({err})")
-    check(len(rows) == len(sent) == 300, f"CSV has every message: {len(rows)} rows of {len(sent)} sent")
-    ok, bad = compare_record(sent, rows)
-    check(ok, f"every row's stamp, time and joints match what was sent ({bad} differ)")
+    ok, what = compare_record(sent, rows, 300)
+    check(ok, f"the CSV holds a window of the stream with no state lost ({what}; "
+              f"published at {achieved:.0f} Hz)")
 
 
 ACTION = "/scaled_joint_trajectory_controller/follow_joint_trajectory"
@@ -537,9 +572,9 @@ def measure(cnmp, dp, workdir, domain):
         count = int(rate * 3)
         sent, rows, proc, err, achieved = record_at(cnmp, dp, workdir, domain, float(rate),
                                                     count, f"rec{rate}.csv")
-        ok, bad = compare_record(sent, rows)
+        ok, what = compare_record(sent, rows, count)
         print(f"MEASURE record {rate} Hz asked, {achieved:.0f} Hz sent: {len(sent)} sent, "
-              f"{len(rows)} recorded, lossless={ok}")
+              f"{len(rows)} recorded, lossless={ok} ({what})")
         if ok:
             best = f"{achieved:.0f} Hz (asked {rate} Hz)"
         else:
