@@ -277,6 +277,53 @@ fn plot_traj_writes_a_png() {
     }
 }
 
+/// Over ROS 1 a URDF arm needs its controller's command topic (`--topic`):
+/// without it play is a one-line input error naming the flag, before any
+/// ROS connection; `--action` is ROS 2's.
+#[cfg(feature = "ros1")]
+#[test]
+fn ros1_urdf_arm_needs_its_command_topic() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/urdf/ur10.urdf");
+    let arm = Arm::from_urdf_file(urdf, None, Some("tool0")).unwrap();
+    assert_eq!(arm.kind(), None);
+    let traj = write(
+        dir.path(),
+        "t.csv",
+        &Recording::from_trajectory(&arm, &smooth(&arm)).unwrap(),
+    );
+    let t = traj.to_str().unwrap();
+    let play = |extra: &[&str]| {
+        let mut args = vec![
+            "robot",
+            "play",
+            "--backend",
+            "ros",
+            "--robot",
+            urdf,
+            "--tip",
+            "tool0",
+            "--traj",
+            t,
+        ];
+        args.extend_from_slice(extra);
+        cnmp(&args)
+    };
+    for (extra, word) in [
+        (&[][..], "--topic"),
+        (
+            &["--action", "/arm/follow_joint_trajectory"][..],
+            "--action",
+        ),
+    ] {
+        let o = play(extra);
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(word), "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+}
+
 /// Without the `ros2` feature, `--backend ros2` is a one-line input error
 /// that says how to rebuild; `--topic` and `--action` exclude each other.
 #[cfg(not(feature = "ros2"))]

@@ -30,8 +30,11 @@ pub(super) struct PlayArgs {
     /// Write what the simulated arm executed here (recorder CSV).
     #[arg(long)]
     pub(super) out: Option<PathBuf>,
-    /// ROS 2: publish one trajectory_msgs/JointTrajectory on this topic
-    /// (default /scaled_joint_trajectory_controller/joint_trajectory).
+    /// ROS 1 and 2: publish one trajectory_msgs/JointTrajectory on this
+    /// topic (a joint_trajectory_controller's; default ROS 2
+    /// /scaled_joint_trajectory_controller/joint_trajectory, ROS 1 the
+    /// built-in arm's: the UR10's /scaled_pos_joint_traj_controller/command,
+    /// Baxter's JointCommand stream). A URDF arm over ROS 1 needs it.
     #[arg(long, conflicts_with = "action")]
     pub(super) topic: Option<String>,
     /// ROS 2: send a control_msgs/action/FollowJointTrajectory goal to this
@@ -40,9 +43,10 @@ pub(super) struct PlayArgs {
     /// for its result; Ctrl-C cancels it.
     #[arg(long)]
     pub(super) action: Option<String>,
-    /// ROS 2: the joint-state topic read before moving.
-    #[arg(long, default_value = "/joint_states")]
-    pub(super) state_topic: String,
+    /// ROS 1 and 2: the joint-state topic read before moving (default
+    /// /joint_states; Baxter's /robot/joint_states over ROS 1).
+    #[arg(long)]
+    pub(super) state_topic: Option<String>,
     /// ROS 2: how long to wait for the subscriber or action server (s).
     #[arg(long, default_value_t = 10.0)]
     pub(super) discovery_timeout: f64,

@@ -14,9 +14,10 @@ pub(super) struct RecordArgs {
     /// Where the joint states come from (`ros` or `ros2`).
     #[arg(long, value_enum, default_value_t = Backend::Ros)]
     pub(super) backend: Backend,
-    /// ROS 2: the sensor_msgs/JointState topic.
-    #[arg(long, default_value = "/joint_states")]
-    pub(super) topic: String,
+    /// The sensor_msgs/JointState topic (default /joint_states; Baxter's
+    /// /robot/joint_states over ROS 1).
+    #[arg(long)]
+    pub(super) topic: Option<String>,
     /// Recorder CSV to write.
     #[arg(long)]
     pub(super) out: PathBuf,

@@ -13,11 +13,26 @@ pub(super) fn play_ros(
     traj: &robots::JointTrajectory,
     rec: &Recording,
 ) -> CliResult {
-    let kind = builtin_for_ros1(arm)?;
+    if a.action.is_some() {
+        return Err(CliError::input(
+            "--action: the ROS 1 bridge publishes on a topic (--topic); FollowJointTrajectory actions are ROS 2's (--backend ros2)",
+        ));
+    }
     let mut settings = Ros1Settings {
         node_name: "cnmp_robot_play".into(),
-        ..Ros1Settings::for_kind(kind)
+        ..Ros1Settings::for_arm(arm)
     };
+    if let Some(t) = &a.topic {
+        settings.target = Some(Ros1Target::Trajectory(t.clone()));
+    }
+    if let Some(t) = &a.state_topic {
+        settings.state_topic = t.clone();
+    }
+    if settings.target.is_none() {
+        return Err(CliError::input(format!(
+            "--backend ros: name the command topic of {arm}'s joint_trajectory_controller with --topic (for example /position_joint_trajectory_controller/command)"
+        )));
+    }
     if let (Some(rate), Some(Ros1Target::JointCommand { rate_hz, .. })) =
         (a.rate, settings.target.as_mut())
     {
@@ -42,7 +57,6 @@ pub(super) fn play_ros(
 
 pub(super) fn record_ros(a: &RecordArgs) -> CliResult {
     let arm = a.robot.arm()?;
-    let kind = builtin_for_ros1(&arm)?;
     robots::check_rate(a.rate).map_err(|e| CliError::input(format!("--rate: {e}")))?;
     if !(a.duration > 0.0 && a.duration.is_finite()) {
         return Err(CliError::input(format!(
@@ -50,11 +64,14 @@ pub(super) fn record_ros(a: &RecordArgs) -> CliResult {
             a.duration
         )));
     }
-    let settings = Ros1Settings {
+    let mut settings = Ros1Settings {
         node_name: "cnmp_robot_record".into(),
         target: None,
-        ..Ros1Settings::for_kind(kind)
+        ..Ros1Settings::for_arm(&arm)
     };
+    if let Some(t) = &a.topic {
+        settings.state_topic = t.clone();
+    }
     let mut bridge = Ros1Arm::new(arm, settings).map_err(robot_err(&a.out))?;
     let rec = bridge
         .record(std::time::Duration::from_secs_f64(a.duration), Some(a.rate))
@@ -62,14 +79,4 @@ pub(super) fn record_ros(a: &RecordArgs) -> CliResult {
     rec.write(&a.out).map_err(robot_err(&a.out))?;
     eprintln!("recorded {} rows to {}", rec.samples.len(), a.out.display());
     Ok(())
-}
-
-/// The built-in arm whose ROS 1 topics the bridge knows.
-fn builtin_for_ros1(arm: &Arm) -> CliResult<robots::RobotKind> {
-    arm.kind().ok_or_else(|| {
-        CliError::input(format!(
-            "--backend ros: the ROS 1 bridge speaks the built-in arms' topics (ur10, baxter-left, baxter-right), not {}; use --backend ros2 for a URDF arm",
-            arm
-        ))
-    })
 }

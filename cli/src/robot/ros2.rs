@@ -43,7 +43,8 @@ pub(super) fn play_ros2(
         (Some(t), None) => Ros2Target::Topic(t.clone()),
         (None, None) => Ros2Target::Topic(UR_TRAJECTORY_TOPIC.into()),
     };
-    let mut settings = ros2_settings("cnmp_robot_play", &a.state_topic, Some(target.clone()))?;
+    let state_topic = a.state_topic.as_deref().unwrap_or("/joint_states");
+    let mut settings = ros2_settings("cnmp_robot_play", state_topic, Some(target.clone()))?;
     if !(a.discovery_timeout > 0.0 && a.discovery_timeout.is_finite()) {
         return Err(CliError::input(format!(
             "--discovery-timeout: must be positive, got {}",
@@ -101,7 +102,11 @@ pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
             a.duration
         )));
     }
-    let settings = ros2_settings("cnmp_robot_record", &a.topic, None)?;
+    let settings = ros2_settings(
+        "cnmp_robot_record",
+        a.topic.as_deref().unwrap_or("/joint_states"),
+        None,
+    )?;
     let mut bridge = robots::ros2::Ros2Arm::new(arm, settings).map_err(robot_err(&a.out))?;
     let rec = bridge
         .record(std::time::Duration::from_secs_f64(a.duration), None)
@@ -110,7 +115,7 @@ pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
     eprintln!(
         "recorded {} joint states from {} to {}",
         rec.samples.len(),
-        a.topic,
+        a.topic.as_deref().unwrap_or("/joint_states"),
         a.out.display()
     );
     Ok(())

@@ -2,6 +2,7 @@
 
 use std::time::Duration;
 
+use crate::arm::Arm;
 use crate::error::{Error, Result};
 use crate::kind::RobotKind;
 use crate::robot::SimArm;
@@ -66,6 +67,23 @@ pub struct Ros1Settings {
 }
 
 impl Ros1Settings {
+    /// The settings of `arm`: a built-in arm's topics
+    /// ([`Ros1Settings::for_kind`]); for an arm from a URDF file, joint
+    /// states on `/joint_states` (the joint_state_controller's) and no
+    /// command topic, since a joint_trajectory_controller's `command` topic
+    /// carries the controller's name (set `target` to
+    /// [`Ros1Target::Trajectory`] with it).
+    pub fn for_arm(arm: &Arm) -> Ros1Settings {
+        match arm.kind() {
+            Some(kind) => Ros1Settings::for_kind(kind),
+            None => Ros1Settings {
+                state_topic: "/joint_states".into(),
+                target: None,
+                ..Ros1Settings::for_kind(RobotKind::Ur10)
+            },
+        }
+    }
+
     /// The topics of a robot of `kind` ([`command_topic`], [`state_topic`];
     /// Baxter streams at [`SimArm::BAXTER_RATE_HZ`]).
     pub fn for_kind(kind: RobotKind) -> Ros1Settings {
