@@ -50,6 +50,19 @@ fn bench_lasa_reports_every_protocol_and_meets_the_via_points() {
             "{p}: {r} vs mean demo {mean_demo}"
         );
         assert_eq!(v["per_shape"]["Leaf_1"][p].as_f64().unwrap(), r);
+        // Fold by fold, in the order of the folds asked for.
+        let folds = v["per_fold"].as_array().unwrap();
+        let held: Vec<u64> = folds
+            .iter()
+            .map(|f| f["held_out"].as_u64().unwrap())
+            .collect();
+        assert_eq!(held, [1, 4]);
+        let mean: f64 = folds.iter().map(|f| f[p].as_f64().unwrap()).sum::<f64>() / 2.0;
+        assert!(
+            (mean - r).abs() <= 1e-12 * r,
+            "{p}: folds' mean {mean} vs {r}"
+        );
+        assert!(folds.iter().all(|f| f["shape"] == "Leaf_1"));
         assert!(v["model_alone"][p].as_f64().unwrap() > 0.0);
         // The ProMP baseline, the CNMP's 2-std coverage and their ratio,
         // overall and per shape (one shape here: the same numbers).

@@ -40,6 +40,7 @@ use cnmp_train::{phase_of, train, Dataset, Demo, TrainConfig};
 use promp::{ProMp, ProMpConfig, Trajectory};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::folds::{run_folds, FoldConfig};
@@ -258,8 +259,9 @@ impl Settings for FewConfig {
     }
 }
 
-/// The outcome of one fold.
-#[derive(Clone, Debug, PartialEq)]
+/// The outcome of one fold (serialisable, to cross processes: its JSON
+/// round trip is exact).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FewFold {
     /// The set's name (the shape folder's, or [`SYNTHETIC_NAME`]).
     pub set: String,

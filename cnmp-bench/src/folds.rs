@@ -128,6 +128,21 @@ impl FoldConfig {
         }
     }
 
+    /// The folds to run, in the order of the results: (index of the shape
+    /// in `shapes`, held-out demo), shape by shape. A front end that hands
+    /// the folds to an executor of its own (Python's, a Ray cluster) runs
+    /// these, each with the benchmark's `run_fold`.
+    pub fn work(&self, shapes: &[Shape]) -> Vec<(usize, usize)> {
+        let mut work = Vec::new();
+        for (s, shape) in shapes.iter().enumerate() {
+            match &self.folds {
+                Folds::Only(h) => work.extend(h.iter().map(|&h| (s, h))),
+                Folds::All => work.extend((0..shape.data.demos.len()).map(|h| (s, h))),
+            }
+        }
+        work
+    }
+
     /// Checks that every fold asked for names a demo of every shape (or
     /// set, as `kind` says); the benchmarks check it before their first
     /// fold, a front end may check it before it reports the run.
@@ -163,13 +178,7 @@ pub fn run_folds<R: Send>(
     fold: &(dyn Fn(&Shape, usize) -> Result<R> + Sync),
     done: &(dyn Fn(&R, usize, usize) + Sync),
 ) -> Result<Vec<R>> {
-    let mut work = Vec::new();
-    for (s, shape) in shapes.iter().enumerate() {
-        match &config.folds {
-            Folds::Only(h) => work.extend(h.iter().map(|&h| (s, h))),
-            Folds::All => work.extend((0..shape.data.demos.len()).map(|h| (s, h))),
-        }
-    }
+    let work = config.work(shapes);
     run_parallel(&work, config.jobs, &|&(s, h)| fold(&shapes[s], h), done)
 }
 

@@ -27,6 +27,7 @@
 use cnmp_core::{AsChecked, Batch, Checked, Cnmp, PassThroughSetting, Predictor, Settings};
 use cnmp_train::{train, Demo, TrainConfig};
 use promp::{ProMp, ProMpConfig, Trajectory};
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::folds::{run_folds, FoldConfig};
@@ -95,7 +96,7 @@ pub fn coverage_2std(mean: &[f64], std: &[f64], held: &[f64]) -> f64 {
 }
 
 /// How one protocol went on one held-out demo.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ProtocolScore {
     /// RMSE of the conditioned mean against the held-out demo.
     pub rmse: f64,
@@ -199,8 +200,9 @@ fn protocol_score(
     }
 }
 
-/// The outcome of one fold.
-#[derive(Clone, Debug)]
+/// The outcome of one fold (serialisable, to cross processes: its JSON
+/// round trip is exact).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FoldResult {
     /// Shape name.
     pub shape: String,

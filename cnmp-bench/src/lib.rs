@@ -11,7 +11,11 @@
 //!   start outside the others' range (LASA shapes and a synthetic 7-joint
 //!   set), against the mean demo and a ProMP.
 //! - [`FoldConfig`] and [`run_folds`]: which folds either runs, with what
-//!   time budget, on how many threads.
+//!   time budget, on how many threads ([`FoldConfig::work`]: the folds, for
+//!   a front end that hands them to an executor of its own).
+//! - [`lasa_json`] and [`few_demos_json`]: a run's results as the JSON
+//!   summary every front end returns; a fold's `Display` is its progress
+//!   line, and a fold crosses processes through serde.
 //!
 //! ```
 //! use cnmp_bench::few_demos::{self, FewConfig};
@@ -43,7 +47,9 @@ mod error;
 pub mod few_demos;
 mod folds;
 pub mod lasa;
+mod report;
 mod shapes;
 
 pub use error::{Error, Result};
 pub use folds::{run_folds, FoldConfig, Folds, MAX_JOBS};
+pub use report::{few_demos_json, lasa_json};

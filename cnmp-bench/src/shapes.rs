@@ -7,8 +7,9 @@ use cnmp_train::Dataset;
 
 use crate::error::{Error, Result};
 
-/// One shape: its name (the folder's) and its demos.
-#[derive(Clone, Debug)]
+/// One shape: its name (the folder's) and its demos (serialisable, so
+/// that a front end sends it to other processes whole).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Shape {
     /// Folder name.
     pub name: String,

@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 
 /// One demonstration: a trajectory of values over phase, with its task
 /// parameters.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Demo {
     /// Where it came from (file name, or a label for built-in data).
     pub name: String,
@@ -72,8 +72,10 @@ impl Demo {
 /// The largest magnitude of a value or task parameter a dataset may hold.
 pub const MAX_MAGNITUDE: f64 = cnmp_core::MAX_MAGNITUDE;
 
-/// A set of demonstrations sharing their dimensions and names.
-#[derive(Clone, Debug, PartialEq, Default)]
+/// A set of demonstrations sharing their dimensions and names
+/// (serialisable, so that it crosses processes whole: a deserialised
+/// dataset is hostile input, [`Dataset::check`] it before use).
+#[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Dataset {
     /// Names of the value dimensions.
     pub value_names: Vec<String>,

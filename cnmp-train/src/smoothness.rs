@@ -9,7 +9,7 @@
 //! and its jerk is a spike there. A robot following it gets a step in
 //! velocity at every kink.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Smoothness measures of one trajectory on phases `t` (increasing),
 /// Euclidean over the value dimensions, in data units per unit phase.
@@ -26,7 +26,7 @@ pub struct Roughness {
 /// The smoothness of a prediction as ratios to its demo's [`Roughness`]
 /// (1: as smooth as the demo; a piecewise-linear prediction is tens of
 /// times rougher).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
 pub struct Smoothness {
     /// The prediction's largest velocity jump over the demo's.
     pub velocity_jump_ratio: f64,

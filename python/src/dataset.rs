@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use cnmp_train::{Dataset, Demo};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBytes, PyDict, PyList, PyTuple};
 
 use crate::convert::{fmt_shape, matrix, to_matrix, vector};
 use crate::errors::{value_error, Error};
@@ -279,6 +279,29 @@ impl PyDataset {
             l.append(self.demo(py, i as isize)?)?;
         }
         Ok(l)
+    }
+
+    /// The dataset as bytes (what pickling sends to another process: a
+    /// Ray task's, a process pool's).
+    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let b =
+            serde_json::to_vec(&self.inner).map_err(|e| value_error(format!("dataset: {e}")))?;
+        Ok(PyBytes::new(py, &b))
+    }
+
+    /// A dataset from [`Dataset.to_bytes`], checked as any loaded one.
+    #[staticmethod]
+    fn from_bytes(data: &[u8]) -> PyResult<Self> {
+        let inner: Dataset = serde_json::from_slice(data)
+            .map_err(|e| value_error(format!("not a dataset's bytes: {e}")))?;
+        inner.check().map_err(Error::from)?;
+        Ok(PyDataset { inner })
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let ctor = py.get_type::<PyDataset>().getattr("from_bytes")?;
+        let args = PyTuple::new(py, [self.to_bytes(py)?])?;
+        PyTuple::new(py, [ctor, args.into_any()])
     }
 
     fn __repr__(&self) -> String {

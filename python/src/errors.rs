@@ -117,6 +117,19 @@ impl From<cnmp_train::Error> for Error {
     }
 }
 
+impl From<cnmp_bench::Error> for Error {
+    /// Benchmark errors: its data's and training's as theirs, a missing
+    /// folder as the system's, the rest as `ValueError`.
+    fn from(e: cnmp_bench::Error) -> Self {
+        match e {
+            cnmp_bench::Error::Train(e) => Error::from(e),
+            cnmp_bench::Error::Core(e) => Error::from(e),
+            cnmp_bench::Error::Io { ref source, .. } => Error(io(source.kind(), e.to_string())),
+            e => Error(PyValueError::new_err(worded(&e))),
+        }
+    }
+}
+
 impl From<blend::Error> for Error {
     fn from(e: blend::Error) -> Self {
         match e {

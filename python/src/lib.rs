@@ -9,6 +9,7 @@
 //! in `python/tests`.
 
 mod arms;
+mod bench;
 mod blending;
 mod convert;
 mod dataset;
@@ -29,6 +30,7 @@ fn cnmp_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<dataset::PyDataset>()?;
     m.add_class::<model::PyModel>()?;
     m.add_class::<executor::PyExecutor>()?;
+    m.add_class::<bench::PyBenchData>()?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
     m.add_function(wrap_pyfunction!(train::train_options, m)?)?;
     m.add_function(wrap_pyfunction!(blending::blend_skills, m)?)?;

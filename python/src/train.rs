@@ -38,7 +38,10 @@ fn text_of(v: &Bound<'_, PyAny>) -> PyResult<String> {
 /// `options` applied to `o` by name ([`TrainOverrides::set`], the
 /// library's one list of training settings); the resume checkpoint, if one
 /// is named.
-fn apply(o: &mut TrainOverrides, options: &Bound<'_, PyDict>) -> Result<Option<PathBuf>> {
+pub(crate) fn apply(
+    o: &mut TrainOverrides,
+    options: &Bound<'_, PyDict>,
+) -> Result<Option<PathBuf>> {
     let mut resume = None;
     for (k, v) in options.iter() {
         let key: String = k.extract()?;

@@ -7,7 +7,6 @@ use std::path::PathBuf;
 
 use cnmp_bench::few_demos::{self, FewConfig, FewFold, FewSummary};
 use cnmp_core::Settings;
-use serde_json::{json, Map, Value};
 
 use super::FoldFlags;
 use crate::args::setting;
@@ -79,20 +78,7 @@ pub(super) fn run(a: Args) -> CliResult {
         jobs,
         config.pass_through
     );
-    let done = |f: &FewFold, k: usize, n: usize| {
-        eprintln!(
-            "[{k}/{n}] {} demo {}: CNMP {:.4} (start error {:.1e}, length {}), model alone {:.4}, mean demo {:.4}, ProMP {:.4}, {} steps",
-            f.set,
-            f.held_out,
-            f.rmse,
-            f.start_error,
-            length(f.length),
-            f.raw_rmse,
-            f.mean_demo,
-            f.promp,
-            f.steps
-        );
-    };
+    let done = |f: &FewFold, k: usize, n: usize| eprintln!("[{k}/{n}] {f}");
     let results = few_demos::run(&sets, &config, &done)?;
     let overall = few_demos::summarise(&results);
     let per_set: Vec<(String, FewSummary)> = sets
@@ -103,31 +89,8 @@ pub(super) fn run(a: Args) -> CliResult {
         })
         .collect();
     if a.json {
-        let mut v = summary_json(&overall);
-        let o = v.as_object_mut().expect("an object");
-        o.insert(
-            "per_set".into(),
-            Value::Object(
-                per_set
-                    .iter()
-                    .map(|(n, s)| (n.clone(), summary_json(s)))
-                    .collect(),
-            ),
-        );
-        o.insert(
-            "per_fold".into(),
-            Value::Array(results.iter().map(fold_json).collect()),
-        );
-        o.insert("margin".into(), json!(a.margin));
-        o.insert(
-            "pass_through".into(),
-            json!(config.pass_through.to_string()),
-        );
-        o.insert(
-            "seconds_per_fold".into(),
-            json!(results.iter().map(|r| r.seconds).sum::<f64>() / results.len().max(1) as f64),
-        );
-        println!("{v}");
+        let names: Vec<String> = sets.iter().map(|s| s.name.clone()).collect();
+        println!("{}", cnmp_bench::few_demos_json(&names, &results, &config));
         return Ok(());
     }
     println!(
@@ -196,40 +159,4 @@ pub(super) fn run(a: Args) -> CliResult {
 
 fn length(l: Option<f64>) -> String {
     l.map_or_else(|| "off".to_string(), |l| format!("{l:.3}"))
-}
-
-fn summary_json(s: &FewSummary) -> Value {
-    json!({
-        "folds": s.folds,
-        "cnmp": s.rmse,
-        "model_alone": s.raw_rmse,
-        "mean_demo": s.mean_demo,
-        "promp": s.promp,
-        "start_error_max": s.start_error_max,
-        "model_alone_start_error_max": s.raw_start_error_max,
-        "promp_start_error_max": s.promp_start_error_max,
-        "worst_ratio_to_mean_demo": s.worst_ratio_to_mean_demo,
-        "worst_ratio_to_promp": s.worst_ratio_to_promp,
-        "folds_beating_both": s.folds_beating_both,
-        "target_met": s.target_met,
-    })
-}
-
-fn fold_json(f: &FewFold) -> Value {
-    let mut o = Map::new();
-    o.insert("set".into(), json!(f.set));
-    o.insert("held_out".into(), json!(f.held_out));
-    o.insert("cnmp".into(), json!(f.rmse));
-    o.insert("start_error".into(), json!(f.start_error));
-    o.insert("pass_through".into(), json!(f.length));
-    o.insert("model_alone".into(), json!(f.raw_rmse));
-    o.insert("model_alone_start_error".into(), json!(f.raw_start_error));
-    o.insert("mean_demo".into(), json!(f.mean_demo));
-    o.insert("promp".into(), json!(f.promp));
-    o.insert("promp_start_error".into(), json!(f.promp_start_error));
-    o.insert("shift".into(), json!(f.shift));
-    o.insert("target_met".into(), json!(f.target_met()));
-    o.insert("steps".into(), json!(f.steps));
-    o.insert("seconds".into(), json!(f.seconds));
-    Value::Object(o)
 }

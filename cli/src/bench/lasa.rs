@@ -4,9 +4,8 @@
 
 use std::path::PathBuf;
 
-use cnmp_bench::lasa::{self, BenchConfig, FoldResult, Summary, PROTOCOLS};
+use cnmp_bench::lasa::{self, BenchConfig, FoldResult};
 use cnmp_core::{PassThroughSetting, Settings};
-use serde_json::{json, Map, Value};
 
 use super::FoldFlags;
 use crate::args::{setting, TrainFlags};
@@ -50,49 +49,17 @@ pub(super) fn run(a: Args) -> CliResult {
         budget,
         jobs
     );
-    let done = |f: &FoldResult, k: usize, n: usize| {
-        let s: Vec<String> = f.scores.iter().map(|s| format!("{:.3}", s.rmse)).collect();
-        let via = f.scores.iter().map(|s| s.via_error).fold(0.0, f64::max);
-        let raw: Vec<String> = f.raw.iter().map(|s| format!("{:.3}", s.rmse)).collect();
-        let raw_via = f.raw.iter().map(|s| s.via_error).fold(0.0, f64::max);
-        let promp: Vec<String> = f.promp.iter().map(|s| format!("{:.3}", s.rmse)).collect();
-        eprintln!(
-            "[{k}/{n}] {} demo {}: {} (model alone {}, via max {:.3}), ProMP {}, mean demo {:.3}, via max {:.3}, {} steps",
-            f.shape,
-            f.held_out,
-            s.join(" / "),
-            raw.join(" / "),
-            raw_via,
-            promp.join(" / "),
-            f.mean_demo,
-            via,
-            f.steps
-        );
-    };
+    let done = |f: &FoldResult, k: usize, n: usize| eprintln!("[{k}/{n}] {f}");
     let results = lasa::run(&shapes, &config, &done)?;
     let overall = lasa::summarise(&results);
-    let mut per_shape = Map::new();
     let mut rows = Vec::new();
     for s in &shapes {
         let sum = lasa::summarise(results.iter().filter(|r| r.shape == s.name));
-        per_shape.insert(s.name.clone(), summary_json(&sum, false));
         rows.push((s.name.clone(), sum));
     }
     if a.json {
-        let mut v = summary_json(&overall, true);
-        let o = v.as_object_mut().expect("an object");
-        o.insert("per_shape".into(), Value::Object(per_shape));
-        o.insert(
-            "steps_per_fold".into(),
-            json!(
-                results.iter().map(|r| r.steps as f64).sum::<f64>() / results.len().max(1) as f64
-            ),
-        );
-        o.insert(
-            "seconds_per_fold".into(),
-            json!(results.iter().map(|r| r.seconds).sum::<f64>() / results.len().max(1) as f64),
-        );
-        println!("{v}");
+        let names: Vec<String> = shapes.iter().map(|s| s.name.clone()).collect();
+        println!("{}", cnmp_bench::lasa_json(&names, &results));
     } else {
         println!(
             "{:<20} {:>8} {:>9} {:>8} {:>9} {:>8} | model alone: {:>8} {:>9} {:>8} {:>8}",
@@ -172,43 +139,4 @@ pub(super) fn run(a: Args) -> CliResult {
         }
     }
     Ok(())
-}
-
-/// `{"start": .., "start_mid": .., "three": ..}` of one value per protocol.
-fn per_protocol(values: &[f64]) -> Value {
-    Value::Object(
-        PROTOCOLS
-            .iter()
-            .zip(values)
-            .map(|(p, v)| (p.name.to_string(), json!(v)))
-            .collect(),
-    )
-}
-
-fn summary_json(s: &Summary, overall: bool) -> Value {
-    let mut o = Map::new();
-    for (p, r) in PROTOCOLS.iter().zip(&s.rmse) {
-        o.insert(p.name.into(), json!(r));
-    }
-    o.insert("mean_demo".into(), json!(s.mean_demo));
-    o.insert("via_error_max".into(), json!(s.via_error_max));
-    let mut raw = Map::new();
-    for (p, r) in PROTOCOLS.iter().zip(&s.raw_rmse) {
-        raw.insert(p.name.into(), json!(r));
-    }
-    raw.insert("via_error_max".into(), json!(s.raw_via_error_max));
-    o.insert("model_alone".into(), Value::Object(raw));
-    o.insert("promp".into(), per_protocol(&s.promp));
-    o.insert("coverage_2std".into(), per_protocol(&s.coverage_2std));
-    o.insert("ratio_to_promp".into(), per_protocol(&s.ratio_to_promp));
-    let mut smooth = Map::new();
-    for (p, m) in PROTOCOLS.iter().zip(&s.smoothness_max) {
-        smooth.insert(p.name.into(), json!(m));
-    }
-    o.insert("smoothness_max".into(), Value::Object(smooth));
-    if overall {
-        o.insert("via_error_mean".into(), json!(s.via_error_mean));
-        o.insert("folds".into(), json!(s.folds));
-    }
-    Value::Object(o)
 }

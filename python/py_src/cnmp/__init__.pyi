@@ -75,6 +75,11 @@ class Dataset:
         """Demo i: "name", "phase", "values", "tp", "skill", "validation"."""
     def demos(self) -> list[dict[str, Any]]:
         """Every demo, as `demo` gives them."""
+    def to_bytes(self) -> bytes:
+        """The dataset as bytes (what pickling sends to another process)."""
+    @staticmethod
+    def from_bytes(data: bytes) -> Dataset:
+        """A dataset from `to_bytes`, checked as any loaded one."""
 
 class Model:
     """A trained CNMP."""
