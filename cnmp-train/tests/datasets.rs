@@ -884,3 +884,53 @@ fn values_too_large_for_the_arithmetic_are_refused() {
     let dir = case("large-but-fine", &[("a.csv", "t,y\n0,0\n0.5,1e99\n1,1\n")]);
     assert!(Dataset::from_dir(&dir, None).is_ok());
 }
+
+// ---------------------------------------------------------------- orientations
+
+#[test]
+fn orientation_groups_load_normalised_continuous_and_counted() {
+    // A manifest names the group; row 3 flips sign, row 4 is scaled by 1.05.
+    let csv = "t,x,qx,qy,qz,qw\n0,0,0,0,0.0998,0.995\n1,1,0,0,-0.1987,-0.9801\n2,2,0,0,0.2955,0.9553\n3,3,0,0,0.4091,0.9647\n";
+    let manifest = "orientation = [[\"qx\", \"qy\", \"qz\", \"qw\"]]\n[[demo]]\nfile = \"a.csv\"\n[[demo]]\nfile = \"b.csv\"\n";
+    let dir = case(
+        "orientation-ok",
+        &[("a.csv", csv), ("b.csv", csv), ("dataset.toml", manifest)],
+    );
+    let d = Dataset::from_dir(&dir, None).unwrap();
+    assert_eq!(d.orientations, vec![[1, 2, 3, 4]]);
+    assert_eq!(d.flipped, 2);
+    for demo in &d.demos {
+        for i in 0..demo.len() {
+            let r = demo.row(i);
+            let n = (r[1] * r[1] + r[2] * r[2] + r[3] * r[3] + r[4] * r[4]).sqrt();
+            assert_close(n, 1.0, 1e-15, "norm");
+            assert!(r[4] > 0.0, "row {i} keeps one sign");
+        }
+    }
+    // The recorder layout's padded columns form a group without a manifest.
+    let rec = "Time,________p_x________,________q_x________,________q_y________,________q_z________,________q_w________\n0,0,0,0,0,1\n100,1,0,0,0.1,0.995\n";
+    let dir = case("orientation-recorder", &[("r.csv", rec)]);
+    let d = Dataset::from_dir(&dir, None).unwrap();
+    assert_eq!(d.orientations, vec![[1, 2, 3, 4]]);
+}
+
+#[test]
+fn a_quaternion_of_the_wrong_norm_names_file_line_and_column() {
+    let csv = "t,x,qx,qy,qz,qw\n0,0,0,0,0,1\n1,1,0,0,0,0.5\n";
+    let manifest = "orientation = [[\"qx\", \"qy\", \"qz\", \"qw\"]]\n[[demo]]\nfile = \"a.csv\"\n";
+    let dir = case(
+        "orientation-norm",
+        &[("a.csv", csv), ("dataset.toml", manifest)],
+    );
+    let e = fails(&dir, None);
+    csv_at(&e, "a.csv", 3, 3, &["quaternion", "norm 0.5"]);
+    let manifest = "orientation = [[\"qx\", \"qy\", \"qq\", \"qw\"]]\n[[demo]]\nfile = \"a.csv\"\n";
+    let dir = case(
+        "orientation-name",
+        &[("a.csv", csv), ("dataset.toml", manifest)],
+    );
+    manifest_err(
+        &fails(&dir, None),
+        &["line 1", "`qq` is not a value column"],
+    );
+}
