@@ -246,6 +246,10 @@ fn bench_lasa_at_a_fixed_step_count_is_reproducible() {
         let out = String::from_utf8_lossy(&o.stdout).into_owned();
         let mut v: serde_json::Value = serde_json::from_str(out.lines().last().unwrap()).unwrap();
         v.as_object_mut().unwrap().remove("seconds_per_fold");
+        // The seconds each fold trained: the one field that is the clock's.
+        for f in v["per_fold"].as_array_mut().unwrap() {
+            assert!(f.as_object_mut().unwrap().remove("seconds").is_some());
+        }
         v
     };
     let (a, b) = (run(), run());

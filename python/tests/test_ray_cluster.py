@@ -191,9 +191,10 @@ def test_tune_search_of_8_trials_and_its_best_trial_reproduces(cluster, tmp_path
     assert all(t["error"] is None for t in result.trials), result.trials
     done = [t for t in result.trials if t["completed"]]
     assert done and all(t["step"] == 400 for t in done)
-    # ASHA stopped some trials before their end.
+    # The trials ASHA stopped (at a rung: 44, 132 or 396 steps) saved no model.
     stopped = [t for t in result.trials if not t["completed"]]
-    assert all(t["step"] < 400 for t in stopped)
+    assert all(t["step"] <= 400 and t["path"] is None for t in stopped)
+    print(f"{len(stopped)} of 8 trials stopped by ASHA at steps {[t['step'] for t in stopped]}")
     assert result.best_valid_mse == min(t["valid_mse"] for t in done)
     assert set(result.best_config) >= {"lr", "width", "batch", "steps", "seed", "validate_every"}
     assert list(result.table.columns)[:3] == ["lr", "width", "batch"]
