@@ -9,24 +9,15 @@ best trial reproduces its validation error.
 Without Ray installed these tests skip, unless CNMP_REQUIRE_RAY is set
 (python/ci/ray-test.sh sets it), where they fail."""
 
-import json
 import os
-import pathlib
-import shutil
 import signal
-import socket
 import subprocess
-import sys
-import tempfile
 import threading
 import time
 
 import pytest
 
-# Ray 2.60's `ray start` asks for an authentication token, and every client
-# of the cluster (the second node, this driver) for the token mode, which
-# Ray reads when it is imported.
-os.environ["RAY_AUTH_MODE"] = "token"
+import ray_cluster  # noqa: F401  (before ray: the token mode)
 
 if os.environ.get("CNMP_REQUIRE_RAY"):
     import ray
@@ -36,7 +27,6 @@ else:
 import cnmp
 import cnmp.bench
 import cnmp.tune
-from conftest import ROOT
 from test_ray_executors import LASA, cli_json, timeless
 
 STEPS = 300
@@ -44,63 +34,11 @@ STEPS = 300
 KILL_STEPS = 3000
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _ray_cli() -> str:
-    exe = pathlib.Path(sys.executable).with_name("ray")
-    return str(exe) if exe.exists() else "ray"
-
-
-def _run(*args, timeout=180):
-    r = subprocess.run([_ray_cli(), *args], capture_output=True, text=True, timeout=timeout)
-    if r.returncode != 0:
-        raise RuntimeError(f"ray {' '.join(args)} failed ({r.returncode}): {r.stderr[-2000:]}")
-    return r.stdout
-
-
 @pytest.fixture(scope="module")
 def cluster():
-    """A head node and a worker node, one CPU each, on 127.0.0.1; the
-    driver connected to it. Both stopped at the end, also on failure."""
-    # A short root: Ray's socket paths must fit the 107 bytes of AF_UNIX.
-    temp = tempfile.mkdtemp(prefix="cnmpray", dir="/tmp")
-    port = _free_port()
-    address = f"127.0.0.1:{port}"
-    env_before = os.environ.get("RAY_ADDRESS")
-    try:
-        _run("get-auth-token", "--generate")
-        _run(
-            "start", "--head", "--num-cpus", "1", "--node-ip-address", "127.0.0.1",
-            "--port", str(port), "--temp-dir", temp, "--dashboard-host", "127.0.0.1",
-            "--dashboard-port", str(_free_port()), "--disable-usage-stats",
-            "--object-store-memory", str(200 * 2**20),
-        )
-        _run(
-            "start", "--address", address, "--num-cpus", "1",
-            "--node-ip-address", "127.0.0.1", "--disable-usage-stats",
-            "--object-store-memory", str(200 * 2**20),
-        )
-        os.environ["RAY_ADDRESS"] = address
-        ray.init(address=address, log_to_driver=False)
-        deadline = time.time() + 60
-        while len([n for n in ray.nodes() if n["Alive"]]) < 2:
-            assert time.time() < deadline, f"the second node did not join: {ray.nodes()}"
-            time.sleep(0.5)
+    """Two nodes of one CPU each on 127.0.0.1, the driver connected."""
+    with ray_cluster.cluster(ray, nodes=2) as address:
         yield address
-    finally:
-        try:
-            ray.shutdown()
-        finally:
-            subprocess.run([_ray_cli(), "stop", "--force"], capture_output=True, timeout=120)
-            if env_before is None:
-                os.environ.pop("RAY_ADDRESS", None)
-            else:
-                os.environ["RAY_ADDRESS"] = env_before
-            shutil.rmtree(temp, ignore_errors=True)
 
 
 @pytest.fixture(scope="module")
