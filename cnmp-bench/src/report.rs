@@ -260,7 +260,11 @@ mod tests {
         let back: FewFold = serde_json::from_str(&text).unwrap();
         assert_eq!(back, fold);
         assert_eq!(back.rmse.to_bits(), fold.rmse.to_bits());
-        let v = few_demos_json(&["synthetic-7d".into()], std::slice::from_ref(&fold), &config);
+        let v = few_demos_json(
+            &["synthetic-7d".into()],
+            std::slice::from_ref(&fold),
+            &config,
+        );
         assert_eq!(v["folds"], json!(1));
         assert_eq!(v["per_fold"][0]["cnmp"], json!(fold.rmse));
         assert_eq!(v["per_set"]["synthetic-7d"]["folds"], json!(1));
