@@ -1,9 +1,9 @@
 //! Blending skills through conditions: the conditioning path and its
 //! prediction.
 
-use cnmp_core::{AsChecked, Batch, Checked, Observation, Predictor};
+use cnmp_core::{AsChecked, Batch, Checked, Observation, PoseDistance, Predictor};
 
-use crate::closest::Search;
+use crate::closest::{closest_pose, Search};
 use crate::error::{finite, phase, same_len, Error, Result};
 use crate::follow::{lerp_speed, Follow, Grid, Hold};
 use crate::outcome::{Blend, Transition};
@@ -74,19 +74,22 @@ impl<S: Schedule> Blender<S> {
             same_len("speed limits", d_y, l.len())?;
         }
         let order = time_order(conditions)?;
-        let (transitions, legs) = self.transitions(model, conditions, &order)?;
+        let metric = self.metric(model)?;
+        let (transitions, legs) = self.transitions(model, conditions, &order, &metric)?;
         let path = Path {
             conditions,
             order: &order,
             transitions: &transitions,
             legs: &legs,
             schedule: &self.schedule,
+            groups: metric.groups(),
         };
         let mut blend = predict_path(
             model,
             self.settings.pass_through,
             conditions,
             times,
+            &metric,
             |t, obs| path.at(t, obs),
         )?;
         blend.transitions = transitions;
@@ -113,11 +116,13 @@ impl<S: Schedule> Blender<S> {
         same_len("target task parameters", d_tp, tp_to.len())?;
         finite(|| "target task parameters".into(), tp_to)?;
         check_times(times)?;
+        let metric = self.metric(model)?;
         predict_path(
             model,
             self.settings.pass_through,
             conditions,
             times,
+            &metric,
             |t, obs| {
                 obs.t = observation.t;
                 obs.y.clone_from(&observation.y);
@@ -128,6 +133,18 @@ impl<S: Schedule> Blender<S> {
         )
     }
 
+    /// The pose distance of `model`'s values: its orientation groups with
+    /// the `rho` setting or the model's own weight; Euclidean without
+    /// groups (or for a predictor that carries no model information).
+    pub fn metric<P: Predictor + ?Sized>(&self, model: &P) -> Result<PoseDistance> {
+        match model.info() {
+            Some(info) if info.value_names.len() == model.d_y() => {
+                Ok(info.pose_distance(self.settings.rho)?)
+            }
+            _ => Ok(PoseDistance::euclidean(model.d_y())),
+        }
+    }
+
     /// The transitions between consecutive conditions in time: predicts
     /// every condition's trajectory over the search grid in one call and
     /// runs the closest-point search on each consecutive pair.
@@ -136,6 +153,7 @@ impl<S: Schedule> Blender<S> {
         model: &P,
         conditions: &[Observation],
         order: &[usize],
+        metric: &PoseDistance,
     ) -> Result<(Vec<Transition>, Legs)> {
         if order.len() < 2 {
             return Ok((Vec::new(), Legs::default()));
@@ -151,8 +169,12 @@ impl<S: Schedule> Blender<S> {
                 batch.query(t, &cond.tp)?;
             }
         }
-        let pred = self.settings.pass_through.predict(model, &batch)?;
+        let mut pred = self.settings.pass_through.predict(model, &batch)?;
         let d_y = model.d_y();
+        // Every orientation on the first trajectory's side (q and -q are one
+        // rotation), so that mixing two trajectories' quaternions mixes
+        // rotations.
+        align_signs(&mut pred.mean, d_y, metric.groups());
         let rows = |k: usize| &pred.mean[k * n * d_y..(k + 1) * n * d_y];
         // The phase as one more column of the search, where it has a weight.
         let tw = self.settings.time_weight;
@@ -200,10 +222,20 @@ impl<S: Schedule> Blender<S> {
         let mut out = Vec::with_capacity(order.len() - 1);
         let mut legs = Vec::with_capacity(order.len() - 1);
         for k in 0..order.len() - 1 {
-            let p =
+            let p = if metric.groups().is_empty() {
                 self.settings
                     .search
-                    .find(&columns(k), &columns(k + 1), dim, weights.as_deref())?;
+                    .find(&columns(k), &columns(k + 1), dim, weights.as_deref())?
+            } else {
+                closest_pose(
+                    rows(k),
+                    rows(k + 1),
+                    metric,
+                    self.settings.search,
+                    self.settings.weights.as_deref(),
+                    with_time.then_some((&grid[..], tw)),
+                )?
+            };
             let (from, to) = (order[k], order[k + 1]);
             let (a, b) = (&grids[k], &grids[k + 1]);
             let start = &rows(k)[p.i * d_y..(p.i + 1) * d_y];
@@ -269,6 +301,24 @@ impl<S: Schedule> Blender<S> {
                 after,
             },
         ))
+    }
+}
+
+/// Flips the quaternion of each orientation group in each row of `rows`
+/// (`d` values a row) to the side of the previous row's, the first row to
+/// the side of `w >= 0`: sign-continuous trajectories on one hemisphere.
+pub(crate) fn align_signs(rows: &mut [f64], d: usize, groups: &[[usize; 4]]) {
+    for g in groups {
+        let mut last = [0.0, 0.0, 0.0, 1.0];
+        for row in rows.chunks_exact_mut(d) {
+            let dot: f64 = (0..4).map(|k| row[g[k]] * last[k]).sum();
+            if dot < 0.0 {
+                for &c in g {
+                    row[c] = -row[c];
+                }
+            }
+            last = g.map(|c| row[c]);
+        }
     }
 }
 

@@ -1,5 +1,7 @@
 //! Closest points between two trajectories.
 
+use cnmp_core::PoseDistance;
+
 use crate::error::{finite, same_len, Error, Result};
 
 /// The closest pair of points found: row `i` of the first trajectory, row
@@ -239,6 +241,71 @@ pub fn closest_same_time(
     })
 }
 
+/// The closest pair in the pose distance `metric` (positions plus `rho`
+/// times the geodesic angle of each orientation group, so that `q` and
+/// `-q` are one orientation), over the pairs `search` compares. With
+/// `time = Some((grid, w))`, rows lie at the phases of `grid` and pairs
+/// also pay for their phase difference: `sqrt(d² + w dt²)`. `weights`
+/// (per value dimension) scale the squared differences of the
+/// dimensions outside the groups. Ties as in [`closest_all_pairs`].
+pub fn closest_pose(
+    a: &[f64],
+    b: &[f64],
+    metric: &PoseDistance,
+    search: Search,
+    weights: Option<&[f64]>,
+    time: Option<(&[f64], f64)>,
+) -> Result<ClosestPair> {
+    let dim = metric.dims();
+    let (na, nb) = check(a, b, dim, weights)?;
+    if search == Search::SameTime {
+        same_len("rows of the second trajectory (same-time search)", na, nb)?;
+    }
+    if let Some((grid, _)) = time {
+        same_len("phases of the search grid", na.max(nb), grid.len())?;
+    }
+    let scale: Vec<f64> = (0..dim)
+        .map(|d| weights.map_or(1.0, |w| w[d].sqrt()))
+        .collect();
+    let scaled = |v: &[f64]| -> Vec<f64> {
+        v.chunks_exact(dim)
+            .flat_map(|r| {
+                r.iter().zip(&scale).enumerate().map(|(d, (x, s))| {
+                    if metric.is_orientation(d) {
+                        *x
+                    } else {
+                        x * s
+                    }
+                })
+            })
+            .collect()
+    };
+    let (sa, sb) = (scaled(a), scaled(b));
+    let mut best: (usize, usize, f64) = (0, 0, f64::INFINITY);
+    for (i, ra) in sa.chunks_exact(dim).enumerate() {
+        let js: Box<dyn Iterator<Item = usize>> = match search {
+            Search::AllPairs => Box::new(0..nb),
+            Search::SameTime => Box::new(std::iter::once(i)),
+        };
+        for j in js {
+            let rb = &sb[j * dim..(j + 1) * dim];
+            let d = metric.distance(ra, rb);
+            let d2 = match time {
+                Some((grid, w)) => d * d + w * (grid[i] - grid[j]).powi(2),
+                None => d * d,
+            };
+            if better(d2, i.abs_diff(j), best.2, best.0.abs_diff(best.1)) {
+                best = (i, j, d2);
+            }
+        }
+    }
+    Ok(ClosestPair {
+        i: best.0,
+        j: best.1,
+        distance: best.2.sqrt(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -317,6 +384,28 @@ mod tests {
         assert_eq!((p.i, p.distance), (1, 0.0));
         let p = closest_all_pairs(&a, &b, 2, Some(&[0.0, 10.0])).unwrap();
         assert_eq!(p.distance, 0.0);
+    }
+
+    #[test]
+    fn the_pose_search_takes_q_and_minus_q_as_one_orientation() {
+        // One position and one quaternion about z: a turns from 0 to 1 rad,
+        // b stands at 0.5 rad with the opposite sign at x = 0.1.
+        let row = |x: f64, angle: f64, s: f64| {
+            let h = 0.5 * angle;
+            [x, 0.0, 0.0, s * h.sin(), s * h.cos()]
+        };
+        let a: Vec<f64> = (0..11)
+            .flat_map(|k| row(0.0, k as f64 / 10.0, 1.0))
+            .collect();
+        let b: Vec<f64> = (0..11).flat_map(|_| row(0.1, 0.5, -1.0)).collect();
+        let m = PoseDistance::new(5, vec![[1, 2, 3, 4]], 1.0).unwrap();
+        let p = closest_pose(&a, &b, &m, Search::AllPairs, None, None).unwrap();
+        assert_eq!(p.i, 5);
+        assert!((p.distance - 0.1).abs() < 1e-12, "{p:?}");
+        // The four-number distance would call them far apart.
+        assert!(closest_all_pairs(&a, &b, 5, None).unwrap().distance > 1.0);
+        let p = closest_pose(&a, &b, &m, Search::SameTime, None, None).unwrap();
+        assert_eq!((p.i, p.j), (5, 5));
     }
 
     #[test]

@@ -109,7 +109,7 @@ mod surface;
 mod trajectory;
 
 pub use blender::Blender;
-pub use closest::{closest_all_pairs, closest_same_time, ClosestPair, Search};
+pub use closest::{closest_all_pairs, closest_pose, closest_same_time, ClosestPair, Search};
 /// Evenly spaced query phases (the one grid of the workspace, from the core).
 pub use cnmp_core::phases;
 pub use error::{Error, Result};

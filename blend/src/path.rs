@@ -1,7 +1,7 @@
 //! The conditioning path of a blend through many conditions, and its
 //! prediction.
 
-use cnmp_core::{euclidean, Batch, Observation, PassThroughSetting, Prediction, Predictor};
+use cnmp_core::{Batch, Observation, PassThroughSetting, PoseDistance, Prediction, Predictor};
 
 use crate::error::Result;
 use crate::follow::{Follow, Grid, Hold};
@@ -28,6 +28,9 @@ pub(crate) struct Path<'a, S> {
     pub(crate) transitions: &'a [Transition],
     pub(crate) legs: &'a Legs,
     pub(crate) schedule: &'a S,
+    /// The orientation groups of the values: each mixed quaternion is
+    /// normalised back to a unit one.
+    pub(crate) groups: &'a [[usize; 4]],
 }
 
 impl<S: Schedule> Path<'_, S> {
@@ -97,6 +100,20 @@ impl<S: Schedule> Path<'_, S> {
                 lerp_into(&tr.start.y, &tr.end.y, m, &mut obs.y);
             }
         }
+        normalise_groups(&mut obs.y, self.groups);
+    }
+}
+
+/// Each orientation group of `y` scaled to a unit quaternion (a mix of
+/// two unit quaternions on one side is never zero).
+fn normalise_groups(y: &mut [f64], groups: &[[usize; 4]]) {
+    for g in groups {
+        let n = g.iter().map(|&c| y[c] * y[c]).sum::<f64>().sqrt();
+        if n > 0.0 {
+            for &c in g {
+                y[c] /= n;
+            }
+        }
     }
 }
 
@@ -109,6 +126,7 @@ pub(crate) fn predict_path<P: Predictor + ?Sized>(
     pass_through: PassThroughSetting,
     conditions: &[Observation],
     times: &[f64],
+    metric: &PoseDistance,
     path_at: impl Fn(f64, &mut Observation),
 ) -> Result<Blend> {
     let (d_tp, d_y) = (model.d_tp(), model.d_y());
@@ -163,7 +181,7 @@ pub(crate) fn predict_path<P: Predictor + ?Sized>(
         conditions
             .iter()
             .enumerate()
-            .map(|(i, c)| euclidean(p.mean(n + i), &c.y))
+            .map(|(i, c)| metric.distance(p.mean(n + i), &c.y))
             .collect()
     };
     let metrics = Metrics {

@@ -23,6 +23,7 @@ use crate::error::{Error, Result};
 /// | `pass_through` | [`DEFAULT_PASS_THROUGH`] | `auto` (the model's own length), `off`, a kernel length > 0 ([`PassThroughSetting`]) |
 /// | `speed_limit` | the demonstrations' speed, else the conditions' predictions' | finite, >= 0, one per output dimension |
 /// | `time_weight` | 1e-3 | finite, >= 0 |
+/// | `rho` | the model's pose weight ([`cnmp_core::ModelInfo::pose_distance`]) | finite, >= 0 |
 #[derive(Clone, Debug, PartialEq)]
 pub struct BlendConfig {
     /// Which pairs of points the closest-point search compares.
@@ -61,6 +62,12 @@ pub struct BlendConfig {
     /// take is a zero-distance pair), in favour of the pair closest in time:
     /// crossing skills then meet at their crossing.
     pub time_weight: f64,
+    /// The pose distance weight: the length (data units) one radian of
+    /// turn counts as in the closest-point distance `|dp| + rho *
+    /// angle(dq)` of a model with orientation groups (see
+    /// [`cnmp_core::PoseDistance`]). `None`: the weight the model recorded
+    /// from its training data. Ignored without orientation groups.
+    pub rho: Option<f64>,
 }
 
 /// How the conditioning point moves between two conditions' trajectories
@@ -150,6 +157,14 @@ impl BlendConfig {
             });
         }
         self.pass_through.validate()?;
+        if let Some(rho) = self.rho {
+            if !(rho.is_finite() && rho >= 0.0) {
+                return Err(Error::InvalidSetting {
+                    name: "rho",
+                    reason: format!("must be finite and >= 0, got {rho}"),
+                });
+            }
+        }
         if let Some(l) = &self.speed_limit {
             if l.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
                 return Err(Error::InvalidSetting {
@@ -191,6 +206,7 @@ impl Default for BlendConfig {
             pass_through: PassThroughSetting::Length(DEFAULT_PASS_THROUGH),
             speed_limit: None,
             time_weight: 1e-3,
+            rho: None,
         }
     }
 }

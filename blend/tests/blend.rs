@@ -397,6 +397,7 @@ proptest! {
             time_weight: if same_time { 0.0 } else { 1e-3 },
             pass_through: if thesis { PassThroughSetting::Off } else { PassThroughSetting::Length(0.1) },
             speed_limit: None,
+            rho: None,
         };
         let r = Blender::new(make_schedule(kind, param), settings).unwrap()
             .blend(&model, &conds, &phases(steps).unwrap()).unwrap();

@@ -63,6 +63,11 @@ pub(crate) struct Args {
     out: PathBuf,
     #[command(flatten)]
     format: crate::recorder_out::OutputFormat,
+    /// Pose distance weight of the closest-point search: the length (data
+    /// units) one radian of turn counts as in `|dp| + rho * angle(dq)` for a
+    /// model with orientation groups [default: the model's recorded weight].
+    #[arg(long)]
+    rho: Option<f64>,
     /// Also write the conditioning path: at each t the observation used,
     /// `t, obs_t, obs_<tp>..., obs_<dim>...`.
     #[arg(long)]
@@ -118,6 +123,7 @@ pub(crate) fn run(a: Args) -> CliResult {
         // The demonstrations' speed, where training recorded it for every
         // condition's skill.
         speed_limit: blend::speed_limit_of(model.info(), &conditions),
+        rho: a.rho,
         ..Default::default()
     };
     let times = crate::args::phases(a.steps)?;

@@ -39,10 +39,17 @@ pub(crate) struct Args {
     /// level first.
     #[arg(long, value_name = "NAME=VALUE,...", conflicts_with = "goal")]
     goal_dims: Option<String>,
-    /// Tolerance of the goal: Euclidean for `--goal`, per dimension for
-    /// `--goal-dims` [default: 0.05].
+    /// Tolerance of the goal: the pose distance for `--goal` (Euclidean
+    /// without orientation groups), per dimension for `--goal-dims`
+    /// [default: 0.05].
     #[arg(long)]
     tol: Option<f64>,
+    /// Pose distance weight: the length (in the data's units) one radian of
+    /// turn counts as in `|dp| + rho * angle(dq)`, the distance of the goal
+    /// and the junctions of a model with orientation groups [default: the
+    /// model's recorded weight].
+    #[arg(long)]
+    rho: Option<f64>,
     /// A forbidden state, as a conjunction of clauses `NAME OP VALUE` joined
     /// by `&`, `OP` one of `=`, `!=`, `<`, `>`: a step whose predicted start
     /// or end satisfies every clause is pruned. `"left_arm=1 & right_arm=1"`
@@ -144,7 +151,8 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
     let start = state_arg(&a.start, "--start", &names)?;
     let strategy = a.strategy;
     let mut warning = None;
-    let (pruners, source) = pruners_from_specs(&a.prune, &model.info().ranges)?;
+    let metric = model.info().pose_distance(a.rho)?;
+    let (pruners, source) = pruners_from_specs(&a.prune, &model.info().ranges, &metric)?;
     for p in pruners {
         planner = planner.prune(p);
     }
@@ -169,6 +177,12 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
                 .map(|x| if x.is_finite() { json!(x) } else { json!(null) })
                 .collect::<Vec<_>>(),
         }),
+        JunctionSource::DefaultPose { fraction, theta } => json!({
+            "source": "default",
+            "fraction": fraction,
+            "pose_distance": theta,
+            "rho": metric.rho(),
+        }),
         _ => json!({"source": "unknown"}),
     };
     let world = world_of(model.info(), &names, &a.levels)?;
@@ -189,7 +203,7 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
         }
         (Some(g), tol) => {
             let goal = state_arg(g, "--goal", &names)?;
-            planner = planner.goal(StateGoal::euclidean(goal, tol.unwrap_or(0.05))?);
+            planner = planner.goal(StateGoal::pose(goal, metric.clone(), tol.unwrap_or(0.05))?);
         }
         (None, Some(_)) => return Err(CliError::input("--tol needs a --goal or --goal-dims")),
         (None, None) => {}

@@ -68,6 +68,7 @@ mod model;
 mod parse;
 mod pass_through;
 mod phases;
+mod pose_distance;
 mod precision;
 mod predict;
 mod rotation;
@@ -92,6 +93,7 @@ pub use pass_through::{
     check_speeds, PassThrough, MAX_SPEED_FACTOR, MEET_TOLERANCE, OVERSHOOT, SAME_PHASE,
 };
 pub use phases::{phases, MAX_PHASES};
+pub use pose_distance::PoseDistance;
 pub use precision::Precision;
 pub use predict::{euclidean, Prediction, Predictor};
 pub use rotation::{

@@ -1,6 +1,6 @@
 //! Goals and tolerances on plain `f64` states.
 
-use cnmp_core::euclidean;
+use cnmp_core::{euclidean, PoseDistance};
 
 use crate::error::{Error, Result};
 
@@ -16,6 +16,14 @@ pub enum Tolerance {
     MaxAbs(f64),
     /// Dimension `d` within entry `d`; `f64::INFINITY` ignores a dimension.
     PerDim(Vec<f64>),
+    /// The pose distance ([`PoseDistance`]: position plus `rho` times the
+    /// geodesic angle of each orientation group) at most `tol`.
+    Pose {
+        /// The distance.
+        metric: PoseDistance,
+        /// Largest distance.
+        tol: f64,
+    },
 }
 
 impl Tolerance {
@@ -24,7 +32,14 @@ impl Tolerance {
     pub fn validate(&self, d: usize, what: &'static str) -> Result<()> {
         let bad = |v: f64| v.is_nan() || v < 0.0;
         match self {
-            Tolerance::Euclidean(v) | Tolerance::MaxAbs(v) if bad(*v) || v.is_infinite() => {
+            Tolerance::Pose { metric, .. } if metric.dims() != d => Err(Error::DimensionMismatch {
+                what: format!("{what} pose distance"),
+                expected: d,
+                found: metric.dims(),
+            }),
+            Tolerance::Euclidean(v) | Tolerance::MaxAbs(v) | Tolerance::Pose { tol: v, .. }
+                if bad(*v) || v.is_infinite() =>
+            {
                 Err(Error::InvalidSetting {
                     name: what,
                     reason: format!("tolerance {v} must be finite and at least 0"),
@@ -51,6 +66,7 @@ impl Tolerance {
     pub fn excess(&self, a: &[f64], b: &[f64]) -> f64 {
         match self {
             Tolerance::Euclidean(tol) => (euclidean(a, b) - tol).max(0.0),
+            Tolerance::Pose { metric, tol } => (metric.distance(a, b) - tol).max(0.0),
             Tolerance::MaxAbs(tol) => (max_abs(a, b) - tol).max(0.0),
             Tolerance::PerDim(tols) => a
                 .iter()
@@ -66,6 +82,7 @@ impl Tolerance {
     pub fn within(&self, a: &[f64], b: &[f64]) -> bool {
         match self {
             Tolerance::Euclidean(tol) => euclidean(a, b) <= *tol,
+            Tolerance::Pose { metric, tol } => metric.distance(a, b) <= *tol,
             Tolerance::MaxAbs(tol) => max_abs(a, b) <= *tol,
             Tolerance::PerDim(tols) => a
                 .iter()
@@ -80,6 +97,7 @@ impl Tolerance {
     pub fn step(&self, a: &[f64], b: &[f64]) -> f64 {
         match self {
             Tolerance::Euclidean(_) => euclidean(a, b),
+            Tolerance::Pose { metric, .. } => metric.distance(a, b),
             Tolerance::MaxAbs(_) => max_abs(a, b),
             Tolerance::PerDim(tols) => a
                 .iter()
@@ -167,6 +185,12 @@ impl StateGoal {
         Self::new(target, Tolerance::Euclidean(tol))
     }
 
+    /// The pose distance `metric` to `target` at most `tol` (a goal pose:
+    /// orientations compared by their geodesic angle, `q` and `-q` alike).
+    pub fn pose(target: Vec<f64>, metric: PoseDistance, tol: f64) -> Result<Self> {
+        Self::new(target, Tolerance::Pose { metric, tol })
+    }
+
     /// Each dimension `d` within `tols[d]` of `target[d]`.
     pub fn per_dim(target: Vec<f64>, tols: Vec<f64>) -> Result<Self> {
         Self::new(target, Tolerance::PerDim(tols))
@@ -231,6 +255,19 @@ mod tests {
         assert!(StateGoal::per_dim(vec![0.0], vec![-1.0]).is_err());
         assert!(StateGoal::per_dim(vec![0.0], vec![1.0, 1.0]).is_err());
         assert!(StateGoal::on_dims(2, &[(2, 0.0, 0.1)]).is_err());
+    }
+
+    #[test]
+    fn a_pose_goal_measures_turns_by_angle_and_ignores_the_sign() {
+        let m = PoseDistance::new(4, vec![[0, 1, 2, 3]], 2.0).unwrap();
+        let h = 0.05f64;
+        // A turn of 0.1 rad about z counts 0.2, whichever sign the state has.
+        let g = StateGoal::pose(vec![0.0, 0.0, 0.0, 1.0], m.clone(), 0.25).unwrap();
+        assert!(g.reached(&[0.0, 0.0, h.sin(), h.cos()]));
+        assert!(g.reached(&[0.0, 0.0, -h.sin(), -h.cos()]));
+        assert!(!g.reached(&[0.0, 0.0, (3.0 * h).sin(), (3.0 * h).cos()]));
+        assert!((g.distance(&[0.0, 0.0, (3.0 * h).sin(), (3.0 * h).cos()]) - 0.35).abs() < 1e-12);
+        assert!(StateGoal::pose(vec![0.0; 3], m, 0.1).is_err());
     }
 
     #[test]

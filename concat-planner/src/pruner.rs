@@ -197,6 +197,14 @@ impl Junction {
         })
     }
 
+    /// The pose distance `metric` ([`cnmp_core::PoseDistance`]) within
+    /// `theta`: the junction of pose skills, orientations by their angle.
+    pub fn pose(metric: cnmp_core::PoseDistance, theta: f64) -> Result<Self> {
+        let d = metric.dims();
+        let tol = check_threshold("junction", theta)?;
+        Self::with_tolerance(Tolerance::Pose { metric, tol }, d)
+    }
+
     /// Any tolerance, for example per dimension (world dimensions of
     /// env-state can have their own; an infinite entry ignores a dimension).
     pub fn with_tolerance(tol: Tolerance, d: usize) -> Result<Self> {
@@ -236,6 +244,13 @@ pub const DEFAULT_JUNCTION_FRACTION: f64 = 0.1;
 impl Pruner for Junction {
     fn decide(&self, c: &Candidate<'_>) -> Decision {
         Decision::prune_if(!self.tol.within(c.start_mean, c.from), "junction", || {
+            if let Tolerance::Pose { metric, .. } = &self.tol {
+                return format!(
+                    "start of {} is {:.4} away from the state (pose distance)",
+                    c.skill.name,
+                    metric.distance(c.start_mean, c.from)
+                );
+            }
             let (d, gap) = worst_dim(c.start_mean, c.from);
             format!(
                 "start of {} is {gap:.4} away from the state in {}",

@@ -4,6 +4,7 @@
 use crate::error::{Error, Result};
 use crate::goal::Tolerance;
 use crate::pruner::{parse_pruner, Junction, Pruner, DEFAULT_JUNCTION_FRACTION};
+use cnmp_core::PoseDistance;
 
 /// Where the junction pruning of a plan came from.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,24 +26,37 @@ pub enum JunctionSource {
         /// The per-dimension tolerance.
         tolerance: Vec<f64>,
     },
+    /// The default of pose skills: the pose distance within `fraction`
+    /// of the spread of the positions in the training demos (the
+    /// Euclidean norm of the ranges outside the orientation groups).
+    DefaultPose {
+        /// The fraction of the positions' spread.
+        fraction: f64,
+        /// The largest pose distance of a junction.
+        theta: f64,
+    },
 }
 
 /// The pruners `specs` name, plus the default junction pruner built from
 /// `ranges` (a model's [`cnmp_core::ModelInfo::ranges`]) unless a spec
-/// names a junction pruner or `none` turns every pruner off.
+/// names a junction pruner or `none` turns every pruner off. With
+/// orientation groups in `metric`, a junction (given or default) measures
+/// with the pose distance; without, per dimension.
 ///
 /// ```
 /// use concat_planner::{pruners_from_specs, JunctionSource};
-/// let (pruners, source) = pruners_from_specs(&["std:0.5"], &[1.0, 2.0])?;
+/// let plain = cnmp_core::PoseDistance::euclidean(2);
+/// let (pruners, source) = pruners_from_specs(&["std:0.5"], &[1.0, 2.0], &plain)?;
 /// assert_eq!(pruners.len(), 2);
 /// assert!(matches!(source, JunctionSource::Default { .. }));
-/// let (none, off) = pruners_from_specs(&["none"], &[1.0, 2.0])?;
+/// let (none, off) = pruners_from_specs(&["none"], &[1.0, 2.0], &plain)?;
 /// assert!(none.is_empty() && off == JunctionSource::Off);
 /// # Ok::<(), concat_planner::Error>(())
 /// ```
 pub fn pruners_from_specs<S: AsRef<str>>(
     specs: &[S],
     ranges: &[f64],
+    metric: &PoseDistance,
 ) -> Result<(Vec<Box<dyn Pruner>>, JunctionSource)> {
     let none = specs.iter().any(|s| s.as_ref().trim() == "none");
     if none {
@@ -54,9 +68,22 @@ pub fn pruners_from_specs<S: AsRef<str>>(
         }
         return Ok((Vec::new(), JunctionSource::Off));
     }
+    let pose = !metric.groups().is_empty();
     let mut pruners = specs
         .iter()
-        .map(|s| parse_pruner(s.as_ref()))
+        .map(|s| match s.as_ref().trim().strip_prefix("junction:") {
+            Some(theta) if pose => {
+                let theta = theta
+                    .trim()
+                    .parse::<f64>()
+                    .map_err(|_| Error::InvalidSetting {
+                        name: "prune",
+                        reason: format!("`{}`: the threshold is not a number", s.as_ref()),
+                    })?;
+                Ok(Box::new(Junction::pose(metric.clone(), theta)?) as Box<dyn Pruner>)
+            }
+            _ => parse_pruner(s.as_ref()),
+        })
         .collect::<Result<Vec<_>>>()?;
     let given = specs
         .iter()
@@ -65,6 +92,20 @@ pub fn pruners_from_specs<S: AsRef<str>>(
         JunctionSource::Given
     } else if ranges.is_empty() {
         JunctionSource::NoRanges
+    } else if pose {
+        let spread = metric
+            .linear()
+            .iter()
+            .filter_map(|&i| ranges.get(i))
+            .map(|r| r * r)
+            .sum::<f64>()
+            .sqrt();
+        let theta = spread * DEFAULT_JUNCTION_FRACTION;
+        pruners.push(Box::new(Junction::pose(metric.clone(), theta)?));
+        JunctionSource::DefaultPose {
+            fraction: DEFAULT_JUNCTION_FRACTION,
+            theta,
+        }
     } else {
         let j = Junction::from_ranges(ranges, DEFAULT_JUNCTION_FRACTION)?;
         let tolerance = match j.tolerance() {

@@ -75,7 +75,14 @@ fn search<P: Predictor>(
     if let Some(m) = cnmp_core::count_mismatch(r.start.len(), "values", &names) {
         return Err(Failure::Input(format!("start: {m}")));
     }
-    let (pruners, junction) = pruners_from_specs(&r.prune, &model.info().ranges)?;
+    let (pruners, junction) = pruners_from_specs(
+        &r.prune,
+        &model.info().ranges,
+        &model
+            .info()
+            .pose_distance(None)
+            .map_err(concat_planner::Error::from)?,
+    )?;
     for p in pruners {
         planner = planner.prune(p);
     }

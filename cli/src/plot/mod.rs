@@ -5,7 +5,7 @@ pub(crate) mod blend;
 pub(crate) mod command;
 pub(crate) mod plan;
 mod recorder;
-mod sheet;
+pub(crate) mod sheet;
 mod tables;
 
 use std::path::Path;

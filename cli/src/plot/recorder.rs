@@ -1,6 +1,6 @@
 //! The figure of a robot recording (recorder layout): the 3D end-effector
-//! path coloured by gripper aperture, and one subplot per joint or
-//! Cartesian dimension over time.
+//! path coloured by gripper aperture with the tool's orientation frames
+//! along it, and one subplot per joint or Cartesian dimension over time.
 
 use std::path::Path;
 
@@ -90,15 +90,8 @@ pub(crate) fn draw_recording(a: RecorderArgs<'_>) -> CliResult {
         .iter()
         .map(|s| (s.time_ms - t0) / 1000.0)
         .collect();
-    let path: Option<Vec<(f64, f64, f64)>> = has_path.then(|| {
-        rec.samples
-            .iter()
-            .map(|s| {
-                let p = &s.arms[a.arm].pose;
-                (p[0], p[1], p[2])
-            })
-            .collect()
-    });
+    let path: Option<Vec<[f64; 7]>> =
+        has_path.then(|| rec.samples.iter().map(|s| s.arms[a.arm].pose).collect());
     let gripper: Option<Vec<f64>> = cols.has_gripper.then(|| {
         rec.samples
             .iter()
@@ -165,7 +158,7 @@ fn draw(
     out: &Path,
     file: &Path,
     time: &[f64],
-    path: Option<&[(f64, f64, f64)]>,
+    path: Option<&[[f64; 7]]>,
     gripper: Option<&[f64]>,
     dims: &[(String, Vec<f64>)],
     joints: bool,
@@ -200,15 +193,49 @@ fn draw(
     })
 }
 
-/// The 3D end-effector path, each segment coloured by the gripper aperture.
+/// Orientation frames drawn along a path.
+const FRAMES: usize = 12;
+
+/// The tool's x, y and z axes (red, green, blue) at `FRAMES` poses evenly
+/// spaced along `poses`, each axis `length` long, as segments in the
+/// figure's axes (x, z up, y); none where a quaternion is not a rotation.
+fn frames(poses: &[[f64; 7]], length: f64) -> Vec<PathElement<(f64, f64, f64)>> {
+    let colours = [
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(31, 119, 180),
+    ];
+    let n = poses.len();
+    let mut out = Vec::new();
+    for k in 0..FRAMES {
+        let p = &poses[k * (n - 1) / (FRAMES - 1).max(1)];
+        let Ok(q) = cnmp_core::Quat::new([p[3], p[4], p[5], p[6]]) else {
+            continue;
+        };
+        for (axis, colour) in colours.iter().enumerate() {
+            let mut e = [0.0; 3];
+            e[axis] = length;
+            let d = q.rotate(e);
+            out.push(PathElement::new(
+                vec![(p[0], p[2], p[1]), (p[0] + d[0], p[2] + d[2], p[1] + d[1])],
+                colour.stroke_width(2),
+            ));
+        }
+    }
+    out
+}
+
+/// The 3D end-effector path, each segment coloured by the gripper
+/// aperture, with orientation frames along it.
 fn draw_path(
     left: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
     out: &Path,
     name: &str,
-    path: &[(f64, f64, f64)],
+    poses: &[[f64; 7]],
     gripper: Option<&[f64]>,
 ) -> CliResult {
     let err = plot_err(out);
+    let path: Vec<(f64, f64, f64)> = poses.iter().map(|p| (p[0], p[1], p[2])).collect();
     {
         // The 3D path, each segment coloured by the gripper aperture.
         let (xr, yr, zr) = (
@@ -268,13 +295,17 @@ fn draw_path(
                 Circle::new((p.0, p.2, p.1), 5, colour(i).filled())
             }))
             .map_err(&err)?;
+        let span = [xr, yr, zr].iter().map(|r| r.1 - r.0).fold(0.0, f64::max);
+        chart
+            .draw_series(frames(poses, 0.08 * span))
+            .map_err(&err)?;
         let varies = gripper.is_some_and(|g| g.iter().any(|v| v.is_finite() && *v != g[0]));
         let legend = match gripper {
             Some(_) if varies => format!(
-                "colour: gripper aperture {g0:.3} (dark) .. {g1:.3} (yellow); axes x, z (up), y"
+                "colour: gripper aperture {g0:.3} (dark) .. {g1:.3} (yellow); axes x, z (up), y; tool frames x red, y green, z blue"
             ),
-            Some(g) => format!("gripper constant at {:.3}; axes x, z (up), y", g[0]),
-            None => "no gripper column; axes x, z (up), y".to_string(),
+            Some(g) => format!("gripper constant at {:.3}; axes x, z (up), y; tool frames x red, y green, z blue", g[0]),
+            None => "no gripper column; axes x, z (up), y; tool frames x red, y green, z blue".to_string(),
         };
         left.draw(&Text::new(
             legend,

@@ -13,6 +13,7 @@ use crate::util::parse_f64_list;
 mod arm_arg;
 mod check;
 mod play;
+mod pose_ik;
 mod record;
 #[cfg(feature = "ros1")]
 mod ros1;
@@ -40,7 +41,11 @@ enum RobotCommand {
     Check(CheckArgs),
     /// Compute the pose columns of a recorder file from its joints.
     Fk(ConvertArgs),
-    /// Compute the joint columns of a recorder file from its pose columns.
+    /// Compute the joint columns of a recorder file from its pose columns,
+    /// or turn a pose trajectory of `cnmp plan`, `blend` or `predict` (a
+    /// `t` column and the seven pose columns' means) into joints
+    /// (warm-started IK along the path), run the safety check on it and
+    /// write it in the recorder layout with both poses and joints.
     Ik(IkArgs),
     /// Play a trajectory on the simulated arm or through ROS.
     Play(PlayArgs),

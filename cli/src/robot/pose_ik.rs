@@ -1,0 +1,113 @@
+//! `cnmp robot ik` of a pose trajectory: the `t` column and the seven pose
+//! columns (their `_mean`s) of a `cnmp plan`, `blend` or `predict` output
+//! to joints by IK warm-started along the path, the safety check, and the
+//! recorder layout with the poses (by FK of the joints) and the joints.
+
+use std::path::Path;
+
+use csv_table::CsvText;
+use robots::{IkConfig, JointTrajectory, Pose, Recording, SafetyCheck, TIME_COLUMN};
+
+use super::check::IkArgs;
+use super::{joints_of, robot_err};
+use crate::error::{CliError, CliResult};
+use crate::plot::sheet::Sheet;
+
+/// Whether the file at `path` is in the recorder layout (a `Time` column).
+pub(super) fn is_recorder(path: &Path) -> CliResult<bool> {
+    let text = CsvText::read(path)?;
+    let header = text.records().header()?;
+    Ok(header.names.iter().any(|n| n == TIME_COLUMN))
+}
+
+/// The pose components in recorder order, by their short names.
+const SHORT: [[&str; 2]; 7] = [
+    ["p_x", "x"],
+    ["p_y", "y"],
+    ["p_z", "z"],
+    ["q_x", "qx"],
+    ["q_y", "qy"],
+    ["q_z", "qz"],
+    ["q_w", "qw"],
+];
+
+/// The column of pose component `k` among `names`: the recorder's padded
+/// name, its short form (`p_x`, `x`, `qx`, ...), each possibly as a
+/// `<name>_mean` column.
+fn pose_column(names: &[String], k: usize) -> Option<usize> {
+    names.iter().position(|n| {
+        let n = n.strip_suffix("_mean").unwrap_or(n);
+        let n = n.trim_matches('_');
+        SHORT[k].contains(&n)
+    })
+}
+
+pub(super) fn ik_of_poses(a: &IkArgs) -> CliResult {
+    let c = &a.convert;
+    let path = &c.traj;
+    if !(a.seconds_per_phase > 0.0 && a.seconds_per_phase.is_finite()) {
+        return Err(CliError::input(format!(
+            "--seconds-per-phase must be positive and finite, got {}",
+            a.seconds_per_phase
+        )));
+    }
+    let sheet = Sheet::read(path)?;
+    let t_col = sheet.col("t").ok_or_else(|| {
+        CliError::input(format!(
+            "{}: neither a recorder file (no `{TIME_COLUMN}` column) nor a pose trajectory (no `t` column)",
+            path.display()
+        ))
+    })?;
+    let cols: Vec<usize> = (0..7)
+        .map(|k| {
+            pose_column(&sheet.names, k).ok_or_else(|| {
+                CliError::input(format!(
+                    "{}: no pose column `{}` (or `{}_mean`); a pose trajectory has p_x, p_y, p_z, q_x, q_y, q_z, q_w",
+                    path.display(),
+                    SHORT[k][0],
+                    SHORT[k][0]
+                ))
+            })
+        })
+        .collect::<CliResult<_>>()?;
+    let t = sheet.numbers(t_col)?;
+    let values: Vec<Vec<f64>> = cols
+        .iter()
+        .map(|&j| sheet.numbers(j))
+        .collect::<CliResult<_>>()?;
+    let arm = c.robot.model.arm()?;
+    let seed = match &a.seed {
+        Some(s) => joints_of(s, &arm, "--seed")?,
+        None => arm.home().to_vec(),
+    };
+    let poses: Vec<Pose> = (0..sheet.len())
+        .map(|i| Pose::from_array(std::array::from_fn(|k| values[k][i])))
+        .collect();
+    let joints = arm
+        .ik_path(&poses, &seed, &IkConfig::default())
+        .map_err(robot_err(path))?;
+    let times: Vec<f64> = t.iter().map(|v| (v - t[0]) * a.seconds_per_phase).collect();
+    let traj = JointTrajectory::new(arm.joint_names().to_vec(), &times, joints)
+        .map_err(robot_err(path))?;
+    let check = SafetyCheck::new(&arm)
+        .with_max_step(a.max_step)
+        .map_err(robot_err(path))?;
+    check
+        .check(&traj, a.seed.as_ref().map(|_| seed.as_slice()))
+        .map_err(robot_err(path))?;
+    let rec = Recording::from_trajectory(&arm, &traj).map_err(robot_err(path))?;
+    let (mut dp, mut dq) = (0.0f64, 0.0f64);
+    for (s, target) in rec.samples.iter().zip(&poses) {
+        let got = Pose::from_array(s.arms[0].pose);
+        dp = dp.max(got.position_distance(target));
+        dq = dq.max(got.orientation_distance(target));
+    }
+    rec.write(&c.out).map_err(robot_err(&c.out))?;
+    eprintln!(
+        "wrote {} rows with poses and joints to {} (safe for {}; FK within {dp:.1e} m, {dq:.1e} rad of the poses)",
+        rec.samples.len(),
+        c.out.display(),
+        arm
+    );
+    Ok(())
+}

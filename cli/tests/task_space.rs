@@ -1,0 +1,261 @@
+//! The thesis's Cartesian Baxter experiment end to end through the binary
+//! (`examples/baxter-boxes/run.sh`): train on the three pick-and-place
+//! skills of `data/baxter-boxes`, plan from the box on the table to its new
+//! place, IK to Baxter's joints, the safety check, FK back to the plan.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use robots::{Arm, Pose, Recording, Side};
+
+fn cnmp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cnmp"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// The start and goal of `examples/baxter-boxes/run.sh`.
+const START: &str = "0.60,0.70,-0.15,0.3153224,0.9489846,0,0";
+const GOAL: &str = "0.72,0.02,-0.15,0.1699671,0.9854497,0,0";
+
+fn data() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../data/baxter-boxes"))
+}
+
+/// Reads the `t` column and the seven pose means of a plan CSV.
+fn planned_poses(path: &Path) -> Vec<Pose> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let cols: Vec<usize> = robots::POSE_COLUMNS
+        .iter()
+        .map(|c| {
+            header
+                .iter()
+                .position(|h| *h == format!("{c}_mean"))
+                .unwrap_or_else(|| panic!("no {c}_mean in {header:?}"))
+        })
+        .collect();
+    lines
+        .map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            Pose::from_array(std::array::from_fn(|k| cells[cols[k]].parse().unwrap()))
+        })
+        .collect()
+}
+
+#[test]
+#[ignore = "needs orientation groups in training (the recorder's quaternion columns as one group, sign-aligned at loading): without them the model averages q and -q and no plan reaches the goal pose"]
+fn the_baxter_boxes_plan_runs_on_baxter_joints() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("boxes.cnmp");
+    let o = cnmp(&[
+        "train",
+        "--data",
+        data().to_str().unwrap(),
+        "--steps",
+        "8000",
+        "--seed",
+        "0",
+        "--out",
+        model.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let plan = dir.path().join("plan.csv");
+    let o = cnmp(&[
+        "plan",
+        "--model",
+        model.to_str().unwrap(),
+        "--start",
+        START,
+        "--goal",
+        GOAL,
+        "--depth",
+        "3",
+        "--out",
+        plan.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().last().unwrap()).unwrap();
+    assert_eq!(
+        summary["plan"],
+        serde_json::json!(["table_to_green", "green_to_yellow", "over_blue"]),
+        "{}",
+        text(&o)
+    );
+    let joints = dir.path().join("joints.csv");
+    let o = cnmp(&[
+        "robot",
+        "ik",
+        "--robot",
+        "baxter-left",
+        "--traj",
+        plan.to_str().unwrap(),
+        "--seconds-per-phase",
+        "8",
+        "--out",
+        joints.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = cnmp(&[
+        "robot",
+        "check",
+        "--robot",
+        "baxter-left",
+        "--traj",
+        joints.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    // FK of the joints gives back the planned poses.
+    let arm = Arm::baxter(Side::Left);
+    let rec = Recording::read(&joints).unwrap();
+    let planned = planned_poses(&plan);
+    assert_eq!(rec.samples.len(), planned.len());
+    for (i, (s, want)) in rec.samples.iter().zip(&planned).enumerate() {
+        let got = arm.fk(&s.arms[0].joints).unwrap();
+        assert!(got.position_distance(want) < 1e-3, "row {i}");
+        assert!(got.orientation_distance(want) < 0.01, "row {i}");
+    }
+    let played = dir.path().join("played.csv");
+    let o = cnmp(&[
+        "robot",
+        "play",
+        "--robot",
+        "baxter-left",
+        "--traj",
+        joints.to_str().unwrap(),
+        "--out",
+        played.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+}
+
+/// A pose trajectory in the layout `cnmp plan` writes: `t`, `skill`, then
+/// `<dim>_mean`, `<dim>_std` per pose column, from FK of a smooth joint path
+/// of `arm` (`n` points).
+fn pose_csv(arm: &Arm, n: usize, path: &Path) -> Vec<Pose> {
+    let mut header = vec!["t".to_string(), "skill".to_string()];
+    for c in robots::POSE_COLUMNS {
+        header.push(format!("{c}_mean"));
+        header.push(format!("{c}_std"));
+    }
+    let mut text = header.join(",") + "\n";
+    let mut poses = Vec::new();
+    for i in 0..n {
+        let t = i as f64 / (n - 1) as f64;
+        let q: Vec<f64> = arm
+            .home()
+            .iter()
+            .enumerate()
+            .map(|(k, h)| {
+                h + 0.3 * (t * std::f64::consts::PI).sin() * if k % 2 == 0 { 1.0 } else { -0.5 }
+            })
+            .collect();
+        let p = arm.fk(&q).unwrap();
+        // The sign of the quaternion alternates, as a model's raw output
+        // might: IK takes q and -q as one rotation.
+        let s = if i % 2 == 0 { 1.0 } else { -1.0 };
+        let v = p.to_array();
+        let mut row = vec![format!("{t}"), "move".to_string()];
+        for (k, x) in v.iter().enumerate() {
+            row.push(format!("{}", if k >= 3 { s * x } else { *x }));
+            row.push("0.001".to_string());
+        }
+        text += &(row.join(",") + "\n");
+        poses.push(p);
+    }
+    std::fs::write(path, text).unwrap();
+    poses
+}
+
+#[test]
+fn robot_ik_turns_a_pose_trajectory_into_checked_continuous_joints() {
+    let dir = tempfile::tempdir().unwrap();
+    for (robot, arm) in [
+        ("baxter-left", Arm::baxter(Side::Left)),
+        ("ur10", Arm::ur10()),
+    ] {
+        let plan = dir.path().join(format!("{robot}-plan.csv"));
+        let poses = pose_csv(&arm, 120, &plan);
+        let out = dir.path().join(format!("{robot}-joints.csv"));
+        let o = cnmp(&[
+            "robot",
+            "ik",
+            "--robot",
+            robot,
+            "--traj",
+            plan.to_str().unwrap(),
+            "--seconds-per-phase",
+            "6",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{robot}: {}", text(&o));
+        let rec = Recording::read(&out).unwrap();
+        assert_eq!(rec.samples.len(), poses.len());
+        assert!((rec.samples.last().unwrap().time_ms - 6000.0).abs() < 1e-6);
+        let mut prev: Option<Vec<f64>> = None;
+        for (s, want) in rec.samples.iter().zip(&poses) {
+            let q = &s.arms[0].joints;
+            let got = arm.fk(q).unwrap();
+            assert!(got.position_distance(want) < 1e-6, "{robot}");
+            assert!(got.orientation_distance(want) < 1e-6, "{robot}");
+            // The recorded pose columns are FK of the joints.
+            assert!(Pose::from_array(s.arms[0].pose).position_distance(&got) < 1e-9);
+            if let Some(p) = &prev {
+                let step = p
+                    .iter()
+                    .zip(q)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                assert!(step < 0.05, "{robot}: a joint jumps by {step} rad");
+            }
+            prev = Some(q.clone());
+        }
+    }
+    // Too fast for the arm: the safety check refuses it, exit 1.
+    let plan = dir.path().join("fast.csv");
+    pose_csv(&Arm::ur10(), 120, &plan);
+    let o = cnmp(&[
+        "robot",
+        "ik",
+        "--robot",
+        "ur10",
+        "--traj",
+        plan.to_str().unwrap(),
+        "--seconds-per-phase",
+        "0.05",
+        "--out",
+        dir.path().join("x.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(!dir.path().join("x.csv").exists());
+    // No pose columns: bad input, one line naming the file and the column.
+    std::fs::write(dir.path().join("bad.csv"), "t,y_mean\n0,1\n1,2\n").unwrap();
+    let o = cnmp(&[
+        "robot",
+        "ik",
+        "--robot",
+        "ur10",
+        "--traj",
+        dir.path().join("bad.csv").to_str().unwrap(),
+        "--out",
+        dir.path().join("y.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("bad.csv") && e.contains("p_x"), "{e}");
+    assert_eq!(e.trim().lines().count(), 1, "{e}");
+}
