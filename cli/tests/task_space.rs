@@ -31,7 +31,9 @@ fn data() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../data/baxter-boxes"))
 }
 
-/// Reads the `t` column and the seven pose means of a plan CSV.
+/// Reads the seven pose means of a plan CSV, leaving out the rows that
+/// repeat the previous row's `t` (the next skill's start at a junction),
+/// as `cnmp robot ik` does.
 fn planned_poses(path: &Path) -> Vec<Pose> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
@@ -45,16 +47,22 @@ fn planned_poses(path: &Path) -> Vec<Pose> {
                 .unwrap_or_else(|| panic!("no {c}_mean in {header:?}"))
         })
         .collect();
-    lines
-        .map(|l| {
-            let cells: Vec<&str> = l.split(',').collect();
-            Pose::from_array(std::array::from_fn(|k| cells[cols[k]].parse().unwrap()))
-        })
-        .collect()
+    let mut last_t = f64::NEG_INFINITY;
+    let mut out = Vec::new();
+    for l in lines {
+        let cells: Vec<&str> = l.split(',').collect();
+        let t: f64 = cells[0].parse().unwrap();
+        if t > last_t {
+            out.push(Pose::from_array(std::array::from_fn(|k| {
+                cells[cols[k]].parse().unwrap()
+            })));
+        }
+        last_t = t;
+    }
+    out
 }
 
 #[test]
-#[ignore = "needs orientation groups in training (the recorder's quaternion columns as one group, sign-aligned at loading): without them the model averages q and -q and no plan reaches the goal pose"]
 fn the_baxter_boxes_plan_runs_on_baxter_joints() {
     let dir = tempfile::tempdir().unwrap();
     let model = dir.path().join("boxes.cnmp");
@@ -103,8 +111,11 @@ fn the_baxter_boxes_plan_runs_on_baxter_joints() {
         "baxter-left",
         "--traj",
         plan.to_str().unwrap(),
+        // The plan's junctions jump by about a centimetre (each skill's
+        // predicted start where the last one ended): slow enough for the
+        // arm's acceleration limits there.
         "--seconds-per-phase",
-        "8",
+        "30",
         "--out",
         joints.to_str().unwrap(),
     ]);

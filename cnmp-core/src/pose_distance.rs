@@ -135,11 +135,19 @@ impl PoseDistance {
 
 impl crate::meta::ModelInfo {
     /// The pose distance of this model's values: its orientation groups
-    /// with its pose weight `rho`, or `rho` when given; the Euclidean
-    /// distance for a model without orientations.
+    /// ([`ModelInfo::orientations`](crate::ModelInfo::orientations)) with
+    /// `rho` when given, else the weight the model recorded from its
+    /// training data ([`ModelInfo::pose_weight`](crate::ModelInfo::pose_weight));
+    /// the Euclidean distance for a model without orientations.
     pub fn pose_distance(&self, rho: Option<f64>) -> Result<PoseDistance> {
-        let _ = rho;
-        Ok(PoseDistance::euclidean(self.value_names.len()))
+        if self.orientations.is_empty() {
+            return Ok(PoseDistance::euclidean(self.value_names.len()));
+        }
+        PoseDistance::new(
+            self.value_names.len(),
+            self.orientations.iter().map(|g| g.columns).collect(),
+            rho.unwrap_or_else(|| self.pose_weight()),
+        )
     }
 }
 

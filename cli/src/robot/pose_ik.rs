@@ -80,13 +80,25 @@ pub(super) fn ik_of_poses(a: &IkArgs) -> CliResult {
         Some(s) => joints_of(s, &arm, "--seed")?,
         None => arm.home().to_vec(),
     };
-    let poses: Vec<Pose> = (0..sheet.len())
-        .map(|i| Pose::from_array(std::array::from_fn(|k| values[k][i])))
+    // A plan repeats the phase where one skill ends and the next starts:
+    // the robot goes from the end of one to the next point of the other
+    // (the safety check judges that step), so a row whose time does not
+    // increase is left out.
+    let keep: Vec<usize> = (0..sheet.len())
+        .filter(|&i| i == 0 || t[i] > t[i - 1])
+        .collect();
+    let merged = sheet.len() - keep.len();
+    let poses: Vec<Pose> = keep
+        .iter()
+        .map(|&i| Pose::from_array(std::array::from_fn(|k| values[k][i])))
         .collect();
     let joints = arm
         .ik_path(&poses, &seed, &IkConfig::default())
         .map_err(robot_err(path))?;
-    let times: Vec<f64> = t.iter().map(|v| (v - t[0]) * a.seconds_per_phase).collect();
+    let times: Vec<f64> = keep
+        .iter()
+        .map(|&i| (t[i] - t[0]) * a.seconds_per_phase)
+        .collect();
     let traj = JointTrajectory::new(arm.joint_names().to_vec(), &times, joints)
         .map_err(robot_err(path))?;
     let check = SafetyCheck::new(&arm)
@@ -103,8 +115,13 @@ pub(super) fn ik_of_poses(a: &IkArgs) -> CliResult {
         dq = dq.max(got.orientation_distance(target));
     }
     rec.write(&c.out).map_err(robot_err(&c.out))?;
+    let junctions = if merged > 0 {
+        format!("; {merged} rows repeating the previous phase (skill junctions) left out")
+    } else {
+        String::new()
+    };
     eprintln!(
-        "wrote {} rows with poses and joints to {} (safe for {}; FK within {dp:.1e} m, {dq:.1e} rad of the poses)",
+        "wrote {} rows with poses and joints to {} (safe for {}; FK within {dp:.1e} m, {dq:.1e} rad of the poses{junctions})",
         rec.samples.len(),
         c.out.display(),
         arm
