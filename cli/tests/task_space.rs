@@ -15,6 +15,22 @@ fn cnmp(args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// `cnmp robot ik --robot ROBOT --traj TRAJ --seconds-per-phase SECS --out OUT`.
+fn robot_ik(robot: &str, traj: &Path, secs: &str, out: &Path) -> Output {
+    cnmp(&[
+        "robot",
+        "ik",
+        "--robot",
+        robot,
+        "--traj",
+        traj.to_str().unwrap(),
+        "--seconds-per-phase",
+        secs,
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
 fn text(o: &Output) -> String {
     format!(
         "{}\n{}",
@@ -104,21 +120,10 @@ fn the_baxter_boxes_plan_runs_on_baxter_joints() {
         text(&o)
     );
     let joints = dir.path().join("joints.csv");
-    let o = cnmp(&[
-        "robot",
-        "ik",
-        "--robot",
-        "baxter-left",
-        "--traj",
-        plan.to_str().unwrap(),
-        // The plan's junctions jump by about a centimetre (each skill's
-        // predicted start where the last one ended): slow enough for the
-        // arm's acceleration limits there.
-        "--seconds-per-phase",
-        "30",
-        "--out",
-        joints.to_str().unwrap(),
-    ]);
+    // The plan's junctions jump by about a centimetre (each skill's
+    // predicted start where the last one ended): slow enough for the arm's
+    // acceleration limits there.
+    let o = robot_ik("baxter-left", &plan, "30", &joints);
     assert!(o.status.success(), "{}", text(&o));
     let o = cnmp(&[
         "robot",
@@ -201,18 +206,7 @@ fn robot_ik_turns_a_pose_trajectory_into_checked_continuous_joints() {
         let plan = dir.path().join(format!("{robot}-plan.csv"));
         let poses = pose_csv(&arm, 120, &plan);
         let out = dir.path().join(format!("{robot}-joints.csv"));
-        let o = cnmp(&[
-            "robot",
-            "ik",
-            "--robot",
-            robot,
-            "--traj",
-            plan.to_str().unwrap(),
-            "--seconds-per-phase",
-            "6",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let o = robot_ik(robot, &plan, "6", &out);
         assert!(o.status.success(), "{robot}: {}", text(&o));
         let rec = Recording::read(&out).unwrap();
         assert_eq!(rec.samples.len(), poses.len());
@@ -239,32 +233,17 @@ fn robot_ik_turns_a_pose_trajectory_into_checked_continuous_joints() {
     // Too fast for the arm: the safety check refuses it, exit 1.
     let plan = dir.path().join("fast.csv");
     pose_csv(&Arm::ur10(), 120, &plan);
-    let o = cnmp(&[
-        "robot",
-        "ik",
-        "--robot",
-        "ur10",
-        "--traj",
-        plan.to_str().unwrap(),
-        "--seconds-per-phase",
-        "0.05",
-        "--out",
-        dir.path().join("x.csv").to_str().unwrap(),
-    ]);
+    let o = robot_ik("ur10", &plan, "0.05", &dir.path().join("x.csv"));
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(!dir.path().join("x.csv").exists());
     // No pose columns: bad input, one line naming the file and the column.
     std::fs::write(dir.path().join("bad.csv"), "t,y_mean\n0,1\n1,2\n").unwrap();
-    let o = cnmp(&[
-        "robot",
-        "ik",
-        "--robot",
+    let o = robot_ik(
         "ur10",
-        "--traj",
-        dir.path().join("bad.csv").to_str().unwrap(),
-        "--out",
-        dir.path().join("y.csv").to_str().unwrap(),
-    ]);
+        &dir.path().join("bad.csv"),
+        "10",
+        &dir.path().join("y.csv"),
+    );
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("bad.csv") && e.contains("p_x"), "{e}");
