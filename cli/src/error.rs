@@ -44,7 +44,9 @@ impl From<cnmp_core::Error> for CliError {
 impl From<cnmp_train::Error> for CliError {
     fn from(e: cnmp_train::Error) -> Self {
         match e {
-            cnmp_train::Error::Diverged { .. } => CliError::failure(e),
+            cnmp_train::Error::Diverged { .. } | cnmp_train::Error::Checkpoint { .. } => {
+                CliError::failure(e)
+            }
             cnmp_train::Error::Core(e) => CliError::from(e),
             e => CliError::input(worded(&e)),
         }
@@ -64,9 +66,9 @@ impl From<cnmp_bench::Error> for CliError {
 impl From<csv_table::Error> for CliError {
     fn from(e: csv_table::Error) -> Self {
         match e {
+            // A table's write failing is the core's `Write` (a failure);
+            // an `Io` is a file that could not be read: bad input.
             csv_table::Error::Core(e) => CliError::from(e),
-            // A table that could not be formatted or written is a failure.
-            e @ csv_table::Error::Io { .. } => CliError::failure(e),
             e => CliError::input(e),
         }
     }

@@ -54,12 +54,24 @@ impl OutputFormat {
             )
         })?;
         let arm = crate::robot::load_arm(robot, self.base.as_deref(), self.tip.as_deref(), None)?;
-        if !(self.seconds_per_phase > 0.0 && self.seconds_per_phase.is_finite()) {
-            return Err(CliError::input("--seconds-per-phase must be positive"));
-        }
+        robots::check_duration(self.seconds_per_phase)
+            .map_err(|reason| CliError::input(format!("--seconds-per-phase: {reason}")))?;
         let d = names.len();
-        let rows: Vec<Vec<f64>> = mean.chunks(d.max(1)).map(<[f64]>::to_vec).collect();
-        let times: Vec<f64> = t.iter().map(|t| t * self.seconds_per_phase).collect();
+        // A row at the time of the one before it (the junction of two
+        // planned skills: one ends where the next starts) is written once,
+        // as the end of the earlier part: the recorder layout has one
+        // state per time, as the safety check demands.
+        let (mut rows, mut times): (Vec<Vec<f64>>, Vec<f64>) = (Vec::new(), Vec::new());
+        for (row, t) in mean.chunks(d.max(1)).zip(t) {
+            if times
+                .last()
+                .is_some_and(|last| *t * self.seconds_per_phase <= *last)
+            {
+                continue;
+            }
+            rows.push(row.to_vec());
+            times.push(t * self.seconds_per_phase);
+        }
         let rec = Recording::from_named_rows(&arm, &times, names, &rows, &IkConfig::default())
             .map_err(CliError::input)?;
         rec.write(path).map_err(CliError::failure)

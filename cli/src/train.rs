@@ -74,6 +74,12 @@ pub(crate) fn run(a: Args) -> CliResult {
     };
     if let Some(p) = &overrides.checkpoint {
         cnmp_core::check_writable(p)?;
+        // The model must not replace the checkpoint (a later --resume
+        // would find a model), nor the model the checkpoint it resumes.
+        cnmp_core::check_distinct(&[("--out", &a.out), ("--checkpoint", p)])?;
+    }
+    if let Some(r) = &a.resume {
+        cnmp_core::check_distinct(&[("--out", &a.out), ("--resume", r)])?;
     }
     // The library checks the settings once; a resumed run adopts the
     // checkpoint's network unless --variant or --width name one.
@@ -187,28 +193,10 @@ fn start_line(a: &Args, data: &Dataset, config: &TrainConfig, default_budget: bo
 /// After the model could not be written to `out`: writes it beside `out`
 /// (else in the temporary folder) and says where, as a failure (exit 1).
 fn rescue(model: &cnmp_core::Cnmp, out: &Path, e: cnmp_core::Error) -> CliError {
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "model.cnmp".into());
-    let spare = format!("{name}.rescued-{}.cnmp", std::process::id());
-    // Beside a regular output; a device's folder (/dev) is no place for it.
-    let beside = std::fs::metadata(out)
-        .map_or(true, |m| m.is_file())
-        .then(|| out.with_file_name(&spare));
-    for p in beside
-        .into_iter()
-        .chain([std::env::temp_dir().join(&spare)])
-    {
-        if model.save(&p).is_ok() {
-            return CliError::failure(format!(
-                "{e}; the trained model was written to {} instead",
-                p.display()
-            ));
-        }
-    }
+    let at = cnmp_train::rescue(model, out);
     CliError::failure(format!(
-        "{e}; the trained model could not be written anywhere"
+        "{e}{}",
+        cnmp_train::rescued_words(at.as_deref(), "the trained model")
     ))
 }
 

@@ -205,8 +205,11 @@ fn play_on_the_simulator_writes_what_it_executed() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     let ex = Recording::read(&out).unwrap();
-    // Starts at the first point, 4 s at 125 Hz.
-    assert_eq!(ex.samples.len(), 2 + 500);
+    // The first point (the arm put there: one row at time 0, not the
+    // home pose beside it), then 4 s at 125 Hz; what it wrote passes the
+    // safety check's time rule.
+    assert_eq!(ex.samples.len(), 1 + 500);
+    ex.check_times().unwrap();
     // From home with a far first point: refused, unless approached.
     let mut far = smooth(&arm);
     for p in &mut far.points {

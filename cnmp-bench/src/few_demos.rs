@@ -52,6 +52,11 @@ pub const DEMOS: usize = 3;
 /// dimension's range over the training demos.
 pub const MARGIN: f64 = 0.25;
 
+/// The largest margin of [`outside_shift`]: the held-out start 10 ranges
+/// outside the training starts is far past any generalisation question,
+/// and larger margins overflow the errors to infinity.
+pub const MAX_MARGIN: f64 = 10.0;
+
 /// Value dimensions of the synthetic set (the joints of a 7-joint arm).
 pub const SYNTHETIC_DIMS: usize = 7;
 
@@ -216,7 +221,7 @@ pub fn outside_shift(training: &[Vec<f64>], start: &[f64], margin: f64, d_y: usi
 /// | setting | default | range |
 /// |---|---|---|
 /// | `train` | the training defaults | as [`TrainConfig`] (its `time_budget` is the fold's) |
-/// | `margin` | [`MARGIN`] | a fraction >= 0, finite |
+/// | `margin` | [`MARGIN`] | a fraction in [0, [`MAX_MARGIN`]] |
 /// | `pass_through` | `auto` (the model's own length) | `auto`, `off`, a kernel length > 0 ([`PassThroughSetting`]) |
 /// | `folds`, `time_budget_per_fold`, `jobs` | all, 10 s, 1 | as [`FoldConfig`] |
 #[derive(Clone, Debug, PartialEq)]
@@ -246,15 +251,20 @@ impl Settings for FewConfig {
     type Error = Error;
 
     fn validate(&self) -> Result<()> {
-        if !(self.margin >= 0.0 && self.margin.is_finite()) {
+        if !(0.0..=MAX_MARGIN).contains(&self.margin) {
             return Err(Error::InvalidSetting {
                 name: "margin",
-                reason: format!("{} is not a fraction >= 0", self.margin),
+                reason: format!(
+                    "must be a fraction in [0, {MAX_MARGIN}], got {}",
+                    cnmp_core::short_number(self.margin)
+                ),
             });
         }
         self.pass_through.validate()?;
         self.folds.validate()?;
-        Ok(self.folds.train(&self.train).validate()?)
+        let train = self.folds.train(&self.train);
+        train.validate()?;
+        Ok(train.check_memory(self.folds.jobs, "jobs")?)
     }
 }
 
@@ -447,6 +457,17 @@ pub struct FewSummary {
     pub target_met: bool,
 }
 
+/// The larger ratio, NaN when either is (a fold whose errors are not
+/// finite has no ratio, and then neither has the worst: `f64::max` would
+/// drop the NaN and report a fine-looking 0).
+fn worse(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
 /// The summary of `folds` (all, or one set's).
 pub fn summarise<'a>(folds: impl IntoIterator<Item = &'a FewFold>) -> FewSummary {
     let mut s = FewSummary {
@@ -472,8 +493,8 @@ pub fn summarise<'a>(folds: impl IntoIterator<Item = &'a FewFold>) -> FewSummary
         s.start_error_max = s.start_error_max.max(f.start_error);
         s.raw_start_error_max = s.raw_start_error_max.max(f.raw_start_error);
         s.promp_start_error_max = s.promp_start_error_max.max(f.promp_start_error);
-        s.worst_ratio_to_mean_demo = s.worst_ratio_to_mean_demo.max(f.rmse / f.mean_demo);
-        s.worst_ratio_to_promp = s.worst_ratio_to_promp.max(f.rmse / f.promp);
+        s.worst_ratio_to_mean_demo = worse(s.worst_ratio_to_mean_demo, f.rmse / f.mean_demo);
+        s.worst_ratio_to_promp = worse(s.worst_ratio_to_promp, f.rmse / f.promp);
         s.folds_beating_both += usize::from(f.rmse < f.mean_demo && f.rmse < f.promp);
         s.target_met &= f.target_met();
     }

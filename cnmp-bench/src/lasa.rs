@@ -328,7 +328,9 @@ impl Settings for BenchConfig {
     fn validate(&self) -> Result<()> {
         self.pass_through.validate()?;
         self.folds.validate()?;
-        Ok(self.folds.train(&self.train).validate()?)
+        let train = self.folds.train(&self.train);
+        train.validate()?;
+        Ok(train.check_memory(self.folds.jobs, "jobs")?)
     }
 }
 

@@ -38,6 +38,14 @@ fn write_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
 
 /// Follows `path` through symlinks and says how it is written.
 fn classify(path: &Path) -> Result<Output> {
+    // `out/` names a folder, whatever exists there.
+    let text = path.as_os_str().as_encoded_bytes();
+    if text.ends_with(b"/") || text.ends_with(b"/.") {
+        return Err(not_writable(
+            path,
+            "ends in `/`: names a folder, not a file",
+        ));
+    }
     let mut p = path.to_path_buf();
     for _ in 0..=MAX_SYMLINKS {
         if p.file_name().is_none() {
@@ -75,6 +83,7 @@ fn classify(path: &Path) -> Result<Output> {
             continue;
         }
         if ft.is_file() {
+            refuse_protected(path, &p, &meta)?;
             return Ok(Output::Replace(p));
         }
         if ft.is_dir() {
@@ -93,6 +102,30 @@ fn classify(path: &Path) -> Result<Output> {
         path,
         format!("more than {MAX_SYMLINKS} symlinks to follow"),
     ))
+}
+
+/// Refuses to replace an existing file that this process could not write
+/// in place: one the user made read-only (no write permission for anyone,
+/// refused even for root), or one a write would be denied (another user's
+/// file). The atomic rename needs only the folder's permission, so without
+/// this it would replace a file its owner protected.
+fn refuse_protected(path: &Path, target: &Path, meta: &std::fs::Metadata) -> Result<()> {
+    if meta.permissions().readonly() {
+        return Err(not_writable(
+            path,
+            "the file is read-only: make it writable or write elsewhere",
+        ));
+    }
+    // Opening for writing (no truncation, nothing written) asks the
+    // system's own permission check.
+    match std::fs::OpenOptions::new().write(true).open(target) {
+        Ok(_) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::PermissionDenied => Err(not_writable(
+            path,
+            format!("the file may not be written by this user ({e})"),
+        )),
+        Err(_) => Ok(()),
+    }
 }
 
 fn parent_dir(p: &Path) -> PathBuf {
@@ -115,9 +148,10 @@ fn tmp_prefix(target: &Path) -> String {
 /// FIFO or a socket (through any symlinks), and for a file its folder
 /// accepts a new file. Nothing is left behind.
 ///
-/// A path that cannot be a file (a folder, a missing folder, `/`) is
-/// [`Error::NotWritable`]; a folder that refuses the probe file (read-only,
-/// full) is [`Error::Write`].
+/// Every refusal is [`Error::NotWritable`] (bad input, found before the
+/// work): a path that cannot be a file (a folder, a missing folder, `/`,
+/// a path ending in `/`), an existing file that is read-only or not this
+/// user's to write, a folder that refuses the probe file (read-only, full).
 pub fn check_writable(path: &Path) -> Result<()> {
     match classify(path)? {
         Output::Replace(target) => {
@@ -137,14 +171,17 @@ pub fn check_writable(path: &Path) -> Result<()> {
                     let _ = std::fs::remove_file(&probe);
                     Ok(())
                 }
-                Err(e) => Err(write_err(path)(e)),
+                Err(e) => Err(not_writable(
+                    path,
+                    format!("folder {} refuses a new file: {e}", dir.display()),
+                )),
             }
         }
         Output::Stream(p) => std::fs::OpenOptions::new()
             .write(true)
             .open(&p)
             .map(drop)
-            .map_err(write_err(path)),
+            .map_err(|e| not_writable(path, e.to_string())),
         Output::Socket(_) => Ok(()),
     }
 }
@@ -264,4 +301,43 @@ fn remove_stale(dir: &Path, prefix: &str) {
             }
         }
     }
+}
+
+/// Whether `a` and `b` name the same file: the same existing file (through
+/// symlinks and hard links), or, where neither exists yet, the same name
+/// in the same folder.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    let resolve = |p: &Path| {
+        let dir = std::fs::canonicalize(parent_dir(p)).ok()?;
+        Some(dir.join(p.file_name()?))
+    };
+    match (resolve(a), resolve(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// Refuses two outputs (or an output and an input it would destroy) that
+/// name the same file ([`same_file`]): `files` are pairs of the setting's
+/// name (as the front end calls it: `--out`, `out`) and its path; the
+/// refusal names both.
+pub fn check_distinct(files: &[(&str, &Path)]) -> Result<()> {
+    for (i, (na, a)) in files.iter().enumerate() {
+        for (nb, b) in &files[i + 1..] {
+            if same_file(a, b) {
+                return Err(not_writable(
+                    a,
+                    format!("{na} and {nb} name the same file: one would replace the other"),
+                ));
+            }
+        }
+    }
+    Ok(())
 }

@@ -207,6 +207,18 @@ impl Batch {
     }
 
     fn push_query(&mut self, t: f64, tp: &[f64]) -> Result<()> {
+        // One bound for every front end: a count of phases, an array of
+        // them and sets x phases all meet it here, before any prediction
+        // is allocated.
+        if self.q_t.len() >= crate::MAX_PHASES {
+            return Err(Error::InvalidConfig {
+                name: "phases",
+                reason: format!(
+                    "more than {} query points in one prediction (sets x phases; each is a prediction held in memory)",
+                    crate::MAX_PHASES
+                ),
+            });
+        }
         same_len("query task parameters", self.d_tp, tp.len())?;
         finite("query", std::iter::once(&t).chain(tp))?;
         check_phase(t)?;
@@ -309,11 +321,52 @@ pub fn check_phase(t: f64) -> Result<()> {
     }
 }
 
+/// Every value finite and within [`crate::MAX_MAGNITUDE`] (the bound the
+/// number parsers of every front end apply to text, here for arrays too:
+/// beyond it the network's arithmetic overflows).
 fn finite<'a>(what: &'static str, vals: impl Iterator<Item = &'a f64>) -> Result<()> {
     for (index, v) in vals.enumerate() {
         if !v.is_finite() {
             return Err(Error::NonFinite { what, index });
         }
+        if v.abs() > crate::MAX_MAGNITUDE {
+            return Err(Error::Magnitude {
+                what,
+                index,
+                value: *v,
+            });
+        }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Class 3 and 8 of the reliability review: values beyond +-1e100 and
+    /// more query points than `MAX_PHASES` are refused by the batch itself,
+    /// so an array from Python meets the rule a flag's text meets.
+    #[test]
+    fn huge_values_and_too_many_queries_are_refused() {
+        let mut b = Batch::new(1, 1);
+        b.begin_set();
+        let e = b.observe(0.5, &[1e101], &[0.0]).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("value 1e101 in observation (index 1) is beyond +-1e100"),
+            "{e}"
+        );
+        let e = b.query(0.5, &[-1e300]).unwrap_err();
+        assert!(e.to_string().contains("beyond +-1e100"), "{e}");
+        b.observe(0.5, &[1e100], &[0.0]).unwrap();
+        for _ in 0..crate::MAX_PHASES {
+            b.query(0.5, &[0.0]).unwrap();
+        }
+        let e = b.query(0.5, &[0.0]).unwrap_err();
+        assert!(
+            e.to_string().contains("more than 1000000 query points"),
+            "{e}"
+        );
+    }
 }

@@ -55,12 +55,11 @@ pub struct Container {
     pub tensors: BTreeMap<String, (Vec<usize>, Vec<f64>)>,
 }
 
-/// The bytes of the file at `path`, an I/O error naming it.
+/// The bytes of the model or checkpoint file at `path`, read as hostile
+/// input ([`crate::read_capped`] with [`crate::MAX_MODEL_BYTES`]: a device
+/// or FIFO is refused, the size is capped), an I/O error naming it.
 pub fn read_file(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+    crate::read_capped(path, crate::MAX_MODEL_BYTES, "model file")
 }
 
 impl Container {

@@ -36,6 +36,16 @@ pub enum Error {
         /// Its index.
         index: usize,
     },
+    /// A value beyond [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE).
+    #[error("value {} in {what} (index {index}) is beyond +-1e100", crate::short_number(*value))]
+    Magnitude {
+        /// Where it was found.
+        what: &'static str,
+        /// Its index.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
     /// A phase outside [0, 1] ([`check_phase`](crate::check_phase)).
     #[error("phase t={t} is outside [0, 1]")]
     PhaseOutOfRange {

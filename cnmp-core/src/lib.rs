@@ -67,13 +67,14 @@ mod pass_through;
 mod phases;
 mod precision;
 mod predict;
+mod read;
 mod scalar;
 mod settings;
 mod small;
 mod workspace;
 
 pub use activation::Activation;
-pub use atomic::{check_writable, write_atomic};
+pub use atomic::{check_distinct, check_writable, same_file, write_atomic};
 pub use batch::{check_phase, Batch, Observation, Query};
 pub use checked::{AsChecked, Checked, SettingError, Settings};
 pub use condition::{resolve_tp, ConditionSpec};
@@ -83,13 +84,14 @@ pub use error::{Error, Result};
 pub use memory::available_memory;
 pub use meta::{ModelInfo, Normaliser, Skill, DEFAULT_PASS_THROUGH};
 pub use model::{AnyCnmp, BlockUpdate, Cnmp};
-pub use parse::{count_mismatch, parse_numbers, MAX_MAGNITUDE};
+pub use parse::{count_mismatch, parse_numbers, short_number, MAX_MAGNITUDE};
 pub use pass_through::{
     check_speeds, PassThrough, MAX_SPEED_FACTOR, MEET_TOLERANCE, OVERSHOOT, SAME_PHASE,
 };
 pub use phases::{phases, MAX_PHASES};
 pub use precision::Precision;
 pub use predict::{euclidean, Prediction, Predictor};
+pub use read::{read_capped, MAX_DATA_BYTES, MAX_MODEL_BYTES};
 pub use scalar::Scalar;
 pub use settings::{PassThroughSetting, PredictConfig};
 pub use workspace::Workspace;

@@ -171,7 +171,7 @@ fn stale_temporary_files_of_dead_processes_are_removed() {
     running_as_root,
     ignore = "root writes anyway: .ci/run runs this as an unprivileged user"
 )]
-fn unprivileged_a_read_only_folder_is_a_write_failure() {
+fn unprivileged_a_read_only_folder_is_refused_before_and_fails_while_writing() {
     use std::os::unix::fs::PermissionsExt;
     let dir = tempfile::tempdir().unwrap();
     let ro = dir.path().join("ro");
@@ -183,7 +183,49 @@ fn unprivileged_a_read_only_folder_is_a_write_failure() {
         std::fs::write(ro.join("probe"), b"").is_err(),
         "this user may write into a read-only folder (root?): run as an unprivileged user"
     );
-    assert!(matches!(check_writable(&p), Err(Error::Write { .. })));
+    // Found before the work: bad input; found while writing: a failure.
+    assert!(matches!(check_writable(&p), Err(Error::NotWritable { .. })));
     assert!(matches!(write_atomic(&p, b"x"), Err(Error::Write { .. })));
     assert_eq!(std::fs::read_dir(&ro).unwrap().count(), 0);
+}
+
+/// A file the user made read-only is not replaced through the atomic
+/// rename (which needs only the folder's permission), by root either;
+/// `out/` names a folder even where nothing exists; two outputs that are
+/// one file are refused, naming both.
+#[test]
+#[cfg(unix)]
+fn read_only_files_trailing_slashes_and_one_file_twice_are_refused() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let ro = dir.path().join("model.cnmp");
+    std::fs::write(&ro, b"keep").unwrap();
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
+    for e in [check_writable(&ro), write_atomic(&ro, b"new")] {
+        assert!(
+            matches!(&e, Err(Error::NotWritable { reason, .. }) if reason.contains("read-only")),
+            "{e:?}"
+        );
+    }
+    assert_eq!(std::fs::read(&ro).unwrap(), b"keep");
+    let slash = dir.path().join("nosuchdir/");
+    let slash = Path::new(slash.to_str().unwrap());
+    assert!(slash.to_str().unwrap().ends_with('/'));
+    assert!(is_not_writable(check_writable(slash)));
+    assert!(is_not_writable(check_writable(Path::new("nosuchdir/"))));
+    let a = dir.path().join("a.cnmp");
+    let b = dir.path().join(".").join("a.cnmp");
+    assert!(cnmp_core::same_file(&a, &b), "not yet existing, same name");
+    std::fs::write(&a, b"x").unwrap();
+    let link = dir.path().join("link.cnmp");
+    std::os::unix::fs::symlink(&a, &link).unwrap();
+    assert!(cnmp_core::same_file(&a, &link));
+    assert!(!cnmp_core::same_file(&a, &ro));
+    let e = cnmp_core::check_distinct(&[("out", &a), ("checkpoint", &link)]).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("out and checkpoint name the same file"),
+        "{e}"
+    );
+    cnmp_core::check_distinct(&[("out", &a), ("checkpoint", &ro)]).unwrap();
 }

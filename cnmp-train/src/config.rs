@@ -52,7 +52,7 @@ pub const MAX_ACTIVATIONS: usize = 1 << 28;
 /// | `schedule` | `lr_schedule` | `cosine:0.01` | `constant`, `cosine[:FINAL]` with FINAL in [0, 1] |
 /// | `normalise` | `normalise` | true | true, false |
 /// | `augment` | `augment` | `gaussian:0.8:1.5` | `none`, `convex[:F]`, `gaussian[:F[:SCALE]]`, F in [0, 1], SCALE >= 0 |
-/// | `obs_noise` | `obs_noise` | `auto` | `auto`, a fraction >= 0 |
+/// | `obs_noise` | `obs_noise` | `auto` | `auto`, a fraction in [0, 10] |
 /// | `start_obs` | `start_obs` | 0.9 | [0, 1] |
 /// | `validate_every` | `validate_every` | 5000 | >= 1 |
 /// | `patience` | `patience` | none | any |
@@ -218,6 +218,7 @@ impl TrainConfig {
             });
         }
         self.adam.validate()?;
+        self.check_memory(1, "width")?;
         if !(self.checkpoint_every >= 0.0 && self.checkpoint_every.is_finite()) {
             return bad(
                 "checkpoint_every",
@@ -254,6 +255,51 @@ impl TrainConfig {
             if !(0.0..=1.0).contains(&final_fraction) {
                 return bad("schedule", "final fraction must be in [0, 1]");
             }
+        }
+        Ok(())
+    }
+
+    /// About how many bytes one training run with these settings holds:
+    /// the network, the best model, Adam's two moments and the gradient
+    /// (five copies of the weights), and every layer's activations with
+    /// their gradients for one step.
+    pub fn memory_estimate(&self) -> u128 {
+        let widest = self
+            .net
+            .encoder_hidden
+            .iter()
+            .chain(&self.net.decoder_hidden)
+            .chain(std::iter::once(&self.net.representation))
+            .copied()
+            .max()
+            .unwrap_or(1) as u128;
+        let rows = self.batch_size as u128 * (self.obs_max + self.targets) as u128;
+        let layers = (self.net.encoder_hidden.len() + self.net.decoder_hidden.len() + 2) as u128;
+        8 * (5 * self.net.n_params() + 2 * layers * rows * widest)
+    }
+
+    /// Refuses settings of which `copies` runs at once (threads of a
+    /// benchmark) would not fit in the memory the machine has available
+    /// (where it says): the product of the flags is checked, not each
+    /// alone. `name` is the setting the refusal names.
+    pub fn check_memory(&self, copies: usize, name: &'static str) -> Result<()> {
+        let Some(free) = cnmp_core::available_memory() else {
+            return Ok(());
+        };
+        let need = self.memory_estimate() * copies as u128;
+        if need > free as u128 {
+            let mib = |b: u128| b >> 20;
+            return Err(Error::InvalidSetting {
+                name,
+                reason: format!(
+                    "{copies} training run{} at once of about {} MiB each (width {}, batch {}) need more than the {} MiB of memory available: lower the jobs or the width",
+                    if copies == 1 { "" } else { "s" },
+                    mib(self.memory_estimate()),
+                    self.net.representation,
+                    self.batch_size,
+                    mib(free as u128)
+                ),
+            });
         }
         Ok(())
     }

@@ -54,6 +54,20 @@ csv_table::with_file_errors! {
             /// The checkpoint still on disk, if any.
             checkpoint: Option<PathBuf>,
         },
+        /// A checkpoint could not be written while training (a full disk):
+        /// training stopped, and the best model so far went to `rescued`
+        /// (beside the checkpoint, else in the temporary folder).
+        #[error("{}: checkpoint write failed at step {step}: {reason}{}", path.display(), crate::rescued_words(rescued.as_deref(), "the best model so far"))]
+        Checkpoint {
+            /// The checkpoint path.
+            path: PathBuf,
+            /// Step at which it failed.
+            step: u64,
+            /// What the write said.
+            reason: String,
+            /// Where the best model went, if anywhere.
+            rescued: Option<PathBuf>,
+        },
         /// A checkpoint does not belong to this dataset or setting.
         #[error("{path}: cannot resume: {reason}")]
         Resume {

@@ -50,6 +50,7 @@ mod eval;
 mod load;
 mod options;
 pub mod profile;
+mod rescue;
 mod sampler;
 pub mod smoothness;
 mod trainer;
@@ -63,7 +64,8 @@ pub use error::{Error, Result};
 pub use eval::{demo_metrics, evaluate, tp_label, EvalReport, GroupMetrics, Metrics, EVAL_CHUNK};
 pub use load::LoadConfig;
 pub use options::TrainOverrides;
-pub use profile::{ObsNoise, Profile};
+pub use profile::{ObsNoise, Profile, MAX_OBS_NOISE};
+pub use rescue::{rescue, rescued_words};
 pub use sampler::{Augment, Sampler};
 pub use trainer::{
     resume, train, train_with, Progress, StopReason, TrainReport, INTERRUPT_CHECK_S,

@@ -380,7 +380,20 @@ fn run_loop<T: AdamFloat>(
                     dataset: Some(fingerprint.clone()),
                 };
                 let adam = adam.convert::<f64>();
-                write_checkpoint(path, &net.as_f64(), &best, &adam, &state)?;
+                // A failed checkpoint (full disk) keeps the best model
+                // somewhere the error names: nothing trained is lost.
+                if let Err(e) = write_checkpoint(path, &net.as_f64(), &best, &adam, &state) {
+                    let reason = match e {
+                        Error::Core(cnmp_core::Error::Write { source, .. }) => source.to_string(),
+                        e => e.to_string(),
+                    };
+                    return Err(Error::Checkpoint {
+                        path: path.clone(),
+                        step,
+                        reason,
+                        rescued: crate::rescue(&best, path),
+                    });
+                }
                 last_ckpt = Instant::now();
                 have_ckpt = true;
             }

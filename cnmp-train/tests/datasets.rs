@@ -190,7 +190,15 @@ fn loads_the_baxter_recorder_layout() {
 
 #[test]
 fn a_manifest_sets_values_task_parameters_skills_and_validation() {
-    let data = Dataset::from_dir(&data_dir("tests/data/manifest"), None).unwrap();
+    // The fixture's `root = ".."` reaches the baxter fixtures beside it:
+    // the user's allow_outside permits that, the manifest alone cannot.
+    let dir = data_dir("tests/data/manifest");
+    let (e, _) = fails(&dir, None);
+    assert!(e.to_string().contains("root `..` lies outside"), "{e}");
+    let opts = cnmp_train::LoadConfig {
+        allow_outside: true,
+    };
+    let data = Dataset::from_dir_with(&dir, None, opts).unwrap();
     // `p_z` names the padded `________p_z________` column.
     assert_eq!(data.value_names, ["right_s0", "right_s1", "p_z"]);
     assert_eq!(data.tp_names, ["height"]);
@@ -775,14 +783,32 @@ fn manifest_demo_files_stay_inside_the_manifest_folder() {
         };
         let data = Dataset::from_dir_with(&inner, None, opts).unwrap();
         assert_eq!(data.demos.len(), 2, "{file}");
-        // The manifest's own root lets it reach the folder above.
-        fs::write(
-            inner.join("dataset.toml"),
-            manifest(file, "root = \"..\"\n"),
-        )
-        .unwrap();
-        assert_eq!(Dataset::from_dir(&inner, None).unwrap().demos.len(), 2);
+        // The manifest's own root cannot let it reach the folder above
+        // (nor `/`): only the user's --allow-outside does.
+        for root in ["root = \"..\"\n", "root = \"/\"\n"] {
+            fs::write(inner.join("dataset.toml"), manifest(file, root)).unwrap();
+            manifest_err(
+                &fails(&inner, None),
+                &[
+                    "root",
+                    "outside the manifest's folder",
+                    "--allow-outside",
+                    "line 1",
+                ],
+            );
+            let data = Dataset::from_dir_with(&inner, None, opts).unwrap();
+            assert_eq!(data.demos.len(), 2, "{file}");
+        }
     }
+    // A root inside the manifest's folder narrows it.
+    fs::create_dir_all(inner.join("sub")).unwrap();
+    fs::write(inner.join("sub/b.csv"), "t,y\n0,0\n1,1\n").unwrap();
+    fs::write(
+        inner.join("dataset.toml"),
+        "root = \"sub\"\n[[demo]]\nfile = \"sub/b.csv\"\n",
+    )
+    .unwrap();
+    assert_eq!(Dataset::from_dir(&inner, None).unwrap().demos.len(), 1);
     // Inside is fine, also through a subfolder and back.
     fs::write(inner.join("dataset.toml"), manifest("./a.csv", "")).unwrap();
     assert_eq!(Dataset::from_dir(&inner, None).unwrap().demos.len(), 2);

@@ -23,10 +23,12 @@ impl CsvText {
     /// Reads the file at `path`.
     pub fn read(path: impl AsRef<Path>) -> Result<CsvText> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let bytes = cnmp_core::read_capped(path, cnmp_core::MAX_DATA_BYTES, "CSV file").map_err(
+            |e| match e {
+                cnmp_core::Error::Io { path, source } => Error::Io { path, source },
+                e => Error::Core(e),
+            },
+        )?;
         Ok(CsvText::from_bytes(bytes, path))
     }
 

@@ -95,7 +95,23 @@ impl From<cnmp_core::Error> for Error {
     fn from(e: cnmp_core::Error) -> Self {
         let message = worded(&e);
         Error(match e {
-            cnmp_core::Error::Io { source, .. } => io(source.kind(), message),
+            cnmp_core::Error::Io { source, .. } | cnmp_core::Error::Write { source, .. } => {
+                io(source.kind(), message)
+            }
+            // An output that cannot be a file here: FileNotFoundError when
+            // its folder is missing, as open() says, else OSError.
+            cnmp_core::Error::NotWritable { path, .. } => {
+                let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+                let missing = dir.is_some_and(|d| !d.exists());
+                io(
+                    if missing {
+                        ErrorKind::NotFound
+                    } else {
+                        ErrorKind::Other
+                    },
+                    message,
+                )
+            }
             cnmp_core::Error::Format { .. } | cnmp_core::Error::Version { .. } => {
                 ModelError::new_err(message)
             }
@@ -112,6 +128,7 @@ impl From<cnmp_train::Error> for Error {
             cnmp_train::Error::Core(e) => Error::from(e),
             cnmp_train::Error::Io { source, .. } => Error(io(source.kind(), message)),
             cnmp_train::Error::Diverged { .. } => Error(TrainingError::new_err(message)),
+            cnmp_train::Error::Checkpoint { .. } => Error(PyOSError::new_err(message)),
             _ => Error(PyValueError::new_err(message)),
         }
     }

@@ -241,3 +241,12 @@ fn one_line(text: &str) -> String {
         })
         .collect()
 }
+
+impl cnmp_core::SettingError for Error {
+    fn setting(&self) -> Option<(&'static str, &str)> {
+        match self {
+            Error::InvalidSetting { name, reason } => Some((name, reason)),
+            _ => None,
+        }
+    }
+}

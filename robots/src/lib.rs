@@ -120,8 +120,9 @@ pub use error::{Error, Fault, Result};
 pub use ik::IkConfig;
 pub use kind::{RobotKind, Side};
 pub use recorder::{
-    ArmColumns, ArmSample, Recording, Sample, Table, GRIPPER_FORCE_COLUMN, GRIPPER_POSITION_COLUMN,
-    POSE_COLUMNS, ROS_NSECS_COLUMN, ROS_SECS_COLUMN, TIME_COLUMN,
+    check_duration, ArmColumns, ArmSample, Recording, Sample, Table, GRIPPER_FORCE_COLUMN,
+    GRIPPER_POSITION_COLUMN, MAX_RECORDING_SECONDS, POSE_COLUMNS, ROS_NSECS_COLUMN,
+    ROS_SECS_COLUMN, TIME_COLUMN,
 };
 pub use robot::{check_rate, JointState, Limited, Robot, SimArm, MAX_RATE_HZ};
 pub use safety::SafetyCheck;

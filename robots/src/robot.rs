@@ -192,7 +192,17 @@ impl SimArm {
         Recording::from_trajectory(&self.arm, &self.executed)
     }
 
+    /// Records the state at the current time: a state at the time of the
+    /// last one recorded (the arm put somewhere before it moved) replaces
+    /// it, so the recording's times always increase.
     fn record(&mut self) {
+        if let Some(last) = self.executed.points.last_mut() {
+            if last.time >= self.time {
+                last.positions.clone_from(&self.q);
+                last.gripper = self.gripper;
+                return;
+            }
+        }
         self.executed.points.push(TrajPoint {
             time: self.time,
             positions: self.q.clone(),

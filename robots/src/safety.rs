@@ -4,6 +4,7 @@
 use crate::arm::{Arm, JointLimit};
 use crate::error::{Error, Fault, Result};
 use crate::trajectory::{JointTrajectory, TrajPoint};
+use cnmp_core::short_number;
 
 /// Relative slack on velocity and acceleration limits, so that a trajectory
 /// planned exactly at a limit is not refused for rounding.
@@ -303,8 +304,8 @@ impl SafetyCheck {
     ) -> Result<JointTrajectory> {
         if !(fraction > 0.0 && fraction <= 1.0) {
             return Err(Error::InvalidSetting {
-                name: "fraction",
-                reason: format!("must be in (0, 1], got {fraction}"),
+                name: "approach",
+                reason: format!("must be in (0, 1], got {}", short_number(fraction)),
             });
         }
         let Some(first) = traj.points.first() else {
@@ -349,6 +350,16 @@ impl SafetyCheck {
                 .max(1.875 * d / v)
                 .max((10.0 / 3f64.sqrt() * d / a).sqrt());
         }
+        let longest = crate::MAX_RECORDING_SECONDS;
+        if !(duration <= longest) {
+            return Err(Error::InvalidSetting {
+                name: "approach",
+                reason: format!(
+                    "{} of the limits makes the move to the first point take {duration:.3e} s (at most {longest:e} s): raise it, within (0, 1]",
+                    short_number(fraction)
+                ),
+            });
+        }
         let max_d = dist.iter().cloned().fold(0.0, f64::max);
         // The largest step of a min-jerk profile is <= 1.875 D / steps.
         let steps = ((1.875 * max_d / (self.max_step / 2.0)).ceil() as usize).max(10);
@@ -371,10 +382,32 @@ impl SafetyCheck {
             time: p.time + shift,
             ..p.clone()
         }));
-        Ok(JointTrajectory {
+        let full = JointTrajectory {
             joint_names: traj.joint_names.clone(),
             points,
-        })
+        };
+        // A fault in the approach is the approach's, not a point of `traj`;
+        // a fault after it is `traj`'s own point, numbered as in `traj`.
+        match self.check(&full, Some(current)) {
+            Err(Error::Unsafe { point, fault, .. }) if point < steps => Err(Error::InvalidSetting {
+                name: "approach",
+                reason: format!(
+                    "the move to the first point at {} of the limits is unsafe at its step {point}: {fault}",
+                    short_number(fraction)
+                ),
+            }),
+            Err(Error::Unsafe {
+                point,
+                joint,
+                fault,
+            }) => Err(Error::Unsafe {
+                point: point - steps,
+                joint,
+                fault,
+            }),
+            Err(e) => Err(e),
+            Ok(()) => Ok(full),
+        }
     }
 }
 

@@ -107,6 +107,8 @@ fn robot_error(context: &Path, rec: Option<&Recording>, e: robots::Error) -> Cli
         }
         robots::Error::Csv { .. } | robots::Error::Io { .. } => CliError::input(e),
         robots::Error::Core(e) => CliError::from(e),
+        // A refused setting names its flag, not the file.
+        e @ robots::Error::InvalidSetting { .. } => CliError::input(crate::error::worded(&e)),
         e => CliError::input(format!("{}: {e}", context.display())),
     }
 }

@@ -36,7 +36,11 @@ pub(super) fn load_with_manifest(
     manifest_path: &Path,
     options: LoadConfig,
 ) -> Result<Dataset> {
-    let text = fs::read_to_string(manifest_path).map_err(io_error(manifest_path))?;
+    let bytes = cnmp_core::read_capped(manifest_path, cnmp_core::MAX_DATA_BYTES, "manifest")?;
+    let text = String::from_utf8(bytes).map_err(|_| Error::Manifest {
+        path: manifest_path.to_path_buf(),
+        reason: "not UTF-8 text".into(),
+    })?;
     let fail = |span: std::ops::Range<usize>, reason: String| {
         let (line, column) = line_col(&text, span.start);
         Error::Manifest {
@@ -93,7 +97,23 @@ pub(super) fn load_with_manifest(
         Some(r) => base.join(r.get_ref()),
         None => base.to_path_buf(),
     };
+    let base_real = std::fs::canonicalize(base).map_err(io_error(base))?;
     match std::fs::canonicalize(&root) {
+        // A manifest may narrow where its demos lie, never widen it: a
+        // `root` outside its own folder (`/`) would authorise itself.
+        Ok(r)
+            if manifest.root.is_some() && !options.allow_outside && !r.starts_with(&base_real) =>
+        {
+            let span = manifest.root.as_ref().map_or(0..0, |r| r.span());
+            return Err(fail(
+                span,
+                format!(
+                    "root `{}` lies outside the manifest's folder {} (a manifest cannot allow itself more; pass --allow-outside)",
+                    fragment(manifest.root.as_ref().map_or(".", |r| r.get_ref().as_str())),
+                    base_real.display()
+                ),
+            ));
+        }
         Ok(r) => allowed.push(r),
         Err(e) => {
             let span = manifest.root.as_ref().map_or(0..0, |r| r.span());
@@ -192,7 +212,7 @@ pub(super) fn load_with_manifest(
                 return Err(fail(
                     entry.file.span(),
                     format!(
-                        "demo file `{}` lies outside {} (set `root` in the manifest or pass --allow-outside)",
+                        "demo file `{}` lies outside {} (pass --allow-outside to read it)",
                         fragment(entry.file.get_ref()),
                         allowed
                             .iter()

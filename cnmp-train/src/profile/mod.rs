@@ -19,7 +19,8 @@ use crate::config::TrainConfig;
 use crate::dataset::Dataset;
 
 pub use obs_noise::{
-    obs_noise_candidates, ObsNoise, AUTO_OBS_NOISE, FEW_DEMOS_OBS_NOISE, START_EXPLAINS,
+    obs_noise_candidates, ObsNoise, AUTO_OBS_NOISE, FEW_DEMOS_OBS_NOISE, MAX_OBS_NOISE,
+    START_EXPLAINS,
 };
 pub use pass_length::{
     pass_through_candidates, LOO_PHASES, PASS_THROUGH_CANDIDATES, PASS_THROUGH_MAX,

@@ -5,6 +5,11 @@
 use super::pass_length::least;
 use crate::dataset::Dataset;
 
+/// The largest fixed observation noise, as a fraction of each dimension's
+/// standard deviation: noise ten times the data's spread leaves nothing to
+/// learn, and larger values overflow the loss.
+pub const MAX_OBS_NOISE: f64 = 10.0;
+
 /// The candidate noise levels (fractions of each dimension's standard
 /// deviation): 0 and 24 levels evenly spaced in log from 0.01 to 1.
 pub fn obs_noise_candidates() -> Vec<f64> {
@@ -240,9 +245,10 @@ impl ObsNoise {
     /// Checks the setting.
     pub(crate) fn check(&self) -> Result<(), String> {
         match *self {
-            ObsNoise::Fixed(f) if !(f >= 0.0 && f.is_finite()) => {
-                Err("must be `auto` or a finite fraction >= 0".into())
-            }
+            ObsNoise::Fixed(f) if !(0.0..=MAX_OBS_NOISE).contains(&f) => Err(format!(
+                "must be `auto` or a fraction in [0, {MAX_OBS_NOISE}] of each dimension's std, got {}",
+                cnmp_core::short_number(f)
+            )),
             _ => Ok(()),
         }
     }

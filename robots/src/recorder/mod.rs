@@ -125,6 +125,7 @@ impl ArmIdx {
 }
 
 pub use csv_table::Table;
+pub use named::{check_duration, MAX_RECORDING_SECONDS};
 
 mod motion;
 mod named;

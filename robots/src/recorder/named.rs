@@ -3,6 +3,24 @@
 
 use super::*;
 
+/// The longest recording written from phases (s): 10^6 s (11.6 days),
+/// so that every time keeps sub-millisecond steps and the ROS stamps
+/// (whole seconds and nanoseconds) stay exact.
+pub const MAX_RECORDING_SECONDS: f64 = 1e6;
+
+/// Checks a recording's duration (s): positive, finite, at most
+/// [`MAX_RECORDING_SECONDS`]; the reason says the range.
+pub fn check_duration(seconds: f64) -> std::result::Result<(), String> {
+    if seconds > 0.0 && seconds <= MAX_RECORDING_SECONDS {
+        Ok(())
+    } else {
+        Err(format!(
+            "must be in (0, {MAX_RECORDING_SECONDS:e}] seconds, got {}",
+            cnmp_core::short_number(seconds)
+        ))
+    }
+}
+
 /// Times mapped to phase [0, 1] (first to last), as training maps a demo.
 fn phase_of(times: &[f64]) -> Result<Vec<f64>> {
     let (Some(&first), Some(&last)) = (times.first(), times.last()) else {
@@ -64,12 +82,10 @@ impl Recording {
         duration_s: f64,
         ik: &IkConfig,
     ) -> Result<Recording> {
-        if !(duration_s > 0.0 && duration_s.is_finite()) {
-            return Err(Error::InvalidSetting {
-                name: "duration",
-                reason: format!("must be positive, got {duration_s}"),
-            });
-        }
+        check_duration(duration_s).map_err(|reason| Error::InvalidSetting {
+            name: "duration",
+            reason,
+        })?;
         let (n, d) = (phase.len(), value_names.len());
         if values.len() != n * d {
             return Err(Error::DimensionMismatch {

@@ -15,13 +15,21 @@ impl Recording {
     }
 
     /// Reads the recorder layout from `r`; `path` names it in errors.
-    pub fn from_reader<R: Read>(mut r: R, path: impl AsRef<Path>) -> Result<Recording> {
+    pub fn from_reader<R: Read>(r: R, path: impl AsRef<Path>) -> Result<Recording> {
         let path = path.as_ref();
         let mut bytes = Vec::new();
-        r.read_to_end(&mut bytes).map_err(|source| Error::Io {
+        let io = |source| Error::Io {
             path: path.to_path_buf(),
             source,
-        })?;
+        };
+        let cap = cnmp_core::MAX_DATA_BYTES;
+        r.take(cap + 1).read_to_end(&mut bytes).map_err(io)?;
+        if bytes.len() as u64 > cap {
+            return Err(io(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!("larger than the {} GiB read for a recording", cap >> 30),
+            )));
+        }
         Recording::from_text(&CsvText::from_bytes(bytes, path))
     }
 

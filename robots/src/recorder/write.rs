@@ -51,8 +51,35 @@ impl Recording {
         self.table().write_csv(w)
     }
 
-    /// Writes the recording to a CSV file, atomically.
+    /// Writes the recording to a CSV file, atomically, after
+    /// [`Recording::check_times`]: a file this writes is one the toolkit's
+    /// own reader and safety check accept in time.
     pub fn write(&self, path: impl AsRef<Path>) -> Result<()> {
+        self.check_times()?;
         Ok(self.table().write(path.as_ref())?)
+    }
+
+    /// Refuses a recording whose times are not finite or do not increase
+    /// from row to row (what the safety check refuses in a file), naming
+    /// the row's line as it would be written.
+    pub fn check_times(&self) -> Result<()> {
+        let mut previous: Option<f64> = None;
+        for (i, s) in self.samples.iter().enumerate() {
+            let t = s.time_ms;
+            let fault = if !t.is_finite() {
+                Some(format!("time {t} ms is not finite"))
+            } else {
+                previous
+                    .filter(|p| t <= *p)
+                    .map(|p| format!("time {t} ms is not after the previous row's {p} ms"))
+            };
+            if let Some(reason) = fault {
+                return Err(Error::InvalidTrajectory {
+                    reason: format!("row at line {}: {reason}", self.line(i)),
+                });
+            }
+            previous = Some(t);
+        }
+        Ok(())
     }
 }

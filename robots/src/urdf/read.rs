@@ -5,7 +5,6 @@
 //! name and link the arm depends on.
 
 use std::collections::{HashMap, HashSet};
-use std::io::Read;
 use std::path::Path;
 
 use quick_xml::events::{BytesStart, Event};
@@ -55,24 +54,15 @@ impl Document {
             element: "file".into(),
             reason: format!("cannot read: {e}"),
         };
-        let f = std::fs::File::open(path).map_err(io)?;
-        let mut bytes = Vec::new();
-        // Read at most one byte past the limit, whatever the file claims
-        // to be (a device, a pipe or a file still growing).
-        f.take(MAX_URDF_BYTES + 1)
-            .read_to_end(&mut bytes)
-            .map_err(io)?;
-        if bytes.len() as u64 > MAX_URDF_BYTES {
-            return Err(Error::Urdf {
-                file,
-                line: None,
-                element: "file".into(),
-                reason: format!(
-                    "larger than {} MiB: not a URDF arm description",
-                    MAX_URDF_BYTES / (1024 * 1024)
-                ),
-            });
-        }
+        // A device or a pipe is refused unopened, a file larger than the
+        // limit unread (also one still growing).
+        let bytes =
+            cnmp_core::read_capped(path, MAX_URDF_BYTES, "URDF arm description").map_err(|e| {
+                match e {
+                    cnmp_core::Error::Io { source, .. } => io(source),
+                    e => Error::Core(e),
+                }
+            })?;
         let text = String::from_utf8(bytes).map_err(|e| {
             let at = e.utf8_error().valid_up_to();
             let line = e.as_bytes()[..at].iter().filter(|b| **b == b'\n').count() + 1;
@@ -685,6 +675,9 @@ mod tests {
         let f = std::fs::File::create(&path).unwrap();
         f.set_len(100 * 1024 * 1024).unwrap();
         let e = Document::read_file(&path).unwrap_err().to_string();
-        assert!(e.contains("big.urdf: file: larger than 8 MiB"), "{e}");
+        assert!(
+            e.contains("big.urdf: file: cannot read: 104857600 bytes, larger than the 8 MiB"),
+            "{e}"
+        );
     }
 }
