@@ -26,6 +26,9 @@
 //!   [`Cnmp::predict_through`] with a [`PassThroughSetting`] is the
 //!   prediction the front ends make, through the observations by default
 //!   with the kernel length the model recorded at training.
+//! - [`Quat`]: a unit quaternion `[x, y, z, w]` (scalar last, as in ROS)
+//!   for orientations, with the geodesic angle, log/exp maps, slerp,
+//!   [`markley_mean`], [`make_continuous`] and [`align_hemisphere`].
 //!
 //! ```
 //! use cnmp_core::{Batch, Cnmp, CnmpConfig, Predictor, Variant};
@@ -62,12 +65,14 @@ mod math;
 mod memory;
 mod meta;
 mod model;
+mod orientation;
 mod parse;
 mod pass_through;
 mod phases;
 mod precision;
 mod predict;
 mod read;
+mod rotation;
 mod scalar;
 mod settings;
 mod small;
@@ -84,6 +89,7 @@ pub use error::{Error, Result};
 pub use memory::available_memory;
 pub use meta::{ModelInfo, Normaliser, Skill, DEFAULT_PASS_THROUGH};
 pub use model::{AnyCnmp, BlockUpdate, Cnmp};
+pub use orientation::{Chart, OrientationGroup};
 pub use parse::{count_mismatch, parse_numbers, short_number, MAX_MAGNITUDE};
 pub use pass_through::{
     check_speeds, PassThrough, MAX_SPEED_FACTOR, MEET_TOLERANCE, OVERSHOOT, SAME_PHASE,
@@ -92,6 +98,9 @@ pub use phases::{phases, MAX_PHASES};
 pub use precision::Precision;
 pub use predict::{euclidean, Prediction, Predictor};
 pub use read::{read_capped, MAX_DATA_BYTES, MAX_MODEL_BYTES};
+pub use rotation::{
+    align_hemisphere, make_continuous, markley_mean, Quat, RotationError, QUAT_NORM_TOLERANCE,
+};
 pub use scalar::Scalar;
 pub use settings::{PassThroughSetting, PredictConfig};
 pub use workspace::Workspace;

@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 
 /// One demonstration: a trajectory of values over phase, with its task
 /// parameters.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Demo {
     /// Where it came from (file name, or a label for built-in data).
     pub name: String,
@@ -72,8 +72,10 @@ impl Demo {
 /// The largest magnitude of a value or task parameter a dataset may hold.
 pub const MAX_MAGNITUDE: f64 = cnmp_core::MAX_MAGNITUDE;
 
-/// A set of demonstrations sharing their dimensions and names.
-#[derive(Clone, Debug, PartialEq, Default)]
+/// A set of demonstrations sharing their dimensions and names
+/// (serialisable, so that it crosses processes whole: a deserialised
+/// dataset is hostile input, [`Dataset::check`] it before use).
+#[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Dataset {
     /// Names of the value dimensions.
     pub value_names: Vec<String>,
@@ -85,6 +87,14 @@ pub struct Dataset {
     pub world: Vec<String>,
     /// Discrete value dimensions and their levels, by name.
     pub levels: std::collections::BTreeMap<String, Vec<f64>>,
+    /// Orientation groups: the value dimensions of `x`, `y`, `z`, `w` of
+    /// each unit quaternion (scalar last, as in ROS), set by
+    /// [`Dataset::set_orientations`] (which normalises and aligns them).
+    pub orientations: Vec<[usize; 4]>,
+    /// How many rows' quaternions [`Dataset::set_orientations`] negated
+    /// (to make each demo sign-continuous and all demos share one
+    /// hemisphere), over every group.
+    pub flipped: usize,
 }
 
 /// Maps times to phase in [0, 1] (first time to 0, last to 1).
@@ -171,6 +181,7 @@ impl Dataset {
                 ));
             }
         }
+        self.check_orientations()?;
         // One task-parameter vector names at most one skill.
         let mut seen: Vec<(&str, &[f64], &str)> = Vec::new();
         for d in &self.demos {
@@ -249,6 +260,8 @@ impl Dataset {
             levels: self.levels.clone(),
             speeds: self.skill_speeds(),
             ranges: self.value_ranges(),
+            orientations: self.orientation_groups(),
+            rho: (!self.orientations.is_empty()).then(|| self.pose_weight()),
             ..ModelInfo::default()
         }
     }
@@ -317,6 +330,11 @@ impl Dataset {
             }
             eat(d.skill.as_deref().unwrap_or("").as_bytes());
             eat(&[d.validation as u8]);
+        }
+        for g in &self.orientations {
+            for c in g {
+                eat(&(*c as u64).to_le_bytes());
+            }
         }
         format!("{} demos, {h:016x}", self.demos.len())
     }
