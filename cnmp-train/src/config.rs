@@ -198,16 +198,7 @@ impl TrainConfig {
         range("obs_max", self.obs_max, MAX_SET)?;
         range("targets", self.targets, MAX_SET)?;
         self.net.validate()?;
-        let widest = self
-            .net
-            .encoder_hidden
-            .iter()
-            .chain(&self.net.decoder_hidden)
-            .chain(std::iter::once(&self.net.representation))
-            .copied()
-            .max()
-            .unwrap_or(1) as u128;
-        let rows = self.batch_size as u128 * (self.obs_max + self.targets) as u128;
+        let (rows, widest) = self.rows_and_widest();
         if rows * widest > MAX_ACTIVATIONS as u128 {
             return Err(Error::InvalidSetting {
                 name: "batch",
@@ -259,11 +250,9 @@ impl TrainConfig {
         Ok(())
     }
 
-    /// About how many bytes one training run with these settings holds:
-    /// the network, the best model, Adam's two moments and the gradient
-    /// (five copies of the weights), and every layer's activations with
-    /// their gradients for one step.
-    pub fn memory_estimate(&self) -> u128 {
+    /// Rows of one step (tasks x (observations + targets)) and the widest
+    /// layer, the two factors of a layer's activations.
+    fn rows_and_widest(&self) -> (u128, u128) {
         let widest = self
             .net
             .encoder_hidden
@@ -274,6 +263,15 @@ impl TrainConfig {
             .max()
             .unwrap_or(1) as u128;
         let rows = self.batch_size as u128 * (self.obs_max + self.targets) as u128;
+        (rows, widest)
+    }
+
+    /// About how many bytes one training run with these settings holds:
+    /// the network, the best model, Adam's two moments and the gradient
+    /// (five copies of the weights), and every layer's activations with
+    /// their gradients for one step.
+    pub fn memory_estimate(&self) -> u128 {
+        let (rows, widest) = self.rows_and_widest();
         let layers = (self.net.encoder_hidden.len() + self.net.decoder_hidden.len() + 2) as u128;
         8 * (5 * self.net.n_params() + 2 * layers * rows * widest)
     }
