@@ -72,6 +72,7 @@ mod phases;
 mod pose_distance;
 mod precision;
 mod predict;
+mod read;
 mod rotation;
 mod scalar;
 mod settings;
@@ -79,7 +80,7 @@ mod small;
 mod workspace;
 
 pub use activation::Activation;
-pub use atomic::{check_writable, write_atomic};
+pub use atomic::{check_distinct, check_writable, same_file, write_atomic};
 pub use batch::{check_phase, Batch, Observation, Query};
 pub use checked::{AsChecked, Checked, SettingError, Settings};
 pub use condition::{resolve_tp, ConditionSpec};
@@ -90,7 +91,7 @@ pub use memory::available_memory;
 pub use meta::{ModelInfo, Normaliser, Skill, DEFAULT_PASS_THROUGH};
 pub use model::{AnyCnmp, BlockUpdate, Cnmp};
 pub use orientation::{Chart, OrientationGroup};
-pub use parse::{count_mismatch, parse_numbers, MAX_MAGNITUDE};
+pub use parse::{count_mismatch, parse_numbers, short_number, MAX_MAGNITUDE};
 pub use pass_through::{
     check_speeds, PassThrough, MAX_SPEED_FACTOR, MEET_TOLERANCE, OVERSHOOT, SAME_PHASE,
 };
@@ -98,6 +99,7 @@ pub use phases::{phases, MAX_PHASES};
 pub use pose_distance::PoseDistance;
 pub use precision::Precision;
 pub use predict::{euclidean, Prediction, Predictor};
+pub use read::{read_capped, MAX_DATA_BYTES, MAX_MODEL_BYTES};
 pub use rotation::{
     align_hemisphere, make_continuous, markley_mean, Quat, RotationError, QUAT_NORM_TOLERANCE,
 };

@@ -51,6 +51,7 @@ mod load;
 mod options;
 mod orientation;
 pub mod profile;
+mod rescue;
 mod sampler;
 pub mod smoothness;
 mod trainer;
@@ -67,7 +68,8 @@ pub use eval::{
 pub use load::LoadConfig;
 pub use options::TrainOverrides;
 pub use orientation::{recorder_orientation, RECORDER_ORIENTATION};
-pub use profile::{ObsNoise, Profile};
+pub use profile::{ObsNoise, Profile, MAX_OBS_NOISE};
+pub use rescue::{rescue, rescued_words};
 pub use sampler::{Augment, Sampler};
 pub use trainer::{
     resume, train, train_with, Progress, StopReason, TrainReport, INTERRUPT_CHECK_S,
