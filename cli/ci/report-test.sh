@@ -25,7 +25,7 @@ trap 'rm -rf "$profile"' EXIT
 # test stage's `cargo test --workspace --all-features` built, so nothing
 # new is compiled after it); a demo of 2 s per training run.
 cargo build --workspace --all-features --profile test --bin cnmp --quiet
-target/debug/cnmp demo --out "$out" --time-budget 2 --lasa-time-budget 2 -q >/dev/null
+target/debug/cnmp demo --out "$out" --time-budget 2 --lasa-time-budget 2 --boxes-time-budget 30 -q >/dev/null
 page="$out/index.html"
 test -s "$page"
 

@@ -393,6 +393,10 @@ fn demo_writes_models_tables_and_figures() {
         concat!(env!("CARGO_MANIFEST_DIR"), "/../data/lasa"),
         "--lasa-time-budget",
         "1",
+        "--boxes",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../data/baxter-boxes"),
+        "--boxes-time-budget",
+        "1",
         "-q",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -442,6 +446,27 @@ fn demo_writes_models_tables_and_figures() {
         );
     }
     assert!(page.contains("<th>thesis MSE</th>") && page.contains("<th>ProMP RMSE (mm)</th>"));
+    // The task-space part: after a second of training either a plan went to
+    // Baxter's joints and is drawn, or the page says why not.
+    let boxes = &summary["baxter-boxes"];
+    assert!(boxes["steps"].as_u64().unwrap() > 0, "{boxes}");
+    if boxes["plan"].is_null() {
+        let why = boxes["why"].as_str().unwrap();
+        let shown = why
+            .replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+            .replace('"', "&quot;");
+        assert!(page.contains(&shown), "{why}");
+        assert!(!dir.path().join("boxes_joints.png").exists());
+    } else {
+        assert!(page.contains("<img src=\"boxes_joints.png\""));
+        assert!(
+            boxes["fk_position_error_m"].as_f64().unwrap() < 1e-6,
+            "{boxes}"
+        );
+        assert!(dir.path().join("boxes_joints.csv").is_file());
+    }
     // `cnmp plot` draws every CSV the demo writes.
     let mut csvs = 0;
     for e in std::fs::read_dir(dir.path()).unwrap() {

@@ -5,6 +5,7 @@ mod blend;
 mod lasa;
 mod page;
 mod plan;
+mod task_space;
 mod training;
 mod two_arms;
 
@@ -33,6 +34,12 @@ pub(crate) struct Args {
     /// Training seconds of the LASA fold.
     #[arg(long, default_value_t = 10.0)]
     lasa_time_budget: f64,
+    /// A folder of pose skills (position and quaternion of Baxter's left gripper, as data/baxter-boxes): trained, planned from the box's start to its goal, turned into joints and drawn in 3-D (skipped when the folder does not exist).
+    #[arg(long, default_value = "data/baxter-boxes")]
+    boxes: PathBuf,
+    /// Training seconds of the pose skills.
+    #[arg(long, default_value_t = 20.0)]
+    boxes_time_budget: f64,
     /// No progress bars.
     #[arg(long, short)]
     quiet: bool,
@@ -78,8 +85,23 @@ pub(crate) fn run(a: Args) -> CliResult {
         );
         Value::Null
     };
+    let boxes = if a.boxes.is_dir() {
+        eprintln!(
+            "demo: task space from {} ({} s of training)",
+            a.boxes.display(),
+            a.boxes_time_budget
+        );
+        task_space::demo(&a.boxes, &a)?
+    } else {
+        eprintln!(
+            "demo: no task-space figure ({} is not a folder; give --boxes DIR)",
+            a.boxes.display()
+        );
+        Value::Null
+    };
     let summary = json!({
         "lasa": lasa,
+        "baxter-boxes": boxes,
         "updown": updown,
         "three-skills": three,
         "two-arms": arms,

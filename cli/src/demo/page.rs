@@ -111,6 +111,12 @@ pub(crate) const FIGURES: &[Figure] = &[
         caption: "Trained on the other demonstrations of the first LASA shape, the model is conditioned on three via-points of the held-out one (red) and predicts the rest: the plane, then each coordinate over the phase with the 2-std band. Grey the training demos, black dashed the held-out demo.",
         numbers: lasa_numbers,
     },
+    Figure {
+        file: "boxes_joints.png",
+        title: "Task space: the thesis's Baxter box move (section 6.2.2), planned in poses, played in joints",
+        caption: "One model learned three pick-and-place skills of Baxter's left gripper, each demonstrated separately as the gripper's position and unit quaternion (data/baxter-boxes, synthetic). The planner found the sequence that takes the box from the table to its new place; IK turned the planned poses into the arm's joints, warm-started point by point, and the safety check passed them. Left the gripper's 3-D path (forward kinematics of those joints) with its frames (x red, y green, z blue) along it; right each joint over time.",
+        numbers: boxes_numbers,
+    },
 ];
 
 /// A table's header.
@@ -310,6 +316,31 @@ fn lasa_numbers(s: &Value) -> Option<Numbers> {
     })
 }
 
+fn boxes_numbers(s: &Value) -> Option<Numbers> {
+    let b = s.get("baxter-boxes").filter(|b| !b.is_null())?;
+    let plan = b["plan"]
+        .as_array()?
+        .iter()
+        .filter_map(|p| p.as_str())
+        .collect::<Vec<_>>()
+        .join(" -> ");
+    Some(Numbers {
+        header: names(&["plan", "joint points", "seconds on the arm", "FK vs plan (m)", "FK vs plan (rad)"]),
+        rows: vec![vec![
+            plan,
+            b["points"].to_string(),
+            fixed(&b["seconds_on_arm"], 1),
+            sci(&b["fk_position_error_m"]),
+            sci(&b["fk_orientation_error_rad"]),
+        ]],
+        note: format!(
+            "{} training steps; pose distance |dp| + rho angle(dq) with rho = {} m per rad. The thesis's plan: table to green, green to yellow, over blue.",
+            b["steps"],
+            fixed(&b["rho"], 3)
+        ),
+    })
+}
+
 /// Escapes text for HTML.
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -387,6 +418,10 @@ Every figure is a PNG beside this page; each CSV it was drawn from is there too 
         for f in missing {
             let why = match f.file {
                 "lasa.png" => "no LASA folder (give --lasa DIR)",
+                "boxes_joints.png" => match summary["baxter-boxes"]["why"].as_str() {
+                    Some(why) => why,
+                    None => "no pose-skill folder (give --boxes DIR)",
+                },
                 "two_arms_world.png" => "no two-arm plan was found (train longer)",
                 _ => "not written",
             };

@@ -4,7 +4,7 @@
 pub(crate) mod blend;
 pub(crate) mod command;
 pub(crate) mod plan;
-mod recorder;
+pub(crate) mod recorder;
 pub(crate) mod sheet;
 mod tables;
 

@@ -13,7 +13,7 @@ use crate::util::parse_f64_list;
 mod arm_arg;
 mod check;
 mod play;
-mod pose_ik;
+pub(crate) mod pose_ik;
 mod record;
 #[cfg(feature = "ros1")]
 mod ros1;

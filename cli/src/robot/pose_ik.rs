@@ -80,40 +80,25 @@ pub(super) fn ik_of_poses(a: &IkArgs) -> CliResult {
         Some(s) => joints_of(s, &arm, "--seed")?,
         None => arm.home().to_vec(),
     };
-    // A plan repeats the phase where one skill ends and the next starts:
-    // the robot goes from the end of one to the next point of the other
-    // (the safety check judges that step), so a row whose time does not
-    // increase is left out.
-    let keep: Vec<usize> = (0..sheet.len())
-        .filter(|&i| i == 0 || t[i] > t[i - 1])
+    let poses: Vec<[f64; 7]> = (0..sheet.len())
+        .map(|i| std::array::from_fn(|k| values[k][i]))
         .collect();
-    let merged = sheet.len() - keep.len();
-    let poses: Vec<Pose> = keep
-        .iter()
-        .map(|&i| Pose::from_array(std::array::from_fn(|k| values[k][i])))
-        .collect();
-    let joints = arm
-        .ik_path(&poses, &seed, &IkConfig::default())
-        .map_err(robot_err(path))?;
-    let times: Vec<f64> = keep
-        .iter()
-        .map(|&i| (t[i] - t[0]) * a.seconds_per_phase)
-        .collect();
-    let traj = JointTrajectory::new(arm.joint_names().to_vec(), &times, joints)
-        .map_err(robot_err(path))?;
-    let check = SafetyCheck::new(&arm)
-        .with_max_step(a.max_step)
-        .map_err(robot_err(path))?;
-    check
-        .check(&traj, a.seed.as_ref().map(|_| seed.as_slice()))
-        .map_err(robot_err(path))?;
-    let rec = Recording::from_trajectory(&arm, &traj).map_err(robot_err(path))?;
-    let (mut dp, mut dq) = (0.0f64, 0.0f64);
-    for (s, target) in rec.samples.iter().zip(&poses) {
-        let got = Pose::from_array(s.arms[0].pose);
-        dp = dp.max(got.position_distance(target));
-        dq = dq.max(got.orientation_distance(target));
-    }
+    let current = a.seed.as_ref().map(|_| seed.as_slice());
+    let PoseJoints {
+        rec,
+        position_error: dp,
+        orientation_error: dq,
+        merged,
+    } = pose_path_to_joints(
+        &arm,
+        &t,
+        &poses,
+        &seed,
+        current,
+        a.seconds_per_phase,
+        a.max_step,
+    )
+    .map_err(robot_err(path))?;
     rec.write(&c.out).map_err(robot_err(&c.out))?;
     let junctions = if merged > 0 {
         format!("; {merged} rows repeating the previous phase (skill junctions) left out")
@@ -127,4 +112,64 @@ pub(super) fn ik_of_poses(a: &IkArgs) -> CliResult {
         arm
     );
     Ok(())
+}
+
+/// A pose path turned into joints: the recorder layout with the poses (FK
+/// of the joints) and the joints, and how far FK lies from the path.
+pub(crate) struct PoseJoints {
+    /// The checked recording, one row per kept point.
+    pub(crate) rec: Recording,
+    /// The largest distance between a point's FK and its pose (m).
+    pub(crate) position_error: f64,
+    /// The largest angle between a point's FK and its pose (rad).
+    pub(crate) orientation_error: f64,
+    /// Rows left out because their phase repeats the previous one.
+    pub(crate) merged: usize,
+}
+
+/// Solves `arm`'s IK along the poses `poses` (position, then the
+/// quaternion x, y, z, w) at phases `t`, each point warm-started from the
+/// previous solution and the first from `seed`, times them with
+/// `seconds_per_phase` and runs the safety check (from `current`, the
+/// arm's state, when given).
+pub(crate) fn pose_path_to_joints(
+    arm: &robots::Arm,
+    t: &[f64],
+    poses: &[[f64; 7]],
+    seed: &[f64],
+    current: Option<&[f64]>,
+    seconds_per_phase: f64,
+    max_step: f64,
+) -> robots::Result<PoseJoints> {
+    // A plan repeats the phase where one skill ends and the next starts:
+    // the robot goes from the end of one to the next point of the other
+    // (the safety check judges that step), so a row whose time does not
+    // increase is left out.
+    let keep: Vec<usize> = (0..t.len().min(poses.len()))
+        .filter(|&i| i == 0 || t[i] > t[i - 1])
+        .collect();
+    let merged = t.len() - keep.len();
+    let poses: Vec<Pose> = keep.iter().map(|&i| Pose::from_array(poses[i])).collect();
+    let joints = arm.ik_path(&poses, seed, &IkConfig::default())?;
+    let times: Vec<f64> = keep
+        .iter()
+        .map(|&i| (t[i] - t[0]) * seconds_per_phase)
+        .collect();
+    let traj = JointTrajectory::new(arm.joint_names().to_vec(), &times, joints)?;
+    SafetyCheck::new(arm)
+        .with_max_step(max_step)?
+        .check(&traj, current)?;
+    let rec = Recording::from_trajectory(arm, &traj)?;
+    let (mut dp, mut dq) = (0.0f64, 0.0f64);
+    for (s, target) in rec.samples.iter().zip(&poses) {
+        let got = Pose::from_array(s.arms[0].pose);
+        dp = dp.max(got.position_distance(target));
+        dq = dq.max(got.orientation_distance(target));
+    }
+    Ok(PoseJoints {
+        rec,
+        position_error: dp,
+        orientation_error: dq,
+        merged,
+    })
 }
