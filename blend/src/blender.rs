@@ -5,7 +5,7 @@ use cnmp_core::{AsChecked, Batch, Checked, Observation, PoseDistance, Predictor}
 
 use crate::closest::{closest_pose, Search};
 use crate::error::{finite, phase, same_len, Error, Result};
-use crate::follow::{lerp_speed, Follow, Grid, Hold};
+use crate::follow::{lerp_speed, Follow, Grid, Hold, TurnLimit};
 use crate::outcome::{Blend, Transition};
 use crate::path::{predict_path, Legs, Path};
 use crate::schedule::{lerp_into, Schedule, ScheduleKind};
@@ -219,6 +219,11 @@ impl<S: Schedule> Blender<S> {
                 limit
             }
         };
+        let turn_limit = turn_limit(model, conditions, order, &grids, metric);
+        let turn = (!turn_limit.is_empty()).then_some(TurnLimit {
+            metric,
+            limit: &turn_limit,
+        });
         let mut out = Vec::with_capacity(order.len() - 1);
         let mut legs = Vec::with_capacity(order.len() - 1);
         for k in 0..order.len() - 1 {
@@ -258,7 +263,7 @@ impl<S: Schedule> Blender<S> {
             } else {
                 match self.settings.path {
                     PathKind::Follow => {
-                        let f = Follow::new(a, b, window, &self.schedule, &speed_limit);
+                        let f = Follow::new(a, b, window, &self.schedule, &speed_limit, turn);
                         (f.speed().to_vec(), Some(f))
                     }
                     PathKind::Thesis => (lerp_speed(start, end, window, &self.schedule), None),
@@ -302,6 +307,44 @@ impl<S: Schedule> Blender<S> {
             },
         ))
     }
+}
+
+/// How fast each orientation group of `metric` may turn in a transition
+/// (rad per unit phase): the fastest turn training recorded for the
+/// conditions' skills ([`cnmp_core::ModelInfo::turn_speeds`]), else the
+/// fastest of the conditions' predicted trajectories (`grids`). Empty
+/// without orientation groups.
+fn turn_limit<P: Predictor + ?Sized>(
+    model: &P,
+    conditions: &[Observation],
+    order: &[usize],
+    grids: &[Grid],
+    metric: &PoseDistance,
+) -> Vec<f64> {
+    let groups = metric.groups().len();
+    let recorded = model.info().and_then(|info| {
+        let mut limit = vec![0.0f64; groups];
+        for &c in order {
+            let speeds = info.turn_speed_of(&conditions[c].tp)?;
+            if speeds.len() != groups {
+                return None;
+            }
+            for (l, s) in limit.iter_mut().zip(speeds) {
+                *l = l.max(*s);
+            }
+        }
+        Some(limit)
+    });
+    recorded.unwrap_or_else(|| {
+        (0..groups)
+            .map(|g| {
+                grids
+                    .iter()
+                    .map(|grid| grid.turn_speed(metric, g))
+                    .fold(0.0, f64::max)
+            })
+            .collect()
+    })
 }
 
 /// Flips the quaternion of each orientation group in each row of `rows`

@@ -15,7 +15,13 @@
 //! parallel ones a constant gap, which the path then crosses as the plain
 //! mix `(1 - m) A + m B` does.
 
+use cnmp_core::PoseDistance;
+
 use crate::schedule::Schedule;
+
+/// Rounds of lowering an orientation group's component limits in
+/// [`Follow::new`] (each lowers them by the factor the turn is too fast).
+const MAX_TURN_ROUNDS: usize = 40;
 
 /// Sub-steps of a window on which `G` is integrated and speeds measured.
 const SUB_STEPS: usize = 400;
@@ -78,6 +84,39 @@ impl Grid {
     }
 }
 
+impl Grid {
+    /// The fastest turn per unit phase of orientation group `g` of
+    /// `metric` (rad), measured as [`Grid::speed`] is, over spans of
+    /// [`SPEED_SPAN`] of the phase.
+    pub(crate) fn turn_speed(&self, metric: &PoseDistance, g: usize) -> f64 {
+        let k = ((SPEED_SPAN * (self.n - 1) as f64).round() as usize).clamp(1, self.n - 1);
+        let h = k as f64 / (self.n - 1) as f64;
+        let row = |i: usize| &self.rows[i * self.d..(i + 1) * self.d];
+        (0..self.n - k)
+            .map(|i| metric.angle(g, row(i), row(i + k)) / h)
+            .filter(|w| w.is_finite())
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The fastest turn per unit phase of group `g` of `metric` along `path`
+/// (`rows x d`, steps of `h` phase), from one row to the next.
+fn path_turn_speed(path: &[f64], d: usize, h: f64, metric: &PoseDistance, g: usize) -> f64 {
+    path.chunks_exact(d)
+        .zip(path.chunks_exact(d).skip(1))
+        .map(|(a, b)| metric.angle(g, a, b) / h)
+        .filter(|w| w.is_finite())
+        .fold(0.0, f64::max)
+}
+
+/// The turn limits of a blend of pose skills: the orientation groups of
+/// the pose distance and each group's fastest turn per unit phase (rad).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TurnLimit<'a> {
+    pub(crate) metric: &'a PoseDistance,
+    pub(crate) limit: &'a [f64],
+}
+
 /// The phase span over which [`Grid::speed`] measures a trajectory's speed.
 const SPEED_SPAN: f64 = 0.05;
 
@@ -113,12 +152,20 @@ impl Follow {
     /// the limit cannot cover the distance in the window, the least speed
     /// that can (within 2 %) is the limit instead, and the plain path stays
     /// where it is slower still.
+    ///
+    /// An orientation group of `turn` whose (normalised) quaternion then
+    /// still turns faster than its limit has its four components' limits
+    /// lowered together, in proportion, until it turns no faster (or until
+    /// the window is too short to turn as far that slowly): the group's
+    /// components are limited one by one above, and their combined turn
+    /// can be faster than any of theirs alone.
     pub(crate) fn new<S: Schedule + ?Sized>(
         a: &Grid,
         b: &Grid,
         window: [f64; 2],
         schedule: &S,
         limit: &[f64],
+        turn: Option<TurnLimit<'_>>,
     ) -> Follow {
         let [t0, t1] = window;
         let d = a.d;
@@ -162,10 +209,9 @@ impl Follow {
             } else {
                 vec![1.0; k]
             };
-            for j in 0..d {
-                if speed[j] <= limit[j] * (1.0 + 1e-9) {
-                    continue;
-                }
+            // Dimension `j` of the path held to `l`, if the window lets it;
+            // its new speed.
+            let hold = |path: &mut [f64], j: usize, l: f64, speed_j: f64| -> Option<f64> {
                 let v: Vec<f64> = (0..k)
                     .map(|i| {
                         let mm = 0.5 * (m[i] + m[i + 1]);
@@ -179,20 +225,54 @@ impl Follow {
                 // the least speed that can, if slower than the plain path.
                 // At least the mean speed the distance needs (the limit 0
                 // of a dimension that neither trajectory moves in, say).
-                let mut l = limit[j].max(distance.abs() / (t1 - t0) * (1.0 + 1e-6));
+                let mut l = l.max(distance.abs() / (t1 - t0) * (1.0 + 1e-6));
                 let column = loop {
                     match hold_to_limit(&v, &phi, l, h, distance) {
                         Some(c) => break Some(c),
-                        None if l < speed[j] => l *= 1.02,
+                        None if l < speed_j => l *= 1.02,
                         None => break None,
                     }
-                };
-                if let Some(column) = column {
-                    for (i, y) in column.iter().enumerate() {
-                        path[i * d + j] = ya[j] + y;
-                    }
-                    speed[j] = speed_of(&path, j);
+                }?;
+                for (i, y) in column.iter().enumerate() {
+                    path[i * d + j] = ya[j] + y;
+                }
+                Some(speed_of(path, j))
+            };
+            for j in 0..d {
+                if speed[j] <= limit[j] * (1.0 + 1e-9) {
+                    continue;
+                }
+                if let Some(s) = hold(&mut path, j, limit[j], speed[j]) {
+                    speed[j] = s;
                     held = true;
+                }
+            }
+            if let Some(TurnLimit {
+                metric,
+                limit: turn,
+            }) = turn
+            {
+                for (g, (group, &w_max)) in metric.groups().iter().zip(turn).enumerate() {
+                    let mut lims = group.map(|j| limit[j]);
+                    for _ in 0..MAX_TURN_ROUNDS {
+                        let w = path_turn_speed(&path, d, h, metric, g);
+                        if !(w > w_max * (1.0 + 1e-6)) {
+                            break;
+                        }
+                        let f = w_max / w;
+                        let mut changed = false;
+                        for (l, &j) in lims.iter_mut().zip(group) {
+                            *l = l.min(speed[j] * f);
+                            if let Some(s) = hold(&mut path, j, *l, speed[j]) {
+                                changed |= s < speed[j];
+                                speed[j] = s;
+                                held = true;
+                            }
+                        }
+                        if !changed {
+                            break;
+                        }
+                    }
                 }
             }
         }
@@ -423,7 +503,7 @@ mod tests {
         // Up and down lines crossing at t = 0.6, a window centred there.
         let (a, b) = (line(0.5, -0.05, 200), line(-0.5, 0.55, 200));
         for schedule in [&Linear as &dyn Schedule, &MinimumJerk] {
-            let f = Follow::new(&a, &b, [0.3, 0.9], schedule, &[0.5]);
+            let f = Follow::new(&a, &b, [0.3, 0.9], schedule, &[0.5], None);
             assert!(f.held.is_none());
             let s = f.speed();
             assert!(s[0] <= 0.5 + 1e-9, "{s:?}");
@@ -438,10 +518,10 @@ mod tests {
     #[test]
     fn parallel_lines_are_the_plain_mix() {
         let (a, b) = (line(0.3, 0.0, 100), line(0.3, 1.0, 100));
-        let f = Follow::new(&a, &b, [0.2, 0.8], &Linear, &[10.0]);
+        let f = Follow::new(&a, &b, [0.2, 0.8], &Linear, &[10.0], None);
         let mut y = [0.0];
         for t in [0.2, 0.35, 0.5, 0.8] {
-            let m = Linear.mix_clamped((t - 0.2) / 0.6);
+            let m = Linear.mix_clamped((t - 0.1) / 0.8);
             f.at(&a, &b, t, m, &mut y);
             assert!((y[0] - (0.3 * t + m)).abs() < 1e-9, "{t}: {}", y[0]);
         }
@@ -478,9 +558,9 @@ mod tests {
         // plain path picks up 0.1 / 0.6 of speed; held to 0.5 it ends on b.
         let (a, b) = (line(0.5, -0.05, 200), line(-0.5, 0.55, 200));
         for schedule in [&Linear as &dyn Schedule, &MinimumJerk] {
-            let plain = Follow::new(&a, &b, [0.2, 0.8], schedule, &[10.0]);
+            let plain = Follow::new(&a, &b, [0.2, 0.8], schedule, &[10.0], None);
             assert!(plain.speed()[0] > 0.55, "{:?}", plain.speed());
-            let f = Follow::new(&a, &b, [0.2, 0.8], schedule, &[0.5]);
+            let f = Follow::new(&a, &b, [0.2, 0.8], schedule, &[0.5], None);
             assert!(f.speed()[0] <= 0.5 + 1e-9, "{:?}", f.speed());
             let mut y = [0.0];
             f.at(&a, &b, 0.2, 0.0, &mut y);
@@ -492,8 +572,84 @@ mod tests {
         // limit of 0 (neither trajectory moves) too.
         let (a, b) = (line(0.0, 0.0, 100), line(0.0, 1.0, 100));
         for limit in [0.5, 0.0] {
-            let f = Follow::new(&a, &b, [0.2, 0.8], &Linear, &[limit]);
+            let f = Follow::new(&a, &b, [0.2, 0.8], &Linear, &[limit], None);
             assert!((f.speed()[0] - 1.0 / 0.6).abs() < 0.04, "{:?}", f.speed());
         }
+    }
+
+    /// `rot_y(offset) * rot_x(1 - cos(pi t))` on `n` phases, as a
+    /// quaternion x, y, z, w: a turn about x, fastest (pi rad per unit
+    /// phase) at t = 0.5, turned by `offset` about y.
+    fn turning(offset: f64, n: usize) -> Grid {
+        let mut rows = Vec::with_capacity(4 * n);
+        let (sy, cy) = ((offset / 2.0).sin(), (offset / 2.0).cos());
+        for i in 0..n {
+            let a = 1.0 - (std::f64::consts::PI * i as f64 / (n - 1) as f64).cos();
+            let (sx, cx) = ((a / 2.0).sin(), (a / 2.0).cos());
+            // [0, sy, 0, cy] * [sx, 0, 0, cx]
+            rows.extend([cy * sx, sy * cx, -sy * sx, cy * cx]);
+        }
+        Grid { rows, n, d: 4 }
+    }
+
+    #[test]
+    fn a_pose_blend_turns_no_faster_than_its_turn_limit() {
+        // Two skills turning about x, fastest in the middle, one of them
+        // turned by 0.8 rad about y: each component of the plain path is
+        // within the skills' own speeds, but closing the gap evenly adds
+        // to the skills' fastest turn. Closing it where they turn slowly
+        // keeps the path within the skills' turn.
+        let metric = PoseDistance::new(4, vec![[0, 1, 2, 3]], 1.0).unwrap();
+        let (a, b) = (turning(0.0, 400), turning(0.8, 400));
+        let limit: Vec<f64> = a
+            .speed()
+            .iter()
+            .zip(b.speed())
+            .map(|(x, y)| x.max(y))
+            .collect();
+        let w_skills = a.turn_speed(&metric, 0).max(b.turn_speed(&metric, 0));
+        assert!((w_skills - std::f64::consts::PI).abs() < 0.01, "{w_skills}");
+        let h = 0.8 / SUB_STEPS as f64;
+        let turn = |f: &Follow| {
+            let mut path = Vec::new();
+            let mut y = [0.0; 4];
+            for i in 0..=SUB_STEPS {
+                let t = 0.1 + 0.8 * i as f64 / SUB_STEPS as f64;
+                f.at(&a, &b, t, Linear.mix_clamped((t - 0.1) / 0.8), &mut y);
+                path.extend(y);
+            }
+            path_turn_speed(&path, 4, h, &metric, 0)
+        };
+        let plain = Follow::new(&a, &b, [0.1, 0.9], &Linear, &limit, None);
+        let w_max = w_skills;
+        assert!(turn(&plain) > 1.03 * w_max, "{}", turn(&plain));
+        let limits = [w_max];
+        let held = Follow::new(
+            &a,
+            &b,
+            [0.1, 0.9],
+            &Linear,
+            &limit,
+            Some(TurnLimit {
+                metric: &metric,
+                limit: &limits,
+            }),
+        );
+        assert!(turn(&held) <= w_max * (1.0 + 1e-3), "{}", turn(&held));
+        // It still starts on a and ends on b.
+        let mut y = [0.0; 4];
+        held.at(&a, &b, 0.1, 0.0, &mut y);
+        let mut want = [0.0; 4];
+        a.sample(0.1, &mut want);
+        assert!(
+            y.iter().zip(want).all(|(y, w)| (y - w).abs() < 1e-9),
+            "{y:?} {want:?}"
+        );
+        held.at(&a, &b, 0.9, 1.0, &mut y);
+        b.sample(0.9, &mut want);
+        assert!(
+            y.iter().zip(want).all(|(y, w)| (y - w).abs() < 1e-9),
+            "{y:?} {want:?}"
+        );
     }
 }

@@ -49,7 +49,15 @@
 //!   `clamp(v + lambda m', -limit, limit)`), as long as the window leaves
 //!   the time to; before the first condition and after the last, the
 //!   skill's own prediction is held to it too (5 % slack): the blend then
-//!   moves no faster than the skills it blends.
+//!   moves no faster than the skills it blends. A model with orientation
+//!   groups also has each group's turn held to the fastest turn training
+//!   recorded for the conditions' skills
+//!   ([`cnmp_core::ModelInfo::turn_speeds`]; for a model without the
+//!   record, the fastest turn of the conditions' predicted trajectories):
+//!   a group's four components, each within its own limit, can together
+//!   turn faster, so their limits are lowered together until the
+//!   quaternion turns no faster (as long as the window leaves the time
+//!   to).
 //! - [`PathKind::Thesis`] moves it from the closest point on `a`'s
 //!   trajectory to the closest point on `b`'s, time, values and task
 //!   parameters `(1 - m) start + m end`; where the trajectories intersect

@@ -78,23 +78,133 @@ fn planned_poses(path: &Path) -> Vec<Pose> {
     out
 }
 
+/// The model of `data/baxter-boxes` (8000 steps, seed 0), trained once
+/// for the tests of this file.
+fn boxes_model() -> &'static Path {
+    static MODEL: std::sync::OnceLock<(tempfile::TempDir, std::path::PathBuf)> =
+        std::sync::OnceLock::new();
+    let (_, model) = MODEL.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let model = dir.path().join("boxes.cnmp");
+        let o = cnmp(&[
+            "train",
+            "--data",
+            data().to_str().unwrap(),
+            "--steps",
+            "8000",
+            "--seed",
+            "0",
+            "--out",
+            model.to_str().unwrap(),
+            "-q",
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        (dir, model)
+    });
+    model
+}
+
+/// The rows of a CSV by column name.
+fn columns(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .map(|c| c.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+/// The fastest turn per unit phase from one row to the next of the
+/// quaternion in columns `q` (x, y, z, w) of `rows`, phase in column `t`
+/// scaled to [0, 1].
+fn turn_speed(rows: &[Vec<f64>], t: usize, q: [usize; 4]) -> f64 {
+    let (t0, t1) = (rows[0][t], rows[rows.len() - 1][t]);
+    let quat = |r: &[f64]| {
+        let v = q.map(|c| r[c]);
+        let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        cnmp_core::Quat::new(v.map(|x| x / n)).unwrap()
+    };
+    rows.windows(2)
+        .map(|w| quat(&w[0]).angle(quat(&w[1])) / ((w[1][t] - w[0][t]) / (t1 - t0)))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_blend_of_pose_skills_turns_no_faster_than_their_demos() {
+    // The fastest turn of the demos of the two skills blended, measured as
+    // training records it (row to row over the phase step).
+    let demo_turn = |skill: &str| {
+        (1..=6)
+            .map(|k| {
+                let (names, rows) = columns(&data().join(format!("{skill}_{k}.csv")));
+                let col = |n: &str| names.iter().position(|c| c.trim_matches('_') == n).unwrap();
+                turn_speed(&rows, col("Time"), ["q_x", "q_y", "q_z", "q_w"].map(col))
+            })
+            .fold(0.0, f64::max)
+    };
+    let limit = demo_turn("table_to_green").max(demo_turn("green_to_yellow"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("blend.csv");
+    // From the box on the table (the start of table_to_green's first demo,
+    // phase 0) to its place on the yellow block (the end of
+    // green_to_yellow's first demo, phase 1).
+    let (names, first) = columns(&data().join("table_to_green_1.csv"));
+    let (_, last) = columns(&data().join("green_to_yellow_1.csv"));
+    let pose = |row: &[f64]| {
+        robots::POSE_COLUMNS
+            .iter()
+            .map(|c| row[names.iter().position(|n| n == c).unwrap()].to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let from = format!("t=0;tp=table_to_green;y={}", pose(&first[0]));
+    let to = format!("t=1;tp=green_to_yellow;y={}", pose(&last[last.len() - 1]));
+    for schedule in ["linear", "minjerk", "sigmoid:10"] {
+        let o = cnmp(&[
+            "blend",
+            "--model",
+            boxes_model().to_str().unwrap(),
+            "--cond",
+            &from,
+            "--cond",
+            &to,
+            "--schedule",
+            schedule,
+            "--steps",
+            "400",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        let (header, rows) = columns(&out);
+        let col = |n: &str| {
+            header
+                .iter()
+                .position(|c| {
+                    c.strip_suffix("_mean")
+                        .is_some_and(|c| c.trim_matches('_') == n)
+                })
+                .unwrap()
+        };
+        let turn = turn_speed(&rows, 0, ["q_x", "q_y", "q_z", "q_w"].map(col));
+        // Sampling the blend's path at other phases than its sub-steps
+        // rounds a little: 0.5 %.
+        assert!(
+            turn <= limit * 1.005,
+            "{schedule}: the blend turns {turn:.4} rad per unit phase, the demos at most {limit:.4}"
+        );
+    }
+}
+
 #[test]
 fn the_baxter_boxes_plan_runs_on_baxter_joints() {
     let dir = tempfile::tempdir().unwrap();
-    let model = dir.path().join("boxes.cnmp");
-    let o = cnmp(&[
-        "train",
-        "--data",
-        data().to_str().unwrap(),
-        "--steps",
-        "8000",
-        "--seed",
-        "0",
-        "--out",
-        model.to_str().unwrap(),
-        "-q",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+    let model = boxes_model().to_path_buf();
     let plan = dir.path().join("plan.csv");
     let o = cnmp(&[
         "plan",

@@ -65,6 +65,7 @@ mod math;
 mod memory;
 mod meta;
 mod model;
+mod number;
 mod orientation;
 mod parse;
 mod pass_through;
@@ -90,8 +91,9 @@ pub use error::{Error, Result};
 pub use memory::available_memory;
 pub use meta::{ModelInfo, Normaliser, Skill, DEFAULT_PASS_THROUGH};
 pub use model::{AnyCnmp, BlockUpdate, Cnmp};
+pub use number::{short_number, MAX_MAGNITUDE};
 pub use orientation::{Chart, OrientationGroup};
-pub use parse::{count_mismatch, parse_numbers, short_number, MAX_MAGNITUDE};
+pub use parse::{count_mismatch, parse_numbers};
 pub use pass_through::{
     check_speeds, PassThrough, MAX_SPEED_FACTOR, MEET_TOLERANCE, OVERSHOOT, SAME_PHASE,
 };

@@ -41,6 +41,12 @@ pub struct ModelInfo {
     /// records it; a blend holds its speed to it).
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub speeds: std::collections::BTreeMap<String, Vec<f64>>,
+    /// The fastest turn per unit phase of each skill's training
+    /// demonstrations, per orientation group (radians of geodesic angle
+    /// between consecutive rows over their phase step), by skill name
+    /// (training records it; a blend of pose skills turns no faster).
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub turn_speeds: std::collections::BTreeMap<String, Vec<f64>>,
     /// The spread (largest minus smallest value) of each output dimension
     /// over the training demonstrations; empty when not recorded (training
     /// records it; the planner derives its default junction tolerance from
@@ -200,6 +206,13 @@ impl ModelInfo {
     pub fn speed_of(&self, tp: &[f64]) -> Option<&[f64]> {
         let skill = self.skills.iter().find(|s| s.tp == tp)?;
         self.speeds.get(&skill.name).map(Vec::as_slice)
+    }
+
+    /// The recorded [`ModelInfo::turn_speeds`] of the skill with exactly
+    /// these task parameters, if any.
+    pub fn turn_speed_of(&self, tp: &[f64]) -> Option<&[f64]> {
+        let skill = self.skills.iter().find(|s| s.tp == tp)?;
+        self.turn_speeds.get(&skill.name).map(Vec::as_slice)
     }
 
     /// The skill of that name.

@@ -6,27 +6,7 @@ use std::str::FromStr;
 use crate::error::{Error, Result};
 use crate::meta::Skill;
 
-/// The largest magnitude a number on the command line (or any list these
-/// parsers read) may have: beyond it the network's arithmetic overflows.
-pub const MAX_MAGNITUDE: f64 = 1e100;
-
-/// A number as messages write it: plainly when that is short (`0.25`,
-/// `1000`), in exponent form when it is not (`1e300`, `1e-300`), so that a
-/// refusal of a hostile value stays one readable line.
-///
-/// ```
-/// assert_eq!(cnmp_core::short_number(0.25), "0.25");
-/// assert_eq!(cnmp_core::short_number(1e300), "1e300");
-/// assert_eq!(cnmp_core::short_number(-1e-300), "-1e-300");
-/// ```
-pub fn short_number(v: f64) -> String {
-    let a = v.abs();
-    if a == 0.0 || !a.is_finite() || (1e-4..1e9).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
+use crate::number::MAX_MAGNITUDE;
 
 /// What is wrong when `found` numbers are given where the model has one per
 /// name of `names`, in the words every front end uses (it puts the flag or

@@ -259,6 +259,7 @@ impl Dataset {
             world: self.world.clone(),
             levels: self.levels.clone(),
             speeds: self.skill_speeds(),
+            turn_speeds: self.skill_turn_speeds(),
             ranges: self.value_ranges(),
             orientations: self.orientation_groups(),
             rho: (!self.orientations.is_empty()).then(|| self.pose_weight()),
@@ -301,6 +302,39 @@ impl Dataset {
                 }
                 for (j, s) in speed.iter_mut().enumerate() {
                     *s = s.max((demo.row(i)[j] - demo.row(i - 1)[j]).abs() / dt);
+                }
+            }
+        }
+        out
+    }
+
+    /// The fastest turn per unit phase of each named skill's training
+    /// demos, per orientation group: the geodesic angle between the
+    /// rotations of consecutive rows (q and -q are one) over their phase
+    /// step. Empty without orientation groups.
+    pub fn skill_turn_speeds(&self) -> std::collections::BTreeMap<String, Vec<f64>> {
+        let mut out = std::collections::BTreeMap::new();
+        if self.orientations.is_empty() {
+            return out;
+        }
+        let Ok(metric) = cnmp_core::PoseDistance::new(self.d_y(), self.orientations.clone(), 1.0)
+        else {
+            return out;
+        };
+        let groups = self.orientations.len();
+        for demo in self.training() {
+            let Some(name) = &demo.skill else { continue };
+            let speed: &mut Vec<f64> = out.entry(name.clone()).or_insert_with(|| vec![0.0; groups]);
+            for i in 1..demo.len() {
+                let dt = demo.phase[i] - demo.phase[i - 1];
+                if dt <= 0.0 {
+                    continue;
+                }
+                for (g, s) in speed.iter_mut().enumerate() {
+                    let turn = metric.angle(g, demo.row(i - 1), demo.row(i));
+                    if turn.is_finite() {
+                        *s = s.max(turn / dt);
+                    }
                 }
             }
         }

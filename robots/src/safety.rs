@@ -351,7 +351,8 @@ impl SafetyCheck {
                 .max((10.0 / 3f64.sqrt() * d / a).sqrt());
         }
         let longest = crate::MAX_RECORDING_SECONDS;
-        if !(duration <= longest) {
+        // NaN is refused too.
+        if duration.is_nan() || duration > longest {
             return Err(Error::InvalidSetting {
                 name: "approach",
                 reason: format!(

@@ -17,7 +17,7 @@ use serde_json::{json, Value};
 use super::Args;
 use crate::error::{CliError, CliResult};
 use crate::plot::recorder::{draw_recording, Dims, RecorderArgs};
-use crate::robot::pose_ik::{pose_path_to_joints, PoseJoints};
+use crate::robot::ik::{pose_path_to_joints, PoseJoints};
 
 /// The box on the table: x, y, z (m), then the gripper's quaternion x, y,
 /// z, w (pointing down, turned about the vertical), where the demos of

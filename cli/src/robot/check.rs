@@ -1,8 +1,9 @@
-//! `cnmp robot check|fk|ik`: the safety check and the kinematics of a recorder file.
+//! `cnmp robot check|fk`: the safety check and the forward kinematics of a
+//! recorder file.
 
 use std::path::PathBuf;
 
-use robots::{IkConfig, SafetyCheck};
+use robots::SafetyCheck;
 
 use super::*;
 use crate::error::CliResult;
@@ -36,25 +37,6 @@ pub(super) struct ConvertArgs {
     /// Recorder CSV to write.
     #[arg(long)]
     pub(super) out: PathBuf,
-}
-
-#[derive(clap::Args, Debug)]
-pub(super) struct IkArgs {
-    #[command(flatten)]
-    pub(super) convert: ConvertArgs,
-    /// Joint positions `q1,q2,...` to seed the first row (default: home).
-    /// With a pose trajectory, also the arm's current state that the
-    /// safety check measures the first point from.
-    #[arg(long)]
-    pub(super) seed: Option<String>,
-    /// Seconds per unit of phase of a pose trajectory written by `cnmp
-    /// plan`, `blend` or `predict` (its `t` column).
-    #[arg(long, default_value_t = 10.0)]
-    pub(super) seconds_per_phase: f64,
-    /// Largest change of one joint between two points (rad) in the safety
-    /// check of a pose trajectory.
-    #[arg(long, default_value_t = SafetyCheck::DEFAULT_MAX_STEP)]
-    pub(super) max_step: f64,
 }
 
 pub(super) fn check(a: CheckArgs) -> CliResult {
@@ -113,27 +95,6 @@ pub(super) fn fk(a: ConvertArgs) -> CliResult {
         "wrote {} rows with poses to {}",
         rec.samples.len(),
         a.out.display()
-    );
-    Ok(())
-}
-
-pub(super) fn ik(a: IkArgs) -> CliResult {
-    let c = &a.convert;
-    if !super::pose_ik::is_recorder(&c.traj)? {
-        return super::pose_ik::ik_of_poses(&a);
-    }
-    let (arm, mut rec, index) = load(&c.robot, &c.traj)?;
-    let seed = match &a.seed {
-        Some(s) => joints_of(s, &arm, "--seed")?,
-        None => arm.home().to_vec(),
-    };
-    rec.compute_arm_joints(index, &arm, &seed, &IkConfig::default())
-        .map_err(robot_err(&c.traj))?;
-    rec.write(&c.out).map_err(robot_err(&c.out))?;
-    eprintln!(
-        "wrote {} rows with joints to {}",
-        rec.samples.len(),
-        c.out.display()
     );
     Ok(())
 }

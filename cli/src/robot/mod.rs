@@ -12,8 +12,8 @@ use crate::util::parse_f64_list;
 
 mod arm_arg;
 mod check;
+pub(crate) mod ik;
 mod play;
-pub(crate) mod pose_ik;
 mod record;
 #[cfg(feature = "ros1")]
 mod ros1;
@@ -22,7 +22,8 @@ mod ros2;
 mod run;
 
 pub(crate) use arm_arg::{load_arm, ArmArgs};
-use check::{CheckArgs, ConvertArgs, IkArgs};
+use check::{CheckArgs, ConvertArgs};
+use ik::IkArgs;
 use play::PlayArgs;
 use record::RecordArgs;
 use run::RunArgs;
@@ -175,7 +176,7 @@ pub(crate) fn run(args: Args) -> CliResult {
     match args.command {
         RobotCommand::Check(a) => check::check(a),
         RobotCommand::Fk(a) => check::fk(a),
-        RobotCommand::Ik(a) => check::ik(a),
+        RobotCommand::Ik(a) => ik::ik(a),
         RobotCommand::Play(a) => play::play(a),
         RobotCommand::Record(a) => record::record(a),
         RobotCommand::Run(a) => run::run(a),

@@ -1,20 +1,61 @@
-//! `cnmp robot ik` of a pose trajectory: the `t` column and the seven pose
-//! columns (their `_mean`s) of a `cnmp plan`, `blend` or `predict` output
-//! to joints by IK warm-started along the path, the safety check, and the
-//! recorder layout with the poses (by FK of the joints) and the joints.
+//! `cnmp robot ik`: the joints of a recorder file's poses, or of a pose
+//! trajectory (the `t` column and the seven pose columns, their `_mean`s,
+//! of a `cnmp plan`, `blend` or `predict` output) by IK warm-started along
+//! the path, the safety check, and the recorder layout with the poses (by
+//! FK of the joints) and the joints.
 
 use std::path::Path;
 
 use csv_table::CsvText;
 use robots::{IkConfig, JointTrajectory, Pose, Recording, SafetyCheck, TIME_COLUMN};
 
-use super::check::IkArgs;
-use super::{joints_of, robot_err};
+use super::check::ConvertArgs;
+use super::{joints_of, load, robot_err};
 use crate::error::{CliError, CliResult};
 use crate::plot::sheet::Sheet;
 
+#[derive(clap::Args, Debug)]
+pub(super) struct IkArgs {
+    #[command(flatten)]
+    pub(super) convert: ConvertArgs,
+    /// Joint positions `q1,q2,...` to seed the first row (default: home).
+    /// With a pose trajectory, also the arm's current state that the
+    /// safety check measures the first point from.
+    #[arg(long)]
+    pub(super) seed: Option<String>,
+    /// Seconds per unit of phase of a pose trajectory written by `cnmp
+    /// plan`, `blend` or `predict` (its `t` column).
+    #[arg(long, default_value_t = 10.0)]
+    pub(super) seconds_per_phase: f64,
+    /// Largest change of one joint between two points (rad) in the safety
+    /// check of a pose trajectory.
+    #[arg(long, default_value_t = SafetyCheck::DEFAULT_MAX_STEP)]
+    pub(super) max_step: f64,
+}
+
+pub(super) fn ik(a: IkArgs) -> CliResult {
+    let c = &a.convert;
+    if !is_recorder(&c.traj)? {
+        return ik_of_poses(&a);
+    }
+    let (arm, mut rec, index) = load(&c.robot, &c.traj)?;
+    let seed = match &a.seed {
+        Some(s) => joints_of(s, &arm, "--seed")?,
+        None => arm.home().to_vec(),
+    };
+    rec.compute_arm_joints(index, &arm, &seed, &IkConfig::default())
+        .map_err(robot_err(&c.traj))?;
+    rec.write(&c.out).map_err(robot_err(&c.out))?;
+    eprintln!(
+        "wrote {} rows with joints to {}",
+        rec.samples.len(),
+        c.out.display()
+    );
+    Ok(())
+}
+
 /// Whether the file at `path` is in the recorder layout (a `Time` column).
-pub(super) fn is_recorder(path: &Path) -> CliResult<bool> {
+fn is_recorder(path: &Path) -> CliResult<bool> {
     let text = CsvText::read(path)?;
     let header = text.records().header()?;
     Ok(header.names.iter().any(|n| n == TIME_COLUMN))
@@ -42,7 +83,7 @@ fn pose_column(names: &[String], k: usize) -> Option<usize> {
     })
 }
 
-pub(super) fn ik_of_poses(a: &IkArgs) -> CliResult {
+fn ik_of_poses(a: &IkArgs) -> CliResult {
     let c = &a.convert;
     let path = &c.traj;
     if !(a.seconds_per_phase > 0.0 && a.seconds_per_phase.is_finite()) {
