@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 
+use crate::closed_form::UrGeometry;
 use crate::error::{Error, Result};
 use crate::kind::RobotKind;
 use crate::kinematics::Chain;
@@ -168,6 +169,8 @@ pub struct Arm {
     limits: Vec<JointLimit>,
     notes: Vec<LimitNote>,
     home: Vec<f64>,
+    /// The chain's UR geometry when it has one: IK in closed form.
+    ur: Option<UrGeometry>,
 }
 
 impl Arm {
@@ -253,6 +256,7 @@ impl Arm {
             })
             .collect::<Vec<_>>();
         let home = limits.iter().map(|l| l.clamp(0.0)).collect();
+        let ur = UrGeometry::recognise(&c.chain);
         Arm {
             name,
             kind: None,
@@ -266,6 +270,7 @@ impl Arm {
             limits,
             notes,
             home,
+            ur,
         }
     }
 
@@ -426,6 +431,25 @@ impl Arm {
             out.extend(Pose::from_iso(&self.chain.fk(row)).to_array());
         }
         Ok(())
+    }
+
+    /// Whether [`Arm::ik`] solves this arm in closed form: its chain has
+    /// the geometry of a Universal Robots arm (six revolute joints, the
+    /// second, third and fourth axes parallel, the first perpendicular to
+    /// them, the fifth perpendicular to the fourth and the sixth meeting
+    /// the fifth at a right angle), read from the URDF's joint axes and
+    /// offsets, not its name. Other arms use damped least squares.
+    pub fn has_closed_form_ik(&self) -> bool {
+        self.ur.is_some()
+    }
+
+    pub(crate) fn ur_geometry(&self) -> Option<&UrGeometry> {
+        self.ur.as_ref()
+    }
+
+    /// The tip pose at `q` (`dof` values, unchecked).
+    pub(crate) fn fk_iso(&self, q: &[f64]) -> Isometry3<f64> {
+        self.chain.fk(q)
     }
 
     /// End pose and the 6 x n geometric Jacobian (rows: vx vy vz wx wy wz,

@@ -7,6 +7,15 @@
 //! to the equivalent configuration nearest its seed (continuous joints,
 //! and revolute joints whose range exceeds a turn), so that consecutive
 //! points never flip between solutions or jump by 2 pi.
+//!
+//! An arm with the geometry of a Universal Robots arm
+//! ([`Arm::has_closed_form_ik`]) is solved in closed form first
+//! ([`crate::closed_form`]): of its up to eight solutions, moved by whole
+//! turns to the nearest the seed within the limits, the one nearest the
+//! seed that reaches the tolerance (polished by the iteration above when
+//! the URDF's geometry is exact only to its rounding). When none does
+//! (the pose is out of reach, or every solution is beyond a limit) the
+//! numerical solver runs and reports the point as it does for any arm.
 
 use std::f64::consts::{PI, TAU};
 
@@ -15,6 +24,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::arm::{Arm, Pose};
+use crate::closed_form::UrGeometry;
 use crate::error::{Error, Result};
 
 /// Settings of the IK solver. `Default` reaches 1e-9 m and 1e-9 rad.
@@ -36,6 +46,10 @@ pub struct IkConfig {
     pub restarts: usize,
     /// Seed of the random restarts.
     pub seed: u64,
+    /// Solve an arm with the UR geometry in closed form
+    /// ([`Arm::has_closed_form_ik`]); `false` uses the numerical solver
+    /// for every arm.
+    pub closed_form: bool,
 }
 
 impl Default for IkConfig {
@@ -48,6 +62,7 @@ impl Default for IkConfig {
             max_step: 0.5,
             restarts: 40,
             seed: 0,
+            closed_form: true,
         }
     }
 }
@@ -107,6 +122,10 @@ struct Work {
     cj: Vec<f64>,
     dq: Vec<f64>,
     cand: Vec<f64>,
+    /// The closed form's solutions, then those within the limits with
+    /// their squared distance from the seed.
+    solutions: Vec<[f64; 6]>,
+    ranked: Vec<(f64, [f64; 6])>,
 }
 
 fn attempt(
@@ -225,6 +244,18 @@ fn nearest_turn(arm: &Arm, q: &mut [f64], seed: &[f64]) {
     }
 }
 
+/// `v` moved by whole turns to the value nearest `seed` within
+/// `[min, max]`; `false` when no such value is within them.
+fn turn_towards(v: &mut f64, seed: f64, min: f64, max: f64) -> bool {
+    let lo = ((min - *v) / TAU).ceil();
+    let hi = ((max - *v) / TAU).floor();
+    if lo > hi || lo.is_nan() || hi.is_nan() {
+        return false;
+    }
+    *v += ((seed - *v) / TAU).round().clamp(lo, hi) * TAU;
+    true
+}
+
 impl Arm {
     /// Joint positions reaching `target`, starting from `seed` (the previous
     /// solution along a trajectory, or the current state). Stays within the
@@ -232,6 +263,11 @@ impl Arm {
     /// the one nearest the seed. When the seed does not converge, tries
     /// `settings.restarts` seeded random configurations (the first half
     /// near the seed) and returns the first that converges.
+    ///
+    /// An arm with the UR geometry ([`Arm::has_closed_form_ik`]) is solved
+    /// in closed form instead (unless `settings.closed_form` is `false`):
+    /// the solution nearest the seed of its up to eight, within the
+    /// limits; the numerical solver runs only when none reaches the pose.
     pub fn ik(&self, target: &Pose, seed: &[f64], settings: &IkConfig) -> Result<Vec<f64>> {
         let mut work = self.work();
         self.ik_at(target, seed, settings, None, &mut work)
@@ -244,6 +280,8 @@ impl Arm {
             cj: Vec::with_capacity(6 * n),
             dq: Vec::with_capacity(n),
             cand: Vec::with_capacity(n),
+            solutions: Vec::new(),
+            ranked: Vec::new(),
         }
     }
 
@@ -285,6 +323,11 @@ impl Arm {
             nearest_turn(self, &mut a.q, seed);
             a.q
         };
+        if let Some(ur) = self.ur_geometry().filter(|_| settings.closed_form) {
+            if let Some(q) = self.closed_form(ur, &t, seed, settings, work) {
+                return Ok(q);
+            }
+        }
         let mut best = attempt(self, &t, seed, Some(seed), settings, work);
         let mut total = best.iterations;
         if ok(&best) {
@@ -327,6 +370,58 @@ impl Arm {
         })
     }
 
+    /// The closed-form solution nearest `seed` within the limits that
+    /// reaches the tolerance; `None` when there is none.
+    fn closed_form(
+        &self,
+        ur: &UrGeometry,
+        t: &Isometry3<f64>,
+        seed: &[f64],
+        settings: &IkConfig,
+        work: &mut Work,
+    ) -> Option<Vec<f64>> {
+        ur.solve(t, seed, &mut work.solutions);
+        work.ranked.clear();
+        for sol in &work.solutions {
+            let mut q = *sol;
+            if !q
+                .iter_mut()
+                .zip(seed)
+                .zip(self.limits())
+                .all(|((v, s), l)| turn_towards(v, *s, l.min, l.max))
+            {
+                continue;
+            }
+            let d = q
+                .iter()
+                .zip(seed)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>();
+            work.ranked.push((d, q));
+        }
+        work.ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let ranked = std::mem::take(&mut work.ranked);
+        let mut found = None;
+        for (_, q) in &ranked {
+            let (pe, re) = errs(&pose_error(t, &self.fk_iso(q)));
+            if pe <= settings.position_tolerance && re <= settings.orientation_tolerance {
+                found = Some(q.to_vec());
+                break;
+            }
+            // An inexact URDF (pi/2 rounded): polish.
+            let mut a = attempt(self, t, q, None, settings, work);
+            if a.pos_err <= settings.position_tolerance
+                && a.rot_err <= settings.orientation_tolerance
+            {
+                nearest_turn(self, &mut a.q, seed);
+                found = Some(a.q);
+                break;
+            }
+        }
+        work.ranked = ranked;
+        found
+    }
+
     /// Joint positions for a sequence of poses, each solved from the
     /// previous solution (the first from `seed`). A point that cannot be
     /// reached is an [`Error::IkFailed`] naming its index and the
@@ -352,6 +447,31 @@ impl Arm {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_ur10_closed_form_has_eight_distinct_exact_solutions() {
+        let arm = Arm::ur10();
+        let q = [0.4, -1.1, 1.3, -0.9, 1.2, 0.5];
+        let t = arm.fk_iso(&q);
+        let mut out = Vec::new();
+        arm.ur_geometry().unwrap().solve(&t, &q, &mut out);
+        assert_eq!(out.len(), 8, "{out:?}");
+        for (i, s) in out.iter().enumerate() {
+            let (pe, re) = errs(&pose_error(&t, &arm.fk_iso(s)));
+            assert!(pe < 1e-12 && re < 1e-12, "{s:?}: {pe} m, {re} rad");
+            for o in &out[..i] {
+                let d = s
+                    .iter()
+                    .zip(o)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                assert!(d > 1e-3, "{s:?} twice");
+            }
+        }
+        assert!(out
+            .iter()
+            .any(|s| s.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-12)));
+    }
 
     #[test]
     fn whole_turns_move_towards_the_seed_within_limits() {

@@ -6,8 +6,9 @@
 //! - [`Arm`]: kinematic models of the UR10 (CB3) and both Baxter arms, with
 //!   forward kinematics ([`Arm::fk`]), damped-least-squares inverse
 //!   kinematics within the joint limits ([`Arm::ik`], [`Arm::ik_path`]
-//!   seeded from the previous solution) and the manufacturers' joint
-//!   limits ([`JointLimit`]).
+//!   seeded from the previous solution; in closed form for a chain with
+//!   the geometry of a Universal Robots arm, [`Arm::has_closed_form_ik`])
+//!   and the manufacturers' joint limits ([`JointLimit`]).
 //! - [`SafetyCheck`]: the check every motion passes first: joint limits,
 //!   velocity, acceleration, the largest per-step change, NaN, time order
 //!   and the distance of the first point from the current state. A refusal
@@ -99,6 +100,7 @@
 mod arm;
 pub mod bridge;
 mod builtin;
+mod closed_form;
 mod error;
 mod ik;
 mod kind;
