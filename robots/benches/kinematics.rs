@@ -1,10 +1,13 @@
 //! Forward and inverse kinematics per point, on the built-in 7-DoF Baxter
 //! arm and the 6-DoF UR10 (and the Panda of `../shared/urdf` when it is
 //! there), beside `k`'s own chain (FK) and `k`'s `JacobianIkSolver` (IK)
-//! on the same configurations.
+//! on the same configurations; and on the UR10, its closed-form IK against
+//! the numerical solver (`IkConfig::closed_form = false`) on the same
+//! poses: along the 200-point path, warm-started; 200 random poses each
+//! from a seed 0.3 to 0.5 rad away per joint; the same from the home pose.
 //!
-//! `cargo bench -p robots --bench kinematics`; results land in
-//! `target/criterion/kinematics/<id>/`.
+//! `cargo bench -p robots --bench kinematics [-- ur10_ik]`; results land
+//! in `target/criterion/<group>/<id>/`.
 
 // criterion's macros generate undocumented public functions.
 #![allow(missing_docs)]
@@ -141,5 +144,92 @@ fn kinematics(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, kinematics);
+/// Random reachable poses of `arm` and, for each, a seed 0.3 to 0.5 rad
+/// away per joint (within the limits).
+fn far_seeded(arm: &Arm, n: usize) -> (Vec<Pose>, Vec<Vec<f64>>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(24);
+    let qs = configs(arm, n);
+    let seeds = qs
+        .iter()
+        .map(|q| {
+            q.iter()
+                .zip(arm.limits())
+                .map(|(v, l)| {
+                    let d = rng.random_range(0.3..0.5);
+                    let s = if rng.random_bool(0.5) { v + d } else { v - d };
+                    l.clamp(s)
+                })
+                .collect()
+        })
+        .collect();
+    (qs.iter().map(|q| arm.fk(q).unwrap()).collect(), seeds)
+}
+
+/// How many of `poses` each setting solves to 1e-6 m and rad from its
+/// seed, printed.
+fn solved(arm: &Arm, what: &str, poses: &[Pose], seeds: &[Vec<f64>], config: &IkConfig) {
+    let ok = poses
+        .iter()
+        .zip(seeds)
+        .filter(|(p, s)| {
+            arm.ik(p, s, config).is_ok_and(|q| {
+                let got = arm.fk(&q).unwrap();
+                got.position_distance(p) <= 1e-6 && got.orientation_distance(p) <= 1e-6
+            })
+        })
+        .count();
+    println!(
+        "ur10_ik/{what}: {ok} of {} poses solved to 1e-6 m and rad",
+        poses.len()
+    );
+}
+
+fn ur10_ik(c: &mut Criterion) {
+    let arm = Arm::ur10();
+    assert!(arm.has_closed_form_ik());
+    let closed = IkConfig::default();
+    let numerical = IkConfig {
+        closed_form: false,
+        ..IkConfig::default()
+    };
+    let mut g = c.benchmark_group("ur10_ik");
+    let p = path(&arm);
+    let poses: Vec<Pose> = p.iter().map(|q| arm.fk(q).unwrap()).collect();
+    println!("ur10_ik/*_path_x200: IK along the 200-point path, warm-started (per iteration)");
+    for (name, config) in [("closed_form", &closed), ("numerical", &numerical)] {
+        g.bench_function(format!("{name}_path_x200"), |b| {
+            b.iter(|| black_box(arm.ik_path(black_box(&poses), &p[0], config).unwrap()))
+        });
+    }
+    let (targets, seeds) = far_seeded(&arm, 200);
+    println!("ur10_ik/*_far_x200: IK of 200 random poses, each from a seed 0.3-0.5 rad away per joint (per iteration)");
+    for (name, config) in [("closed_form", &closed), ("numerical", &numerical)] {
+        solved(&arm, &format!("{name}_far_x200"), &targets, &seeds, config);
+        g.bench_function(format!("{name}_far_x200"), |b| {
+            b.iter(|| {
+                for (t, s) in targets.iter().zip(&seeds) {
+                    let _ = black_box(arm.ik(black_box(t), s, config));
+                }
+            })
+        });
+    }
+    // The same poses from one seed for all (the home pose), as a user who
+    // knows nothing of the arm's state: the numerical solver needs its
+    // restarts for the far ones.
+    let home = vec![arm.home().to_vec(); targets.len()];
+    println!("ur10_ik/*_home_x200: the same 200 poses, each from the home pose (per iteration)");
+    for (name, config) in [("closed_form", &closed), ("numerical", &numerical)] {
+        solved(&arm, &format!("{name}_home_x200"), &targets, &home, config);
+        g.bench_function(format!("{name}_home_x200"), |b| {
+            b.iter(|| {
+                for t in &targets {
+                    let _ = black_box(arm.ik(black_box(t), arm.home(), config));
+                }
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, kinematics, ur10_ik);
 criterion_main!(benches);
