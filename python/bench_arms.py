@@ -12,11 +12,18 @@ go to docs/RESULTS.md).
   and orientation) and a damped-least-squares loop on Pinocchio
   (`computeFrameJacobian`, the loop Pinocchio's documentation gives), each
   to 1e-9 m / rad or its iteration cap; reports how many points each
-  solved to 1e-6 and the median of repeats.
+  solved to 1e-6 and the median of repeats;
+- IK of 100 random poses, each from a seed 0.3 to 0.5 rad away per joint:
+  `Arm.ik` against ikpy on the same poses and seeds (ikpy's chain spelled
+  from base to tip by tests/ikpy_reference.py).
+
+A UR arm (`--urdf ../shared/urdf/ur10.urdf --base base_link --tip tool0`)
+runs the closed-form IK (`Arm.closed_form_ik`).
 """
 
 import argparse
 import pathlib
+import sys
 import statistics
 import time
 
@@ -129,41 +136,60 @@ def main():
           f"pinocchio DLS {t_dls * 1e3:.1f} ms ({solved['pinocchio DLS']}/200), ratio {t_dls / t_ik:.1f}x")
 
     try:
-        import ikpy.chain
+        import ikpy  # noqa: F401
     except ImportError:
         print("ik: ikpy is not installed, not compared")
         return
-    import warnings
+    sys.path.insert(0, str(ROOT / "python" / "tests"))
+    import ikpy_reference
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        chain = ikpy.chain.Chain.from_urdf_file(a.urdf, base_elements=[arm.base], last_link_vector=None)
-    movable = [i for i, l in enumerate(chain.links) if l.name in arm.joint_names]
-    assert [chain.links[i].name for i in movable] == arm.joint_names, [l.name for l in chain.links]
+    chain, movable = ikpy_reference.chain(a.urdf, arm.base, arm.tip, arm.joint_names)
 
-    def ikpy_ik():
-        q = np.zeros(len(chain.links))
-        q[movable] = seed
+    def ikpy_path():
+        q = seed
         out = np.empty((len(poses), arm.dof))
         for k, p in enumerate(poses):
-            x, y, z, w = p[3:]
-            r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                          [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                          [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-            frame = np.eye(4)
-            frame[:3, :3] = r
-            frame[:3, 3] = p[:3]
-            q = chain.inverse_kinematics_frame(frame, initial_position=q, orientation_mode="all")
-            out[k] = q[movable]
+            q = ikpy_reference.solve(chain, movable, p, q)
+            out[k] = q
         return out
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        sol = ikpy_ik()
-        ok = sum(max(pose_error(arm, q, p)) < 1e-6 for q, p in zip(sol, poses))
-        t_ikpy = median_time(ikpy_ik, 1)
-    print(f"ik 200-point path: ikpy {t_ikpy * 1e3:.1f} ms ({ok}/200 to 1e-6), ratio {t_ikpy / t_ik:.1f}x")
+    def count(sol, targets, tol):
+        return sum(max(pose_error(arm, q, p)) <= tol for q, p in zip(sol, targets))
 
+    sol = ikpy_path()
+    t_ikpy = median_time(ikpy_path, 1)
+    print(f"ik 200-point path: ikpy {t_ikpy * 1e3:.1f} ms ({count(sol, poses, 1e-6)}/200 to 1e-6, "
+          f"{count(sol, poses, 1e-3)}/200 to 1e-3), ratio {t_ikpy / t_ik:.1f}x")
+
+    # Random poses, each from a seed 0.3 to 0.5 rad away per joint.
+    n = 100
+    targets = arm.fk(qs[:n])
+    d = rng.uniform(0.3, 0.5, size=(n, arm.dof)) * rng.choice([-1.0, 1.0], size=(n, arm.dof))
+    first = qs[:n] + d
+    inside = (first >= arm.limits["lower"]) & (first <= arm.limits["upper"])
+    seeds = np.clip(np.where(inside, first, qs[:n] - d), arm.limits["lower"], arm.limits["upper"])
+
+    def ours_far():
+        out = np.full((n, arm.dof), np.nan)
+        for k in range(n):
+            try:
+                out[k] = arm.ik(targets[k], seed=seeds[k])
+            except ValueError:
+                pass
+        return out
+
+    def ikpy_far():
+        return np.array([ikpy_reference.solve(chain, movable, p, s) for p, s in zip(targets, seeds)])
+
+    ours = ours_far()
+    theirs = ikpy_far()
+    t_o = median_time(ours_far, a.repeats)
+    t_i = median_time(ikpy_far, 1)
+    ok_o = count(ours, targets, 1e-6)
+    print(f"ik {n} random poses from seeds 0.3-0.5 rad away: cnmp {t_o * 1e3:.2f} ms ({ok_o}/{n} to 1e-6, "
+          f"{'closed form' if arm.closed_form_ik else 'numerical'}), ikpy {t_i * 1e3:.1f} ms "
+          f"({count(theirs, targets, 1e-6)}/{n} to 1e-6, {count(theirs, targets, 1e-3)}/{n} to 1e-3), "
+          f"ratio {t_i / t_o:.1f}x")
 
 if __name__ == "__main__":
     main()

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Tests the Python package on a fresh machine: a new virtual environment with
-# pytest, hypothesis, numpy, matplotlib and pin (Pinocchio, the independent
+# pytest, hypothesis, numpy, matplotlib, pin (Pinocchio, the independent
 # reference the arms' forward kinematics are checked against; about a minute
-# to install) from the package registry, the
+# to install) and ikpy (the reference their inverse kinematics is compared
+# with) from the package registry, the
 # extension module built by cargo into the workspace's target dir (the test
 # profile and the feature set of `cargo test --workspace`, so that CI builds
 # the crates once: only pyo3, numpy and the binding itself are compiled
@@ -27,7 +28,7 @@ rm -rf "$venv"
 # shellcheck disable=SC1091
 source "$venv/bin/activate"
 python -m pip install -q --upgrade pip
-python -m pip install -q pytest hypothesis numpy matplotlib pin
+python -m pip install -q pytest hypothesis numpy matplotlib pin ikpy
 
 echo "python-test: building the extension and the cnmp binary (cargo, test profile)"
 # --tests keeps the features of `cargo test --workspace` (dev-dependencies

@@ -289,6 +289,13 @@ impl PyArm {
         self.arm.tip()
     }
 
+    /// Whether `ik` solves this arm in closed form (a chain with the
+    /// geometry of a Universal Robots arm); else damped least squares.
+    #[getter]
+    fn closed_form_ik(&self) -> bool {
+        self.arm.has_closed_form_ik()
+    }
+
     /// The built-in's name or the URDF file.
     #[getter]
     fn name(&self) -> &str {

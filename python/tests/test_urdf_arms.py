@@ -154,3 +154,81 @@ def test_shared_fk_agrees_with_pinocchio(file, base, tip):
         worst_r = max(worst_r, np.linalg.norm(pin.log3(r.T @ t.rotation)))
     print(f"{file} {base} -> {tip}: 1000 configurations, worst {worst_p:.2e} m, {worst_r:.2e} rad")
     assert worst_p < 1e-9 and worst_r < 1e-9
+
+
+def _ikpy():
+    try:
+        import ikpy.chain  # noqa: F401
+    except ImportError:
+        pytest.skip("PyPI's `ikpy` is not installed: IK is not compared with it")
+    if not SHARED.exists():
+        pytest.skip(f"{SHARED} is absent: IK is not compared with ikpy on the shared arms")
+    import ikpy_reference
+
+    return ikpy_reference
+
+
+def far_seeds(arm, qs, rng):
+    """Per configuration a seed 0.3 to 0.5 rad away in every joint, within limits."""
+    lo, hi = arm.limits["lower"], arm.limits["upper"]
+    d = rng.uniform(0.3, 0.5, size=qs.shape) * rng.choice([-1.0, 1.0], size=qs.shape)
+    first, other = qs + d, qs - d
+    inside = (first >= lo) & (first <= hi)
+    return np.clip(np.where(inside, first, other), lo, hi)
+
+
+def pose_errors(arm, q, target):
+    got = arm.fk(q)
+    dot = min(1.0, abs(float(np.dot(got[3:], target[3:]))))
+    return float(np.linalg.norm(got[:3] - target[:3])), 2.0 * float(np.arccos(dot))
+
+
+# What counts as solved for ikpy (scipy's least squares on position and
+# rotation-matrix residuals): looser than the 1e-6 the toolkit must reach,
+# so that every pose ikpy nearly solves is among those compared.
+IKPY_SOLVED = (1e-4, 1e-3)
+
+
+@pytest.mark.parametrize("file,base,tip", CHAINS)
+def test_shared_ik_solves_the_poses_ikpy_solves(file, base, tip):
+    import time
+
+    ref = _ikpy()
+    arm = cnmp.robots.Arm(SHARED / file, base=base, tip=tip)
+    chain, movable = ref.chain(SHARED / file, base, tip, arm.joint_names)
+    rng = np.random.default_rng(24)
+    qs = random_q(arm, rng, 40)
+    seeds = far_seeds(arm, qs, rng)
+    poses = arm.fk(qs)
+    # ikpy's FK of the same configurations agrees with the toolkit's.
+    for q, p in zip(qs[:5], poses[:5]):
+        full = np.zeros(len(chain.links))
+        full[movable] = q
+        np.testing.assert_allclose(chain.forward_kinematics(full), ref.frame(p), atol=1e-9)
+    ikpy_ok, ikpy_tight, ours_ok, t_ikpy, t_ours = [], 0, [], 0.0, 0.0
+    for p, s in zip(poses, seeds):
+        t0 = time.perf_counter()
+        q = ref.solve(chain, movable, p, s)
+        t_ikpy += time.perf_counter() - t0
+        pe, re = pose_errors(arm, q, p)
+        ikpy_ok.append(pe <= IKPY_SOLVED[0] and re <= IKPY_SOLVED[1])
+        ikpy_tight += pe <= 1e-6 and re <= 1e-6
+        t0 = time.perf_counter()
+        try:
+            q = arm.ik(p, seed=s)
+        except ValueError:
+            ours_ok.append(False)
+            t_ours += time.perf_counter() - t0
+            continue
+        t_ours += time.perf_counter() - t0
+        assert np.all((q >= arm.limits["lower"]) & (q <= arm.limits["upper"]))
+        pe, re = pose_errors(arm, q, p)
+        ours_ok.append(pe <= 1e-6 and re <= 1e-6)
+    n = len(poses)
+    print(
+        f"{file} {base} -> {tip}: ikpy solved {sum(ikpy_ok)}/{n} to {IKPY_SOLVED[0]:g} m and "
+        f"{IKPY_SOLVED[1]:g} rad, {ikpy_tight}/{n} to 1e-6 ({t_ikpy / n * 1e3:.2f} ms a pose), cnmp {sum(ours_ok)}/{n} to 1e-6 "
+        f"({t_ours / n * 1e3:.3f} ms a pose, {'closed form' if arm.closed_form_ik else 'numerical'})"
+    )
+    missed = [i for i, (a, b) in enumerate(zip(ikpy_ok, ours_ok)) if a and not b]
+    assert not missed, f"poses ikpy solves and cnmp does not: {missed}"

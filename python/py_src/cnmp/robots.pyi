@@ -47,6 +47,9 @@ class Arm:
     @property
     def tip(self) -> str: ...
     @property
+    def closed_form_ik(self) -> bool:
+        """Whether `ik` is in closed form (a UR geometry); else damped least squares."""
+    @property
     def name(self) -> str: ...
 
 Robot = Union[Arm, str, os.PathLike[str]]
