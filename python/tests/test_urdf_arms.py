@@ -72,6 +72,11 @@ def test_an_arm_of_a_urdf_file(tmp_path):
     np.testing.assert_allclose(arm.fk(back), poses[:1], atol=1e-8)
     np.testing.assert_allclose(cnmp.robots.fk(arm, q), poses)
     assert cnmp.robots.joint_names(arm) == arm.joint_names
+    # Three joints: not a UR geometry, IK by damped least squares; the
+    # built-in UR10 (and its file) in closed form.
+    assert not arm.closed_form_ik
+    assert cnmp.robots.Arm("ur10").closed_form_ik
+    assert cnmp.robots.Arm(UR10, tip="tool0").closed_form_ik
 
 
 def test_the_safety_check_names_urdf_joints():
@@ -195,6 +200,7 @@ def test_shared_ik_solves_the_poses_ikpy_solves(file, base, tip):
 
     ref = _ikpy()
     arm = cnmp.robots.Arm(SHARED / file, base=base, tip=tip)
+    assert arm.closed_form_ik == file.startswith("ur"), file
     chain, movable = ref.chain(SHARED / file, base, tip, arm.joint_names)
     rng = np.random.default_rng(24)
     qs = random_q(arm, rng, 40)
