@@ -35,7 +35,10 @@ use crate::kinematics::Chain;
 const GEOMETRY_TOLERANCE: f64 = 1e-6;
 
 /// Below this the value a joint is solved from is degenerate and the
-/// joint is at a singularity.
+/// joint is at a singularity. (Not larger: near the wrist singularity the
+/// exact q6 is still well computed from the target, while the seed's q6
+/// would leave an error along the nearly singular direction that the
+/// polishing iteration cannot remove.)
 const SINGULAR: f64 = 1e-10;
 
 /// A cosine may leave [-1, 1] by this much through rounding (the pose is
@@ -62,13 +65,13 @@ impl Axis {
     }
 
     /// The signed angle about this axis' direction from `from` to `to`,
-    /// both taken perpendicular to it; `None` when either is (nearly)
-    /// along the axis.
-    fn angle(&self, from: &Vector3<f64>, to: &Vector3<f64>) -> Option<f64> {
+    /// both taken perpendicular to it; `None` when either's part
+    /// perpendicular to the axis is shorter than `min`.
+    fn angle(&self, from: &Vector3<f64>, to: &Vector3<f64>, min: f64) -> Option<f64> {
         let w = self.dir.into_inner();
         let a = from - w * w.dot(from);
         let b = to - w * w.dot(to);
-        if a.norm() < SINGULAR || b.norm() < SINGULAR {
+        if a.norm() < min || b.norm() < min {
             return None;
         }
         Some(w.dot(&a.cross(&b)).atan2(a.dot(&b)))
@@ -231,7 +234,7 @@ impl UrGeometry {
                 // where q5 leaves it; free at the wrist singularity.
                 let v = g.rotation.inverse() * u;
                 let x = a[4].turn(-q5, &w2);
-                let q6 = a[5].angle(&v, &x).unwrap_or(wrap(seed[5]));
+                let q6 = a[5].angle(&v, &x, SINGULAR).unwrap_or(wrap(seed[5]));
                 self.planar(&g, [q1, q5, q6], seed, out);
             }
         }
@@ -273,11 +276,13 @@ impl UrGeometry {
             // q2 turns the elbow's image of the fourth axis' point onto it.
             let z = a[2].motion(q3) * Point3::from(p4);
             let q2 = a[1]
-                .angle(&(z.coords - p2), &(target - p2))
+                .angle(&(z.coords - p2), &(target - p2), SINGULAR)
                 .unwrap_or(wrap(seed[1]));
             // q4: the rotation left after q2 and q3.
             let rest = a[2].turn(-q3, &a[1].turn(-q2, &(h.rotation * self.across4)));
-            let q4 = a[3].angle(&self.across4, &rest).unwrap_or(wrap(seed[3]));
+            let q4 = a[3]
+                .angle(&self.across4, &rest, SINGULAR)
+                .unwrap_or(wrap(seed[3]));
             out.push([q1, wrap(q2), wrap(q3), wrap(q4), q5, wrap(q6)]);
         }
     }

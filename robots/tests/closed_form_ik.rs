@@ -245,6 +245,25 @@ fn a_warm_started_path_stays_on_its_branch_without_turn_jumps() {
 }
 
 #[test]
+fn at_the_wrist_singularity_the_seed_keeps_its_wrist() {
+    // q5 = 0 (and nearly): the fourth and sixth axes line up, only
+    // q4 + q6 is fixed; the solution stays next to the seed.
+    let arm = Arm::ur10();
+    for q5 in [0.0, 1e-9, -3e-7, 1e-5] {
+        let q = [0.3, -1.2, 1.4, -1.8, q5, 0.2];
+        let target = arm.fk(&q).unwrap();
+        let seed: Vec<f64> = q.iter().map(|v| v + 0.01).collect();
+        let sol = arm.ik(&target, &seed, &IkConfig::default()).unwrap();
+        let got = arm.fk(&sol).unwrap();
+        assert!(got.position_distance(&target) <= 1e-9, "{q5}: {sol:?}");
+        assert!(got.orientation_distance(&target) <= 1e-9, "{q5}: {sol:?}");
+        for (a, b) in sol.iter().zip(&seed) {
+            assert!((a - b).abs() < 0.05, "q5 = {q5}: {sol:?} far from {seed:?}");
+        }
+    }
+}
+
+#[test]
 fn joint_limits_are_respected() {
     // Seeded at q, the closed form returns q; with the shoulder pan's
     // range cut to leave q[0] out, another of the solutions (the shoulder
