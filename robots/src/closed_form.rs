@@ -4,7 +4,10 @@
 //! third and fourth parallel (shoulder, elbow and first wrist joint), the
 //! fifth perpendicular to the fourth, and the sixth perpendicular to the
 //! fifth and meeting it in one point. In Denavit-Hartenberg terms, the
-//! arms whose only parameters are d1, a2, a3, d4, d5 and d6; the URDF's
+//! arms whose only parameters are d1, a2, a3, d4, d5 and d6 (the solution
+//! below needs only the conditions listed, so offsets between the first
+//! and second axes or the fourth and fifth, which UR arms do not have,
+//! are solved too); the URDF's
 //! own frames may differ (ur_description's `base_link` is turned by pi,
 //! the e-Series files place their frames differently), so the geometry is
 //! read from the chain itself: each joint's axis line in the base frame at
