@@ -256,7 +256,7 @@ impl Follow {
                     let mut lims = group.map(|j| limit[j]);
                     for _ in 0..MAX_TURN_ROUNDS {
                         let w = path_turn_speed(&path, d, h, metric, g);
-                        if !(w > w_max * (1.0 + 1e-6)) {
+                        if w <= w_max * (1.0 + 1e-6) {
                             break;
                         }
                         let f = w_max / w;
