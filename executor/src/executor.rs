@@ -105,6 +105,11 @@ pub struct Executor<P> {
     measured_time: f64,
     /// The measured state the last setpoint was computed from.
     from: Vec<f64>,
+    /// The setpoint before the last one, and the state it was computed
+    /// from (phase stopping's window), once there is one.
+    before_sp: Vec<f64>,
+    before_from: Vec<f64>,
+    have_before: bool,
     setpoint: Setpoint,
     limiter: Limiter,
     target: Vec<f64>,
@@ -170,6 +175,9 @@ impl<P: Predictor> Executor<P> {
             measured: vec![0.0; n],
             measured_time: 0.0,
             from: vec![0.0; n],
+            before_sp: vec![0.0; n],
+            before_from: vec![0.0; n],
+            have_before: false,
             setpoint,
             target: vec![0.0; n],
             limited: vec![0.0; n],
@@ -359,6 +367,17 @@ impl<P: Predictor> Executor<P> {
     /// later. A fault stops the run ([`Error::Fault`]; later steps are
     /// refused); after the end, the setpoint holds the end.
     pub fn step(&mut self, time: f64, measured: Option<&[f64]>) -> Result<&Setpoint> {
+        self.step_at(time, measured.map(|m| (time, m)))
+    }
+
+    /// [`Executor::step`] with the time the state was measured (s, the
+    /// same clock, at most `time`): the state-jump check judges the change
+    /// over the time between the states, not between the ticks, so that a
+    /// tick that comes early after a late one, or a state that arrived late,
+    /// is not taken for a jump. A state time that does not increase, or is
+    /// more than half a period after `time` (a stream's clock a little off
+    /// the run's is allowed), falls back to the tick's.
+    pub fn step_at(&mut self, time: f64, measured: Option<(f64, &[f64])>) -> Result<&Setpoint> {
         match self.stage {
             Stage::Ready => return Err(Error::State("step before start")),
             Stage::Done => return Err(Error::State("the run has ended")),
@@ -369,7 +388,7 @@ impl<P: Predictor> Executor<P> {
         self.stop_on_fault(r)
     }
 
-    fn step_inner(&mut self, time: f64, measured: Option<&[f64]>) -> Result<()> {
+    fn step_inner(&mut self, time: f64, measured: Option<(f64, &[f64])>) -> Result<()> {
         self.tick += 1;
         let previous = self.time;
         self.time = time;
@@ -421,19 +440,21 @@ impl<P: Predictor> Executor<P> {
                 }
                 false
             }
-            Some(m) => {
-                self.check_state(m, Some(time - self.measured_time))?;
+            Some((at, m)) => {
+                let at = if at > self.measured_time && at <= time + 0.5 * period {
+                    at
+                } else {
+                    time
+                };
+                self.check_state(m, Some(at - self.measured_time))?;
                 self.missing = 0;
                 self.measured.copy_from_slice(m);
-                self.measured_time = time;
+                self.measured_time = at;
                 true
             }
         };
         if let (true, Some(stop)) = (fresh, config.phase_stop) {
-            let distance = |a: &[f64], b: &[f64]| cnmp_core::euclidean(a, b);
-            let asked = distance(&self.setpoint.positions, &self.from);
-            let missed = distance(&self.setpoint.positions, &self.measured);
-            self.behind = missed > stop.threshold * asked + stop.floor;
+            self.behind = self.missed_of_asked(stop.threshold, stop.floor);
         }
         let rate = self.speed / config.duration * self.creep();
         self.phase = (self.phase + rate * dt).min(1.0);
@@ -618,9 +639,40 @@ impl<P: Predictor> Executor<P> {
                 e => Error::Robot(e),
             });
         }
+        // The setpoint replaced and its state: the window phase stopping
+        // judges at the next tick but one (none before the first tick).
+        self.before_sp.copy_from_slice(&self.setpoint.positions);
+        self.before_from.copy_from_slice(&self.from);
+        self.have_before = self.tick > 0;
         self.from.copy_from_slice(&self.measured);
         self.setpoint = setpoint;
         Ok(())
+    }
+
+    /// Whether the arm falls behind ([`crate::PhaseStop`]): along the step
+    /// the setpoint before last asked for (from the state it was computed
+    /// from), the arm has since missed more than `threshold` of it (plus
+    /// `floor`). Judging the setpoint before last gives the arm two ticks
+    /// for one step: a tick of transport delay (a state published before
+    /// the last setpoint arrived, as over ROS 2) does not count as falling
+    /// behind, a held arm still does. Before there is one, the last
+    /// setpoint and one tick.
+    fn missed_of_asked(&self, threshold: f64, floor: f64) -> bool {
+        let (sp, from) = if self.have_before {
+            (&self.before_sp, &self.before_from)
+        } else {
+            (&self.setpoint.positions, &self.from)
+        };
+        let mut asked = 0.0;
+        let mut along = 0.0;
+        for j in 0..sp.len() {
+            let ask = sp[j] - from[j];
+            asked += ask * ask;
+            along += (self.measured[j] - from[j]) * ask;
+        }
+        let asked = asked.sqrt();
+        let progress = if asked > 0.0 { along / asked } else { 0.0 };
+        asked - progress > threshold * asked + floor
     }
 
     /// The prediction at `phases` for each of two values `ys` of the online

@@ -75,7 +75,11 @@ fn backend<P: Predictor>(exec: &Executor<P>, e: robots::Error) -> Error {
         tick: exec.tick(),
         time: exec.setpoint().time,
         joint: None,
-        reason: FaultReason::Backend(e.to_string()),
+        // The reason alone: the fault's text says "robot backend" once.
+        reason: FaultReason::Backend(match e {
+            robots::Error::Backend { reason } => reason,
+            e => e.to_string(),
+        }),
     }
     .into()
 }
@@ -145,7 +149,7 @@ fn drive<P: Predictor, S: JointStream + ?Sized>(
             deadline = now;
         }
         let state = stream.read(now).map_err(|e| backend(exec, e))?;
-        let setpoint = exec.step(now, state.as_ref().map(|s| &s.positions[..]))?;
+        let setpoint = exec.step_at(now, state.as_ref().map(|s| (s.time, &s.positions[..])))?;
         let setpoint = setpoint.clone();
         stream.write(&setpoint).map_err(|e| backend(exec, e))?;
     }

@@ -51,7 +51,9 @@ export CNMP_ROS_ENV=1
 run() { "${inside[@]}" env "PATH=$PATH" "$@"; }
 
 log="$(mktemp -t rosmaster.XXXXXX.log)"
-run rosmaster --core -p 11311 >"$log" 2>&1 &
+# Not through `run`: a function in the background is a subshell, and
+# killing it left rosmaster running after every call.
+"${inside[@]}" env "PATH=$PATH" rosmaster --core -p 11311 >"$log" 2>&1 &
 master=$!
 up=0
 for _ in $(seq 1 100); do

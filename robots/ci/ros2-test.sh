@@ -9,7 +9,10 @@
 #     against Eclipse Cyclone DDS (Python `cyclonedds`, installed into a venv
 #     under the target dir), an independent DDS implementation, and the CLI's
 #     --action path (feedback, rejected, aborted, Ctrl-C) against the fake
-#     controller of the robots tests.
+#     controller of the robots tests;
+#   - runs robots/ci/ros2_run_test.py: `cnmp robot run --backend ros2`
+#     (closed-loop execution) against a fake UR10 in Cyclone DDS that tracks
+#     the setpoints, is pushed, and sends a NaN, freezes or jumps.
 # All DDS traffic stays on this machine: everything runs inside the private
 # network namespace of robots/ci/ros-env.sh (loopback only, multicast routed
 # on `lo`; its header says what happens where none can be made).
@@ -72,4 +75,6 @@ cyclone() {
         --fake-controller "$fake" "${measure[@]}"
 }
 cyclone 42
+echo "== cnmp robot run --backend ros2 against a Cyclone DDS fake arm"
+"$venv/bin/python" robots/ci/ros2_run_test.py --cnmp "$target/debug/cnmp" --domain 44
 echo "== ros2-test: passed in $(( $(date +%s) - start )) s"

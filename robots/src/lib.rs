@@ -58,6 +58,10 @@
 //! before moving and records it; `robots/ci/ros2-test.sh` tests it against
 //! Cyclone DDS in a private network namespace. Both are made the same way:
 //! `Ros1Arm::new(arm, Ros1Settings)`, `Ros2Arm::new(arm, Ros2Settings)`.
+//! `ros2::Ros2Stream` is the [`JointStream`] of a ROS 2 arm for closed-loop
+//! execution: joint states read as they come, one setpoint per tick as a
+//! `std_msgs/Float64MultiArray` (a forward position controller) or a
+//! one-point `trajectory_msgs/JointTrajectory` (a trajectory controller).
 //!
 //! Kinematics are a small module of this crate (3x3 rotations, rigid
 //! transforms, a 6x6 Cholesky solve) rather than a dependency: two fixed

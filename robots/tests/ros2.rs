@@ -269,6 +269,105 @@ fn bad_joint_states_are_refused() {
     }
 }
 
+/// The closed-loop stream over DDS against a peer node: it connects (the
+/// command subscriber matched, a first state), reads the newest state,
+/// sends each setpoint as a Float64MultiArray in the arm's order, refuses a
+/// far one (nothing sent), and its stop sends the last one again.
+#[test]
+fn stream_sends_setpoints_and_holds_the_last_on_stop() {
+    use robots::ros2::ros2_client::{MessageTypeName, Name, NodeName, NodeOptions};
+    use robots::ros2::{default_qos, CommandType, Ros2Stream, FORWARD_POSITION_TOPIC};
+    use robots::{JointStream, Setpoint};
+    let domain = 76;
+    let arm = Arm::ur10();
+    let context = robots::ros2::context(domain, localhost_only()).unwrap();
+    let mut node = context
+        .new_node(
+            NodeName::new("/", "fake_forward_controller").unwrap(),
+            NodeOptions::new().enable_rosout(false),
+        )
+        .unwrap();
+    robots::ros2::spin_in_background(&mut node).unwrap();
+    let topic = |name: &str, pkg: &str, ty: &str| {
+        node.create_topic(
+            &Name::parse(name).unwrap(),
+            MessageTypeName::new(pkg, ty),
+            &default_qos(10),
+        )
+        .unwrap()
+    };
+    let (states_topic, commands_topic) = (
+        topic("/joint_states", "sensor_msgs", "JointState"),
+        topic(FORWARD_POSITION_TOPIC, "std_msgs", "Float64MultiArray"),
+    );
+    let states = node
+        .create_publisher::<msg::JointState>(&states_topic, None)
+        .unwrap();
+    let commands = node
+        .create_subscription::<msg::Float64MultiArray>(&commands_topic, None)
+        .unwrap();
+    let home = arm.home().to_vec();
+    let stop = Arc::new(Mutex::new(false));
+    let publisher = {
+        let (stop, names, q) = (stop.clone(), arm.joint_names().to_vec(), home.clone());
+        std::thread::spawn(move || {
+            while !*stop.lock().unwrap() {
+                let _ = states.publish(msg::JointState {
+                    name: names.clone(),
+                    position: q.clone(),
+                    ..Default::default()
+                });
+                std::thread::sleep(Duration::from_millis(10));
+            }
+        })
+    };
+    let next_command = || {
+        let deadline = Instant::now() + Duration::from_secs(10);
+        while Instant::now() < deadline {
+            if let Ok(Some((m, _))) = commands.take() {
+                return Some(m.data);
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        None
+    };
+    let t = CommandType::Float64Array;
+    let mut stream =
+        Ros2Stream::new(arm.clone(), settings(domain, None), t, t.default_topic()).unwrap();
+    let state = stream.read(0.0).unwrap().expect("a state while connecting");
+    assert_eq!(state.positions, home);
+    let mut q = home.clone();
+    q[0] += 0.0002;
+    let sp = |time: f64, positions: &[f64]| Setpoint {
+        time,
+        positions: positions.to_vec(),
+        velocities: vec![0.0; 6],
+    };
+    stream.write(&sp(0.008, &q)).unwrap();
+    assert_eq!(next_command().as_deref(), Some(&q[..]));
+    let mut far = q.clone();
+    far[1] += 0.5;
+    match stream.write(&sp(0.016, &far)) {
+        Err(Error::Unsafe { joint: Some(j), .. }) => assert_eq!(j, "shoulder_lift_joint"),
+        r => panic!("expected a refusal, got {r:?}"),
+    }
+    stream.stop().unwrap();
+    assert_eq!(
+        next_command().as_deref(),
+        Some(&q[..]),
+        "the stop holds the last"
+    );
+    assert!(
+        commands.take().unwrap().is_none(),
+        "the far one was never sent"
+    );
+    *stop.lock().unwrap() = true;
+    publisher.join().unwrap();
+    // Not a command topic's name.
+    let e = Ros2Stream::new(arm, settings(domain, None), t, "not a topic").unwrap_err();
+    assert!(e.to_string().contains("not a ROS 2 name"), "{e}");
+}
+
 // ---------------------------------------------------------------------------
 // The fake controller (child process).
 

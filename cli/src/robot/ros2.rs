@@ -1,4 +1,5 @@
-//! The ROS 2 backend of `cnmp robot play` and `record` (feature `ros2`).
+//! The ROS 2 backend of `cnmp robot play`, `record` and `run` (feature
+//! `ros2`).
 
 use robots::{Arm, Robot, SafetyCheck};
 
@@ -119,4 +120,82 @@ pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
         a.out.display()
     );
     Ok(())
+}
+
+/// The stream of `cnmp robot run --backend ros2`, connected: its command
+/// subscriber matched and a first joint state read. `topic` and
+/// `state_topic` default to the command type's and `/joint_states`.
+pub(super) fn run_stream(
+    arm: &Arm,
+    command: robots::ros2::CommandType,
+    topic: Option<&str>,
+    state_topic: Option<&str>,
+    discovery_timeout: f64,
+) -> CliResult<robots::ros2::Ros2Stream> {
+    if !(discovery_timeout > 0.0 && discovery_timeout.is_finite()) {
+        return Err(CliError::input(format!(
+            "--discovery-timeout: must be positive, got {discovery_timeout}"
+        )));
+    }
+    let topic = topic.unwrap_or(command.default_topic());
+    let mut settings = ros2_settings(
+        "cnmp_robot_run",
+        state_topic.unwrap_or("/joint_states"),
+        None,
+    )?;
+    let wait = std::time::Duration::from_secs_f64(discovery_timeout);
+    settings.discovery_timeout = wait;
+    settings.state_timeout = wait;
+    robots::ros2::Ros2Stream::new(arm.clone(), settings, command, topic).map_err(|e| match e {
+        robots::Error::InvalidSetting { name: "topic", .. } => {
+            CliError::input(format!("--command-topic: {e}"))
+        }
+        e @ robots::Error::InvalidSetting { .. } => CliError::input(crate::error::worded(&e)),
+        e => CliError::failure(format!("ROS 2: {e}")),
+    })
+}
+
+/// A stream that Ctrl-C interrupts: once the flag is raised the next read
+/// fails, and the run stops the arm (the last setpoint held) and exits 1
+/// naming the tick.
+pub(super) struct Interruptible<S> {
+    stream: S,
+    flag: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl<S> Interruptible<S> {
+    /// `stream`, interrupted by Ctrl-C from now on.
+    pub(super) fn on_ctrl_c(stream: S) -> Interruptible<S> {
+        let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let raised = flag.clone();
+        let _ = ctrlc::set_handler(move || {
+            raised.store(true, std::sync::atomic::Ordering::SeqCst);
+        });
+        Interruptible { stream, flag }
+    }
+
+    /// The stream inside.
+    pub(super) fn inner(&self) -> &S {
+        &self.stream
+    }
+}
+
+impl<S: robots::JointStream> robots::JointStream for Interruptible<S> {
+    fn joint_names(&self) -> &[String] {
+        self.stream.joint_names()
+    }
+    fn read(&mut self, time: f64) -> robots::Result<Option<robots::JointState>> {
+        if self.flag.load(std::sync::atomic::Ordering::SeqCst) {
+            return Err(robots::Error::Backend {
+                reason: "interrupted (Ctrl-C)".into(),
+            });
+        }
+        self.stream.read(time)
+    }
+    fn write(&mut self, setpoint: &robots::Setpoint) -> robots::Result<()> {
+        self.stream.write(setpoint)
+    }
+    fn stop(&mut self) -> robots::Result<()> {
+        self.stream.stop()
+    }
 }

@@ -18,6 +18,22 @@ use crate::util::parse_f64_list;
 pub(super) enum RunBackend {
     /// The simulated arm of the robots crate (a first-order tracking lag).
     Sim,
+    /// ROS 2 over DDS (needs a cnmp built with `--features ros2`): joint
+    /// states from --state-topic, setpoints to --command-topic; the domain
+    /// comes from ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY=1 keeps it on this
+    /// machine; real time; a fault or Ctrl-C holds the last setpoint.
+    Ros2,
+}
+
+/// What `--backend ros2` sends each tick.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(super) enum CommandTypeArg {
+    /// std_msgs/Float64MultiArray of the positions, in the arm's joint
+    /// order (ros2_controllers' forward_position_controller).
+    Float64Array,
+    /// A one-point trajectory_msgs/JointTrajectory (positions, velocities,
+    /// time_from_start one period) for a joint_trajectory_controller.
+    JointTrajectory,
 }
 
 #[derive(clap::Args, Debug)]
@@ -46,6 +62,23 @@ pub(super) struct RunArgs {
     /// Where the motion goes.
     #[arg(long, value_enum, default_value_t = RunBackend::Sim)]
     backend: RunBackend,
+    /// ROS 2: the topic the setpoints go to; default
+    /// /forward_position_controller/commands (float64-array) or
+    /// /scaled_joint_trajectory_controller/joint_trajectory
+    /// (joint-trajectory).
+    #[arg(long)]
+    command_topic: Option<String>,
+    /// ROS 2: what each setpoint is sent as.
+    #[arg(long, value_enum)]
+    command_type: Option<CommandTypeArg>,
+    /// ROS 2: the sensor_msgs/JointState topic (joints matched by name);
+    /// default /joint_states.
+    #[arg(long)]
+    state_topic: Option<String>,
+    /// ROS 2: how long to wait for the command topic's subscriber and the
+    /// first joint state (s).
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+    discovery_timeout: f64,
     /// Write the run here (CSV per tick: time, phase, the joints measured,
     /// `<joint>_cmd` the setpoints, tracking_error, behind), also when a
     /// fault stops it.
@@ -69,11 +102,11 @@ pub(super) struct RunArgs {
     /// first point (the prediction of the goal and via-points at phase 0).
     #[arg(long, allow_negative_numbers = true)]
     sim_start: Option<String>,
-    /// Simulated arm: its first-order tracking lag (s; 0 is an ideal arm
+    /// Simulated arm: its first-order tracking lag (s, default 0.03; 0 is an ideal arm
     /// that is at each setpoint on time): dq/dt = v_ff + (r - q) / lag, r
     /// moving from the last setpoint to the new one over the tick.
-    #[arg(long, default_value_t = 0.03, allow_negative_numbers = true)]
-    sim_lag: f64,
+    #[arg(long, allow_negative_numbers = true)]
+    sim_lag: Option<f64>,
     /// Simulated arm: a push `T:JOINT:DELTA[:SECS]`: from time T (s) joint
     /// JOINT (a name or a 0-based index) is moved DELTA rad, along a
     /// minimum-jerk profile at half its limits (or in SECS s; 0: at once,
@@ -172,8 +205,84 @@ fn first_point(
     Ok(model.predict_through(&batch, setting)?.mean(0).to_vec())
 }
 
+/// Refuses the flags of the other backend: the simulated arm's with
+/// `--backend ros2`, the ROS 2 ones with `--backend sim`.
+fn check_backend_flags(a: &RunArgs) -> CliResult {
+    let (sim, ros2) = (
+        [
+            ("--sim-start", a.sim_start.is_some()),
+            ("--sim-lag", a.sim_lag.is_some()),
+            ("--perturb", !a.perturb.is_empty()),
+            ("--hold", !a.hold.is_empty()),
+            ("--sim-fault", !a.sim_fault.is_empty()),
+            ("--realtime", a.realtime),
+        ],
+        [
+            ("--command-topic", a.command_topic.is_some()),
+            ("--command-type", a.command_type.is_some()),
+            ("--state-topic", a.state_topic.is_some()),
+        ],
+    );
+    let (wrong, backend): (&[(&str, bool)], &str) = match a.backend {
+        RunBackend::Sim => (&ros2, "ros2"),
+        RunBackend::Ros2 => (&sim, "sim"),
+    };
+    match wrong.iter().find(|(_, given)| *given) {
+        Some((flag, _)) => Err(CliError::input(format!(
+            "{flag}: only with --backend {backend}"
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// The simulated arm of `--backend sim`, with its pushes, holds and faults.
+fn sim_stream(
+    a: &RunArgs,
+    arm: &Arm,
+    model: &Cnmp,
+    tp: &[f64],
+    conditions: &Conditions,
+    pass_through: f64,
+) -> CliResult<SimStream> {
+    let start = match &a.sim_start {
+        Some(s) => joints_of(s, arm, "--sim-start")?,
+        None => first_point(model, tp, conditions, pass_through)?,
+    };
+    let sim_err =
+        |flag: &'static str| move |e: robots::Error| CliError::input(format!("{flag}: {e}"));
+    let lag = a.sim_lag.unwrap_or(0.03);
+    let mut sim = SimStream::new(arm.clone(), &start, lag).map_err(|e| match e {
+        robots::Error::InvalidSetting {
+            name: "lag",
+            reason,
+        } => CliError::input(format!("--sim-lag: {reason}")),
+        e => CliError::input(format!(
+            "--sim-start: {e}{}",
+            if a.sim_start.is_none() {
+                " (the plan's first point; give --sim-start)"
+            } else {
+                ""
+            }
+        )),
+    })?;
+    for p in &a.perturb {
+        sim = sim.with_push(p).map_err(sim_err("--perturb"))?;
+    }
+    for h in &a.hold {
+        sim = sim.with_hold(*h).map_err(sim_err("--hold"))?;
+    }
+    for f in &a.sim_fault {
+        sim = sim.with_fault(f).map_err(sim_err("--sim-fault"))?;
+    }
+    Ok(sim)
+}
+
 pub(super) fn run(a: RunArgs) -> CliResult {
-    let RunBackend::Sim = a.backend;
+    check_backend_flags(&a)?;
+    #[cfg(not(feature = "ros2"))]
+    if a.backend == RunBackend::Ros2 {
+        return Err(super::not_built(&a.model, "ROS 2", "ros2"));
+    }
     let arm = a.arm.arm()?;
     let model = Cnmp::load(&a.model)?;
     check_values(&model, &arm, &a.model)?;
@@ -212,41 +321,29 @@ pub(super) fn run(a: RunArgs) -> CliResult {
     }
     .check()
     .map_err(exec_err)?;
-    let start = match &a.sim_start {
-        Some(s) => joints_of(s, &arm, "--sim-start")?,
-        None => first_point(&model, &tp, &conditions, pass_through)?,
+    let sim = match a.backend {
+        RunBackend::Sim => Some(sim_stream(
+            &a,
+            &arm,
+            &model,
+            &tp,
+            &conditions,
+            pass_through,
+        )?),
+        RunBackend::Ros2 => None,
     };
-    let sim_err =
-        |flag: &'static str| move |e: robots::Error| CliError::input(format!("{flag}: {e}"));
-    let mut sim = SimStream::new(arm.clone(), &start, a.sim_lag).map_err(|e| match e {
-        robots::Error::InvalidSetting {
-            name: "lag",
-            reason,
-        } => CliError::input(format!("--sim-lag: {reason}")),
-        e => CliError::input(format!(
-            "--sim-start: {e}{}",
-            if a.sim_start.is_none() {
-                " (the plan's first point; give --sim-start)"
-            } else {
-                ""
-            }
-        )),
-    })?;
-    for p in &a.perturb {
-        sim = sim.with_push(p).map_err(sim_err("--perturb"))?;
-    }
-    for h in &a.hold {
-        sim = sim.with_hold(*h).map_err(sim_err("--hold"))?;
-    }
-    for f in &a.sim_fault {
-        sim = sim.with_fault(f).map_err(sim_err("--sim-fault"))?;
-    }
     let mut exec =
         Executor::new(&model, SafetyCheck::new(&arm), conditions, settings).map_err(exec_err)?;
-    let outcome = if a.realtime {
-        executor::run(&mut exec, &mut sim, &mut WallClock::default())
-    } else {
-        executor::run(&mut exec, &mut sim, &mut SimClock::default())
+    let (outcome, place) = match sim {
+        Some(mut sim) => {
+            let outcome = if a.realtime {
+                executor::run(&mut exec, &mut sim, &mut WallClock::default())
+            } else {
+                executor::run(&mut exec, &mut sim, &mut SimClock::default())
+            };
+            (outcome, format!("on the simulated {}", arm.name()))
+        }
+        None => ros2_run(&a, &arm, &mut exec)?,
     };
     let log = exec.log();
     if let Some(out) = &a.out {
@@ -271,13 +368,52 @@ pub(super) fn run(a: RunArgs) -> CliResult {
         None => String::new(),
     };
     println!(
-        "ran {} ticks ({:.3} s) {} on the simulated {} at {rate} Hz: phase {}{end}, largest tracking error {:.4} rad",
+        "ran {} ticks ({:.3} s) {} {place} at {rate} Hz: phase {}{end}, largest tracking error {:.4} rad",
         log.len(),
         log.time(last) - log.time(0),
         if a.open_loop { "open loop" } else { "closed loop" },
-        arm.name(),
         log.phase(last),
         worst
     );
     Ok(())
+}
+
+/// `--backend ros2`: the run on a [`robots::ros2::Ros2Stream`] in real time;
+/// the outcome and where it ran.
+#[cfg(feature = "ros2")]
+fn ros2_run(
+    a: &RunArgs,
+    arm: &Arm,
+    exec: &mut Executor<&Cnmp>,
+) -> CliResult<(executor::Result<()>, String)> {
+    use robots::ros2::CommandType;
+    let command = match a.command_type {
+        None | Some(CommandTypeArg::Float64Array) => CommandType::Float64Array,
+        Some(CommandTypeArg::JointTrajectory) => CommandType::JointTrajectory,
+    };
+    let stream = super::ros2::run_stream(
+        arm,
+        command,
+        a.command_topic.as_deref(),
+        a.state_topic.as_deref(),
+        a.discovery_timeout,
+    )?;
+    let mut stream = super::ros2::Interruptible::on_ctrl_c(stream);
+    let (kind, topic) = stream.inner().command();
+    let place = format!(
+        "on {} over ROS 2 ({kind} on {topic}, domain {})",
+        arm.name(),
+        stream.inner().settings().domain_id
+    );
+    let outcome = executor::run(exec, &mut stream, &mut WallClock::default());
+    Ok((outcome, place))
+}
+
+#[cfg(not(feature = "ros2"))]
+fn ros2_run(
+    a: &RunArgs,
+    _arm: &Arm,
+    _exec: &mut Executor<&Cnmp>,
+) -> CliResult<(executor::Result<()>, String)> {
+    Err(super::not_built(&a.model, "ROS 2", "ros2"))
 }

@@ -59,6 +59,14 @@ pub(crate) struct Received {
     seq: u64,
 }
 
+impl Received {
+    /// How long ago it arrived.
+    #[cfg_attr(not(feature = "ros2"), allow(dead_code))]
+    pub(crate) fn age(&self) -> Duration {
+        self.at.elapsed()
+    }
+}
+
 /// What a message says about the arm.
 #[derive(Debug, PartialEq)]
 enum Verdict {
@@ -74,8 +82,36 @@ enum Verdict {
 /// Checks a joint-state message against the arm's joint `names`: every
 /// array as long as the names (velocities may be empty), no joint of the
 /// arm named twice, all of the arm's joints or none, and every position
-/// and velocity of the arm's joints finite.
+/// and velocity of the arm's joints finite (what [`StateFeed::push`]
+/// judges, in two steps).
+#[cfg(test)]
 fn verdict(m: &StateMsg<'_>, names: &[String]) -> Verdict {
+    match arrange(m, names) {
+        Verdict::Arm(positions, velocities) => match not_finite(names, &positions, &velocities) {
+            Some(reason) => Verdict::Refused(reason),
+            None => Verdict::Arm(positions, velocities),
+        },
+        v => v,
+    }
+}
+
+/// Why the arm's `positions` or `velocities` are unusable: the first that
+/// is NaN or infinite, by joint.
+fn not_finite(names: &[String], positions: &[f64], velocities: &[f64]) -> Option<String> {
+    for (j, n) in names.iter().enumerate() {
+        for (what, v) in [("position", positions[j]), ("velocity", velocities[j])] {
+            if !v.is_finite() {
+                return Some(format!("{what} of `{n}` is {v}"));
+            }
+        }
+    }
+    None
+}
+
+/// [`verdict`]'s checks of the message's structure alone (its values are
+/// passed through as they are, NaN included): the arm's positions and
+/// velocities in its order, a foreign message, or why it is unusable.
+fn arrange(m: &StateMsg<'_>, names: &[String]) -> Verdict {
     if m.positions.len() != m.names.len() {
         return Verdict::Refused(format!(
             "{} joint names but {} positions",
@@ -111,13 +147,6 @@ fn verdict(m: &StateMsg<'_>, names: &[String]) -> Verdict {
         .iter()
         .map(|&k| m.velocities.get(k).copied().unwrap_or(0.0))
         .collect();
-    for (j, n) in names.iter().enumerate() {
-        for (what, v) in [("position", positions[j]), ("velocity", velocities[j])] {
-            if !v.is_finite() {
-                return Verdict::Refused(format!("{what} of `{n}` is {v}"));
-            }
-        }
-    }
     Verdict::Arm(positions, velocities)
 }
 
@@ -143,6 +172,10 @@ struct Buf {
     foreign: usize,
     /// States kept while recording, and the first refusal among them.
     recording: Option<(Vec<Received>, Option<String>)>,
+    /// The newest message with the arm's joints not yet taken
+    /// ([`StateFeed::take_newest`]): its values as measured, or why its
+    /// structure is unusable.
+    newest: Option<std::result::Result<Received, String>>,
 }
 
 /// The joint states of one arm on one topic: what a transport pushes, what
@@ -176,20 +209,41 @@ impl StateFeed {
     /// joints with finite values, else refused (and counted) or, with
     /// none of the arm's joints, ignored.
     pub fn push(&self, m: StateMsg<'_>) {
-        let v = verdict(&m, &self.names);
+        let arranged = arrange(&m, &self.names);
         let Ok(mut b) = self.buf.lock() else { return };
         let now = Instant::now();
-        if !matches!(v, Verdict::Foreign) {
+        if !matches!(arranged, Verdict::Foreign) {
             b.seq += 1;
         }
         let seq = b.seq;
+        let stamp_ns = if m.stamp_ns == 0 {
+            now_ns()
+        } else {
+            m.stamp_ns
+        };
+        let v = match arranged {
+            Verdict::Arm(positions, velocities) => {
+                let reason = not_finite(&self.names, &positions, &velocities);
+                b.newest = Some(Ok(Received {
+                    stamp_ns,
+                    positions: positions.clone(),
+                    velocities: velocities.clone(),
+                    at: now,
+                    seq,
+                }));
+                match reason {
+                    Some(reason) => Verdict::Refused(reason),
+                    None => Verdict::Arm(positions, velocities),
+                }
+            }
+            Verdict::Refused(reason) => {
+                b.newest = Some(Err(reason.clone()));
+                Verdict::Refused(reason)
+            }
+            Verdict::Foreign => Verdict::Foreign,
+        };
         match v {
             Verdict::Arm(positions, velocities) => {
-                let stamp_ns = if m.stamp_ns == 0 {
-                    now_ns()
-                } else {
-                    m.stamp_ns
-                };
                 let r = Received {
                     stamp_ns,
                     positions,
@@ -215,6 +269,24 @@ impl StateFeed {
                 b.refusal = Some(Refusal { reason, seq });
                 b.first_at.get_or_insert(now);
             }
+        }
+    }
+
+    /// The newest message with the arm's joints since the last call, for a
+    /// stream read once per control tick: `None` when none arrived, its
+    /// positions and velocities as measured (a NaN or infinite value
+    /// passed through: judging it, by tick and joint, is the stream's
+    /// caller's job), an error when its structure is unusable (a missing
+    /// joint, one named twice, arrays of the wrong length).
+    #[cfg_attr(not(feature = "ros2"), allow(dead_code))]
+    pub(crate) fn take_newest(&self) -> Result<Option<Received>> {
+        match self.lock()?.newest.take() {
+            None => Ok(None),
+            Some(Ok(r)) => Ok(Some(r)),
+            Some(Err(reason)) => Err(backend(format!(
+                "joint state on {} refused: {reason}",
+                self.topic
+            ))),
         }
     }
 
@@ -459,6 +531,42 @@ mod tests {
             refused(msg(&names(&["a", "b", "a"]), &[1.0, 2.0, 3.0], &[])),
             "joint `a` named twice"
         );
+    }
+
+    #[test]
+    fn a_stream_takes_the_newest_state_as_measured() {
+        let arm = Arm::ur10();
+        let feed = StateFeed::new(&arm, "/joint_states");
+        let names = arm.joint_names().to_vec();
+        assert!(feed.take_newest().unwrap().is_none());
+        let mut q = arm.home().to_vec();
+        for k in 0..3 {
+            q[0] = 0.1 * k as f64;
+            feed.push(msg(&names, &q, &[]));
+        }
+        // Foreign messages change nothing.
+        feed.push(msg(&names[..0], &[], &[]));
+        let r = feed.take_newest().unwrap().unwrap();
+        assert_eq!(r.positions[0], 0.2);
+        assert!(feed.take_newest().unwrap().is_none(), "taken once");
+        // A NaN is passed through (the bridge's own state refuses it).
+        q[3] = f64::NAN;
+        feed.push(msg(&names, &q, &[]));
+        let r = feed.take_newest().unwrap().unwrap();
+        assert!(r.positions[3].is_nan());
+        let e = feed.current(Duration::from_millis(1), "").unwrap_err();
+        assert!(
+            e.to_string().contains("position of `wrist_1_joint` is NaN"),
+            "{e}"
+        );
+        // A message of the wrong structure is an error naming it.
+        feed.push(msg(&names[..5], &q[..5], &[]));
+        let e = feed.take_newest().unwrap_err().to_string();
+        assert!(
+            e.contains("joint state on /joint_states refused: no `wrist_3_joint`"),
+            "{e}"
+        );
+        assert!(feed.take_newest().unwrap().is_none());
     }
 
     #[test]

@@ -57,42 +57,39 @@ pub mod msg;
 /// over the same stack, such as the tests' fake controller).
 pub use ros2_client;
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
 
 use ros2_client::action::ActionClientQosPolicies;
-use ros2_client::rustdds::no_key::DataWriter;
-use ros2_client::rustdds::serialization::CDRSerializerAdapter;
-use ros2_client::rustdds::{DataWriterStatus, StatusEvented};
-use ros2_client::{
-    ActionTypeName, Context, MessageTypeName, Node, NodeName, NodeOptions, ServiceMapping,
-};
+use ros2_client::{ActionTypeName, Context, MessageTypeName, Node, ServiceMapping};
 
 use crate::arm::Arm;
-use crate::bridge::{backend, Bridge, StateFeed, StateMsg, Transport};
-use crate::error::{Error, Result};
+use crate::bridge::{backend, Bridge, StateFeed, Transport};
+use crate::error::Result;
 use crate::trajectory::JointTrajectory;
 
 use msg::FollowJointTrajectory;
 
 mod action;
 mod convert;
+mod endpoints;
 mod node;
 mod settings;
+mod stream;
 
 pub use action::GoalFeedback;
 use action::{FeedbackFn, GoalClient};
 pub use convert::{point_velocities, to_trajectory_msg};
+use endpoints::{read_states, start_node, wait_for_subscriber, writer, StateReader, Writer};
 pub use node::{context, spin_in_background};
 use settings::topic_name;
 pub use settings::{
-    action_status_qos, default_qos, Ros2Settings, Ros2Target, JOINT_STATES_TOPIC,
+    action_status_qos, default_qos, sensor_data_qos, Ros2Settings, Ros2Target, JOINT_STATES_TOPIC,
     UR_TRAJECTORY_ACTION, UR_TRAJECTORY_TOPIC,
 };
+pub use stream::{CommandType, Ros2Stream, FORWARD_POSITION_TOPIC};
 
-type TrajectoryWriter =
-    DataWriter<msg::JointTrajectory, CDRSerializerAdapter<msg::JointTrajectory>>;
+type TrajectoryWriter = Writer<msg::JointTrajectory>;
 
 enum Sender {
     Topic(Box<TrajectoryWriter>),
@@ -108,8 +105,7 @@ pub struct Ros2Link {
     sender: Option<Sender>,
     feedback: Option<FeedbackFn>,
     cancel: Arc<AtomicBool>,
-    stop_reader: Arc<AtomicBool>,
-    reader: Option<std::thread::JoinHandle<()>>,
+    _reader: StateReader,
     // Dropped last: the node and its context.
     node: Node,
     _context: Context,
@@ -134,84 +130,21 @@ impl Bridge<Ros2Link> {
     /// [`Robot::execute`](crate::Robot::execute) or
     /// [`joint_state`](crate::Robot::joint_state) does).
     pub fn new(arm: Arm, settings: Ros2Settings) -> Result<Ros2Arm> {
-        settings.validate()?;
-        let context = context(settings.domain_id, settings.localhost_only)?;
-        let node_name = NodeName::new(&settings.namespace, &settings.node_name).map_err(|e| {
-            Error::InvalidSetting {
-                name: "node_name",
-                reason: e.to_string(),
-            }
-        })?;
-        let mut node = context
-            .new_node(node_name, NodeOptions::new().enable_rosout(false))
-            .map_err(|e| backend(format!("cannot start ROS 2 node: {e:?}")))?;
-        spin_in_background(&mut node)?;
-
-        // Joint states: ROS 2 default QoS; a deep reader queue so that a
-        // recording loses nothing while this process is busy.
-        let state_topic = node
-            .create_topic(
-                &topic_name(&settings.state_topic)?,
-                MessageTypeName::new("sensor_msgs", "JointState"),
-                &default_qos(10),
-            )
-            .map_err(|e| {
-                backend(format!(
-                    "cannot create topic {}: {e:?}",
-                    settings.state_topic
-                ))
-            })?;
-        let sub = node
-            .create_subscription::<msg::JointState>(&state_topic, Some(default_qos(10_000)))
-            .map_err(|e| {
-                backend(format!(
-                    "cannot subscribe to {}: {e:?}",
-                    settings.state_topic
-                ))
-            })?;
+        let (context, mut node) = start_node(&settings)?;
         let feed = StateFeed::new(&arm, &settings.state_topic);
-        let stop_reader = Arc::new(AtomicBool::new(false));
-        let (sink, stop) = (feed.clone(), stop_reader.clone());
-        let reader = std::thread::Builder::new()
-            .name("ros2-joint-states".into())
-            .spawn(move || {
-                while !stop.load(Ordering::Relaxed) {
-                    let mut got = false;
-                    while let Ok(Some((m, _info))) = sub.take() {
-                        got = true;
-                        sink.push(StateMsg {
-                            stamp_ns: m.header.stamp.nanos(),
-                            names: &m.name,
-                            positions: &m.position,
-                            velocities: &m.velocity,
-                        });
-                    }
-                    if !got {
-                        std::thread::sleep(Duration::from_micros(500));
-                    }
-                }
-            })
-            .map_err(|e| backend(format!("cannot start joint-state reader: {e}")))?;
+        // ROS 2 default QoS with a deep reader queue, so that a recording
+        // loses nothing while this process is busy.
+        let reader = read_states(&mut node, &settings, feed.clone(), default_qos(10_000))?;
 
         let sender = match &settings.target {
             None => None,
             Some(Ros2Target::Topic(t)) => {
-                let qos = default_qos(10);
-                let topic = node
-                    .create_topic(
-                        &topic_name(t)?,
-                        MessageTypeName::new("trajectory_msgs", "JointTrajectory"),
-                        &qos,
-                    )
-                    .map_err(|e| backend(format!("cannot create topic {t}: {e:?}")))?;
-                // A plain DDS writer (same topic, type and QoS as a ROS 2
-                // publisher) because it can wait for the subscribers'
-                // acknowledgments before this process exits.
-                let w = context
-                    .domain_participant()
-                    .create_publisher(&qos)
-                    .and_then(|p| p.create_datawriter_no_key_cdr(&topic, Some(qos)))
-                    .map_err(|e| backend(format!("cannot publish {t}: {e:?}")))?;
+                let w = writer(
+                    &context,
+                    &node,
+                    t,
+                    MessageTypeName::new("trajectory_msgs", "JointTrajectory"),
+                )?;
                 Some(Sender::Topic(Box::new(w)))
             }
             Some(Ros2Target::Action(a)) => {
@@ -241,8 +174,7 @@ impl Bridge<Ros2Link> {
             sender,
             feedback: None,
             cancel: Arc::new(AtomicBool::new(false)),
-            stop_reader,
-            reader: Some(reader),
+            _reader: reader,
             node,
             _context: context,
         };
@@ -276,39 +208,7 @@ impl Bridge<Ros2Link> {
 impl Ros2Link {
     fn publish(&self, w: &TrajectoryWriter, m: msg::JointTrajectory) -> Result<()> {
         let topic = self.settings.target_name();
-        let deadline = Instant::now() + self.settings.discovery_timeout;
-        let mut matched = 0i32;
-        while matched <= 0 {
-            while let Some(st) = w.try_recv_status() {
-                if let DataWriterStatus::PublicationMatched { current, .. } = st {
-                    matched = current.count();
-                }
-            }
-            if matched > 0 {
-                break;
-            }
-            if Instant::now() > deadline {
-                return Err(backend(format!(
-                    "no subscriber on {topic} within {:.1} s (domain {})",
-                    self.settings.discovery_timeout.as_secs_f64(),
-                    self.settings.domain_id
-                )));
-            }
-            std::thread::sleep(Duration::from_millis(5));
-        }
-        // The subscriber must have matched this writer too (not only this
-        // writer the subscriber), or it drops what is written before and
-        // acknowledges it all the same, as a volatile reader does. A reader
-        // proxy starts with nothing acknowledged; its first ACKNACK, sent
-        // once it knows the writer, moves that on: wait for it.
-        std::thread::sleep(Duration::from_millis(20));
-        let left = deadline.saturating_duration_since(Instant::now());
-        if !matches!(w.wait_for_acknowledgments(left), Ok(true)) {
-            return Err(backend(format!(
-                "the subscriber on {topic} never acknowledged this writer within {:.1} s",
-                self.settings.discovery_timeout.as_secs_f64()
-            )));
-        }
+        wait_for_subscriber(w, topic, &self.settings)?;
         w.write(m, Some(ros2_client::rustdds::Timestamp::now()))
             .map_err(|e| backend(format!("cannot send trajectory on {topic}: {e:?}")))?;
         match w.wait_for_acknowledgments(self.settings.answer_timeout) {
@@ -370,10 +270,6 @@ impl Transport for Ros2Link {
 
 impl Drop for Ros2Link {
     fn drop(&mut self) {
-        self.stop_reader.store(true, Ordering::Relaxed);
-        if let Some(h) = self.reader.take() {
-            let _ = h.join();
-        }
         self.node.stop_spinner();
     }
 }

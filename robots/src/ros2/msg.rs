@@ -123,6 +123,36 @@ pub struct JointState {
     pub effort: Vec<f64>,
 }
 
+/// std_msgs/MultiArrayDimension.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MultiArrayDimension {
+    /// Label of the dimension.
+    pub label: String,
+    /// Its size.
+    pub size: u32,
+    /// Its stride.
+    pub stride: u32,
+}
+
+/// std_msgs/MultiArrayLayout.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MultiArrayLayout {
+    /// The dimensions (empty: a flat array).
+    pub dim: Vec<MultiArrayDimension>,
+    /// Padding elements at the front of the data.
+    pub data_offset: u32,
+}
+
+/// std_msgs/Float64MultiArray: what ros2_controllers' forward command
+/// controllers take (one value per joint of the controller, in its order).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Float64MultiArray {
+    /// The layout (empty for a forward command controller).
+    pub layout: MultiArrayLayout,
+    /// The values.
+    pub data: Vec<f64>,
+}
+
 /// geometry_msgs/Vector3.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Vector3 {
@@ -298,6 +328,7 @@ pub struct FollowJointTrajectoryFeedback {
 
 impl Message for JointTrajectory {}
 impl Message for JointState {}
+impl Message for Float64MultiArray {}
 impl Message for FollowJointTrajectoryGoal {}
 impl Message for FollowJointTrajectoryResult {}
 impl Message for FollowJointTrajectoryFeedback {}

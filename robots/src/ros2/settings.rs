@@ -28,6 +28,18 @@ pub fn default_qos(depth: i32) -> QosPolicies {
         .build()
 }
 
+/// The ROS 2 sensor-data QoS (rmw_qos_profile_sensor_data): best effort,
+/// volatile, keep last 5. A control loop reads joint states this way: a
+/// lost sample is skipped instead of holding the ones after it until it is
+/// sent again (a best-effort reader matches a reliable publisher).
+pub fn sensor_data_qos() -> QosPolicies {
+    QosPolicyBuilder::new()
+        .reliability(Reliability::BestEffort)
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 5 })
+        .build()
+}
+
 /// The QoS of an action's status topic (rcl_action_qos_profile_status_default):
 /// reliable, transient local, keep last 1.
 pub fn action_status_qos() -> QosPolicies {

@@ -4,7 +4,8 @@
 //! [`crate::Robot`].
 //!
 //! - [`JointStream`]: the seam a backend implements (the simulated arm
-//!   here, a ROS 2 forward-command controller elsewhere).
+//!   here, a ROS 2 controller in `ros2::Ros2Stream` with the feature
+//!   `ros2`).
 //! - [`StreamCheck`]: the safety check of every streamed setpoint (the
 //!   [`crate::SafetyCheck`]'s limits over the last setpoints, and the
 //!   distance from the measured state it was computed from).
@@ -49,7 +50,9 @@ pub trait JointStream: Send {
 
     /// The newest measured state at controller time `time` (s): `None`
     /// when no state has arrived since the last read. A simulated arm
-    /// moves up to `time` first; a real one ignores `time`.
+    /// moves up to `time` first; a real one gives the state's own time of
+    /// measurement on that clock (at most `time`), which the executor's
+    /// state-jump check judges changes over.
     fn read(&mut self, time: f64) -> Result<Option<JointState>>;
 
     /// Sends one setpoint (to be reached at `setpoint.time`).
