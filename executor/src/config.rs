@@ -18,17 +18,18 @@ pub const LATE_MARGIN: f64 = 0.5;
 /// Re-conditioning puts every setpoint one step from the measured state,
 /// so a held arm is never more than a step behind its command: what shows
 /// a held or slowed arm is how much of that step it failed to make. The
-/// arm falls behind at a tick when, of the step `s = setpoint' - from'`
-/// that the setpoint before last asked for (from the state `from'` it was
-/// computed from), it has since made less than the rest:
+/// arm falls behind at a tick when, with `s = a - from'` the step that the
+/// setpoint before last `a` asked for from the state `from'` it was
+/// computed from, either what it has made of it falls short, or it is off
+/// the path from `a` to the last setpoint `b` (a pushed joint):
 ///
-/// `|s| - (measured - from') . s / |s| > threshold * |s| + floor`
+/// `max(|s| - (measured - from') . s / |s|, distance(measured, [a, b]))
+///     > threshold * |s| + floor`
 ///
-/// (Euclidean norms over the joints: the distance it missed along the
-/// step against the step). Judging the setpoint before last gives the arm
-/// two ticks for each step, so that one tick of transport delay (a joint
-/// state published before the last setpoint reached the controller, as
-/// over ROS 2) is not taken for a held arm. While it does, the phase creeps, so that the
+/// (Euclidean norms over the joints). The arm gets two ticks for each
+/// step, so that one tick of transport delay (a joint state published
+/// before the last setpoint reached the controller, as over ROS 2) is not
+/// taken for a held arm; a held or pushed one still falls behind. While it does, the phase creeps, so that the
 /// setpoints keep asking for a little motion and the executor sees the arm
 /// move again (a setpoint that asked for none could not tell a free arm
 /// from a held one); once it makes its steps again the phase runs at its

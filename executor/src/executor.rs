@@ -649,30 +649,43 @@ impl<P: Predictor> Executor<P> {
         Ok(())
     }
 
-    /// Whether the arm falls behind ([`crate::PhaseStop`]): along the step
-    /// the setpoint before last asked for (from the state it was computed
-    /// from), the arm has since missed more than `threshold` of it (plus
-    /// `floor`). Judging the setpoint before last gives the arm two ticks
-    /// for one step: a tick of transport delay (a state published before
-    /// the last setpoint arrived, as over ROS 2) does not count as falling
-    /// behind, a held arm still does. Before there is one, the last
-    /// setpoint and one tick.
+    /// Whether the arm falls behind ([`crate::PhaseStop`]): it has made
+    /// less than `1 - threshold` of the step the setpoint before last asked
+    /// for (from the state it was computed from), or it is farther than
+    /// `threshold` of that step from the path between the setpoint before
+    /// last and the last one (a pushed joint); `floor` added to both. The
+    /// arm gets two ticks for each step: a tick of transport delay (a state
+    /// published before the last setpoint arrived, as over ROS 2) does not
+    /// count as falling behind; a held or pushed arm still does. Before
+    /// there is a setpoint before last, the last one and its step alone.
     fn missed_of_asked(&self, threshold: f64, floor: f64) -> bool {
-        let (sp, from) = if self.have_before {
+        let b = &self.setpoint.positions;
+        let (a, from) = if self.have_before {
             (&self.before_sp, &self.before_from)
         } else {
-            (&self.setpoint.positions, &self.from)
+            (b, &self.from)
         };
-        let mut asked = 0.0;
-        let mut along = 0.0;
-        for j in 0..sp.len() {
-            let ask = sp[j] - from[j];
-            asked += ask * ask;
-            along += (self.measured[j] - from[j]) * ask;
-        }
-        let asked = asked.sqrt();
-        let progress = if asked > 0.0 { along / asked } else { 0.0 };
-        asked - progress > threshold * asked + floor
+        let m = &self.measured;
+        let dot = |u: &dyn Fn(usize) -> f64, v: &dyn Fn(usize) -> f64| -> f64 {
+            (0..b.len()).map(|j| u(j) * v(j)).sum()
+        };
+        let ask = |j: usize| a[j] - from[j];
+        let asked = dot(&ask, &ask).sqrt();
+        let progress = if asked > 0.0 {
+            dot(&|j| m[j] - from[j], &ask) / asked
+        } else {
+            0.0
+        };
+        let short = (asked - progress).max(0.0);
+        let ab = |j: usize| b[j] - a[j];
+        let len2 = dot(&ab, &ab);
+        let t = if len2 > 0.0 {
+            (dot(&|j| m[j] - a[j], &ab) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let off = dot(&|j| m[j] - a[j] - t * ab(j), &|j| m[j] - a[j] - t * ab(j)).sqrt();
+        short.max(off) > threshold * asked + floor
     }
 
     /// The prediction at `phases` for each of two values `ys` of the online

@@ -309,7 +309,7 @@ fn a_failing_backend_and_another_arm_are_refused_with_their_reason() {
     let e = run(&mut exec, &mut failing, &mut SimClock::default()).unwrap_err();
     assert!(
         e.to_string()
-            .contains("robot backend: robot backend: controller gone"),
+            .contains("tick 49 (t=0.400 s): robot backend: controller gone"),
         "{e}"
     );
     assert_eq!(e.fault().unwrap().tick, 49, "{e}");

@@ -21,7 +21,7 @@ Checks (exit 0 when all pass), each `--repeat` times in a row:
           computed from than the joint's velocity limit times one tick; the
           same with --command-type joint-trajectory; open loop the push
           makes the plan's next setpoint unsafe (exit 1, refused).
-  faults  the arm sends a NaN, freezes, or jumps 0.1 rad at 1 s: each run
+  faults  the arm sends a NaN, freezes, or jumps 0.3 rad at 1 s: each run
           exits 1 with one line naming the tick, the joint (NaN, jump) and
           the reason, writes its CSV up to the fault, and the arm gets no
           new setpoint after it: the last one is sent again (held).
@@ -80,10 +80,11 @@ GOAL = [0.5, -1.2, 0.9, -1.8, 0.3, 0.9]
 VELOCITY = [2.0943951023931953] * 2 + [math.pi] * 4
 ACCELERATION = 8.0
 # The control rate of the runs and of the arm's joint states. Not the
-# UR10's 125 Hz: this VM stalls for up to 20 ms at times (a real-time
-# thread's 1 ms sleeps overshoot by that much), whole, and three ticks of
-# 8 ms without a state count as a frozen stream; three of 20 ms do not.
-RATE = 50.0
+# UR10's 125 Hz: this shared VM stalls whole at times (a real-time
+# thread's 1 ms sleeps overshot by 20 ms; the arm's and the run's loops
+# were seen 56 and 67 ms late), and three ticks without a state count as
+# a frozen stream: 24 ms at 125 Hz, 120 ms at 25 Hz.
+RATE = 25.0
 SERVO_RATE = 1000.0
 # Discovery of a fresh participant has taken over 10 s on a loaded two-core
 # machine (ros2_cyclone_test.py's action tests): allow 30 s.
@@ -339,7 +340,7 @@ def test_push(cnmp, arm, model, workdir, domain, command):
 FAULTS = [
     (("nan", 1.0, "wrist_1_joint"), "joint `wrist_1_joint`: measured position is NaN"),
     (("freeze", 1.0), ": no joint state for 3 ticks"),
-    (("jump", 1.0, "elbow_joint", 0.1), "joint `elbow_joint`: measured state jumped"),
+    (("jump", 1.0, "elbow_joint", 0.3), "joint `elbow_joint`: measured state jumped"),
 ]
 
 
