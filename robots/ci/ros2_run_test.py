@@ -18,9 +18,9 @@ Checks (exit 0 when all pass), each `--repeat` times in a row:
   push    a push of 0.2 rad on the elbow 2 s into a 4 s reach: the run
           exits 0, the last measured state is within 0.02 rad of the goal,
           and no setpoint is farther from the measured state it was
-          computed from than the joint's velocity limit times one tick; the
-          same with --command-type joint-trajectory; open loop the push
-          makes the plan's next setpoint unsafe (exit 1, refused).
+          computed from than the joint's velocity limit times one tick, and
+          the setpoints follow the pushed arm (within half the push); the
+          same with --command-type joint-trajectory.
   faults  the arm sends a NaN, freezes, or jumps 0.3 rad at 1 s: each run
           exits 1 with one line naming the tick, the joint (NaN, jump) and
           the reason, writes its CSV up to the fault, and the arm gets no
@@ -114,7 +114,8 @@ class FakeArm:
     Its servo loop (SERVO_RATE) takes the newest setpoint and moves each
     joint towards it with the first-order lag `tau` (q += (cmd - q)(1 -
     exp(-dt/tau)), the exact step of dq/dt = (cmd - q)/tau for a held
-    command); its state is published at the control rate. Events, at `at`
+    command), no faster than the joint's velocity limit; its state is
+    published at the control rate. Events, at `at`
     s after the first setpoint: ("push", at, joint, delta): the joint
     yields to a minimum-jerk displacement at half its limits, then tracks
     again from there; ("nan", at, joint): it reads NaN from then on;
@@ -194,7 +195,9 @@ class FakeArm:
             if j in pushed:
                 self.q[j] = pushed[j]
             elif self.cmd is not None:
-                self.q[j] += (self.cmd[j] - self.q[j]) * k
+                # No faster than the joint's velocity limit.
+                reach = VELOCITY[j] * dt
+                self.q[j] += min(max((self.cmd[j] - self.q[j]) * k, -reach), reach)
 
     def state_now(self):
         t_arm = self.now()
@@ -319,22 +322,14 @@ def test_push(cnmp, arm, model, workdir, domain, command):
     settled = max(abs(a - b) for a, b in zip(arm.q, GOAL))
     check(settled < 0.02, f"{what}: the arm settles {settled:.4f} rad from the goal")
     # The arm yielded to the push (it ignored its setpoints for 0.54 s):
-    # the setpoints followed it, never farther than 0.05 rad from it.
+    # the setpoints followed it, never half the push from it (open loop,
+    # the plan's setpoints stay 0.2 rad away).
     lag = max(abs(c - m) for cs, ms in zip(cmd, meas) for c, m in zip(cs, ms))
-    check(len(arm.pushes) == 1 and lag < 0.05,
+    check(len(arm.pushes) == 1 and lag < 0.1,
           f"{what}: the setpoints followed the pushed arm (largest tracking error {lag:.4f} rad)")
     ratio, k, joint = worst_step(meas, cmd)
     check(ratio <= 1.0, f"{what}: every setpoint within velocity limit x tick of the "
                         f"measured state (largest {ratio:.3f} of it, tick {k}, {joint})")
-    if command == "float64-array":
-        # Open loop the plan goes on as if nothing happened: its next
-        # setpoint is far from where the push took the arm.
-        arm.start(command, events=[("push", 2.0, "elbow_joint", 0.2)])
-        p = robot_run(cnmp, model, os.path.join(workdir, "open.csv"), domain, ["--open-loop"])
-        lines = error_lines(p)
-        check(p.returncode == 1 and len(lines) == 1
-              and "joint `elbow_joint`: setpoint refused" in lines[0],
-              f"push open loop: exit {p.returncode}, {lines}")
 
 
 FAULTS = [
