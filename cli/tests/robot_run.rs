@@ -282,6 +282,14 @@ fn bad_input_is_refused_naming_the_flag_with_exit_2() {
         (vec!["--pass-through", "0"], "--pass-through:"),
         (vec!["--tp", "1"], "--tp:"),
         (vec!["--backend", "ros9"], "invalid value 'ros9'"),
+        (
+            vec!["--backend", "ros2", "--perturb", "1:0:0.1"],
+            "--perturb: only with --backend sim",
+        ),
+        (
+            vec!["--command-topic", "/x"],
+            "--command-topic: only with --backend ros2",
+        ),
     ] {
         let (o, _dir) = run(&args);
         let line = error_line(&o, 2);
@@ -292,4 +300,17 @@ fn bad_input_is_refused_naming_the_flag_with_exit_2() {
     assert!(error_line(&o, 2).contains("are not the joints of ur10"));
     let (o, _dir) = run(&["--out", "missing/run.csv"]);
     assert!(error_line(&o, 2).contains("missing"));
+}
+
+#[test]
+fn the_ros2_backend_is_refused_with_exit_2_when_built_without_it() {
+    if cfg!(feature = "ros2") {
+        return; // robots/ci/ros2_run_test.py runs it
+    }
+    let (o, _dir) = run(&["--backend", "ros2"]);
+    let line = error_line(&o, 2);
+    assert!(
+        line.contains("this cnmp was built without ROS 2") && line.contains("--features ros2"),
+        "{line}"
+    );
 }
