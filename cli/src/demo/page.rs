@@ -418,10 +418,9 @@ Every figure is a PNG beside this page; each CSV it was drawn from is there too 
         for f in missing {
             let why = match f.file {
                 "lasa.png" => "no LASA folder (give --lasa DIR)",
-                "boxes_joints.png" => match summary["baxter-boxes"]["why"].as_str() {
-                    Some(why) => why,
-                    None => "no pose-skill folder (give --boxes DIR)",
-                },
+                "boxes_joints.png" => summary["baxter-boxes"]["why"]
+                    .as_str()
+                    .unwrap_or("no pose-skill folder (give --boxes DIR)"),
                 "two_arms_world.png" => "no two-arm plan was found (train longer)",
                 _ => "not written",
             };
