@@ -38,16 +38,18 @@ fn configs(arm: &Arm) -> Vec<BoxedStrategy<f64>> {
         .collect()
 }
 
-fn shared_urdf(name: &str) -> Option<PathBuf> {
+/// A URDF of `../shared/urdf` (the tests that read one are ignored, with
+/// that reason, when it is absent: robots/build.rs sets `no_shared`).
+fn shared_urdf(name: &str) -> PathBuf {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../shared/urdf")
         .join(name);
-    if p.exists() {
-        Some(p)
-    } else {
-        println!("SKIPPED {name}: {} is absent", p.display());
-        None
-    }
+    assert!(
+        p.exists(),
+        "{} is absent (needs ../shared beside the repository)",
+        p.display()
+    );
+    p
 }
 
 #[test]
@@ -77,6 +79,11 @@ fn only_ur_chains_are_solved_in_closed_form() {
     let seed: Vec<f64> = q.iter().map(|v| v + 0.1).collect();
     let sol = arm.ik(&target, &seed, &IkConfig::default()).unwrap();
     assert!(arm.fk(&sol).unwrap().position_distance(&target) < 1e-9);
+}
+
+#[test]
+#[cfg_attr(no_shared, ignore = "needs ../shared beside the repository")]
+fn only_the_shared_ur_arms_are_solved_in_closed_form() {
     let expected = [
         ("ur10.urdf", "base_link", "tool0", true),
         ("ur5e.urdf", "base_link", "tool0", true),
@@ -88,10 +95,7 @@ fn only_ur_chains_are_solved_in_closed_form() {
         ("fanuc_lrmate200ic.urdf", "base_link", "tool0", false),
     ];
     for (file, base, tip, ur) in expected {
-        let Some(path) = shared_urdf(file) else {
-            continue;
-        };
-        let arm = Arm::from_urdf_file(path, Some(base), Some(tip)).unwrap();
+        let arm = Arm::from_urdf_file(shared_urdf(file), Some(base), Some(tip)).unwrap();
         assert_eq!(arm.has_closed_form_ik(), ur, "{file}");
     }
 }
@@ -145,12 +149,10 @@ fn closed_form_agrees_with_fk_on_random_poses() {
 }
 
 #[test]
+#[cfg_attr(no_shared, ignore = "needs ../shared beside the repository")]
 fn closed_form_agrees_with_fk_on_the_shared_ur_arms() {
     for file in ["ur10.urdf", "ur5e.urdf"] {
-        let Some(path) = shared_urdf(file) else {
-            continue;
-        };
-        let arm = Arm::from_urdf_file(path, Some("base_link"), Some("tool0")).unwrap();
+        let arm = Arm::from_urdf_file(shared_urdf(file), Some("base_link"), Some("tool0")).unwrap();
         agrees_with_fk(&arm, 500, 0.3);
     }
 }

@@ -189,10 +189,8 @@ fn shared_warm_started_trajectories_stay_continuous() {
     }
     // The real UR10 recordings, through the shared ur10.urdf.
     let rec_dir = dir.join("../data/ur10");
-    if !rec_dir.exists() {
-        println!("SKIPPED: {} is absent", rec_dir.display());
-        return;
-    }
+    // robots/build.rs ignores this test unless both shared folders are there.
+    assert!(rec_dir.exists(), "{} is absent", rec_dir.display());
     let arm = Arm::from_urdf_file(dir.join("ur10.urdf"), None, Some("tool0")).unwrap();
     for name in ["jump.csv", "tunnel.csv"] {
         let rec = Recording::read(rec_dir.join(name)).unwrap();
