@@ -2,16 +2,56 @@
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use cnmp_benches::{updown_model, MEASUREMENT, WARM_UP};
-use cnmp_core::{Batch, Prediction, Workspace};
-use cnmp_train::{Adam, AdamConfig, Sampler};
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use cnmp_core::{Activation, Batch, Cnmp, CnmpConfig, Prediction, Scalar, Workspace};
+use cnmp_train::{Adam, AdamConfig, AdamFloat, Dataset, Sampler};
+use criterion::measurement::WallTime;
+use criterion::{
+    criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion, Throughput,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+/// 256 pre-drawn batches of `batch_size` tasks (up to 5 observations,
+/// `targets` targets each), as the reference pre-draws its samples.
+fn batches(data: &Dataset, batch_size: usize, targets: usize) -> Vec<Batch> {
+    let mut sampler = Sampler::new(data, batch_size, 5, targets);
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    (0..256)
+        .map(|_| {
+            let mut b = Batch::new(data.d_tp(), data.d_y());
+            sampler.sample(&mut rng, &mut b).expect("sample");
+            b
+        })
+        .collect()
+}
+
+/// The trainer's step (gradient and update in one pass) of `model` in
+/// precision `T` over `batches` in turn, as benchmark `id` of `g`.
+fn bench_step<T: Scalar + AdamFloat>(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    id: BenchmarkId,
+    mut model: Cnmp<T>,
+    batches: &[Batch],
+) {
+    let mut ws = Workspace::<T>::default();
+    let mut adam = Adam::<T>::new(AdamConfig::default(), model.n_params());
+    let mut i = 0;
+    g.bench_function(id, |b| {
+        b.iter(|| {
+            let batch = &batches[i % batches.len()];
+            i += 1;
+            model
+                .train_step(batch, &mut ws, &mut adam.begin_step(1e-4))
+                .expect("step")
+        })
+    });
+}
+
 /// One thesis step: 1 task, up to 5 observations, 1 target, forward +
-/// backward + Adam; plus batched steps of the toolkit's defaults.
+/// backward + Adam; plus batched steps of the toolkit's defaults, and the
+/// same steps in single precision (`--precision f32`).
 fn train_step(c: &mut Criterion) {
-    let (mut model, data) = updown_model();
+    let (model, data) = updown_model();
     let mut g = c.benchmark_group("train_step");
     g.measurement_time(MEASUREMENT).warm_up_time(WARM_UP);
     for (id, batch_size, targets) in [
@@ -19,45 +59,38 @@ fn train_step(c: &mut Criterion) {
         ("batch4_targets16", 4, 16),
         ("batch16_targets16", 16, 16),
     ] {
-        let mut sampler = Sampler::new(&data, batch_size, 5, targets);
-        let mut rng = ChaCha8Rng::seed_from_u64(0);
-        // Pre-drawn batches, as the reference pre-draws its samples.
-        let batches: Vec<Batch> = (0..256)
-            .map(|_| {
-                let mut b = Batch::new(data.d_tp(), data.d_y());
-                sampler.sample(&mut rng, &mut b).expect("sample");
-                b
-            })
-            .collect();
-        let mut ws = Workspace::default();
-        let mut adam = Adam::new(AdamConfig::default(), model.n_params());
-        let mut i = 0;
-        g.bench_function(id, |b| {
-            b.iter(|| {
-                let batch = &batches[i % batches.len()];
-                i += 1;
-                // The trainer's step: gradient and update in one pass.
-                model
-                    .train_step(batch, &mut ws, &mut adam.begin_step(1e-4))
-                    .expect("step")
-            })
-        });
-        if batch_size == 16 {
-            continue;
+        let batches = batches(&data, batch_size, targets);
+        bench_step(
+            &mut g,
+            BenchmarkId::from_parameter(id),
+            model.clone(),
+            &batches,
+        );
+        if batch_size != 16 {
+            let id = BenchmarkId::from_parameter(format!("{id}_f32"));
+            bench_step(&mut g, id, model.cast::<f32>(), &batches);
         }
-        // The same step in single precision (`--precision f32`).
-        let mut single = model.cast::<f32>();
-        let mut ws = Workspace::<f32>::default();
-        let mut adam = Adam::<f32>::new(AdamConfig::default(), model.n_params());
-        g.bench_function(format!("{id}_f32"), |b| {
-            b.iter(|| {
-                let batch = &batches[i % batches.len()];
-                i += 1;
-                single
-                    .train_step(batch, &mut ws, &mut adam.begin_step(1e-4))
-                    .expect("step")
-            })
-        });
+    }
+    g.finish();
+}
+
+/// The toolkit's default step (4 tasks, 16 targets) for every hidden
+/// activation, f64 and f32, with the same pre-drawn batches: the smooth
+/// ones cost an exponential per unit where ReLU is fused into the product.
+fn train_step_activation(c: &mut Criterion) {
+    let (relu, data) = updown_model();
+    let mut g = c.benchmark_group("train_step_activation");
+    g.measurement_time(MEASUREMENT).warm_up_time(WARM_UP);
+    let batches = batches(&data, 4, 16);
+    for act in Activation::ALL {
+        let config = CnmpConfig {
+            activation: act,
+            ..relu.config().clone()
+        };
+        let model = Cnmp::new(config, 0).expect("valid config");
+        let f32 = model.cast::<f32>();
+        bench_step(&mut g, BenchmarkId::new("f64", act.name()), model, &batches);
+        bench_step(&mut g, BenchmarkId::new("f32", act.name()), f32, &batches);
     }
     g.finish();
 }
@@ -152,5 +185,11 @@ fn adam_step(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, train_step, predict, adam_step);
+criterion_group!(
+    benches,
+    train_step,
+    train_step_activation,
+    predict,
+    adam_step
+);
 criterion_main!(benches);

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::str::FromStr;
 
 use cnmp_core::{Activation, Precision, SettingError, Skill, Variant};
-use cnmp_train::{Augment, Dataset, LrSchedule, ObsNoise, TrainOverrides};
+use cnmp_train::{Augment, Dataset, LrSchedule, ObsNoise, PhaseScale, TrainOverrides};
 
 use crate::error::{CliError, CliResult};
 
@@ -112,6 +112,9 @@ pub(crate) struct TrainFlags {
     /// Activation of the hidden layers: relu (the thesis's), silu, gelu-tanh, softplus or tanh (smooth predictions).
     #[arg(long, value_parser = setting::<Activation>("--activation"))]
     activation: Option<Activation>,
+    /// Spread of the phase weights of the first encoder and decoder layers at initialisation: uniform in +-this (per unit phase), or `torch` (+-1/sqrt(fan_in), the thesis's and PyTorch's).
+    #[arg(long, value_parser = setting::<PhaseScale>("--phase-scale"))]
+    phase_scale: Option<PhaseScale>,
     /// Precision of the training steps: f64 or f32 (the model file holds f64 weights either way).
     #[arg(long, value_parser = setting::<Precision>("--precision"))]
     precision: Option<Precision>,
@@ -130,6 +133,7 @@ impl TrainFlags {
             thesis: self.thesis,
             variant: self.variant,
             activation: self.activation,
+            phase_scale: self.phase_scale,
             steps: self.steps,
             width: self.width,
             seed: Some(self.seed),

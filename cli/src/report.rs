@@ -133,18 +133,27 @@ pub(crate) fn summary(plan: &Plan, seconds: f64) -> serde_json::Value {
 
 /// The table in text, on stdout.
 pub(crate) fn print_table(r: &EvalReport) {
+    // The smoothness columns: the group's worst prediction against its
+    // demo (1: as smooth as the demo), `-` where it was not measured.
     println!(
-        "{:<14} {:<12} {:>6} {:>11} {:>11} {:>11}",
-        "kind", "tp", "demos", "MSE", "MAE", "RMSE"
+        "{:<14} {:<12} {:>6} {:>11} {:>11} {:>11} {:>13} {:>11}",
+        "kind", "tp", "demos", "MSE", "MAE", "RMSE", "v-jump/demo", "jerk/demo"
     );
     for (kind, groups) in [
         ("demonstrated", &r.demonstrated),
         ("interpolated", &r.interpolated),
     ] {
         for g in groups {
+            let (jump, jerk) = match g.metrics.smoothness {
+                Some(s) => (
+                    format!("{:.3}", s.velocity_jump_ratio),
+                    format!("{:.3}", s.jerk_ratio),
+                ),
+                None => ("-".into(), "-".into()),
+            };
             println!(
-                "{:<14} {:<12} {:>6} {:>11.3e} {:>11.3e} {:>11.3e}",
-                kind, g.tp, g.demos, g.metrics.mse, g.metrics.mae, g.metrics.rmse
+                "{:<14} {:<12} {:>6} {:>11.3e} {:>11.3e} {:>11.3e} {:>13} {:>11}",
+                kind, g.tp, g.demos, g.metrics.mse, g.metrics.mae, g.metrics.rmse, jump, jerk
             );
         }
     }

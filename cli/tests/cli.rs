@@ -183,8 +183,29 @@ fn train_predict_eval_round_trip() {
                 (rmse * rmse - mse).abs() < 1e-12 && cell["mae"].as_f64().is_some(),
                 "{v}"
             );
+            // The smoothness of the group's roughest prediction against
+            // its demo (updown's demos are straight lines, so the ratios
+            // are large: only that they are reported is checked here; the
+            // LASA benchmark's tests check their values).
+            let s = &cell["smoothness"];
+            let (jump, jerk) = (
+                s["velocity_jump_ratio"].as_f64().unwrap(),
+                s["jerk_ratio"].as_f64().unwrap(),
+            );
+            assert!(
+                jump > 0.0 && jump.is_finite() && jerk > 0.0 && jerk.is_finite(),
+                "{v}"
+            );
         }
     }
+    let o = cnmp(&[
+        "eval",
+        "--model",
+        model.to_str().unwrap(),
+        "--dataset",
+        "updown",
+    ]);
+    assert!(stdout(&o).contains("v-jump/demo"), "{}", stdout(&o));
 }
 
 /// Observations no motion can meet are refused on one line (exit 2); two

@@ -93,7 +93,21 @@ pub struct CnmpConfig {
     /// that record none were written with ReLU).
     #[serde(default)]
     pub activation: Activation,
+    /// Spread of the phase input's weights in the first encoder and
+    /// decoder layers at initialisation: uniform in `±phase_scale` (per
+    /// unit phase), so that each first-layer unit's pre-activation sweeps
+    /// up to `phase_scale` over the motion; `None` (the thesis and
+    /// PyTorch) keeps `±1/sqrt(fan_in)` like every other weight. A smooth
+    /// activation needs a large one to bend where the demos bend: at
+    /// `±1/sqrt(129)` a decoder unit's input moves by 0.09 over the whole
+    /// motion, where SiLU and tanh are nearly linear. Only the start of
+    /// training depends on it (a loaded model ignores it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase_scale: Option<f64>,
 }
+
+/// Largest [`CnmpConfig::phase_scale`].
+pub const MAX_PHASE_SCALE: f64 = 1e4;
 
 impl Default for CnmpConfig {
     fn default() -> Self {
@@ -106,6 +120,7 @@ impl Default for CnmpConfig {
             decoder_hidden: vec![128, 128],
             std_floor: 0.0,
             activation: Activation::Relu,
+            phase_scale: None,
         }
     }
 }
@@ -138,6 +153,17 @@ impl CnmpConfig {
             .any(|&w| w == 0)
         {
             return bad("hidden", "every hidden layer needs at least one unit");
+        }
+        if let Some(p) = self.phase_scale {
+            if !(p > 0.0 && p <= MAX_PHASE_SCALE) {
+                return Err(Error::InvalidConfig {
+                    name: "phase_scale",
+                    reason: format!(
+                        "{} is outside (0, {MAX_PHASE_SCALE}]",
+                        crate::number::short_number(p)
+                    ),
+                });
+            }
         }
         if !(self.std_floor >= 0.0 && self.std_floor.is_finite()) {
             return bad("std_floor", "must be finite and at least 0");

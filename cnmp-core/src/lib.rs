@@ -85,7 +85,9 @@ pub use atomic::{check_distinct, check_writable, same_file, write_atomic};
 pub use batch::{check_phase, Batch, Observation, Query};
 pub use checked::{AsChecked, Checked, SettingError, Settings};
 pub use condition::{resolve_tp, ConditionSpec};
-pub use config::{CnmpConfig, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_WIDTH};
+pub use config::{
+    CnmpConfig, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_PHASE_SCALE, MAX_WIDTH,
+};
 pub use container::{read_file, Container, FORMAT_VERSION};
 pub use error::{Error, Result};
 pub use memory::available_memory;

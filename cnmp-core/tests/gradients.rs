@@ -16,6 +16,7 @@ fn small(variant: Variant, d_tp: usize, d_y: usize, floor: f64) -> CnmpConfig {
         decoder_hidden: vec![6, 4],
         std_floor: floor,
         activation: Activation::Relu,
+        phase_scale: None,
     }
 }
 

@@ -20,6 +20,7 @@ fn small() -> Cnmp {
         decoder_hidden: vec![3],
         std_floor: 0.01,
         activation: Activation::Silu,
+        phase_scale: Some(10.0),
     };
     let info = ModelInfo {
         value_names: vec!["x".into(), "y".into()],

@@ -24,6 +24,11 @@ pub enum LrSchedule {
     },
 }
 
+/// The [`CnmpConfig::phase_scale`] for SiLU (the smooth activation) chosen
+/// by leave-shapes-out cross-validation on
+/// LASA (docs/RESULTS.md, "Smooth predictions by default").
+pub const DEFAULT_PHASE_SCALE: f64 = 20.0;
+
 /// Largest number of tasks (condition sets) per step.
 pub const MAX_BATCH: usize = 1024;
 /// Largest number of observations or of targets per task.
@@ -41,6 +46,8 @@ pub const MAX_ACTIVATIONS: usize = 1 << 28;
 /// | setting | field | default | range |
 /// |---|---|---|---|
 /// | `variant` | `net.variant` | `both` | `both`, `condition-only`, `query-only` |
+/// | `activation` | `net.activation` | `relu` | `relu`, `silu`, `gelu-tanh`, `softplus`, `tanh` |
+/// | `phase_scale` | `net.phase_scale` | `torch` | (0, 10000], or `torch` (±1/sqrt(fan_in)) |
 /// | `width` | `net.encoder_hidden`, `net.representation`, `net.decoder_hidden` | 128 | 1..=16384, at most 2^27 weights in all |
 /// | `steps` | `steps` | 1,000,000 | any |
 /// | `time_budget` | `time_budget` | none | seconds > 0 |
@@ -153,6 +160,7 @@ impl TrainConfig {
     /// target per step, Adam at 1e-4, 1e6 steps, no normalisation.
     pub fn thesis() -> Self {
         TrainConfig {
+            net: CnmpConfig::default(),
             steps: 1_000_000,
             adam: AdamConfig::default(),
             lr_schedule: LrSchedule::Constant,

@@ -141,10 +141,37 @@ impl Dataset {
         if self.training().next().is_none() {
             return Err(Error::Dataset("no training demo".into()));
         }
+        // A name is one dimension: a model, a CSV it writes and a goal
+        // on a dimension find it by name.
+        let names: Vec<&String> = self.value_names.iter().chain(&self.tp_names).collect();
+        if let Some((i, n)) = names
+            .iter()
+            .enumerate()
+            .find(|(i, n)| names[..*i].contains(n))
+        {
+            let first = names.iter().position(|m| m == n).unwrap_or(0);
+            let label = |k: usize| match k.checked_sub(self.d_y()) {
+                None => format!("value {k}"),
+                Some(j) => format!("task parameter {j}"),
+            };
+            return Err(Error::Dataset(format!(
+                "the name `{n}` is given to two dimensions ({} and {}): names must differ",
+                label(first),
+                label(i)
+            )));
+        }
         for d in &self.demos {
             let fail = |reason: String| Err(Error::Dataset(format!("demo `{}`: {reason}", d.name)));
             if d.len() < 2 {
                 return fail(format!("{} rows; at least 2 are needed", d.len()));
+            }
+            if let Some(k) = d.phase.windows(2).position(|p| !(p[1] > p[0])) {
+                return fail(format!(
+                    "the phase does not increase from row {k} to row {} ({} then {}): each row needs its own, later time",
+                    k + 1,
+                    d.phase[k],
+                    d.phase[k + 1]
+                ));
             }
             if d.values.len() != d.len() * self.d_y() {
                 return fail(format!(

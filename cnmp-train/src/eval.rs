@@ -6,6 +6,7 @@ use serde::Serialize;
 
 use crate::dataset::{Dataset, Demo};
 use crate::error::Result;
+use crate::smoothness::{even_phases, smoothness, spline_resample, Smoothness, SMOOTHNESS_PHASES};
 
 /// Error measures of predicted means against demonstrations, in data
 /// units: over the value dimensions outside every orientation group
@@ -21,6 +22,13 @@ pub struct Metrics {
     /// One entry per orientation group of the model, in its order.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub orientation: Vec<AngleMetrics>,
+    /// How smooth the prediction is against the demo
+    /// ([`crate::smoothness`]): the predicted mean at
+    /// [`SMOOTHNESS_PHASES`] evenly spaced phases over the demo's, against
+    /// the demo resampled there by a natural cubic spline, over every value
+    /// dimension; for a group, the largest ratios of its demos. `None` for
+    /// a demo of one row.
+    pub smoothness: Option<Smoothness>,
 }
 
 /// The orientation error of one group: the geodesic angle (radians)
@@ -93,14 +101,16 @@ impl EvalReport {
     }
 
     /// The table as `cnmp eval --json` prints it:
-    /// `{"demonstrated": {"<tp>": {"mse", "mae", "rmse"}}, "interpolated": {...}}`,
+    /// `{"demonstrated": {"<tp>": {"mse", "mae", "rmse", "smoothness"}}, "interpolated": {...}}`
+    /// (`smoothness`: `{"velocity_jump_ratio", "jerk_ratio"}`, the group's
+    /// worst demo, or null),
     /// with orientation groups also `"orientation": {"<group>": {"mean", "rms"}}`
     /// (radians) per task parameter.
     pub fn to_json(&self) -> serde_json::Value {
         let groups = |groups: &[GroupMetrics]| {
             let mut m = serde_json::Map::new();
             for g in groups {
-                let mut v = serde_json::json!({"mse": g.metrics.mse, "mae": g.metrics.mae, "rmse": g.metrics.rmse});
+                let mut v = serde_json::json!({"mse": g.metrics.mse, "mae": g.metrics.mae, "rmse": g.metrics.rmse, "smoothness": g.metrics.smoothness});
                 if !g.metrics.orientation.is_empty() {
                     let mut o = serde_json::Map::new();
                     for a in &g.metrics.orientation {
@@ -148,12 +158,18 @@ pub fn tp_label(tp: &[f64]) -> String {
     }
 }
 
-/// Per-demo metrics: condition on the first point, predict every point.
+/// Per-demo metrics: condition on the first point, predict every point
+/// (and the smoothness of the prediction, [`Metrics::smoothness`]).
 pub fn demo_metrics<'a>(
     model: &Cnmp,
     demos: impl IntoIterator<Item = &'a Demo>,
 ) -> Result<Vec<Metrics>> {
-    let demos: Vec<&Demo> = demos.into_iter().collect();
+    demo_errors(model, demos.into_iter().collect(), true)
+}
+
+/// [`demo_metrics`], with the smoothness only when `smooth` (validation
+/// during training selects by the errors alone).
+fn demo_errors(model: &Cnmp, demos: Vec<&Demo>, smooth: bool) -> Result<Vec<Metrics>> {
     let c = model.config();
     let chart = model.chart();
     let d_y = model.d_data();
@@ -213,12 +229,20 @@ pub fn demo_metrics<'a>(
         }
     }
     flush(&mut batch, &mut sets, &mut sums, &mut angles)?;
+    let smooth = demos
+        .iter()
+        .map(|d| match smooth {
+            true => demo_smoothness(model, d),
+            false => Ok(None),
+        })
+        .collect::<Result<Vec<_>>>()?;
     let names = &model.info().value_names;
     Ok(demos
         .iter()
         .zip(sums)
         .zip(angles)
-        .map(|((d, (sq, ab)), angles)| {
+        .zip(smooth)
+        .map(|(((d, (sq, ab)), angles), smoothness)| {
             let n = ((d.len() * chart.plain().len()) as f64).max(1.0);
             let rows = d.len() as f64;
             Metrics {
@@ -234,16 +258,35 @@ pub fn demo_metrics<'a>(
                         rms: (a2 / rows).sqrt(),
                     })
                     .collect(),
+                smoothness,
             }
         })
         .collect())
 }
 
+/// The smoothness of `model`'s mean conditioned on `demo`'s first row, as
+/// [`Metrics::smoothness`] measures it.
+fn demo_smoothness(model: &Cnmp, d: &Demo) -> Result<Option<Smoothness>> {
+    let (Some(&a), Some(&b)) = (d.phase.first(), d.phase.last()) else {
+        return Ok(None);
+    };
+    if d.len() < 2 || b <= a {
+        return Ok(None);
+    }
+    let d_y = model.d_data();
+    let t = even_phases(a, b, SMOOTHNESS_PHASES);
+    let mut batch = Batch::new(model.config().d_tp, d_y);
+    batch.push_trajectory([(d.phase[0], d.row(0))], &d.tp, &t)?;
+    let pred = model.predict(&batch)?;
+    let reference = spline_resample(&d.phase, &d.values, d_y, &t);
+    Ok(Some(smoothness(&t, &pred.mean, &reference, d_y)))
+}
+
 /// Largest number of queries predicted at once by [`demo_metrics`].
 pub const EVAL_CHUNK: usize = 16_384;
 
-fn grouped(model: &Cnmp, demos: Vec<&Demo>) -> Result<Vec<GroupMetrics>> {
-    let per_demo = demo_metrics(model, demos.iter().copied())?;
+fn grouped(model: &Cnmp, demos: Vec<&Demo>, smooth: bool) -> Result<Vec<GroupMetrics>> {
+    let per_demo = demo_errors(model, demos.clone(), smooth)?;
     let mut groups: Vec<(String, Vec<Metrics>)> = Vec::new();
     for (d, m) in demos.iter().zip(per_demo) {
         let label = tp_label(&d.tp);
@@ -268,6 +311,10 @@ fn grouped(model: &Cnmp, demos: Vec<&Demo>) -> Result<Vec<GroupMetrics>> {
                     }
                 })
                 .collect();
+            let smoothness = ms
+                .iter()
+                .filter_map(|m| m.smoothness)
+                .reduce(Smoothness::max);
             GroupMetrics {
                 tp,
                 demos: ms.len(),
@@ -276,14 +323,25 @@ fn grouped(model: &Cnmp, demos: Vec<&Demo>) -> Result<Vec<GroupMetrics>> {
                     mae,
                     rmse: mse.sqrt(),
                     orientation,
+                    smoothness,
                 },
             }
         })
         .collect())
 }
 
-/// The thesis table for `model` on `dataset`.
+/// The thesis table for `model` on `dataset`, with the smoothness of each
+/// prediction.
 pub fn evaluate(model: &Cnmp, dataset: &Dataset) -> Result<EvalReport> {
+    evaluate_with(model, dataset, true)
+}
+
+/// [`evaluate`] without the smoothness: the errors validation selects by.
+pub(crate) fn validation_errors(model: &Cnmp, dataset: &Dataset) -> Result<EvalReport> {
+    evaluate_with(model, dataset, false)
+}
+
+fn evaluate_with(model: &Cnmp, dataset: &Dataset, smooth: bool) -> Result<EvalReport> {
     // Dimensions are matched by name: a model of (x, y) is not scored on
     // (y, x). A model with the default names `y0, y1, ...` is unnamed and
     // matched by position.
@@ -308,8 +366,8 @@ pub fn evaluate(model: &Cnmp, dataset: &Dataset) -> Result<EvalReport> {
         ));
     }
     Ok(EvalReport {
-        demonstrated: grouped(model, dataset.training().collect())?,
-        interpolated: grouped(model, dataset.validation().collect())?,
+        demonstrated: grouped(model, dataset.training().collect(), smooth)?,
+        interpolated: grouped(model, dataset.validation().collect(), smooth)?,
         pose_weight: model.info().pose_weight(),
     })
 }

@@ -59,14 +59,16 @@ mod trainer;
 pub use adam::{Adam, AdamConfig, AdamFloat, AdamStep};
 pub use builtin::{BUILTIN_DATASETS, TWO_ARMS_SKILLS};
 pub use checkpoint::Checkpoint;
-pub use config::{LrSchedule, TrainConfig, MAX_ACTIVATIONS, MAX_BATCH, MAX_SET};
+pub use config::{
+    LrSchedule, TrainConfig, DEFAULT_PHASE_SCALE, MAX_ACTIVATIONS, MAX_BATCH, MAX_SET,
+};
 pub use dataset::{phase_of, Dataset, Demo, MAX_MAGNITUDE};
 pub use error::{Error, Result};
 pub use eval::{
     demo_metrics, evaluate, tp_label, AngleMetrics, EvalReport, GroupMetrics, Metrics, EVAL_CHUNK,
 };
 pub use load::LoadConfig;
-pub use options::TrainOverrides;
+pub use options::{PhaseScale, TrainOverrides};
 pub use orientation::{recorder_orientation, RECORDER_ORIENTATION};
 pub use profile::{ObsNoise, Profile, MAX_OBS_NOISE};
 pub use rescue::{rescue, rescued_words};

@@ -45,6 +45,37 @@ impl FromStr for LrSchedule {
     }
 }
 
+/// [`CnmpConfig::phase_scale`](cnmp_core::CnmpConfig::phase_scale) as a
+/// front end writes it: a number in (0, 10000], or `torch` (PyTorch's
+/// `±1/sqrt(fan_in)`, the thesis's).
+///
+/// ```
+/// use cnmp_train::PhaseScale;
+/// assert_eq!("20".parse::<PhaseScale>().unwrap(), PhaseScale(Some(20.0)));
+/// assert_eq!("torch".parse::<PhaseScale>().unwrap(), PhaseScale(None));
+/// assert!("0".parse::<PhaseScale>().is_err() && "nan".parse::<PhaseScale>().is_err());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhaseScale(pub Option<f64>);
+
+impl FromStr for PhaseScale {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        let s = s.trim();
+        if s == "torch" {
+            return Ok(PhaseScale(None));
+        }
+        let max = cnmp_core::MAX_PHASE_SCALE;
+        match s.parse::<f64>() {
+            Ok(v) if v > 0.0 && v <= max => Ok(PhaseScale(Some(v))),
+            _ => Err(Error::InvalidSetting {
+                name: "phase_scale",
+                reason: format!("`{s}` is not a number in (0, {max}] or torch"),
+            }),
+        }
+    }
+}
+
 /// The training settings a user sets by name (`cnmp train`'s flags, the
 /// Python package's keywords): each `Some` replaces the value of the base
 /// settings, [`TrainConfig::default`] or, with `thesis`,
@@ -64,6 +95,8 @@ pub struct TrainOverrides {
     pub variant: Option<Variant>,
     /// The hidden layers' activation.
     pub activation: Option<Activation>,
+    /// Initial spread of the first layers' phase weights.
+    pub phase_scale: Option<PhaseScale>,
     /// Largest number of optimisation steps.
     pub steps: Option<u64>,
     /// Largest training time in seconds.
@@ -106,7 +139,7 @@ impl TrainOverrides {
     /// The names of the settings [`TrainOverrides::set`] takes: the fields
     /// of this type, as `cnmp train`'s flags (`--obs-max`) and Python's
     /// keywords (`obs_max`) name them.
-    pub const NAMES: [&'static str; 21] = [
+    pub const NAMES: [&'static str; 22] = [
         "variant",
         "steps",
         "time_budget",
@@ -128,6 +161,7 @@ impl TrainOverrides {
         "checkpoint_every",
         "precision",
         "activation",
+        "phase_scale",
     ];
 
     /// Sets the setting `name` ([`TrainOverrides::NAMES`]) from its text
@@ -179,6 +213,7 @@ impl TrainOverrides {
             }
             "precision" => self.precision = Some(typed(text)?),
             "activation" => self.activation = Some(typed(text)?),
+            "phase_scale" => self.phase_scale = Some(typed(text)?),
             _ => unreachable!("every name of NAMES has its field"),
         }
         Ok(())
@@ -191,7 +226,7 @@ impl TrainOverrides {
 
     /// The settings of a run resuming from `checkpoint`: these with the
     /// checkpoint's network (variant, widths, std floor) wherever
-    /// `variant` and `width` do not name one, so that a checkpoint of any
+    /// `variant`, `width`, `activation` and `phase_scale` do not name one, so that a checkpoint of any
     /// network resumes without repeating it; a `variant` or `width` given
     /// that contradicts it is refused by [`resume`](crate::resume), naming
     /// both. (Resuming keeps the checkpoint's other training settings and
@@ -210,6 +245,12 @@ impl TrainOverrides {
             c.net.representation = saved.representation;
         }
         c.net.std_floor = saved.std_floor;
+        if self.activation.is_none() {
+            c.net.activation = saved.activation;
+        }
+        if self.phase_scale.is_none() {
+            c.net.phase_scale = saved.phase_scale;
+        }
         c.check()
     }
 
@@ -227,6 +268,9 @@ impl TrainOverrides {
         }
         if let Some(a) = self.activation {
             c.net.activation = a;
+        }
+        if let Some(PhaseScale(p)) = self.phase_scale {
+            c.net.phase_scale = p;
         }
         if let Some(w) = self.width {
             c.net.encoder_hidden.iter_mut().for_each(|h| *h = w);

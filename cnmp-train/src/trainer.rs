@@ -14,7 +14,7 @@ use crate::checkpoint::{widths, write_checkpoint, Checkpoint, TrainState};
 use crate::config::TrainConfig;
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
-use crate::eval::{evaluate, EvalReport};
+use crate::eval::{evaluate, validation_errors, EvalReport};
 use crate::profile::Profile;
 use crate::sampler::Sampler;
 
@@ -347,7 +347,7 @@ fn run_loop<T: AdamFloat>(
         let validated = validate_now && (step > first_step || !resumed);
         if validated {
             let model = net.as_f64();
-            let report = evaluate(&model, dataset)?;
+            let report = validation_errors(&model, dataset)?;
             let mse = report.selection_mse();
             if mse < best_mse || step == 0 {
                 best_mse = mse;

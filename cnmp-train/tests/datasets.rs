@@ -960,3 +960,44 @@ fn a_quaternion_of_the_wrong_norm_names_file_line_and_column() {
         &["line 1", "`qq` is not a value column"],
     );
 }
+
+/// One rule for every front end (the folder loader, Python's arrays): a
+/// name names one dimension, and each row of a demo is later than the
+/// one before.
+#[test]
+fn duplicate_names_and_repeated_times_are_refused_by_the_dataset_check() {
+    let demo = |phase: Vec<f64>| cnmp_train::Demo {
+        name: "d".into(),
+        values: vec![0.0; phase.len() * 2],
+        phase,
+        tp: vec![1.0],
+        skill: None,
+        validation: false,
+    };
+    let data = |values: [&str; 2], tp: &str, phase: Vec<f64>| cnmp_train::Dataset {
+        value_names: values.iter().map(|s| s.to_string()).collect(),
+        tp_names: vec![tp.to_string()],
+        demos: vec![demo(phase)],
+        ..Default::default()
+    };
+    let even = vec![0.0, 0.5, 1.0];
+    data(["x", "y"], "tp", even.clone()).check().unwrap();
+    let e = data(["x", "x"], "tp", even.clone())
+        .check()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`x`") && e.contains("value 0 and value 1"),
+        "{e}"
+    );
+    let e = data(["x", "y"], "y", even).check().unwrap_err().to_string();
+    assert!(e.contains("value 1 and task parameter 0"), "{e}");
+    let e = data(["x", "y"], "tp", vec![0.0, 0.0, 1.0])
+        .check()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("demo `d`") && e.contains("row 0 to row 1"),
+        "{e}"
+    );
+}

@@ -148,10 +148,10 @@ impl PyDataset {
                     }
                     if let Some(k) = t
                         .windows(2)
-                        .position(|p| p[1].partial_cmp(&p[0]).is_none_or(|o| o.is_lt()))
+                        .position(|p| p[1].partial_cmp(&p[0]).is_none_or(|o| o.is_le()))
                     {
                         return Err(value_error(format!(
-                            "{w}: time decreases (or is not a number) at entry {}",
+                            "{w}: time does not increase (or is not a number) at entry {}",
                             k + 1
                         )));
                     }

@@ -325,7 +325,10 @@ impl PyModel {
 
     /// The thesis table of the model on `dataset`: a dict shaped as `cnmp
     /// eval --json` prints it ({"demonstrated": {tp: {"mse", "mae",
-    /// "rmse"}}, "interpolated": {...}}).
+    /// "rmse", "smoothness"}}, "interpolated": {...}}); "smoothness" is
+    /// {"velocity_jump_ratio", "jerk_ratio"} of the group's roughest
+    /// prediction (conditioned on its demo's start, at 1000 phases) against
+    /// that demo resampled by a cubic spline: 1 is as smooth as the demo.
     fn evaluate<'py>(&self, py: Python<'py>, dataset: &PyDataset) -> Result<Bound<'py, PyAny>> {
         let model = Arc::clone(&self.inner);
         let data = &dataset.inner;

@@ -5,6 +5,7 @@ use concat_planner::{
     pruners_from_specs, JunctionSource, PlanConfig, Planner, StateGoal, Strategy,
 };
 use env_state::{Constraint, DimGoal, World, WorldJump};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -175,6 +176,23 @@ fn parse_goal_dims(arg: &Bound<'_, PyAny>) -> PyResult<Vec<(String, f64)>> {
         .collect()
 }
 
+/// A dict NAME -> numbers (in its order), or a sequence of (NAME, numbers)
+/// pairs, as `keyword` gives it; anything else a `TypeError` naming it.
+fn named_lists(v: &Bound<'_, PyAny>, keyword: &str) -> PyResult<Vec<(String, Vec<f64>)>> {
+    let pairs = match v.cast::<PyDict>() {
+        Ok(d) => d.items().into_any(),
+        Err(_) => v.clone(),
+    };
+    pairs.extract().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{keyword}: expected a dict NAME -> list of numbers, got {}",
+            v.get_type()
+                .name()
+                .map_or_else(|_| "?".into(), |n| n.to_string())
+        ))
+    })
+}
+
 /// Chains the model's skills from `start` with a search tree.
 ///
 /// start: the start state, one value per dimension (data units).
@@ -213,9 +231,9 @@ pub(crate) fn plan<'py>(
     strategy: Option<Wrap<Strategy>>,
     prune: Option<Vec<String>>,
     constraints: Option<Vec<String>>,
-    levels: Option<Vec<(String, Vec<f64>)>>,
+    levels: Option<&Bound<'py, PyAny>>,
     world_jump: Option<f64>,
-    skills: Option<Vec<(String, Vec<f64>)>>,
+    skills: Option<&Bound<'py, PyAny>>,
     precision: Wrap<cnmp_core::Precision>,
     max_nodes: u64,
     steps: usize,
@@ -237,6 +255,8 @@ pub(crate) fn plan<'py>(
         None => Strategy::Exhaustive,
     };
     let precision = precision.0;
+    let skills = skills.map(|s| named_lists(s, "skills")).transpose()?;
+    let levels = levels.map(|l| named_lists(l, "levels")).transpose()?;
     let r = Request {
         skills: skills.map(|s| s.into_iter().map(|(name, tp)| Skill { name, tp }).collect()),
         start: vector(start, "start")?,

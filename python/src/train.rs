@@ -107,7 +107,9 @@ pub(crate) fn train_options() -> Vec<&'static str> {
 /// options: every other `cnmp train` flag in snake case: batch, targets,
 ///     obs_max, lr, schedule, normalise, augment, obs_noise, start_obs, width,
 ///     validate_every, patience, thesis, precision ("f64" or "f32"),
-///     checkpoint, checkpoint_every, resume.
+///     activation ("silu", the default, "relu", "gelu-tanh", "softplus",
+///     "tanh"), phase_scale (the first layers' initial phase weights, a
+///     number or "torch"), checkpoint, checkpoint_every, resume.
 ///
 /// The GIL is released while training runs. Ctrl-C stops it within about
 /// 0.1 s and raises KeyboardInterrupt; with `checkpoint`, the checkpoint

@@ -49,6 +49,17 @@ def test_plan_of_updown(updown_model):
     assert p["pruned"] == p["prune_counts"]["junction"]
     exhaustive = cnmp.plan(updown_model, start=[0.0], depth=2, precision="f64")
     assert exhaustive["leaves"] == 4
+    # skills and levels as the docstring gives them: dicts NAME -> numbers
+    # (a sequence of pairs works too).
+    only = cnmp.plan(updown_model, start=[0.0], depth=2, precision="f64", skills={"a": [1.0]})
+    assert only["leaves"] == 1 and set(only["plan"]) == {"a"}
+    pairs = cnmp.plan(updown_model, start=[0.0], depth=2, precision="f64", skills=[("a", [1.0])])
+    assert pairs["plan"] == only["plan"]
+    leveled = cnmp.plan(updown_model, start=[0.0], depth=2, precision="f64",
+                        levels={updown_model.names[0]: [0.0, 1.0]})
+    assert leveled["leaves"] >= 1
+    with pytest.raises(TypeError, match="skills: expected a dict"):
+        cnmp.plan(updown_model, start=[0.0], depth=2, skills=3)
     with pytest.raises(ValueError, match="start: 2 values"):
         cnmp.plan(updown_model, start=[0.0, 1.0], depth=2)
     with pytest.raises(ValueError, match="prune"):

@@ -83,6 +83,19 @@ impl CnmpConfig {
                 *p = T::of(rng.random_range(-bound..bound));
             }
         }
+        if let Some(scale) = self.phase_scale {
+            // The phase is the encoder's first input and the decoder's
+            // first query input, after the representation; each weight is
+            // redrawn from the same stream, so the other weights keep the
+            // values they have without the setting.
+            let (e, d) = (layout.encoder[0], layout.decoder[0]);
+            let rows = (0..e.fan_out)
+                .map(|j| e.w + j * e.fan_in)
+                .chain((0..d.fan_out).map(|j| d.w + j * d.fan_in + self.representation));
+            for i in rows {
+                params[i] = T::of(rng.random_range(-scale..scale));
+            }
+        }
         let info = ModelInfo::unnamed(self.d_tp, self.d_y);
         let norm = Normaliser::identity(self.d_y);
         Cnmp::from_parts(self, params, info, norm)
@@ -239,5 +252,45 @@ impl<T: Scalar> Cnmp<T> {
             params: &self.params,
             norm: &self.norm,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{Activation, CnmpConfig};
+
+    #[test]
+    fn a_phase_scale_spreads_only_the_first_layers_phase_weights() {
+        let base = CnmpConfig {
+            d_tp: 1,
+            d_y: 2,
+            activation: Activation::Silu,
+            ..CnmpConfig::default()
+        };
+        let torch = base.clone().init::<f64>(3).unwrap();
+        let scaled = CnmpConfig {
+            phase_scale: Some(10.0),
+            ..base
+        }
+        .init::<f64>(3)
+        .unwrap();
+        let (e, d) = (torch.layout.encoder[0], torch.layout.decoder[0]);
+        let phase: Vec<usize> = (0..e.fan_out)
+            .map(|j| e.w + j * e.fan_in)
+            .chain((0..d.fan_out).map(|j| d.w + j * d.fan_in + torch.config.representation))
+            .collect();
+        for (i, (a, b)) in torch.params.iter().zip(&scaled.params).enumerate() {
+            if !phase.contains(&i) {
+                assert_eq!(a, b, "weight {i} changed");
+            }
+        }
+        let spread =
+            |p: &[f64], rows: &[usize]| rows.iter().map(|&i| p[i].abs()).fold(0.0, f64::max);
+        let dec: Vec<usize> = phase[e.fan_out..].to_vec();
+        // PyTorch's bound for the decoder's 129 inputs is 0.088; the
+        // scaled weights fill +-10.
+        assert!(spread(&torch.params, &dec) < 1.0 / 129f64.sqrt());
+        let s = spread(&scaled.params, &phase);
+        assert!(s > 9.0 && s < 10.0, "{s}");
     }
 }

@@ -126,8 +126,10 @@ class Model:
     ) -> tuple[F64Array, F64Array]:
         """(means, stds), each (B, P, d_y), in one batched call;
         `pass_through` as for `predict`."""
-    def evaluate(self, dataset: Dataset) -> dict[str, dict[str, dict[str, float]]]:
-        """The thesis table, shaped as `cnmp eval --json`."""
+    def evaluate(self, dataset: Dataset) -> dict[str, dict[str, dict[str, Any]]]:
+        """The thesis table, shaped as `cnmp eval --json`: per kind and task
+        parameter "mse", "mae", "rmse" and "smoothness" ({"velocity_jump_ratio",
+        "jerk_ratio"} of the roughest prediction against its demo, or None)."""
     @property
     def variant(self) -> str: ...
     @property
@@ -185,6 +187,7 @@ def train(
     thesis: bool = False,
     precision: Optional[str] = None,
     activation: Optional[str] = None,
+    phase_scale: Optional[Union[float, str]] = None,
     checkpoint: Optional[Union[str, PathLike[str]]] = None,
     checkpoint_every: Optional[float] = None,
     resume: Optional[Union[str, PathLike[str]]] = None,
