@@ -190,7 +190,9 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
         planner = planner.prune(env_state::Constraint::parse(&world, c)?);
     }
     if let Some(theta) = a.world_jump {
-        planner = planner.prune(env_state::WorldJump::new(&world, theta)?);
+        planner = planner.prune(
+            env_state::WorldJump::new(&world, theta)?.with_starts(model.info().starts.clone()),
+        );
     }
     match (&a.goal, a.tol) {
         _ if a.goal_dims.is_some() => {

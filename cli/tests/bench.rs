@@ -95,17 +95,46 @@ fn bench_lasa_reports_every_protocol_and_meets_the_via_points() {
     }
     assert_eq!(v["folds"], 2);
     assert!(v["via_error_max"].as_f64().unwrap() < 1e-3, "{v}");
-    // ReLU's predictions are chains of straight segments: their velocity
-    // jumps at every kink, well beyond the demo's.
+    // The default network is smooth: its largest velocity jump and its
+    // jerk within the bars of the demo's (2x and 3x).
     for p in ["start", "start_mid", "three"] {
         let m = &v["smoothness_max"][p];
         let jump = m["velocity_jump_ratio"].as_f64().unwrap();
-        assert!(jump.is_finite() && jump > 2.0, "{p}: {m}");
-        assert!(m["jerk_ratio"].as_f64().unwrap().is_finite(), "{p}: {m}");
+        let jerk = m["jerk_ratio"].as_f64().unwrap();
+        assert!(
+            jump > 0.0 && jump <= 2.0 && jerk > 0.0 && jerk <= 3.0,
+            "{p}: {m}"
+        );
     }
     // Progress went to stderr, one line per fold.
     let err = stderr(&o);
     assert!(err.contains("[2/2] Leaf_1 demo"), "{err}");
+    // The thesis's ReLU network predicts chains of straight segments: its
+    // velocity jumps at every kink, well beyond the demo's.
+    let o = cnmp(&[
+        "bench",
+        "lasa",
+        "--data",
+        data.to_str().unwrap(),
+        "--folds",
+        "1",
+        "--steps",
+        "4000",
+        "--activation",
+        "relu",
+        "--phase-scale",
+        "torch",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let v: serde_json::Value = serde_json::from_str(out.lines().last().unwrap()).unwrap();
+    for p in ["start", "start_mid", "three"] {
+        let m = &v["smoothness_max"][p];
+        let jump = m["velocity_jump_ratio"].as_f64().unwrap();
+        assert!(jump.is_finite() && jump > 2.0, "{p}: {m}");
+        assert!(m["jerk_ratio"].as_f64().unwrap() > 3.0, "{p}: {m}");
+    }
 }
 
 #[test]

@@ -47,6 +47,12 @@ pub struct ModelInfo {
     /// (training records it; a blend of pose skills turns no faster).
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub turn_speeds: std::collections::BTreeMap<String, Vec<f64>>,
+    /// Where each skill's training demonstrations start: per output
+    /// dimension the lowest and the highest value of their first rows, by
+    /// skill name (training records it; the planner's world-jump pruner
+    /// refuses a skill in a world none of its demos started in).
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub starts: std::collections::BTreeMap<String, Vec<[f64; 2]>>,
     /// The spread (largest minus smallest value) of each output dimension
     /// over the training demonstrations; empty when not recorded (training
     /// records it; the planner derives its default junction tolerance from
@@ -213,6 +219,13 @@ impl ModelInfo {
     pub fn turn_speed_of(&self, tp: &[f64]) -> Option<&[f64]> {
         let skill = self.skills.iter().find(|s| s.tp == tp)?;
         self.turn_speeds.get(&skill.name).map(Vec::as_slice)
+    }
+
+    /// The recorded [`ModelInfo::starts`] of the skill with exactly these
+    /// task parameters, if any.
+    pub fn start_of(&self, tp: &[f64]) -> Option<&[[f64; 2]]> {
+        let skill = self.skills.iter().find(|s| s.tp == tp)?;
+        self.starts.get(&skill.name).map(Vec::as_slice)
     }
 
     /// The skill of that name.

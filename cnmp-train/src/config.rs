@@ -5,7 +5,7 @@ use crate::adam::AdamConfig;
 use crate::error::{Error, Result};
 use crate::profile::ObsNoise;
 use crate::sampler::Augment;
-use cnmp_core::{CnmpConfig, Precision, Settings, Variant};
+use cnmp_core::{Activation, CnmpConfig, Precision, Settings, Variant};
 
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -24,8 +24,8 @@ pub enum LrSchedule {
     },
 }
 
-/// The [`CnmpConfig::phase_scale`] for SiLU (the smooth activation) chosen
-/// by leave-shapes-out cross-validation on
+/// The default [`CnmpConfig::phase_scale`] of training (with SiLU, the
+/// default activation), chosen by leave-shapes-out cross-validation on
 /// LASA (docs/RESULTS.md, "Smooth predictions by default").
 pub const DEFAULT_PHASE_SCALE: f64 = 20.0;
 
@@ -46,8 +46,8 @@ pub const MAX_ACTIVATIONS: usize = 1 << 28;
 /// | setting | field | default | range |
 /// |---|---|---|---|
 /// | `variant` | `net.variant` | `both` | `both`, `condition-only`, `query-only` |
-/// | `activation` | `net.activation` | `relu` | `relu`, `silu`, `gelu-tanh`, `softplus`, `tanh` |
-/// | `phase_scale` | `net.phase_scale` | `torch` | (0, 10000], or `torch` (±1/sqrt(fan_in)) |
+/// | `activation` | `net.activation` | `silu` | `relu`, `silu`, `gelu-tanh`, `softplus`, `tanh` |
+/// | `phase_scale` | `net.phase_scale` | 20 | (0, 10000], or `torch` (±1/sqrt(fan_in)) |
 /// | `width` | `net.encoder_hidden`, `net.representation`, `net.decoder_hidden` | 128 | 1..=16384, at most 2^27 weights in all |
 /// | `steps` | `steps` | 1,000,000 | any |
 /// | `time_budget` | `time_budget` | none | seconds > 0 |
@@ -125,7 +125,11 @@ pub struct TrainConfig {
 impl Default for TrainConfig {
     fn default() -> Self {
         TrainConfig {
-            net: CnmpConfig::default(),
+            net: CnmpConfig {
+                activation: Activation::Silu,
+                phase_scale: Some(DEFAULT_PHASE_SCALE),
+                ..CnmpConfig::default()
+            },
             steps: 1_000_000,
             time_budget: None,
             seed: 0,

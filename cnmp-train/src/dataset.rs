@@ -287,6 +287,7 @@ impl Dataset {
             levels: self.levels.clone(),
             speeds: self.skill_speeds(),
             turn_speeds: self.skill_turn_speeds(),
+            starts: self.skill_starts(),
             ranges: self.value_ranges(),
             orientations: self.orientation_groups(),
             rho: (!self.orientations.is_empty()).then(|| self.pose_weight()),
@@ -330,6 +331,25 @@ impl Dataset {
                 for (j, s) in speed.iter_mut().enumerate() {
                     *s = s.max((demo.row(i)[j] - demo.row(i - 1)[j]).abs() / dt);
                 }
+            }
+        }
+        out
+    }
+
+    /// Where each named skill's training demos start: per value dimension
+    /// the lowest and the highest value of their first rows.
+    pub fn skill_starts(&self) -> std::collections::BTreeMap<String, Vec<[f64; 2]>> {
+        let mut out: std::collections::BTreeMap<String, Vec<[f64; 2]>> =
+            std::collections::BTreeMap::new();
+        for demo in self.training() {
+            let (Some(name), Some(first)) = (&demo.skill, demo.values.get(..self.d_y())) else {
+                continue;
+            };
+            let range = out
+                .entry(name.clone())
+                .or_insert_with(|| first.iter().map(|&v| [v, v]).collect());
+            for (r, &v) in range.iter_mut().zip(first) {
+                *r = [r[0].min(v), r[1].max(v)];
             }
         }
         out

@@ -8,15 +8,21 @@ use concat_planner::{Candidate, Decision, Pruner};
 use crate::error::{Error, Result};
 use crate::world::World;
 
-/// `world-jump:THETA`: prunes an action whose predicted start differs from
-/// the state it was conditioned on by more than `theta` in some world
-/// dimension. Such an action expects a world that is not there (picking an
-/// object that is not where the gripper goes): the model, which learned the
-/// world only as the demos showed it, jumps to the world it expects.
+/// `world-jump:THETA`: prunes an action that expects a world that is not
+/// there (picking an object that is not where the gripper goes), in some
+/// world dimension by more than `theta`: its predicted start differs from
+/// the state it was conditioned on (a model that learned the world only as
+/// the demos showed it jumps to the world it expects), or, where the model
+/// recorded where each skill's demos start ([`WorldJump::with_starts`]),
+/// the state lies farther outside that range. The record does not depend
+/// on how a network extrapolates: a smooth network conditioned on a world
+/// its demos never showed may follow the observation instead of jumping.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WorldJump {
     dims: Vec<(usize, String)>,
     theta: f64,
+    /// Per skill name, per state dimension, where its demos start.
+    starts: std::collections::BTreeMap<String, Vec<[f64; 2]>>,
 }
 
 impl WorldJump {
@@ -46,7 +52,19 @@ impl WorldJump {
         Ok(WorldJump {
             dims: dims.into_iter().map(|i| (i, names[i].clone())).collect(),
             theta,
+            starts: Default::default(),
         })
+    }
+
+    /// Also prunes a skill conditioned on a world outside where its demos
+    /// started (`starts`: per skill name, per state dimension, the lowest
+    /// and highest start; a model's `ModelInfo::starts`).
+    pub fn with_starts(
+        mut self,
+        starts: std::collections::BTreeMap<String, Vec<[f64; 2]>>,
+    ) -> Self {
+        self.starts = starts;
+        self
     }
 }
 
@@ -62,6 +80,18 @@ impl Pruner for WorldJump {
                     "world-jump",
                     format!(
                         "{} expects {name} = {s:.3}, the world has {f:.3}",
+                        c.skill.name
+                    ),
+                );
+            }
+            let Some(&[lo, hi]) = self.starts.get(&c.skill.name).and_then(|r| r.get(*i)) else {
+                continue;
+            };
+            if lo - f > self.theta || f - hi > self.theta {
+                return Decision::prune(
+                    "world-jump",
+                    format!(
+                        "{}'s demos start with {name} in [{lo:.3}, {hi:.3}], the world has {f:.3}",
                         c.skill.name
                     ),
                 );

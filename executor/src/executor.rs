@@ -658,8 +658,20 @@ impl<P: Predictor> Executor<P> {
     /// published before the last setpoint arrived, as over ROS 2) does not
     /// count as falling behind; a held or pushed arm still does. Before
     /// there is a setpoint before last, the last one and its step alone.
+    /// An arm at the last setpoint (within `floor`) is never behind, even
+    /// where that setpoint turned back short of the one before (a smooth
+    /// command slowing into its goal can).
     fn missed_of_asked(&self, threshold: f64, floor: f64) -> bool {
         let b = &self.setpoint.positions;
+        let at_last = b
+            .iter()
+            .zip(&self.measured)
+            .map(|(s, m)| (s - m) * (s - m))
+            .sum::<f64>()
+            .sqrt();
+        if at_last <= floor {
+            return false;
+        }
         let (a, from) = if self.have_before {
             (&self.before_sp, &self.before_from)
         } else {
