@@ -180,3 +180,78 @@ fn a_goal_naming_a_dimension_twice_is_an_error() {
     }
     assert!(DimGoal::parse(&world, "object=2,left_arm=0", 0.1).is_ok());
 }
+
+/// A model that follows any world it is conditioned on (as a smooth
+/// network can) never jumps, so the world-jump pruner alone keeps skills
+/// in worlds their demos never showed (picking the object where it is
+/// not); with where the demos start recorded (`ModelInfo::starts`) it
+/// refuses them: every skill of the plan starts with the object where its
+/// demos had it.
+#[test]
+fn recorded_demo_starts_refuse_skills_in_worlds_their_demos_never_showed() {
+    type Starts = std::collections::BTreeMap<String, Vec<[f64; 2]>>;
+    let table = &cnmp_train::TWO_ARMS_SKILLS;
+    let model = TransitionModel::new(table).with_spread(10.0);
+    let world = World::two_arms();
+    let starts: Starts = table
+        .iter()
+        .map(|(n, from, _)| {
+            (
+                n.to_string(),
+                from.iter().map(|&v| [v - 0.05, v + 0.05]).collect(),
+            )
+        })
+        .collect();
+    let plan = |strategy: Search, starts: Option<&Starts>| {
+        let mut jump = WorldJump::new(&world, 0.2).unwrap();
+        if let Some(s) = starts {
+            jump = jump.with_starts(s.clone());
+        }
+        Planner::new(&model, model.skills())
+            .unwrap()
+            .with_names(world.names())
+            .unwrap()
+            .prune(Junction::new(0.2).unwrap())
+            .prune(jump)
+            .prune(both_centre())
+            .goal(DimGoal::parse(&world, "object=2", 0.1).unwrap())
+            .strategy(strategy)
+            .depth(6)
+            .plan(&[0.0, 0.0, 2.0])
+            .unwrap()
+    };
+    // The skills of a plan that start with the object away from where
+    // their demos had it (the model shifts each skill by its start's
+    // offset, so a skill moves the state by its demos' change).
+    let wrong_world = |skills: &[String]| -> Vec<String> {
+        let mut state = [0.0, 0.0, 2.0];
+        let mut wrong = Vec::new();
+        for name in skills {
+            let (_, from, to) = table.iter().find(|(n, _, _)| n == name).unwrap();
+            if (state[1] - from[1]).abs() > 0.25 {
+                wrong.push(name.clone());
+            }
+            for k in 0..3 {
+                state[k] += to[k] - from[k];
+            }
+        }
+        wrong
+    };
+    for strategy in [Search::Bfs, Search::AStar] {
+        let without = plan(strategy, None);
+        assert!(without.found, "{strategy}");
+        assert!(
+            !wrong_world(&without.skills).is_empty(),
+            "{strategy}: {:?}",
+            without.skills
+        );
+        let with = plan(strategy, Some(&starts));
+        assert!(with.found, "{strategy}");
+        assert_eq!(
+            wrong_world(&with.skills),
+            Vec::<String>::new(),
+            "{strategy}: {:?}",
+            with.skills
+        );
+    }
+}
