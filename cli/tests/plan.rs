@@ -418,7 +418,9 @@ fn two_arms_trained_with_the_defaults_gives_the_thesis_plan() {
     }
     // No pruning flags at all: the default junction check (0.1 of each
     // dimension's spread, from the model) finds the same plan; with
-    // `--prune none` the object teleports in one skill.
+    // `--prune none` a shorter one whose junctions jump (the ReLU network
+    // teleports the object in one skill; the smooth one picks the object
+    // up where it is not).
     let bare = |prune: &[&str]| {
         let mut args = vec![
             "plan",
@@ -452,11 +454,8 @@ fn two_arms_trained_with_the_defaults_gives_the_thesis_plan() {
         "{v}"
     );
     let v = bare(&["--prune", "none"]);
-    assert_eq!(
-        v["plan"],
-        serde_json::json!(["right-pick-place-to-side"]),
-        "{v}"
-    );
+    let unpruned = v["plan"].as_array().unwrap();
+    assert!(!unpruned.is_empty() && unpruned.len() < 4, "{v}");
     assert_eq!(v["junction"]["source"], "none", "{v}");
     let short = plan("bfs", "3");
     assert!(
