@@ -193,6 +193,16 @@ fn no_action_server_times_out() {
     let now = arm.joint_state().unwrap().positions;
     let e = backend_reason(arm.execute(&traj_from(&now, 1.0)).unwrap_err());
     assert!(e.contains("no action server at"), "{e}");
+    // It names what it did not find.
+    for what in [
+        "goal service",
+        "result service",
+        "cancel service",
+        "feedback topic",
+        "status topic",
+    ] {
+        assert!(e.contains(what), "{e}");
+    }
 }
 
 #[test]

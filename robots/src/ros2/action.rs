@@ -4,12 +4,12 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use futures::FutureExt;
 use ros2_client::action::ActionClient;
 use ros2_client::action_msgs::GoalStatusEnum;
 use ros2_client::Node;
 
 use super::msg::{self, FollowJointTrajectory};
-use super::node::block_on_timeout;
 use super::settings::Ros2Settings;
 use crate::bridge::backend;
 use crate::error::Result;
@@ -38,6 +38,47 @@ pub(super) struct GoalClient<'a> {
 }
 
 impl GoalClient<'_> {
+    /// What of the action server this node has not matched yet: each of
+    /// the three services needs a server's request reader and response
+    /// writer, the feedback and status topics a publisher. Read from
+    /// ros2-client's tables of matched peers, which its spinner keeps
+    /// (polled rather than awaited: a wait looks at the table once and
+    /// then at events that a burst of discovery can overflow, and a poll
+    /// can name what is missing).
+    fn unmatched(&self) -> Vec<&'static str> {
+        let (c, n) = (self.client, self.node);
+        [
+            (
+                "goal service",
+                c.goal_client().wait_for_service(n).now_or_never(),
+            ),
+            (
+                "result service",
+                c.result_client().wait_for_service(n).now_or_never(),
+            ),
+            (
+                "cancel service",
+                c.cancel_client().wait_for_service(n).now_or_never(),
+            ),
+            // Feedback is volatile: a reader that matches the server's
+            // feedback writer after the goal starts misses what came
+            // before, so match it first.
+            (
+                "feedback topic",
+                c.feedback_subscription()
+                    .wait_for_publisher(n)
+                    .now_or_never(),
+            ),
+            (
+                "status topic",
+                c.status_subscription().wait_for_publisher(n).now_or_never(),
+            ),
+        ]
+        .into_iter()
+        .filter_map(|(what, ready)| ready.is_none().then_some(what))
+        .collect()
+    }
+
     /// Sends `trajectory` (`duration` s long) as a goal and waits for its
     /// result, passing feedback on and cancelling when the flag is raised
     /// or the result is late.
@@ -45,36 +86,21 @@ impl GoalClient<'_> {
         let c = self.client;
         let action = self.action;
         let s = self.settings;
-        // ros2-client's waits look at the node's table of matched peers
-        // once and then at its events, which a burst of discovery can
-        // overflow; so look again every 100 ms.
         let deadline = Instant::now() + s.discovery_timeout;
         loop {
-            let found = block_on_timeout(
-                async {
-                    c.goal_client().wait_for_service(self.node).await;
-                    c.result_client().wait_for_service(self.node).await;
-                    c.cancel_client().wait_for_service(self.node).await;
-                    // Feedback is volatile: a reader that matches the
-                    // server's feedback writer after the goal starts
-                    // misses what came before, so match it first.
-                    c.feedback_subscription()
-                        .wait_for_publisher(self.node)
-                        .await;
-                    c.status_subscription().wait_for_publisher(self.node).await;
-                },
-                Duration::from_millis(100),
-            );
-            if found.is_some() {
+            let missing = self.unmatched();
+            if missing.is_empty() {
                 break;
             }
             if Instant::now() > deadline {
                 return Err(backend(format!(
-                    "no action server at {action} within {:.1} s (domain {})",
+                    "no action server at {action} within {:.1} s (domain {}): no match for its {}",
                     s.discovery_timeout.as_secs_f64(),
-                    s.domain_id
+                    s.domain_id,
+                    missing.join(", ")
                 )));
             }
+            std::thread::sleep(Duration::from_millis(20));
         }
         self.cancel.store(false, Ordering::SeqCst);
         let goal = msg::FollowJointTrajectoryGoal {

@@ -150,9 +150,19 @@ pub(super) fn wait_for_subscriber<M: Serialize>(
     // The subscriber must have matched this writer too (not only this
     // writer the subscriber), or it drops what is written before and
     // acknowledges it all the same, as a volatile reader does. A reader
-    // proxy starts with nothing acknowledged; its first ACKNACK, sent once
-    // it knows the writer, moves that on: wait for it.
-    std::thread::sleep(Duration::from_millis(20));
+    // proxy starts with nothing acknowledged (RustDDS counts it in the
+    // acknowledgment frontier before it reports the match); its first
+    // ACKNACK, sent once the reader knows the writer, moves that on: wait
+    // for it.
+    //
+    // Known limit (RustDDS 0.14.3 with Cyclone DDS): that first ACKNACK
+    // may be Cyclone's pre-emptive one, sent before it has seen a
+    // heartbeat of this writer, and RustDDS answers it with none. A
+    // volatile Cyclone reader takes the first heartbeat it sees as the
+    // start of the stream: were that one to announce the trajectory
+    // before its DATA came (a periodic heartbeat taking the DATA's place
+    // in RustDDS's event loop, or the DATA lost), the reader would skip
+    // it and acknowledge it. docs/RESULTS.md, "ROS 2 soak under load".
     let left = deadline.saturating_duration_since(Instant::now());
     if !matches!(w.wait_for_acknowledgments(left), Ok(true)) {
         return Err(backend(format!(

@@ -132,9 +132,6 @@ impl Bridge<Ros2Link> {
     pub fn new(arm: Arm, settings: Ros2Settings) -> Result<Ros2Arm> {
         let (context, mut node) = start_node(&settings)?;
         let feed = StateFeed::new(&arm, &settings.state_topic);
-        // ROS 2 default QoS with a deep reader queue, so that a recording
-        // loses nothing while this process is busy.
-        let reader = read_states(&mut node, &settings, feed.clone(), default_qos(10_000))?;
 
         let sender = match &settings.target {
             None => None,
@@ -167,6 +164,23 @@ impl Bridge<Ros2Link> {
                 Some(Sender::Action(Box::new(c)))
             }
         };
+        // The joint-state reader is made last, after the action client's
+        // readers. DDS matching is not symmetric: this node matching a
+        // server's response writer says nothing of whether that writer has
+        // matched this node's response reader, and a response written before
+        // it has is lost (the writer is volatile). A participant matches
+        // another's readers in the order they were announced (one reliable,
+        // ordered discovery stream), so a joint state from the controller's
+        // participant, which the bridge waits for before any goal, means it
+        // has matched every reader made before this one: the goal, result
+        // and cancel responses and the feedback reach this node. (ROS 2's
+        // rmw layers check for the client's response reader before a server
+        // answers; ros2-client's server does not.) This holds where the
+        // joint states come from the server's own process, as the
+        // controller manager's joint_state_broadcaster does.
+        // ROS 2 default QoS with a deep reader queue, so that a recording
+        // loses nothing while this process is busy.
+        let reader = read_states(&mut node, &settings, feed.clone(), default_qos(10_000))?;
         let state_timeout = settings.state_timeout;
         let link = Ros2Link {
             settings,

@@ -1,6 +1,4 @@
-//! The DDS participant, its background spinner, and waiting with a timeout.
-
-use std::time::Duration;
+//! The DDS participant and its background spinner.
 
 use ros2_client::rustdds::DomainParticipantBuilder;
 use ros2_client::{Context, Node};
@@ -37,23 +35,4 @@ pub fn spin_in_background(node: &mut Node) -> Result<()> {
         })
         .map_err(|e| backend(format!("cannot start ROS 2 spinner: {e}")))?;
     Ok(())
-}
-
-/// Runs `f` to completion or until `timeout`, on this thread.
-pub(super) fn block_on_timeout<F: std::future::Future>(
-    f: F,
-    timeout: Duration,
-) -> Option<F::Output> {
-    let (tx, rx) = futures::channel::oneshot::channel::<()>();
-    std::thread::spawn(move || {
-        std::thread::sleep(timeout);
-        let _ = tx.send(());
-    });
-    futures::executor::block_on(async move {
-        futures::pin_mut!(f);
-        match futures::future::select(f, rx).await {
-            futures::future::Either::Left((v, _)) => Some(v),
-            futures::future::Either::Right(_) => None,
-        }
-    })
 }
