@@ -46,7 +46,7 @@ def test_plan_of_updown(updown_model):
     assert p["found"] and len(p["plan"]) == 3
     assert p["trajectory"].shape == (600, 1) and p["t"].shape == (600,)
     assert p["skill"][0] == p["plan"][0] and p["skill"][-1] == p["plan"][-1]
-    assert p["pruned"] == p["prune_counts"]["junction"]
+    assert p["pruned"] == p["prune_counts"].get("junction", 0)
     exhaustive = cnmp.plan(updown_model, start=[0.0], depth=2, precision="f64")
     assert exhaustive["leaves"] == 4
     # skills and levels as the docstring gives them: dicts NAME -> numbers

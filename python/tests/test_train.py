@@ -74,7 +74,7 @@ def test_from_arrays_defaults_and_names():
         (dict(demos=[np.full((4, 1), np.inf)]), "demos[0]: non-finite value at row 0"),
         (dict(demos=[np.zeros((4, 1))], times=[np.arange(3.0)]), "times[0]"),
         (dict(demos=[np.zeros((4, 1))], times=[np.array([0, 2, 1, 3.0])]), "times[0]: time does not increase"),
-        (dict(demos=[np.zeros((4, 1))], times=[np.array([0, 1, 1, 3.0])]), "times[0]: time does not increase at entry 2"),
+        (dict(demos=[np.zeros((4, 1))], times=[np.array([0, 1, 1, 3.0])]), "times[0]: time does not increase (or is not a number) at entry 2"),
         (dict(demos=[np.zeros((4, 2))], names=["x", "x"]), "the name `x` is given to two dimensions"),
         (dict(demos=[np.zeros((4, 1))], task_parameters=[[1.0]], names=["a"], task_parameter_names=["a"]),
          "value 0 and task parameter 0"),
@@ -102,11 +102,12 @@ def test_same_seed_same_model_and_options_apply():
     assert small.variant == "query-only" and small.n_params < a.n_params
     # updown's demos are determined by their start: `auto` (the default)
     # adds no noise, so it trains exactly as an explicit 0 does; noise
-    # given by hand changes the model.
+    # given by hand changes the model (after enough steps that training
+    # improves on the initial weights, which validation keeps otherwise).
     up = cnmp.Dataset.builtin("updown")
-    auto = cnmp.train(up, steps=50, width=8, obs_noise="auto", progress=False)
-    none = cnmp.train(up, steps=50, width=8, obs_noise=0.0, progress=False)
-    noisy = cnmp.train(up, steps=50, width=8, obs_noise=0.3, progress=False)
+    auto = cnmp.train(up, steps=200, width=8, obs_noise="auto", progress=False)
+    none = cnmp.train(up, steps=200, width=8, obs_noise=0.0, progress=False)
+    noisy = cnmp.train(up, steps=200, width=8, obs_noise=0.3, progress=False)
     assert auto.evaluate(up) == none.evaluate(up) != noisy.evaluate(up)
 
 
