@@ -165,7 +165,11 @@ impl Dataset {
             if d.len() < 2 {
                 return fail(format!("{} rows; at least 2 are needed", d.len()));
             }
-            if let Some(k) = d.phase.windows(2).position(|p| !(p[1] > p[0])) {
+            if let Some(k) = d
+                .phase
+                .windows(2)
+                .position(|p| p[1].partial_cmp(&p[0]) != Some(std::cmp::Ordering::Greater))
+            {
                 return fail(format!(
                     "the phase does not increase from row {k} to row {} ({} then {}): each row needs its own, later time",
                     k + 1,
