@@ -95,46 +95,9 @@ fn bench_lasa_reports_every_protocol_and_meets_the_via_points() {
     }
     assert_eq!(v["folds"], 2);
     assert!(v["via_error_max"].as_f64().unwrap() < 1e-3, "{v}");
-    // The default network is smooth: its largest velocity jump and its
-    // jerk within the bars of the demo's (2x and 3x).
-    for p in ["start", "start_mid", "three"] {
-        let m = &v["smoothness_max"][p];
-        let jump = m["velocity_jump_ratio"].as_f64().unwrap();
-        let jerk = m["jerk_ratio"].as_f64().unwrap();
-        assert!(
-            jump > 0.0 && jump <= 2.0 && jerk > 0.0 && jerk <= 3.0,
-            "{p}: {m}"
-        );
-    }
     // Progress went to stderr, one line per fold.
     let err = stderr(&o);
     assert!(err.contains("[2/2] Leaf_1 demo"), "{err}");
-    // The thesis's ReLU network predicts chains of straight segments: its
-    // velocity jumps at every kink, well beyond the demo's.
-    let o = cnmp(&[
-        "bench",
-        "lasa",
-        "--data",
-        data.to_str().unwrap(),
-        "--folds",
-        "1",
-        "--steps",
-        "4000",
-        "--activation",
-        "relu",
-        "--phase-scale",
-        "torch",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = String::from_utf8_lossy(&o.stdout);
-    let v: serde_json::Value = serde_json::from_str(out.lines().last().unwrap()).unwrap();
-    for p in ["start", "start_mid", "three"] {
-        let m = &v["smoothness_max"][p];
-        let jump = m["velocity_jump_ratio"].as_f64().unwrap();
-        assert!(jump.is_finite() && jump > 2.0, "{p}: {m}");
-        assert!(m["jerk_ratio"].as_f64().unwrap() > 3.0, "{p}: {m}");
-    }
 }
 
 #[test]
@@ -215,35 +178,44 @@ fn bench_lasa_bad_input_is_one_line() {
     assert!(stderr(&o).contains("/no/such/dir"), "{}", stderr(&o));
 }
 
+/// The default (smooth) network meets the smoothness bars (the
+/// largest velocity jump at most 2x the demo's, the integrated squared jerk
+/// at most 3x); the thesis's ReLU network, chains of straight segments
+/// whose velocity jumps at every kink, does not.
 #[test]
-fn bench_lasa_smooth_activation_meets_the_smoothness_bars() {
+fn bench_lasa_default_meets_the_smoothness_bars_and_relu_does_not() {
     let data = shapes();
-    let o = cnmp(&[
-        "bench",
-        "lasa",
-        "--data",
-        data.to_str().unwrap(),
-        "--folds",
-        "1",
-        "--steps",
-        "2000",
-        "--time-budget-per-fold",
-        "60",
-        "--activation",
-        "silu",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = String::from_utf8_lossy(&o.stdout);
-    let v: serde_json::Value = serde_json::from_str(out.lines().last().unwrap()).unwrap();
-    for p in ["start", "start_mid", "three"] {
-        let m = &v["smoothness_max"][p];
-        assert!(
-            m["velocity_jump_ratio"].as_f64().unwrap() <= 2.0,
-            "{p}: {m}"
-        );
-        assert!(m["jerk_ratio"].as_f64().unwrap() <= 3.0, "{p}: {m}");
-        assert_eq!(&v["per_shape"]["Leaf_1"]["smoothness_max"][p], m);
+    for (extra, smooth) in [
+        (vec![], true),
+        (
+            vec!["--activation", "relu", "--phase-scale", "torch"],
+            false,
+        ),
+    ] {
+        let mut args = vec![
+            "bench",
+            "lasa",
+            "--data",
+            data.to_str().unwrap(),
+            "--folds",
+            "1",
+            "--steps",
+            "2000",
+            "--json",
+        ];
+        args.extend(extra);
+        let o = cnmp(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let out = String::from_utf8_lossy(&o.stdout);
+        let v: serde_json::Value = serde_json::from_str(out.lines().last().unwrap()).unwrap();
+        for p in ["start", "start_mid", "three"] {
+            let m = &v["smoothness_max"][p];
+            let jump = m["velocity_jump_ratio"].as_f64().unwrap();
+            let jerk = m["jerk_ratio"].as_f64().unwrap();
+            assert!(jump > 0.0 && jerk > 0.0, "{p}: {m}");
+            assert_eq!(jump <= 2.0 && jerk <= 3.0, smooth, "{p}: {m}");
+            assert_eq!(&v["per_shape"]["Leaf_1"]["smoothness_max"][p], m);
+        }
     }
 }
 

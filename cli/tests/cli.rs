@@ -162,16 +162,21 @@ fn train_predict_eval_round_trip() {
         "{off}"
     );
 
-    let o = cnmp(&[
-        "eval",
-        "--model",
-        model.to_str().unwrap(),
-        "--dataset",
-        "updown",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v: serde_json::Value = serde_json::from_str(stdout(&o).lines().last().unwrap()).unwrap();
+    let eval = |extra: &[&str]| {
+        let mut args = vec![
+            "eval",
+            "--model",
+            model.to_str().unwrap(),
+            "--dataset",
+            "updown",
+        ];
+        args.extend_from_slice(extra);
+        let o = cnmp(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stdout(&o)
+    };
+    let v: serde_json::Value =
+        serde_json::from_str(eval(&["--json"]).lines().last().unwrap()).unwrap();
     for kind in ["demonstrated", "interpolated"] {
         for tp in ["1", "2"] {
             let cell = &v[kind][tp];
@@ -198,14 +203,8 @@ fn train_predict_eval_round_trip() {
             );
         }
     }
-    let o = cnmp(&[
-        "eval",
-        "--model",
-        model.to_str().unwrap(),
-        "--dataset",
-        "updown",
-    ]);
-    assert!(stdout(&o).contains("v-jump/demo"), "{}", stdout(&o));
+    let table = eval(&[]);
+    assert!(table.contains("v-jump/demo"), "{table}");
 }
 
 /// Observations no motion can meet are refused on one line (exit 2); two
