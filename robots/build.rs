@@ -9,7 +9,12 @@
 
 fn main() {
     println!("cargo::rustc-check-cfg=cfg(no_shared)");
-    let here = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let here = std::path::PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default());
+    // The path cargo gives the script when it runs (not the one it was
+    // compiled at); the script runs again when the folders appear or go.
+    for d in ["../../shared/urdf", "../../shared/data/ur10"] {
+        println!("cargo::rerun-if-changed={}", here.join(d).display());
+    }
     if !(here.join("../../shared/urdf").is_dir() && here.join("../../shared/data/ur10").is_dir()) {
         println!("cargo::rustc-cfg=no_shared");
     }
