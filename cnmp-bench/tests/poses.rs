@@ -97,7 +97,14 @@ fn shared_ur10_held_out_orientation_beats_markley_and_promp() {
     // The recorder layout's quaternion is one group; jump.csv flips sign.
     assert_eq!(data.orientations.len(), 1);
     assert!(data.flipped > 0, "{}", data.flipped);
-    let folds = poses::run(&data, &data.orientations, &config(2000, false)).unwrap();
+    // The thesis's ReLU network: with two recordings (one held out) it
+    // beats both by 12 % (0.772 rad against 0.882 at 2000 steps); the
+    // smooth default is only level with them here (0.881 at 6000 steps,
+    // 0.889 at 2000: docs/RESULTS.md, "Smooth predictions by default"),
+    // too close to tell apart across instruction sets.
+    let mut c = config(2000, false);
+    c.train.net = cnmp_core::CnmpConfig::default();
+    let folds = poses::run(&data, &data.orientations, &c).unwrap();
     let (c, m, p) = mean_angles(&folds, 0);
     eprintln!("UR10: CNMP {c:.4} rad, Markley {m:.4}, ProMP {p:.4}");
     assert!(c < m && c < p, "CNMP {c}, Markley {m}, ProMP {p}");
