@@ -44,7 +44,46 @@ fn localhost_only() -> bool {
     std::env::var("ROS_LOCALHOST_ONLY").is_ok_and(|v| v == "1")
 }
 
+/// With `CNMP_ROS2_LOG=DIR`, RustDDS's and ros2-client's own log (level
+/// from `CNMP_ROS2_LOG_LEVEL`, default `debug`) goes to
+/// `DIR/ROLE-DOMAIN-PID.log`: what a failed discovery needs to be read.
+fn log_to_file(role: &str, domain: u16) {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    let Some(dir) = std::env::var_os("CNMP_ROS2_LOG") else {
+        return;
+    };
+    ONCE.call_once(|| {
+        let path = std::path::Path::new(&dir).join(format!(
+            "{role}-{domain}-{}.log",
+            std::process::id()
+        ));
+        let file = std::fs::File::create(&path).unwrap();
+        let level = std::env::var("CNMP_ROS2_LOG_LEVEL").unwrap_or_else(|_| "debug".into());
+        env_logger::Builder::new()
+            .parse_filters(&level)
+            .format(|buf, record| {
+                use std::io::Write;
+                let t = std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .unwrap();
+                writeln!(
+                    buf,
+                    "{}.{:06} {:?} {} {}: {}",
+                    t.as_secs(),
+                    t.subsec_micros(),
+                    std::thread::current().id(),
+                    record.level(),
+                    record.target(),
+                    record.args()
+                )
+            })
+            .target(env_logger::Target::Pipe(Box::new(file)))
+            .init();
+    });
+}
+
 fn settings(domain: u16, target: Option<Ros2Target>) -> Ros2Settings {
+    log_to_file("bridge", domain);
     Ros2Settings {
         domain_id: domain,
         localhost_only: localhost_only(),
@@ -316,6 +355,7 @@ fn stream_sends_setpoints_and_holds_the_last_on_stop() {
     let commands = node
         .create_subscription::<msg::Float64MultiArray>(&commands_topic, None)
         .unwrap();
+    robots::ros2::wait_until_announced(&context, Duration::from_secs(30)).unwrap();
     let home = arm.home().to_vec();
     let stop = Arc::new(Mutex::new(false));
     let publisher = {
@@ -440,8 +480,15 @@ mod fake {
     }
 
     pub(super) fn run(mode: &str, domain: u16) {
+        log_to_file("controller", domain);
         let arm = Arm::ur10();
         let context = robots::ros2::context(domain, localhost_only()).unwrap();
+        // After each group of endpoints, as the bridge does: RustDDS drops
+        // the announcements of endpoints made in too large a burst.
+        let announced = || {
+            robots::ros2::wait_until_announced(&context, Duration::from_secs(30)).unwrap();
+        };
+        announced();
         let mut node = context
             .new_node(
                 NodeName::new("/", "fake_controller").unwrap(),
@@ -449,6 +496,7 @@ mod fake {
             )
             .unwrap();
         robots::ros2::spin_in_background(&mut node).unwrap();
+        announced();
         let topic = node
             .create_topic(
                 &Name::parse("/joint_states").unwrap(),
@@ -475,6 +523,7 @@ mod fake {
             )
             .unwrap()
         });
+        announced();
         let mut q = arm.home().to_vec();
         let mut goal: Option<Goal> = None;
         let mut result_requests = Vec::new();

@@ -12,7 +12,7 @@ use ros2_client::{Context, MessageTypeName, Node, NodeName, NodeOptions};
 use serde::Serialize;
 
 use super::msg;
-use super::node::{context, spin_in_background};
+use super::node::{context, spin_in_background, wait_until_announced};
 use super::settings::{default_qos, topic_name, Ros2Settings};
 use crate::bridge::{backend, StateFeed, StateMsg};
 use crate::error::{Error, Result};
@@ -22,10 +22,12 @@ use crate::error::{Error, Result};
 pub(super) type Writer<M> = DataWriter<M, CDRSerializerAdapter<M>>;
 
 /// The context and the node of `settings` (domain, name, namespace), its
-/// spinner running.
+/// spinner running, every endpoint of both announced (the caller makes its
+/// own and then calls [`wait_until_announced`]).
 pub(super) fn start_node(settings: &Ros2Settings) -> Result<(Context, Node)> {
     settings.validate()?;
     let context = context(settings.domain_id, settings.localhost_only)?;
+    wait_until_announced(&context, settings.discovery_timeout)?;
     let node_name = NodeName::new(&settings.namespace, &settings.node_name).map_err(|e| {
         Error::InvalidSetting {
             name: "node_name",
@@ -36,6 +38,7 @@ pub(super) fn start_node(settings: &Ros2Settings) -> Result<(Context, Node)> {
         .new_node(node_name, NodeOptions::new().enable_rosout(false))
         .map_err(|e| backend(format!("cannot start ROS 2 node: {e:?}")))?;
     spin_in_background(&mut node)?;
+    wait_until_announced(&context, settings.discovery_timeout)?;
     Ok((context, node))
 }
 

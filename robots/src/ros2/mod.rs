@@ -81,7 +81,7 @@ pub use action::GoalFeedback;
 use action::{FeedbackFn, GoalClient};
 pub use convert::{point_velocities, to_trajectory_msg};
 use endpoints::{read_states, start_node, wait_for_subscriber, writer, StateReader, Writer};
-pub use node::{context, spin_in_background};
+pub use node::{context, spin_in_background, wait_until_announced};
 use settings::topic_name;
 pub use settings::{
     action_status_qos, default_qos, sensor_data_qos, Ros2Settings, Ros2Target, JOINT_STATES_TOPIC,
@@ -181,6 +181,7 @@ impl Bridge<Ros2Link> {
         // ROS 2 default QoS with a deep reader queue, so that a recording
         // loses nothing while this process is busy.
         let reader = read_states(&mut node, &settings, feed.clone(), default_qos(10_000))?;
+        wait_until_announced(&context, settings.discovery_timeout)?;
         let state_timeout = settings.state_timeout;
         let link = Ros2Link {
             settings,

@@ -8,6 +8,7 @@ use std::str::FromStr;
 use ros2_client::{Context, MessageTypeName, Node};
 
 use super::endpoints::{read_states, start_node, wait_for_subscriber, writer, StateReader, Writer};
+use super::node::wait_until_announced;
 use super::msg;
 use super::settings::{sensor_data_qos, Ros2Settings};
 use crate::arm::Arm;
@@ -223,6 +224,7 @@ impl Ros2Stream {
                 command.type_name(),
             )?)),
         };
+        wait_until_announced(&context, settings.discovery_timeout)?;
         match &writer {
             CommandWriter::Array(w) => wait_for_subscriber(w, topic, &settings)?,
             CommandWriter::Trajectory(w) => wait_for_subscriber(w, topic, &settings)?,
