@@ -652,8 +652,12 @@ impl<P: Predictor> Executor<P> {
     /// Whether the arm falls behind ([`crate::PhaseStop`]): it has made
     /// less than `1 - threshold` of the step the setpoint before last asked
     /// for (from the state it was computed from), or it is farther than
-    /// `threshold` of that step from the path between the setpoint before
-    /// last and the last one (a pushed joint); `floor` added to both. The
+    /// `threshold` of that step from the path from the setpoint before
+    /// last through the last one (a pushed joint; an arm beyond the last
+    /// setpoint along that path is ahead, not behind: a lagging arm's
+    /// velocity feed-forward can carry it a hair past a creeping command,
+    /// and counting that as off the path kept the phase creeping for
+    /// good); `floor` added to both. The
     /// arm gets two ticks for each step: a tick of transport delay (a state
     /// published before the last setpoint arrived, as over ROS 2) does not
     /// count as falling behind; a held or pushed arm still does. Before
@@ -692,7 +696,7 @@ impl<P: Predictor> Executor<P> {
         let ab = |j: usize| b[j] - a[j];
         let len2 = dot(&ab, &ab);
         let t = if len2 > 0.0 {
-            (dot(&|j| m[j] - a[j], &ab) / len2).clamp(0.0, 1.0)
+            (dot(&|j| m[j] - a[j], &ab) / len2).max(0.0)
         } else {
             0.0
         };

@@ -254,6 +254,47 @@ fn late_ticks_in_a_row_stop_the_run() {
 }
 
 #[test]
+fn one_tick_far_late_does_not_trap_the_run() {
+    // One tick comes 0.9 s late (a starved control loop): the first one,
+    // or one while the arm moves, on an arm with the CLI's default lag.
+    // The run goes on to the goal, later by about the gap. Before: after a
+    // late first tick, phase stopping held the phase at its creep for
+    // thousands of ticks (the lagging arm, carried a hair past each
+    // creeping setpoint by its feed-forward, counted as off the path),
+    // until a setpoint was refused as far from the measured state.
+    struct OneLate {
+        call: usize,
+        late: usize,
+    }
+    impl Clock for OneLate {
+        fn wait_until(&mut self, deadline: f64) -> f64 {
+            self.call += 1;
+            deadline + if self.call == self.late { 0.9 } else { 0.0 }
+        }
+    }
+    let m = model(32);
+    let arm = Arm::ur10();
+    let mut on_time = 0.0;
+    // Call 0 never comes: the run on time, for its end.
+    for late in [0, 2, 60] {
+        let mut exec = executor(&m, |_| {});
+        let mut sim = SimStream::new(arm.clone(), arm.home(), 0.03).unwrap();
+        run(&mut exec, &mut sim, &mut OneLate { call: 0, late }).unwrap();
+        let log = exec.log();
+        let end = log.time(log.len() - 1);
+        assert!(distance(log.command(log.len() - 1), &goal()) < 1e-6);
+        if late == 0 {
+            on_time = end;
+        } else {
+            assert!(
+                end <= on_time + 0.9 + 0.1,
+                "late call {late}: {end} vs {on_time}"
+            );
+        }
+    }
+}
+
+#[test]
 fn a_model_too_slow_for_its_rate_overruns_in_real_time() {
     // A 1024-wide network at 2 kHz: each tick takes milliseconds, the
     // period is 0.5 ms. Measured on the wall clock, not injected.
@@ -319,10 +360,14 @@ fn a_failing_backend_and_another_arm_are_refused_with_their_reason() {
     let mut other = SimStream::new(baxter.clone(), baxter.home(), 0.0).unwrap();
     let e = run(&mut exec, &mut other, &mut SimClock::default()).unwrap_err();
     assert!(e.to_string().contains("not the executor's"), "{e}");
-    // A run without faults ends at the goal.
+    // A run without faults ends on the goal, and the arm, holding the
+    // last setpoint, comes to rest there (the run ends when the setpoints
+    // rest on the end, not when a lagging arm does).
     let mut exec = executor(&m, |_| {});
     let mut sim = SimStream::new(arm.clone(), arm.home(), 0.02).unwrap();
     run(&mut exec, &mut sim, &mut SimClock::default()).unwrap();
     let log = exec.log();
-    assert!(distance(log.measured(log.len() - 1), &goal()) < 0.01);
+    assert!(distance(log.command(log.len() - 1), &goal()) < 1e-6);
+    let rest = sim.read(log.time(log.len() - 1) + 1.0).unwrap().unwrap();
+    assert!(distance(&rest.positions, &goal()) < 1e-3);
 }

@@ -53,10 +53,8 @@ fn log_to_file(role: &str, domain: u16) {
         return;
     };
     ONCE.call_once(|| {
-        let path = std::path::Path::new(&dir).join(format!(
-            "{role}-{domain}-{}.log",
-            std::process::id()
-        ));
+        let path =
+            std::path::Path::new(&dir).join(format!("{role}-{domain}-{}.log", std::process::id()));
         let file = std::fs::File::create(&path).unwrap();
         let level = std::env::var("CNMP_ROS2_LOG_LEVEL").unwrap_or_else(|_| "debug".into());
         env_logger::Builder::new()

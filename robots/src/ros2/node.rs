@@ -79,7 +79,12 @@ pub fn wait_until_announced(context: &Context, timeout: Duration) -> Result<()> 
     );
     let qos = default_qos(1);
     let topic = dp
-        .create_topic(name, "cnmp::DiscoveryBarrier".into(), &qos, TopicKind::NoKey)
+        .create_topic(
+            name,
+            "cnmp::DiscoveryBarrier".into(),
+            &qos,
+            TopicKind::NoKey,
+        )
         .map_err(|e| failed("topic", &e))?;
     let writer = dp
         .create_publisher(&qos)

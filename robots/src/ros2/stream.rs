@@ -8,8 +8,8 @@ use std::str::FromStr;
 use ros2_client::{Context, MessageTypeName, Node};
 
 use super::endpoints::{read_states, start_node, wait_for_subscriber, writer, StateReader, Writer};
-use super::node::wait_until_announced;
 use super::msg;
+use super::node::wait_until_announced;
 use super::settings::{sensor_data_qos, Ros2Settings};
 use crate::arm::Arm;
 use crate::bridge::{backend, StateFeed};
