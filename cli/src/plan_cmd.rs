@@ -190,9 +190,11 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
         planner = planner.prune(env_state::Constraint::parse(&world, c)?);
     }
     if let Some(theta) = a.world_jump {
-        planner = planner.prune(
-            env_state::WorldJump::new(&world, theta)?.with_starts(model.info().starts.clone()),
-        );
+        planner = planner.prune(env_state::WorldJump::for_model(
+            &world,
+            model.info(),
+            theta,
+        )?);
     }
     match (&a.goal, a.tol) {
         _ if a.goal_dims.is_some() => {

@@ -3,6 +3,7 @@
 use std::fmt;
 use std::sync::Arc;
 
+use cnmp_core::ModelInfo;
 use concat_planner::{Candidate, Decision, Pruner};
 
 use crate::error::{Error, Result};
@@ -30,6 +31,13 @@ impl WorldJump {
     pub fn new(world: &World, theta: f64) -> Result<Self> {
         let dims = world.world_indices();
         Self::build(world, dims, theta)
+    }
+
+    /// On every world dimension of `world`, with where `info`'s skills
+    /// started in its demos ([`WorldJump::with_starts`] of
+    /// [`ModelInfo::starts`]): what every front end plans with.
+    pub fn for_model(world: &World, info: &ModelInfo, theta: f64) -> Result<Self> {
+        Ok(Self::new(world, theta)?.with_starts(info.starts.clone()))
     }
 
     /// On the named dimensions only (world or not).

@@ -98,8 +98,7 @@ fn search<P: Predictor>(
         planner = planner.prune(Constraint::parse(&world, c)?);
     }
     if let Some(theta) = r.world_jump {
-        planner =
-            planner.prune(WorldJump::new(&world, theta)?.with_starts(model.info().starts.clone()));
+        planner = planner.prune(WorldJump::for_model(&world, model.info(), theta)?);
     }
     if let Some(dims) = &r.goal_dims {
         let dims: Vec<(&str, f64)> = dims.iter().map(|(n, v)| (n.as_str(), *v)).collect();

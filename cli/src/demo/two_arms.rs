@@ -22,9 +22,11 @@ pub(crate) fn two_arms_demo(model: &Cnmp, out_dir: &Path) -> CliResult<serde_jso
     for strategy in [Strategy::Bfs, Strategy::AStar] {
         let planner = Planner::for_model(model, Precision::F32)?
             .prune(Junction::new(THETA)?)
-            .prune(
-                env_state::WorldJump::new(&world, THETA)?.with_starts(model.info().starts.clone()),
-            )
+            .prune(env_state::WorldJump::for_model(
+                &world,
+                model.info(),
+                THETA,
+            )?)
             .prune(env_state::Constraint::parse(
                 &world,
                 "left_arm=1 & right_arm=1",
