@@ -246,6 +246,73 @@ fn a_warm_started_path_stays_on_its_branch_without_turn_jumps() {
     assert!(sol[199][0] > PI && sol[199][5] < -PI, "{:?}", sol[199]);
 }
 
+/// The UR10's wrist centre (where the last two axes meet, `d6` = 0.0922 m
+/// back along the tool's z axis) at distance `d4` = 0.163941 m (the
+/// shoulder offset) from the base axis: the shoulder singularity, where
+/// the two shoulder branches of the closed form meet and `q1` is decided
+/// by a square root of zero.
+fn shoulder_clearance(p: &Pose) -> f64 {
+    let [x, y, z, w] = p.orientation;
+    let axis = [
+        2.0 * (x * z + w * y),
+        2.0 * (y * z - w * x),
+        1.0 - 2.0 * (x * x + y * y),
+    ];
+    let c: Vec<f64> = (0..3).map(|i| p.position[i] - 0.0922 * axis[i]).collect();
+    c[0].hypot(c[1]) - 0.163941
+}
+
+#[test]
+fn through_the_shoulder_singularity_a_warm_started_path_stays_on_its_branch() {
+    // The elbow swept so that the wrist centre crosses the shoulder
+    // singularity at q3 = -0.195933 (the clearance is 0 to 1e-13 there).
+    let arm = Arm::ur10();
+    let crossing = -0.195_933_018_693_681_5;
+    let qs: Vec<Vec<f64>> = (0..=200)
+        .map(|i| vec![0.3, -1.5, crossing - 0.2 + 0.002 * i as f64, -1.2, 1.2, 0.2])
+        .collect();
+    let poses: Vec<Pose> = qs.iter().map(|q| arm.fk(q).unwrap()).collect();
+    let closest = poses
+        .iter()
+        .map(|p| shoulder_clearance(p).abs())
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        closest < 1e-12,
+        "the path passes the singularity: {closest}"
+    );
+    for (what, config) in [
+        ("closed form", IkConfig::default()),
+        ("numerical", numerical()),
+    ] {
+        let sol = arm.ik_path(&poses, &qs[0], &config).unwrap();
+        for (i, (q, target)) in sol.iter().zip(&poses).enumerate() {
+            let got = arm.fk(q).unwrap();
+            assert!(got.position_distance(target) <= 1e-9, "{what}, point {i}");
+            assert!(
+                got.orientation_distance(target) <= 1e-9,
+                "{what}, point {i}"
+            );
+            // The same branch as the path (no flip of the shoulder, the
+            // elbow or the wrist), at most a hair off it at the crossing.
+            for (a, b) in q.iter().zip(&qs[i]) {
+                assert!(
+                    (a - b).abs() < 1e-3,
+                    "{what}, point {i}: {q:?} vs {:?}",
+                    qs[i]
+                );
+            }
+        }
+        for (i, w) in sol.windows(2).enumerate() {
+            let step = w[0]
+                .iter()
+                .zip(&w[1])
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(step < 0.005, "{what}: a jump of {step} rad after point {i}");
+        }
+    }
+}
+
 #[test]
 fn at_the_wrist_singularity_the_seed_keeps_its_wrist() {
     // q5 = 0 (and nearly): the fourth and sixth axes line up, only
