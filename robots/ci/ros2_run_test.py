@@ -21,6 +21,11 @@ Checks (exit 0 when all pass), each `--repeat` times in a row:
           computed from than the joint's velocity limit times one tick, and
           the setpoints follow the pushed arm (within half the push); the
           same with --command-type joint-trajectory.
+  open    a push of 0.4 rad with --open-loop: the plan's next setpoint asks
+          for the whole push in one tick, and the stream check refuses it
+          before it is sent: exit 1 with one line naming the tick, the
+          joint and "from the measured", during the push; the arm gets
+          nothing new after it (the last setpoint held).
   faults  the arm sends a NaN, freezes, or jumps 0.3 rad at 1 s: each run
           exits 1 with one line naming the tick, the joint (NaN, jump) and
           the reason, writes its CSV up to the fault, and the arm gets no
@@ -332,6 +337,34 @@ def test_push(cnmp, arm, model, workdir, domain, command):
                         f"measured state (largest {ratio:.3f} of it, tick {k}, {joint})")
 
 
+def test_open_loop_push(cnmp, arm, model, workdir, domain):
+    # 0.4 rad: at this rate a setpoint may lie the velocity limit times a
+    # 40 ms tick (and the state's transport delay) plus the start
+    # distance from the measured state, about 0.25 rad on the elbow, and
+    # the 0.2 rad push of the closed-loop check, the plan moving with it,
+    # stays within that.
+    arm.start("float64-array", events=[("push", 2.0, "elbow_joint", 0.4)])
+    out = os.path.join(workdir, "push-open-loop.csv")
+    p = robot_run(cnmp, model, out, domain, ["--open-loop"])
+    time.sleep(0.2)
+    what = "push, open loop"
+    lines = error_lines(p)
+    check(p.returncode == 1 and len(lines) == 1 and lines[0].startswith("error: tick ")
+          and "joint `elbow_joint`" in lines[0] and "from the measured" in lines[0],
+          f"{what}: exit {p.returncode}, {lines} ({timing(arm, out)})")
+    if not os.path.exists(out):
+        check(False, f"{what}: the run's CSV written")
+        return
+    times = read_run(out)[0]
+    check(2.0 < times[-1] < 2.6,
+          f"{what}: refused during the push ({len(times)} ticks, last at {times[-1]:.3f} s)")
+    last = arm.commands[-1][1] if arm.commands else None
+    after = [c for (ta, c) in arm.commands if ta > times[-1] + 0.1]
+    check(len(arm.commands) >= 2 and all(c == last for c in after),
+          f"{what}: the last setpoint held ({len(arm.commands)} received, "
+          f"{len(after)} after the refusal, all the same)")
+
+
 FAULTS = [
     (("nan", 1.0, "wrist_1_joint"), "joint `wrist_1_joint`: measured position is NaN"),
     (("freeze", 1.0), ": no joint state for 3 ticks"),
@@ -434,6 +467,7 @@ def main():
             if a.only in (None, "push"):
                 test_push(a.cnmp, arm, model, workdir, a.domain, "float64-array")
                 test_push(a.cnmp, arm, model, workdir, a.domain, "joint-trajectory")
+                test_open_loop_push(a.cnmp, arm, model, workdir, a.domain)
             if a.only in (None, "faults"):
                 test_faults(a.cnmp, arm, model, workdir, a.domain)
                 test_interrupt(a.cnmp, arm, model, workdir, a.domain)
