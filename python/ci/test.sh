@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Tests the Python package on a fresh machine: a new virtual environment with
-# pytest, hypothesis, numpy, matplotlib, pin (Pinocchio, the independent
+# pytest, hypothesis, numpy, matplotlib, mypy (its stubtest checks the type
+# stubs against the compiled module), pin (Pinocchio, the independent
 # reference the arms' forward kinematics are checked against; about a minute
 # to install) and ikpy (the reference their inverse kinematics is compared
 # with) from the package registry, the
@@ -28,7 +29,7 @@ rm -rf "$venv"
 # shellcheck disable=SC1091
 source "$venv/bin/activate"
 python -m pip install -q --upgrade pip
-python -m pip install -q pytest hypothesis numpy matplotlib pin ikpy
+python -m pip install -q pytest hypothesis numpy matplotlib pin ikpy mypy
 
 echo "python-test: building the extension and the cnmp binary (cargo, test profile)"
 # --tests keeps the features of `cargo test --workspace` (dev-dependencies
@@ -55,6 +56,11 @@ if [ "$status" -eq 5 ]; then
     exit 1
 fi
 [ "$status" -eq 0 ] || exit "$status"
+
+echo "python-test: the type stubs against the compiled module (mypy stubtest)"
+# Disjoint bases (PEP 800) are a marker of very new typing tools, not of
+# the package's types.
+python -m mypy.stubtest cnmp --mypy-config-file python/ci/stubtest.ini --ignore-disjoint-bases
 
 echo "python-test: examples"
 out="$(mktemp -d)"

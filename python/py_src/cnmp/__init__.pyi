@@ -2,7 +2,7 @@
 
 from collections.abc import Callable, Mapping, Sequence
 from os import PathLike
-from typing import Any, Optional, Union
+from typing import Any, Optional, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -11,10 +11,25 @@ from . import robots as robots
 
 __version__: str
 
-ArrayLike = npt.ArrayLike
-F64Array = npt.NDArray[np.float64]
-TaskParameters = Union[None, str, float, Sequence[float], npt.ArrayLike]
-Phases = Union[int, npt.ArrayLike]
+__all__ = [
+    "Dataset",
+    "ExecutionFault",
+    "Executor",
+    "Model",
+    "ModelError",
+    "TrainingError",
+    "UnsafeTrajectory",
+    "blend",
+    "plan",
+    "robots",
+    "train",
+    "__version__",
+]
+
+_ArrayLike = npt.ArrayLike
+_F64Array = npt.NDArray[np.float64]
+_TaskParameters = Union[None, str, float, Sequence[float], npt.ArrayLike]
+_Phases = Union[int, npt.ArrayLike]
 
 class ModelError(ValueError):
     """A model file (or model bytes) that is not a valid CNMP model."""
@@ -35,6 +50,7 @@ class ExecutionFault(RuntimeError):
     time: float
     joint: Optional[str]
 
+@final
 class Dataset:
     """Demonstrations sharing their dimensions and names."""
 
@@ -46,8 +62,8 @@ class Dataset:
         """A folder of CSV demos, with DIR/dataset.toml or `manifest`."""
     @staticmethod
     def from_arrays(
-        demos: Sequence[ArrayLike],
-        times: Optional[Sequence[ArrayLike]] = None,
+        demos: Sequence[_ArrayLike],
+        times: Optional[Sequence[_ArrayLike]] = None,
         task_parameters: Optional[Sequence[Sequence[float]]] = None,
         skills: Optional[Sequence[Optional[str]]] = None,
         validation: Optional[Sequence[bool]] = None,
@@ -89,6 +105,7 @@ class Dataset:
     def from_bytes(data: bytes) -> Dataset:
         """A dataset from `to_bytes`, checked as any loaded one."""
 
+@final
 class Model:
     """A trained CNMP."""
 
@@ -104,12 +121,12 @@ class Model:
         """The bytes of the model file."""
     def predict(
         self,
-        obs: ArrayLike,
-        tp: TaskParameters = None,
-        phases: Optional[Phases] = 200,
+        obs: _ArrayLike,
+        tp: _TaskParameters = None,
+        phases: Optional[_Phases] = None,  # None: 200
         pass_through: Union[float, str, None] = None,
-        precision: str = "f64",
-    ) -> tuple[F64Array, F64Array]:
+        precision: str = ...,  # "f64"
+    ) -> tuple[_F64Array, _F64Array]:
         """(mean, std), each (P, d_y), from (n, 1 + d_y) observations.
 
         The mean passes through the observations by default: None or
@@ -118,12 +135,12 @@ class Model:
         "off" or 0 gives the model as it is."""
     def predict_many(
         self,
-        obs_sets: Sequence[ArrayLike],
-        tps: Optional[Sequence[TaskParameters]] = None,
-        phases: Optional[Phases] = 200,
+        obs_sets: Sequence[_ArrayLike],
+        tps: Optional[Sequence[_TaskParameters]] = None,
+        phases: Optional[_Phases] = None,  # None: 200
         pass_through: Union[float, str, None] = None,
-        precision: str = "f64",
-    ) -> tuple[F64Array, F64Array]:
+        precision: str = ...,  # "f64"
+    ) -> tuple[_F64Array, _F64Array]:
         """(means, stds), each (B, P, d_y), in one batched call;
         `pass_through` as for `predict`."""
     def evaluate(self, dataset: Dataset) -> dict[str, dict[str, dict[str, Any]]]:
@@ -197,20 +214,20 @@ def train(
 def blend(
     model: Model,
     conditions: Sequence[Mapping[str, Any]],
-    schedule: str = "linear",
+    schedule: str = ...,  # "linear"
     steps: int = 200,
-    search: str = "all-pairs",
-    window: str = "span",
-    path: str = "follow",
-    pass_through: float = 0.1,
+    search: str = ...,  # "all-pairs"
+    window: str = ...,  # "span"
+    path: str = ...,  # "follow"
+    pass_through: float = ...,  # 0.1
     weights: Optional[Sequence[float]] = None,
 ) -> dict[str, Any]:
     """A trajectory through conditions dict(t=, tp=, y=) of several skills."""
 
 def plan(
     model: Model,
-    start: ArrayLike,
-    goal: Optional[ArrayLike] = None,
+    start: _ArrayLike,
+    goal: Optional[_ArrayLike] = None,
     goal_dims: Optional[Union[str, Mapping[str, float]]] = None,
     tol: float = 0.05,
     depth: int = 4,
@@ -220,33 +237,34 @@ def plan(
     levels: Optional[Mapping[str, Sequence[float]]] = None,
     world_jump: Optional[float] = None,
     skills: Optional[Mapping[str, Sequence[float]]] = None,
-    precision: str = "f32",
+    precision: str = ...,  # "f32"
     max_nodes: int = 10_000_000,
     steps: int = 200,
 ) -> dict[str, Any]:
     """Chains the model's skills from `start` with a search tree."""
 
+@final
 class Executor:
     """A skill run tick by tick on an arm the caller reads and commands,
     re-conditioned on the measured joint state at every tick."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         model: Model,
         robot: Union[str, PathLike[str], robots.Arm],
         duration: float,
         rate: Optional[float] = None,
-        tp: TaskParameters = None,
-        goal: Optional[ArrayLike] = None,
-        via: Optional[ArrayLike] = None,
+        tp: _TaskParameters = None,
+        goal: Optional[_ArrayLike] = None,
+        via: Optional[_ArrayLike] = None,
         speed: float = 1.0,
         phase_stop: bool = True,
         closed_loop: bool = True,
         pass_through: Optional[float] = None,
-    ) -> None: ...
-    def start(self, measured: ArrayLike, t: float = 0.0) -> F64Array:
+    ) -> Executor: ...
+    def start(self, measured: _ArrayLike, t: float = 0.0) -> _F64Array:
         """Starts at the arm's joints; returns the first setpoint."""
-    def step(self, t: float, measured: Optional[ArrayLike]) -> F64Array:
+    def step(self, t: float, measured: Optional[_ArrayLike]) -> _F64Array:
         """One tick at time t (s) with the measured joints (None: none arrived); returns the next setpoint."""
     @property
     def speed(self) -> float:
@@ -263,12 +281,12 @@ class Executor:
     def behind(self) -> bool:
         """Whether the arm fell behind at the last tick."""
     @property
-    def velocity(self) -> F64Array:
+    def velocity(self) -> _F64Array:
         """The last setpoint's velocity feed-forward (rad/s)."""
     @property
     def joint_names(self) -> list[str]:
         """The joint names, in the order of every array."""
-    def plan(self, phases: ArrayLike) -> F64Array:
+    def plan(self, phases: _ArrayLike) -> _F64Array:
         """The open-loop plan at phases, (P, joints)."""
     def log(self) -> dict[str, Any]:
         """time, phase, command, measured, tracking_error, behind, joint_names."""
