@@ -466,6 +466,22 @@ fn demo_writes_models_tables_and_figures() {
         );
     }
     assert!(page.contains("<th>thesis MSE</th>") && page.contains("<th>ProMP RMSE (mm)</th>"));
+    // The pushed reach: open loop the plan's next setpoint asks for the
+    // whole push and is refused; closed loop the command follows the arm.
+    assert!(page.contains("<img src=\"pushed_run.png\""));
+    let pushed = &summary["pushed-run"];
+    let open = pushed["open loop"]["fault"].as_str().unwrap();
+    assert!(
+        open.contains("elbow_joint") && open.contains("from the measured"),
+        "{open}"
+    );
+    assert!(pushed["closed loop"]["fault"].is_null(), "{pushed}");
+    let error = |run: &str| {
+        pushed[run]["largest_tracking_error_after_push_rad"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(error("closed loop") < 0.5 * error("open loop"), "{pushed}");
     // The task-space part: after a second of training either a plan went to
     // Baxter's joints and is drawn, or the page says why not.
     let boxes = &summary["baxter-boxes"];

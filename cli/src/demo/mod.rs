@@ -5,6 +5,7 @@ mod blend;
 mod lasa;
 mod page;
 mod plan;
+mod pushed;
 mod task_space;
 mod training;
 mod two_arms;
@@ -59,6 +60,10 @@ pub(crate) fn run(a: Args) -> CliResult {
     let plan = plan::demo(&updown_model, &a.out)?;
     eprintln!("demo: planning the two-arm example");
     let arms_plan = two_arms::two_arms_demo(&arms_model, &a.out)?;
+    // The reach needs a few seconds (a UR10's six joints, eight demos).
+    let (reach_model, _, reach) = training::one_dataset_for("reach", &a, a.time_budget.min(10.0))?;
+    eprintln!("demo: a pushed reach on the simulated UR10, closed and open loop");
+    let pushed = pushed::demo(&reach_model, &a.out)?;
     let lasa = if a.lasa.is_dir() {
         eprintln!(
             "demo: LASA from {} ({} s of training)",
@@ -108,6 +113,8 @@ pub(crate) fn run(a: Args) -> CliResult {
         "blend": blend,
         "plan": plan,
         "two-arms-plan": arms_plan,
+        "reach": reach,
+        "pushed-run": pushed,
     });
     let path = a.out.join("summary.json");
     cnmp_core::write_atomic(

@@ -106,6 +106,12 @@ pub(crate) const FIGURES: &[Figure] = &[
         numbers: two_arms_numbers,
     },
     Figure {
+        file: "pushed_run.png",
+        title: "Closed-loop execution: a reach pushed in the middle",
+        caption: "A model trained on the built-in reach demos (a UR10 reaching one goal from eight starts) runs tick by tick on the simulated UR10 (a first-order lag of 0.03 s) from a start none of the demos had; 2 s in, the elbow is pushed 0.2 rad. Closed loop, every tick re-conditions the model on the measured joints: the command follows the arm from where the push left it to the goal, never asking for a jump. Open loop, the same plan is played: its next setpoint asks for the whole push in one tick, and the safety check refuses it and stops the run (the line ends there).",
+        numbers: pushed_numbers,
+    },
+    Figure {
         file: "lasa.png",
         title: "LASA: a real handwriting shape, one demonstration held out",
         caption: "Trained on the other demonstrations of the first LASA shape, the model is conditioned on three via-points of the held-out one (red) and predicts the rest: the plane, then each coordinate over the phase with the 2-std band. Grey the training demos, black dashed the held-out demo.",
@@ -287,6 +293,37 @@ fn two_arms_numbers(s: &Value) -> Option<Numbers> {
         header: names(&["search", "plan", "expanded", "pruned"]),
         rows,
         note: "The thesis's plan: left-pick-place-to-centre -> left-move-to-side -> right-move-to-centre -> right-pick-place-to-side.".into(),
+    })
+}
+
+fn pushed_numbers(s: &Value) -> Option<Numbers> {
+    let runs = s.get("pushed-run")?.as_object()?;
+    let rows = runs
+        .iter()
+        .map(|(name, r)| {
+            let rad = |k: &str| {
+                r[k].as_f64()
+                    .map_or_else(String::new, |v| format!("{v:.4}"))
+            };
+            vec![
+                name.clone(),
+                r["ticks"].to_string(),
+                rad("largest_tracking_error_after_push_rad"),
+                rad("end_from_goal_rad"),
+                r["fault"].as_str().unwrap_or("none").to_string(),
+            ]
+        })
+        .collect();
+    Some(Numbers {
+        header: names(&[
+            "run",
+            "ticks",
+            "largest tracking error after the push (rad)",
+            "last measured state from the goal (rad)",
+            "fault",
+        ]),
+        rows,
+        note: "The push is 0.2 rad. Open loop the tracking error grows with it until the safety check refuses the next setpoint; closed loop it stays a small part of it, and the run ends at the goal.".into(),
     })
 }
 

@@ -13,10 +13,19 @@ use crate::util::{num, Table};
 
 /// Trains one built-in set with the default settings and writes its files.
 pub(super) fn one_dataset(name: &str, a: &Args) -> CliResult<(Cnmp, Dataset, Value)> {
-    eprintln!("demo: training on `{name}` for {} s", a.time_budget);
+    one_dataset_for(name, a, a.time_budget)
+}
+
+/// [`one_dataset`] for `seconds` of training.
+pub(super) fn one_dataset_for(
+    name: &str,
+    a: &Args,
+    seconds: f64,
+) -> CliResult<(Cnmp, Dataset, Value)> {
+    eprintln!("demo: training on `{name}` for {seconds} s");
     let data = Dataset::builtin(name)?;
     let config = TrainConfig {
-        time_budget: Some(a.time_budget),
+        time_budget: Some(seconds),
         seed: a.seed,
         checkpoint: None,
         ..crate::train::default_config()
