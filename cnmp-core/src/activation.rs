@@ -205,16 +205,24 @@ fn value_and_derivative<T: Scalar>(a: Activation, x: T) -> (T, T) {
 /// Replaces every value of `v` by its activation.
 #[inline(always)]
 pub(crate) fn apply<T: Scalar>(a: Activation, v: &mut [T]) {
+    // `for` loops, not `Iterator::for_each`: a closure passed to
+    // `for_each` was compiled out of line, without the FMA of the caller
+    // ([`crate::small::simd`]), and every `mul_add` of the exponential
+    // became a call into the library's `fma` (a SiLU network's 513-phase
+    // prediction took ten times a ReLU one's; docs/RESULTS.md).
+    macro_rules! each {
+        ($act:expr) => {
+            for x in v.iter_mut() {
+                *x = value($act, *x);
+            }
+        };
+    }
     match a {
-        Activation::Relu => v.iter_mut().for_each(|x| *x = x.relu()),
-        Activation::Silu => v.iter_mut().for_each(|x| *x = value(Activation::Silu, *x)),
-        Activation::GeluTanh => v
-            .iter_mut()
-            .for_each(|x| *x = value(Activation::GeluTanh, *x)),
-        Activation::Softplus => v
-            .iter_mut()
-            .for_each(|x| *x = value(Activation::Softplus, *x)),
-        Activation::Tanh => v.iter_mut().for_each(|x| *x = value(Activation::Tanh, *x)),
+        Activation::Relu => each!(Activation::Relu),
+        Activation::Silu => each!(Activation::Silu),
+        Activation::GeluTanh => each!(Activation::GeluTanh),
+        Activation::Softplus => each!(Activation::Softplus),
+        Activation::Tanh => each!(Activation::Tanh),
     }
 }
 

@@ -19,7 +19,8 @@
 //! times every tick and prints the distribution of single ticks (p50, p90,
 //! p99, p99.9, largest) after each benchmark.
 //!
-//! `cargo bench -p executor --bench tick`
+//! `cargo bench -p executor --bench tick` (`TICK_RELU=1` for the thesis's
+//! ReLU network instead of the smooth default)
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use std::time::{Duration, Instant};
@@ -103,6 +104,17 @@ impl Setup {
             steps,
             validate_every: steps,
             seed: 1,
+            // `TICK_RELU=1`: the thesis's ReLU network (PyTorch's
+            // initialisation) instead of the smooth default, to compare.
+            net: if std::env::var_os("TICK_RELU").is_some() {
+                cnmp_core::CnmpConfig {
+                    activation: cnmp_core::Activation::Relu,
+                    phase_scale: None,
+                    ..TrainConfig::default().net
+                }
+            } else {
+                TrainConfig::default().net
+            },
             ..TrainConfig::default()
         };
         let model = train(&data, &config, &mut |_| {}).expect("training").model;
