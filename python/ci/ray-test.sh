@@ -6,7 +6,8 @@
 # `ray` extra of python/pyproject.toml, pinned to the version the results
 # were measured with). The tests start a head node and a second node on
 # 127.0.0.1 (`ray start`, one CPU each) and stop both at the end, also on
-# failure; `ray stop --force` runs here once more whatever happens.
+# failure; on exit this script stops any Ray process still left (cleanup
+# of the machine, not a second try: nothing is run again).
 # CNMP_REQUIRE_RAY makes a missing Ray a failure, not a skip. Exit code 5
 # of pytest (no test ran) fails the run. Extra arguments go to pytest.
 set -euo pipefail

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use cnmp_core::Cnmp;
 use cnmp_train::Dataset;
-use executor::{Conditions, ExecConfig, Executor, SimClock};
+use executor::{Conditions, ExecConfig, ExecLog, Executor, SimClock};
 use robots::{Arm, Push, SafetyCheck, SimStream};
 use serde_json::{json, Value};
 
@@ -17,6 +17,9 @@ const PUSH: &str = "2:elbow_joint:0.2";
 const DURATION: f64 = 4.0;
 /// The simulated arm's tracking lag (s): `cnmp robot run`'s default.
 const LAG: f64 = 0.03;
+
+/// One column of a run's log (the commanded or the measured joints).
+type Column = fn(&ExecLog, usize) -> &[f64];
 
 /// Runs `model` (trained on the built-in `reach`) from 0.05 rad off the
 /// first demo's start to the demos' goal on the simulated UR10, pushed as
@@ -79,22 +82,19 @@ pub(crate) fn demo(model: &Cnmp, out_dir: &Path) -> CliResult<Value> {
                 "fault": outcome.err().map(|e| e.to_string()),
             }),
         );
-        let colour = crate::plot::PALETTE[2 * k];
-        let dim = crate::plot::PALETTE[2 * k + 1];
-        series.push(crate::plot::Series::line(
-            format!("{name}: command"),
-            (0..log.len())
-                .map(|i| (log.time(i), log.command(i)[joint]))
-                .collect(),
-            colour,
-        ));
-        series.push(crate::plot::Series::line(
-            format!("{name}: measured"),
-            (0..log.len())
-                .map(|i| (log.time(i), log.measured(i)[joint]))
-                .collect(),
-            dim,
-        ));
+        let lines: [(&str, Column); 2] = [
+            ("command", ExecLog::command),
+            ("measured", ExecLog::measured),
+        ];
+        for (c, (what, column)) in lines.into_iter().enumerate() {
+            series.push(crate::plot::Series::line(
+                format!("{name}: {what}"),
+                (0..log.len())
+                    .map(|i| (log.time(i), column(log, i)[joint]))
+                    .collect(),
+                crate::plot::PALETTE[2 * k + c],
+            ));
+        }
     }
     crate::plot::line_panels(
         &out_dir.join("pushed_run.png"),
