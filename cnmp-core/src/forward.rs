@@ -22,6 +22,51 @@ pub(crate) struct Net<'a, T> {
     pub(crate) norm: &'a Normaliser,
 }
 
+/// The encoder row of each observation of `batch` (`obs_row`) and the
+/// observation of each row (`row_obs`): one row per distinct observation
+/// (the same phase, task parameters and values, to the bit) for a
+/// prediction (not `grad`) of at most [`SMALL_ROWS`] observations, whose
+/// rows all go through the same few-row kernels; one per observation
+/// otherwise (a training step's backward pass reads a row per
+/// observation).
+fn distinct_observations(
+    batch: &Batch,
+    grad: bool,
+    obs_row: &mut Vec<usize>,
+    row_obs: &mut Vec<usize>,
+) {
+    let n = batch.n_observations();
+    obs_row.clear();
+    row_obs.clear();
+    if grad || n > SMALL_ROWS {
+        obs_row.extend(0..n);
+        row_obs.extend(0..n);
+        return;
+    }
+    let (d_tp, d_y) = (batch.d_tp(), batch.d_y());
+    let same_bits = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+    let same = |a: usize, b: usize| {
+        same_bits(&batch.obs_t[a..=a], &batch.obs_t[b..=b])
+            && same_bits(
+                &batch.obs_tp[a * d_tp..(a + 1) * d_tp],
+                &batch.obs_tp[b * d_tp..(b + 1) * d_tp],
+            )
+            && same_bits(
+                &batch.obs_y[a * d_y..(a + 1) * d_y],
+                &batch.obs_y[b * d_y..(b + 1) * d_y],
+            )
+    };
+    for i in 0..n {
+        match row_obs.iter().position(|&j| same(i, j)) {
+            Some(u) => obs_row.push(u),
+            None => {
+                obs_row.push(row_obs.len());
+                row_obs.push(i);
+            }
+        }
+    }
+}
+
 /// Runs encoder, mean and decoder; leaves every activation in `ws`.
 /// The decoder output (M x 2 d_y) is the last entry of `ws.dec`.
 pub(crate) fn forward<T: Scalar>(net: &Net<'_, T>, batch: &Batch, ws: &mut Workspace<T>) {
@@ -55,29 +100,36 @@ pub(crate) fn forward_inline<T: Scalar>(
     let act = net.config.activation;
     let c = net.config;
     let p = net.params;
-    let (n, m, s) = (batch.n_observations(), batch.n_queries(), batch.n_sets());
+    let (m, s) = (batch.n_queries(), batch.n_sets());
     let (d_tp, d_y) = (c.d_tp, c.d_y);
+
+    // The encoder's rows: one per observation, or, for a prediction of a
+    // few, one per distinct observation (sets that share observations, as
+    // the executor's do, encode them once; a row's encoding is the same to
+    // the bit alone or among others, so the result is too).
+    distinct_observations(batch, grad, &mut ws.obs_row, &mut ws.row_obs);
+    let rows = ws.row_obs.len();
 
     // Encoder input: t, [tp], normalised y.
     let d_in = c.encoder_input();
     {
-        let mut x = view_mut(&mut ws.enc_in, n, d_in);
-        for i in 0..n {
-            x[(i, 0)] = T::of(batch.obs_t[i]);
+        let mut x = view_mut(&mut ws.enc_in, rows, d_in);
+        for (u, &i) in ws.row_obs.iter().enumerate() {
+            x[(u, 0)] = T::of(batch.obs_t[i]);
         }
         let mut col = 1;
         if c.variant.tp_in_encoder() {
             for k in 0..d_tp {
-                for i in 0..n {
-                    x[(i, col)] = T::of(batch.obs_tp[i * d_tp + k]);
+                for (u, &i) in ws.row_obs.iter().enumerate() {
+                    x[(u, col)] = T::of(batch.obs_tp[i * d_tp + k]);
                 }
                 col += 1;
             }
         }
         for k in 0..d_y {
             let (sh, sc) = (net.norm.shift[k], net.norm.scale[k]);
-            for i in 0..n {
-                x[(i, col)] = T::of((batch.obs_y[i * d_y + k] - sh) / sc);
+            for (u, &i) in ws.row_obs.iter().enumerate() {
+                x[(u, col)] = T::of((batch.obs_y[i * d_y + k] - sh) / sc);
             }
             col += 1;
         }
@@ -88,30 +140,31 @@ pub(crate) fn forward_inline<T: Scalar>(
     for (li, l) in net.layout.encoder.iter().enumerate() {
         let (prev, rest) = ws.enc.split_at_mut(li);
         let x = if li == 0 {
-            &ws.enc_in[..n * d_in]
+            &ws.enc_in[..rows * d_in]
         } else {
-            &prev[li - 1][..n * l.fan_in]
+            &prev[li - 1][..rows * l.fan_in]
         };
         let post = Post::new(li + 1 < n_enc, act, grad, &mut ws.enc_d[li]);
-        linear_fwd(p, l, x, n, &mut rest[0], post, &mut ws.xt);
+        linear_fwd(p, l, x, rows, &mut rest[0], post, &mut ws.xt);
     }
 
     // Mean over each set's observations.
     let r = c.representation;
     {
-        let e = &ws.enc[n_enc - 1][..n * r];
+        let e = &ws.enc[n_enc - 1][..rows * r];
         let rep = at_least(&mut ws.rep, s * r);
+        let row = &ws.obs_row;
         // Column by column over the raw column-major buffers (every set
-        // has an observation, so n > 0 where s > 0).
-        for (e_col, rep_col) in e.chunks(n.max(1)).zip(rep.chunks_mut(s.max(1))) {
+        // has an observation, so rows > 0 where s > 0).
+        for (e_col, rep_col) in e.chunks(rows.max(1)).zip(rep.chunks_mut(s.max(1))) {
             for (si, out) in rep_col.iter_mut().enumerate() {
                 let range = batch.observation_range(si);
-                *out = match &e_col[range] {
-                    [one] => *one,
+                *out = match &row[range] {
+                    [one] => e_col[*one],
                     many => {
                         let mut acc = T::ZERO;
-                        for &v in many {
-                            acc += v;
+                        for &u in many {
+                            acc += e_col[u];
                         }
                         acc * T::of(1.0 / many.len() as f64)
                     }

@@ -57,6 +57,7 @@ mod checked;
 mod condition;
 mod config;
 mod container;
+mod dots;
 mod error;
 mod forward;
 mod layer;

@@ -6,6 +6,7 @@ use std::thread::LocalKey;
 
 use faer::{MatMut, MatRef};
 
+use crate::dots::Dots;
 use crate::math;
 use crate::precision::Precision;
 use crate::workspace::Workspace;
@@ -26,6 +27,7 @@ mod sealed {
 /// Sealed: the passes' kernels are written for these two types.
 pub trait Scalar:
     sealed::Sealed
+    + Dots
     + faer::traits::ComplexField
     + Copy
     + PartialOrd

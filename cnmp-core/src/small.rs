@@ -3,11 +3,12 @@
 //! A training step of the thesis multiplies 1-5 rows by 128 x 128 weights.
 //! There the cost of faer's general product is mostly in choosing and
 //! setting up its kernel, so products of at most [`SMALL_ROWS`] rows run
-//! here instead: one dot product (or one
-//! `axpy`) per weight column, four columns at a time, in plain loops the
+//! here instead: the forward product as dot products of rows and weight
+//! columns, a few of each at a time ([`crate::dots`], explicit AVX2 where
+//! the CPU has it), the backward ones as `axpy`s in plain loops the
 //! compiler vectorises for whatever vector width [`simd`] enables. Every
 //! accumulation is a fused multiply-add, so a result is the same on every
-//! CPU that runs the fused path.
+//! CPU.
 //!
 //! Layouts: activations and their gradients are column-major `rows x cols`
 //! (as everywhere in the passes); `xt` buffers are row-major copies (one
@@ -20,9 +21,6 @@ use crate::scalar::{at_least, Scalar};
 /// general product (chosen by instruction counts and by time on AVX2 and
 /// AVX-512 cores; the measurements are in docs/RESULTS.md).
 pub(crate) const SMALL_ROWS: usize = 8;
-
-/// Lanes of each accumulator: two AVX2 vectors of `f64`, one of `f32`.
-const LANES: usize = 8;
 
 /// A piece of work [`simd`] runs; `run` must be `#[inline(always)]`, as
 /// must everything it calls that should use the wider instructions.
@@ -95,59 +93,16 @@ impl<'a, T> Cols<'a, T> {
     }
 }
 
-/// The sum of `a[i] * b[i]`, in [`LANES`] partial sums.
-#[inline(always)]
-fn dot<T: Scalar>(a: &[T], b: &[T]) -> T {
-    let mut acc = [T::ZERO; LANES];
-    let (ac, bc) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
-    let (at, bt) = (ac.remainder(), bc.remainder());
-    for (x, y) in ac.zip(bc) {
-        for l in 0..LANES {
-            acc[l] = x[l].mul_add(y[l], acc[l]);
-        }
-    }
-    let mut s = lane_sum(acc);
-    for (&x, &y) in at.iter().zip(bt) {
-        s = x.mul_add(y, s);
-    }
-    s
-}
-
-/// The four sums of `x[i] * w_c[i]` for the four columns `w`, sharing the
-/// loads of `x`.
-#[inline(always)]
-fn dot4<T: Scalar>(x: &[T], w: [&[T]; 4]) -> [T; 4] {
-    let mut acc = [[T::ZERO; LANES]; 4];
-    let k = x.len();
-    let whole = k - k % LANES;
-    let mut i = 0;
-    while i < whole {
-        let xs = &x[i..i + LANES];
-        for (a, wc) in acc.iter_mut().zip(&w) {
-            let ws = &wc[i..i + LANES];
-            for l in 0..LANES {
-                a[l] = xs[l].mul_add(ws[l], a[l]);
-            }
-        }
-        i += LANES;
-    }
-    let mut out = acc.map(lane_sum);
-    for i in whole..k {
-        for (o, wc) in out.iter_mut().zip(&w) {
-            *o = x[i].mul_add(wc[i], *o);
-        }
-    }
-    out
-}
-
-#[inline(always)]
-fn lane_sum<T: Scalar>(a: [T; LANES]) -> T {
-    let h = [a[0] + a[4], a[1] + a[5], a[2] + a[6], a[3] + a[7]];
-    (h[0] + h[2]) + (h[1] + h[3])
-}
+/// Rows taken together by [`mul`]: each weight column is loaded once for
+/// them (the weights of a 128-wide layer do not fit the first-level cache).
+const ROW_BLOCK: usize = 4;
 
 /// `out = xt w` (+ `b`, then the ReLU if `relu`): `xt` row-major `n x k`,
 /// `out` column-major `n x f`.
+///
+/// Rows go [`ROW_BLOCK`] at a time a weight column at a time, then two
+/// rows two columns at a time, then a last row four columns at a time;
+/// every entry is the same sum ([`crate::dots`]) whichever way it goes.
 #[inline(always)]
 pub(crate) fn mul<T: Scalar>(
     xt: &[T],
@@ -162,19 +117,50 @@ pub(crate) fn mul<T: Scalar>(
     let out = &mut out[..n * f];
     let bias = |j: usize| b.map_or(T::ZERO, |b| b[j]);
     let fin = |v: T| if relu { v.relu() } else { v };
-    let whole = f - f % 4;
-    for r in 0..n {
-        let x = &xt[r * k..(r + 1) * k];
+    let row = |r: usize| &xt[r * k..(r + 1) * k];
+    let mut put = |r: usize, j: usize, s: T| out[j * n + r] = fin(s + bias(j));
+    let mut r = 0;
+    while r + ROW_BLOCK <= n {
+        let x = [row(r), row(r + 1), row(r + 2), row(r + 3)];
+        for j in 0..f {
+            let [[s0], [s1], [s2], [s3]] = T::dots(x, [w.col(j)]);
+            for (i, s) in [s0, s1, s2, s3].into_iter().enumerate() {
+                put(r + i, j, s);
+            }
+        }
+        r += ROW_BLOCK;
+    }
+    if r + 2 <= n {
+        let x = [row(r), row(r + 1)];
         let mut j = 0;
-        while j < whole {
-            let s = dot4(x, [w.col(j), w.col(j + 1), w.col(j + 2), w.col(j + 3)]);
+        while j + 2 <= f {
+            let s = T::dots(x, [w.col(j), w.col(j + 1)]);
+            for (i, sr) in s.into_iter().enumerate() {
+                put(r + i, j, sr[0]);
+                put(r + i, j + 1, sr[1]);
+            }
+            j += 2;
+        }
+        if j < f {
+            let [[s0], [s1]] = T::dots(x, [w.col(j)]);
+            put(r, j, s0);
+            put(r + 1, j, s1);
+        }
+        r += 2;
+    }
+    if r < n {
+        let x = [row(r)];
+        let mut j = 0;
+        while j + 4 <= f {
+            let [s] = T::dots(x, [w.col(j), w.col(j + 1), w.col(j + 2), w.col(j + 3)]);
             for (c, s) in s.into_iter().enumerate() {
-                out[(j + c) * n + r] = fin(s + bias(j + c));
+                put(r, j + c, s);
             }
             j += 4;
         }
-        for j in whole..f {
-            out[j * n + r] = fin(dot(x, w.col(j)) + bias(j));
+        for j in j..f {
+            let [[s]] = T::dots(x, [w.col(j)]);
+            put(r, j, s);
         }
     }
 }
@@ -322,6 +308,41 @@ mod tests {
                     col_grad(|r| dzc[j * n + r], &xt, n, &mut g);
                     for i in 0..k {
                         assert!((g[i] - want[(i, j)]).abs() < 1e-12);
+                    }
+                }
+            }
+        }
+    }
+
+    /// A row's product is the same to the bit whether the row goes alone
+    /// or in a block of rows (every entry summed in the same order).
+    #[test]
+    fn blocks_of_rows_sum_as_one_row() {
+        for (k, f) in [(3, 5), (13, 9), (128, 128), (130, 7)] {
+            let big = rand_mat(k, f, 11 + k as u64);
+            let wbuf = col_major(&big);
+            let cols = Cols {
+                w: &wbuf,
+                off: 0,
+                ld: k,
+                k,
+            };
+            let n = SMALL_ROWS;
+            let x = rand_mat(n, k, 5);
+            let mut xt = Vec::new();
+            transpose(&col_major(&x), n, k, &mut xt);
+            for rows in 1..=n {
+                let mut out = vec![0.0; rows * f];
+                mul(&xt, rows, cols, f, None, false, &mut out);
+                for r in 0..rows {
+                    let mut one = vec![0.0; f];
+                    mul(&xt[r * k..(r + 1) * k], 1, cols, f, None, false, &mut one);
+                    for j in 0..f {
+                        assert_eq!(
+                            out[j * rows + r].to_bits(),
+                            one[j].to_bits(),
+                            "{rows} rows, row {r}, column {j}"
+                        );
                     }
                 }
             }

@@ -18,6 +18,10 @@ pub struct Workspace<T = f64> {
     /// The same for the decoder.
     pub(crate) dec_d: Vec<Vec<T>>,
     pub(crate) set_of_query: Vec<usize>,
+    /// A prediction's distinct observations: the encoder row of each
+    /// observation, and the first observation of each row.
+    pub(crate) obs_row: Vec<usize>,
+    pub(crate) row_obs: Vec<usize>,
     pub(crate) d_a: Vec<T>,
     pub(crate) d_b: Vec<T>,
     pub(crate) d_rep: Vec<T>,
@@ -43,6 +47,8 @@ impl<T> Default for Workspace<T> {
             dec: Vec::new(),
             dec_d: Vec::new(),
             set_of_query: Vec::new(),
+            obs_row: Vec::new(),
+            row_obs: Vec::new(),
             d_a: Vec::new(),
             d_b: Vec::new(),
             d_rep: Vec::new(),

@@ -166,6 +166,44 @@ proptest! {
             }
         }
     }
+
+    /// Sets that share observations (as the executor's two sets of a tick
+    /// share the start and the goal, and the prediction encodes each
+    /// distinct observation once) give, to the bit, what each set gives
+    /// alone, in both precisions and every variant.
+    #[test]
+    fn shared_observations_predict_as_each_set_alone(
+        shared in prop::collection::vec((0.0f64..1.0, -2.0f64..2.0, -2.0f64..2.0), 1..3),
+        own in prop::collection::vec((0.0f64..1.0, -2.0f64..2.0), 1..3),
+        variant in prop::sample::select(Variant::ALL.to_vec()),
+    ) {
+        let m = model(variant);
+        let fast = m.cast::<f32>();
+        let tp = [0.3, -0.2];
+        let mut batch = Batch::new(2, 2);
+        let mut sets = Vec::new();
+        for (s, &(t, v)) in own.iter().enumerate() {
+            let mut obs: Vec<Observation> = shared
+                .iter()
+                .map(|&(t, a, b)| Observation::new(t, tp, [a, b]))
+                .collect();
+            obs.push(Observation::new(t, tp, [v, s as f64]));
+            let q = queries(&tp);
+            batch.push_set(&obs, &q).unwrap();
+            sets.push((obs, q));
+        }
+        prop_assert!(batch.n_observations() <= 8);
+        for p in [&m as &dyn Predictor, &fast] {
+            let all = p.predict(&batch).unwrap();
+            for (s, (obs, q)) in sets.iter().enumerate() {
+                let one = p.predict_one(obs, q).unwrap();
+                for (k, i) in all.set_range(s).enumerate() {
+                    prop_assert_eq!(all.mean(i), one.mean(k));
+                    prop_assert_eq!(all.std(i), one.std(k));
+                }
+            }
+        }
+    }
 }
 
 #[test]

@@ -20,7 +20,9 @@
 //! p99, p99.9, largest) after each benchmark.
 //!
 //! `cargo bench -p executor --bench tick` (`TICK_RELU=1` for the thesis's
-//! ReLU network instead of the smooth default)
+//! ReLU network instead of the smooth default; `TICK_DUMP=FILE` writes
+//! every timed closed-loop tick as `tick phase nanoseconds`, to see where
+//! in a motion the slow ones fall)
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use std::time::{Duration, Instant};
@@ -217,6 +219,7 @@ fn tick(c: &mut Criterion) {
         .warm_up_time(Duration::from_secs(1));
 
     let mut ticks: Vec<u64> = Vec::new();
+    let mut dump: Vec<(usize, f64, u64)> = Vec::new();
     let mut run = Run::new(&s);
     g.bench_function("closed_loop", |b| {
         b.iter_custom(|iters| {
@@ -230,10 +233,18 @@ fn tick(c: &mut Criterion) {
                 let dt = t0.elapsed();
                 total += dt;
                 ticks.push(dt.as_nanos() as u64);
+                dump.push((run.exec.tick(), run.exec.phase(), dt.as_nanos() as u64));
             }
             total
         })
     });
+    if let Some(p) = std::env::var_os("TICK_DUMP") {
+        let mut s = String::new();
+        for (t, p, d) in &dump {
+            s += &format!("{t} {p} {d}\n");
+        }
+        std::fs::write(p, s).unwrap();
+    }
     report("tick/closed_loop", &mut ticks);
 
     // The whole motion on the plan grid, conditioned on the start, the goal
