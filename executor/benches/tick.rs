@@ -20,14 +20,15 @@
 //! p99, p99.9, largest) after each benchmark.
 //!
 //! `cargo bench -p executor --bench tick` (`TICK_RELU=1` for the thesis's
-//! ReLU network instead of the smooth default; `TICK_DUMP=FILE` writes
+//! ReLU network instead of the smooth default, `TICK_F32=1` for the model
+//! in f32; `TICK_DUMP=FILE` writes
 //! every timed closed-loop tick as `tick phase nanoseconds`, to see where
 //! in a motion the slow ones fall)
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use std::time::{Duration, Instant};
 
-use cnmp_core::{Batch, Cnmp, Prediction, Predictor};
+use cnmp_core::{AnyCnmp, Batch, Prediction, Predictor};
 use cnmp_train::{phase_of, train, Dataset, Demo, TrainConfig};
 use criterion::{criterion_group, criterion_main, Criterion};
 use executor::{Conditions, ExecConfig, ExecSettings, Executor, NOMINAL_GRID};
@@ -91,7 +92,7 @@ fn baxter_reach(arm: &Arm) -> Dataset {
 /// What every run of the benchmark shares.
 struct Setup {
     arm: Arm,
-    model: Cnmp,
+    model: AnyCnmp,
     settings: ExecSettings,
     start: Vec<f64>,
     goal: Vec<f64>,
@@ -142,6 +143,12 @@ impl Setup {
         }
         .check()
         .expect("valid settings");
+        // `TICK_F32=1`: the same model in f32 (Cnmp::cast).
+        let model = if std::env::var_os("TICK_F32").is_some() {
+            AnyCnmp::from(model.cast::<f32>())
+        } else {
+            AnyCnmp::from(model)
+        };
         Setup {
             arm,
             model,
@@ -158,7 +165,7 @@ impl Setup {
 
 /// One run of the executor on the simulated arm, tick by tick.
 struct Run<'a> {
-    exec: Executor<&'a Cnmp>,
+    exec: Executor<&'a AnyCnmp>,
     sim: SimStream,
     time: f64,
 }
