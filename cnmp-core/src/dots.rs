@@ -72,20 +72,15 @@ fn portable<T: Copy, const R: usize, const C: usize>(
 }
 
 /// Whether the explicit vector form may run here.
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn has_avx2_fma() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
 /// Panics unless every row and column is at least as long as `w[0]` (what
 /// the vector loads below rely on).
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn check_lengths<T, const R: usize, const C: usize>(x: &[&[T]; R], w: &[&[T]; C]) -> usize {
     let k = w.first().map_or(0, |c| c.len());
