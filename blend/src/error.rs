@@ -74,15 +74,10 @@ pub enum Error {
     Model(#[from] cnmp_core::Error),
 }
 
-impl cnmp_core::SettingError for Error {
-    fn setting(&self) -> Option<(&'static str, &str)> {
-        match self {
-            Error::InvalidSetting { name, reason } => Some((name, reason)),
-            Error::Model(e) => e.setting(),
-            _ => None,
-        }
-    }
-}
+cnmp_core::impl_setting_error!(Error {
+    InvalidSetting,
+    Model
+});
 
 /// Result alias of the blend crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

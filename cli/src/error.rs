@@ -53,16 +53,6 @@ impl From<cnmp_train::Error> for CliError {
     }
 }
 
-impl From<cnmp_bench::Error> for CliError {
-    fn from(e: cnmp_bench::Error) -> Self {
-        match e {
-            cnmp_bench::Error::Train(e) => CliError::from(e),
-            cnmp_bench::Error::Core(e) => CliError::from(e),
-            e => CliError::input(worded(&e)),
-        }
-    }
-}
-
 impl From<csv_table::Error> for CliError {
     fn from(e: csv_table::Error) -> Self {
         match e {
@@ -74,40 +64,36 @@ impl From<csv_table::Error> for CliError {
     }
 }
 
+/// `From` for the errors of library crates above the core: each variant
+/// named holds a lower crate's error and converts as that error does;
+/// every other variant is bad input (a setting or an input to fix), in the
+/// words of the command line ([`worded`]).
+macro_rules! from_library_error {
+    ($($krate:ident { $($wraps:ident),* }),* $(,)?) => {$(
+        impl From<$krate::Error> for CliError {
+            fn from(e: $krate::Error) -> Self {
+                match e {
+                    $($krate::Error::$wraps(e) => CliError::from(e),)*
+                    e => CliError::input(worded(&e)),
+                }
+            }
+        }
+    )*};
+}
+
+from_library_error!(
+    cnmp_bench { Train, Core },
+    blend { Model },
+    concat_planner { Core },
+    env_state { Planner },
+);
+
 /// Result of a subcommand.
 pub(crate) type CliResult<T = ()> = Result<T, CliError>;
 
 /// Maps an I/O error on `path` to an input error naming the file.
 pub(crate) fn io_err(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> CliError + '_ {
     move |e| CliError::input(format!("{}: {e}", path.display()))
-}
-
-impl From<blend::Error> for CliError {
-    fn from(e: blend::Error) -> Self {
-        match e {
-            blend::Error::Model(e) => CliError::from(e),
-            e => CliError::input(worded(&e)),
-        }
-    }
-}
-
-impl From<concat_planner::Error> for CliError {
-    fn from(e: concat_planner::Error) -> Self {
-        match e {
-            concat_planner::Error::Core(e) => CliError::from(e),
-            // Every other planner error is a setting or an input to fix.
-            e => CliError::input(worded(&e)),
-        }
-    }
-}
-
-impl From<env_state::Error> for CliError {
-    fn from(e: env_state::Error) -> Self {
-        match e {
-            env_state::Error::Planner(e) => CliError::from(e),
-            e => CliError::input(worded(&e)),
-        }
-    }
 }
 
 /// The flag of `cnmp` that gives the library setting `name` (the name
@@ -129,11 +115,5 @@ pub(crate) fn flag_of(name: &str) -> Option<String> {
 /// A library error in the words of the command line: a refused setting as
 /// `--FLAG: REASON` ([`flag_of`]), anything else as the library says it.
 pub(crate) fn worded(e: &(impl SettingError + Display)) -> String {
-    match e.setting() {
-        Some((name, reason)) => match flag_of(name) {
-            Some(flag) => format!("{flag}: {reason}"),
-            None => e.to_string(),
-        },
-        None => e.to_string(),
-    }
+    cnmp_core::worded_with(e, flag_of)
 }

@@ -37,16 +37,11 @@ pub enum Error {
     },
 }
 
-impl cnmp_core::SettingError for Error {
-    fn setting(&self) -> Option<(&'static str, &str)> {
-        match self {
-            Error::InvalidSetting { name, reason } => Some((name, reason)),
-            Error::Train(e) => e.setting(),
-            Error::Core(e) => e.setting(),
-            _ => None,
-        }
-    }
-}
+cnmp_core::impl_setting_error!(Error {
+    InvalidSetting,
+    Train,
+    Core
+});
 
 /// Result alias of this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

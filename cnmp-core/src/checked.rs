@@ -84,3 +84,63 @@ pub trait SettingError {
     /// `(name, reason)` when this error refuses a setting.
     fn setting(&self) -> Option<(&'static str, &str)>;
 }
+
+/// `e`'s message in a front end's words: a refused setting as `NAME:
+/// REASON`, `NAME` being what `name_of` gives for the setting's name (a
+/// flag, a keyword); the message as it is where `name_of` gives none or
+/// `e` refuses no setting.
+///
+/// ```
+/// let e = cnmp_core::Error::InvalidConfig { name: "start_obs", reason: "must be finite".into() };
+/// let flag = |name: &str| Some(format!("--{}", name.replace('_', "-")));
+/// assert_eq!(cnmp_core::worded_with(&e, flag), "--start-obs: must be finite");
+/// ```
+pub fn worded_with<E, N>(e: &E, name_of: impl FnOnce(&'static str) -> Option<N>) -> String
+where
+    E: SettingError + std::fmt::Display + ?Sized,
+    N: std::fmt::Display,
+{
+    match e.setting() {
+        Some((name, reason)) => match name_of(name) {
+            Some(n) => format!("{n}: {reason}"),
+            None => e.to_string(),
+        },
+        None => e.to_string(),
+    }
+}
+
+/// Implements [`SettingError`] for a crate's error enum: its variant that
+/// refuses a setting (`{ name: &'static str, reason: String }`, named
+/// first) gives `(name, reason)`, each variant named after it that wraps a
+/// lower crate's error (`Variant(inner)`) passes on the inner error's
+/// refused setting, and every other variant is none.
+///
+/// ```
+/// #[derive(Debug)]
+/// enum Error {
+///     InvalidSetting { name: &'static str, reason: String },
+///     Core(cnmp_core::Error),
+///     Io(std::io::Error),
+/// }
+/// cnmp_core::impl_setting_error!(Error { InvalidSetting, Core });
+///
+/// use cnmp_core::SettingError;
+/// let e = Error::InvalidSetting { name: "steps", reason: "must be positive".into() };
+/// assert_eq!(e.setting(), Some(("steps", "must be positive")));
+/// assert_eq!(Error::Io(std::io::ErrorKind::Other.into()).setting(), None);
+/// ```
+#[macro_export]
+macro_rules! impl_setting_error {
+    ($error:ty { $refused:ident $(, $wraps:ident)* $(,)? }) => {
+        impl $crate::SettingError for $error {
+            fn setting(&self) -> ::std::option::Option<(&'static str, &str)> {
+                #[allow(unreachable_patterns)]
+                match self {
+                    Self::$refused { name, reason } => Some((name, reason)),
+                    $(Self::$wraps(e) => $crate::SettingError::setting(e),)*
+                    _ => None,
+                }
+            }
+        }
+    };
+}

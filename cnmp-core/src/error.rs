@@ -111,14 +111,7 @@ pub enum Error {
     },
 }
 
-impl crate::checked::SettingError for Error {
-    fn setting(&self) -> Option<(&'static str, &str)> {
-        match self {
-            Error::InvalidConfig { name, reason } => Some((name, reason)),
-            _ => None,
-        }
-    }
-}
+crate::impl_setting_error!(Error { InvalidConfig });
 
 /// Result alias of the core.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -83,7 +83,7 @@ mod workspace;
 pub use activation::Activation;
 pub use atomic::{check_distinct, check_writable, same_file, write_atomic};
 pub use batch::{check_phase, Batch, Observation, Query};
-pub use checked::{AsChecked, Checked, SettingError, Settings};
+pub use checked::{worded_with, AsChecked, Checked, SettingError, Settings};
 pub use condition::{resolve_tp, ConditionSpec};
 pub use config::{
     CnmpConfig, Variant, MAX_DIMS, MAX_LAYERS, MAX_PARAMS, MAX_PHASE_SCALE, MAX_WIDTH,

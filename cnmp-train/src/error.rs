@@ -80,15 +80,10 @@ csv_table::with_file_errors! {
     other => |e: csv_table::Error| Error::Dataset(e.to_string())
 }
 
-impl cnmp_core::SettingError for Error {
-    fn setting(&self) -> Option<(&'static str, &str)> {
-        match self {
-            Error::InvalidSetting { name, reason } => Some((name, reason)),
-            Error::Core(e) => e.setting(),
-            _ => None,
-        }
-    }
-}
+cnmp_core::impl_setting_error!(Error {
+    InvalidSetting,
+    Core
+});
 
 /// Result alias of this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -96,15 +96,10 @@ pub enum Error {
     },
 }
 
-impl cnmp_core::SettingError for Error {
-    fn setting(&self) -> Option<(&'static str, &str)> {
-        match self {
-            Error::InvalidSetting { name, reason } => Some((name, reason)),
-            Error::Core(e) => e.setting(),
-            _ => None,
-        }
-    }
-}
+cnmp_core::impl_setting_error!(Error {
+    InvalidSetting,
+    Core
+});
 
 /// Result alias of the planner.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

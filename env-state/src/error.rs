@@ -59,15 +59,10 @@ pub enum Error {
     },
 }
 
-impl cnmp_core::SettingError for Error {
-    fn setting(&self) -> Option<(&'static str, &str)> {
-        match self {
-            Error::InvalidSetting { name, reason } => Some((name, reason)),
-            Error::Planner(e) => e.setting(),
-            _ => None,
-        }
-    }
-}
+cnmp_core::impl_setting_error!(Error {
+    InvalidSetting,
+    Planner
+});
 
 /// Result alias of env-state.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -73,13 +73,7 @@ pub(crate) fn keyword_of(name: &str) -> Option<&str> {
 
 /// A library error's message, a refused setting as `KEYWORD: REASON`.
 pub(crate) fn worded(e: &(impl SettingError + Display)) -> String {
-    match e.setting() {
-        Some((name, reason)) => match keyword_of(name) {
-            Some(keyword) => format!("{keyword}: {reason}"),
-            None => e.to_string(),
-        },
-        None => e.to_string(),
-    }
+    cnmp_core::worded_with(e, keyword_of)
 }
 
 fn io(kind: ErrorKind, message: String) -> PyErr {
@@ -147,32 +141,27 @@ impl From<cnmp_bench::Error> for Error {
     }
 }
 
-impl From<blend::Error> for Error {
-    fn from(e: blend::Error) -> Self {
-        match e {
-            blend::Error::Model(e) => Error::from(e),
-            e => Error(PyValueError::new_err(worded(&e))),
+/// `From` for the errors of library crates above the core: each variant
+/// named holds a lower crate's error and converts as that error does;
+/// every other variant is a `ValueError` ([`worded`]).
+macro_rules! from_library_error {
+    ($($krate:ident { $($wraps:ident),* }),* $(,)?) => {$(
+        impl From<$krate::Error> for Error {
+            fn from(e: $krate::Error) -> Self {
+                match e {
+                    $($krate::Error::$wraps(e) => Error::from(e),)*
+                    e => Error(PyValueError::new_err(worded(&e))),
+                }
+            }
         }
-    }
+    )*};
 }
 
-impl From<concat_planner::Error> for Error {
-    fn from(e: concat_planner::Error) -> Self {
-        match e {
-            concat_planner::Error::Core(e) => Error::from(e),
-            e => Error(PyValueError::new_err(worded(&e))),
-        }
-    }
-}
-
-impl From<env_state::Error> for Error {
-    fn from(e: env_state::Error) -> Self {
-        match e {
-            env_state::Error::Planner(e) => Error::from(e),
-            e => Error(PyValueError::new_err(worded(&e))),
-        }
-    }
-}
+from_library_error!(
+    blend { Model },
+    concat_planner { Core },
+    env_state { Planner }
+);
 
 impl From<robots::Error> for Error {
     /// Robot errors: an unsafe trajectory is [`UnsafeTrajectory`] with its

@@ -242,11 +242,4 @@ fn one_line(text: &str) -> String {
         .collect()
 }
 
-impl cnmp_core::SettingError for Error {
-    fn setting(&self) -> Option<(&'static str, &str)> {
-        match self {
-            Error::InvalidSetting { name, reason } => Some((name, reason)),
-            _ => None,
-        }
-    }
-}
+cnmp_core::impl_setting_error!(Error { InvalidSetting });
