@@ -5,7 +5,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
 use crate::scalar::Scalar;
 
 /// The activation of every hidden layer of the encoder and the decoder.
@@ -100,26 +99,11 @@ impl Activation {
     }
 }
 
-impl std::fmt::Display for Activation {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Activation {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        Activation::ALL
-            .into_iter()
-            .find(|a| a.name() == s)
-            .ok_or_else(|| Error::InvalidConfig {
-                name: "activation",
-                reason: format!(
-                    "unknown activation `{s}` (expected relu, silu, gelu-tanh, softplus or tanh)"
-                ),
-            })
-    }
-}
+display_and_parse_by_name!(
+    Activation,
+    "activation",
+    "relu, silu, gelu-tanh, softplus or tanh"
+);
 
 /// `sqrt(2 / pi)`, GELU's scale.
 const GELU_C: f64 = 0.797_884_560_802_865_4;
@@ -202,6 +186,21 @@ fn value_and_derivative<T: Scalar>(a: Activation, x: T) -> (T, T) {
     }
 }
 
+/// Expands the loop macro `$each` once per activation, each with the
+/// activation a constant, and runs the one of `$a`: the loop then
+/// vectorises without a dispatch per element.
+macro_rules! with_known {
+    ($a:expr, $each:ident) => {
+        match $a {
+            Activation::Relu => $each!(Activation::Relu),
+            Activation::Silu => $each!(Activation::Silu),
+            Activation::GeluTanh => $each!(Activation::GeluTanh),
+            Activation::Softplus => $each!(Activation::Softplus),
+            Activation::Tanh => $each!(Activation::Tanh),
+        }
+    };
+}
+
 /// Replaces every value of `v` by its activation.
 #[inline(always)]
 pub(crate) fn apply<T: Scalar>(a: Activation, v: &mut [T]) {
@@ -217,13 +216,7 @@ pub(crate) fn apply<T: Scalar>(a: Activation, v: &mut [T]) {
             }
         };
     }
-    match a {
-        Activation::Relu => each!(Activation::Relu),
-        Activation::Silu => each!(Activation::Silu),
-        Activation::GeluTanh => each!(Activation::GeluTanh),
-        Activation::Softplus => each!(Activation::Softplus),
-        Activation::Tanh => each!(Activation::Tanh),
-    }
+    with_known!(a, each)
 }
 
 /// Replaces every value of `v` by its activation and writes the
@@ -239,13 +232,7 @@ pub(crate) fn apply_with_derivative<T: Scalar>(a: Activation, v: &mut [T], d: &m
             }
         };
     }
-    match a {
-        Activation::Relu => each!(Activation::Relu),
-        Activation::Silu => each!(Activation::Silu),
-        Activation::GeluTanh => each!(Activation::GeluTanh),
-        Activation::Softplus => each!(Activation::Softplus),
-        Activation::Tanh => each!(Activation::Tanh),
-    }
+    with_known!(a, each)
 }
 
 /// The gradient at a layer's input from the gradient `g` at its output:

@@ -40,26 +40,7 @@ impl Variant {
     }
 }
 
-impl std::fmt::Display for Variant {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Variant {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        Variant::ALL
-            .into_iter()
-            .find(|v| v.name() == s)
-            .ok_or_else(|| Error::InvalidConfig {
-                name: "variant",
-                reason: format!(
-                    "unknown variant `{s}` (expected both, condition-only or query-only)"
-                ),
-            })
-    }
-}
+display_and_parse_by_name!(Variant, "variant", "both, condition-only or query-only");
 
 /// Largest width of a hidden layer or of the representation.
 pub const MAX_WIDTH: usize = 16_384;

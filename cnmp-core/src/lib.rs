@@ -49,6 +49,34 @@
 //!
 //! Example program: `cargo run -p cnmp-core --example fit_sine`.
 
+/// `Display` by `name()` and `FromStr` by the names of `ALL` for the enum
+/// of a setting: an unknown name is [`Error::InvalidConfig`] for the
+/// setting `$setting`, listing the names `$expected`.
+macro_rules! display_and_parse_by_name {
+    ($ty:ident, $setting:literal, $expected:literal) => {
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        impl std::str::FromStr for $ty {
+            type Err = $crate::Error;
+            fn from_str(s: &str) -> $crate::Result<Self> {
+                $ty::ALL.into_iter().find(|v| v.name() == s).ok_or_else(|| {
+                    $crate::Error::InvalidConfig {
+                        name: $setting,
+                        reason: format!(
+                            concat!("unknown ", $setting, " `{}` (expected ", $expected, ")"),
+                            s
+                        ),
+                    }
+                })
+            }
+        }
+    };
+}
+
 mod activation;
 mod atomic;
 mod backward;

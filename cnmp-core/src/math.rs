@@ -15,23 +15,90 @@
 //! `sqrt 2`) is `(1 + w) / (1 - w)` with `|w| <= 0.1716`, and
 //! `ln((1 + w) / (1 - w)) = 2 (w + w^3 / 3 + w^5 / 5 + ...)`.
 
-const LN2_HI_64: f64 = 6.931_471_803_691_238e-1;
-const LN2_LO_64: f64 = 1.908_214_929_270_587_7e-10;
-const LOG2E_64: f64 = std::f64::consts::LOG2_E;
-const SHIFT_64: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
+/// Defines `e^x` for one float type: `x` clamped to `clamp`, `k = round(x
+/// / ln 2)` in the low bits of `kf` (the sum with `shift`), `r = x - k ln
+/// 2` with `ln 2` split in two (`ln2`), the Taylor polynomial of `e^r` in
+/// Horner's form from its highest coefficient `top` down (`coefficients`,
+/// one fused multiply-add each), times `2^k` made from the exponent bits
+/// (`bias`, shifted by the mantissa's `bits`).
+macro_rules! exp_of {
+    (
+        $(#[$doc:meta])*
+        fn $name:ident($t:ty);
+        clamp: $min:literal..=$max:literal,
+        log2_e: $log2e:expr,
+        ln2: ($hi:expr, $lo:expr),
+        shift: $shift:expr,
+        exponent: $bias:literal << $bits:literal,
+        top: $top:expr,
+        coefficients: [$($c:expr),* $(,)?] $(,)?
+    ) => {
+        $(#[$doc])*
+        #[inline(always)]
+        pub(crate) fn $name(x: $t) -> $t {
+            let x = x.clamp($min, $max);
+            let kf = x * $log2e + $shift;
+            let k = kf - $shift;
+            let r = (x - k * $hi) - k * $lo;
+            let mut p: $t = $top;
+            for c in [$($c),*] {
+                p = p.mul_add(r, c);
+            }
+            let bits = kf
+                .to_bits()
+                .wrapping_sub($shift.to_bits())
+                .wrapping_add($bias)
+                << $bits;
+            p * <$t>::from_bits(bits)
+        }
+    };
+}
 
-/// `e^x` in `f64` (relative error below 2.5e-16 where the result is
-/// normal).
-#[inline(always)]
-pub(crate) fn exp_f64(x: f64) -> f64 {
-    let x = x.clamp(-708.0, 709.0);
-    // k = round(x / ln 2), in the low bits of kf.
-    let kf = x * LOG2E_64 + SHIFT_64;
-    let k = kf - SHIFT_64;
-    let r = (x - k * LN2_HI_64) - k * LN2_LO_64;
+/// Defines `ln(1 + u)` for `u` in `[0, 1]` for one float type: `1 + u =
+/// (1 + w) / (1 - w)` below `sqrt 2` (`u <= sqrt2_m1`), `2 (1 + w) / (1 -
+/// w)` above, and `ln 2 + 2 w sum w^2k / (2k + 1)` (or without the `ln 2`)
+/// in Horner's form in `w^2` from its highest coefficient `top` down.
+macro_rules! ln_1p_unit_of {
+    (
+        $(#[$doc:meta])*
+        fn $name:ident($t:ty);
+        sqrt2_m1: $sqrt2_m1:expr,
+        ln_2: $ln_2:expr,
+        top: $top:expr,
+        coefficients: [$($c:expr),* $(,)?] $(,)?
+    ) => {
+        $(#[$doc])*
+        #[inline(always)]
+        pub(crate) fn $name(u: $t) -> $t {
+            let big = u > $sqrt2_m1;
+            let (num, den, base) = if big {
+                (u - 1.0, u + 3.0, $ln_2)
+            } else {
+                (u, u + 2.0, 0.0)
+            };
+            let w = num / den;
+            let w2 = w * w;
+            let mut p: $t = $top;
+            for c in [$($c),*] {
+                p = p.mul_add(w2, c);
+            }
+            base + 2.0 * w * p
+        }
+    };
+}
+
+exp_of! {
+    /// `e^x` in `f64` (relative error below 2.5e-16 where the result is
+    /// normal).
+    fn exp_f64(f64);
+    clamp: -708.0..=709.0,
+    log2_e: std::f64::consts::LOG2_E,
+    ln2: (6.931_471_803_691_238e-1, 1.908_214_929_270_587_7e-10),
+    shift: 6_755_399_441_055_744.0f64, // 1.5 * 2^52
+    exponent: 1023 << 52,
     // Taylor to r^13 / 13!: the next term is below 1.1e-17 for |r| <= 0.347.
-    let mut p: f64 = 1.0 / 6_227_020_800.0;
-    for c in [
+    top: 1.0 / 6_227_020_800.0,
+    coefficients: [
         1.0 / 479_001_600.0,
         1.0 / 39_916_800.0,
         1.0 / 3_628_800.0,
@@ -45,66 +112,33 @@ pub(crate) fn exp_f64(x: f64) -> f64 {
         0.5,
         1.0,
         1.0,
-    ] {
-        p = p.mul_add(r, c);
-    }
-    let bits = kf
-        .to_bits()
-        .wrapping_sub(SHIFT_64.to_bits())
-        .wrapping_add(1023)
-        << 52;
-    p * f64::from_bits(bits)
+    ],
 }
 
-const LN2_HI_32: f32 = 0.693_145_75;
-const LN2_LO_32: f32 = 1.428_606_8e-6;
-const SHIFT_32: f32 = 12_582_912.0; // 1.5 * 2^23
-
-/// `e^x` in `f32` (relative error below 2 ulp where the result is normal).
-#[inline(always)]
-pub(crate) fn exp_f32(x: f32) -> f32 {
-    let x = x.clamp(-87.0, 88.0);
-    let kf = x * std::f32::consts::LOG2_E + SHIFT_32;
-    let k = kf - SHIFT_32;
-    let r = (x - k * LN2_HI_32) - k * LN2_LO_32;
+exp_of! {
+    /// `e^x` in `f32` (relative error below 2 ulp where the result is normal).
+    fn exp_f32(f32);
+    clamp: -87.0..=88.0,
+    log2_e: std::f32::consts::LOG2_E,
+    ln2: (0.693_145_75, 1.428_606_8e-6),
+    shift: 12_582_912.0f32, // 1.5 * 2^23
+    exponent: 127 << 23,
     // Taylor to r^7 / 7!: the next term is below 5e-9 for |r| <= 0.347.
-    let mut p: f32 = 1.0 / 5_040.0;
-    for c in [
-        1.0 / 720.0,
-        1.0 / 120.0,
-        1.0 / 24.0,
-        1.0 / 6.0,
-        0.5,
-        1.0,
-        1.0,
-    ] {
-        p = p.mul_add(r, c);
-    }
-    let bits = kf
-        .to_bits()
-        .wrapping_sub(SHIFT_32.to_bits())
-        .wrapping_add(127)
-        << 23;
-    p * f32::from_bits(bits)
+    top: 1.0 / 5_040.0,
+    coefficients: [1.0 / 720.0, 1.0 / 120.0, 1.0 / 24.0, 1.0 / 6.0, 0.5, 1.0, 1.0],
 }
 
 const SQRT2_M1: f64 = std::f64::consts::SQRT_2 - 1.0;
 
-/// `ln(1 + u)` in `f64` for `u` in `[0, 1]` (within 3e-17 plus 4 units in the last place).
-#[inline(always)]
-pub(crate) fn ln_1p_unit_f64(u: f64) -> f64 {
-    // 1 + u = (1 + w) / (1 - w) below sqrt 2, 2 (1 + w) / (1 - w) above.
-    let big = u > SQRT2_M1;
-    let (num, den, base) = if big {
-        (u - 1.0, u + 3.0, std::f64::consts::LN_2)
-    } else {
-        (u, u + 2.0, 0.0)
-    };
-    let w = num / den;
-    let w2 = w * w;
-    // 2 w sum w^2k / (2k + 1) for k = 0..=10; the next term is below 1e-18.
-    let mut p: f64 = 1.0 / 21.0;
-    for c in [
+ln_1p_unit_of! {
+    /// `ln(1 + u)` in `f64` for `u` in `[0, 1]` (within 3e-17 plus 4 units
+    /// in the last place).
+    fn ln_1p_unit_f64(f64);
+    sqrt2_m1: SQRT2_M1,
+    ln_2: std::f64::consts::LN_2,
+    // k = 0..=10; the next term is below 1e-18.
+    top: 1.0 / 21.0,
+    coefficients: [
         1.0 / 19.0,
         1.0 / 17.0,
         1.0 / 15.0,
@@ -115,28 +149,16 @@ pub(crate) fn ln_1p_unit_f64(u: f64) -> f64 {
         1.0 / 5.0,
         1.0 / 3.0,
         1.0,
-    ] {
-        p = p.mul_add(w2, c);
-    }
-    base + 2.0 * w * p
+    ],
 }
 
-/// `ln(1 + u)` in `f32` for `u` in `[0, 1]` (absolute error below 1.5e-7).
-#[inline(always)]
-pub(crate) fn ln_1p_unit_f32(u: f32) -> f32 {
-    let big = u > SQRT2_M1 as f32;
-    let (num, den, base) = if big {
-        (u - 1.0, u + 3.0, std::f32::consts::LN_2)
-    } else {
-        (u, u + 2.0, 0.0)
-    };
-    let w = num / den;
-    let w2 = w * w;
-    let mut p: f32 = 1.0 / 9.0;
-    for c in [1.0 / 7.0, 1.0 / 5.0, 1.0 / 3.0, 1.0] {
-        p = p.mul_add(w2, c);
-    }
-    base + 2.0 * w * p
+ln_1p_unit_of! {
+    /// `ln(1 + u)` in `f32` for `u` in `[0, 1]` (absolute error below 1.5e-7).
+    fn ln_1p_unit_f32(f32);
+    sqrt2_m1: SQRT2_M1 as f32,
+    ln_2: std::f32::consts::LN_2,
+    top: 1.0 / 9.0,
+    coefficients: [1.0 / 7.0, 1.0 / 5.0, 1.0 / 3.0, 1.0],
 }
 
 #[cfg(test)]

@@ -3,8 +3,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
-
 /// The floating-point precision a network computes in, chosen at run time
 /// (`--precision`, `precision=`): the runtime name of a
 /// [`Scalar`](crate::Scalar) type, which [`AnyCnmp`](crate::AnyCnmp) holds
@@ -32,22 +30,4 @@ impl Precision {
     }
 }
 
-impl std::fmt::Display for Precision {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Precision {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "f64" => Ok(Precision::F64),
-            "f32" => Ok(Precision::F32),
-            _ => Err(Error::InvalidConfig {
-                name: "precision",
-                reason: format!("unknown precision `{s}` (expected f32 or f64)"),
-            }),
-        }
-    }
-}
+display_and_parse_by_name!(Precision, "precision", "f32 or f64");

@@ -83,69 +83,47 @@ fn with_local<T: 'static, R>(
     })
 }
 
-impl Scalar for f64 {
-    const PRECISION: Precision = Precision::F64;
-    const ZERO: f64 = 0.0;
-    fn of(x: f64) -> f64 {
-        x
-    }
-    fn get(self) -> f64 {
-        self
-    }
-    fn relu(self) -> f64 {
-        self.max(0.0)
-    }
-    fn mul_add(self, a: f64, b: f64) -> f64 {
-        f64::mul_add(self, a, b)
-    }
-    #[inline(always)]
-    fn abs(self) -> f64 {
-        f64::abs(self)
-    }
-    #[inline(always)]
-    fn exp(self) -> f64 {
-        math::exp_f64(self)
-    }
-    #[inline(always)]
-    fn ln_1p_unit(self) -> f64 {
-        math::ln_1p_unit_f64(self)
-    }
-    fn with_workspace<R>(f: impl FnOnce(&mut Workspace<f64>) -> R) -> R {
-        with_local(&WORKSPACE_F64, f)
-    }
+/// Implements [`Scalar`] for the float `$t`, its runtime name
+/// `Precision::$precision`, its thread's workspace `$workspace` and its
+/// `math` functions.
+macro_rules! impl_scalar {
+    ($t:ident, $precision:ident, $workspace:ident, $exp:ident, $ln_1p_unit:ident) => {
+        impl Scalar for $t {
+            const PRECISION: Precision = Precision::$precision;
+            const ZERO: $t = 0.0;
+            fn of(x: f64) -> $t {
+                x as $t
+            }
+            fn get(self) -> f64 {
+                f64::from(self)
+            }
+            fn relu(self) -> $t {
+                self.max(0.0)
+            }
+            fn mul_add(self, a: $t, b: $t) -> $t {
+                $t::mul_add(self, a, b)
+            }
+            #[inline(always)]
+            fn abs(self) -> $t {
+                $t::abs(self)
+            }
+            #[inline(always)]
+            fn exp(self) -> $t {
+                math::$exp(self)
+            }
+            #[inline(always)]
+            fn ln_1p_unit(self) -> $t {
+                math::$ln_1p_unit(self)
+            }
+            fn with_workspace<R>(f: impl FnOnce(&mut Workspace<$t>) -> R) -> R {
+                with_local(&$workspace, f)
+            }
+        }
+    };
 }
 
-impl Scalar for f32 {
-    const PRECISION: Precision = Precision::F32;
-    const ZERO: f32 = 0.0;
-    fn of(x: f64) -> f32 {
-        x as f32
-    }
-    fn get(self) -> f64 {
-        f64::from(self)
-    }
-    fn relu(self) -> f32 {
-        self.max(0.0)
-    }
-    fn mul_add(self, a: f32, b: f32) -> f32 {
-        f32::mul_add(self, a, b)
-    }
-    #[inline(always)]
-    fn abs(self) -> f32 {
-        f32::abs(self)
-    }
-    #[inline(always)]
-    fn exp(self) -> f32 {
-        math::exp_f32(self)
-    }
-    #[inline(always)]
-    fn ln_1p_unit(self) -> f32 {
-        math::ln_1p_unit_f32(self)
-    }
-    fn with_workspace<R>(f: impl FnOnce(&mut Workspace<f32>) -> R) -> R {
-        with_local(&WORKSPACE_F32, f)
-    }
-}
+impl_scalar!(f64, F64, WORKSPACE_F64, exp_f64, ln_1p_unit_f64);
+impl_scalar!(f32, F32, WORKSPACE_F32, exp_f32, ln_1p_unit_f32);
 
 #[inline(always)]
 pub(crate) fn view<T>(buf: &[T], rows: usize, cols: usize) -> MatRef<'_, T> {
