@@ -19,13 +19,14 @@
 //!    [`FewConfig::pass_through`] (by default the model's own length,
 //!    [`cnmp_core::ModelInfo::pass_through_length`]).
 //! 3. Scores (RMSE over the grid, Euclidean over the dimensions, in data
-//!    units, as [`crate::lasa`]): the CNMP, the CNMP alone (no
-//!    pass-through), the mean of the training demos, and a ProMP
-//!    ([`PROMP_WEIGHTS`] basis functions per dimension, fitted to the
-//!    training demos) conditioned on the same start with a via-point
-//!    standard deviation of [`PROMP_VIA_STD`] times each dimension's range
-//!    (a start known almost exactly, in the data's own units whatever they
-//!    are), and the distance of each prediction from the start at phase 0.
+//!    units, as [`crate::lasa`]): the CNMP, the CNMP alone (no pass-through),
+//!    the mean of the training demos, and a ProMP
+//!    ([`PROMP_WEIGHTS`](lasa::PROMP_WEIGHTS) basis functions per dimension,
+//!    fitted to the training demos) conditioned on the same start with a
+//!    via-point standard deviation of [`PROMP_VIA_STD`](lasa::PROMP_VIA_STD)
+//!    times each dimension's range (a start known almost exactly, in the data's
+//!    own units whatever they are), and the distance of each prediction from
+//!    the start at phase 0.
 //!
 //! The target ([`FewSummary::target_met`]): every start met within
 //! [`START_TOLERANCE`] and, on every fold, the CNMP's RMSE below both the
@@ -37,14 +38,14 @@ use cnmp_core::{
     euclidean, AsChecked, Batch, Checked, Cnmp, PassThroughSetting, Predictor, Settings,
 };
 use cnmp_train::{phase_of, train, Dataset, Demo, TrainConfig};
-use promp::{ProMp, ProMpConfig, Trajectory};
+use promp::Trajectory;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::folds::{run_folds, FoldConfig};
-use crate::lasa::{self, rmse, Shape, PHASES, PROMP_WEIGHTS};
+use crate::lasa::{self, rmse, Shape, PHASES};
 
 /// Demos per set: the first three of each LASA shape, three synthetic ones.
 pub const DEMOS: usize = 3;
@@ -63,10 +64,6 @@ pub const SYNTHETIC_DIMS: usize = 7;
 
 /// The synthetic set's name in results.
 pub const SYNTHETIC_NAME: &str = "synthetic-7d";
-
-/// Via-point standard deviation of the ProMP baseline, as a fraction of
-/// each dimension's range over the training demos.
-pub const PROMP_VIA_STD: f64 = 1e-3;
 
 /// How close (Euclidean, data units) a prediction must come to the start
 /// to meet it.
@@ -361,22 +358,7 @@ pub fn run_fold(
         .collect();
     let (_, ranges) = bounds(&training, d_y);
     let demos: Vec<Trajectory> = training.iter().map(|y| Trajectory::new(&grid, y)).collect();
-    let fitted = ProMp::fit(
-        d_y,
-        &demos,
-        &ProMpConfig {
-            weights_per_dim: PROMP_WEIGHTS,
-            ..ProMpConfig::default()
-        },
-    )?;
-    let mut y_cov = vec![0.0; d_y * d_y];
-    for k in 0..d_y {
-        let sd = PROMP_VIA_STD * ranges[k].max(1e-9);
-        y_cov[k * d_y + k] = sd * sd;
-    }
-    let promp = fitted
-        .condition_position(&start, &y_cov, 0.0, 1.0)?
-        .mean_trajectory(&grid)?;
+    let promp = lasa::promp_from_start(&demos, d_y, &ranges, &start, &grid)?;
 
     let mut data = set.data.clone();
     data.demos.remove(held_out);

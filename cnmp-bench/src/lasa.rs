@@ -116,6 +116,42 @@ pub const PROMP_WEIGHTS: usize = 20;
 /// reference script's `--ycov` default: 1 mm^2 on LASA).
 pub const PROMP_Y_COV: f64 = 1.0;
 
+/// Via-point standard deviation of the start-conditioned ProMP baseline
+/// ([`promp_from_start`]), as a fraction of each dimension's range over
+/// the training demos.
+pub const PROMP_VIA_STD: f64 = 1e-3;
+
+/// The start-conditioned ProMP baseline of the few-demos and pose
+/// benchmarks: a [`ProMp`] of [`PROMP_WEIGHTS`] basis functions per
+/// dimension fitted to `demos` (`d_y` values per row), conditioned at
+/// phase 0 on `start` with a standard deviation of [`PROMP_VIA_STD`] times
+/// each dimension's range (`ranges`, at least 1e-9), its mean read at
+/// `phases` (`phases.len() x d_y`, row-major).
+pub(crate) fn promp_from_start(
+    demos: &[Trajectory],
+    d_y: usize,
+    ranges: &[f64],
+    start: &[f64],
+    phases: &[f64],
+) -> Result<Vec<f64>> {
+    let fitted = ProMp::fit(
+        d_y,
+        demos,
+        &ProMpConfig {
+            weights_per_dim: PROMP_WEIGHTS,
+            ..ProMpConfig::default()
+        },
+    )?;
+    let mut y_cov = vec![0.0; d_y * d_y];
+    for k in 0..d_y {
+        let sd = PROMP_VIA_STD * ranges[k].max(1e-9);
+        y_cov[k * d_y + k] = sd * sd;
+    }
+    Ok(fitted
+        .condition_position(start, &y_cov, 0.0, 1.0)?
+        .mean_trajectory(phases)?)
+}
+
 /// Scores the ProMP baseline on one held-out demo: a [`ProMp`] of
 /// [`PROMP_WEIGHTS`] basis functions per dimension (EM with the
 /// package's defaults) fitted to `training` (each `PHASES x d_y` on the

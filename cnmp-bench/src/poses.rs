@@ -10,11 +10,12 @@
 //!    0) and predicted at the held-out demo's phases through the
 //!    pass-through ([`PoseConfig::pass_through`]).
 //! 2. Baselines: **Markley's mean** of the training demos' orientations at
-//!    each phase (the rotation average, [`cnmp_core::markley_mean`]; the
-//!    other dimensions: the mean demo), and a **ProMP**
-//!    ([`PROMP_WEIGHTS`] basis functions per dimension) fitted to the same
-//!    columns (the four quaternion numbers as plain values), conditioned on
-//!    the same start, its quaternions normalised to score them.
+//!    each phase (the rotation average, [`cnmp_core::markley_mean`]; the other
+//!    dimensions: the mean demo), and a **ProMP**
+//!    ([`PROMP_WEIGHTS`](crate::lasa::PROMP_WEIGHTS) basis functions per
+//!    dimension) fitted to the same columns (the four quaternion numbers as
+//!    plain values), conditioned on the same start, its quaternions normalised
+//!    to score them.
 //! 3. Scores: per orientation group the mean geodesic angle (radians) over
 //!    the held-out demo's rows; the other dimensions' RMSE (Euclidean over
 //!    the dimensions, data units).
@@ -31,17 +32,12 @@
 
 use cnmp_core::{markley_mean, Batch, Chart, PassThroughSetting, Predictor, Quat};
 use cnmp_train::{train, Dataset, TrainConfig};
-use promp::{ProMp, ProMpConfig, Trajectory};
+use promp::Trajectory;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{Error, Result};
-use crate::lasa::PROMP_WEIGHTS;
-
-/// Via-point standard deviation of the ProMP baseline, as a fraction of
-/// each dimension's range over the training demos (as the few-demos
-/// benchmark).
-pub const PROMP_VIA_STD: f64 = 1e-3;
+use crate::lasa::promp_from_start;
 
 /// Settings of the pose benchmark.
 #[derive(Clone, Debug)]
@@ -192,23 +188,8 @@ pub fn run_fold(
     let grid: Vec<Vec<f64>> = rest.demos.iter().map(|d| d.resample(200)).collect();
     let grid_t: Vec<f64> = (0..200).map(|i| i as f64 / 199.0).collect();
     let trajs: Vec<Trajectory> = grid.iter().map(|y| Trajectory::new(&grid_t, y)).collect();
-    let fitted = ProMp::fit(
-        d_y,
-        &trajs,
-        &ProMpConfig {
-            weights_per_dim: PROMP_WEIGHTS,
-            ..ProMpConfig::default()
-        },
-    )?;
     let ranges = rest.value_ranges();
-    let mut y_cov = vec![0.0; d_y * d_y];
-    for k in 0..d_y {
-        let sd = PROMP_VIA_STD * ranges[k].max(1e-9);
-        y_cov[k * d_y + k] = sd * sd;
-    }
-    let promp = fitted
-        .condition_position(&start, &y_cov, 0.0, 1.0)?
-        .mean_trajectory(phases)?;
+    let promp = promp_from_start(&trajs, d_y, &ranges, &start, phases)?;
 
     // The CNMP.
     let mut train_data = rest;

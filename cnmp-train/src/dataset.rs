@@ -322,19 +322,31 @@ impl Dataset {
     /// The fastest change per unit phase of each named skill's training
     /// demos, per value dimension.
     pub fn skill_speeds(&self) -> std::collections::BTreeMap<String, Vec<f64>> {
+        self.skill_rates(self.d_y(), |speed, prev, row, dt| {
+            for (j, s) in speed.iter_mut().enumerate() {
+                *s = s.max((row[j] - prev[j]).abs() / dt);
+            }
+        })
+    }
+
+    /// Per named skill of the training demos, `n` rates from 0, each step
+    /// between consecutive rows a positive phase `dt` apart folded in by
+    /// `fold(rates, previous row, row, dt)`.
+    fn skill_rates(
+        &self,
+        n: usize,
+        mut fold: impl FnMut(&mut [f64], &[f64], &[f64], f64),
+    ) -> std::collections::BTreeMap<String, Vec<f64>> {
         let mut out = std::collections::BTreeMap::new();
-        let d = self.d_y();
         for demo in self.training() {
             let Some(name) = &demo.skill else { continue };
-            let speed: &mut Vec<f64> = out.entry(name.clone()).or_insert_with(|| vec![0.0; d]);
+            let rates: &mut Vec<f64> = out.entry(name.clone()).or_insert_with(|| vec![0.0; n]);
             for i in 1..demo.len() {
                 let dt = demo.phase[i] - demo.phase[i - 1];
                 if dt <= 0.0 {
                     continue;
                 }
-                for (j, s) in speed.iter_mut().enumerate() {
-                    *s = s.max((demo.row(i)[j] - demo.row(i - 1)[j]).abs() / dt);
-                }
+                fold(rates, demo.row(i - 1), demo.row(i), dt);
             }
         }
         out
@@ -364,32 +376,21 @@ impl Dataset {
     /// rotations of consecutive rows (q and -q are one) over their phase
     /// step. Empty without orientation groups.
     pub fn skill_turn_speeds(&self) -> std::collections::BTreeMap<String, Vec<f64>> {
-        let mut out = std::collections::BTreeMap::new();
         if self.orientations.is_empty() {
-            return out;
+            return std::collections::BTreeMap::new();
         }
         let Ok(metric) = cnmp_core::PoseDistance::new(self.d_y(), self.orientations.clone(), 1.0)
         else {
-            return out;
+            return std::collections::BTreeMap::new();
         };
-        let groups = self.orientations.len();
-        for demo in self.training() {
-            let Some(name) = &demo.skill else { continue };
-            let speed: &mut Vec<f64> = out.entry(name.clone()).or_insert_with(|| vec![0.0; groups]);
-            for i in 1..demo.len() {
-                let dt = demo.phase[i] - demo.phase[i - 1];
-                if dt <= 0.0 {
-                    continue;
-                }
-                for (g, s) in speed.iter_mut().enumerate() {
-                    let turn = metric.angle(g, demo.row(i - 1), demo.row(i));
-                    if turn.is_finite() {
-                        *s = s.max(turn / dt);
-                    }
+        self.skill_rates(self.orientations.len(), |speed, prev, row, dt| {
+            for (g, s) in speed.iter_mut().enumerate() {
+                let turn = metric.angle(g, prev, row);
+                if turn.is_finite() {
+                    *s = s.max(turn / dt);
                 }
             }
-        }
-        out
+        })
     }
 
     /// A short fingerprint of the whole dataset (names, demos, values, task
