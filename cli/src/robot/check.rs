@@ -90,11 +90,7 @@ pub(super) fn fk(a: ConvertArgs) -> CliResult {
     let (arm, mut rec, index) = load(&a.robot, &a.traj)?;
     rec.compute_arm_poses(index, &arm)
         .map_err(robot_err(&a.traj))?;
-    rec.write(&a.out).map_err(robot_err(&a.out))?;
-    eprintln!(
-        "wrote {} rows with poses to {}",
-        rec.samples.len(),
-        a.out.display()
-    );
+    let rows = write_recording(&rec, &a.out)?;
+    eprintln!("wrote {rows} rows with poses to {}", a.out.display());
     Ok(())
 }

@@ -10,7 +10,7 @@ use csv_table::CsvText;
 use robots::{IkConfig, JointTrajectory, Pose, Recording, SafetyCheck, TIME_COLUMN};
 
 use super::check::ConvertArgs;
-use super::{joints_of, load, robot_err};
+use super::{joints_of, load, robot_err, write_recording};
 use crate::error::{CliError, CliResult};
 use crate::plot::sheet::Sheet;
 
@@ -45,12 +45,8 @@ pub(super) fn ik(a: IkArgs) -> CliResult {
     };
     rec.compute_arm_joints(index, &arm, &seed, &IkConfig::default())
         .map_err(robot_err(&c.traj))?;
-    rec.write(&c.out).map_err(robot_err(&c.out))?;
-    eprintln!(
-        "wrote {} rows with joints to {}",
-        rec.samples.len(),
-        c.out.display()
-    );
+    let rows = write_recording(&rec, &c.out)?;
+    eprintln!("wrote {rows} rows with joints to {}", c.out.display());
     Ok(())
 }
 

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use clap::{Subcommand, ValueEnum};
-use robots::{Arm, Recording};
+use robots::{Arm, JointTrajectory, Recording, Robot, SafetyCheck};
 
 use crate::error::{CliError, CliResult};
 use crate::util::parse_f64_list;
@@ -88,6 +88,45 @@ struct RobotArg {
     /// Which arm of the file (0-based) when its joint names do not say.
     #[arg(long)]
     arm: Option<usize>,
+}
+
+/// A trajectory to play, loaded and checked: what each backend takes.
+struct ToPlay<'a> {
+    args: &'a PlayArgs,
+    arm: Arm,
+    check: SafetyCheck,
+    traj: JointTrajectory,
+    rec: Recording,
+}
+
+impl ToPlay<'_> {
+    /// Executes the trajectory on `robot`: from where the arm stands, at
+    /// the `--approach` fraction of its limits, when that is given, else
+    /// from its first point.
+    fn execute_on(&self, robot: &mut impl Robot) -> CliResult {
+        match self.args.approach {
+            Some(f) => robot.execute_from_here(&self.check, &self.traj, f),
+            None => robot.execute(&self.traj),
+        }
+        .map_err(traj_err(&self.args.traj, &self.rec))
+    }
+}
+
+/// The seconds that `flag` gave, refused unless positive and finite.
+#[cfg(any(feature = "ros1", feature = "ros2"))]
+fn positive_seconds(flag: &str, seconds: f64) -> CliResult<std::time::Duration> {
+    match std::time::Duration::try_from_secs_f64(seconds) {
+        Ok(d) if seconds > 0.0 => Ok(d),
+        _ => Err(CliError::input(format!(
+            "{flag}: must be positive, got {seconds}"
+        ))),
+    }
+}
+
+/// Writes `rec` to `out` (an error there names `out`) and gives its rows.
+fn write_recording(rec: &Recording, out: &Path) -> CliResult<usize> {
+    rec.write(out).map_err(robot_err(out))?;
+    Ok(rec.samples.len())
 }
 
 /// A robots error as a CLI error: an unsafe trajectory or a backend failure

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use robots::{Robot, SafetyCheck, SimArm};
+use robots::{SafetyCheck, SimArm};
 
 use super::*;
 use crate::error::{CliError, CliResult};
@@ -59,42 +59,49 @@ pub(super) fn play(a: PlayArgs) -> CliResult {
     let (arm, rec, index) = load(&a.robot, &a.traj)?;
     let traj = trajectory(&rec, index, &arm, &a.traj)?;
     let check = SafetyCheck::new(&arm);
-    let err = traj_err(&a.traj, &rec);
     // Refuse before anything starts, whatever the backend.
-    check.check(&traj, None).map_err(&err)?;
+    check.check(&traj, None).map_err(traj_err(&a.traj, &rec))?;
+    let p = ToPlay {
+        args: &a,
+        arm,
+        check,
+        traj,
+        rec,
+    };
     match a.backend {
-        Backend::Sim => {
-            let rate = a.rate.unwrap_or(SimArm::rate_of(&arm));
-            let mut sim = SimArm::new(arm.clone(), rate).map_err(&err)?;
-            if a.start == SimStart::First {
-                sim.set_positions(&traj.points[0].positions).map_err(&err)?;
-            }
-            match a.approach {
-                Some(f) => sim.execute_from_here(&check, &traj, f),
-                None => sim.execute(&traj),
-            }
-            .map_err(&err)?;
-            println!(
-                "played {} points ({:.3} s) on the simulated {} at {rate} Hz: {} controller ticks",
-                traj.len(),
-                traj.duration(),
-                arm,
-                sim.executed().len()
-            );
-            if let Some(out) = &a.out {
-                let r = sim.recording().map_err(robot_err(out))?;
-                r.write(out).map_err(robot_err(out))?;
-                eprintln!("wrote what was executed to {}", out.display());
-            }
-            Ok(())
-        }
+        Backend::Sim => play_sim(&p),
         #[cfg(feature = "ros1")]
-        Backend::Ros => super::ros1::play_ros(&a, &arm, &check, &traj, &rec),
+        Backend::Ros => super::ros1::play_ros(&p),
         #[cfg(not(feature = "ros1"))]
         Backend::Ros => Err(not_built(&a.traj, "ROS", "ros1")),
         #[cfg(feature = "ros2")]
-        Backend::Ros2 => super::ros2::play_ros2(&a, &arm, &check, &traj, &rec),
+        Backend::Ros2 => super::ros2::play_ros2(&p),
         #[cfg(not(feature = "ros2"))]
         Backend::Ros2 => Err(not_built(&a.traj, "ROS 2", "ros2")),
     }
+}
+
+/// `--backend sim`: the simulated arm, what it executed written to `--out`.
+fn play_sim(p: &ToPlay) -> CliResult {
+    let (a, arm, traj) = (p.args, &p.arm, &p.traj);
+    let err = traj_err(&a.traj, &p.rec);
+    let rate = a.rate.unwrap_or(SimArm::rate_of(arm));
+    let mut sim = SimArm::new(arm.clone(), rate).map_err(&err)?;
+    if a.start == SimStart::First {
+        sim.set_positions(&traj.points[0].positions).map_err(&err)?;
+    }
+    p.execute_on(&mut sim)?;
+    println!(
+        "played {} points ({:.3} s) on the simulated {} at {rate} Hz: {} controller ticks",
+        traj.len(),
+        traj.duration(),
+        arm,
+        sim.executed().len()
+    );
+    if let Some(out) = &a.out {
+        let r = sim.recording().map_err(robot_err(out))?;
+        r.write(out).map_err(robot_err(out))?;
+        eprintln!("wrote what was executed to {}", out.display());
+    }
+    Ok(())
 }

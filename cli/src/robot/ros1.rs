@@ -1,18 +1,12 @@
 //! The ROS 1 backend of `cnmp robot play` and `record` (feature `ros1`).
 
 use robots::ros1::{Ros1Arm, Ros1Settings, Ros1Target};
-use robots::{Arm, Robot, SafetyCheck};
 
 use super::*;
 use crate::error::{CliError, CliResult};
 
-pub(super) fn play_ros(
-    a: &PlayArgs,
-    arm: &Arm,
-    check: &SafetyCheck,
-    traj: &robots::JointTrajectory,
-    rec: &Recording,
-) -> CliResult {
+pub(super) fn play_ros(p: &ToPlay) -> CliResult {
+    let (a, arm, traj) = (p.args, &p.arm, &p.traj);
     if a.action.is_some() {
         return Err(CliError::input(
             "--action: the ROS 1 bridge publishes on a topic (--topic); FollowJointTrajectory actions are ROS 2's (--backend ros2)",
@@ -39,13 +33,9 @@ pub(super) fn play_ros(
         *rate_hz = rate;
     }
     let mut bridge = Ros1Arm::new(arm.clone(), settings)
-        .and_then(|b| b.with_check(check.clone()))
+        .and_then(|b| b.with_check(p.check.clone()))
         .map_err(robot_err(&a.traj))?;
-    match a.approach {
-        Some(f) => bridge.execute_from_here(check, traj, f),
-        None => bridge.execute(traj),
-    }
-    .map_err(traj_err(&a.traj, rec))?;
+    p.execute_on(&mut bridge)?;
     println!(
         "sent {} points ({:.3} s) to {} over ROS",
         traj.len(),
@@ -58,12 +48,7 @@ pub(super) fn play_ros(
 pub(super) fn record_ros(a: &RecordArgs) -> CliResult {
     let arm = a.robot.arm()?;
     robots::check_rate(a.rate).map_err(|e| CliError::input(format!("--rate: {e}")))?;
-    if !(a.duration > 0.0 && a.duration.is_finite()) {
-        return Err(CliError::input(format!(
-            "--duration: must be positive, got {}",
-            a.duration
-        )));
-    }
+    let duration = positive_seconds("--duration", a.duration)?;
     let mut settings = Ros1Settings {
         node_name: "cnmp_robot_record".into(),
         target: None,
@@ -74,9 +59,9 @@ pub(super) fn record_ros(a: &RecordArgs) -> CliResult {
     }
     let mut bridge = Ros1Arm::new(arm, settings).map_err(robot_err(&a.out))?;
     let rec = bridge
-        .record(std::time::Duration::from_secs_f64(a.duration), Some(a.rate))
+        .record(duration, Some(a.rate))
         .map_err(robot_err(&a.out))?;
-    rec.write(&a.out).map_err(robot_err(&a.out))?;
-    eprintln!("recorded {} rows to {}", rec.samples.len(), a.out.display());
+    let rows = write_recording(&rec, &a.out)?;
+    eprintln!("recorded {rows} rows to {}", a.out.display());
     Ok(())
 }

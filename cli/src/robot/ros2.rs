@@ -1,7 +1,7 @@
 //! The ROS 2 backend of `cnmp robot play`, `record` and `run` (feature
 //! `ros2`).
 
-use robots::{Arm, Robot, SafetyCheck};
+use robots::Arm;
 
 use super::*;
 use crate::error::{CliError, CliResult};
@@ -31,13 +31,8 @@ pub(super) fn ros2_settings(
     Ok(s)
 }
 
-pub(super) fn play_ros2(
-    a: &PlayArgs,
-    arm: &Arm,
-    check: &SafetyCheck,
-    traj: &robots::JointTrajectory,
-    rec: &Recording,
-) -> CliResult {
+pub(super) fn play_ros2(p: &ToPlay) -> CliResult {
+    let (a, arm, traj) = (p.args, &p.arm, &p.traj);
     use robots::ros2::{Ros2Arm, Ros2Target, UR_TRAJECTORY_TOPIC};
     let target = match (&a.topic, &a.action) {
         (_, Some(action)) => Ros2Target::Action(action.clone()),
@@ -46,16 +41,10 @@ pub(super) fn play_ros2(
     };
     let state_topic = a.state_topic.as_deref().unwrap_or("/joint_states");
     let mut settings = ros2_settings("cnmp_robot_play", state_topic, Some(target.clone()))?;
-    if !(a.discovery_timeout > 0.0 && a.discovery_timeout.is_finite()) {
-        return Err(CliError::input(format!(
-            "--discovery-timeout: must be positive, got {}",
-            a.discovery_timeout
-        )));
-    }
-    settings.discovery_timeout = std::time::Duration::from_secs_f64(a.discovery_timeout);
+    settings.discovery_timeout = positive_seconds("--discovery-timeout", a.discovery_timeout)?;
     let mut last: Option<std::time::Instant> = None;
     let mut bridge = Ros2Arm::new(arm.clone(), settings)
-        .and_then(|b| b.with_check(check.clone()))
+        .and_then(|b| b.with_check(p.check.clone()))
         .map_err(robot_err(&a.traj))?
         .on_feedback(move |f| {
             // At most two lines a second.
@@ -73,11 +62,7 @@ pub(super) fn play_ros2(
         eprintln!("cancelling the goal (Ctrl-C)");
         flag.store(true, std::sync::atomic::Ordering::SeqCst);
     });
-    match a.approach {
-        Some(f) => bridge.execute_from_here(check, traj, f),
-        None => bridge.execute(traj),
-    }
-    .map_err(traj_err(&a.traj, rec))?;
+    p.execute_on(&mut bridge)?;
     match &target {
         Ros2Target::Topic(t) => println!(
             "sent {} points ({:.3} s) to {} on {t} over ROS 2 (domain {})",
@@ -97,25 +82,17 @@ pub(super) fn play_ros2(
 
 pub(super) fn record_ros2(a: &RecordArgs) -> CliResult {
     let arm = a.robot.arm()?;
-    if !(a.duration > 0.0 && a.duration.is_finite()) {
-        return Err(CliError::input(format!(
-            "--duration: must be positive, got {}",
-            a.duration
-        )));
-    }
+    let duration = positive_seconds("--duration", a.duration)?;
     let settings = ros2_settings(
         "cnmp_robot_record",
         a.topic.as_deref().unwrap_or("/joint_states"),
         None,
     )?;
     let mut bridge = robots::ros2::Ros2Arm::new(arm, settings).map_err(robot_err(&a.out))?;
-    let rec = bridge
-        .record(std::time::Duration::from_secs_f64(a.duration), None)
-        .map_err(robot_err(&a.out))?;
-    rec.write(&a.out).map_err(robot_err(&a.out))?;
+    let rec = bridge.record(duration, None).map_err(robot_err(&a.out))?;
+    let rows = write_recording(&rec, &a.out)?;
     eprintln!(
-        "recorded {} joint states from {} to {}",
-        rec.samples.len(),
+        "recorded {rows} joint states from {} to {}",
         a.topic.as_deref().unwrap_or("/joint_states"),
         a.out.display()
     );
@@ -132,18 +109,13 @@ pub(super) fn run_stream(
     state_topic: Option<&str>,
     discovery_timeout: f64,
 ) -> CliResult<robots::ros2::Ros2Stream> {
-    if !(discovery_timeout > 0.0 && discovery_timeout.is_finite()) {
-        return Err(CliError::input(format!(
-            "--discovery-timeout: must be positive, got {discovery_timeout}"
-        )));
-    }
+    let wait = positive_seconds("--discovery-timeout", discovery_timeout)?;
     let topic = topic.unwrap_or(command.default_topic());
     let mut settings = ros2_settings(
         "cnmp_robot_run",
         state_topic.unwrap_or("/joint_states"),
         None,
     )?;
-    let wait = std::time::Duration::from_secs_f64(discovery_timeout);
     settings.discovery_timeout = wait;
     settings.state_timeout = wait;
     robots::ros2::Ros2Stream::new(arm.clone(), settings, command, topic).map_err(|e| match e {

@@ -62,32 +62,25 @@ pub trait JointStream: Send {
     fn stop(&mut self) -> Result<()>;
 }
 
-impl<S: JointStream + ?Sized> JointStream for Box<S> {
-    fn joint_names(&self) -> &[String] {
-        (**self).joint_names()
-    }
-    fn read(&mut self, time: f64) -> Result<Option<JointState>> {
-        (**self).read(time)
-    }
-    fn write(&mut self, setpoint: &Setpoint) -> Result<()> {
-        (**self).write(setpoint)
-    }
-    fn stop(&mut self) -> Result<()> {
-        (**self).stop()
-    }
+/// A stream behind a box or a mutable reference is a stream: each method
+/// forwards to the stream inside.
+macro_rules! forward_joint_stream {
+    ($($outer:ty),*) => {$(
+        impl<S: JointStream + ?Sized> JointStream for $outer {
+            fn joint_names(&self) -> &[String] {
+                (**self).joint_names()
+            }
+            fn read(&mut self, time: f64) -> Result<Option<JointState>> {
+                (**self).read(time)
+            }
+            fn write(&mut self, setpoint: &Setpoint) -> Result<()> {
+                (**self).write(setpoint)
+            }
+            fn stop(&mut self) -> Result<()> {
+                (**self).stop()
+            }
+        }
+    )*};
 }
 
-impl<S: JointStream + ?Sized> JointStream for &mut S {
-    fn joint_names(&self) -> &[String] {
-        (**self).joint_names()
-    }
-    fn read(&mut self, time: f64) -> Result<Option<JointState>> {
-        (**self).read(time)
-    }
-    fn write(&mut self, setpoint: &Setpoint) -> Result<()> {
-        (**self).write(setpoint)
-    }
-    fn stop(&mut self) -> Result<()> {
-        (**self).stop()
-    }
-}
+forward_joint_stream!(Box<S>, &mut S);

@@ -113,30 +113,29 @@ impl Document {
 
     /// An error about joint `name`.
     pub(crate) fn joint_error(&self, name: &str, reason: impl Into<String>) -> Error {
-        Error::Urdf {
-            file: self.file.clone(),
-            line: self.joint_lines.get(name).copied(),
-            element: format!("joint `{name}`"),
-            reason: reason.into(),
-        }
+        self.error_at(
+            self.joint_lines.get(name),
+            format!("joint `{name}`"),
+            reason,
+        )
     }
 
     /// An error about link `name`.
     pub(crate) fn link_error(&self, name: &str, reason: impl Into<String>) -> Error {
-        Error::Urdf {
-            file: self.file.clone(),
-            line: self.link_lines.get(name).copied(),
-            element: format!("link `{name}`"),
-            reason: reason.into(),
-        }
+        self.error_at(self.link_lines.get(name), format!("link `{name}`"), reason)
     }
 
     /// An error about the document as a whole.
     pub(crate) fn robot_error(&self, reason: impl Into<String>) -> Error {
+        self.error_at(None, "robot".into(), reason)
+    }
+
+    /// An error about `element`, written at `line` of the file if known.
+    fn error_at(&self, line: Option<&usize>, element: String, reason: impl Into<String>) -> Error {
         Error::Urdf {
             file: self.file.clone(),
-            line: None,
-            element: "robot".into(),
+            line: line.copied(),
+            element,
             reason: reason.into(),
         }
     }
