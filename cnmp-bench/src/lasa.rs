@@ -117,8 +117,8 @@ pub const PROMP_WEIGHTS: usize = 20;
 pub const PROMP_Y_COV: f64 = 1.0;
 
 /// Via-point standard deviation of the start-conditioned ProMP baseline
-/// ([`promp_from_start`]), as a fraction of each dimension's range over
-/// the training demos.
+/// of the few-demos and pose benchmarks, as a fraction of each
+/// dimension's range over the training demos.
 pub const PROMP_VIA_STD: f64 = 1e-3;
 
 /// The start-conditioned ProMP baseline of the few-demos and pose
