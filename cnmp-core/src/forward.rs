@@ -43,18 +43,11 @@ fn distinct_observations(
         row_obs.extend(0..n);
         return;
     }
-    let (d_tp, d_y) = (batch.d_tp(), batch.d_y());
     let same_bits = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
     let same = |a: usize, b: usize| {
-        same_bits(&batch.obs_t[a..=a], &batch.obs_t[b..=b])
-            && same_bits(
-                &batch.obs_tp[a * d_tp..(a + 1) * d_tp],
-                &batch.obs_tp[b * d_tp..(b + 1) * d_tp],
-            )
-            && same_bits(
-                &batch.obs_y[a * d_y..(a + 1) * d_y],
-                &batch.obs_y[b * d_y..(b + 1) * d_y],
-            )
+        batch.observation_t(a).to_bits() == batch.observation_t(b).to_bits()
+            && same_bits(batch.observation_tp(a), batch.observation_tp(b))
+            && same_bits(batch.observation_y(a), batch.observation_y(b))
     };
     for i in 0..n {
         match row_obs.iter().position(|&j| same(i, j)) {

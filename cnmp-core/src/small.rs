@@ -123,8 +123,7 @@ pub(crate) fn mul<T: Scalar>(
     while r + ROW_BLOCK <= n {
         let x = [row(r), row(r + 1), row(r + 2), row(r + 3)];
         for j in 0..f {
-            let [[s0], [s1], [s2], [s3]] = T::dots(x, [w.col(j)]);
-            for (i, s) in [s0, s1, s2, s3].into_iter().enumerate() {
+            for (i, [s]) in T::dots(x, [w.col(j)]).into_iter().enumerate() {
                 put(r + i, j, s);
             }
         }
@@ -135,9 +134,9 @@ pub(crate) fn mul<T: Scalar>(
         let mut j = 0;
         while j + 2 <= f {
             let s = T::dots(x, [w.col(j), w.col(j + 1)]);
-            for (i, sr) in s.into_iter().enumerate() {
-                put(r + i, j, sr[0]);
-                put(r + i, j + 1, sr[1]);
+            for (i, [s0, s1]) in s.into_iter().enumerate() {
+                put(r + i, j, s0);
+                put(r + i, j + 1, s1);
             }
             j += 2;
         }
