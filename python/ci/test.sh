@@ -30,6 +30,15 @@ rm -rf "$venv"
 source "$venv/bin/activate"
 python -m pip install -q --upgrade pip
 python -m pip install -q pytest hypothesis numpy matplotlib pin ikpy mypy
+# CNMP_TORCH=1 (CI): PyTorch too, for the model files' check against the
+# thesis's PyTorch reference (python/tests/test_torch_interop.py, which then
+# fails rather than skips without it). About 3 GB from PyPI (its CUDA
+# libraries come with it; it runs on the CPU), some 3 minutes.
+if [ "${CNMP_TORCH:-0}" = 1 ]; then
+    echo "python-test: installing PyTorch (the reference interop test)"
+    python -m pip install -q torch
+    export CNMP_REQUIRE_TORCH=1
+fi
 
 echo "python-test: building the extension and the cnmp binary (cargo, test profile)"
 # --tests keeps the features of `cargo test --workspace` (dev-dependencies
