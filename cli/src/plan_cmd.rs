@@ -91,6 +91,12 @@ pub(crate) struct Args {
     /// Points per skill in the output trajectory (2 to 100000).
     #[arg(long, default_value_t = 200)]
     steps: usize,
+    /// How the output trajectory meets each skill's start: `auto` bends
+    /// every skill through where the last one ended with the model's
+    /// pass-through length (no jump at a junction), a kernel length uses
+    /// that one, `off` writes the skills as the search predicted them.
+    #[arg(long, default_value = "auto", allow_negative_numbers = true, value_parser = setting::<cnmp_core::PassThroughSetting>("--junctions"))]
+    junctions: cnmp_core::PassThroughSetting,
     /// Output CSV: `t` over the whole plan, `skill`, then `<dim>_mean`,
     /// `<dim>_std` per dimension.
     #[arg(long)]
@@ -217,6 +223,7 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
         strategy,
         max_nodes: a.max_nodes,
         steps: a.steps,
+        junctions: a.junctions,
         ..PlanConfig::default()
     });
     let clock = Instant::now();
@@ -224,6 +231,12 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
     let seconds = clock.elapsed().as_secs_f64();
     if let Some(w) = warning {
         eprintln!("{w}");
+    }
+    if plan.trajectory_reaches_goal == Some(false) {
+        eprintln!(
+            "warning: the trajectory, each skill run from where the last one ended (--junctions {}), ends outside the goal that the search's predictions reach; --junctions off writes the searched predictions",
+            a.junctions
+        );
     }
     if plan.found {
         if a.format.is_recorder() {
@@ -244,6 +257,7 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
     if a.json {
         let mut v = summary(&plan, seconds);
         v["junction"] = junction;
+        v["trajectory_reaches_goal"] = json!(plan.trajectory_reaches_goal);
         println!("{v}");
     } else {
         println!(

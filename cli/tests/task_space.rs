@@ -51,6 +51,15 @@ fn data() -> &'static Path {
 /// repeat the previous row's `t` (the next skill's start at a junction),
 /// as `cnmp robot ik` does.
 fn planned_poses(path: &Path) -> Vec<Pose> {
+    read_poses(path, false)
+}
+
+/// Every row's pose mean of a plan CSV, the junctions' repeated rows too.
+fn planned_poses_all(path: &Path) -> Vec<Pose> {
+    read_poses(path, true)
+}
+
+fn read_poses(path: &Path, repeats: bool) -> Vec<Pose> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -68,7 +77,7 @@ fn planned_poses(path: &Path) -> Vec<Pose> {
     for l in lines {
         let cells: Vec<&str> = l.split(',').collect();
         let t: f64 = cells[0].parse().unwrap();
-        if t > last_t {
+        if repeats || t > last_t {
             out.push(Pose::from_array(std::array::from_fn(|k| {
                 cells[cols[k]].parse().unwrap()
             })));
@@ -229,12 +238,64 @@ fn the_baxter_boxes_plan_runs_on_baxter_joints() {
         "{}",
         text(&o)
     );
+    assert_eq!(summary["trajectory_reaches_goal"], true, "{}", text(&o));
+    // Each skill starts where the last one ended (`--junctions auto`, the
+    // default): the two rows of a junction are one pose.
+    let (_, rows) = columns(&plan);
+    let junctions: Vec<usize> = (1..rows.len())
+        .filter(|&i| rows[i][0] == rows[i - 1][0])
+        .collect();
+    assert_eq!(junctions.len(), 2);
+    let poses = planned_poses_all(&plan);
+    for &i in &junctions {
+        assert!(poses[i].position_distance(&poses[i - 1]) < 1e-9, "row {i}");
+        assert!(
+            poses[i].orientation_distance(&poses[i - 1]) < 1e-9,
+            "row {i}"
+        );
+    }
+    // So the plan runs at the demonstrations' own pace (6 to 9 s a
+    // skill). The searched predictions as they are (`--junctions off`)
+    // jump by millimetres at each junction, which in one control step
+    // breaks Baxter's acceleration limits at that pace.
     let joints = dir.path().join("joints.csv");
-    // The plan's junctions jump by about a centimetre (each skill's
-    // predicted start where the last one ended): slow enough for the arm's
-    // acceleration limits there.
-    let o = robot_ik("baxter-left", &plan, "30", &joints);
+    let o = robot_ik("baxter-left", &plan, "8", &joints);
     assert!(o.status.success(), "{}", text(&o));
+    let open = dir.path().join("open.csv");
+    let mut args = vec![
+        "plan",
+        "--model",
+        model.to_str().unwrap(),
+        "--start",
+        START,
+        "--goal",
+        GOAL,
+        "--depth",
+        "3",
+        "--junctions",
+        "off",
+        "--out",
+        open.to_str().unwrap(),
+    ];
+    let o = cnmp(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    let refused = robot_ik(
+        "baxter-left",
+        &open,
+        "8",
+        &dir.path().join("open-joints.csv"),
+    );
+    assert_eq!(refused.status.code(), Some(1), "{}", text(&refused));
+    assert!(
+        text(&refused).contains("acceleration"),
+        "{}",
+        text(&refused)
+    );
+    // A junction setting that is no length is refused naming the flag.
+    args[10] = "-1";
+    let o = cnmp(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("--junctions"), "{}", text(&o));
     let o = cnmp(&[
         "robot",
         "check",

@@ -48,8 +48,16 @@ pub struct Plan {
     /// Every kept sequence's last node (goal nodes with a goal, kept
     /// full-depth nodes without), in the order found.
     pub kept: Vec<NodeId>,
-    /// The plan's stitched trajectory, `steps` rows per skill.
+    /// The plan's stitched trajectory, `steps` rows per skill (its
+    /// junctions closed unless [`PlanConfig::junctions`](crate::PlanConfig::junctions) is `off`).
     pub trajectory: Trajectory,
+    /// With a goal and a trajectory: whether the trajectory's last row
+    /// reaches the goal. The search tests the goal on its chain of
+    /// predictions; the trajectory with its junctions closed ends where
+    /// that chain run from each skill's true start ends, which can differ
+    /// (by what the pass-through carries of each junction's gap to the
+    /// skill's end).
+    pub trajectory_reaches_goal: Option<bool>,
     /// The tree built, pruned nodes included.
     pub tree: SearchTree,
     /// Counts.

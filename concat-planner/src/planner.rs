@@ -3,7 +3,9 @@
 
 use std::fmt;
 
-use cnmp_core::{AnyCnmp, Batch, Cnmp, Precision, Prediction, Predictor, Skill};
+use cnmp_core::{
+    AnyCnmp, Batch, Cnmp, PassThrough, PassThroughSetting, Precision, Prediction, Predictor, Skill,
+};
 use ordered_float::OrderedFloat;
 
 use crate::error::{Error, Result};
@@ -262,16 +264,23 @@ impl<P: Predictor> Planner<P> {
                 ))
         });
         let (skill_indices, trajectory, cost) = match best {
-            Some(b) => (
-                tree.skills_to(b),
-                if self.config.trajectory {
-                    self.trajectory_of(&tree, b)?
-                } else {
-                    Trajectory::default()
-                },
-                tree.node(b).cost,
-            ),
+            Some(b) => {
+                let skills = tree.skills_to(b);
+                let trajectory = match (self.config.trajectory, self.junction_length()) {
+                    (false, _) => Trajectory::default(),
+                    (true, None) => self.trajectory_of(&tree, b)?,
+                    (true, Some(_)) => self.stitch(start, &skills)?,
+                };
+                (skills, trajectory, tree.node(b).cost)
+            }
             None => (Vec::new(), Trajectory::default(), 0.0),
+        };
+        // The goal test of the trajectory as written: with its junctions
+        // closed, each skill starts where the last one ended, and so ends a
+        // little elsewhere than the search's chain of predictions.
+        let trajectory_reaches_goal = match (&self.goal, trajectory.len()) {
+            (Some(goal), n) if n > 0 => Some(goal.reached(trajectory.mean(n - 1))),
+            _ => None,
         };
         Ok(Plan {
             found: best.is_some(),
@@ -284,6 +293,7 @@ impl<P: Predictor> Planner<P> {
             best,
             kept,
             trajectory,
+            trajectory_reaches_goal,
             tree,
             stats,
         })
@@ -361,18 +371,44 @@ impl<P: Predictor> Planner<P> {
         Ok(out)
     }
 
+    /// The pass-through length that closes the plan's junctions
+    /// ([`PlanConfig::junctions`]), `None` when they stay open.
+    pub fn junction_length(&self) -> Option<f64> {
+        match self.config.junctions {
+            PassThroughSetting::Off => None,
+            PassThroughSetting::Length(l) => Some(l),
+            PassThroughSetting::Auto => self.predictor.info().map(|i| i.pass_through_length()),
+        }
+    }
+
     /// The trajectory of `skills` (indices) chained from `start`, each
-    /// conditioned on the predicted end of the one before (one prediction
-    /// call per skill).
+    /// conditioned on the end of the one before (one prediction call per
+    /// skill) and, with [`PlanConfig::junctions`] not `off`, bent through
+    /// it by a [`PassThrough`] of [`Planner::junction_length`]: every skill
+    /// then starts exactly where the last one ended (the first where
+    /// `start` is), as a robot there would run it, and the trajectory has
+    /// no jump at a junction.
     pub fn stitch(&self, start: &[f64], skills: &[usize]) -> Result<Trajectory> {
+        match self.junction_length() {
+            Some(l) => self.chain(&PassThrough::new(&self.predictor, l)?, start, skills),
+            None => self.chain(&self.predictor, start, skills),
+        }
+    }
+
+    fn chain(
+        &self,
+        predictor: &impl Predictor,
+        start: &[f64],
+        skills: &[usize],
+    ) -> Result<Trajectory> {
         self.check_state(start, "start state")?;
         let phases = self.phases();
         let mut tr = Trajectory {
-            d_y: self.predictor.d_y(),
+            d_y: predictor.d_y(),
             ..Default::default()
         };
         let mut state = start.to_vec();
-        let mut batch = Batch::new(self.predictor.d_tp(), self.predictor.d_y());
+        let mut batch = Batch::new(predictor.d_tp(), predictor.d_y());
         let mut pred = Prediction::default();
         for (i, &si) in skills.iter().enumerate() {
             let skill = self.skills.get(si).ok_or_else(|| Error::InvalidSetting {
@@ -385,7 +421,7 @@ impl<P: Predictor> Planner<P> {
             for &t in &phases {
                 batch.query(t, &skill.tp)?;
             }
-            self.predictor.predict_into(&batch, &mut pred)?;
+            predictor.predict_into(&batch, &mut pred)?;
             for (q, &t) in phases.iter().enumerate() {
                 tr.push_row(i as f64 + t, si, pred.mean(q), pred.std(q));
             }

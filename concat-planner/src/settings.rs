@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use cnmp_core::Settings;
+use cnmp_core::{PassThroughSetting, Settings};
 
 use crate::error::{Error, Result};
 
@@ -85,6 +85,7 @@ impl std::str::FromStr for Strategy {
 /// | `batch` | 8192 | >= 1 (condition sets per prediction call) |
 /// | `stop_at_goal` | true | true, false |
 /// | `trajectory` | true | true, false |
+/// | `junctions` | `auto` | `auto`, `off`, a kernel length > 0 ([`PassThroughSetting`]) |
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlanConfig {
     /// Largest number of skills in a sequence (thesis: 3, its `max_depth=2`
@@ -106,6 +107,16 @@ pub struct PlanConfig {
     /// Whether to predict the plan's stitched trajectory ([`Plan::trajectory`](crate::Plan::trajectory)
     /// stays empty without it; [`Planner::trajectory_of`](crate::Planner::trajectory_of) gives it later).
     pub trajectory: bool,
+    /// How the plan's trajectory meets each skill's start
+    /// ([`Planner::stitch`](crate::Planner::stitch)): `auto` (the default)
+    /// bends every skill's prediction through the state it starts from with
+    /// the model's own pass-through length
+    /// ([`cnmp_core::ModelInfo::pass_through_length`]; a predictor without
+    /// model info is left as it is), a length uses that one, `off` gives
+    /// the skills as the search predicted them (each junction jumps by its
+    /// gap). The search itself, its pruners and its goal test read the
+    /// predictions as they are.
+    pub junctions: PassThroughSetting,
 }
 
 impl Default for PlanConfig {
@@ -118,6 +129,7 @@ impl Default for PlanConfig {
             batch: 8192,
             stop_at_goal: true,
             trajectory: true,
+            junctions: PassThroughSetting::Auto,
         }
     }
 }
@@ -165,6 +177,14 @@ impl PlanConfig {
         }
         if self.strategy == Strategy::Beam(0) {
             return bad("strategy", "the beam width must be at least 1");
+        }
+        if let PassThroughSetting::Length(l) = self.junctions {
+            if !(l > 0.0 && l.is_finite()) {
+                return Err(Error::InvalidSetting {
+                    name: "junctions",
+                    reason: format!("{l} is not a kernel length > 0 (`off` for none)"),
+                });
+            }
         }
         Ok(())
     }

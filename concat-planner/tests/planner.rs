@@ -559,3 +559,73 @@ fn a_tree_larger_than_the_machine_is_refused_before_any_work() {
         .plan(&[0.0])
         .is_ok());
 }
+
+/// A 1-D model whose predicted start jumps back into [0, 1], planned from
+/// 1.2 to 0 with "down" twice, its trajectory written with `junctions`.
+fn closed_plan(junctions: cnmp_core::PassThroughSetting) -> concat_planner::Plan {
+    let m = ShiftModel::new(1).with_box(vec![0.0], vec![1.0]);
+    Planner::new(m, three())
+        .unwrap()
+        .goal(StateGoal::euclidean(vec![0.0], 0.05).unwrap())
+        .config(PlanConfig {
+            strategy: Strategy::Bfs,
+            junctions,
+            ..Default::default()
+        })
+        .plan(&[1.2])
+        .unwrap()
+}
+
+#[test]
+fn closed_junctions_start_every_skill_where_the_last_one_ended() {
+    use cnmp_core::PassThroughSetting::{Auto, Length, Off};
+    let open = closed_plan(Off);
+    assert_eq!(open.skills, ["down", "down"]);
+    // As searched: the first skill starts in its box, 0.2 from the start.
+    assert!((open.trajectory.mean(0)[0] - 1.0).abs() < EPS);
+    assert_eq!(open.trajectory_reaches_goal, Some(true));
+    // A predictor without model info has no length of its own: `auto`
+    // leaves the trajectory as searched.
+    assert_eq!(closed_plan(Auto).trajectory, open.trajectory);
+
+    let closed = closed_plan(Length(0.1));
+    assert_eq!(closed.skills, open.skills);
+    let tr = &closed.trajectory;
+    assert!((tr.mean(0)[0] - 1.2).abs() < 1e-6, "{}", tr.mean(0)[0]);
+    assert!(
+        tr.junction_jumps().iter().all(|j| *j < 1e-6),
+        "{:?}",
+        tr.junction_jumps()
+    );
+    // A short kernel carries nothing of the 0.2 to the skill's end.
+    let end = tr.mean(tr.len() - 1)[0];
+    assert!(end.abs() < 1e-6, "{end}");
+    assert_eq!(closed.trajectory_reaches_goal, Some(true));
+
+    // A long kernel carries most of it (0.2 exp(-1/8) = 0.18 at the first
+    // skill's end), the second skill starts there, and the trajectory ends
+    // outside the goal that the search reached: the plan says so.
+    let long = closed_plan(Length(2.0));
+    let tr = &long.trajectory;
+    assert!(long.found);
+    assert!(tr.junction_jumps().iter().all(|j| *j < 1e-6));
+    let end = tr.mean(tr.len() - 1)[0];
+    assert!((end - 0.2 * (-0.125f64).exp()).abs() < 1e-6, "{end}");
+    assert_eq!(long.trajectory_reaches_goal, Some(false));
+}
+
+#[test]
+fn a_junction_length_that_is_no_length_is_refused() {
+    let m = ShiftModel::new(1);
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let e = Planner::new(&m, three())
+            .unwrap()
+            .config(PlanConfig {
+                junctions: cnmp_core::PassThroughSetting::Length(bad),
+                ..Default::default()
+            })
+            .plan(&[0.5])
+            .unwrap_err();
+        assert!(e.to_string().contains("junctions"), "{e}");
+    }
+}

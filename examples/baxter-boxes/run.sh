@@ -30,7 +30,7 @@ goal="0.72,0.02,-0.15,0.1699671,0.9854497,0,0"
 "$cnmp" plan --model "$out/boxes.cnmp" --start "$start" --goal "$goal" \
     --depth 3 --out "$out/plan.csv"
 "$cnmp" robot ik --robot baxter-left --traj "$out/plan.csv" \
-    --seconds-per-phase 30 --out "$out/joints.csv"
+    --seconds-per-phase 8 --out "$out/joints.csv"
 "$cnmp" robot check --robot baxter-left --traj "$out/joints.csv"
 "$cnmp" robot play --robot baxter-left --traj "$out/joints.csv" \
     --out "$out/played.csv"

@@ -1,6 +1,6 @@
 //! `cnmp.plan`: chain the model's skills from a start state to a goal.
 
-use cnmp_core::{Cnmp, Predictor, Skill};
+use cnmp_core::{Cnmp, PassThroughSetting, Predictor, Skill};
 use concat_planner::{
     pruners_from_specs, JunctionSource, PlanConfig, Planner, StateGoal, Strategy,
 };
@@ -64,6 +64,7 @@ struct Outcome {
     std: Vec<f64>,
     names: Vec<String>,
     junction: JunctionSource,
+    reaches_goal: Option<bool>,
 }
 
 fn search<P: Predictor>(
@@ -133,6 +134,7 @@ fn search<P: Predictor>(
         std: tr.std.clone(),
         names,
         junction,
+        reaches_goal: plan.trajectory_reaches_goal,
     })
 }
 
@@ -212,13 +214,18 @@ fn named_lists(v: &Bound<'_, PyAny>, keyword: &str) -> PyResult<Vec<(String, Vec
 /// world_jump: prune a step whose start moves a world dimension by more.
 /// skills: a dict NAME -> task parameters (default: the model's skills).
 /// precision: "f32" (the model's single-precision copy) or "f64".
+/// junctions: how the trajectory meets each skill's start: "auto" (each
+///     skill bent through where the last one ended, by the model's
+///     pass-through length: no jump at a junction), a kernel length, or
+///     "off" (the skills as the search predicted them).
 ///
 /// Returns a dict: "found", "plan" (skill names), "cost", "expanded",
 /// "pruned", "leaves", "sequences_kept", "prune_counts", "junction" (where
-/// the junction pruning came from), "t" (P,),
+/// the junction pruning came from), "trajectory_reaches_goal" (with a
+/// goal: whether the trajectory's last row reaches it; else None), "t" (P,),
 /// "skill" (P names), "trajectory" and "std" (P, d_y), "names".
 #[pyfunction]
-#[pyo3(signature = (model, start, goal=None, goal_dims=None, tol=0.05, depth=4, strategy=None, prune=None, constraints=None, levels=None, world_jump=None, skills=None, precision=Wrap(cnmp_core::Precision::F32), max_nodes=10_000_000, steps=200))]
+#[pyo3(signature = (model, start, goal=None, goal_dims=None, tol=0.05, depth=4, strategy=None, prune=None, constraints=None, levels=None, world_jump=None, skills=None, precision=Wrap(cnmp_core::Precision::F32), max_nodes=10_000_000, steps=200, junctions=Wrap(PassThroughSetting::Auto)))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan<'py>(
     py: Python<'py>,
@@ -237,6 +244,7 @@ pub(crate) fn plan<'py>(
     precision: Wrap<cnmp_core::Precision>,
     max_nodes: u64,
     steps: usize,
+    junctions: Wrap<PassThroughSetting>,
 ) -> Result<Bound<'py, PyDict>> {
     let goal = goal
         .filter(|g| !g.is_none())
@@ -268,6 +276,7 @@ pub(crate) fn plan<'py>(
             strategy,
             max_nodes,
             steps,
+            junctions: junctions.0,
             ..PlanConfig::default()
         },
         prune: prune.unwrap_or_default(),
@@ -320,5 +329,6 @@ pub(crate) fn plan<'py>(
         _ => junction.set_item("source", "unknown")?,
     }
     out.set_item("junction", junction)?;
+    out.set_item("trajectory_reaches_goal", o.reaches_goal)?;
     Ok(out)
 }

@@ -240,6 +240,7 @@ def plan(
     precision: str = ...,  # "f32"
     max_nodes: int = 10_000_000,
     steps: int = 200,
+    junctions: Union[float, str] = ...,  # "auto"
 ) -> dict[str, Any]:
     """Chains the model's skills from `start` with a search tree."""
 
