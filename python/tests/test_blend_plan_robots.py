@@ -157,3 +157,23 @@ def test_plan_prunes_junction_jumps_by_default(arms_model):
     assert off["junction"]["source"] == "none" and off["pruned"] == 0
     with pytest.raises(ValueError, match="give it alone"):
         cnmp.plan(arms_model, start=[0.0, 0.0, 2.0], depth=2, prune=["none", "std:1"])
+
+
+def test_plan_trajectory_closes_its_junctions(arms_model):
+    kw = dict(start=[0.0, 0.0, 2.0], goal_dims={"object": 2}, tol=0.1, depth=6)
+    closed = cnmp.plan(arms_model, **kw)
+    open_ = cnmp.plan(arms_model, junctions="off", **kw)
+    assert closed["plan"] == open_["plan"] and len(closed["plan"]) == 4
+
+    def jumps(p):
+        t, y = p["t"], p["trajectory"]
+        return [float(np.abs(y[i] - y[i - 1]).max()) for i in range(1, len(t)) if t[i] == t[i - 1]]
+
+    assert len(jumps(closed)) == 3 and max(jumps(closed)) < 1e-6
+    assert max(jumps(open_)) > 1e-3  # the searched predictions' junctions jump
+    np.testing.assert_allclose(closed["trajectory"][0], kw["start"], atol=1e-6)
+    assert closed["trajectory_reaches_goal"] in (True, False)
+    assert cnmp.plan(arms_model, start=[0.0, 0.0, 2.0], depth=1)["trajectory_reaches_goal"] is None
+    for bad in (-1.0, "sometimes"):
+        with pytest.raises(ValueError, match="junctions"):
+            cnmp.plan(arms_model, junctions=bad, **kw)
