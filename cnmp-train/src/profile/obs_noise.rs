@@ -190,9 +190,10 @@ pub const AUTO_OBS_NOISE: f64 = 0.2;
 /// ([`Dataset::start_unexplained`] above [`START_EXPLAINS`]): with two
 /// demos a start far from both says little about the motion, and the
 /// model then learns to keep close to the mean demo while the
-/// pass-through carries it through the start (chosen on the few-demos
-/// benchmark of `cnmp-bench`; docs/RESULTS.md).
-pub const FEW_DEMOS_OBS_NOISE: f64 = 1.0;
+/// pass-through carries it through the start (chosen by leave-shapes-out
+/// on the few-demos benchmark of `cnmp-bench`, each half of the LASA
+/// shapes choosing for the other; docs/RESULTS.md).
+pub const FEW_DEMOS_OBS_NOISE: f64 = 4.0;
 
 /// The largest [`Dataset::start_unexplained`] at which two demos per task
 /// are taken as determined by their start (no noise).
