@@ -25,8 +25,11 @@ use crate::robot::ik::{pose_path_to_joints, PoseJoints};
 const START: [f64; 7] = [0.60, 0.70, -0.15, 0.3153224, 0.9489846, 0.0, 0.0];
 /// The box at its new place, where the demos of `over_blue` end.
 const GOAL: [f64; 7] = [0.72, 0.02, -0.15, 0.1699671, 0.9854497, 0.0, 0.0];
-/// Seconds per unit of phase of each skill on the arm (the demos' pace).
-const SECONDS_PER_PHASE: f64 = 30.0;
+/// Seconds per unit of phase of each skill on the arm: near the demos' own
+/// pace (6 to 9 s a skill; the plan's junctions are closed, so nothing
+/// but the skills' own motion sets it), with a margin for a model of a
+/// short training budget.
+const SECONDS_PER_PHASE: f64 = 10.0;
 
 /// Trains on the pose skills in `dir`, plans from [`START`] to [`GOAL`],
 /// converts the plan to joints and draws it into `a.out`; returns the
