@@ -210,12 +210,10 @@ fn a_blend_of_pose_skills_turns_no_faster_than_their_demos() {
     }
 }
 
-#[test]
-fn the_baxter_boxes_plan_runs_on_baxter_joints() {
-    let dir = tempfile::tempdir().unwrap();
-    let model = boxes_model().to_path_buf();
-    let plan = dir.path().join("plan.csv");
-    let o = cnmp(&[
+/// `cnmp plan` of the boxes model from [`START`] to [`GOAL`], three skills
+/// deep, into `out`, with `extra` flags.
+fn plan_args<'a>(model: &'a Path, out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
         "plan",
         "--model",
         model.to_str().unwrap(),
@@ -226,9 +224,18 @@ fn the_baxter_boxes_plan_runs_on_baxter_joints() {
         "--depth",
         "3",
         "--out",
-        plan.to_str().unwrap(),
-        "--json",
-    ]);
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    args
+}
+
+#[test]
+fn the_baxter_boxes_plan_runs_on_baxter_joints() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = boxes_model().to_path_buf();
+    let plan = dir.path().join("plan.csv");
+    let o = cnmp(&plan_args(&model, &plan, &["--json"]));
     assert!(o.status.success(), "{}", text(&o));
     let summary: serde_json::Value =
         serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().last().unwrap()).unwrap();
@@ -262,21 +269,7 @@ fn the_baxter_boxes_plan_runs_on_baxter_joints() {
     let o = robot_ik("baxter-left", &plan, "8", &joints);
     assert!(o.status.success(), "{}", text(&o));
     let open = dir.path().join("open.csv");
-    let mut args = vec![
-        "plan",
-        "--model",
-        model.to_str().unwrap(),
-        "--start",
-        START,
-        "--goal",
-        GOAL,
-        "--depth",
-        "3",
-        "--junctions",
-        "off",
-        "--out",
-        open.to_str().unwrap(),
-    ];
+    let mut args = plan_args(&model, &open, &["--junctions", "off"]);
     let o = cnmp(&args);
     assert!(o.status.success(), "{}", text(&o));
     let refused = robot_ik(
@@ -292,7 +285,7 @@ fn the_baxter_boxes_plan_runs_on_baxter_joints() {
         text(&refused)
     );
     // A junction setting that is no length is refused naming the flag.
-    args[10] = "-1";
+    *args.iter_mut().find(|a| **a == "off").unwrap() = "-1";
     let o = cnmp(&args);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("--junctions"), "{}", text(&o));
