@@ -115,20 +115,22 @@ impl Limiter {
 mod tests {
     use super::*;
 
-    fn limits() -> Vec<JointLimit> {
-        vec![JointLimit {
+    /// A limiter of one joint (1 rad/s, 4 rad/s^2) started at rest at 0.
+    fn at_rest() -> Limiter {
+        let mut l = Limiter::new(vec![JointLimit {
             min: -10.0,
             max: 10.0,
             velocity: 1.0,
             acceleration: 4.0,
-        }]
+        }]);
+        l.start(0.0, &[0.0]);
+        l
     }
 
     #[test]
     fn a_feasible_target_is_taken_and_a_jump_is_approached_within_limits() {
         let dt = 0.01;
-        let mut l = Limiter::new(limits());
-        l.start(0.0, &[0.0]);
+        let mut l = at_rest();
         let (mut out, mut vel) = ([0.0], [0.0]);
         // 0.03 rad/s^2 ... feasible: taken exactly.
         assert!(l.next(dt, &[1e-5], &mut out, &mut vel));
@@ -155,8 +157,7 @@ mod tests {
         // Moving at 0.8 rad/s along a target that stops dead: the setpoint
         // brakes at the acceleration limit and comes back to the target.
         let dt = 0.008;
-        let mut l = Limiter::new(limits());
-        l.start(0.0, &[0.0]);
+        let mut l = at_rest();
         let (mut out, mut vel) = ([0.0], [0.0]);
         let mut x: f64 = 0.0;
         let mut t = 0.0;

@@ -189,14 +189,9 @@ mod tests {
 
     #[test]
     fn first_step_moves_each_parameter_by_lr() {
-        // With bias correction, Adam's first step is lr * sign(g).
-        let mut a = Adam::new(
-            AdamConfig {
-                lr: 0.1,
-                ..Default::default()
-            },
-            3,
-        );
+        // With bias correction, Adam's first step is lr * sign(g), lr being
+        // the step's (`AdamConfig::lr` is the schedule's base rate).
+        let mut a = Adam::new(AdamConfig::default(), 3);
         let mut p = vec![1.0, 2.0, 3.0];
         a.step(&mut p, &[0.5, -2.0, 1e-3], 0.1);
         for (x, e) in p.iter().zip([0.9, 2.1, 2.9]) {
@@ -206,13 +201,7 @@ mod tests {
 
     #[test]
     fn minimises_a_quadratic() {
-        let mut a = Adam::new(
-            AdamConfig {
-                lr: 0.05,
-                ..Default::default()
-            },
-            2,
-        );
+        let mut a = Adam::new(AdamConfig::default(), 2);
         let mut p = vec![3.0, -4.0];
         for _ in 0..2000 {
             let g = [2.0 * (p[0] - 1.0), 2.0 * (p[1] + 0.5)];
