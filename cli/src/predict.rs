@@ -83,7 +83,7 @@ pub(crate) fn run(a: Args) -> CliResult {
     let ts = crate::args::phases(a.steps)?;
     let mut batch = Batch::new(tp.len(), d_y);
     batch.push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)?;
-    let pred = model.predict_through(&batch, a.pass_through)?;
+    let pred = a.pass_through.predict(&model, &batch)?;
     if a.format.is_recorder() {
         return a
             .format

@@ -370,7 +370,7 @@ pub fn run_fold(
     let mut batch = Batch::new(0, d_y);
     batch.push_trajectory([(0.0, start.as_slice())], &[], &grid)?;
     let raw = model.predict(&batch)?;
-    let bent = model.predict_through(&batch, config.pass_through)?;
+    let bent = config.pass_through.predict(&model, &batch)?;
     Ok((
         FewFold {
             set: set.name.clone(),

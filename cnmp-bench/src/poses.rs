@@ -200,7 +200,7 @@ pub fn run_fold(
     let model = report.model;
     let mut batch = Batch::new(0, model.d_y());
     batch.push_trajectory([(0.0, start.as_slice())], &[], phases)?;
-    let pred = model.predict_through(&batch, config.pass_through)?;
+    let pred = config.pass_through.predict(&model, &batch)?;
 
     let (cnmp_angle, cnmp_rmse) = score(&chart, &pred.mean, truth, d_y);
     let (markley_angle, mean_rmse) = score(&chart, &mean, truth, d_y);

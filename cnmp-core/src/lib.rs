@@ -23,8 +23,8 @@
 //!   gradient over the flat parameter vector, for optimisers.
 //! - [`PassThrough`]: wraps any [`Predictor`] so that its means pass
 //!   through the observations (via-points honoured exactly);
-//!   [`Cnmp::predict_through`] with a [`PassThroughSetting`] is the
-//!   prediction the front ends make, through the observations by default
+//!   [`PassThroughSetting::predict`] is the prediction the front ends
+//!   make, through the observations by default
 //!   with the kernel length the model recorded at training.
 //! - [`Quat`]: a unit quaternion `[x, y, z, w]` (scalar last, as in ROS)
 //!   for orientations, with the geodesic angle, log/exp maps, slerp,

@@ -144,10 +144,24 @@ impl fmt::Display for PassThroughSetting {
 }
 
 impl PassThroughSetting {
-    /// `model`'s prediction of `batch` under this setting: the model alone
-    /// for [`PassThroughSetting::Off`], [`PassThrough::new`] with a length
+    /// `model`'s prediction of `batch` under this setting, the prediction
+    /// front ends make (of a [`Cnmp`](crate::Cnmp) or an
+    /// [`AnyCnmp`](crate::AnyCnmp)): the model alone for
+    /// [`PassThroughSetting::Off`], [`PassThrough::new`] with a length
     /// given, and [`PassThrough`] with the model's own length
-    /// ([`Predictor::info`]) for [`PassThroughSetting::Auto`].
+    /// ([`Predictor::info`], [`ModelInfo::pass_through_length`]) for
+    /// [`PassThroughSetting::Auto`], the default.
+    ///
+    /// ```
+    /// use cnmp_core::{Batch, Cnmp, CnmpConfig, PassThroughSetting};
+    ///
+    /// let model = Cnmp::new(CnmpConfig { d_tp: 0, d_y: 1, ..Default::default() }, 3)?;
+    /// let mut batch = Batch::new(0, 1);
+    /// batch.push_trajectory([(0.0, &[2.0][..])], &[], &[0.0, 0.5, 1.0])?;
+    /// let pred = PassThroughSetting::default().predict(&model, &batch)?;
+    /// assert!((pred.mean(0)[0] - 2.0).abs() < 1e-6);
+    /// # Ok::<(), cnmp_core::Error>(())
+    /// ```
     pub fn predict<P: Predictor>(&self, model: P, batch: &Batch) -> Result<Prediction> {
         match self.wrap(&model)? {
             Some(through) => through.predict(batch),

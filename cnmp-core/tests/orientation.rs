@@ -87,7 +87,7 @@ fn the_pass_through_meets_an_observed_orientation_as_a_rotation() {
                 b.query(i as f64 / 10.0, &[0.5]).unwrap();
             }
             b.query(t, &[0.5]).unwrap();
-            let p = m.predict_through(&b, PassThroughSetting::Auto).unwrap();
+            let p = PassThroughSetting::Auto.predict(&m, &b).unwrap();
             let at = p.mean(11);
             assert!(quat_of(at).angle(q) < 1e-9, "{}", quat_of(at).angle(q));
             assert!((at[0] - 0.3).abs() < 1e-9 && (at[1] + 0.1).abs() < 1e-9);
@@ -168,7 +168,7 @@ proptest! {
             b.query(*t, &[0.2]).unwrap();
         }
         let setting = if through { PassThroughSetting::Auto } else { PassThroughSetting::Off };
-        let p = match m.predict_through(&b, setting) {
+        let p = match setting.predict(&m, &b) {
             Ok(p) => p,
             // Observations at nearly one phase asking for different
             // positions are refused by the speed check: fine.

@@ -125,8 +125,8 @@ fn predictions_pass_through_by_default_with_the_recorded_length() {
     // A model that records no length (an older file) falls back to the
     // default.
     assert_eq!(plain.info().pass_through, None);
-    let auto = plain
-        .predict_through(&batch, PassThroughSetting::default())
+    let auto = PassThroughSetting::default()
+        .predict(&plain, &batch)
         .unwrap();
     assert_eq!(auto, by_length(&plain, DEFAULT_PASS_THROUGH));
     // One that records a length uses it, in f64 and in f32.
@@ -135,7 +135,7 @@ fn predictions_pass_through_by_default_with_the_recorded_length() {
         ..plain.info().clone()
     };
     let m = plain.clone().with_info(info).unwrap();
-    let auto = m.predict_through(&batch, PassThroughSetting::Auto).unwrap();
+    let auto = PassThroughSetting::Auto.predict(&m, &batch).unwrap();
     assert_eq!(auto, by_length(&m, 0.35));
     for (q, y) in [(0, [2.0, -1.0, 0.5]), (2, [0.0, 0.0, 1.0])] {
         for k in 0..3 {
@@ -144,9 +144,7 @@ fn predictions_pass_through_by_default_with_the_recorded_length() {
     }
     let single = m.cast::<f32>();
     assert_eq!(
-        single
-            .predict_through(&batch, PassThroughSetting::Auto)
-            .unwrap(),
+        PassThroughSetting::Auto.predict(&single, &batch).unwrap(),
         PassThrough::new(&single, 0.35)
             .unwrap()
             .predict(&batch)
@@ -154,12 +152,11 @@ fn predictions_pass_through_by_default_with_the_recorded_length() {
     );
     // A length given wins; off is the model as it is.
     assert_eq!(
-        m.predict_through(&batch, PassThroughSetting::Length(0.2))
-            .unwrap(),
+        PassThroughSetting::Length(0.2).predict(&m, &batch).unwrap(),
         by_length(&m, 0.2)
     );
     assert_eq!(
-        m.predict_through(&batch, PassThroughSetting::Off).unwrap(),
+        PassThroughSetting::Off.predict(&m, &batch).unwrap(),
         m.predict(&batch).unwrap()
     );
 }

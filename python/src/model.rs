@@ -46,6 +46,19 @@ impl PyModel {
         Arc::clone(model)
     }
 
+    /// `batch` predicted as `settings` ask, the GIL released while it
+    /// runs: the means and the stds, row-major.
+    fn predicted(
+        &self,
+        py: Python<'_>,
+        settings: &cnmp_core::Checked<PredictConfig>,
+        batch: Batch,
+    ) -> Result<(Vec<f64>, Vec<f64>)> {
+        let predictor = self.predictor(settings.precision);
+        let pass = settings.pass_through;
+        Ok(py.detach(move || pass.predict(&*predictor, &batch).map(|p| (p.mean, p.std)))?)
+    }
+
     /// The checked settings of a prediction from its keywords.
     fn settings(
         pass_through: Option<Wrap<PassThroughSetting>>,
@@ -240,7 +253,6 @@ impl PyModel {
         precision: Wrap<Precision>,
     ) -> Result<MeanStd<'py, numpy::PyArray2<f64>>> {
         let settings = Self::settings(pass_through, precision)?;
-        let predictor = self.predictor(settings.precision);
         let model = &self.inner;
         let obs = observations(model, obs, "obs")?;
         let tp = task_parameters(model, tp, "tp")?;
@@ -248,12 +260,7 @@ impl PyModel {
         let mut batch = Batch::new(model.d_tp(), model.d_y());
         batch.push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)?;
         let d_y = model.d_y();
-        let pass = settings.pass_through;
-        let (mean, std) = py.detach(move || {
-            predictor
-                .predict_through(&batch, pass)
-                .map(|p| (p.mean, p.std))
-        })?;
+        let (mean, std) = self.predicted(py, &settings, batch)?;
         Ok((
             to_matrix(py, ts.len(), d_y, mean)?,
             to_matrix(py, ts.len(), d_y, std)?,
@@ -281,7 +288,6 @@ impl PyModel {
         precision: Wrap<Precision>,
     ) -> Result<MeanStd<'py, numpy::PyArray3<f64>>> {
         let settings = Self::settings(pass_through, precision)?;
-        let predictor = self.predictor(settings.precision);
         let model = Arc::clone(&self.inner);
         let sets: Vec<Bound<'py, PyAny>> = obs_sets
             .try_iter()
@@ -313,12 +319,7 @@ impl PyModel {
             batch.push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), &tp, &ts)?;
         }
         let n_sets = sets.len();
-        let pass = settings.pass_through;
-        let (mean, std) = py.detach(move || {
-            predictor
-                .predict_through(&batch, pass)
-                .map(|p| (p.mean, p.std))
-        })?;
+        let (mean, std) = self.predicted(py, &settings, batch)?;
         let shape = (n_sets, ts.len(), self.inner.d_y());
         Ok((to_cube(py, shape, mean)?, to_cube(py, shape, std)?))
     }

@@ -202,7 +202,7 @@ fn first_point(
     let mut batch = Batch::new(tp.len(), cnmp_core::Predictor::d_y(&model));
     batch.push_trajectory(obs.iter().map(|(t, y)| (*t, y.as_slice())), tp, &[0.0])?;
     let setting = PassThroughSetting::from_length(length)?;
-    Ok(model.predict_through(&batch, setting)?.mean(0).to_vec())
+    Ok(setting.predict(model, &batch)?.mean(0).to_vec())
 }
 
 /// Refuses the flags of the other backend: the simulated arm's with

@@ -9,7 +9,6 @@ use crate::meta::ModelInfo;
 use crate::model::Cnmp;
 use crate::precision::Precision;
 use crate::predict::{Prediction, Predictor};
-use crate::settings::PassThroughSetting;
 
 /// A [`Cnmp`] in the [`Precision`] chosen at run time (a `--precision`
 /// flag, a `precision=` keyword): front ends hold this instead of matching
@@ -75,15 +74,6 @@ impl AnyCnmp {
             AnyCnmp::F64(m) => m.as_f64(),
             AnyCnmp::F32(m) => m.as_f64(),
         }
-    }
-
-    /// [`Cnmp::predict_through`] in the held precision.
-    pub fn predict_through(
-        &self,
-        batch: &Batch,
-        setting: PassThroughSetting,
-    ) -> Result<Prediction> {
-        setting.predict(self, batch)
     }
 }
 

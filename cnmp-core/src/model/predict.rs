@@ -1,5 +1,6 @@
 //! Prediction: a [`Cnmp`] of any precision answers a [`Batch`] as a
-//! [`Predictor`], and through its observations as the front ends predict.
+//! [`Predictor`] (and through its observations as the front ends predict,
+//! by [`PassThroughSetting::predict`](crate::PassThroughSetting::predict)).
 
 use crate::batch::Batch;
 use crate::error::Result;
@@ -8,7 +9,6 @@ use crate::meta::ModelInfo;
 use crate::model::Cnmp;
 use crate::predict::{Prediction, Predictor};
 use crate::scalar::Scalar;
-use crate::settings::PassThroughSetting;
 use crate::workspace::Workspace;
 
 impl<T: Scalar> Cnmp<T> {
@@ -80,29 +80,6 @@ impl<T: Scalar> Cnmp<T> {
             }
         }
         Ok(out)
-    }
-
-    /// The prediction front ends make: `batch` predicted and, unless
-    /// `setting` is [`PassThroughSetting::Off`], bent through every
-    /// observation ([`PassThroughSetting::predict`]; by default with the
-    /// model's own length, [`ModelInfo::pass_through_length`](crate::ModelInfo::pass_through_length)).
-    ///
-    /// ```
-    /// use cnmp_core::{Batch, Cnmp, CnmpConfig, PassThroughSetting};
-    ///
-    /// let model = Cnmp::new(CnmpConfig { d_tp: 0, d_y: 1, ..Default::default() }, 3)?;
-    /// let mut batch = Batch::new(0, 1);
-    /// batch.push_trajectory([(0.0, &[2.0][..])], &[], &[0.0, 0.5, 1.0])?;
-    /// let pred = model.predict_through(&batch, PassThroughSetting::default())?;
-    /// assert!((pred.mean(0)[0] - 2.0).abs() < 1e-6);
-    /// # Ok::<(), cnmp_core::Error>(())
-    /// ```
-    pub fn predict_through(
-        &self,
-        batch: &Batch,
-        setting: PassThroughSetting,
-    ) -> Result<Prediction> {
-        setting.predict(self, batch)
     }
 }
 
