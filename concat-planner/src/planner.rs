@@ -374,10 +374,10 @@ impl<P: Predictor> Planner<P> {
     /// The pass-through length that closes the plan's junctions
     /// ([`PlanConfig::junctions`]), `None` when they stay open.
     pub fn junction_length(&self) -> Option<f64> {
-        match self.config.junctions {
-            PassThroughSetting::Off => None,
-            PassThroughSetting::Length(l) => Some(l),
-            PassThroughSetting::Auto => self.predictor.info().map(|i| i.pass_through_length()),
+        match (self.config.junctions, self.predictor.info()) {
+            // A predictor without model info has no length of its own.
+            (PassThroughSetting::Auto, None) => None,
+            (setting, info) => setting.length(info),
         }
     }
 

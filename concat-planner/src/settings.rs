@@ -178,13 +178,16 @@ impl PlanConfig {
         if self.strategy == Strategy::Beam(0) {
             return bad("strategy", "the beam width must be at least 1");
         }
-        if let PassThroughSetting::Length(l) = self.junctions {
-            if !(l > 0.0 && l.is_finite()) {
-                return Err(Error::InvalidSetting {
-                    name: "junctions",
-                    reason: format!("{l} is not a kernel length > 0 (`off` for none)"),
-                });
-            }
+        // The pass-through's own check, under this setting's name.
+        if let Err(e) = self.junctions.validate() {
+            let reason = match e {
+                cnmp_core::Error::InvalidConfig { reason, .. } => reason,
+                other => other.to_string(),
+            };
+            return Err(Error::InvalidSetting {
+                name: "junctions",
+                reason,
+            });
         }
         Ok(())
     }
