@@ -158,11 +158,11 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
     let strategy = a.strategy;
     let mut warning = None;
     let metric = model.info().pose_distance(a.rho)?;
-    let (pruners, source) = pruners_from_specs(&a.prune, &model.info().ranges, &metric)?;
+    let (pruners, source) = pruners_from_specs(&a.prune, model.info(), &metric)?;
     for p in pruners {
         planner = planner.prune(p);
     }
-    let junction = match source {
+    let mut junction = match &source {
         JunctionSource::Off => json!({"source": "none"}),
         JunctionSource::Given => json!({"source": "flag"}),
         JunctionSource::NoRanges => {
@@ -191,6 +191,10 @@ fn search<P: Predictor>(a: &Args, model: &Cnmp, planner: Planner<P>) -> CliResul
         }),
         _ => json!({"source": "unknown"}),
     };
+    if !matches!(source, JunctionSource::Off) {
+        // The skills whose start region the junction checks.
+        junction["start_regions"] = json!(model.info().starts.len());
+    }
     let world = world_of(model.info(), &names, &a.levels)?;
     for c in &a.constraints {
         planner = planner.prune(env_state::Constraint::parse(&world, c)?);

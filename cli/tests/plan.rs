@@ -453,6 +453,8 @@ fn two_arms_trained_with_the_defaults_gives_the_thesis_plan() {
         3,
         "{v}"
     );
+    // The start region of each of the eight skills is checked too.
+    assert_eq!(v["junction"]["start_regions"], 8, "{v}");
     let v = bare(&["--prune", "none"]);
     let unpruned = v["plan"].as_array().unwrap();
     assert!(!unpruned.is_empty() && unpruned.len() < 4, "{v}");

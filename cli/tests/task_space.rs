@@ -246,6 +246,11 @@ fn the_baxter_boxes_plan_runs_on_baxter_joints() {
         text(&o)
     );
     assert_eq!(summary["trajectory_reaches_goal"], true, "{}", text(&o));
+    // The junction is a pose distance and checks the three skills' start
+    // regions (a long-trained model follows any start pose, and then only
+    // the regions keep `table_to_green` from following itself).
+    assert_eq!(summary["junction"]["start_regions"], 3, "{}", text(&o));
+    assert!(summary["junction"]["pose_distance"].as_f64().unwrap() > 0.0);
     // Each skill starts where the last one ended (`--junctions auto`, the
     // default): the two rows of a junction are one pose.
     let (_, rows) = columns(&plan);

@@ -8,8 +8,12 @@
 //!    step count by default so that runs compare on a loaded machine),
 //!    conditioned on the held-out demo's first row (its start pose, phase
 //!    0) and predicted at the held-out demo's phases through the
-//!    pass-through ([`PoseConfig::pass_through`]).
-//! 2. Baselines: **Markley's mean** of the training demos' orientations at
+//!    pass-through ([`PoseConfig::pass_through`]). A set of several skills
+//!    (demos with task parameters) trains one network on all of them, as
+//!    the planner uses it, and predicts with the held-out demo's task
+//!    parameters.
+//! 2. Baselines, from the other demos of the held-out demo's skill (its
+//!    task parameters): **Markley's mean** of their orientations at
 //!    each phase (the rotation average, [`cnmp_core::markley_mean`]; the other
 //!    dimensions: the mean demo), and a **ProMP**
 //!    ([`PROMP_WEIGHTS`](crate::lasa::PROMP_WEIGHTS) basis functions per
@@ -71,6 +75,9 @@ impl Default for PoseConfig {
 pub struct PoseFold {
     /// The held-out demo.
     pub held_out: String,
+    /// Its skill (the demo's skill name, or its task parameters written
+    /// out); `None` for a set of one skill without names.
+    pub skill: Option<String>,
     /// Per group: the CNMP's mean geodesic angle (rad).
     pub cnmp_angle: Vec<f64>,
     /// Per group: Markley's mean's.
@@ -150,11 +157,6 @@ pub fn run_fold(
             "{n} demos: cannot hold out demo {held_out} (leaving one out needs at least 2)"
         )));
     }
-    if data.d_tp() > 0 {
-        return Err(Error::Dataset(
-            "the pose benchmark takes demos without task parameters".into(),
-        ));
-    }
     let chart = chart_of(data, groups)?;
     let d_y = data.d_y();
     let held = &data.demos[held_out];
@@ -166,11 +168,28 @@ pub fn run_fold(
     for d in &mut rest.demos {
         d.validation = false;
     }
+    // The baselines know the skill: they see its other demos only.
+    let mut of_skill = rest.clone();
+    of_skill.demos.retain(|d| d.tp == held.tp);
+    let same = &of_skill.demos;
+    let skill = held
+        .skill
+        .clone()
+        .or_else(|| (!held.tp.is_empty()).then(|| format!("{:?}", held.tp)));
+    if same.is_empty() {
+        return Err(Error::Dataset(format!(
+            "demo `{}` is the only one of its skill{}: leaving it out leaves none to learn it from",
+            held.name,
+            skill
+                .as_deref()
+                .map_or(String::new(), |s| format!(" `{s}`"))
+        )));
+    }
 
     // Markley's mean per phase, the mean demo for the other dimensions.
     let mut mean = vec![0.0; phases.len() * d_y];
     for (i, &t) in phases.iter().enumerate() {
-        let rows: Vec<Vec<f64>> = rest.demos.iter().map(|d| d.at(t)).collect();
+        let rows: Vec<Vec<f64>> = same.iter().map(|d| d.at(t)).collect();
         let row = &mut mean[i * d_y..(i + 1) * d_y];
         for &k in chart.plain() {
             row[k] = rows.iter().map(|r| r[k]).sum::<f64>() / rows.len() as f64;
@@ -185,11 +204,12 @@ pub fn run_fold(
     }
 
     // The ProMP on the same columns, conditioned on the start.
-    let grid: Vec<Vec<f64>> = rest.demos.iter().map(|d| d.resample(200)).collect();
+    let grid: Vec<Vec<f64>> = same.iter().map(|d| d.resample(200)).collect();
     let grid_t: Vec<f64> = (0..200).map(|i| i as f64 / 199.0).collect();
     let trajs: Vec<Trajectory> = grid.iter().map(|y| Trajectory::new(&grid_t, y)).collect();
-    let ranges = rest.value_ranges();
+    let ranges = of_skill.value_ranges();
     let promp = promp_from_start(&trajs, d_y, &ranges, &start, phases)?;
+    let tp = held.tp.clone();
 
     // The CNMP.
     let mut train_data = rest;
@@ -198,8 +218,8 @@ pub fn run_fold(
     }
     let report = train(&train_data, &config.train, &mut |_| {})?;
     let model = report.model;
-    let mut batch = Batch::new(0, model.d_y());
-    batch.push_trajectory([(0.0, start.as_slice())], &[], phases)?;
+    let mut batch = Batch::new(model.d_tp(), model.d_y());
+    batch.push_trajectory([(0.0, start.as_slice())], &tp, phases)?;
     let pred = config.pass_through.predict(&model, &batch)?;
 
     let (cnmp_angle, cnmp_rmse) = score(&chart, &pred.mean, truth, d_y);
@@ -208,6 +228,7 @@ pub fn run_fold(
     let (cnmp_start_angle, _) = score(&chart, pred.mean(0), &truth[..d_y], d_y);
     Ok(PoseFold {
         held_out: held.name.clone(),
+        skill,
         cnmp_angle,
         markley_angle,
         promp_angle,
@@ -234,6 +255,60 @@ pub fn mean_angles(folds: &[PoseFold], g: usize) -> (f64, f64, f64) {
         folds.iter().map(|f| f.markley_angle[g]).sum::<f64>() / n,
         folds.iter().map(|f| f.promp_angle[g]).sum::<f64>() / n,
     )
+}
+
+/// One skill's share of the folds ([`by_skill`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SkillScores {
+    /// The skill ([`PoseFold::skill`]).
+    pub skill: Option<String>,
+    /// Its folds (held-out demos).
+    pub folds: usize,
+    /// Per group: the mean angle (rad) of the CNMP, Markley's mean and
+    /// the ProMP over its folds.
+    pub angles: Vec<(f64, f64, f64)>,
+    /// Per group: on how many of its folds the CNMP's angle is below
+    /// Markley's mean's and below the ProMP's.
+    pub below: Vec<(usize, usize)>,
+    /// The mean RMSE of the other dimensions: CNMP, mean demo, ProMP.
+    pub rmse: (f64, f64, f64),
+}
+
+/// The folds' scores per skill, in the order the skills first appear.
+pub fn by_skill(folds: &[PoseFold]) -> Vec<SkillScores> {
+    let mut skills: Vec<Option<String>> = Vec::new();
+    for f in folds {
+        if !skills.contains(&f.skill) {
+            skills.push(f.skill.clone());
+        }
+    }
+    skills
+        .into_iter()
+        .map(|skill| {
+            let of: Vec<PoseFold> = folds.iter().filter(|f| f.skill == skill).cloned().collect();
+            let n = of.len().max(1) as f64;
+            let groups = of.first().map_or(0, |f| f.cnmp_angle.len());
+            let mean = |x: fn(&PoseFold) -> f64| of.iter().map(x).sum::<f64>() / n;
+            SkillScores {
+                skill,
+                folds: of.len(),
+                angles: (0..groups).map(|g| mean_angles(&of, g)).collect(),
+                below: (0..groups)
+                    .map(|g| {
+                        let count = |base: fn(&PoseFold) -> &[f64]| {
+                            of.iter().filter(|f| f.cnmp_angle[g] < base(f)[g]).count()
+                        };
+                        (count(|f| &f.markley_angle), count(|f| &f.promp_angle))
+                    })
+                    .collect(),
+                rmse: (
+                    mean(|f| f.cnmp_rmse),
+                    mean(|f| f.mean_rmse),
+                    mean(|f| f.promp_rmse),
+                ),
+            }
+        })
+        .collect()
 }
 
 /// `data` with each demo's quaternions of `groups` negated over random

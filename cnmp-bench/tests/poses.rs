@@ -109,3 +109,53 @@ fn shared_ur10_held_out_orientation_beats_markley_and_promp() {
     eprintln!("UR10: CNMP {c:.4} rad, Markley {m:.4}, ProMP {p:.4}");
     assert!(c < m && c < p, "CNMP {c}, Markley {m}, ProMP {p}");
 }
+
+/// The realistic set (`data/baxter-boxes` in the repository: three skills
+/// of six synthetic demos each, with the noise, timing and sign flips of
+/// real recordings): one network learns all three skills, as the planner
+/// uses it, each demo is held out in turn, and each skill's baselines see
+/// only its own other demos. Over the set the CNMP's held-out orientation
+/// is below both; per skill it is below the ProMP on all three and below
+/// Markley's mean on two (`over_blue` is 3 % above it: docs/RESULTS.md,
+/// "One network on the realistic set").
+#[test]
+fn one_network_on_the_boxes_set_beats_markley_and_promp_held_out() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/baxter-boxes");
+    let data = Dataset::from_dir(&dir, None).unwrap();
+    assert_eq!(data.d_tp(), 3);
+    let folds = poses::run(&data, &data.orientations, &config(4000, false)).unwrap();
+    assert_eq!(folds.len(), 18);
+    let (c, m, p) = mean_angles(&folds, 0);
+    eprintln!("boxes: CNMP {c:.4} rad, Markley {m:.4}, ProMP {p:.4}");
+    assert!(
+        c < 0.9 * m && c < 0.9 * p,
+        "CNMP {c}, Markley {m}, ProMP {p}"
+    );
+    let skills = poses::by_skill(&folds);
+    let names: Vec<_> = skills.iter().map(|s| s.skill.clone().unwrap()).collect();
+    assert_eq!(names, ["table_to_green", "green_to_yellow", "over_blue"]);
+    for s in &skills {
+        let (c, m, p) = s.angles[0];
+        eprintln!("  {:?}: CNMP {c:.4}, Markley {m:.4}, ProMP {p:.4}", s.skill);
+        assert_eq!(s.folds, 6);
+        assert!(c < p, "{:?}: CNMP {c}, ProMP {p}", s.skill);
+        if s.skill.as_deref() != Some("over_blue") {
+            assert!(c < m, "{:?}: CNMP {c}, Markley {m}", s.skill);
+        }
+    }
+}
+
+#[test]
+fn a_skill_with_one_demo_cannot_be_held_out() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/baxter-boxes");
+    let mut data = Dataset::from_dir(&dir, None).unwrap();
+    // Keep one demo of `over_blue` (the last six are its).
+    data.demos.truncate(13);
+    let e = poses::run_fold(&data, &data.orientations.clone(), 12, &config(10, false))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("over_blue_1") && e.contains("only one of its skill `over_blue`"),
+        "{e}"
+    );
+}

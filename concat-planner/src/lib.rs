@@ -65,6 +65,7 @@ mod pruner;
 mod search;
 mod settings;
 mod specs;
+mod start_region;
 mod trajectory;
 mod tree;
 

@@ -1,10 +1,12 @@
 //! Pruners: decide for each candidate child whether the search keeps it.
 
+use std::collections::BTreeMap;
 use std::fmt;
 
 use crate::candidate::Candidate;
 use crate::error::{Error, Result};
 use crate::goal::Tolerance;
+use crate::start_region::nearest_start;
 use crate::tree::PruneReason;
 
 /// A pruner's decision for one candidate (modelled on petgraph's `Control`).
@@ -181,12 +183,22 @@ fn check_threshold(name: &'static str, v: f64) -> Result<f64> {
 }
 
 /// `junction:THETA`: prunes a skill whose predicted start differs from the
-/// state it was conditioned on by more than the tolerance. A model cannot
-/// extrapolate past its demonstrations, so an infeasible chain shows as a
-/// jump here.
+/// state it was conditioned on by more than the tolerance. A model that
+/// cannot extrapolate past its demonstrations shows an infeasible chain as
+/// a jump here.
+///
+/// A smooth network conditioned on a state none of a skill's demos started
+/// in may instead follow the observation, and then no jump shows. Where the
+/// model recorded where each skill's demos start
+/// ([`Junction::with_starts`] of [`cnmp_core::ModelInfo::starts`], what
+/// every front end plans with), the junction also prunes a skill applied
+/// at a state farther than the tolerance from that region: a skill is
+/// chained only where it was shown.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Junction {
     tol: Tolerance,
+    /// Per skill name, per state dimension, where its demos start.
+    starts: BTreeMap<String, Vec<[f64; 2]>>,
 }
 
 impl Junction {
@@ -194,6 +206,7 @@ impl Junction {
     pub fn new(theta: f64) -> Result<Self> {
         Ok(Junction {
             tol: Tolerance::MaxAbs(check_threshold("junction", theta)?),
+            starts: BTreeMap::new(),
         })
     }
 
@@ -209,7 +222,22 @@ impl Junction {
     /// env-state can have their own; an infinite entry ignores a dimension).
     pub fn with_tolerance(tol: Tolerance, d: usize) -> Result<Self> {
         tol.validate(d, "junction")?;
-        Ok(Junction { tol })
+        Ok(Junction {
+            tol,
+            starts: BTreeMap::new(),
+        })
+    }
+
+    /// Also prunes a skill applied at a state farther than the tolerance
+    /// from where its demos started (`starts`: per skill name, per state
+    /// dimension, the lowest and highest first value; a model's
+    /// [`cnmp_core::ModelInfo::starts`]). The distance is the tolerance's
+    /// own, to the nearest state of that box (orientations: q and -q
+    /// alike). A skill with no record, or a record of another length, is
+    /// checked by its jump alone.
+    pub fn with_starts(mut self, starts: BTreeMap<String, Vec<[f64; 2]>>) -> Self {
+        self.starts = starts;
+        self
     }
 
     /// The tolerance.
@@ -241,23 +269,40 @@ impl Junction {
 /// junction may jump by before `cnmp plan` prunes it by default.
 pub const DEFAULT_JUNCTION_FRACTION: f64 = 0.1;
 
+impl Junction {
+    /// How far `near` is from the candidate's state, in words: the pose
+    /// distance, or the worst dimension.
+    fn gap(&self, c: &Candidate<'_>, near: &[f64]) -> String {
+        if let Tolerance::Pose { metric, .. } = &self.tol {
+            return format!(
+                "{:.4} away from the state (pose distance)",
+                metric.distance(near, c.from)
+            );
+        }
+        let (d, gap) = worst_dim(near, c.from);
+        format!("{gap:.4} away from the state in {}", c.dim_name(d))
+    }
+}
+
 impl Pruner for Junction {
     fn decide(&self, c: &Candidate<'_>) -> Decision {
-        Decision::prune_if(!self.tol.within(c.start_mean, c.from), "junction", || {
-            if let Tolerance::Pose { metric, .. } = &self.tol {
-                return format!(
-                    "start of {} is {:.4} away from the state (pose distance)",
-                    c.skill.name,
-                    metric.distance(c.start_mean, c.from)
-                );
-            }
-            let (d, gap) = worst_dim(c.start_mean, c.from);
-            format!(
-                "start of {} is {gap:.4} away from the state in {}",
-                c.skill.name,
-                c.dim_name(d)
-            )
-        })
+        if !self.tol.within(c.start_mean, c.from) {
+            return Decision::prune(
+                "junction",
+                format!("start of {} is {}", c.skill.name, self.gap(c, c.start_mean)),
+            );
+        }
+        let near = self
+            .starts
+            .get(&c.skill.name)
+            .and_then(|region| nearest_start(c.from, region, &self.tol));
+        match near {
+            Some(near) if !self.tol.within(&near, c.from) => Decision::prune(
+                "junction",
+                format!("{}'s demos start {}", c.skill.name, self.gap(c, &near)),
+            ),
+            _ => Decision::Keep,
+        }
     }
 }
 

@@ -4,7 +4,7 @@
 use crate::error::{Error, Result};
 use crate::goal::Tolerance;
 use crate::pruner::{parse_pruner, Junction, Pruner, DEFAULT_JUNCTION_FRACTION};
-use cnmp_core::PoseDistance;
+use cnmp_core::{ModelInfo, PoseDistance};
 
 /// Where the junction pruning of a plan came from.
 #[derive(Clone, Debug, PartialEq)]
@@ -38,24 +38,30 @@ pub enum JunctionSource {
 }
 
 /// The pruners `specs` name, plus the default junction pruner built from
-/// `ranges` (a model's [`cnmp_core::ModelInfo::ranges`]) unless a spec
-/// names a junction pruner or `none` turns every pruner off. With
-/// orientation groups in `metric`, a junction (given or default) measures
-/// with the pose distance; without, per dimension.
+/// `info`'s ranges ([`cnmp_core::ModelInfo::ranges`]) unless a spec names
+/// a junction pruner or `none` turns every pruner off. With orientation
+/// groups in `metric`, a junction (given or default) measures with the
+/// pose distance; without, per dimension. Every junction also refuses a
+/// skill applied where none of its demos started
+/// ([`Junction::with_starts`] of [`cnmp_core::ModelInfo::starts`]).
 ///
 /// ```
 /// use concat_planner::{pruners_from_specs, JunctionSource};
+/// let info = cnmp_core::ModelInfo {
+///     ranges: vec![1.0, 2.0],
+///     ..Default::default()
+/// };
 /// let plain = cnmp_core::PoseDistance::euclidean(2);
-/// let (pruners, source) = pruners_from_specs(&["std:0.5"], &[1.0, 2.0], &plain)?;
+/// let (pruners, source) = pruners_from_specs(&["std:0.5"], &info, &plain)?;
 /// assert_eq!(pruners.len(), 2);
 /// assert!(matches!(source, JunctionSource::Default { .. }));
-/// let (none, off) = pruners_from_specs(&["none"], &[1.0, 2.0], &plain)?;
+/// let (none, off) = pruners_from_specs(&["none"], &info, &plain)?;
 /// assert!(none.is_empty() && off == JunctionSource::Off);
 /// # Ok::<(), concat_planner::Error>(())
 /// ```
 pub fn pruners_from_specs<S: AsRef<str>>(
     specs: &[S],
-    ranges: &[f64],
+    info: &ModelInfo,
     metric: &PoseDistance,
 ) -> Result<(Vec<Box<dyn Pruner>>, JunctionSource)> {
     let none = specs.iter().any(|s| s.as_ref().trim() == "none");
@@ -68,11 +74,13 @@ pub fn pruners_from_specs<S: AsRef<str>>(
         }
         return Ok((Vec::new(), JunctionSource::Off));
     }
+    let ranges = &info.ranges;
     let pose = !metric.groups().is_empty();
+    let with_starts = |j: Junction| Box::new(j.with_starts(info.starts.clone())) as Box<dyn Pruner>;
     let mut pruners = specs
         .iter()
         .map(|s| match s.as_ref().trim().strip_prefix("junction:") {
-            Some(theta) if pose => {
+            Some(theta) => {
                 let theta = theta
                     .trim()
                     .parse::<f64>()
@@ -80,9 +88,14 @@ pub fn pruners_from_specs<S: AsRef<str>>(
                         name: "prune",
                         reason: format!("`{}`: the threshold is not a number", s.as_ref()),
                     })?;
-                Ok(Box::new(Junction::pose(metric.clone(), theta)?) as Box<dyn Pruner>)
+                let j = if pose {
+                    Junction::pose(metric.clone(), theta)?
+                } else {
+                    Junction::new(theta)?
+                };
+                Ok(with_starts(j))
             }
-            _ => parse_pruner(s.as_ref()),
+            None => parse_pruner(s.as_ref()),
         })
         .collect::<Result<Vec<_>>>()?;
     let given = specs
@@ -101,7 +114,7 @@ pub fn pruners_from_specs<S: AsRef<str>>(
             .sum::<f64>()
             .sqrt();
         let theta = spread * DEFAULT_JUNCTION_FRACTION;
-        pruners.push(Box::new(Junction::pose(metric.clone(), theta)?));
+        pruners.push(with_starts(Junction::pose(metric.clone(), theta)?));
         JunctionSource::DefaultPose {
             fraction: DEFAULT_JUNCTION_FRACTION,
             theta,
@@ -112,7 +125,7 @@ pub fn pruners_from_specs<S: AsRef<str>>(
             Tolerance::PerDim(v) => v.clone(),
             _ => Vec::new(),
         };
-        pruners.push(Box::new(j));
+        pruners.push(with_starts(j));
         JunctionSource::Default {
             fraction: DEFAULT_JUNCTION_FRACTION,
             tolerance,

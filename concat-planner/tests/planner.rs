@@ -516,6 +516,65 @@ fn the_default_junction_tolerance_comes_from_the_ranges() {
     assert!(Junction::from_ranges(&[1.0], f64::NAN).is_err());
 }
 
+/// A smooth network conditioned on a state none of a skill's demos
+/// started in may follow the observation instead of jumping (here: a
+/// `ShiftModel` without a box never jumps), so the jump alone keeps a
+/// skill applied anywhere. With where the demos started, the junction
+/// chains `right` only from x near 0 and `up` only from x near 1.
+#[test]
+fn a_skill_is_chained_only_where_its_demos_started() {
+    let m = ShiftModel::new(2);
+    let skills = vec![skill("up", &[0.0, 1.0]), skill("right", &[1.0, 0.0])];
+    let info = cnmp_core::ModelInfo {
+        ranges: vec![1.0, 1.0],
+        starts: [
+            ("up".to_string(), vec![[0.95, 1.05], [-0.05, 0.05]]),
+            ("right".to_string(), vec![[-0.05, 0.05], [-0.05, 0.05]]),
+        ]
+        .into_iter()
+        .collect(),
+        ..Default::default()
+    };
+    let metric = cnmp_core::PoseDistance::euclidean(2);
+    let plan = |info: &cnmp_core::ModelInfo| {
+        let (pruners, _) = concat_planner::pruners_from_specs::<&str>(&[], info, &metric).unwrap();
+        let mut p = Planner::new(&m, skills.clone()).unwrap();
+        for pr in pruners {
+            p = p.prune(pr);
+        }
+        p.goal(StateGoal::euclidean(vec![1.0, 1.0], 0.01).unwrap())
+            .depth(3)
+            .plan(&[0.0, 0.0])
+            .unwrap()
+    };
+    let no_record = cnmp_core::ModelInfo {
+        starts: Default::default(),
+        ..info.clone()
+    };
+    // Without the record the first plan found goes up first, from where
+    // no demo of `up` started.
+    assert_eq!(plan(&no_record).skills, ["up", "right"]);
+    let shown = plan(&info);
+    assert_eq!(shown.skills, ["right", "up"]);
+    let reasons: Vec<String> = shown.tree.pruned().map(|(_, r)| r.detail.clone()).collect();
+    assert!(
+        reasons.contains(&"up's demos start 0.9500 away from the state in y0".to_string()),
+        "{reasons:?}"
+    );
+    // A given `junction:THETA` carries the record too.
+    let (given, _) = concat_planner::pruners_from_specs(&["junction:0.1"], &info, &metric).unwrap();
+    let mut p = Planner::new(&m, skills.clone()).unwrap();
+    for pr in given {
+        p = p.prune(pr);
+    }
+    let given = p
+        .goal(StateGoal::euclidean(vec![1.0, 1.0], 0.01).unwrap())
+        .depth(3)
+        .plan(&[0.0, 0.0])
+        .unwrap();
+    assert_eq!(given.skills, ["right", "up"]);
+}
+
 #[test]
 #[cfg_attr(
     not(target_os = "linux"),

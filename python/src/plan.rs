@@ -64,6 +64,8 @@ struct Outcome {
     std: Vec<f64>,
     names: Vec<String>,
     junction: JunctionSource,
+    /// How many skills have a recorded start region the junction checks.
+    start_regions: usize,
     reaches_goal: Option<bool>,
 }
 
@@ -79,7 +81,7 @@ fn search<P: Predictor>(
     }
     let (pruners, junction) = pruners_from_specs(
         &r.prune,
-        &model.info().ranges,
+        model.info(),
         &model
             .info()
             .pose_distance(None)
@@ -134,6 +136,7 @@ fn search<P: Predictor>(
         std: tr.std.clone(),
         names,
         junction,
+        start_regions: model.info().starts.len(),
         reaches_goal: plan.trajectory_reaches_goal,
     })
 }
@@ -311,6 +314,7 @@ pub(crate) fn plan<'py>(
     out.set_item("std", to_matrix(py, p, d, o.std)?)?;
     out.set_item("names", o.names)?;
     let junction = PyDict::new(py);
+    let off = matches!(o.junction, JunctionSource::Off);
     match o.junction {
         JunctionSource::Off => junction.set_item("source", "none")?,
         JunctionSource::Given => junction.set_item("source", "given")?,
@@ -326,7 +330,15 @@ pub(crate) fn plan<'py>(
             junction.set_item("fraction", fraction)?;
             junction.set_item("tolerance", tolerance)?;
         }
+        JunctionSource::DefaultPose { fraction, theta } => {
+            junction.set_item("source", "default")?;
+            junction.set_item("fraction", fraction)?;
+            junction.set_item("pose_distance", theta)?;
+        }
         _ => junction.set_item("source", "unknown")?,
+    }
+    if !off {
+        junction.set_item("start_regions", o.start_regions)?;
     }
     out.set_item("junction", junction)?;
     out.set_item("trajectory_reaches_goal", o.reaches_goal)?;

@@ -146,6 +146,8 @@ def test_plan_prunes_junction_jumps_by_default(arms_model):
     p = cnmp.plan(arms_model, start=[0.0, 0.0, 2.0], goal_dims={"object": 2}, tol=0.1, depth=6)
     assert p["junction"]["source"] == "default" and p["junction"]["fraction"] == 0.1
     assert len(p["junction"]["tolerance"]) == 3
+    # Every skill's start region is checked too.
+    assert p["junction"]["start_regions"] == len(arms_model.skills) == 8
     assert p["plan"] == [
         "left-pick-place-to-centre",
         "left-move-to-side",

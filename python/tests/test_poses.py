@@ -76,6 +76,21 @@ def test_predictions_are_unit_quaternions_through_the_observation(pose_model):
     assert 0 <= group["mean"] <= group["rms"] < 0.5
 
 
+def test_a_pose_plan_reports_its_pose_junction(pose_model):
+    """The default junction of a pose model is a pose distance, reported
+    as such (not as an unknown source), with the skills whose start region
+    it checks."""
+    demo = pose_demos()[1]
+    skills = {"move": []}
+    p = cnmp.plan(pose_model, demo[0], goal=demo[-1], tol=0.3, depth=1, skills=skills)
+    j = p["junction"]
+    assert j["source"] == "default" and j["fraction"] == 0.1, j
+    assert 0 < j["pose_distance"] < 0.2, j
+    assert j["start_regions"] == len(pose_model.skills), j
+    off = cnmp.plan(pose_model, demo[0], goal=demo[-1], tol=0.3, depth=1, skills=skills, prune=["none"])
+    assert off["junction"] == {"source": "none"}, off["junction"]
+
+
 def write_folder(folder, demos):
     folder.mkdir()
     for i, d in enumerate(demos):

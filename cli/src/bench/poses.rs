@@ -14,7 +14,9 @@ use crate::error::{CliError, CliResult};
 #[derive(clap::Args, Debug)]
 pub(crate) struct Args {
     /// A folder of demos with orientation groups (a manifest's
-    /// `orientation`, or the recorder layout's quaternion columns).
+    /// `orientation`, or the recorder layout's quaternion columns); with
+    /// several skills, one network learns them all and each skill's
+    /// baselines see only its own demos.
     #[arg(
         long,
         required_unless_present = "lasa_like",
@@ -108,15 +110,33 @@ pub(crate) fn run(a: Args) -> CliResult {
         let folds_json: Vec<_> = folds
             .iter()
             .map(|f| {
-                json!({"held_out": f.held_out, "cnmp_angle": f.cnmp_angle, "markley_angle": f.markley_angle,
+                json!({"held_out": f.held_out, "skill": f.skill, "cnmp_angle": f.cnmp_angle, "markley_angle": f.markley_angle,
                        "promp_angle": f.promp_angle, "cnmp_rmse": f.cnmp_rmse, "mean_rmse": f.mean_rmse,
                        "promp_rmse": f.promp_rmse, "cnmp_start_angle": f.cnmp_start_angle})
+            })
+            .collect();
+        let skills: Vec<_> = poses::by_skill(&folds)
+            .iter()
+            .map(|s| {
+                let groups: Vec<_> = s
+                    .angles
+                    .iter()
+                    .zip(&s.below)
+                    .enumerate()
+                    .map(|(g, ((c, m, p), (bm, bp)))| {
+                        json!({"group": names[g], "cnmp": c, "markley_mean": m, "promp": p,
+                               "cnmp_below_markley": bm, "cnmp_below_promp": bp})
+                    })
+                    .collect();
+                json!({"skill": s.skill, "folds": s.folds, "orientation": groups,
+                       "position": {"cnmp": s.rmse.0, "mean_demo": s.rmse.1, "promp": s.rmse.2}})
             })
             .collect();
         println!(
             "{}",
             json!({
                 "orientation": per_group,
+                "skills": skills,
                 "position": {
                     "cnmp": folds.iter().map(|f| f.cnmp_rmse).sum::<f64>() / n,
                     "mean_demo": folds.iter().map(|f| f.mean_rmse).sum::<f64>() / n,
@@ -142,6 +162,19 @@ pub(crate) fn run(a: Args) -> CliResult {
                 f.mean_rmse,
                 f.promp_rmse
             );
+        }
+    }
+    let skills = poses::by_skill(&folds);
+    if skills.len() > 1 {
+        for s in &skills {
+            for (g, name) in names.iter().enumerate() {
+                let ((c, m, p), (bm, bp)) = (s.angles[g], s.below[g]);
+                println!(
+                    "skill {} {name}: CNMP {c:.4} rad, Markley mean {m:.4}, ProMP {p:.4} (CNMP below them on {bm} and {bp} of {} folds)",
+                    s.skill.as_deref().unwrap_or("-"),
+                    s.folds
+                );
+            }
         }
     }
     for (g, name) in names.iter().enumerate() {

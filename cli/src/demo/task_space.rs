@@ -10,7 +10,7 @@ use std::path::Path;
 
 use cnmp_core::{Precision, Predictor, Settings};
 use cnmp_train::{Dataset, TrainConfig};
-use concat_planner::{pruners_from_specs, Planner, StateGoal};
+use concat_planner::{pruners_from_specs, JunctionSource, Planner, StateGoal};
 use robots::{RobotKind, SafetyCheck};
 use serde_json::{json, Value};
 
@@ -46,7 +46,19 @@ pub(super) fn demo(dir: &Path, a: &Args) -> CliResult<Value> {
     let model = report.model;
     model.save(a.out.join("boxes.cnmp"))?;
     let metric = model.info().pose_distance(None)?;
-    let (pruners, _) = pruners_from_specs::<&str>(&[], &model.info().ranges, &metric)?;
+    let (pruners, junction) = pruners_from_specs::<&str>(&[], model.info(), &metric)?;
+    // The box counts as placed where the plan ends as near the goal as a
+    // junction may be to the next skill's start (the planner's default:
+    // a tenth of the positions' spread in the demos, 8 cm and its turn
+    // here): the demos themselves end up to 5 cm (pose distance) from
+    // the goal, so a tighter goal refuses plans that end where a demo
+    // does.
+    let JunctionSource::DefaultPose { theta: tol, .. } = junction else {
+        return Err(CliError::failure(format!(
+            "{}: the demo's pose skills have no orientation group or no recorded ranges",
+            dir.display()
+        )));
+    };
     let mut planner = Planner::for_model(&model, Precision::F64)?;
     for p in pruners {
         planner = planner.prune(p);
@@ -60,7 +72,7 @@ pub(super) fn demo(dir: &Path, a: &Args) -> CliResult<Value> {
     }
     let planner = planner
         .depth(3)
-        .goal(StateGoal::pose(GOAL.to_vec(), metric.clone(), 0.05)?);
+        .goal(StateGoal::pose(GOAL.to_vec(), metric.clone(), tol)?);
     let plan = planner.plan(&START)?;
     // A short training may leave no plan, or one the arm cannot follow:
     // the page then says so instead of the figure.
@@ -127,6 +139,7 @@ pub(super) fn demo(dir: &Path, a: &Args) -> CliResult<Value> {
         "seconds": report.seconds,
         "plan": plan.skills,
         "rho": metric.rho(),
+        "goal_tolerance": tol,
         "points": rec.samples.len(),
         "seconds_on_arm": rec.samples.last().map(|s| s.time_ms / 1000.0).unwrap_or(0.0),
         "fk_position_error_m": position_error,
