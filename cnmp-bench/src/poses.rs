@@ -102,6 +102,7 @@ fn chart_of(data: &Dataset, groups: &[[usize; 4]]) -> Result<Chart> {
         .map(|&columns| cnmp_core::OrientationGroup {
             columns,
             reference: Quat::IDENTITY.xyzw(),
+            path: Vec::new(),
         })
         .collect();
     Ok(Chart::new(data.d_y(), &g)?)

@@ -92,22 +92,29 @@ fn sign_flips_leave_a_pose_model_alone_and_hurt_a_four_number_model() {
 
 #[test]
 #[cfg_attr(no_shared, ignore = "needs ../shared/data beside the repository")]
-fn shared_ur10_held_out_orientation_beats_markley_and_promp() {
+fn shared_ur10_held_out_orientation_is_level_with_markley_and_promp() {
     let data = Dataset::from_dir(&shared("ur10"), None).unwrap();
     // The recorder layout's quaternion is one group; jump.csv flips sign.
     assert_eq!(data.orientations.len(), 1);
     assert!(data.flipped > 0, "{}", data.flipped);
-    // The thesis's ReLU network: with two recordings (one held out) it
-    // beats both by 12 % (0.772 rad against 0.882 at 2000 steps); the
-    // smooth default is only level with them here (0.881 at 6000 steps,
-    // 0.889 at 2000: docs/RESULTS.md, "Smooth predictions by default"),
-    // too close to tell apart across instruction sets.
+    // Each fold trains on one recording of the other task, so Markley's
+    // mean and the ProMP are that recording, and the CNMP can only bend
+    // it through the held-out start. With a fixed chart the thesis's ReLU
+    // network beat both by 12 % (0.772 rad against 0.882 at 2000 steps);
+    // with the chart's reference following the training demo along the
+    // phase it is level with them (0.8814 against 0.8820 and 0.8818), as
+    // the smooth default was with either chart (docs/RESULTS.md, "The
+    // chart follows the demos"): too close to tell apart across
+    // instruction sets, so this checks it is no worse than either by 1 %.
     let mut c = config(2000, false);
     c.train.net = cnmp_core::CnmpConfig::default();
     let folds = poses::run(&data, &data.orientations, &c).unwrap();
     let (c, m, p) = mean_angles(&folds, 0);
     eprintln!("UR10: CNMP {c:.4} rad, Markley {m:.4}, ProMP {p:.4}");
-    assert!(c < m && c < p, "CNMP {c}, Markley {m}, ProMP {p}");
+    assert!(
+        c < 1.01 * m && c < 1.01 * p,
+        "CNMP {c}, Markley {m}, ProMP {p}"
+    );
 }
 
 /// The realistic set (`data/baxter-boxes` in the repository: three skills

@@ -7,14 +7,19 @@
 //! learns them as four free numbers can predict a "quaternion" of any
 //! length and averages `q` with `-q` into a rotation that does not exist.
 //! The network therefore sees each group as its **rotation vector in the
-//! tangent space of the group's reference** (the Markley mean of the
-//! training rows): `v = log(conj(ref) * q)`, three numbers in radians
-//! whatever the sign of `q`, zero at the reference and smooth everywhere
-//! within a half turn of it (the demos of one skill rarely turn further
-//! from their mean). Prediction maps back with `q = ref * exp(v)`, which is
-//! a unit quaternion by construction (norm 1 within an ulp or two), and
-//! writes it in the hemisphere of the reference (`w` of `conj(ref) * q`
-//! at least 0).
+//! tangent space of the group's reference at the row's phase**:
+//! `v = log(conj(ref(t)) * q)`, three numbers in radians whatever the sign
+//! of `q`, zero at the reference and smooth everywhere within a half turn
+//! of it. The reference follows the demos along the phase
+//! ([`OrientationGroup::path`]: the Markley mean of the training demos'
+//! orientations at evenly spaced phases, slerped in between), so a skill
+//! that turns the tool a full turn or more (a heading that sweeps around,
+//! a screw turned) stays within a small angle of its reference at every
+//! phase; a group without a path (files of older builds) has one fixed
+//! reference, the Markley mean of all training rows. Prediction maps back
+//! with `q = ref(t) * exp(v)`, which is a unit quaternion by construction
+//! (norm 1 within an ulp or two), and writes it in the hemisphere of the
+//! reference (`w` of `conj(ref(t)) * q` at least 0).
 //!
 //! The network's means and standard deviations of the three tangent
 //! coordinates are in radians. A group's **standard deviation** is one
@@ -39,8 +44,15 @@ use crate::rotation::Quat;
 pub struct OrientationGroup {
     /// Indices of `x`, `y`, `z`, `w` among the value dimensions.
     pub columns: [usize; 4],
-    /// The reference rotation `[x, y, z, w]` (unit norm).
+    /// The reference rotation `[x, y, z, w]` (unit norm): the Markley
+    /// mean of the training rows.
     pub reference: [f64; 4],
+    /// The reference along the phase: unit quaternions at the evenly
+    /// spaced phases `k / (n - 1)`, each in the hemisphere of the one
+    /// before, slerped in between (at least two; empty: the fixed
+    /// [`OrientationGroup::reference`] at every phase).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub path: Vec<[f64; 4]>,
 }
 
 /// How the value dimensions of a model map to the network's columns and
@@ -51,6 +63,8 @@ pub struct Chart {
     /// Data indices of the dimensions outside every group.
     plain: Vec<usize>,
     groups: Vec<([usize; 4], Quat)>,
+    /// Per group, the reference along the phase (empty: the fixed one).
+    paths: Vec<Vec<Quat>>,
 }
 
 impl Chart {
@@ -66,6 +80,7 @@ impl Chart {
         };
         let mut used = vec![false; d_data];
         let mut out = Vec::with_capacity(groups.len());
+        let mut paths = Vec::with_capacity(groups.len());
         for (g, group) in groups.iter().enumerate() {
             for &c in &group.columns {
                 if c >= d_data {
@@ -91,11 +106,31 @@ impl Chart {
                 ));
             }
             out.push((group.columns, Quat::new(r)?));
+            if group.path.len() == 1 {
+                return bad(format!(
+                    "group {}: a reference path needs at least two points",
+                    g + 1
+                ));
+            }
+            let mut path = Vec::with_capacity(group.path.len());
+            for (k, p) in group.path.iter().enumerate() {
+                let norm = p.iter().map(|v| v * v).sum::<f64>().sqrt();
+                if (norm - 1.0).abs() > 1e-9 || norm.is_nan() {
+                    return bad(format!(
+                        "group {}: point {} of the reference path, {p:?}, is not a unit quaternion (norm {norm})",
+                        g + 1,
+                        k + 1
+                    ));
+                }
+                path.push(Quat::new(*p)?);
+            }
+            paths.push(path);
         }
         Ok(Chart {
             d_data,
             plain: (0..d_data).filter(|&c| !used[c]).collect(),
             groups: out,
+            paths,
         })
     }
 
@@ -119,9 +154,30 @@ impl Chart {
         &self.plain
     }
 
-    /// Each group's columns and reference.
+    /// Each group's columns and fixed reference (the Markley mean of the
+    /// training rows; [`Chart::reference_at`] gives the one the network's
+    /// rows are in).
     pub fn groups(&self) -> &[([usize; 4], Quat)] {
         &self.groups
+    }
+
+    /// The reference of group `g` at phase `t` (clamped to [0, 1]): its
+    /// path slerped between the two nearest points, or the fixed
+    /// reference without a path.
+    pub fn reference_at(&self, g: usize, t: f64) -> Quat {
+        let path = &self.paths[g];
+        if path.len() < 2 {
+            return self.groups[g].1;
+        }
+        let last = path.len() - 1;
+        let x = t.clamp(0.0, 1.0) * last as f64;
+        let k = (x.floor() as usize).min(last - 1);
+        let frac = x - k as f64;
+        if frac == 0.0 {
+            path[k]
+        } else {
+            path[k].slerp(path[k + 1], frac)
+        }
     }
 
     /// The quaternion of group `g` in a data row, normalised (a norm far
@@ -131,30 +187,31 @@ impl Chart {
         Ok(Quat::new([row[a], row[b], row[c], row[d]])?)
     }
 
-    /// A data row (`d_data` values) in network columns, appended to `out`.
-    pub fn encode(&self, row: &[f64], out: &mut Vec<f64>) -> Result<()> {
+    /// A data row (`d_data` values) at phase `t` in network columns,
+    /// appended to `out`.
+    pub fn encode(&self, t: f64, row: &[f64], out: &mut Vec<f64>) -> Result<()> {
         out.extend(self.plain.iter().map(|&c| row[c]));
-        for (g, (_, reference)) in self.groups.iter().enumerate() {
-            out.extend(self.quat(g, row)?.log_at(*reference));
+        for g in 0..self.groups.len() {
+            out.extend(self.quat(g, row)?.log_at(self.reference_at(g, t)));
         }
         Ok(())
     }
 
-    /// A network row of means (`d_network` values) as a data row, written
-    /// into `out` (`d_data` values): each group's tangent vector mapped to
-    /// its unit quaternion in the reference's hemisphere.
-    pub fn decode_mean(&self, net: &[f64], out: &mut [f64]) {
+    /// A network row of means (`d_network` values) at phase `t` as a data
+    /// row, written into `out` (`d_data` values): each group's tangent
+    /// vector mapped to its unit quaternion in the reference's hemisphere.
+    pub fn decode_mean(&self, t: f64, net: &[f64], out: &mut [f64]) {
         let p = self.plain.len();
         for (i, &c) in self.plain.iter().enumerate() {
             out[c] = net[i];
         }
-        for (g, (cols, reference)) in self.groups.iter().enumerate() {
+        for (g, (cols, _)) in self.groups.iter().enumerate() {
             let v = [net[p + 3 * g], net[p + 3 * g + 1], net[p + 3 * g + 2]];
             let mut local = Quat::exp(v);
             if local.w() < 0.0 {
                 local = -local;
             }
-            let q = (*reference * local).xyzw();
+            let q = (self.reference_at(g, t) * local).xyzw();
             for (k, &c) in cols.iter().enumerate() {
                 out[c] = q[k];
             }
@@ -189,6 +246,7 @@ mod tests {
             &[OrientationGroup {
                 columns: [1, 2, 4, 5],
                 reference: reference.xyzw(),
+                path: Vec::new(),
             }],
         )
         .unwrap()
@@ -203,10 +261,10 @@ mod tests {
         for sign in [1.0, -1.0] {
             let row = [7.0, sign * q[0], sign * q[1], 8.0, sign * q[2], sign * q[3]];
             let mut net = Vec::new();
-            c.encode(&row, &mut net).unwrap();
+            c.encode(0.3, &row, &mut net).unwrap();
             assert_eq!(&net[..2], &[7.0, 8.0]);
             let mut back = [0.0; 6];
-            c.decode_mean(&net, &mut back);
+            c.decode_mean(0.3, &net, &mut back);
             let got = Quat::new([back[1], back[2], back[4], back[5]]).unwrap();
             assert!(got.angle(Quat::new(q).unwrap()) < 1e-12);
             let n: f64 = [back[1], back[2], back[4], back[5]]
@@ -216,6 +274,47 @@ mod tests {
             assert!((n.sqrt() - 1.0).abs() < 1e-12);
             assert_eq!((back[0], back[3]), (7.0, 8.0));
         }
+    }
+
+    /// A full turn about z along the phase: with the reference following
+    /// it, every row of the turn is at the origin of the chart, and a row
+    /// half a turn from the fixed reference still round-trips.
+    #[test]
+    fn a_reference_path_follows_a_full_turn() {
+        let turn = |a: f64| Quat::from_axis_angle([0.0, 0.0, 1.0], a).unwrap();
+        let path: Vec<[f64; 4]> = (0..9)
+            .map(|k| turn(std::f64::consts::TAU * k as f64 / 8.0).xyzw())
+            .collect();
+        let c = Chart::new(
+            4,
+            &[OrientationGroup {
+                columns: [0, 1, 2, 3],
+                reference: Quat::IDENTITY.xyzw(),
+                path,
+            }],
+        )
+        .unwrap();
+        for i in 0..=40 {
+            let t = i as f64 / 40.0;
+            let q = turn(std::f64::consts::TAU * t);
+            assert!(c.reference_at(0, t).angle(q) < 1e-12, "t {t}");
+            let mut net = Vec::new();
+            c.encode(t, &q.xyzw(), &mut net).unwrap();
+            assert!(net.iter().all(|v| v.abs() < 1e-12), "t {t}: {net:?}");
+            let v = [0.1, -0.2, 0.05];
+            let mut back = [0.0; 4];
+            c.decode_mean(t, &v, &mut back);
+            let got = Quat::new(back).unwrap();
+            assert!((got.angle(q) - (0.01f64 + 0.04 + 0.0025).sqrt()).abs() < 1e-12);
+            let mut again = Vec::new();
+            c.encode(t, &back, &mut again).unwrap();
+            for (a, b) in again.iter().zip(v) {
+                assert!((a - b).abs() < 1e-12);
+            }
+        }
+        // Beyond [0, 1] the ends hold.
+        assert_eq!(c.reference_at(0, 1.5), c.reference_at(0, 1.0));
+        assert_eq!(c.reference_at(0, -0.5), c.reference_at(0, 0.0));
     }
 
     #[test]
@@ -232,17 +331,32 @@ mod tests {
         let g = |columns| OrientationGroup {
             columns,
             reference: r,
+            path: Vec::new(),
         };
         assert!(Chart::new(4, &[g([0, 1, 2, 4])]).is_err());
         assert!(Chart::new(8, &[g([0, 1, 2, 3]), g([3, 4, 5, 6])]).is_err());
         let scaled = OrientationGroup {
             columns: [0, 1, 2, 3],
             reference: [0.0, 0.0, 0.0, 2.0],
+            path: Vec::new(),
         };
         assert!(Chart::new(4, &[scaled]).is_err());
-        let bad_row = Chart::new(4, &[g([0, 1, 2, 3])])
-            .unwrap()
-            .encode(&[0.0, 0.0, 0.0, 0.2], &mut Vec::new());
+        let one_point = OrientationGroup {
+            path: vec![r],
+            ..g([0, 1, 2, 3])
+        };
+        assert!(Chart::new(4, &[one_point]).is_err());
+        let scaled_point = OrientationGroup {
+            path: vec![r, [0.0, 0.0, 0.0, 2.0]],
+            ..g([0, 1, 2, 3])
+        };
+        let e = Chart::new(4, &[scaled_point]).unwrap_err().to_string();
+        assert!(e.contains("point 2 of the reference path"), "{e}");
+        let bad_row = Chart::new(4, &[g([0, 1, 2, 3])]).unwrap().encode(
+            0.0,
+            &[0.0, 0.0, 0.0, 0.2],
+            &mut Vec::new(),
+        );
         assert!(bad_row.is_err());
     }
 }

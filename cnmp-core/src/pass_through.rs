@@ -352,13 +352,13 @@ impl<P: Predictor> Predictor for PassThrough<P> {
         }
         let (d_tp, d_y) = (self.d_tp(), self.d_y());
         let d_b = chart.as_ref().map_or(d_y, |c| c.d_network());
-        let encode = |row: &[f64], out: &mut Vec<f64>| -> Result<()> {
+        let encode = |t: f64, row: &[f64], out: &mut Vec<f64>| -> Result<()> {
             match &chart {
                 None => {
                     out.extend_from_slice(row);
                     Ok(())
                 }
-                Some(c) => c.encode(row, out),
+                Some(c) => c.encode(t, row, out),
             }
         };
         // The same sets, each with its observations' phases queried after
@@ -402,10 +402,11 @@ impl<P: Predictor> Predictor for PassThrough<P> {
             resid.clear();
             for (i, o) in obs.clone().enumerate() {
                 row.clear();
-                encode(batch.observation_y(o), &mut row)
+                let t = batch.observation_t(o);
+                encode(t, batch.observation_y(o), &mut row)
                     .map_err(|e| Error::Parse(format!("observation {}: {e}", o + 1)))?;
                 let n = row.len();
-                encode(full.mean(fr.start + qs.len() + i), &mut row)?;
+                encode(t, full.mean(fr.start + qs.len() + i), &mut row)?;
                 resid.extend((0..n).map(|k| row[k] - row[n + k]));
             }
             order.clear();
@@ -421,8 +422,8 @@ impl<P: Predictor> Predictor for PassThrough<P> {
             factored_gram(&ts, length, &mut gram);
             // The queries' means in the chart, bent dimension by dimension.
             bent.clear();
-            for j in 0..qs.len() {
-                encode(full.mean(fr.start + j), &mut bent)?;
+            for (j, q) in qs.clone().enumerate() {
+                encode(batch.query_t(q), full.mean(fr.start + j), &mut bent)?;
             }
             for k in 0..d_b {
                 alpha.clear();
@@ -463,7 +464,7 @@ impl<P: Predictor> Predictor for PassThrough<P> {
                 let b = &bent[j * d_b..(j + 1) * d_b];
                 match &chart {
                     None => mean.copy_from_slice(b),
-                    Some(c) => c.decode_mean(b, mean),
+                    Some(c) => c.decode_mean(batch.query_t(q), b, mean),
                 }
                 std.copy_from_slice(full.std(fr.start + j));
             }

@@ -30,6 +30,15 @@ fn pose_model(seed: u64) -> Cnmp {
         orientations: vec![OrientationGroup {
             columns: [2, 3, 4, 5],
             reference: reference.xyzw(),
+            // The reference along the phase: a third of a turn
+            // about z away from the fixed one and back, so that the
+            // network's rows are in a chart that moves with the phase.
+            path: (0..5)
+                .map(|k| {
+                    let a = 2.0 * (std::f64::consts::PI * k as f64 / 4.0).sin();
+                    (Quat::from_axis_angle([0.0, 0.0, 1.0], a).unwrap() * reference).xyzw()
+                })
+                .collect(),
         }],
         rho: Some(0.25),
         ..Default::default()
@@ -56,12 +65,23 @@ fn the_model_speaks_data_rows_and_the_network_its_chart() {
     b.begin_set();
     b.observe(0.0, &[1.0], &[0.1, 0.2, q[0], q[1], q[2], q[3]])
         .unwrap();
-    b.target(0.5, &[1.0], &[0.1, 0.2, -q[0], -q[1], -q[2], -q[3]])
+    b.target(0.0, &[1.0], &[0.1, 0.2, -q[0], -q[1], -q[2], -q[3]])
+        .unwrap();
+    b.target(0.5, &[1.0], &[0.1, 0.2, q[0], q[1], q[2], q[3]])
         .unwrap();
     let net = m.to_network(&b).unwrap();
     assert_eq!(net.d_y(), 5);
-    // q and -q are one rotation: one tangent vector.
+    // q and -q are one rotation: one tangent vector at one phase.
     assert_eq!(net.observation_y(0), net.target_values(0));
+    // The chart moves with the phase: the same rotation at phase 0.5 is
+    // measured from the reference there.
+    let half = Quat::new(m.info().orientations[0].path[2]).unwrap();
+    let v = net.target_values(1);
+    let expect = Quat::new(q).unwrap().log_at(half);
+    for k in 0..3 {
+        assert!((v[2 + k] - expect[k]).abs() < 1e-12, "{v:?} {expect:?}");
+    }
+    assert_ne!(net.observation_y(0), net.target_values(1));
     // A scaled quaternion is refused, naming the observation.
     let mut bad = Batch::new(1, 6);
     bad.begin_set();

@@ -69,7 +69,7 @@ pub use eval::{
 };
 pub use load::LoadConfig;
 pub use options::{PhaseScale, TrainOverrides};
-pub use orientation::{recorder_orientation, RECORDER_ORIENTATION};
+pub use orientation::{recorder_orientation, RECORDER_ORIENTATION, REFERENCE_PATH_POINTS};
 pub use profile::{ObsNoise, Profile, MAX_OBS_NOISE};
 pub use rescue::{rescue, rescued_words};
 pub use sampler::{Augment, Sampler};

@@ -8,6 +8,16 @@ use cnmp_core::{make_continuous, markley_mean, Chart, OrientationGroup, Quat};
 use crate::dataset::{Dataset, Demo};
 use crate::error::{Error, Result};
 
+/// How many points the reference path of an orientation group has
+/// ([`Dataset::orientation_groups`]): one every 0.02 of phase, so that
+/// between two points a skill turns the tool by a fiftieth of its motion.
+pub const REFERENCE_PATH_POINTS: usize = 51;
+
+/// How much faster (rad between two points of the path) than the fastest
+/// demo the mean orientation may turn before the path is dropped for the
+/// fixed reference ([`Dataset::orientation_groups`]).
+const REFERENCE_PATH_SLACK: f64 = 0.01;
+
 /// The quaternion columns of the robot recorder layout, by bare name
 /// (the files pad them with underscores, `________q_x________`): one
 /// orientation group when a dataset has all four and says nothing else.
@@ -68,6 +78,7 @@ impl Dataset {
             .map(|&columns| OrientationGroup {
                 columns,
                 reference: Quat::IDENTITY.xyzw(),
+                path: Vec::new(),
             })
             .collect();
         Chart::new(d_y, &as_groups).map_err(|e| Error::Dataset(e.to_string()))?;
@@ -138,7 +149,11 @@ impl Dataset {
 
     /// The groups with their references: each group's Markley mean over
     /// the training demos' rows ([`markley_mean`]), in the hemisphere the
-    /// data was aligned to; what a model trained on the data records.
+    /// data was aligned to, and its path along the phase: the Markley mean
+    /// of the training demos' orientations at [`REFERENCE_PATH_POINTS`]
+    /// evenly spaced phases, each in the hemisphere of the one before (the
+    /// first in the fixed reference's); what a model trained on the data
+    /// records.
     pub fn orientation_groups(&self) -> Vec<OrientationGroup> {
         self.orientations
             .iter()
@@ -155,9 +170,46 @@ impl Dataset {
                 OrientationGroup {
                     columns,
                     reference: mean.xyzw(),
+                    path: self.reference_path(columns, mean),
                 }
             })
             .collect()
+    }
+
+    /// The reference path of the group in `columns` (see
+    /// [`Dataset::orientation_groups`]); empty (the fixed reference at
+    /// every phase) when some phase has no orientation to average, or
+    /// when the mean turns faster than every demo between two points of
+    /// the path: demos that turn different ways (two modes) have a mean
+    /// that jumps from one to the other, and a chart that jumps with it
+    /// is harder to learn than a fixed one.
+    fn reference_path(&self, columns: [usize; 4], fixed: Quat) -> Vec<[f64; 4]> {
+        let n = REFERENCE_PATH_POINTS;
+        let demos: Vec<&Demo> = self.training().filter(|d| d.len() >= 2).collect();
+        let at = |d: &Demo, t: f64| Quat::new(columns.map(|c| d.at(t)[c])).ok();
+        let mut path: Vec<Quat> = Vec::with_capacity(n);
+        let mut prev = fixed;
+        for k in 0..n {
+            let t = k as f64 / (n - 1) as f64;
+            let qs: Vec<Quat> = demos.iter().filter_map(|d| at(d, t)).collect();
+            let Ok(m) = markley_mean(&qs, None) else {
+                return Vec::new();
+            };
+            let m = if m.dot(prev) < 0.0 { -m } else { m };
+            if let Some(&last) = path.last() {
+                let t0 = (k - 1) as f64 / (n - 1) as f64;
+                let fastest = demos
+                    .iter()
+                    .filter_map(|d| Some(at(d, t0)?.angle(at(d, t)?)))
+                    .fold(0.0f64, f64::max);
+                if last.angle(m) > fastest + REFERENCE_PATH_SLACK {
+                    return Vec::new();
+                }
+            }
+            path.push(m);
+            prev = m;
+        }
+        path.into_iter().map(Quat::xyzw).collect()
     }
 
     /// The pose distance weight `rho` (value units per radian) of
@@ -220,7 +272,7 @@ impl Dataset {
         for d in &self.demos {
             let mut values = Vec::with_capacity(d.len() * chart.d_network());
             for i in 0..d.len() {
-                chart.encode(d.row(i), &mut values)?;
+                chart.encode(d.phase[i], d.row(i), &mut values)?;
             }
             demos.push(Demo {
                 values,

@@ -40,8 +40,11 @@ impl<T: Scalar> Cnmp<T> {
         out.reset(self.d_data(), batch);
         let d = self.d_data();
         for q in 0..net_out.len() {
-            self.chart
-                .decode_mean(net_out.mean(q), &mut out.mean[q * d..(q + 1) * d]);
+            self.chart.decode_mean(
+                batch.query_t(q),
+                net_out.mean(q),
+                &mut out.mean[q * d..(q + 1) * d],
+            );
             self.chart
                 .decode_std(net_out.std(q), &mut out.std[q * d..(q + 1) * d]);
         }
@@ -56,23 +59,24 @@ impl<T: Scalar> Cnmp<T> {
         self.check_batch(batch)?;
         let mut out = Batch::new(self.config.d_tp, self.config.d_y);
         let mut row = Vec::with_capacity(self.config.d_y);
-        let encode = |y: &[f64], row: &mut Vec<f64>, what: &str, i: usize| {
+        let encode = |t: f64, y: &[f64], row: &mut Vec<f64>, what: &str, i: usize| {
             row.clear();
             self.chart
-                .encode(y, row)
+                .encode(t, y, row)
                 .map_err(|e| crate::Error::Parse(format!("{what} {}: {e}", i + 1)))
         };
         for s in 0..batch.n_sets() {
             out.begin_set();
             for o in batch.observation_range(s) {
-                encode(batch.observation_y(o), &mut row, "observation", o)?;
+                let t = batch.observation_t(o);
+                encode(t, batch.observation_y(o), &mut row, "observation", o)?;
                 out.observe(batch.observation_t(o), batch.observation_tp(o), &row)?;
             }
             for q in batch.query_range(s) {
                 let (t, tp) = (batch.query_t(q), batch.query_tp(q));
                 let y = batch.target_values(q);
                 if y.iter().all(|v| !v.is_nan()) {
-                    encode(y, &mut row, "target", q)?;
+                    encode(t, y, &mut row, "target", q)?;
                     out.target(t, tp, &row)?;
                 } else {
                     out.query(t, tp)?;

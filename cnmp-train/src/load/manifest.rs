@@ -291,6 +291,7 @@ pub(super) fn load_with_manifest(
                 .map(|&columns| cnmp_core::OrientationGroup {
                     columns,
                     reference: cnmp_core::Quat::IDENTITY.xyzw(),
+                    path: Vec::new(),
                 })
                 .collect();
             cnmp_core::Chart::new(data.d_y(), &as_groups)
