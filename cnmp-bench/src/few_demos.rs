@@ -144,15 +144,9 @@ pub fn synthetic(seed: u64) -> Shape {
                 );
             }
         }
-        demos.push(Demo {
-            name: format!("demo_{k}"),
-            // The times increase by construction.
-            phase: phase_of(&times).unwrap_or_default(),
-            values,
-            tp: Vec::new(),
-            skill: None,
-            validation: false,
-        });
+        // The times increase by construction.
+        let phase = phase_of(&times).unwrap_or_default();
+        demos.push(Demo::new(format!("demo_{k}"), phase, values));
     }
     Shape {
         name: SYNTHETIC_NAME.to_string(),

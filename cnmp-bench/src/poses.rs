@@ -359,14 +359,8 @@ mod tests {
                         [r * a.cos(), r * a.sin()]
                     })
                     .collect();
-                cnmp_train::Demo {
-                    name: format!("d{k}"),
-                    phase: (0..n).map(|i| i as f64 / (n - 1) as f64).collect(),
-                    values,
-                    tp: vec![],
-                    skill: None,
-                    validation: false,
-                }
+                let phase = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
+                cnmp_train::Demo::new(format!("d{k}"), phase, values)
             })
             .collect();
         Dataset {

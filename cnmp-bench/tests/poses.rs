@@ -44,14 +44,8 @@ fn arcs() -> Dataset {
                     [r * a.cos() + 0.02 * (7.0 * s).sin(), r * a.sin()]
                 })
                 .collect();
-            Demo {
-                name: format!("arc{k}"),
-                phase: (0..n).map(|i| i as f64 / (n - 1) as f64).collect(),
-                values,
-                tp: vec![],
-                skill: None,
-                validation: false,
-            }
+            let phase = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
+            Demo::new(format!("arc{k}"), phase, values)
         })
         .collect();
     lasa_poses(&Dataset {

@@ -23,6 +23,19 @@ pub struct Demo {
 }
 
 impl Demo {
+    /// A demo of `values` (`phase.len() x d_y`, row-major) at `phase`, with
+    /// no task parameters and no skill, trained on (not a validation demo).
+    pub fn new(name: impl Into<String>, phase: Vec<f64>, values: Vec<f64>) -> Demo {
+        Demo {
+            name: name.into(),
+            phase,
+            values,
+            tp: Vec::new(),
+            skill: None,
+            validation: false,
+        }
+    }
+
     /// Number of rows.
     pub fn len(&self) -> usize {
         self.phase.len()

@@ -268,21 +268,19 @@ mod tests {
 
     fn demo(name: &str, qs: &[Quat]) -> Demo {
         let n = qs.len();
-        Demo {
-            name: name.into(),
-            phase: (0..n).map(|i| i as f64 / (n - 1) as f64).collect(),
-            values: qs
-                .iter()
-                .enumerate()
-                .flat_map(|(i, q)| {
-                    let x = q.xyzw();
-                    [i as f64, x[0], x[1], x[2], x[3] * 1.01]
-                })
-                .collect(),
-            tp: vec![],
-            skill: None,
-            validation: false,
-        }
+        let values = qs
+            .iter()
+            .enumerate()
+            .flat_map(|(i, q)| {
+                let x = q.xyzw();
+                [i as f64, x[0], x[1], x[2], x[3] * 1.01]
+            })
+            .collect();
+        Demo::new(
+            name,
+            (0..n).map(|i| i as f64 / (n - 1) as f64).collect(),
+            values,
+        )
     }
 
     fn data(flip: impl Fn(usize, usize) -> bool) -> Dataset {

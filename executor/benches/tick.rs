@@ -72,14 +72,11 @@ fn baxter_reach(arm: &Arm) -> Dataset {
                     );
                 }
             }
-            Demo {
-                name: format!("reach {k}"),
-                phase: phase_of(&t).expect("increasing times"),
+            Demo::new(
+                format!("reach {k}"),
+                phase_of(&t).expect("increasing times"),
                 values,
-                tp: Vec::new(),
-                skill: None,
-                validation: false,
-            }
+            )
         })
         .collect();
     Dataset {

@@ -273,14 +273,8 @@ fn load_plain(dir: &Path) -> Result<Dataset> {
             first = Some(path.clone());
         }
         sources.push(table.source);
-        data.demos.push(Demo {
-            name: demo_name(path),
-            phase: table.phase,
-            values: table.values,
-            tp: Vec::new(),
-            skill: None,
-            validation: false,
-        });
+        data.demos
+            .push(Demo::new(demo_name(path), table.phase, table.values));
     }
     // The recorder layout's quaternion is one orientation group.
     let groups: Vec<[usize; 4]> = crate::recorder_orientation(&data.value_names)

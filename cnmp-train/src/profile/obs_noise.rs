@@ -337,14 +337,7 @@ mod tests {
                         s + (2.0 * t).sin() + own * t
                     })
                     .collect();
-                Demo {
-                    name: format!("d{i}"),
-                    phase,
-                    values,
-                    tp: vec![],
-                    skill: None,
-                    validation: false,
-                }
+                Demo::new(format!("d{i}"), phase, values)
             })
             .collect();
         Dataset {

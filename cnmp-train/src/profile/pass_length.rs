@@ -177,13 +177,9 @@ mod tests {
     fn pair(profile: impl Fn(f64) -> f64) -> Dataset {
         let n = 80;
         let phase: Vec<f64> = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
-        let demo = |k: f64| Demo {
-            name: format!("d{k}"),
-            phase: phase.clone(),
-            values: phase.iter().map(|&t| t + k * profile(t)).collect(),
-            tp: vec![],
-            skill: None,
-            validation: false,
+        let demo = |k: f64| {
+            let values = phase.iter().map(|&t| t + k * profile(t)).collect();
+            Demo::new(format!("d{k}"), phase.clone(), values)
         };
         Dataset {
             value_names: vec!["y".into()],
