@@ -91,34 +91,29 @@ fn check_lengths<T, const R: usize, const C: usize>(x: &[&[T]; R], w: &[&[T]; C]
     k
 }
 
-impl Dots for f64 {
-    #[inline(always)]
-    fn dots<const R: usize, const C: usize>(x: [&[f64]; R], w: [&[f64]; C]) -> [[f64; C]; R] {
-        #[cfg(target_arch = "x86_64")]
-        if has_avx2_fma() {
-            let k = check_lengths(&x, &w);
-            // SAFETY: the CPU has AVX2 and FMA, and every slice holds `k`
-            // entries.
-            #[allow(unsafe_code)]
-            return unsafe { x86::dots_f64(x, w, k) };
+/// [`Dots`] for the precision `$t`: its explicit vector form
+/// `x86::$vector` where the CPU has AVX2 and FMA, else the plain loops.
+macro_rules! impl_dots {
+    ($t:ty, $vector:ident) => {
+        impl Dots for $t {
+            #[inline(always)]
+            fn dots<const R: usize, const C: usize>(x: [&[$t]; R], w: [&[$t]; C]) -> [[$t; C]; R] {
+                #[cfg(target_arch = "x86_64")]
+                if has_avx2_fma() {
+                    let k = check_lengths(&x, &w);
+                    // SAFETY: the CPU has AVX2 and FMA, and every slice
+                    // holds `k` entries.
+                    #[allow(unsafe_code)]
+                    return unsafe { x86::$vector(x, w, k) };
+                }
+                portable(x, w, 0.0, <$t>::mul_add, |a, b| a + b)
+            }
         }
-        portable(x, w, 0.0, f64::mul_add, |a, b| a + b)
-    }
+    };
 }
 
-impl Dots for f32 {
-    #[inline(always)]
-    fn dots<const R: usize, const C: usize>(x: [&[f32]; R], w: [&[f32]; C]) -> [[f32; C]; R] {
-        #[cfg(target_arch = "x86_64")]
-        if has_avx2_fma() {
-            let k = check_lengths(&x, &w);
-            // SAFETY: as for f64.
-            #[allow(unsafe_code)]
-            return unsafe { x86::dots_f32(x, w, k) };
-        }
-        portable(x, w, 0.0, f32::mul_add, |a, b| a + b)
-    }
-}
+impl_dots!(f64, dots_f64);
+impl_dots!(f32, dots_f32);
 
 #[cfg(target_arch = "x86_64")]
 #[allow(unsafe_code)]
