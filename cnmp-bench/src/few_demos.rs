@@ -44,7 +44,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::folds::{run_folds, FoldConfig};
+use crate::folds::{FoldBench, FoldConfig};
 use crate::lasa::{self, rmse, Shape, PHASES};
 
 /// Demos per set: the first three of each LASA shape, three synthetic ones.
@@ -385,24 +385,19 @@ pub fn run_fold(
     ))
 }
 
-/// Runs the folds of `config` of every set on its `jobs` threads, calling
-/// `done` after each fold (from the worker threads, one at a time).
-/// Results are in set, then fold order. A fold that some set does not
-/// have is refused before any training.
-pub fn run(
-    sets: &[Shape],
-    config: &impl AsChecked<FewConfig>,
-    done: &(dyn Fn(&FewFold, usize, usize) + Sync),
-) -> Result<Vec<FewFold>> {
-    let config = config.as_checked()?;
-    config.folds.check_shapes(sets, "set")?;
-    let config: &Checked<FewConfig> = &config;
-    run_folds(
-        sets,
-        &config.folds,
-        &|set, h| run_fold(set, h, config).map(|(r, _)| r),
-        done,
-    )
+/// The benchmark's folds, run by [`crate::run`]: [`run_fold`] of every
+/// set.
+impl FoldBench for FewConfig {
+    type Fold = FewFold;
+    const SHAPE: &'static str = "set";
+
+    fn folds(&self) -> &FoldConfig {
+        &self.folds
+    }
+
+    fn fold(config: &Checked<Self>, set: &Shape, held_out: usize) -> Result<FewFold> {
+        run_fold(set, held_out, config).map(|(r, _)| r)
+    }
 }
 
 /// Means and extremes over a set of folds.

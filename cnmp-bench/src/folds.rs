@@ -6,6 +6,7 @@ use std::str::FromStr;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
+use cnmp_core::{AsChecked, Checked, Settings};
 use cnmp_train::TrainConfig;
 
 use crate::error::{Error, Result};
@@ -166,20 +167,45 @@ impl FoldConfig {
     }
 }
 
-/// Runs `fold` on the folds of `config` of every shape on its `jobs`
-/// threads, calling `done` after each fold (from the
-/// worker threads, one at a time) with its result, the number finished so
-/// far and the number in all. The first error stops the handing out of
-/// folds and is returned; otherwise the results are in shape, then fold
-/// order.
-pub fn run_folds<R: Send>(
+/// A benchmark of held-out folds over shapes, by its settings
+/// ([`BenchConfig`](crate::lasa::BenchConfig),
+/// [`FewConfig`](crate::few_demos::FewConfig)): which folds it runs and
+/// how one fold runs. [`run`] runs them all.
+pub trait FoldBench: Settings<Error = Error> + Sync {
+    /// One fold's result.
+    type Fold: Send;
+    /// What the benchmark calls one of its shapes in an error (`shape`,
+    /// `set`).
+    const SHAPE: &'static str;
+    /// Which folds run, with what time budget, on how many threads.
+    fn folds(&self) -> &FoldConfig;
+    /// Runs the fold of `shape` that holds out demo `held_out` (the
+    /// benchmark's `run_fold`, without its model).
+    fn fold(config: &Checked<Self>, shape: &Shape, held_out: usize) -> Result<Self::Fold>;
+}
+
+/// Runs the folds of `config` of every shape on its `jobs` threads,
+/// calling `done` after each fold (from the worker threads, one at a
+/// time) with its result, the number finished so far and the number in
+/// all. A fold that some shape does not have is refused before any
+/// training. The first error stops the handing out of folds and is
+/// returned; otherwise the results are in shape, then fold order.
+pub fn run<C: FoldBench>(
     shapes: &[Shape],
-    config: &FoldConfig,
-    fold: &(dyn Fn(&Shape, usize) -> Result<R> + Sync),
-    done: &(dyn Fn(&R, usize, usize) + Sync),
-) -> Result<Vec<R>> {
-    let work = config.work(shapes);
-    run_parallel(&work, config.jobs, &|&(s, h)| fold(&shapes[s], h), done)
+    config: &impl AsChecked<C>,
+    done: &(dyn Fn(&C::Fold, usize, usize) + Sync),
+) -> Result<Vec<C::Fold>> {
+    let config = config.as_checked()?;
+    let config: &Checked<C> = &config;
+    let folds = config.folds();
+    folds.check_shapes(shapes, C::SHAPE)?;
+    let work = folds.work(shapes);
+    run_parallel(
+        &work,
+        folds.jobs,
+        &|&(s, h)| C::fold(config, &shapes[s], h),
+        done,
+    )
 }
 
 /// Runs `f` on every item of `work` on `jobs` threads, calling `done` after

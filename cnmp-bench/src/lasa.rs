@@ -30,7 +30,7 @@ use promp::{ProMp, ProMpConfig, Trajectory};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::folds::{run_folds, FoldConfig};
+use crate::folds::{FoldBench, FoldConfig};
 use cnmp_train::smoothness::{
     even_phases, smoothness, spline_resample, Smoothness, SMOOTHNESS_PHASES,
 };
@@ -422,24 +422,19 @@ pub fn run_fold(
     ))
 }
 
-/// Runs the folds of `config` of every shape, on its `jobs` threads,
-/// calling `done` after each fold (from the worker threads, one at a
-/// time). Results are in shape, then fold order. A fold that some shape
-/// does not have is refused before any training.
-pub fn run(
-    shapes: &[Shape],
-    config: &impl AsChecked<BenchConfig>,
-    done: &(dyn Fn(&FoldResult, usize, usize) + Sync),
-) -> Result<Vec<FoldResult>> {
-    let config = config.as_checked()?;
-    config.folds.check_shapes(shapes, "shape")?;
-    let config: &Checked<BenchConfig> = &config;
-    run_folds(
-        shapes,
-        &config.folds,
-        &|shape, h| run_fold(shape, h, config).map(|(r, _)| r),
-        done,
-    )
+/// The benchmark's folds, run by [`crate::run`]: [`run_fold`] of every
+/// shape.
+impl FoldBench for BenchConfig {
+    type Fold = FoldResult;
+    const SHAPE: &'static str = "shape";
+
+    fn folds(&self) -> &FoldConfig {
+        &self.folds
+    }
+
+    fn fold(config: &Checked<Self>, shape: &Shape, held_out: usize) -> Result<FoldResult> {
+        run_fold(shape, held_out, config).map(|(r, _)| r)
+    }
 }
 
 /// Mean scores over a set of folds.

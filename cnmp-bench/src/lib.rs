@@ -13,9 +13,9 @@
 //! - [`poses`]: held-out orientation error on demos with orientation
 //!   groups against Markley's mean and a ProMP, the sign-flip experiment,
 //!   and the LASA-like orientation set.
-//! - [`FoldConfig`] and [`run_folds`]: which folds either runs, with what
-//!   time budget, on how many threads ([`FoldConfig::work`]: the folds, for
-//!   a front end that hands them to an executor of its own).
+//! - [`FoldConfig`], [`FoldBench`] and [`run`]: which folds either runs,
+//!   with what time budget, on how many threads ([`FoldConfig::work`]: the
+//!   folds, for a front end that hands them to an executor of its own).
 //! - [`lasa_json`] and [`few_demos_json`]: a run's results as the JSON
 //!   summary every front end returns; a fold's `Display` is its progress
 //!   line, and a fold crosses processes through serde.
@@ -55,5 +55,5 @@ mod report;
 mod shapes;
 
 pub use error::{Error, Result};
-pub use folds::{run_folds, FoldConfig, Folds, MAX_JOBS};
+pub use folds::{run, FoldBench, FoldConfig, Folds, MAX_JOBS};
 pub use report::{few_demos_json, lasa_json};

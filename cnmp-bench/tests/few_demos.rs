@@ -95,7 +95,7 @@ fn run_keeps_fold_order_and_summaries_agree() {
     let mut config = quick(150);
     config.folds.folds = Folds::Only(vec![1, 0]);
     config.folds.jobs = 2;
-    let results = few_demos::run(&sets, &config, &|f, k, n| {
+    let results = cnmp_bench::run(&sets, &config, &|f, k, n| {
         seen.lock().unwrap().push((f.held_out, k, n));
     })
     .unwrap();

@@ -132,7 +132,7 @@ fn folds_run_on_threads_in_order() {
     let shapes = lasa::load_shapes(tmp.path()).unwrap();
     cfg.folds.folds = Folds::Only(vec![0, 2]);
     cfg.folds.jobs = 2;
-    let out = lasa::run(&shapes, &cfg, &|_, k, n| {
+    let out = cnmp_bench::run(&shapes, &cfg, &|_, k, n| {
         assert_eq!(n, 4);
         assert!(k <= 4);
         *seen.lock().unwrap() += 1;

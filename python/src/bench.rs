@@ -11,7 +11,7 @@ use std::sync::Mutex;
 
 use cnmp_bench::few_demos::{self, FewConfig, FewFold};
 use cnmp_bench::lasa::{self, BenchConfig, FoldResult, Shape};
-use cnmp_bench::{FoldConfig, Folds};
+use cnmp_bench::{FoldBench, FoldConfig, Folds};
 use cnmp_core::{Checked, PassThroughSetting, Settings};
 use cnmp_train::TrainOverrides;
 use pyo3::exceptions::PyTypeError;
@@ -50,8 +50,8 @@ enum Config {
 impl Config {
     fn folds(&self) -> &FoldConfig {
         match self {
-            Config::Lasa(c) => &c.folds,
-            Config::FewDemos(c) => &c.folds,
+            Config::Lasa(c) => c.folds(),
+            Config::FewDemos(c) => c.folds(),
         }
     }
 }
@@ -153,6 +153,37 @@ fn config(kind: Kind, options: &Bound<'_, PyDict>) -> Result<Config> {
 /// A fold result sent between processes: its JSON text (exact round trip).
 fn fold_text<T: Serialize>(fold: &T) -> Result<String> {
     serde_json::to_string(fold).map_err(|e| value_error(format!("fold result: {e}")).into())
+}
+
+/// One fold of `config` (the library's fold function) with the GIL
+/// released, as JSON text.
+fn one_fold<C: FoldBench>(
+    py: Python<'_>,
+    config: &Checked<C>,
+    shape: &Shape,
+    held_out: usize,
+) -> Result<String>
+where
+    C::Fold: Serialize,
+{
+    fold_text(&py.detach(|| C::fold(config, shape, held_out))?)
+}
+
+/// Every fold of `config` (the library's `run`) with the GIL released,
+/// calling `report(line, done, total)` after each; the results as JSON
+/// text, in order.
+fn all_folds<C: FoldBench>(
+    py: Python<'_>,
+    shapes: &[Shape],
+    config: &Checked<C>,
+    report: &(dyn Fn(String, usize, usize) + Sync),
+) -> Result<Vec<String>>
+where
+    C::Fold: Serialize + std::fmt::Display,
+{
+    let done = |f: &C::Fold, k: usize, n: usize| report(f.to_string(), k, n);
+    let r = py.detach(|| cnmp_bench::run(shapes, config, &done))?;
+    r.iter().map(fold_text).collect()
 }
 
 fn fold_from<T: for<'de> Deserialize<'de>>(text: &str) -> Result<T> {
@@ -258,14 +289,8 @@ impl PyBenchData {
             value_error(format!("set {set}: there are {} sets", self.shapes.len()))
         })?;
         match &c {
-            Config::Lasa(c) => {
-                let (r, _) = py.detach(|| lasa::run_fold(shape, held_out, c))?;
-                fold_text(&r)
-            }
-            Config::FewDemos(c) => {
-                let (r, _) = py.detach(|| few_demos::run_fold(shape, held_out, c))?;
-                fold_text(&r)
-            }
+            Config::Lasa(c) => one_fold(py, c, shape, held_out),
+            Config::FewDemos(c) => one_fold(py, c, shape, held_out),
         }
     }
 
@@ -292,16 +317,8 @@ impl PyBenchData {
             }
         };
         let texts = match &c {
-            Config::Lasa(c) => {
-                let done = |f: &FoldResult, k: usize, n: usize| report(f.to_string(), k, n);
-                let r = py.detach(|| lasa::run(&self.shapes, c, &done))?;
-                r.iter().map(fold_text).collect::<Result<Vec<_>>>()?
-            }
-            Config::FewDemos(c) => {
-                let done = |f: &FewFold, k: usize, n: usize| report(f.to_string(), k, n);
-                let r = py.detach(|| few_demos::run(&self.shapes, c, &done))?;
-                r.iter().map(fold_text).collect::<Result<Vec<_>>>()?
-            }
+            Config::Lasa(c) => all_folds(py, &self.shapes, c, &report)?,
+            Config::FewDemos(c) => all_folds(py, &self.shapes, c, &report)?,
         };
         if let Some(e) = pending.into_inner().ok().flatten() {
             return Err(e.into());

@@ -79,7 +79,7 @@ pub(super) fn run(a: Args) -> CliResult {
         config.pass_through
     );
     let done = |f: &FewFold, k: usize, n: usize| eprintln!("[{k}/{n}] {f}");
-    let results = few_demos::run(&sets, &config, &done)?;
+    let results = cnmp_bench::run(&sets, &config, &done)?;
     let overall = few_demos::summarise(&results);
     let per_set: Vec<(String, FewSummary)> = sets
         .iter()

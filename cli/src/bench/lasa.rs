@@ -50,7 +50,7 @@ pub(super) fn run(a: Args) -> CliResult {
         jobs
     );
     let done = |f: &FoldResult, k: usize, n: usize| eprintln!("[{k}/{n}] {f}");
-    let results = lasa::run(&shapes, &config, &done)?;
+    let results = cnmp_bench::run(&shapes, &config, &done)?;
     let overall = lasa::summarise(&results);
     let mut rows = Vec::new();
     for s in &shapes {
