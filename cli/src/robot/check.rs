@@ -11,10 +11,7 @@ use crate::error::CliResult;
 #[derive(clap::Args, Debug)]
 pub(super) struct CheckArgs {
     #[command(flatten)]
-    pub(super) robot: RobotArg,
-    /// Recorder CSV (`Time` in ms, joint columns by name).
-    #[arg(long)]
-    pub(super) traj: PathBuf,
+    pub(super) input: RecordingArgs,
     /// The arm's current joint positions `q1,q2,...`; the first point must
     /// then be near them.
     #[arg(long)]
@@ -30,18 +27,15 @@ pub(super) struct CheckArgs {
 #[derive(clap::Args, Debug)]
 pub(super) struct ConvertArgs {
     #[command(flatten)]
-    pub(super) robot: RobotArg,
-    /// Recorder CSV to read.
-    #[arg(long)]
-    pub(super) traj: PathBuf,
+    pub(super) input: RecordingArgs,
     /// Recorder CSV to write.
     #[arg(long)]
     pub(super) out: PathBuf,
 }
 
 pub(super) fn check(a: CheckArgs) -> CliResult {
-    let (arm, rec, index) = load(&a.robot, &a.traj)?;
-    let traj = trajectory(&rec, index, &arm, &a.traj)?;
+    let path = &a.input.traj;
+    let (arm, rec, traj) = a.input.trajectory()?;
     let current = a
         .current
         .as_deref()
@@ -49,7 +43,7 @@ pub(super) fn check(a: CheckArgs) -> CliResult {
         .transpose()?;
     let check = SafetyCheck::new(&arm)
         .with_max_step(a.max_step)
-        .map_err(robot_err(&a.traj))?;
+        .map_err(robot_err(path))?;
     match check.check(&traj, current.as_deref()) {
         Ok(()) => {
             if a.json {
@@ -81,15 +75,15 @@ pub(super) fn check(a: CheckArgs) -> CliResult {
                     );
                 }
             }
-            Err(traj_err(&a.traj, &rec)(e))
+            Err(traj_err(path, &rec)(e))
         }
     }
 }
 
 pub(super) fn fk(a: ConvertArgs) -> CliResult {
-    let (arm, mut rec, index) = load(&a.robot, &a.traj)?;
+    let (arm, mut rec, index) = a.input.load()?;
     rec.compute_arm_poses(index, &arm)
-        .map_err(robot_err(&a.traj))?;
+        .map_err(robot_err(&a.input.traj))?;
     let rows = write_recording(&rec, &a.out)?;
     eprintln!("wrote {rows} rows with poses to {}", a.out.display());
     Ok(())

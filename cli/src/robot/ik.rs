@@ -7,10 +7,10 @@
 use std::path::Path;
 
 use csv_table::CsvText;
-use robots::{IkConfig, JointTrajectory, Pose, Recording, SafetyCheck, TIME_COLUMN};
+use robots::{Arm, IkConfig, JointTrajectory, Pose, Recording, SafetyCheck, TIME_COLUMN};
 
 use super::check::ConvertArgs;
-use super::{joints_of, load, robot_err, write_recording};
+use super::{joints_of, robot_err, write_recording};
 use crate::error::{CliError, CliResult};
 use crate::plot::sheet::Sheet;
 
@@ -33,18 +33,25 @@ pub(super) struct IkArgs {
     pub(super) max_step: f64,
 }
 
+impl IkArgs {
+    /// The joints `--seed` gives for `arm`, else its home pose.
+    fn seed(&self, arm: &Arm) -> CliResult<Vec<f64>> {
+        match &self.seed {
+            Some(s) => joints_of(s, arm, "--seed"),
+            None => Ok(arm.home().to_vec()),
+        }
+    }
+}
+
 pub(super) fn ik(a: IkArgs) -> CliResult {
     let c = &a.convert;
-    if !is_recorder(&c.traj)? {
+    if !is_recorder(&c.input.traj)? {
         return ik_of_poses(&a);
     }
-    let (arm, mut rec, index) = load(&c.robot, &c.traj)?;
-    let seed = match &a.seed {
-        Some(s) => joints_of(s, &arm, "--seed")?,
-        None => arm.home().to_vec(),
-    };
+    let (arm, mut rec, index) = c.input.load()?;
+    let seed = a.seed(&arm)?;
     rec.compute_arm_joints(index, &arm, &seed, &IkConfig::default())
-        .map_err(robot_err(&c.traj))?;
+        .map_err(robot_err(&c.input.traj))?;
     let rows = write_recording(&rec, &c.out)?;
     eprintln!("wrote {rows} rows with joints to {}", c.out.display());
     Ok(())
@@ -81,7 +88,7 @@ fn pose_column(names: &[String], k: usize) -> Option<usize> {
 
 fn ik_of_poses(a: &IkArgs) -> CliResult {
     let c = &a.convert;
-    let path = &c.traj;
+    let path = &c.input.traj;
     if !(a.seconds_per_phase > 0.0 && a.seconds_per_phase.is_finite()) {
         return Err(CliError::input(format!(
             "--seconds-per-phase must be positive and finite, got {}",
@@ -112,11 +119,8 @@ fn ik_of_poses(a: &IkArgs) -> CliResult {
         .iter()
         .map(|&j| sheet.numbers(j))
         .collect::<CliResult<_>>()?;
-    let arm = c.robot.model.arm()?;
-    let seed = match &a.seed {
-        Some(s) => joints_of(s, &arm, "--seed")?,
-        None => arm.home().to_vec(),
-    };
+    let arm = c.input.model.arm()?;
+    let seed = a.seed(&arm)?;
     let poses: Vec<[f64; 7]> = (0..sheet.len())
         .map(|i| std::array::from_fn(|k| values[k][i]))
         .collect();

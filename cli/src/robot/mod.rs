@@ -2,7 +2,7 @@
 //! Baxter or any arm of a URDF file, in the recorder CSV layout, and skills
 //! run closed loop.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use clap::{Subcommand, ValueEnum};
 use robots::{Arm, JointTrajectory, Recording, Robot, SafetyCheck};
@@ -81,13 +81,40 @@ enum SimStart {
     Home,
 }
 
+/// The arm and the recorder file a command reads (`check`, `fk`, `ik`,
+/// `play`).
 #[derive(clap::Args, Debug)]
-struct RobotArg {
+struct RecordingArgs {
     #[command(flatten)]
     model: ArmArgs,
     /// Which arm of the file (0-based) when its joint names do not say.
     #[arg(long)]
     arm: Option<usize>,
+    /// Recorder CSV to read (`Time` in ms, joint columns by name).
+    #[arg(long)]
+    traj: PathBuf,
+}
+
+impl RecordingArgs {
+    /// The arm, the recording and the index of the arm's columns in it.
+    fn load(&self) -> CliResult<(Arm, Recording, usize)> {
+        let arm = self.model.arm()?;
+        let rec = Recording::read(&self.traj).map_err(robot_err(&self.traj))?;
+        let index = arm_index(&rec, &arm, self.arm, &self.traj)?;
+        Ok((arm, rec, index))
+    }
+
+    /// [`RecordingArgs::load`] and the arm's joint trajectory in the
+    /// recording, its joints checked against the arm's.
+    fn trajectory(&self) -> CliResult<(Arm, Recording, JointTrajectory)> {
+        let (arm, rec, index) = self.load()?;
+        let path = &self.traj;
+        let traj = rec.joint_trajectory(index).map_err(robot_err(path))?;
+        if let Some(m) = arm.joints_mismatch(&traj.joint_names) {
+            return Err(CliError::input(format!("{}: {m}", path.display())));
+        }
+        Ok((arm, rec, traj))
+    }
 }
 
 /// A trajectory to play, loaded and checked: what each backend takes.
@@ -108,7 +135,7 @@ impl ToPlay<'_> {
             Some(f) => robot.execute_from_here(&self.check, &self.traj, f),
             None => robot.execute(&self.traj),
         }
-        .map_err(traj_err(&self.args.traj, &self.rec))
+        .map_err(traj_err(&self.args.input.traj, &self.rec))
     }
 }
 
@@ -220,26 +247,6 @@ pub(crate) fn run(args: Args) -> CliResult {
         RobotCommand::Record(a) => record::record(a),
         RobotCommand::Run(a) => run::run(a),
     }
-}
-
-fn load(robot: &RobotArg, path: &Path) -> CliResult<(Arm, Recording, usize)> {
-    let arm = robot.model.arm()?;
-    let rec = Recording::read(path).map_err(robot_err(path))?;
-    let index = arm_index(&rec, &arm, robot.arm, path)?;
-    Ok((arm, rec, index))
-}
-
-fn trajectory(
-    rec: &Recording,
-    index: usize,
-    arm: &Arm,
-    path: &Path,
-) -> CliResult<robots::JointTrajectory> {
-    let traj = rec.joint_trajectory(index).map_err(robot_err(path))?;
-    if let Some(m) = arm.joints_mismatch(&traj.joint_names) {
-        return Err(CliError::input(format!("{}: {m}", path.display())));
-    }
-    Ok(traj)
 }
 
 #[cfg(test)]

@@ -10,10 +10,7 @@ use crate::error::{CliError, CliResult};
 #[derive(clap::Args, Debug)]
 pub(super) struct PlayArgs {
     #[command(flatten)]
-    pub(super) robot: RobotArg,
-    /// Recorder CSV with the joint trajectory.
-    #[arg(long)]
-    pub(super) traj: PathBuf,
+    pub(super) input: RecordingArgs,
     /// Where the motion goes.
     #[arg(long, value_enum, default_value_t = Backend::Sim)]
     pub(super) backend: Backend,
@@ -56,11 +53,11 @@ pub(super) fn play(a: PlayArgs) -> CliResult {
     if let Some(r) = a.rate {
         robots::check_rate(r).map_err(|e| CliError::input(format!("--rate: {e}")))?;
     }
-    let (arm, rec, index) = load(&a.robot, &a.traj)?;
-    let traj = trajectory(&rec, index, &arm, &a.traj)?;
+    let path = &a.input.traj;
+    let (arm, rec, traj) = a.input.trajectory()?;
     let check = SafetyCheck::new(&arm);
     // Refuse before anything starts, whatever the backend.
-    check.check(&traj, None).map_err(traj_err(&a.traj, &rec))?;
+    check.check(&traj, None).map_err(traj_err(path, &rec))?;
     let p = ToPlay {
         args: &a,
         arm,
@@ -73,18 +70,18 @@ pub(super) fn play(a: PlayArgs) -> CliResult {
         #[cfg(feature = "ros1")]
         Backend::Ros => super::ros1::play_ros(&p),
         #[cfg(not(feature = "ros1"))]
-        Backend::Ros => Err(not_built(&a.traj, "ROS", "ros1")),
+        Backend::Ros => Err(not_built(path, "ROS", "ros1")),
         #[cfg(feature = "ros2")]
         Backend::Ros2 => super::ros2::play_ros2(&p),
         #[cfg(not(feature = "ros2"))]
-        Backend::Ros2 => Err(not_built(&a.traj, "ROS 2", "ros2")),
+        Backend::Ros2 => Err(not_built(path, "ROS 2", "ros2")),
     }
 }
 
 /// `--backend sim`: the simulated arm, what it executed written to `--out`.
 fn play_sim(p: &ToPlay) -> CliResult {
     let (a, arm, traj) = (p.args, &p.arm, &p.traj);
-    let err = traj_err(&a.traj, &p.rec);
+    let err = traj_err(&a.input.traj, &p.rec);
     let rate = a.rate.unwrap_or(SimArm::rate_of(arm));
     let mut sim = SimArm::new(arm.clone(), rate).map_err(&err)?;
     if a.start == SimStart::First {

@@ -34,7 +34,7 @@ pub(super) fn play_ros(p: &ToPlay) -> CliResult {
     }
     let mut bridge = Ros1Arm::new(arm.clone(), settings)
         .and_then(|b| b.with_check(p.check.clone()))
-        .map_err(robot_err(&a.traj))?;
+        .map_err(robot_err(&a.input.traj))?;
     p.execute_on(&mut bridge)?;
     println!(
         "sent {} points ({:.3} s) to {} over ROS",

@@ -45,7 +45,7 @@ pub(super) fn play_ros2(p: &ToPlay) -> CliResult {
     let mut last: Option<std::time::Instant> = None;
     let mut bridge = Ros2Arm::new(arm.clone(), settings)
         .and_then(|b| b.with_check(p.check.clone()))
-        .map_err(robot_err(&a.traj))?
+        .map_err(robot_err(&a.input.traj))?
         .on_feedback(move |f| {
             // At most two lines a second.
             if last.is_none_or(|t| t.elapsed().as_secs_f64() >= 0.5) {
