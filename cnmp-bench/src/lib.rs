@@ -56,4 +56,4 @@ mod shapes;
 
 pub use error::{Error, Result};
 pub use folds::{run, FoldBench, FoldConfig, Folds, MAX_JOBS};
-pub use report::{few_demos_json, lasa_json};
+pub use report::{few_demos_json, lasa_json, length_words};

@@ -211,7 +211,7 @@ impl fmt::Display for FoldResult {
 }
 
 /// A pass-through length as the reports write it (`off` for none).
-pub(crate) fn length_words(l: Option<f64>) -> String {
+pub fn length_words(l: Option<f64>) -> String {
     l.map_or_else(|| "off".to_string(), |l| format!("{l:.3}"))
 }
 

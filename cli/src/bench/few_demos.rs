@@ -117,7 +117,7 @@ pub(super) fn run(a: Args) -> CliResult {
             f.mean_demo,
             f.promp,
             f.promp_start_error,
-            length(f.length),
+            cnmp_bench::length_words(f.length),
             f.steps
         );
     }
@@ -155,8 +155,4 @@ pub(super) fn run(a: Args) -> CliResult {
         );
     }
     Ok(())
-}
-
-fn length(l: Option<f64>) -> String {
-    l.map_or_else(|| "off".to_string(), |l| format!("{l:.3}"))
 }
