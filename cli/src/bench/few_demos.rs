@@ -79,7 +79,7 @@ pub(super) fn run(a: Args) -> CliResult {
         config.pass_through
     );
     let done = |f: &FewFold, k: usize, n: usize| eprintln!("[{k}/{n}] {f}");
-    let results = few_demos::run(&sets, &config, &done)?;
+    let results = cnmp_bench::run(&sets, &config, &done)?;
     let overall = few_demos::summarise(&results);
     let per_set: Vec<(String, FewSummary)> = sets
         .iter()
@@ -117,7 +117,7 @@ pub(super) fn run(a: Args) -> CliResult {
             f.mean_demo,
             f.promp,
             f.promp_start_error,
-            length(f.length),
+            cnmp_bench::length_words(f.length),
             f.steps
         );
     }
@@ -155,8 +155,4 @@ pub(super) fn run(a: Args) -> CliResult {
         );
     }
     Ok(())
-}
-
-fn length(l: Option<f64>) -> String {
-    l.map_or_else(|| "off".to_string(), |l| format!("{l:.3}"))
 }
