@@ -34,6 +34,14 @@ if grep -Eq '(src|href)="(https?:)?//' "$page"; then
     grep -Eo '(src|href)="(https?:)?//[^"]*"' "$page" >&2
     exit 1
 fi
+# The thesis's Cartesian experiment is on the page: 30 s of training
+# plans the box's three skills, and their Baxter joints are drawn (a
+# demo that found no plan says why instead, which is a failure here).
+if ! grep -q 'src="boxes_joints.png"' "$page" || ! test -s "$out/boxes_joints.png"; then
+    echo "error: $page has no task-space figure (boxes_joints.png):" >&2
+    grep -o 'no task-space figure[^<]*' "$page" >&2 || true
+    exit 1
+fi
 images=$(grep -o '<img ' "$page" | wc -l)
 if [ "$images" -lt 8 ]; then
     echo "error: $page has $images figures, expected 8 or more" >&2
