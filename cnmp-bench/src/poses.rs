@@ -70,6 +70,15 @@ impl Default for PoseConfig {
     }
 }
 
+/// One predictor's scores on a held-out demo.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scores {
+    /// Per group: the mean geodesic angle over the demo's rows (rad).
+    pub angle: Vec<f64>,
+    /// The RMSE over the other dimensions (0 without any).
+    pub rmse: f64,
+}
+
 /// One held-out demo's scores.
 #[derive(Clone, Debug)]
 pub struct PoseFold {
@@ -78,18 +87,12 @@ pub struct PoseFold {
     /// Its skill (the demo's skill name, or its task parameters written
     /// out); `None` for a set of one skill without names.
     pub skill: Option<String>,
-    /// Per group: the CNMP's mean geodesic angle (rad).
-    pub cnmp_angle: Vec<f64>,
-    /// Per group: Markley's mean's.
-    pub markley_angle: Vec<f64>,
-    /// Per group: the ProMP's.
-    pub promp_angle: Vec<f64>,
-    /// The CNMP's RMSE over the other dimensions (0 without any).
-    pub cnmp_rmse: f64,
-    /// The mean demo's.
-    pub mean_rmse: f64,
+    /// The CNMP's.
+    pub cnmp: Scores,
+    /// Markley's mean's (the mean demo's for the other dimensions).
+    pub markley: Scores,
     /// The ProMP's.
-    pub promp_rmse: f64,
+    pub promp: Scores,
     /// Per group: the CNMP's angle at the start (rad).
     pub cnmp_start_angle: Vec<f64>,
 }
@@ -121,7 +124,7 @@ fn unit(v: [f64; 4]) -> Quat {
 
 /// Mean geodesic angle per group and RMSE of the other dimensions between
 /// predicted rows `pred` and the demo's rows `truth` (both `n x d_y`).
-fn score(chart: &Chart, pred: &[f64], truth: &[f64], d_y: usize) -> (Vec<f64>, f64) {
+fn score(chart: &Chart, pred: &[f64], truth: &[f64], d_y: usize) -> Scores {
     let n = truth.len() / d_y;
     let mut angles = vec![0.0; chart.groups().len()];
     let mut sq = 0.0;
@@ -139,7 +142,10 @@ fn score(chart: &Chart, pred: &[f64], truth: &[f64], d_y: usize) -> (Vec<f64>, f
             angles[g] += a.angle(b) / n as f64;
         }
     }
-    (angles, (sq / n.max(1) as f64).sqrt())
+    Scores {
+        angle: angles,
+        rmse: (sq / n.max(1) as f64).sqrt(),
+    }
 }
 
 /// Leaves demo `held_out` of `data` out: trains on the others, predicts
@@ -223,19 +229,16 @@ pub fn run_fold(
     batch.push_trajectory([(0.0, start.as_slice())], &tp, phases)?;
     let pred = config.pass_through.predict(&model, &batch)?;
 
-    let (cnmp_angle, cnmp_rmse) = score(&chart, &pred.mean, truth, d_y);
-    let (markley_angle, mean_rmse) = score(&chart, &mean, truth, d_y);
-    let (promp_angle, promp_rmse) = score(&chart, &promp, truth, d_y);
-    let (cnmp_start_angle, _) = score(&chart, pred.mean(0), &truth[..d_y], d_y);
+    let cnmp = score(&chart, &pred.mean, truth, d_y);
+    let markley = score(&chart, &mean, truth, d_y);
+    let promp = score(&chart, &promp, truth, d_y);
+    let cnmp_start_angle = score(&chart, pred.mean(0), &truth[..d_y], d_y).angle;
     Ok(PoseFold {
         held_out: held.name.clone(),
         skill,
-        cnmp_angle,
-        markley_angle,
-        promp_angle,
-        cnmp_rmse,
-        mean_rmse,
-        promp_rmse,
+        cnmp,
+        markley,
+        promp,
         cnmp_start_angle,
     })
 }
@@ -252,9 +255,9 @@ pub fn run(data: &Dataset, groups: &[[usize; 4]], config: &PoseConfig) -> Result
 pub fn mean_angles(folds: &[PoseFold], g: usize) -> (f64, f64, f64) {
     let n = folds.len().max(1) as f64;
     (
-        folds.iter().map(|f| f.cnmp_angle[g]).sum::<f64>() / n,
-        folds.iter().map(|f| f.markley_angle[g]).sum::<f64>() / n,
-        folds.iter().map(|f| f.promp_angle[g]).sum::<f64>() / n,
+        folds.iter().map(|f| f.cnmp.angle[g]).sum::<f64>() / n,
+        folds.iter().map(|f| f.markley.angle[g]).sum::<f64>() / n,
+        folds.iter().map(|f| f.promp.angle[g]).sum::<f64>() / n,
     )
 }
 
@@ -288,7 +291,7 @@ pub fn by_skill(folds: &[PoseFold]) -> Vec<SkillScores> {
         .map(|skill| {
             let of: Vec<PoseFold> = folds.iter().filter(|f| f.skill == skill).cloned().collect();
             let n = of.len().max(1) as f64;
-            let groups = of.first().map_or(0, |f| f.cnmp_angle.len());
+            let groups = of.first().map_or(0, |f| f.cnmp.angle.len());
             let mean = |x: fn(&PoseFold) -> f64| of.iter().map(x).sum::<f64>() / n;
             SkillScores {
                 skill,
@@ -296,16 +299,18 @@ pub fn by_skill(folds: &[PoseFold]) -> Vec<SkillScores> {
                 angles: (0..groups).map(|g| mean_angles(&of, g)).collect(),
                 below: (0..groups)
                     .map(|g| {
-                        let count = |base: fn(&PoseFold) -> &[f64]| {
-                            of.iter().filter(|f| f.cnmp_angle[g] < base(f)[g]).count()
+                        let count = |base: fn(&PoseFold) -> &Scores| {
+                            of.iter()
+                                .filter(|f| f.cnmp.angle[g] < base(f).angle[g])
+                                .count()
                         };
-                        (count(|f| &f.markley_angle), count(|f| &f.promp_angle))
+                        (count(|f| &f.markley), count(|f| &f.promp))
                     })
                     .collect(),
                 rmse: (
-                    mean(|f| f.cnmp_rmse),
-                    mean(|f| f.mean_rmse),
-                    mean(|f| f.promp_rmse),
+                    mean(|f| f.cnmp.rmse),
+                    mean(|f| f.markley.rmse),
+                    mean(|f| f.promp.rmse),
                 ),
             }
         })

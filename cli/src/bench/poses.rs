@@ -110,9 +110,9 @@ pub(crate) fn run(a: Args) -> CliResult {
         let folds_json: Vec<_> = folds
             .iter()
             .map(|f| {
-                json!({"held_out": f.held_out, "skill": f.skill, "cnmp_angle": f.cnmp_angle, "markley_angle": f.markley_angle,
-                       "promp_angle": f.promp_angle, "cnmp_rmse": f.cnmp_rmse, "mean_rmse": f.mean_rmse,
-                       "promp_rmse": f.promp_rmse, "cnmp_start_angle": f.cnmp_start_angle})
+                json!({"held_out": f.held_out, "skill": f.skill, "cnmp_angle": f.cnmp.angle, "markley_angle": f.markley.angle,
+                       "promp_angle": f.promp.angle, "cnmp_rmse": f.cnmp.rmse, "mean_rmse": f.markley.rmse,
+                       "promp_rmse": f.promp.rmse, "cnmp_start_angle": f.cnmp_start_angle})
             })
             .collect();
         let skills: Vec<_> = poses::by_skill(&folds)
@@ -138,9 +138,9 @@ pub(crate) fn run(a: Args) -> CliResult {
                 "orientation": per_group,
                 "skills": skills,
                 "position": {
-                    "cnmp": folds.iter().map(|f| f.cnmp_rmse).sum::<f64>() / n,
-                    "mean_demo": folds.iter().map(|f| f.mean_rmse).sum::<f64>() / n,
-                    "promp": folds.iter().map(|f| f.promp_rmse).sum::<f64>() / n,
+                    "cnmp": folds.iter().map(|f| f.cnmp.rmse).sum::<f64>() / n,
+                    "mean_demo": folds.iter().map(|f| f.markley.rmse).sum::<f64>() / n,
+                    "promp": folds.iter().map(|f| f.promp.rmse).sum::<f64>() / n,
                 },
                 "negated": negated,
                 "plain": a.plain,
@@ -154,13 +154,13 @@ pub(crate) fn run(a: Args) -> CliResult {
             println!(
                 "{} {name}: CNMP {:.4} rad (start {:.1e}), Markley mean {:.4}, ProMP {:.4}; other dims RMSE CNMP {:.4}, mean {:.4}, ProMP {:.4}",
                 f.held_out,
-                f.cnmp_angle[g],
+                f.cnmp.angle[g],
                 f.cnmp_start_angle[g],
-                f.markley_angle[g],
-                f.promp_angle[g],
-                f.cnmp_rmse,
-                f.mean_rmse,
-                f.promp_rmse
+                f.markley.angle[g],
+                f.promp.angle[g],
+                f.cnmp.rmse,
+                f.markley.rmse,
+                f.promp.rmse
             );
         }
     }
