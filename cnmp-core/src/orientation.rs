@@ -97,33 +97,37 @@ impl Chart {
                 }
                 used[c] = true;
             }
-            let r = group.reference;
-            let norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
-            if (norm - 1.0).abs() > 1e-9 || norm.is_nan() {
-                return bad(format!(
-                    "group {}: the reference {r:?} is not a unit quaternion (norm {norm})",
-                    g + 1
-                ));
-            }
-            out.push((group.columns, Quat::new(r)?));
+            // A reference (or a point of its path) must be a unit
+            // quaternion within 1e-9; `what` names it in the error.
+            let unit = |q: [f64; 4], what: String| -> Result<Quat> {
+                let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+                if (norm - 1.0).abs() > 1e-9 || norm.is_nan() {
+                    return Err(Error::InvalidConfig {
+                        name: "orientation groups",
+                        reason: format!(
+                            "group {}: {what} {q:?} is not a unit quaternion (norm {norm})",
+                            g + 1
+                        ),
+                    });
+                }
+                Ok(Quat::new(q)?)
+            };
+            out.push((
+                group.columns,
+                unit(group.reference, "the reference".into())?,
+            ));
             if group.path.len() == 1 {
                 return bad(format!(
                     "group {}: a reference path needs at least two points",
                     g + 1
                 ));
             }
-            let mut path = Vec::with_capacity(group.path.len());
-            for (k, p) in group.path.iter().enumerate() {
-                let norm = p.iter().map(|v| v * v).sum::<f64>().sqrt();
-                if (norm - 1.0).abs() > 1e-9 || norm.is_nan() {
-                    return bad(format!(
-                        "group {}: point {} of the reference path, {p:?}, is not a unit quaternion (norm {norm})",
-                        g + 1,
-                        k + 1
-                    ));
-                }
-                path.push(Quat::new(*p)?);
-            }
+            let path = group
+                .path
+                .iter()
+                .enumerate()
+                .map(|(k, &p)| unit(p, format!("point {} of the reference path", k + 1)))
+                .collect::<Result<Vec<_>>>()?;
             paths.push(path);
         }
         Ok(Chart {

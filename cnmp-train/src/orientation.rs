@@ -186,28 +186,42 @@ impl Dataset {
     fn reference_path(&self, columns: [usize; 4], fixed: Quat) -> Vec<[f64; 4]> {
         let n = REFERENCE_PATH_POINTS;
         let demos: Vec<&Demo> = self.training().filter(|d| d.len() >= 2).collect();
-        let at = |d: &Demo, t: f64| Quat::new(columns.map(|c| d.at(t)[c])).ok();
+        // Each demo's orientation at phase `t` (one interpolated row).
+        let at = |t: f64| -> Vec<Option<Quat>> {
+            demos
+                .iter()
+                .map(|d| {
+                    let row = d.at(t);
+                    Quat::new(columns.map(|c| row[c])).ok()
+                })
+                .collect()
+        };
         let mut path: Vec<Quat> = Vec::with_capacity(n);
-        let mut prev = fixed;
+        let mut before: Vec<Option<Quat>> = Vec::new();
         for k in 0..n {
-            let t = k as f64 / (n - 1) as f64;
-            let qs: Vec<Quat> = demos.iter().filter_map(|d| at(d, t)).collect();
+            let now = at(k as f64 / (n - 1) as f64);
+            let qs: Vec<Quat> = now.iter().flatten().copied().collect();
             let Ok(m) = markley_mean(&qs, None) else {
                 return Vec::new();
             };
-            let m = if m.dot(prev) < 0.0 { -m } else { m };
-            if let Some(&last) = path.last() {
-                let t0 = (k - 1) as f64 / (n - 1) as f64;
-                let fastest = demos
+            let last = path.last().copied();
+            let m = if m.dot(last.unwrap_or(fixed)) < 0.0 {
+                -m
+            } else {
+                m
+            };
+            if let Some(last) = last {
+                let fastest = before
                     .iter()
-                    .filter_map(|d| Some(at(d, t0)?.angle(at(d, t)?)))
+                    .zip(&now)
+                    .filter_map(|(a, b)| Some(a.as_ref()?.angle(*b.as_ref()?)))
                     .fold(0.0f64, f64::max);
                 if last.angle(m) > fastest + REFERENCE_PATH_SLACK {
                     return Vec::new();
                 }
             }
             path.push(m);
-            prev = m;
+            before = now;
         }
         path.into_iter().map(Quat::xyzw).collect()
     }

@@ -438,6 +438,23 @@ impl Pruner for Bounds {
 /// Parses a pruner as the command line writes it: `junction:THETA`,
 /// `sequence:THETA` or `std:S`.
 pub fn parse_pruner(spec: &str) -> Result<Box<dyn Pruner>> {
+    let (kind, v) = split_spec(spec)?;
+    Ok(match kind {
+        "junction" => Box::new(Junction::new(v)?),
+        "sequence" => Box::new(Sequence::new(v)?),
+        "std" => Box::new(StdLimit::new(v)?),
+        other => {
+            return Err(Error::InvalidSetting {
+                name: "prune",
+                reason: format!("unknown pruner `{other}` (expected junction, sequence or std)"),
+            })
+        }
+    })
+}
+
+/// A pruner spec `KIND:VALUE` as its kind (trimmed) and its number; the
+/// error names the spec.
+pub(crate) fn split_spec(spec: &str) -> Result<(&str, f64)> {
     let bad = |reason: String| Error::InvalidSetting {
         name: "prune",
         reason,
@@ -451,14 +468,5 @@ pub fn parse_pruner(spec: &str) -> Result<Box<dyn Pruner>> {
         .trim()
         .parse()
         .map_err(|_| bad(format!("`{spec}`: `{value}` is not a number")))?;
-    Ok(match kind.trim() {
-        "junction" => Box::new(Junction::new(v)?),
-        "sequence" => Box::new(Sequence::new(v)?),
-        "std" => Box::new(StdLimit::new(v)?),
-        other => {
-            return Err(bad(format!(
-                "unknown pruner `{other}` (expected junction, sequence or std)"
-            )))
-        }
-    })
+    Ok((kind.trim(), v))
 }

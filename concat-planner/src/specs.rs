@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::goal::Tolerance;
-use crate::pruner::{parse_pruner, Junction, Pruner, DEFAULT_JUNCTION_FRACTION};
+use crate::pruner::{parse_pruner, split_spec, Junction, Pruner, DEFAULT_JUNCTION_FRACTION};
 use cnmp_core::{ModelInfo, PoseDistance};
 
 /// Where the junction pruning of a plan came from.
@@ -79,15 +79,8 @@ pub fn pruners_from_specs<S: AsRef<str>>(
     let with_starts = |j: Junction| Box::new(j.with_starts(info.starts.clone())) as Box<dyn Pruner>;
     let mut pruners = specs
         .iter()
-        .map(|s| match s.as_ref().trim().strip_prefix("junction:") {
-            Some(theta) => {
-                let theta = theta
-                    .trim()
-                    .parse::<f64>()
-                    .map_err(|_| Error::InvalidSetting {
-                        name: "prune",
-                        reason: format!("`{}`: the threshold is not a number", s.as_ref()),
-                    })?;
+        .map(|s| match split_spec(s.as_ref())? {
+            ("junction", theta) => {
                 let j = if pose {
                     Junction::pose(metric.clone(), theta)?
                 } else {
@@ -95,7 +88,7 @@ pub fn pruners_from_specs<S: AsRef<str>>(
                 };
                 Ok(with_starts(j))
             }
-            None => parse_pruner(s.as_ref()),
+            _ => parse_pruner(s.as_ref()),
         })
         .collect::<Result<Vec<_>>>()?;
     let given = specs
