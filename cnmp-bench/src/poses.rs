@@ -216,7 +216,6 @@ pub fn run_fold(
     let trajs: Vec<Trajectory> = grid.iter().map(|y| Trajectory::new(&grid_t, y)).collect();
     let ranges = of_skill.value_ranges();
     let promp = promp_from_start(&trajs, d_y, &ranges, &start, phases)?;
-    let tp = held.tp.clone();
 
     // The CNMP.
     let mut train_data = rest;
@@ -226,7 +225,7 @@ pub fn run_fold(
     let report = train(&train_data, &config.train, &mut |_| {})?;
     let model = report.model;
     let mut batch = Batch::new(model.d_tp(), model.d_y());
-    batch.push_trajectory([(0.0, start.as_slice())], &tp, phases)?;
+    batch.push_trajectory([(0.0, start.as_slice())], &held.tp, phases)?;
     let pred = config.pass_through.predict(&model, &batch)?;
 
     let cnmp = score(&chart, &pred.mean, truth, d_y);

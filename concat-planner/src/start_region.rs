@@ -28,7 +28,7 @@ pub(crate) fn nearest_start(
     let mut near: Vec<f64> = from
         .iter()
         .zip(region)
-        .map(|(&v, &[lo, hi])| v.clamp(lo.min(hi), hi.max(lo)))
+        .map(|(&v, &interval)| into(v, interval))
         .collect();
     if let Tolerance::Pose { metric, .. } = tol {
         for group in metric.groups() {
@@ -36,10 +36,7 @@ pub(crate) fn nearest_start(
             let q = group.map(|i| from[i]);
             let dot: f64 = q.iter().zip(&centre).map(|(a, b)| a * b).sum();
             let sign = if dot < 0.0 { -1.0 } else { 1.0 };
-            let clamped: [f64; 4] = std::array::from_fn(|k| {
-                let [lo, hi] = region[group[k]];
-                (sign * q[k]).clamp(lo.min(hi), hi.max(lo))
-            });
+            let clamped: [f64; 4] = std::array::from_fn(|k| into(sign * q[k], region[group[k]]));
             let norm = clamped.iter().map(|v| v * v).sum::<f64>().sqrt();
             let unit = if norm > 1e-12 {
                 clamped.map(|v| v / norm)
@@ -52,6 +49,14 @@ pub(crate) fn nearest_start(
         }
     }
     Some(near)
+}
+
+/// `v` clamped into the interval (its ends in either order). Never
+/// panics: a model file's record is read as it is, and `f64::clamp`
+/// would panic on a NaN end (here two NaN ends clamp nothing, one NaN end
+/// leaves the other as the interval).
+fn into(v: f64, [lo, hi]: [f64; 2]) -> f64 {
+    v.max(lo.min(hi)).min(hi.max(lo))
 }
 
 #[cfg(test)]
@@ -125,5 +130,12 @@ mod tests {
             vec![1.0, 2.5]
         );
         assert!(nearest_start(&[1.5], &r, &tol).is_none());
+        // NaN ends (a hostile file) do not panic: an interval of two NaN
+        // ends clamps nothing, one NaN end leaves the other as the point.
+        let nan = [[f64::NAN, f64::NAN], [2.0, f64::NAN]];
+        assert_eq!(
+            nearest_start(&[1.5, 2.5], &nan, &tol).unwrap(),
+            vec![1.5, 2.0]
+        );
     }
 }
